@@ -1,0 +1,1 @@
+"""Sub-commands of the ``urdfdyn`` CLI, one module each (``register(subparsers)``)."""

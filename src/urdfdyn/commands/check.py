@@ -1,0 +1,50 @@
+"""``urdfdyn check``: cross-check an engine against Pinocchio on random states."""
+
+from __future__ import annotations
+
+
+
+
+def register(sub) -> None:
+    p = sub.add_parser("check", help="cross-check an engine against Pinocchio",
+                       description="Compare an engine with Pinocchio (CRBA/RNEA/ABA) on random "
+                                   "states, term by term. Exit 0 when every row passes, 1 on a "
+                                   "mismatch, 2 on bad input.")
+    p.add_argument("urdf", help="URDF file")
+    p.add_argument("--engine", default="lagrangian",
+                   help="lagrangian, newton-euler, or MODULE:ATTR (a class or factory called "
+                        "with the PlanarArm recovered from the URDF, or an engine object); "
+                        "MODULE may be a path to a .py file. Default: lagrangian")
+    p.add_argument("--samples", type=int, default=1000, help="random states (default 1000)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--joint-names", help="the engine's joint order, comma separated, when it "
+                                         "differs from the URDF's")
+    p.add_argument("--json", metavar="PATH", help="also write the report as JSON")
+    p.add_argument("--markdown", metavar="PATH", help="also write the report as Markdown")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    from .._fileio import atomic_write_text
+    from ..crosscheck import crosscheck
+    from ..engines import PinocchioDynamics
+    from ..errors import InvalidInput
+    from ..robot import load
+    from ..user_engine import build_engine
+
+    if args.samples < 1:
+        raise InvalidInput(f"--samples must be >= 1, got {args.samples}")
+    robot = load(args.urdf)
+    reference = PinocchioDynamics(robot)
+    engine = build_engine(args.engine, robot)
+    names = None
+    if args.joint_names:
+        names = [x.strip() for x in args.joint_names.split(",") if x.strip()]
+    report = crosscheck(engine, reference, samples=args.samples, seed=args.seed,
+                        joint_names=names)
+    print(report.to_text())
+    if args.json:
+        atomic_write_text(args.json, report.to_json() + "\n")
+    if args.markdown:
+        atomic_write_text(args.markdown, report.to_markdown() + "\n")
+    return 0 if report.passed else 1

@@ -1,0 +1,92 @@
+"""The Dynamics protocol every engine implements, and the batching helpers they share.
+
+Shapes: a single state is ``(n,)``; a batch is ``(..., n)`` and results keep the leading axes:
+``mass_matrix`` returns ``(..., n, n)``, energies return ``(...)``. ``n`` is the number of joint
+velocities (nv); joint angles are given as nv numbers even for continuous joints.
+"""
+
+from __future__ import annotations
+
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from ..errors import InvalidInput
+
+__all__ = ["Dynamics", "PROTOCOL_METHODS", "as_states", "restore"]
+
+PROTOCOL_METHODS = ("mass_matrix", "coriolis_matrix", "gravity_vector", "inverse_dynamics",
+                    "forward_dynamics", "kinetic_energy", "potential_energy")
+"""The protocol's method names, in report order."""
+
+
+@runtime_checkable
+class Dynamics(Protocol):
+    """Rigid-body dynamics :math:`M(q)\\ddot q + C(q,\\dot q)\\dot q + g(q) = \\tau`.
+
+    Attributes:
+        n_dof: number of joint velocities ``n`` (nv).
+        joint_names: names of the ``n`` joints, in the engine's order.
+    """
+
+    n_dof: int
+    joint_names: tuple[str, ...]
+
+    def mass_matrix(self, q):
+        """Joint-space inertia M(q) [kg·m²], shape (..., n, n)."""
+
+    def coriolis_matrix(self, q, dq):
+        """Coriolis/centrifugal matrix C(q, dq) [kg·m²/s], shape (..., n, n); only C·dq is unique."""
+
+    def gravity_vector(self, q):
+        """Generalized gravity g(q) = ∂V/∂q [N·m], shape (..., n)."""
+
+    def inverse_dynamics(self, q, dq, ddq):
+        """Joint torques τ = M ddq + C dq + g [N·m], shape (..., n)."""
+
+    def forward_dynamics(self, q, dq, tau):
+        """Joint accelerations ddq = M⁻¹(τ − C dq − g) [rad/s²], shape (..., n)."""
+
+    def kinetic_energy(self, q, dq):
+        """Kinetic energy ½ dqᵀ M dq [J], shape (...)."""
+
+    def potential_energy(self, q):
+        """Gravitational potential energy [J], shape (...); zero when all masses are at z = 0."""
+
+
+def as_states(n: int, *arrays, names=("q", "dq", "ddq")):
+    """Validate state arrays of last dimension ``n`` and flatten them to ``(B, n)``.
+
+    Args:
+        n: expected last dimension.
+        *arrays: array-likes of shape ``(n,)`` or ``(..., n)``; they must share their batch shape.
+        names: the argument names, for messages.
+
+    Returns:
+        ``(batch_shape, flat_arrays...)``, each flat array of shape ``(B, n)``, float64, C order.
+
+    Raises:
+        InvalidInput: wrong last dimension, mismatched batch shapes, or non-numeric values.
+    """
+    out = []
+    shape = None
+    for name, value in zip(names, arrays):
+        try:
+            arr = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            raise InvalidInput(f"{name} must be numeric, got {type(value).__name__}") from None
+        if arr.ndim == 0 or arr.shape[-1] != n:
+            raise InvalidInput(f"{name} must have shape (..., {n}) for this {n}-DOF model, "
+                               f"got {arr.shape}")
+        if shape is None:
+            shape = arr.shape[:-1]
+        elif arr.shape[:-1] != shape:
+            raise InvalidInput(f"{name} has batch shape {arr.shape[:-1]} but {names[0]} has "
+                               f"{shape}; give states with the same leading shape")
+        out.append(np.ascontiguousarray(arr.reshape(-1, n)))
+    return (shape, *out)
+
+
+def restore(batch_shape: tuple, flat: np.ndarray) -> np.ndarray:
+    """Reshape a ``(B, ...)`` result back to ``batch_shape + (...)``."""
+    return flat.reshape(batch_shape + flat.shape[1:])

@@ -1,0 +1,142 @@
+"""Hand-written recursive Newton–Euler dynamics of a planar N-link arm, O(n) per state.
+
+Outward pass (base to tip), for link i with absolute angle φ_i and direction u_i = exp(iφ_i):
+ω_i = ω_{i−1} + q̇_i, α_i = α_{i−1} + q̈_i, COM acceleration
+a_ci = a_i + (iα_i − ω_i²) r_i u_i, next joint a_{i+1} = a_i + (iα_i − ω_i²) L_i u_i, starting
+from a_0 = +g ẑ (gravity as an upward base acceleration). Inward pass (tip to base): the force
+link i−1 exerts on link i is f_i = m_i a_ci + f_{i+1}; the moment about joint i is
+n_i = I_i α_i + (r_i u_i) × m_i a_ci + (L_i u_i) × f_{i+1} + n_{i+1}, and τ_i = n_i.
+Every loop runs over links; each statement works on the whole batch at once.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .base import as_states, restore
+from ._planar import PlanarChain, cross
+
+__all__ = ["NewtonEulerDynamics"]
+
+
+class NewtonEulerDynamics:
+    """Recursive Newton–Euler dynamics of a :class:`~urdfdyn.arm.PlanarArm`.
+
+    Args:
+        arm: a PlanarArm, or any object with ``.links`` and ``.gravity`` (the article's model).
+    """
+
+    name = "newton-euler"
+
+    def __init__(self, arm):
+        self.chain = chain = PlanarChain(arm)
+        self.arm = chain.arm
+        self.robot = self.arm
+        self.n_dof = chain.n
+        self.joint_names = chain.joint_names
+        self._eye = np.eye(chain.n)
+
+    def __repr__(self) -> str:
+        return f"NewtonEulerDynamics({self.arm.name!r}, n_dof={self.n_dof})"
+
+    def _rnea(self, Q, V, A, gravity: bool = True) -> np.ndarray:
+        """τ for (B, n) arrays; ``gravity=False`` drops the base acceleration."""
+        ch = self.chain
+        B, n = Q.shape
+        u = np.exp(1j * np.cumsum(Q, axis=1))
+        omega = np.cumsum(V, axis=1)
+        alpha = np.cumsum(A, axis=1)
+        spin = (1j * alpha - omega ** 2) * u          # second derivative of u_i
+        a = np.full(B, 1j * ch.g if gravity else 0.0, dtype=complex)
+        a_com = np.empty((B, n), dtype=complex)
+        for i in range(n):                            # outward
+            a_com[:, i] = a + spin[:, i] * ch.r[i]
+            a = a + spin[:, i] * ch.L[i]
+        tau = np.empty((B, n))
+        f = np.zeros(B, dtype=complex)
+        moment = np.zeros(B)
+        for i in range(n - 1, -1, -1):                # inward
+            F = ch.m[i] * a_com[:, i]
+            moment = (ch.I[i] * alpha[:, i] + cross(u[:, i], ch.r[i] * F + ch.L[i] * f)
+                      + moment)
+            f = f + F
+            tau[:, i] = moment
+        return tau
+
+    # ------------------------------------------------------------------ the protocol
+    def inverse_dynamics(self, q, dq, ddq):
+        """τ = RNEA(q, dq, ddq) [N·m], shape (..., n)."""
+        shape, Q, V, A = as_states(self.n_dof, q, dq, ddq)
+        return restore(shape, self._rnea(Q, V, A))
+
+    compute_torques = inverse_dynamics  # the article's name
+
+    def gravity_vector(self, q):
+        """g(q) = RNEA(q, 0, 0) [N·m], shape (..., n)."""
+        shape, Q = as_states(self.n_dof, q)
+        zero = np.zeros_like(Q)
+        return restore(shape, self._rnea(Q, zero, zero))
+
+    def bias_forces(self, q, dq):
+        """C(q, dq)·dq + g(q) = RNEA(q, dq, 0) [N·m], shape (..., n)."""
+        shape, Q, V = as_states(self.n_dof, q, dq)
+        return restore(shape, self._rnea(Q, V, np.zeros_like(V)))
+
+    def _mass(self, Q) -> np.ndarray:
+        """Column j of M = RNEA(q, 0, e_j) without gravity, all columns in one batched pass."""
+        B, n = Q.shape
+        Qn = np.repeat(Q, n, axis=0)                  # (B·n, n): state b, unit acceleration j
+        A = np.tile(self._eye, (B, 1))
+        cols = self._rnea(Qn, np.zeros_like(Qn), A, gravity=False)
+        return cols.reshape(B, n, n).transpose(0, 2, 1)
+
+    def mass_matrix(self, q):
+        """M(q) column by column from unit accelerations [kg·m²], shape (..., n, n)."""
+        shape, Q = as_states(self.n_dof, q)
+        return restore(shape, self._mass(Q))
+
+    def coriolis_matrix(self, q, dq):
+        """The Christoffel C(q, dq) [kg·m²/s] by polarization of RNEA, shape (..., n, n).
+
+        ``h(u) = RNEA(q, u, 0) − g(q)`` is the quadratic form ``Γ(u, u)`` with Γ symmetric in its
+        two velocity slots, so column k of C is ``Γ(e_k, dq) = ½[h(e_k + dq) − h(e_k) − h(dq)]``:
+        exact (no finite differences), n + 2 recursions per state.
+        """
+        shape, Q, V = as_states(self.n_dof, q, dq)
+        B, n = Q.shape
+        zero = np.zeros((B, n))
+
+        def h(vel):
+            return self._rnea(Q, vel, zero, gravity=False)
+
+        hv = h(V)
+        cols = [0.5 * (h(V + self._eye[k]) - h(np.broadcast_to(self._eye[k], (B, n))) - hv)
+                for k in range(n)]
+        return restore(shape, np.stack(cols, axis=-1))
+
+    def forward_dynamics(self, q, dq, tau):
+        """ddq = M⁻¹ (τ − RNEA(q, dq, 0)) [rad/s²] by a linear solve, shape (..., n)."""
+        shape, Q, V, T = as_states(self.n_dof, q, dq, tau, names=("q", "dq", "tau"))
+        rhs = T - self._rnea(Q, V, np.zeros_like(V))
+        return restore(shape, np.linalg.solve(self._mass(Q), rhs[..., None])[..., 0])
+
+    def kinetic_energy(self, q, dq):
+        """Σ ½ mᵢ |v_ci|² + ½ Iᵢ ωᵢ² from the outward velocity recursion [J], shape (...)."""
+        shape, Q, V = as_states(self.n_dof, q, dq)
+        ch = self.chain
+        u = np.exp(1j * np.cumsum(Q, axis=1))
+        omega = np.cumsum(V, axis=1)
+        turn = 1j * omega * u
+        v = np.zeros(len(Q), dtype=complex)
+        energy = np.zeros(len(Q))
+        for i in range(self.n_dof):
+            v_com = v + turn[:, i] * ch.r[i]
+            energy += 0.5 * (ch.m[i] * np.abs(v_com) ** 2 + ch.I[i] * omega[:, i] ** 2)
+            v = v + turn[:, i] * ch.L[i]
+        return restore(shape, energy)
+
+    def potential_energy(self, q):
+        """V = Σ mᵢ g zᵢ [J], shape (...)."""
+        shape, Q = as_states(self.n_dof, q)
+        c = self.chain.positions(Q)[2]
+        return restore(shape, self.chain.g * (c.imag @ self.chain.m))

@@ -1,0 +1,150 @@
+"""The reference engine: Pinocchio's CRBA, RNEA, ABA, Coriolis matrix and energies.
+
+This is the only module that speaks Pinocchio's language (``q`` of size nq, ``v``, ``a``); its
+public methods take joint angles ``q`` (nv numbers), ``dq``, ``ddq``, ``tau`` like every engine.
+Batches go through ``pin.rneaInParallel`` / ``pin.abaInParallel`` where Pinocchio has a batch
+function, and through one loop (:meth:`PinocchioDynamics._each`) otherwise.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from ..robot import Robot, load
+from .base import as_states, restore
+
+__all__ = ["PinocchioDynamics"]
+
+
+class PinocchioDynamics:
+    """Dynamics of a :class:`~urdfdyn.robot.Robot` computed by Pinocchio.
+
+    Args:
+        robot: a loaded robot (see :func:`urdfdyn.load`).
+        gravity: magnitude of gravity along −z [m/s²]; ``None`` keeps Pinocchio's default 9.81.
+        threads: threads for the batch functions (``rneaInParallel``, ``abaInParallel``).
+    """
+
+    name = "pinocchio"
+
+    def __init__(self, robot: Robot, *, gravity: float | None = None, threads: int = 1):
+        import pinocchio as pin
+
+        self._pin = pin
+        self.robot = robot
+        self.model = robot.model.copy()  # never change the caller's model (gravity below)
+        if gravity is not None:
+            self.model.gravity.linear = np.array([0.0, 0.0, -float(gravity)])
+        self.data = self.model.createData()
+        self.threads = int(threads)
+        self._pool = None
+        self.n_dof = self.model.nv
+        self.joint_names = robot.joint_names
+
+    @classmethod
+    def from_urdf(cls, path: str | os.PathLike, **kwargs) -> "PinocchioDynamics":
+        """Load ``path`` (see :func:`urdfdyn.load`) and build the engine."""
+        return cls(load(path), **kwargs)
+
+    @property
+    def gravity(self) -> float:
+        """Magnitude of gravity along −z [m/s²]."""
+        return float(-self.model.gravity.linear[2])
+
+    @property
+    def position_limits(self) -> tuple[np.ndarray, np.ndarray]:
+        """Joint position limits (lower, upper) [rad or m], shape (n,) each; ±inf where none."""
+        lower, upper = np.full(self.n_dof, -np.inf), np.full(self.n_dof, np.inf)
+        for joint in self.model.joints[1:]:
+            if joint.nq == 1 and joint.nv == 1:
+                lo = self.model.lowerPositionLimit[joint.idx_q]
+                hi = self.model.upperPositionLimit[joint.idx_q]
+                if lo < hi:
+                    lower[joint.idx_v], upper[joint.idx_v] = lo, hi
+        return lower, upper
+
+    def __repr__(self) -> str:
+        return f"PinocchioDynamics({self.robot.name!r}, nv={self.n_dof})"
+
+    # ------------------------------------------------------------------ plumbing
+    def _states(self, *arrays, names=("q", "dq", "ddq")):
+        shape, q, *rest = as_states(self.n_dof, *arrays, names=names)
+        return shape, self.robot.q_from_angles(q), rest
+
+    def _each(self, fn, *arrays) -> np.ndarray:
+        """Apply ``fn(*row)`` to every row of the ``(B, k)`` arrays; stack the results."""
+        return np.array([fn(*row) for row in zip(*arrays)])
+
+    def _pool_for(self):
+        if self._pool is None:
+            self._pool = self._pin.ModelPool(self.model, max(self.threads, 1))
+        return self._pool
+
+    def _rnea(self, Q, V, A) -> np.ndarray:
+        if len(Q) == 1:
+            return self._pin.rnea(self.model, self.data, Q[0], V[0], A[0]).copy()[None]
+        tau = np.empty((self.n_dof, len(Q)), order="F")
+        self._pin.rneaInParallel(self.threads, self._pool_for(), np.asfortranarray(Q.T),
+                                 np.asfortranarray(V.T), np.asfortranarray(A.T), tau)
+        return tau.T
+
+    # ------------------------------------------------------------------ the protocol
+    def mass_matrix(self, q):
+        """M(q) by CRBA [kg·m²], shape (..., n, n), both triangles filled."""
+        shape, Q, _ = self._states(q)
+        pin, model, data = self._pin, self.model, self.data
+
+        def crba(x):
+            M = pin.crba(model, data, x)
+            return np.triu(M) + np.triu(M, 1).T
+
+        return restore(shape, self._each(crba, Q))
+
+    def coriolis_matrix(self, q, dq):
+        """C(q, dq) by ``computeCoriolisMatrix`` [kg·m²/s], shape (..., n, n); Ṁ − 2C is skew."""
+        shape, Q, (V,) = self._states(q, dq)
+        pin, model, data = self._pin, self.model, self.data
+        return restore(shape, self._each(
+            lambda x, v: pin.computeCoriolisMatrix(model, data, x, v).copy(), Q, V))
+
+    def gravity_vector(self, q):
+        """g(q) = RNEA(q, 0, 0) [N·m], shape (..., n)."""
+        shape, Q, _ = self._states(q)
+        zero = np.zeros((len(Q), self.n_dof))
+        return restore(shape, self._rnea(Q, zero, zero))
+
+    def inverse_dynamics(self, q, dq, ddq):
+        """τ = RNEA(q, dq, ddq) [N·m], shape (..., n)."""
+        shape, Q, (V, A) = self._states(q, dq, ddq)
+        return restore(shape, self._rnea(Q, V, A))
+
+    def bias_forces(self, q, dq):
+        """C(q, dq)·dq + g(q) = RNEA(q, dq, 0) [N·m], shape (..., n)."""
+        shape, Q, (V,) = self._states(q, dq)
+        return restore(shape, self._rnea(Q, V, np.zeros_like(V)))
+
+    def forward_dynamics(self, q, dq, tau):
+        """ddq = ABA(q, dq, τ) [rad/s²], shape (..., n)."""
+        shape, Q, (V, T) = self._states(q, dq, tau, names=("q", "dq", "tau"))
+        if len(Q) == 1:
+            return restore(shape, self._pin.aba(self.model, self.data, Q[0], V[0],
+                                                T[0]).copy()[None])
+        ddq = np.empty((self.n_dof, len(Q)), order="F")
+        self._pin.abaInParallel(self.threads, self._pool_for(), np.asfortranarray(Q.T),
+                                np.asfortranarray(V.T), np.asfortranarray(T.T), ddq)
+        return restore(shape, ddq.T)
+
+    def kinetic_energy(self, q, dq):
+        """½ dqᵀ M dq [J], shape (...)."""
+        shape, Q, (V,) = self._states(q, dq)
+        pin, model, data = self._pin, self.model, self.data
+        return restore(shape, self._each(
+            lambda x, v: pin.computeKineticEnergy(model, data, x, v), Q, V))
+
+    def potential_energy(self, q):
+        """Σ mᵢ g zᵢ [J] (zero at z = 0 of the base frame), shape (...)."""
+        shape, Q, _ = self._states(q)
+        pin, model, data = self._pin, self.model, self.data
+        return restore(shape, self._each(lambda x: pin.computePotentialEnergy(model, data, x), Q))

@@ -1,0 +1,172 @@
+"""Loading a URDF into Pinocchio: :func:`load` and :class:`Robot`.
+
+A :class:`Robot` holds the Pinocchio model, its visual and collision geometry, the joint names and
+the conversion between joint angles (nv numbers, what urdfdyn's public API takes) and Pinocchio's
+configuration vector (nq numbers: a continuous joint is stored as (cos θ, sin θ)).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import InvalidInput, InvalidUrdf
+from .urdf_io import UrdfText, read_urdf
+
+__all__ = ["Robot", "load", "from_text"]
+
+
+@dataclass(eq=False)
+class Robot:
+    """A robot loaded into Pinocchio.
+
+    Attributes:
+        name: robot name from the URDF.
+        model: ``pinocchio.Model``.
+        visual_model: ``pinocchio.GeometryModel`` of the ``<visual>`` elements.
+        collision_model: ``pinocchio.GeometryModel`` of the ``<collision>`` elements.
+        urdf: the screened URDF (text, parsed tree, path).
+        source: what was loaded (a path, or a name for example-robot-data robots).
+        joint_names: names of the movable joints, in Pinocchio order (one per joint, not per dof).
+        nq, nv: sizes of Pinocchio's configuration and velocity vectors.
+    """
+
+    name: str
+    model: object
+    visual_model: object
+    collision_model: object
+    urdf: UrdfText
+    source: str
+    joint_names: tuple[str, ...] = field(init=False)
+    nq: int = field(init=False)
+    nv: int = field(init=False)
+
+    def __post_init__(self):
+        import pinocchio as pin
+
+        model = self.model
+        self.joint_names = tuple(model.names[1:])
+        self.nq, self.nv = model.nq, model.nv
+        copy_q, copy_v, cs_q, cs_v, other = [], [], [], [], []
+        for joint in model.joints[1:]:
+            if joint.nq == joint.nv:
+                if joint.nq == 1:
+                    copy_q.append(joint.idx_q)
+                    copy_v.append(joint.idx_v)
+                else:
+                    other.append(joint)
+            elif joint.nq == 2 and joint.nv == 1:
+                cs_q.append(joint.idx_q)
+                cs_v.append(joint.idx_v)
+            else:
+                other.append(joint)
+        self._copy = (np.array(copy_q, int), np.array(copy_v, int))
+        self._cs = (np.array(cs_q, int), np.array(cs_v, int))
+        self._general = bool(other)  # free-flyer, spherical, planar... go through pin.integrate
+        self._neutral = pin.neutral(model)
+
+    @property
+    def sha256(self) -> str:
+        """SHA-256 of the URDF text (for trajectory metadata)."""
+        return hashlib.sha256(self.urdf.text.encode("utf-8")).hexdigest()
+
+    @property
+    def is_fixed_base(self) -> bool:
+        """True when every joint has one configuration coordinate per velocity or is (cos, sin)."""
+        return not self._general
+
+    def q_from_angles(self, angles) -> np.ndarray:
+        """Joint angles (nv numbers) -> Pinocchio configuration (nq numbers).
+
+        Args:
+            angles: [rad or m], shape (..., nv).
+
+        Returns:
+            Pinocchio ``q``, shape (..., nq). Continuous joints become (cos θ, sin θ); other joint
+            kinds (e.g. a free flyer) are mapped by ``pinocchio.integrate`` from the neutral pose.
+        """
+        angles = np.asarray(angles, dtype=float)
+        if angles.shape[-1:] != (self.nv,):
+            raise InvalidInput(f"joint angles must have shape (..., {self.nv}) for {self.name}, "
+                               f"got {angles.shape}")
+        if self._general:
+            import pinocchio as pin
+            flat = angles.reshape(-1, self.nv)
+            out = np.array([pin.integrate(self.model, self._neutral, a) for a in flat])
+            return out.reshape(angles.shape[:-1] + (self.nq,))
+        q = np.empty(angles.shape[:-1] + (self.nq,))
+        iq, iv = self._copy
+        q[..., iq] = angles[..., iv]
+        iq, iv = self._cs
+        theta = angles[..., iv]
+        q[..., iq] = np.cos(theta)
+        q[..., iq + 1] = np.sin(theta)
+        return q
+
+    def angles_from_q(self, q) -> np.ndarray:
+        """Pinocchio configuration (nq) -> joint angles (nv); continuous angles in (−π, π]."""
+        q = np.asarray(q, dtype=float)
+        if q.shape[-1:] != (self.nq,):
+            raise InvalidInput(f"Pinocchio q must have shape (..., {self.nq}), got {q.shape}")
+        if self._general:
+            import pinocchio as pin
+            flat = q.reshape(-1, self.nq)
+            out = np.array([pin.difference(self.model, self._neutral, x) for x in flat])
+            return out.reshape(q.shape[:-1] + (self.nv,))
+        angles = np.empty(q.shape[:-1] + (self.nv,))
+        iq, iv = self._copy
+        angles[..., iv] = q[..., iq]
+        iq, iv = self._cs
+        angles[..., iv] = np.arctan2(q[..., iq + 1], q[..., iq])
+        return angles
+
+    def __repr__(self) -> str:
+        return f"Robot({self.name!r}, nq={self.nq}, nv={self.nv}, source={self.source!r})"
+
+
+def _build(urdf: UrdfText, source: str, package_dirs) -> Robot:
+    import pinocchio as pin
+
+    try:
+        model = pin.buildModelFromXML(urdf.text)
+    except Exception as exc:  # Pinocchio raises ValueError/RuntimeError with urdfdom's message
+        raise InvalidUrdf(f"Pinocchio cannot build a model: {exc}", path=urdf.path) from None
+    dirs = list(package_dirs or [])
+    if urdf.path is not None:
+        dirs.append(os.path.dirname(os.path.abspath(urdf.path)))
+    geometry = []
+    for kind in (pin.GeometryType.VISUAL, pin.GeometryType.COLLISION):
+        try:
+            geometry.append(pin.buildGeomFromUrdfString(model, urdf.text, kind,
+                                                        package_dirs=dirs))
+        except Exception as exc:
+            raise InvalidUrdf(f"cannot load {kind.name.lower()} geometry: {exc}",
+                              path=urdf.path) from None
+    return Robot(name=model.name, model=model, visual_model=geometry[0],
+                 collision_model=geometry[1], urdf=urdf, source=source)
+
+
+def from_text(text: str | bytes, *, package_dirs=None) -> Robot:
+    """Load a robot from URDF text (screened like a file; meshes found through ``package_dirs``).
+
+    Raises:
+        InvalidUrdf: unsafe or malformed text, or a model Pinocchio rejects.
+    """
+    from .urdf_io import parse_urdf_text
+    return _build(parse_urdf_text(text), "<string>", package_dirs)
+
+
+def load(source: str | os.PathLike, *, package_dirs=None) -> Robot:
+    """Load a robot: a URDF file path.
+
+    Args:
+        source: path of a URDF file.
+        package_dirs: extra folders searched for ``package://`` meshes.
+
+    Raises:
+        InvalidUrdf: missing, unsafe or malformed file (with its line), or a model Pinocchio rejects.
+    """
+    return _build(read_urdf(source), os.fspath(source), package_dirs)

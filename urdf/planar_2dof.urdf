@@ -1,0 +1,109 @@
+<?xml version='1.0' encoding='utf-8'?>
+<!-- planar arm emitted by urdfdyn: x-z plane, joint axes (0,-1,0), gravity -z (9.81 m/s^2 is not stored in URDF) -->
+<robot name="planar_2dof">
+  <link name="base_link">
+    <visual name="base_visual">
+      <geometry>
+        <box size="0.066 0.066 0.066"/>
+      </geometry>
+      <origin xyz="0.0 0.0 -0.033" rpy="0.0 -0.0 0.0"/>
+      <material name="base_grey">
+        <color rgba="0.35 0.35 0.38 1.0"/>
+      </material>
+    </visual>
+  </link>
+  <link name="link1">
+    <inertial>
+      <origin xyz="0.3 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+      <mass value="1.0"/>
+      <inertia ixx="0.003" ixy="0.0" ixz="0.0" iyy="0.03" iyz="0.0" izz="0.03"/>
+    </inertial>
+    <visual name="link1_body">
+      <geometry>
+        <box size="0.6 0.048 0.06"/>
+      </geometry>
+      <origin xyz="0.3 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+      <material name="link1_colour">
+        <color rgba="0.9 0.35 0.2 1.0"/>
+      </material>
+    </visual>
+    <visual name="joint1_ball">
+      <geometry>
+        <sphere radius="0.0375"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+      <material name="joint_grey">
+        <color rgba="0.15 0.15 0.18 1.0"/>
+      </material>
+    </visual>
+    <collision name="link1_collision">
+      <geometry>
+        <box size="0.6 0.048 0.06"/>
+      </geometry>
+      <origin xyz="0.3 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+  </link>
+  <link name="link2">
+    <inertial>
+      <origin xyz="0.25 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+      <mass value="0.8"/>
+      <inertia ixx="0.002" ixy="0.0" ixz="0.0" iyy="0.02" iyz="0.0" izz="0.02"/>
+    </inertial>
+    <visual name="link2_body">
+      <geometry>
+        <box size="0.5 0.048 0.06"/>
+      </geometry>
+      <origin xyz="0.25 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+      <material name="link2_colour">
+        <color rgba="0.2 0.55 0.9 1.0"/>
+      </material>
+    </visual>
+    <visual name="joint2_ball">
+      <geometry>
+        <sphere radius="0.0375"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+      <material name="joint_grey">
+        <color rgba="0.15 0.15 0.18 1.0"/>
+      </material>
+    </visual>
+    <collision name="link2_collision">
+      <geometry>
+        <box size="0.5 0.048 0.06"/>
+      </geometry>
+      <origin xyz="0.25 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+  </link>
+  <link name="tip"/>
+  <joint name="joint1" type="continuous">
+    <parent link="base_link"/>
+    <child link="link1"/>
+    <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    <axis xyz="0.0 -1.0 0.0"/>
+    <limit effort="20.0" velocity="10.0"/>
+  </joint>
+  <joint name="joint2" type="continuous">
+    <parent link="link1"/>
+    <child link="link2"/>
+    <origin xyz="0.6 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    <axis xyz="0.0 -1.0 0.0"/>
+    <limit effort="10.0" velocity="10.0"/>
+  </joint>
+  <joint name="tip_joint" type="fixed">
+    <parent link="link2"/>
+    <child link="tip"/>
+    <origin xyz="0.5 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+  </joint>
+  <material name="base_grey">
+    <color rgba="0.35 0.35 0.38 1.0"/>
+  </material>
+  <material name="joint_grey">
+    <color rgba="0.15 0.15 0.18 1.0"/>
+  </material>
+  <material name="link1_colour">
+    <color rgba="0.9 0.35 0.2 1.0"/>
+  </material>
+  <material name="link2_colour">
+    <color rgba="0.2 0.55 0.9 1.0"/>
+  </material>
+</robot>
