@@ -87,9 +87,9 @@ def test_finite_difference_identities(Engine, arm, seed):
         < FD_TOL
     grad = np.stack([(eng.potential_energy(q + h * e) - eng.potential_energy(q - h * e)) / (2 * h)
                      for e in np.eye(n)], axis=-1)
-    if arm.gravity > 0:
-        assert rel_err(eng.gravity_vector(q), grad) < FD_TOL
     tau = eng.inverse_dynamics(q, dq, ddq)
+    if arm.gravity > 0:  # g is part of tau; it is tiny when every COM sits on its joint
+        assert rel_err(eng.gravity_vector(q), grad, np.max(np.abs(tau))) < FD_TOL
 
     def energy(s):
         qs, dqs = q + s * dq + 0.5 * s * s * ddq, dq + s * ddq
