@@ -14,7 +14,7 @@ import urdfdyn as ud
 from conftest import EXACT, FD_TOL, arms, reference_for, rel_err, states
 
 ENGINES = [ud.LagrangianDynamics, ud.NewtonEulerDynamics]
-PROPERTY = settings(max_examples=40, deadline=None,
+PROPERTY = settings(max_examples=100, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow])
 
 
@@ -35,8 +35,10 @@ def test_engine_matches_pinocchio(Engine, arm, seed):
     assert rel_err(cdq(eng.coriolis_matrix(q, dq), dq), cdq(ref.coriolis_matrix(q, dq), dq),
                    size) < EXACT
     if arm.gravity > 0:
-        assert rel_err(eng.gravity_vector(q), ref.gravity_vector(q)) < EXACT
-        assert rel_err(eng.potential_energy(q), ref.potential_energy(q)) < EXACT
+        assert rel_err(eng.gravity_vector(q), ref.gravity_vector(q), size) < EXACT
+        # PE vanishes when every COM sits on the base-height line: floor at the energy's size
+        energy = np.max(np.abs(ref.kinetic_energy(q, dq)))
+        assert rel_err(eng.potential_energy(q), ref.potential_energy(q), energy) < EXACT
     else:
         assert np.max(np.abs(eng.gravity_vector(q))) == 0.0
     assert rel_err(eng.inverse_dynamics(q, dq, ddq), tau) < EXACT
