@@ -154,3 +154,15 @@ def test_console_script_runs():
     result = subprocess.run([sys.executable, "-m", "urdfdyn", "--version"], capture_output=True,
                             text=True, cwd=ROOT)
     assert result.returncode == 0 and result.stdout.startswith("urdfdyn ")
+
+
+def test_readme_example_engine(capsys):
+    """examples/mycode.py: the textbook derivation passes; its typo is found and hinted at."""
+    example = str(ROOT / "examples" / "mycode.py")
+    code, out, _ = run(capsys, "check", URDF2, "--engine", example + ":MyDynamics")
+    assert code == 0, out
+    code, out, _ = run(capsys, "check", URDF2, "--engine", example + ":MyDynamicsWithATypo",
+                       "--samples", "100")
+    assert code == 1
+    assert "the error vanishes whenever joint1 = 0" in out
+    assert "inertial part M(q)·ddq = tau(q, 0, ddq) − tau(q, 0, 0): agrees" in out

@@ -292,6 +292,9 @@ def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | Non
         offsets=True)
     _matrix_diagnosis(rows, found, ref, tol, names)
     _probe_parts(rows, eng, reference, q, dq, ddq, zero, tol, names, found)
+    for quantity, method, ref_method in (("g", "gravity_vector", reference.gravity_vector),
+                                         ("M", "mass_matrix", reference.mass_matrix)):
+        _angle_hints(rows, quantity, getattr(eng, method, None), ref_method, q, tol, names)
     _structure_rows(rows, eng, found, reference.mass_matrix, q, dq, ddq, tol, states)
     return CrosscheckReport(engine=_name_of(engine), reference=_name_of(reference), n_dof=n,
                             samples=int(samples), seed=seed if given_rng is None else None,
@@ -314,6 +317,29 @@ def _matrix_diagnosis(rows, found, ref, tol, names):
                 lines.append(f"M[{names[j]}, {names[k]}]: {found_jk[0]}")
     row.diagnosis = lines[:12] + ([f"... and {len(lines) - 12} more entries"]
                                   if len(lines) > 12 else [])
+
+
+def _angle_hints(rows, quantity, engine_fn, ref_fn, q, tol, names):
+    """For a failed q-only row: does the error vanish whenever one joint angle is zero?
+
+    That is the signature of an angle entering wrongly, e.g. ``cos(q2)`` written for
+    ``cos(q1 + q2)`` vanishes in error when q1 = 0.
+    """
+    row = next((r for r in rows if r.quantity == quantity and not r.passed), None)
+    if row is None or engine_fn is None or math.isnan(row.max_abs):
+        return
+    for j in range(q.shape[1]):
+        qj = q.copy()
+        qj[:, j] = 0.0
+        value, error = _safe(engine_fn, qj)
+        if error:
+            return
+        reference = ref_fn(qj)
+        scale = max(float(np.max(np.abs(reference))), 1e-300)
+        if np.max(np.abs(value - reference)) <= tol[quantity] * scale:
+            row.diagnosis.append(f"the error vanishes whenever {names[j]} = 0: check how "
+                                 f"{names[j]}'s angle enters (e.g. cos(q2) written where "
+                                 "cos(q1 + q2), an absolute link angle, belongs)")
 
 
 def _probe_parts(rows, eng, reference, q, dq, ddq, zero, tol, names, found):
