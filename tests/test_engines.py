@@ -42,7 +42,11 @@ def test_engine_matches_pinocchio(Engine, arm, seed):
     else:
         assert np.max(np.abs(eng.gravity_vector(q))) == 0.0
     assert rel_err(eng.inverse_dynamics(q, dq, ddq), tau) < EXACT
-    assert rel_err(eng.forward_dynamics(q, dq, tau), ref.forward_dynamics(q, dq, tau)) < EXACT
+    # Solving M ddq = b loses up to κ(M)·(a few eps) in any algorithm (Pinocchio's ABA too), so
+    # ddq is held to 1e-10 while κ(M) <= 1e4 and to 1e-14·κ(M) for worse-conditioned arms.
+    kappa = float(np.max(np.linalg.cond(ref.mass_matrix(q))))
+    assert rel_err(eng.forward_dynamics(q, dq, tau), ref.forward_dynamics(q, dq, tau)) \
+        < max(EXACT, 1e-14 * kappa)
     assert rel_err(eng.kinetic_energy(q, dq), ref.kinetic_energy(q, dq)) < EXACT
 
 
@@ -59,7 +63,8 @@ def test_structural_identities(Engine, arm, seed):
     M = eng.mass_matrix(q)
     g = eng.gravity_vector(q)
     tau = eng.inverse_dynamics(q, dq, ddq)
-    assert rel_err(eng.forward_dynamics(q, dq, tau), ddq) < EXACT * 100  # cond(M) <~ 1e3 here
+    kappa = float(np.max(np.linalg.cond(M)))  # see test_engine_matches_pinocchio
+    assert rel_err(eng.forward_dynamics(q, dq, tau), ddq) < max(EXACT, 1e-14 * kappa)
     for i in range(n):
         e = np.zeros((len(q), n))
         e[:, i] = 1.0

@@ -31,7 +31,9 @@ DEFAULT_TOLERANCES = {
 """Relative tolerances. Exact engines agree to ~1e-15; 1e-9 leaves room for rounding in long
 arms and catches any modelling error. ``ddq`` and ``FD(ID)`` go through a solve with M, whose
 condition number amplifies rounding, hence 1e-8. The skew row differentiates M by central finite
-differences (step 1e-5 along dq: truncation ~1e-10, rounding ~1e-11), hence 1e-6."""
+differences (step 1e-5 along dq: truncation ~1e-10, rounding ~1e-11), hence 1e-6.
+``ddq`` and ``FD(ID)`` are raised to 1e-14·κ(M) (largest condition number of the reference M over
+the states) when that is larger."""
 
 _FD_STEP = 1e-5
 _ALIASES = {
@@ -263,6 +265,11 @@ def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | Non
     size_tau = float(np.max(np.abs(ref["tau"])))
     size_energy = float(max(np.max(np.abs(ref["KE"])), np.max(np.abs(ref["PE"]))))
     floors = {"C·dq": size_tau, "g": size_tau, "KE": size_energy, "PE": size_energy}
+    # A solve with M loses up to κ(M)·(a few eps) in any algorithm, the reference's too: the
+    # accelerations' tolerance is at least 1e-14·κ(M) (so ill-conditioned robots do not fail).
+    kappa = float(np.max(np.linalg.cond(ref["M"])))
+    for key in ("ddq", "FD(ID)"):
+        tol[key] = max(tol[key], 1e-14 * kappa)
 
     def add(quantity, detail, unit, method, compute, *, offsets=False):
         if not eng.has(method):
