@@ -9,12 +9,20 @@ Tolerances used across the tests (relative to the largest magnitude of the quant
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
-from hypothesis import strategies as st
+from hypothesis import settings, strategies as st
 
 import urdfdyn as ud
 from urdfdyn.robot import from_text
+
+# CI and plain runs are reproducible (derandomized); HYPOTHESIS_PROFILE=explore searches anew
+# with many more examples.
+settings.register_profile("default", derandomize=True, max_examples=100, deadline=None)
+settings.register_profile("explore", max_examples=1000, derandomize=False, deadline=None)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))
 
 EXACT = 1e-10
 FD_TOL = 1e-7

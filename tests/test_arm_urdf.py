@@ -16,7 +16,7 @@ def _fields(link):
     return np.array([link.mass, link.length, link.inertia, link.com_ratio])
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=40)
 @given(arm=arms())
 def test_round_trip_within_1e_12(arm, tmp_path_factory):
     path = arm.write_urdf(tmp_path_factory.mktemp("rt") / "arm.urdf")

@@ -14,8 +14,7 @@ import urdfdyn as ud
 from conftest import EXACT, FD_TOL, arms, reference_for, rel_err, states
 
 ENGINES = [ud.LagrangianDynamics, ud.NewtonEulerDynamics]
-PROPERTY = settings(max_examples=100, deadline=None,
-                    suppress_health_check=[HealthCheck.too_slow])
+PROPERTY = settings(suppress_health_check=[HealthCheck.too_slow])  # examples: conftest profile
 
 
 def cdq(C, dq):
@@ -68,7 +67,9 @@ def test_structural_identities(Engine, arm, seed):
     for i in range(n):
         e = np.zeros((len(q), n))
         e[:, i] = 1.0
-        assert rel_err(eng.inverse_dynamics(q, 0 * dq, e) - g, M[:, :, i]) < EXACT
+        # a difference of two |g|-sized numbers: its rounding scales with |g|
+        assert rel_err(eng.inverse_dynamics(q, 0 * dq, e) - g, M[:, :, i], np.max(np.abs(g))) \
+            < EXACT
     assert rel_err(eng.inverse_dynamics(q, dq, 0 * ddq), cdq(eng.coriolis_matrix(q, dq), dq)
                    + g, np.max(np.abs(tau))) < EXACT
     assert rel_err(eng.kinetic_energy(q, dq), 0.5 * np.einsum("bi,bij,bj->b", dq, M, dq)) \
