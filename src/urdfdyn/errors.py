@@ -14,6 +14,8 @@ __all__ = [
     "UnsupportedJoint",
     "InvalidInput",
     "EngineError",
+    "InvalidTrajectory",
+    "SimulationDiverged",
 ]
 
 
@@ -72,3 +74,32 @@ class InvalidInput(UrdfDynError, ValueError):
 
 class EngineError(UrdfDynError):
     """A user engine cannot be imported, built or called."""
+
+
+class InvalidTrajectory(InvalidInput):
+    """A trajectory file cannot be loaded: corrupt, truncated, or not a urdfdyn trajectory.
+
+    Attributes:
+        path: the file.
+    """
+
+    def __init__(self, message: str, *, path: str | None = None):
+        super().__init__(f"{path}: {message}" if path is not None else message)
+        self.path = path
+
+
+class SimulationDiverged(UrdfDynError, RuntimeError):
+    """A simulation produced a non-finite or exploding state (or an implicit solve failed).
+
+    Attributes:
+        step: index of the first bad step (0-based; the state after ``step`` steps).
+        time: simulated time of that state [s].
+        trajectory: the :class:`~urdfdyn.trajectory.Trajectory` recorded up to the last good
+            sample, or ``None``.
+    """
+
+    def __init__(self, message: str, *, step: int, time: float, trajectory=None):
+        super().__init__(message)
+        self.step = step
+        self.time = time
+        self.trajectory = trajectory
