@@ -12,8 +12,8 @@ from __future__ import annotations
 import importlib
 
 from ._version import __version__
-from .errors import (EngineError, InvalidInput, InvalidModel, InvalidUrdf, UnsupportedJoint,
-                     UrdfDynError)
+from .errors import (EngineError, InvalidInput, InvalidModel, InvalidTrajectory, InvalidUrdf,
+                     SimulationDiverged, UnsupportedJoint, UrdfDynError)
 
 _LAZY = {
     "Link": "arm", "PlanarArm": "arm", "PRESETS": "arm",
@@ -25,10 +25,16 @@ _LAZY = {
     "crosscheck": "crosscheck", "DEFAULT_TOLERANCES": "crosscheck",
     "CrosscheckReport": "report", "Row": "report",
     "read_urdf": "urdf_io",
+    "simulate": "simulator", "Trajectory": "trajectory",
+    "Integrator": "integrators", "INTEGRATORS": "integrators",
+    "zero_torque": "controllers", "gravity_compensation": "controllers",
+    "pd_gravity": "controllers", "computed_torque": "controllers", "min_jerk": "controllers",
+    "energy_audit": "energy", "torque_audit": "energy",
+    "compare_controllers": "compare", "run_demo": "demo",
 }
 
 __all__ = ["__version__", "UrdfDynError", "InvalidModel", "InvalidUrdf", "UnsupportedJoint",
-           "InvalidInput", "EngineError", *_LAZY]
+           "InvalidInput", "EngineError", "InvalidTrajectory", "SimulationDiverged", *_LAZY]
 
 
 def __getattr__(name: str):

@@ -24,7 +24,7 @@ iterations; failure raises :class:`~urdfdyn.errors.SimulationDiverged`.
 
 A *plant* is what the integrators call: ``plant.ddq(q, dq) -> (n,)`` (forward dynamics with the
 held torque and passive joint torques), and for the implicit scheme ``plant.mass(q) -> (n, n)``
-and ``plant.momentum_rate(q, dq) -> (n,)`` (dp/dt). :mod:`urdfdyn.simulate` builds it.
+and ``plant.momentum_rate(q, dq) -> (n,)`` (dp/dt). :mod:`urdfdyn.simulator` builds it.
 """
 
 from __future__ import annotations

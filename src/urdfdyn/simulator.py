@@ -1,5 +1,8 @@
 """The simulator: :func:`simulate` runs any Dynamics engine forward in time with a controller.
 
+(The module is ``simulator``, not ``simulate``, so that ``urdfdyn.simulate`` stays the function:
+importing a submodule named like a package attribute would replace that attribute.)
+
 Timing: ``steps = round(duration / dt)`` fixed steps. The controller is sampled once per step at
 the step's start state and its torque is held over the step (a digital controller running at
 1/dt); joint damping and friction are physical and evaluated at every integrator stage.
@@ -115,7 +118,7 @@ def _metadata(engine, integrator, dt, controller, steps, record_every, limits_de
 def simulate(dynamics, q0, dq0=None, duration: float = 1.0, dt: float = 1e-3, controller=None,
              integrator=DEFAULT_INTEGRATOR, record_every: int = 1, torque_limits="urdf",
              damping=None, *, t0: float = 0.0, max_state: float = 1e6,
-             progress=None) -> Trajectory:
+             progress=None, metadata: dict | None = None) -> Trajectory:
     """Simulate ``dynamics`` from ``(q0, dq0)`` for ``duration`` seconds.
 
     Args:
@@ -135,7 +138,8 @@ def simulate(dynamics, q0, dq0=None, duration: float = 1.0, dt: float = 1e-3, co
             ``{"damping": ..., "friction": ...}``. Friction is Coulomb with a regularised sign,
             ``−f·tanh(dq / 1e-3 rad/s)``.
         t0: initial time [s]. max_state: |q| or |dq| above this counts as exploding.
-        progress: optional callable ``(steps_done, steps_total)``, called every few hundred steps.
+        progress: optional callable ``(steps_done, steps_total)``, called every 1024 steps.
+        metadata: extra entries merged into the trajectory's metadata.
 
     Returns:
         The :class:`~urdfdyn.trajectory.Trajectory`.
@@ -180,6 +184,7 @@ def simulate(dynamics, q0, dq0=None, duration: float = 1.0, dt: float = 1e-3, co
     meta = _metadata(dynamics, integ, dt, controller, steps, record_every, limits_desc,
                      "none" if damp is None else {"damping": damp.tolist(), "friction":
                                                   None if fric is None else fric.tolist()})
+    meta.update(metadata or {})
 
     N = steps // record_every + 1 + (1 if steps % record_every else 0)
     T = t0 + dt * np.minimum(np.arange(N) * record_every, steps)

@@ -1,0 +1,23 @@
+"""``urdfdyn demo``: the main job on the built-in arm (the article's 2-DOF arm)."""
+
+from __future__ import annotations
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "demo", help="the main job on the built-in arm: cross-check, simulate, audit, plot",
+        description="Emit the article's 2-DOF arm as URDF, load it into Pinocchio, cross-check "
+                    "the Lagrangian and Newton-Euler engines, audit the article's energy example, "
+                    "compare four controllers, and write plots and trajectories. Exit 0 when the "
+                    "cross-checks pass, 1 otherwise.")
+    p.add_argument("--out", default="urdfdyn-demo", metavar="DIR",
+                   help="output folder (default ./urdfdyn-demo/)")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    from ..demo import run_demo
+
+    report = run_demo(args.out)
+    print(report.to_text())
+    return 0 if report.passed else 1

@@ -1,0 +1,157 @@
+"""The main job, library side: :func:`run_demo` on the article's 2-DOF arm; returns a report.
+
+Steps: emit the arm's URDF, load it into Pinocchio, cross-check the Lagrangian and Newton–Euler
+engines against it, audit the article's energy example (zero torque from q0 = (0.5, 0.8) rad,
+dt = 1 ms, 5 s) with semi-implicit Euler and RK4, run the article's three controllers (gravity only,
+PD + gravity, zero torque) plus computed torque from rest at q = 0, audit energy and torque
+limits, and write plots (PNG) and trajectories (``.npz``) to the output folder.
+
+Playback: :func:`write_playback` is the hook the viewer plugs into (see its docstring).
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["run_demo", "DemoReport", "write_playback", "DEFAULT_OUT", "ARTICLE_Q0", "TARGET"]
+
+DEFAULT_OUT = "urdfdyn-demo"
+ARTICLE_Q0 = (0.5, 0.8)
+"""The article's energy-check start [rad]."""
+TARGET = (1.0, 0.5)
+"""The article's PD target [rad]."""
+
+
+def write_playback(robot, trajectories: dict, out_dir: str) -> str | None:
+    """Hook for the playback issue: write ``out_dir/playback.html`` and return its path.
+
+    Args:
+        robot: the :class:`~urdfdyn.robot.Robot` simulated (visual geometry in
+            ``robot.visual_model``).
+        trajectories: ``{name: Trajectory}`` of the demo's runs.
+        out_dir: the demo's output folder.
+
+    Returns:
+        The path written, or ``None`` when no viewer is available. Until the viewer lands this
+        looks for ``urdfdyn.viewer.write_playback_html(robot, trajectories, path)`` and returns
+        ``None`` if it is missing; the viewer engineer may replace this body.
+    """
+    try:
+        from . import viewer  # noqa: F401  (lands with the playback issue)
+    except ImportError:
+        return None
+    writer = getattr(viewer, "write_playback_html", None)
+    if writer is None:
+        return None
+    path = os.path.join(out_dir, "playback.html")
+    writer(robot, trajectories, path)
+    return path
+
+
+@dataclass
+class DemoReport:
+    """What the demo did and found. :meth:`to_text` is the summary the CLI prints."""
+
+    out_dir: str
+    urdf_path: str
+    crosschecks: dict
+    article_energy: dict
+    comparison: object
+    torque_audits: dict
+    files: list = field(default_factory=list)
+    playback: str | None = None
+    seconds: float = 0.0
+
+    @property
+    def passed(self) -> bool:
+        """True when both hand engines agree with Pinocchio."""
+        return all(r.passed for r in self.crosschecks.values())
+
+    def to_text(self) -> str:
+        lines = [f"urdfdyn demo: the article's 2-DOF arm -> {self.urdf_path}", ""]
+        samples = next(iter(self.crosschecks.values())).samples
+        lines.append(f"cross-check against Pinocchio (CRBA/RNEA/ABA), {samples} random states:")
+        for name, rep in self.crosschecks.items():
+            worst = max((r.max_rel for r in rep.rows if r.kind == "reference"
+                         and r.max_rel is not None and np.isfinite(r.max_rel)),
+                        default=float("nan"))
+            lines.append(f"  {name:<13} {'PASS' if rep.passed else 'FAIL'}  "
+                         f"(worst relative error {worst:.1e})")
+        lines += ["", "article energy check (zero torque, q0 = (0.5, 0.8) rad, dt = 1 ms, 5 s):"]
+        for name, audit in self.article_energy.items():
+            lines.append(f"  {name:<20} max |E - E0| = {audit.max_drift:.3e} J = "
+                         f"{audit.max_drift_rel:.2e} of E_scale {audit.scale:.3g} J")
+        se = self.article_energy.get("semi_implicit_euler")
+        if se is not None:
+            verdict = "holds" if se.max_drift_rel < 0.01 else "does NOT hold"
+            lines.append(f"  the article's 'energy conserved within 1%' {verdict} for its "
+                         f"semi-implicit Euler ({100 * se.max_drift_rel:.2f}% of E_scale)")
+        lines += ["", f"controllers from rest at q = 0, 3 s, RK4, dt = 1 ms, target "
+                      f"{TARGET} rad, torque limits from the URDF:",
+                  self.comparison.to_text(), ""]
+        asked = [n for n, a in self.torque_audits.items() if not a.within_limits]
+        lines.append("do torques stay within motor limits? " +
+                     ("yes, for every controller" if not asked else
+                      "no: " + ", ".join(asked) + " asked for more (clipped, counted above)"))
+        lines.append(f"playback: {self.playback or 'not written (viewer not available yet)'}")
+        lines.append(f"wrote {len(self.files)} files to {self.out_dir}/ in {self.seconds:.1f} s")
+        return "\n".join(lines)
+
+
+def run_demo(out_dir: str | os.PathLike = DEFAULT_OUT, *, samples: int = 1000,
+             seed: int = 0) -> DemoReport:
+    """Run the main job (see the module docstring) and write its files to ``out_dir``."""
+    from .arm import PlanarArm
+    from .compare import compare_controllers
+    from .controllers import computed_torque, gravity_compensation, min_jerk, pd_gravity
+    from .controllers import zero_torque
+    from .crosscheck import crosscheck
+    from .engines import LagrangianDynamics, NewtonEulerDynamics, PinocchioDynamics
+    from .plots import plot_comparison, plot_energy, plot_trajectory
+    from .simulator import simulate
+
+    start = time.perf_counter()
+    out_dir = os.fspath(out_dir)
+    os.makedirs(out_dir, exist_ok=True)
+    files = []
+    arm = PlanarArm.preset("planar_2dof")
+    urdf_path = arm.write_urdf(os.path.join(out_dir, "planar_2dof.urdf"))
+    files.append(urdf_path)
+    ref = PinocchioDynamics.from_urdf(urdf_path, gravity=arm.gravity)
+    checks = {eng.name: crosscheck(eng, ref, samples=samples, seed=seed)
+              for eng in (LagrangianDynamics(arm), NewtonEulerDynamics(arm))}
+
+    article = {}
+    for integ in ("semi_implicit_euler", "rk4"):
+        traj = simulate(ref, ARTICLE_Q0, (0.0, 0.0), 5.0, 1e-3, integrator=integ)
+        article[integ] = traj.energy_audit()
+        files.append(plot_energy(traj, os.path.join(out_dir, f"energy_article_{integ}.png")))
+        files.append(traj.save(os.path.join(out_dir, f"article_{integ}.npz")))
+
+    q0 = np.zeros(2)
+    reference = min_jerk(q0, TARGET, 1.5)
+    controllers = {
+        "gravity_only": gravity_compensation(ref),
+        "pd_gravity": pd_gravity(ref, TARGET, kp=50.0, kd=10.0),
+        "zero_torque": zero_torque(ref),
+        "computed_torque": computed_torque(ref, reference, reference.velocity,
+                                           reference.acceleration, kp=100.0, kd=20.0),
+    }
+    comparison = compare_controllers(ref, q0, q0, controllers, duration=3.0, dt=1e-3,
+                                     target=TARGET, integrator="rk4")
+    audits = {}
+    for name, traj in comparison.trajectories.items():
+        audits[name] = traj.torque_audit()
+        files.append(traj.save(os.path.join(out_dir, f"{name}.npz")))
+        files.append(plot_trajectory(traj, os.path.join(out_dir, f"{name}.png")))
+    files.append(plot_comparison(comparison, os.path.join(out_dir, "comparison.png")))
+    playback = write_playback(ref.robot, comparison.trajectories, out_dir)
+    if playback:
+        files.append(playback)
+    return DemoReport(out_dir=out_dir, urdf_path=urdf_path, crosschecks=checks,
+                      article_energy=article, comparison=comparison, torque_audits=audits,
+                      files=files, playback=playback, seconds=time.perf_counter() - start)
