@@ -76,27 +76,60 @@ class Integrator:
 
 class ExplicitRungeKutta(Integrator):
     """Explicit Runge–Kutta on ``x = (q, dq)`` with Butcher tableau ``A`` (s×s, strictly lower),
-    weights ``B`` (s,) and nodes ``C`` (s,); invariants: ``A.sum(1) == C``, ``B.sum() == 1``."""
+    weights ``B`` (s,) and nodes ``C`` (s,); invariants: ``A.sum(1) == C``, ``B.sum() == 1``.
+
+    For the second-order system ``q̈ = a(q, q̇)`` the stages are linear in
+    ``S = [q, dq, a_1, …, a_s]``: stage i evaluates ``a`` at
+
+    .. math:: q_i = q + h c_i \dot q + h^2 (A^2)_{i\cdot}\, a, \qquad
+              \dot q_i = \dot q + h A_{i\cdot}\, a,
+
+    and the step ends at ``q' = q + h q̇ + h² (BᵀA)·a``, ``q̇' = q̇ + h Bᵀa``. This is exactly the
+    tableau applied to (q, dq); :meth:`matrices` gives those coefficients for a step ``h``, so each
+    stage is one small matrix product (the simulator's lean loop uses the same matrices).
+    """
 
     A: ClassVar[np.ndarray]
     B: ClassVar[np.ndarray]
     C: ClassVar[np.ndarray]
 
+    def matrices(self, h: float):
+        """Coefficients for step ``h`` [s]: ``(stages, final)``; ``stages[i]`` has shape
+        (2, 2 + i) and maps ``S[:2 + i]`` to ``(q_i, dq_i)``; ``final`` (2, 2 + s) maps ``S`` to
+        the new state."""
+        cache = getattr(self, "_cache", None)
+        if cache is not None and cache[0] == h:
+            return cache[1]
+        A, B, C = self.A, self.B, self.C
+        s = len(B)
+        A2, BA = A @ A, B @ A
+        stages = []
+        for i in range(s):
+            M = np.zeros((2, 2 + i))
+            M[0, 0], M[0, 1], M[1, 1] = 1.0, h * C[i], 1.0
+            M[0, 2:] = h * h * A2[i, :i]
+            M[1, 2:] = h * A[i, :i]
+            stages.append(M)
+        final = np.zeros((2, 2 + s))
+        final[0, 0], final[0, 1], final[1, 1] = 1.0, h, 1.0
+        final[0, 2:] = h * h * BA
+        final[1, 2:] = h * B
+        self._cache = (h, (stages, final))
+        return stages, final
+
     def _step(self, plant, q, dq, h, q_out, dq_out):
-        n = q.shape[0]
-        s = self.B.shape[0]
-        K = np.empty((s, 2 * n))
-        x = np.concatenate((q, dq))
-        K[0, :n] = dq
-        K[0, n:] = plant.ddq(q, dq)
+        stages, final = self.matrices(h)
+        s = len(stages)
+        S = np.empty((2 + s, q.shape[0]))
+        S[0], S[1] = q, dq
+        S[2] = plant.ddq(q, dq)
         for i in range(1, s):
-            xi = x + h * (self.A[i, :i] @ K[:i])
-            K[i, :n] = xi[n:]
-            K[i, n:] = plant.ddq(xi[:n], xi[n:])
-        x += h * (self.B @ K)
-        q_out[:] = x[:n]
-        dq_out[:] = x[n:]
-        return K[0, n:]
+            y = stages[i] @ S[:2 + i]
+            S[2 + i] = plant.ddq(y[0], y[1])
+        y = final @ S
+        q_out[:] = y[0]
+        dq_out[:] = y[1]
+        return S[2].copy()
 
 
 class ExplicitEuler(ExplicitRungeKutta):
@@ -107,14 +140,6 @@ class ExplicitEuler(ExplicitRungeKutta):
     A = np.zeros((1, 1))
     B = np.array([1.0])
     C = np.array([0.0])
-
-    def _step(self, plant, q, dq, h, q_out, dq_out):  # the 1-stage tableau, without the tableau
-        a = plant.ddq(q, dq)
-        np.multiply(dq, h, out=q_out)
-        q_out += q
-        np.multiply(a, h, out=dq_out)
-        dq_out += dq
-        return a
 
 
 class RK4(ExplicitRungeKutta):
@@ -128,21 +153,6 @@ class RK4(ExplicitRungeKutta):
                   [0.0, 0.0, 1.0, 0.0]])
     B = np.array([1.0, 2.0, 2.0, 1.0]) / 6.0
     C = np.array([0.0, 0.5, 0.5, 1.0])
-
-    def _step(self, plant, q, dq, h, q_out, dq_out):
-        # The tableau above, unrolled (zeros of A skipped): same arithmetic, fewer array ops.
-        hh = 0.5 * h
-        a1 = plant.ddq(q, dq)
-        v2 = dq + hh * a1
-        a2 = plant.ddq(q + hh * dq, v2)
-        v3 = dq + hh * a2
-        a3 = plant.ddq(q + hh * v2, v3)
-        v4 = dq + h * a3
-        a4 = plant.ddq(q + h * v3, v4)
-        h6 = h / 6.0
-        np.add(q, h6 * (dq + 2.0 * (v2 + v3) + v4), out=q_out)
-        np.add(dq, h6 * (a1 + 2.0 * (a2 + a3) + a4), out=dq_out)
-        return a1
 
 
 class SemiImplicitEuler(Integrator):

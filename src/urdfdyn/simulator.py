@@ -25,7 +25,7 @@ import numpy as np
 
 from ._plant import PinocchioPlant, make_plant
 from .errors import InvalidInput, SimulationDiverged
-from .integrators import SemiImplicitEuler, get_integrator
+from .integrators import ExplicitRungeKutta, SemiImplicitEuler, get_integrator
 from .trajectory import Trajectory
 
 __all__ = ["simulate", "engine_limits", "DEFAULT_INTEGRATOR"]
@@ -188,7 +188,9 @@ def simulate(dynamics, q0, dq0=None, duration: float = 1.0, dt: float = 1e-3, co
 
     N = steps // record_every + 1 + (1 if steps % record_every else 0)
     T = t0 + dt * np.minimum(np.arange(N) * record_every, steps)
-    Q, DQ, A = np.empty((N, n)), np.empty((N, n)), np.empty((N, n))
+    # Z[k] = (q_k, dq_k, ddq_k): the lean loops write a whole step with one matrix product
+    Z = np.zeros((N, 3, n))
+    Q, DQ, A = Z[:, 0], Z[:, 1], Z[:, 2]
     TAU, CMD = np.zeros((N, n)), np.zeros((N, n))
     SAT = np.zeros((N, n), bool)
     W, PW = np.zeros(N), np.zeros(N)
@@ -217,10 +219,11 @@ def simulate(dynamics, q0, dq0=None, duration: float = 1.0, dt: float = 1e-3, co
             diverged(int(np.argmax(bad)))
 
     check(1)
-    lean = (controller is None and record_every == 1 and isinstance(plant, PinocchioPlant)
-            and not plant.passive_active and type(integ) is SemiImplicitEuler)
-    if lean:
-        _lean_semi_implicit(plant, Q, DQ, A, dt, steps, max_state, check, progress)
+    lean = controller is None and record_every == 1 and not plant.passive_active
+    if lean and isinstance(plant, PinocchioPlant) and type(integ) is SemiImplicitEuler:
+        _lean_semi_implicit(plant, Z, dt, steps, max_state, check, progress)
+    elif lean and isinstance(integ, ExplicitRungeKutta):
+        _lean_runge_kutta(plant, integ, Z, dt, steps, max_state, check, progress)
     else:
         _general_loop(plant, integ, controller, tau_lim, Q, DQ, A, TAU, CMD, SAT, W, PW,
                       T, dt, steps, record_every, max_state, check, diverged, progress)
@@ -239,23 +242,57 @@ def simulate(dynamics, q0, dq0=None, duration: float = 1.0, dt: float = 1e-3, co
     return trajectory(N)
 
 
-def _lean_semi_implicit(plant, Q, DQ, A, dt, steps, max_state, check, progress):
+def _lean_semi_implicit(plant, Z, dt, steps, max_state, check, progress):
     """Semi-implicit Euler, no controller, no passive torques, every step recorded: one pin.aba
-    per step on rows of the preallocated arrays."""
+    and one product ``(q', dq') = F·(q, dq, ddq)``, ``F = [[1, h, h²], [0, 1, h]]``, per step."""
     aba, model, data = plant._pin.aba, plant.model, plant.data
-    tau = np.zeros(Q.shape[1])
-    mul = np.multiply
+    tau = np.zeros(Z.shape[2])
+    F = np.array([[1.0, dt, dt * dt], [0.0, 1.0, dt]])
+    dot = np.dot
     for k in range(steps):
-        q, dq = Q[k], DQ[k]
-        a = aba(model, data, q, dq, tau)
-        A[k] = a
-        dqn, qn = DQ[k + 1], Q[k + 1]
-        mul(a, dt, out=dqn)
-        dqn += dq
-        mul(dqn, dt, out=qn)
-        qn += q
+        z = Z[k]
+        z[2] = aba(model, data, z[0], z[1], tau)
+        xn = Z[k + 1, :2]
+        dot(F, z, out=xn)
         if not k & 63:
-            if not (abs(dqn).max() <= max_state and abs(qn).max() <= max_state):
+            if not (abs(xn).max() <= max_state):
+                check(k + 2)
+            if progress is not None and not k & 1023:
+                progress(k, steps)
+
+
+def _lean_runge_kutta(plant, integ, Z, dt, steps, max_state, check, progress):
+    """An explicit RK tableau, no controller, no passive torques, every step recorded: per stage
+    one small matrix product (see :meth:`ExplicitRungeKutta.matrices`) and one dynamics call."""
+    stages, final = integ.matrices(dt)
+    s, n = len(stages), Z.shape[2]
+    S = np.zeros((2 + s, n))
+    Y = np.empty((s, 2, n))
+    heads = [S[:2 + i] for i in range(s)]
+    ins = [(Y[i, 0], Y[i, 1]) for i in range(s)]
+    if isinstance(plant, PinocchioPlant):
+        aba, model, data, tau = plant._pin.aba, plant.model, plant.data, np.zeros(n)
+
+        def f(q, dq):
+            return aba(model, data, q, dq, tau)
+    else:
+        f = plant.ddq
+    dot = np.dot
+    S0, S1, S2 = S[0], S[1], S[:2]
+    for k in range(steps):
+        z = Z[k]
+        S2[...] = z[:2]
+        a = f(S0, S1)
+        z[2] = a
+        S[2] = a
+        for i in range(1, s):
+            dot(stages[i], heads[i], out=Y[i])
+            q_i, dq_i = ins[i]
+            S[2 + i] = f(q_i, dq_i)
+        xn = Z[k + 1, :2]
+        dot(final, S, out=xn)
+        if not k & 63:
+            if not (abs(xn).max() <= max_state):
                 check(k + 2)
             if progress is not None and not k & 1023:
                 progress(k, steps)
