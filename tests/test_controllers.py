@@ -1,0 +1,106 @@
+"""Controllers: each law does what it says, on any engine; gains per joint or scalar."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import urdfdyn as ud
+
+TARGET = (1.0, 0.5)
+
+
+def test_zero_torque(ref2):
+    assert np.array_equal(ud.zero_torque(ref2)(np.ones(2), np.ones(2), 0.0), np.zeros(2))
+    assert np.array_equal(ud.zero_torque(3)(None, None, 0.0), np.zeros(3))
+
+
+@pytest.mark.parametrize("engine", ["ref2", "lagrangian", "newton_euler"])
+def test_gravity_compensation_holds_a_pose(request, arm2, engine):
+    """From rest, τ = g(q) cancels gravity: the arm stays put up to integration rounding
+    (1e-9 rad over 1 s; measured ~1e-14)."""
+    dyn = {"ref2": request.getfixturevalue("ref2"), "lagrangian": ud.LagrangianDynamics(arm2),
+           "newton_euler": ud.NewtonEulerDynamics(arm2)}[engine]
+    traj = ud.simulate(dyn, (0.5, 0.8), None, 1.0, 1e-3, controller=ud.gravity_compensation(dyn))
+    assert np.max(np.abs(traj.q - traj.q[0])) < 1e-9
+
+
+def test_pd_gravity_reaches_its_target(ref2):
+    """The article's PD + gravity (kp 50, kd 10) from q = 0, limits off: after 3 s the error is
+    below 1e-4 rad (measured 2e-8: the closed loop is well damped)."""
+    ctrl = ud.pd_gravity(ref2, target=TARGET, kp=50, kd=10)
+    traj = ud.simulate(ref2, (0.0, 0.0), None, 3.0, 1e-3, controller=ctrl, torque_limits=None,
+                       integrator="rk4")
+    assert np.max(np.abs(traj.q[-1] - TARGET)) < 1e-4
+    assert "PD + gravity" in ctrl.description and "kp 50" in ctrl.description
+    q, dq = np.array([0.2, 0.1]), np.array([0.3, -0.4])
+    expected = ref2.gravity_vector(q) + 50 * (np.array(TARGET) - q) - 10 * dq
+    assert np.allclose(ctrl(q, dq, 0.0), expected, rtol=0, atol=1e-12)
+
+
+def test_gains_per_joint(ref2):
+    ctrl = ud.pd_gravity(ref2, target=(0.0, 0.0), kp=[10.0, 20.0], kd=[1.0, 2.0])
+    q, dq = np.array([0.1, 0.1]), np.array([1.0, 1.0])
+    tau = ctrl(q, dq, 0.0) - ref2.gravity_vector(q)
+    assert np.allclose(tau, [-10 * 0.1 - 1.0, -20 * 0.1 - 2.0], rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(target=(1.0,)), "target must have 2"),
+    (dict(target=TARGET, kp=[1.0, 2.0, 3.0]), "kp must be"),
+    (dict(target=TARGET, kd=-1.0), "kd must be finite and >= 0"),
+    (dict(target=TARGET, kp="a"), "kp must be"),
+])
+def test_bad_controller_arguments(ref2, kwargs, match):
+    with pytest.raises(ud.InvalidInput, match=match):
+        ud.pd_gravity(ref2, **kwargs)
+
+
+def test_computed_torque_tracks_a_min_jerk_reference(ref2, arm2):
+    """Computed torque with the exact model linearises the loop. What remains is the
+    zero-order hold (τ is sampled once per step): an O(dt) tracking error, 1.6e-4 rad at
+    dt = 1 ms, halving with dt (measured ratio 0.50; accepted 0.4-0.6), the same with the
+    Newton-Euler engine as the controller's model."""
+    path = ud.min_jerk((0.0, 0.0), TARGET, 1.5)
+
+    def worst(dyn, dt):
+        ctrl = ud.computed_torque(dyn, path, path.velocity, path.acceleration, kp=100, kd=20)
+        traj = ud.simulate(ref2, (0.0, 0.0), None, 2.0, dt, controller=ctrl,
+                           integrator="rk4", torque_limits=None)
+        return np.max(np.abs(traj.q - np.array([path(t) for t in traj.t]))), ctrl
+
+    coarse, ctrl = worst(ref2, 1e-3)
+    assert coarse < 1e-3
+    fine, _ = worst(ref2, 5e-4)
+    assert 0.4 < fine / coarse < 0.6
+    ne, _ = worst(ud.NewtonEulerDynamics(arm2), 1e-3)
+    assert abs(ne - coarse) < 1e-9
+    assert "computed torque" in ctrl.description and "min-jerk" in ctrl.description
+
+
+def test_computed_torque_to_a_constant_target(ref2):
+    ctrl = ud.computed_torque(ref2, TARGET, kp=25, kd=10)
+    traj = ud.simulate(ref2, (0.0, 0.0), None, 3.0, 1e-3, controller=ctrl, torque_limits=None)
+    assert np.max(np.abs(traj.q[-1] - TARGET)) < 1e-3   # e'' + 10 e' + 25 e = 0: e(3) ~ 1e-5
+    with pytest.raises(ud.InvalidInput):
+        ud.computed_torque(ref2, None)
+
+
+def test_min_jerk_boundary_values():
+    path = ud.min_jerk((0.0, 1.0), (1.0, -1.0), 2.0)
+    assert np.allclose(path(0.0), [0.0, 1.0]) and np.allclose(path(2.0), [1.0, -1.0])
+    assert np.allclose(path(5.0), [1.0, -1.0]) and np.allclose(path.velocity(0.0), 0.0)
+    assert np.allclose(path.velocity(2.0), 0.0) and np.allclose(path.acceleration(2.0), 0.0)
+    h = 1e-6   # central difference: truncation ~1e-12, rounding ~1e-10 -> 1e-7
+    assert np.allclose((path(0.7 + h) - path(0.7 - h)) / (2 * h), path.velocity(0.7), atol=1e-7)
+
+
+def test_a_user_callable_is_a_controller(ref2):
+    seen = []
+
+    def mine(q, dq, t):
+        seen.append(t)
+        return [0.0, 0.0]
+
+    traj = ud.simulate(ref2, (0.5, 0.8), None, 0.01, 1e-3, controller=mine)
+    assert len(seen) == 11 and traj.metadata["controller"] == "mine"   # 10 steps + final sample
