@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import sys
 import time
 
@@ -41,6 +42,10 @@ def register(sub) -> None:
     p.add_argument("--csv", metavar="CSV", help="write the trajectory as CSV")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(run=run)
+    # Let values such as "--q0 -1.2,0.3" or "--dt -1e-3" through as values (argparse only takes
+    # plain negative numbers like "-1.2" for values); no option of this command looks like that.
+    if hasattr(p, "_negative_number_matcher"):
+        p._negative_number_matcher = re.compile(r"^-(\d|\.\d)[\d.eE+\-,\s]*$")
 
 
 def _number(text, what, kind=float):

@@ -1,0 +1,68 @@
+"""`urdfdyn demo`, the main job: files, summary, verdicts (run once, through the CLI)."""
+
+from __future__ import annotations
+
+import os
+
+import pytest
+
+import urdfdyn as ud
+from urdfdyn.cli import main
+
+
+@pytest.fixture(scope="module")
+def demo(tmp_path_factory):
+    out = tmp_path_factory.mktemp("demo") / "out"
+    return out, ud.run_demo(out)
+
+
+def test_demo_report(demo):
+    out, report = demo
+    assert report.passed
+    assert set(report.crosschecks) == {"lagrangian", "newton-euler"}
+    semi = report.article_energy["semi_implicit_euler"]
+    assert semi.max_drift_rel > 0.01                  # the article's 1 % claim does not hold
+    assert report.article_energy["rk4"].max_drift_rel < 1e-6
+    assert [r.name for r in report.comparison.rows] == ["gravity_only", "pd_gravity",
+                                                        "zero_torque", "computed_torque"]
+    assert not report.torque_audits["pd_gravity"].within_limits
+    assert report.torque_audits["computed_torque"].within_limits
+    assert report.playback is None                    # no viewer yet: the hook returns None
+    text = report.to_text()
+    for phrase in ("PASS", "does NOT hold", "computed_torque", "motor limits", "playback"):
+        assert phrase in text
+
+
+def test_demo_files(demo):
+    out, report = demo
+    names = set(os.listdir(out))
+    for name in ("planar_2dof.urdf", "comparison.png", "pd_gravity.npz", "pd_gravity.png",
+                 "zero_torque.npz", "gravity_only.npz", "computed_torque.npz",
+                 "energy_article_semi_implicit_euler.png", "article_rk4.npz"):
+        assert name in names
+    assert len(report.files) == len(names)
+    traj = ud.Trajectory.load(out / "pd_gravity.npz")
+    assert traj.metadata["urdf_sha256"] and traj.metadata["integrator"] == "rk4"
+
+
+def test_demo_command(tmp_path, capsys):
+    assert main(["demo", "--out", str(tmp_path / "d")]) == 0
+    stdout = capsys.readouterr().out
+    assert "urdfdyn demo" in stdout and "wrote" in stdout
+    assert (tmp_path / "d" / "comparison.png").exists()
+
+
+def test_playback_hook_uses_a_viewer_when_present(tmp_path, monkeypatch):
+    import sys
+    import types
+
+    from urdfdyn import demo as demo_module
+
+    calls = []
+    fake = types.ModuleType("urdfdyn.viewer")
+    fake.write_playback_html = lambda robot, trajs, path: calls.append(path) or open(
+        path, "w").write("<html></html>")
+    monkeypatch.setitem(sys.modules, "urdfdyn.viewer", fake)
+    monkeypatch.setattr(ud, "viewer", fake, raising=False)
+    path = demo_module.write_playback(None, {}, str(tmp_path))
+    assert path == str(tmp_path / "playback.html") and calls == [path]
