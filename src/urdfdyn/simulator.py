@@ -23,6 +23,7 @@ import math
 
 import numpy as np
 
+from ._loops import general_loop, lean_runge_kutta, lean_semi_implicit
 from ._plant import PinocchioPlant, make_plant
 from .errors import InvalidInput, SimulationDiverged
 from .integrators import ExplicitRungeKutta, SemiImplicitEuler, get_integrator
@@ -204,14 +205,15 @@ def simulate(dynamics, q0, dq0=None, duration: float = 1.0, dt: float = 1e-3, co
                           velocity_limits=limits["velocity"], joint_names=dynamics.joint_names,
                           metadata=meta, energy_source=plant.energies)
 
-    def diverged(first_bad_record, reason="non-finite or exploding state"):
+    def diverged(first_bad_record, reason=None):
         good = max(first_bad_record, 1)
         step = min(first_bad_record * record_every, steps)
         time = float(T[first_bad_record])
+        reason = reason or f"non-finite or exploding state (NaN, Inf, or |q| or |dq| > " \
+                           f"{max_state:g})"
         raise SimulationDiverged(
-            f"simulation diverged at step {step} (t = {time:.6g} s): {reason} (|q| or |dq| "
-            f"> {max_state:g}, NaN or Inf); {good} good samples kept on the exception",
-            step=step, time=time, trajectory=trajectory(good))
+            f"simulation diverged at step {step} (t = {time:.6g} s): {reason}; {good} good "
+            f"samples kept on the exception", step=step, time=time, trajectory=trajectory(good))
 
     def check(upto):
         bad = ~(np.abs(Q[:upto]) <= max_state).all(1) | ~(np.abs(DQ[:upto]) <= max_state).all(1)
@@ -221,11 +223,11 @@ def simulate(dynamics, q0, dq0=None, duration: float = 1.0, dt: float = 1e-3, co
     check(1)
     lean = controller is None and record_every == 1 and not plant.passive_active
     if lean and isinstance(plant, PinocchioPlant) and type(integ) is SemiImplicitEuler:
-        _lean_semi_implicit(plant, Z, dt, steps, max_state, check, progress)
+        lean_semi_implicit(plant, Z, dt, steps, max_state, check, progress)
     elif lean and isinstance(integ, ExplicitRungeKutta):
-        _lean_runge_kutta(plant, integ, Z, dt, steps, max_state, check, progress)
+        lean_runge_kutta(plant, integ, Z, dt, steps, max_state, check, progress)
     else:
-        _general_loop(plant, integ, controller, tau_lim, Q, DQ, A, TAU, CMD, SAT, W, PW,
+        general_loop(plant, integ, controller, tau_lim, Q, DQ, A, TAU, CMD, SAT, W, PW,
                       T, dt, steps, record_every, max_state, check, diverged, progress)
     check(N)
     # the last sample: the torque the controller would apply there, and the acceleration
@@ -240,109 +242,3 @@ def simulate(dynamics, q0, dq0=None, duration: float = 1.0, dt: float = 1e-3, co
     if progress is not None:
         progress(steps, steps)
     return trajectory(N)
-
-
-def _lean_semi_implicit(plant, Z, dt, steps, max_state, check, progress):
-    """Semi-implicit Euler, no controller, no passive torques, every step recorded: one pin.aba
-    and one product ``(q', dq') = F·(q, dq, ddq)``, ``F = [[1, h, h²], [0, 1, h]]``, per step."""
-    aba, model, data = plant._pin.aba, plant.model, plant.data
-    tau = np.zeros(Z.shape[2])
-    F = np.array([[1.0, dt, dt * dt], [0.0, 1.0, dt]])
-    dot = np.dot
-    for k in range(steps):
-        z = Z[k]
-        z[2] = aba(model, data, z[0], z[1], tau)
-        xn = Z[k + 1, :2]
-        dot(F, z, out=xn)
-        if not k & 63:
-            if not (abs(xn).max() <= max_state):
-                check(k + 2)
-            if progress is not None and not k & 1023:
-                progress(k, steps)
-
-
-def _lean_runge_kutta(plant, integ, Z, dt, steps, max_state, check, progress):
-    """An explicit RK tableau, no controller, no passive torques, every step recorded: per stage
-    one small matrix product (see :meth:`ExplicitRungeKutta.matrices`) and one dynamics call."""
-    stages, final = integ.matrices(dt)
-    s, n = len(stages), Z.shape[2]
-    S = np.zeros((2 + s, n))
-    Y = np.empty((s, 2, n))
-    heads = [S[:2 + i] for i in range(s)]
-    ins = [(Y[i, 0], Y[i, 1]) for i in range(s)]
-    if isinstance(plant, PinocchioPlant):
-        aba, model, data, tau = plant._pin.aba, plant.model, plant.data, np.zeros(n)
-
-        def f(q, dq):
-            return aba(model, data, q, dq, tau)
-    else:
-        f = plant.ddq
-    dot = np.dot
-    S0, S1, S2 = S[0], S[1], S[:2]
-    for k in range(steps):
-        z = Z[k]
-        S2[...] = z[:2]
-        a = f(S0, S1)
-        z[2] = a
-        S[2] = a
-        for i in range(1, s):
-            dot(stages[i], heads[i], out=Y[i])
-            q_i, dq_i = ins[i]
-            S[2 + i] = f(q_i, dq_i)
-        xn = Z[k + 1, :2]
-        dot(final, S, out=xn)
-        if not k & 63:
-            if not (abs(xn).max() <= max_state):
-                check(k + 2)
-            if progress is not None and not k & 1023:
-                progress(k, steps)
-
-
-def _general_loop(plant, integ, controller, tau_lim, Q, DQ, A, TAU, CMD, SAT, W, PW, T, dt,
-                  steps, record_every, max_state, check, diverged, progress):
-    n = Q.shape[1]
-    q, dq = Q[0].copy(), DQ[0].copy()
-    qn, dqn = np.empty(n), np.empty(n)
-    limited = bool(np.isfinite(tau_lim).any())
-    passive = plant.passive_active
-    work = pwork = 0.0
-    applied = np.zeros(n)
-    r = 0
-    t0 = float(T[0])
-    for k in range(steps):
-        t = t0 + k * dt
-        if controller is not None:
-            cmd = np.asarray(controller(q, dq, t), float)
-            if k == 0 and cmd.shape != (n,):
-                raise InvalidInput(f"the controller returned shape {cmd.shape}, expected ({n},)")
-            if limited:
-                applied = np.clip(cmd, -tau_lim, tau_lim)
-                sat = np.abs(cmd) > tau_lim
-            else:
-                applied, sat = cmd, None
-            plant.tau = applied
-        try:
-            a = integ.step(plant, q, dq, dt, qn, dqn)
-        except SimulationDiverged as exc:
-            check(r + 1)
-            diverged(r, f"{exc}")
-        if k % record_every == 0:
-            Q[r], DQ[r], A[r], W[r], PW[r] = q, dq, a, work, pwork
-            if controller is not None:
-                TAU[r], CMD[r] = applied, cmd
-                if sat is not None:
-                    SAT[r] = sat
-            r += 1
-        if controller is not None:
-            work += float(applied @ (qn - q))
-        if passive:
-            pwork += 0.5 * dt * float(plant.passive(dq) @ dq + plant.passive(dqn) @ dqn)
-        q, qn = qn, q
-        dq, dqn = dqn, dq
-        if not k & 63:
-            if not (abs(dq).max() <= max_state and abs(q).max() <= max_state):
-                Q[r], DQ[r] = q, dq
-                check(r + 1)
-            if progress is not None and not k & 1023:
-                progress(k, steps)
-    Q[r], DQ[r], W[r], PW[r] = q, dq, work, pwork
