@@ -64,6 +64,7 @@ class DemoReport:
     torque_audits: dict
     files: list = field(default_factory=list)
     playback: str | None = None
+    article_metric: float = float("nan")
     seconds: float = 0.0
 
     @property
@@ -89,7 +90,9 @@ class DemoReport:
         if se is not None:
             verdict = "holds" if se.max_drift_rel < 0.01 else "does NOT hold"
             lines.append(f"  the article's 'energy conserved within 1%' {verdict} for its "
-                         f"semi-implicit Euler ({100 * se.max_drift_rel:.2f}% of E_scale)")
+                         f"semi-implicit Euler ({100 * se.max_drift_rel:.2f}% of E_scale; by "
+                         f"its own measure |E - E0|/E0 with E0 = {se.initial:.3g} J, "
+                         f"{100 * self.article_metric:.1f}%)")
         lines += ["", f"controllers from rest at q = 0, 3 s, RK4, dt = 1 ms, target "
                       f"{TARGET} rad, torque limits from the URDF:",
                   self.comparison.to_text(), ""]
@@ -129,6 +132,9 @@ def run_demo(out_dir: str | os.PathLike = DEFAULT_OUT, *, samples: int = 1000,
     for integ in ("semi_implicit_euler", "rk4"):
         traj = simulate(ref, ARTICLE_Q0, (0.0, 0.0), 5.0, 1e-3, integrator=integ)
         article[integ] = traj.energy_audit()
+        if integ == "semi_implicit_euler":  # the article's figure: relative to E0 (its zero)
+            total = traj.total_energy
+            article_metric = float(np.max(np.abs(total - total[0])) / abs(total[0]))
         files.append(plot_energy(traj, os.path.join(out_dir, f"energy_article_{integ}.png")))
         files.append(traj.save(os.path.join(out_dir, f"article_{integ}.npz")))
 
@@ -153,5 +159,6 @@ def run_demo(out_dir: str | os.PathLike = DEFAULT_OUT, *, samples: int = 1000,
     if playback:
         files.append(playback)
     return DemoReport(out_dir=out_dir, urdf_path=urdf_path, crosschecks=checks,
-                      article_energy=article, comparison=comparison, torque_audits=audits,
+                      article_energy=article, article_metric=article_metric,
+                      comparison=comparison, torque_audits=audits,
                       files=files, playback=playback, seconds=time.perf_counter() - start)
