@@ -200,3 +200,41 @@ def test_progress_callback(ref2):
     calls = []
     ud.simulate(ref2, ARTICLE_Q0, None, 3.0, 1e-3, progress=lambda d, n: calls.append((d, n)))
     assert calls[-1] == (3000, 3000) and len(calls) >= 3
+
+
+def test_a_single_state_user_engine_works(arm2, ref2):
+    """An engine that takes one state at a time (like the article's classes) and has no
+    kinetic_energy: the simulator loops, and the energy falls back to ½ dqᵀ M dq."""
+    lag = ud.LagrangianDynamics(arm2)
+
+    class Mine:
+        n_dof, joint_names = 2, ("joint1", "joint2")
+
+        def forward_dynamics(self, q, dq, tau):
+            assert np.shape(q) == (2,)
+            return lag.forward_dynamics(q, dq, tau)
+
+        def mass_matrix(self, q):
+            assert np.shape(q) == (2,)
+            return lag.mass_matrix(q)
+
+        def potential_energy(self, q):
+            assert np.shape(q) == (2,)
+            return lag.potential_energy(q)
+
+    mine = ud.simulate(Mine(), ARTICLE_Q0, None, 0.2, 1e-3, integrator="rk4")
+    ref = ud.simulate(ref2, ARTICLE_Q0, None, 0.2, 1e-3, integrator="rk4")
+    assert np.max(np.abs(mine.q - ref.q)) < 1e-10
+    assert np.allclose(mine.total_energy, ref.total_energy, rtol=0, atol=1e-10)
+
+
+def test_floating_base_robots_are_refused():
+    text = """<robot name="flyer"><link name="base"><inertial><mass value="1"/>
+      <inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link></robot>"""
+    import pinocchio as pin
+    robot = from_text(text)
+    model = pin.buildModelFromXML(text, pin.JointModelFreeFlyer())
+    flyer = ud.Robot(name="flyer", model=model, visual_model=robot.visual_model,
+                     collision_model=robot.collision_model, urdf=robot.urdf, source="<string>")
+    with pytest.raises(ud.InvalidInput, match="fixed-base"):
+        ud.simulate(ud.PinocchioDynamics(flyer), np.zeros(6), None, 0.01, 1e-3)

@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .errors import EngineError
+
 __all__ = ["FRICTION_VELOCITY", "make_plant", "GenericPlant", "PinocchioPlant"]
 
 FRICTION_VELOCITY = 1e-3
@@ -57,13 +59,38 @@ class GenericPlant(_Passive):
 
     def momentum_rate(self, q, dq):
         e = self.engine
+        if not (hasattr(e, "coriolis_matrix") and hasattr(e, "gravity_vector")):
+            raise EngineError(f"implicit_midpoint needs coriolis_matrix and gravity_vector; "
+                              f"{type(e).__name__} lacks one")
         C = np.asarray(e.coriolis_matrix(q, dq), float)
         return self.total_tau(dq) - np.asarray(e.gravity_vector(q), float) + C.T @ dq
 
     def energies(self, Q, V):
-        """Kinetic and potential energy [J] of a batch, shape (B,) each."""
-        return (np.asarray(self.engine.kinetic_energy(Q, V), float),
-                np.asarray(self.engine.potential_energy(Q), float))
+        """Kinetic and potential energy [J] of a batch, shape (B,) each.
+
+        Engines that only take one state at a time are called in a loop; without
+        ``kinetic_energy`` the kinetic energy is ½ dqᵀ M dq from ``mass_matrix``.
+        """
+        e = self.engine
+        if not hasattr(e, "potential_energy"):
+            raise EngineError(f"{type(e).__name__} has no potential_energy(q): the energy audit "
+                              "needs it")
+
+        def batch(fn, *arrays):
+            try:
+                out = np.asarray(fn(*arrays), float)
+                if out.shape == (len(arrays[0]),):
+                    return out
+            except Exception:  # a single-state engine: fall back to one call per state
+                pass
+            return np.array([float(fn(*row)) for row in zip(*arrays)])
+
+        if hasattr(e, "kinetic_energy"):
+            ke = batch(e.kinetic_energy, Q, V)
+        else:
+            ke = np.array([0.5 * v @ np.asarray(e.mass_matrix(q), float) @ v
+                           for q, v in zip(Q, V)])
+        return ke, batch(e.potential_energy, Q)
 
 
 def twin_model(model):

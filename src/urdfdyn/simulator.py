@@ -150,6 +150,11 @@ def simulate(dynamics, q0, dq0=None, duration: float = 1.0, dt: float = 1e-3, co
         SimulationDiverged: NaN/Inf or exploding state (``exc.trajectory`` is the partial run).
     """
     n = int(dynamics.n_dof)
+    robot = getattr(dynamics, "robot", None)
+    if getattr(robot, "is_fixed_base", True) is False:
+        raise InvalidInput(f"simulate integrates joint angles: it supports fixed-base robots "
+                           f"with 1-DOF (revolute, continuous, prismatic) joints; "
+                           f"{robot.name} has a free-flyer, spherical or planar joint")
     for name, given in (("q0", q0), ("dq0", dq0)):
         if given is not None and np.shape(given) != (n,):
             raise InvalidInput(f"{name} must have {n} entries for this {n}-DOF model, "
