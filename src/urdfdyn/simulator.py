@@ -202,7 +202,7 @@ def simulate(dynamics, q0, dq0=None, duration: float = 1.0, dt: float = 1e-3, co
     W, PW = np.zeros(N), np.zeros(N)
     Q[0], DQ[0] = q0, dq0
 
-    def trajectory(count, energies=True):
+    def trajectory(count):
         return Trajectory(t=T[:count], q=Q[:count], dq=DQ[:count], ddq=A[:count],
                           tau=TAU[:count], tau_cmd=CMD[:count], saturated=SAT[:count],
                           work=W[:count], passive_work=PW[:count], torque_limits=tau_lim,
