@@ -1,0 +1,279 @@
+"""Frames -> meshcat commands: geometry, materials, animation, camera, and the static HTML page.
+
+Scene layout (every path under ``/urdfdyn``, which is shifted so the robot sits at the origin the
+camera looks at; meshcat 0.3.2's orbit controls always look at the world origin)::
+
+    /urdfdyn/<run>/robot/<geometry>          animated: the rigid pose oMg of Frames.transforms
+    /urdfdyn/<run>/robot/<geometry>/shape    the meshcat object; static transform = mesh scale
+                                             (or the cylinder axis fix z -> meshcat's y)
+    /urdfdyn/<run>/trace                     end-effector path (a line)
+
+:class:`RecordingWindow` stands in for meshcat's ``ViewerWindow``: ``meshcat.Visualizer``
+sends its commands to it, and ``static_html()`` packs them into one offline HTML document with
+meshcat's own ``main.min.js`` inlined (the same page meshcat's server would produce, but the
+commands run synchronously in order, not through ``fetch`` of data URLs).
+"""
+
+from __future__ import annotations
+
+import base64
+import html as _html
+import math
+import os
+
+import numpy as np
+
+from ..errors import InvalidInput, InvalidUrdf
+from .frames import ROOT, Frames, _node_name
+
+__all__ = ["RecordingWindow", "geometry_object", "RUN_COLOURS", "send_scene", "send_animation",
+           "camera_pose", "legend_html", "static_page"]
+
+RUN_COLOURS = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#17becf", "#e377c2",
+               "#8c564b"]
+"""Overlay colours, one per run (matplotlib's tab10 order)."""
+
+OVERLAY_OPACITY = 0.55
+"""Opacity of every run after the first when several are overlaid."""
+
+_CYLINDER_FIX = np.array([[1.0, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 1]])
+"""meshcat/three.js cylinders run along y; coal/URDF cylinders along z."""
+
+MESH_FORMATS = (".stl", ".dae", ".obj")
+
+
+class RecordingWindow:
+    """A meshcat ``ViewerWindow`` without a server: records the packed commands in order."""
+
+    def __init__(self):
+        self.commands: list[bytes] = []
+
+    def send(self, command) -> None:
+        import umsgpack
+        # float32 is what three.js uses anyway; halves the animation's size.
+        self.commands.append(umsgpack.packb(command.lower(), force_float_precision="single"))
+
+    def get_scene(self) -> str:
+        return static_page(self.commands)
+
+    def __repr__(self) -> str:
+        return f"<RecordingWindow: {len(self.commands)} commands>"
+
+
+def _hex_to_int(colour: str) -> int:
+    return int(colour.lstrip("#"), 16)
+
+
+def _rgb_int(rgba) -> int:
+    r, g, b = (min(255, max(0, int(round(float(c) * 255)))) for c in rgba[:3])
+    return (r << 16) + (g << 8) + b
+
+
+def geometry_object(geom):
+    """A Pinocchio ``GeometryObject`` -> (meshcat geometry, static 4×4 intrinsic transform).
+
+    Raises:
+        InvalidUrdf: a mesh file that does not exist (the message names it) or an unknown format.
+        InvalidInput: a geometry type meshcat cannot draw.
+    """
+    import meshcat.geometry as mg
+
+    path = geom.meshPath or ""
+    ext = os.path.splitext(path)[1].lower()
+    scale = np.diag([*np.asarray(geom.meshScale, float).ravel()[:3], 1.0])
+    if ext in MESH_FORMATS:
+        if not os.path.isfile(path):
+            raise InvalidUrdf(f"mesh file not found: {path} (visual {geom.name!r}); check the "
+                              "filename or the package:// folders (package_dirs)")
+        loader = {".stl": mg.StlMeshGeometry, ".dae": mg.DaeMeshGeometry,
+                  ".obj": mg.ObjMeshGeometry}[ext]
+        return loader.from_file(path), scale
+    if ext and "/" in path.replace("\\", "/"):
+        raise InvalidUrdf(f"mesh format {ext!r} not supported by the viewer: {path} "
+                          f"(visual {geom.name!r}); use one of {', '.join(MESH_FORMATS)}")
+    shape = geom.geometry
+    kind = type(shape).__name__
+    if kind == "Box":
+        return mg.Box(list(2.0 * np.asarray(shape.halfSide, float))), np.eye(4)
+    if kind == "Sphere":
+        return mg.Sphere(float(shape.radius)), np.eye(4)
+    if kind == "Ellipsoid":
+        return mg.Ellipsoid(list(np.asarray(shape.radii, float))), np.eye(4)
+    if kind in ("Cylinder", "Capsule"):  # a capsule is drawn as its cylinder
+        return mg.Cylinder(2.0 * float(shape.halfLength), float(shape.radius)), _CYLINDER_FIX
+    if kind == "Cone":
+        return (mg.Cylinder(2.0 * float(shape.halfLength), radiusTop=0.0,
+                            radiusBottom=float(shape.radius)), _CYLINDER_FIX)
+    raise InvalidInput(f"visual {geom.name!r}: geometry type {kind} cannot be drawn "
+                       "(supported: box, sphere, cylinder, capsule, cone, ellipsoid, "
+                       "STL/DAE/OBJ meshes)")
+
+
+def run_style(frames: Frames, run_index: int) -> tuple:
+    """(colour '#rrggbb' or None for the URDF's own colours, opacity) of a run."""
+    if len(frames.runs) == 1:
+        return None, 1.0
+    return RUN_COLOURS[run_index % len(RUN_COLOURS)], 1.0 if run_index == 0 else OVERLAY_OPACITY
+
+
+def trace_colour(frames: Frames, run_index: int) -> str:
+    return RUN_COLOURS[run_index % len(RUN_COLOURS)]
+
+
+def scene_centre(frames: Frames) -> tuple:
+    """(centre [m] (3,), radius [m]) of a sphere around every node and trace point of every frame."""
+    points = np.concatenate([frames.transforms[:, :, :3, 3].reshape(-1, 3),
+                             frames.traces.reshape(-1, 3), np.zeros((1, 3))])
+    low, high = points.min(axis=0), points.max(axis=0)
+    centre = (low + high) / 2
+    radius = max(float(np.linalg.norm(high - low)) / 2, 0.2)
+    return centre, radius
+
+
+def camera_pose(frames: Frames, fov_deg: float = 75.0) -> tuple:
+    """(scene shift [m] (3,), camera position [m] (3,) relative to the look-at point, in world axes).
+
+    Planar scenes (thin along y, like urdfdyn's x–z arms) are viewed from −y; others obliquely.
+    The distance fits the bounding sphere in meshcat's 75° vertical field of view, with 15 % margin.
+    """
+    centre, radius = scene_centre(frames)
+    points = frames.transforms[:, :, :3, 3].reshape(-1, 3)
+    extent = points.max(axis=0) - points.min(axis=0)
+    if extent[1] < 0.05 * max(extent[0], extent[2], 1e-9):
+        direction = np.array([0.0, -1.0, 0.25])
+    else:
+        direction = np.array([1.0, -1.4, 0.7])
+    direction /= np.linalg.norm(direction)
+    distance = 1.15 * radius / math.tan(math.radians(fov_deg) / 2) + 0.1
+    return -centre, direction * distance
+
+
+def send_scene(vis, robot, frames: Frames, *, robot_visible: bool = True,
+               traces: bool = True) -> None:
+    """Send objects, materials, the initial pose, traces and the camera to a meshcat Visualizer."""
+    import meshcat.geometry as mg
+    import meshcat.transformations as tf
+
+    shift, camera = camera_pose(frames)
+    shifted = tf.translation_matrix(shift)
+    vis[f"/{ROOT}"].set_transform(shifted)
+    vis["/Axes"].set_transform(shifted)
+    # meshcat's grid is a three.js GridHelper turned +90° about x into the x-y plane
+    vis["/Grid"].set_transform(shifted @ tf.rotation_matrix(math.pi / 2, [1, 0, 0]))
+    vis["/Cameras/default"].set_transform(np.eye(4))
+    # the camera sits in /Cameras/default/rotated (a +90° turn about x): world (x, y, z) = local
+    # (x, -z, y)
+    vis["/Cameras/default/rotated/<object>"].set_property(
+        "position", [float(camera[0]), float(camera[2]), float(-camera[1])])
+    geoms = frames.node_geometry
+    cache = {}
+    for node, path in enumerate(frames.node_paths):
+        r = int(frames.node_run[node])
+        geom = robot.visual_model.geometryObjects[int(geoms[node])]
+        if geoms[node] not in cache:
+            cache[geoms[node]] = geometry_object(geom)
+        shape, intrinsic = cache[geoms[node]]
+        colour, opacity = run_style(frames, r)
+        rgba = np.asarray(geom.meshColor, float)
+        material = mg.MeshPhongMaterial(
+            color=_hex_to_int(colour) if colour else _rgb_int(rgba),
+            opacity=float(opacity if colour else rgba[3]))
+        vis[path + "/shape"].set_object(shape, material)
+        vis[path + "/shape"].set_transform(intrinsic)
+        vis[path].set_transform(frames.transforms[0, node])
+    for r, run in enumerate(frames.runs):
+        base = f"/{ROOT}/{_node_name(run.name)}"
+        if traces and frames.traces.shape[1] > 1:
+            points = frames.traces[r].T.astype(np.float32)
+            vis[base + "/trace"].set_object(mg.Line(
+                mg.PointsGeometry(points),
+                mg.LineBasicMaterial(color=_hex_to_int(trace_colour(frames, r)), linewidth=2)))
+        if not robot_visible:
+            vis[base + "/robot"].set_property("visible", False)
+
+
+def send_animation(vis, frames: Frames, *, play: bool = True, loop: bool = True) -> None:
+    """Build one meshcat ``Animation`` of every moving node and send it (``set_animation``).
+
+    Nodes whose pose never changes (a fixed base) get no track: they keep their static pose.
+    """
+    from meshcat.animation import Animation
+
+    anim = Animation(default_framerate=frames.fps)
+    moving = [n for n in range(len(frames.node_paths))
+              if np.ptp(frames.transforms[:, n].reshape(len(frames.times), -1), axis=0).max()
+              > 1e-12]
+    if not moving and frames.node_paths:  # a still robot: one constant track keeps the clip
+        moving = [0]
+    for k in range(len(frames.times)):
+        with anim.at_frame(vis, k) as frame:
+            for n in moving:
+                frame[frames.node_paths[n]].set_transform(frames.transforms[k, n])
+    vis.set_animation(anim, play=play, repetitions=math.inf if loop else 1)
+
+
+def _describe(run) -> str:
+    meta = run.metadata
+    parts = [str(meta[k]) for k in ("controller", "integrator", "engine") if meta.get(k)]
+    if meta.get("dt"):
+        parts.append(f"dt {float(meta['dt']):g} s")
+    parts.append(f"{run.duration:.2f} s")
+    return ", ".join(parts)
+
+
+def legend_html(robot_name: str, frames: Frames, title: str | None) -> str:
+    """A small fixed ``<div>`` overlay: title, robot, fps, and one swatch per run."""
+    esc = _html.escape
+    heading = title or f"{robot_name}: {', '.join(r.name for r in frames.runs)}"
+    rows = []
+    for r, run in enumerate(frames.runs):
+        colour = run_style(frames, r)[0] or trace_colour(frames, r)
+        rows.append(f'<div class="urdfdyn-run"><span class="urdfdyn-swatch" '
+                    f'style="background:{colour}"></span><b>{esc(run.name)}</b> '
+                    f'<span>{esc(_describe(run))}</span></div>')
+    return (
+        '<div id="urdfdyn-legend" style="position:fixed;left:10px;top:10px;z-index:10;'
+        'background:rgba(255,255,255,0.85);padding:6px 10px;border-radius:4px;'
+        'font:13px/1.4 sans-serif;color:#222;pointer-events:none;max-width:45vw">'
+        f'<div style="font-weight:bold">{esc(heading)}</div>'
+        f'<div>robot {esc(robot_name)} · {frames.duration:.2f} s at {frames.fps:g} fps · '
+        f'trace: {esc(frames.ee_frame)}</div>'
+        + "".join(rows) +
+        '<style>.urdfdyn-swatch{display:inline-block;width:10px;height:10px;margin-right:5px;'
+        'border-radius:2px}</style></div>')
+
+
+def static_page(commands, *, title: str = "MeshCat", overlay: str = "") -> str:
+    """One self-contained HTML document: meshcat's ``main.min.js`` inlined, then the commands."""
+    from meshcat.servers.zmqserver import VIEWER_ROOT
+
+    with open(os.path.join(VIEWER_ROOT, "main.min.js"), encoding="utf-8") as handle:
+        script = handle.read().replace("</script", "<\\/script")
+    blobs = ",\n".join(f'"{base64.b64encode(c).decode("ascii")}"' for c in commands)
+    return f"""<!DOCTYPE html>
+<html>
+<head><meta charset="utf-8"><title>{_html.escape(title)}</title>
+<style>body {{margin: 0;}} #meshcat-pane {{width: 100vw; height: 100vh; overflow: hidden;}}</style>
+</head>
+<body>
+{overlay}
+<div id="meshcat-pane"></div>
+<script>
+{script}
+</script>
+<script>
+var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+(function () {{
+  var commands = [
+{blobs}
+  ];
+  for (var i = 0; i < commands.length; i++) {{
+    var text = atob(commands[i]), bytes = new Uint8Array(text.length);
+    for (var j = 0; j < text.length; j++) bytes[j] = text.charCodeAt(j);
+    viewer.handle_command_bytearray(bytes);
+  }}
+}})();
+</script>
+</body>
+</html>
+"""
