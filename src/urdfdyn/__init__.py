@@ -25,6 +25,8 @@ _LAZY = {
     "crosscheck": "crosscheck", "DEFAULT_TOLERANCES": "crosscheck",
     "CrosscheckReport": "report", "Row": "report",
     "read_urdf": "urdf_io",
+    "build_frames": "viewer", "Frames": "viewer", "export_html": "viewer", "play": "viewer",
+    "LiveViewer": "viewer",
 }
 
 __all__ = ["__version__", "UrdfDynError", "InvalidModel", "InvalidUrdf", "UnsupportedJoint",

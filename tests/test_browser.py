@@ -1,0 +1,164 @@
+"""The exported HTML in real Chromium (Debian's /usr/bin/chromium, headless, SwiftShader WebGL,
+driven by Playwright's Python package; no browser download).
+
+Without Chromium or Playwright these tests skip, unless URDFDYN_REQUIRE_BROWSER=1 (set by .ci/run),
+which makes a missing browser a failure.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import pathlib
+
+import numpy as np
+import pytest
+
+import urdfdyn as ud
+from urdfdyn.viewer import export_html
+from urdfdyn.viewer._chromium import chromium_path, launch, open_playback, seek
+
+from test_frames import sine
+
+pytestmark = pytest.mark.browser
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+REQUIRE = os.environ.get("URDFDYN_REQUIRE_BROWSER") == "1"
+CHANGED = 40        # a pixel "differs" when a channel changes by more than this (of 255)
+
+
+def _missing() -> str | None:
+    try:
+        import playwright.sync_api  # noqa: F401
+    except ImportError:
+        return "Playwright's Python package is not installed (pip install playwright)"
+    if chromium_path() is None:
+        return "Chromium not found at /usr/bin/chromium (apt-get install chromium)"
+    return None
+
+
+@pytest.fixture(scope="module")
+def browser():
+    reason = _missing()
+    if reason:
+        if REQUIRE:
+            pytest.fail(f"URDFDYN_REQUIRE_BROWSER=1 but {reason}")
+        pytest.skip(reason)
+    from playwright.sync_api import sync_playwright
+    with sync_playwright() as p:
+        b = launch(p)
+        yield b
+        b.close()
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return ud.load(ROOT / "urdf" / "planar_3dof.urdf")
+
+
+@pytest.fixture(scope="module")
+def pages(robot, tmp_path_factory):
+    folder = tmp_path_factory.mktemp("browser")
+    traj = sine(3, duration=3.0, amplitude=1.2)
+    kw = dict(fps=30, legend=False, traces=False)
+    return {"full": export_html(robot, traj, folder / "full.html", fps=30),
+            "robot": export_html(robot, traj, folder / "robot.html", **kw),
+            "empty": export_html(robot, traj, folder / "empty.html", robot_visible=False, **kw)}
+
+
+def shot(page) -> np.ndarray:
+    from PIL import Image
+    return np.asarray(Image.open(io.BytesIO(page.screenshot())).convert("RGB"), dtype=int)
+
+
+def robot_region(page, margin: int = 6) -> tuple:
+    """Screen bounding box (x0, y0, x1, y1) [px] of every robot mesh (the corners of each
+    geometry's bounding box), projected by the page's own camera."""
+    box = page.evaluate("""() => {
+        const cam = viewer.camera, V = cam.position.constructor;
+        const w = viewer.renderer.domElement.clientWidth, h = viewer.renderer.domElement.clientHeight;
+        let x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
+        viewer.scene_tree.find(["urdfdyn"]).object.traverse(o => {
+            if (!o.isMesh) return;
+            o.updateMatrixWorld(true);
+            o.geometry.computeBoundingBox();
+            const b = o.geometry.boundingBox;
+            for (const x of [b.min.x, b.max.x]) for (const y of [b.min.y, b.max.y])
+                for (const z of [b.min.z, b.max.z]) {
+                    const p = new V(x, y, z).applyMatrix4(o.matrixWorld).project(cam);
+                    const u = (p.x + 1) / 2 * w, v = (1 - p.y) / 2 * h;
+                    x0 = Math.min(x0, u); y0 = Math.min(y0, v);
+                    x1 = Math.max(x1, u); y1 = Math.max(y1, v);
+                }
+        });
+        return [x0, y0, x1, y1];
+    }""")
+    return (max(0, int(box[0]) - margin), max(0, int(box[1]) - margin),
+            int(box[2]) + margin, int(box[3]) + margin)
+
+
+def changed(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return np.abs(a - b).max(axis=2) > CHANGED
+
+
+def test_page_loads_without_errors_with_one_webgl_canvas_and_plays(browser, pages):
+    page, errors = open_playback(browser, pages["full"])
+    try:
+        assert page.evaluate("document.querySelectorAll('canvas').length") == 1
+        assert page.evaluate("(() => { const gl = viewer.renderer.getContext(); "
+                             "return !!gl && !gl.isContextLost() && "
+                             "(gl instanceof WebGLRenderingContext || "
+                             "gl instanceof WebGL2RenderingContext); })()")
+        page.wait_for_timeout(600)
+        state = page.evaluate("({playing: viewer.animator.playing, "
+                              "time: viewer.animator.actions[0].time, "
+                              "duration: viewer.animator.duration, "
+                              "loop: viewer.animator.actions[0].loop, "
+                              "reps: viewer.animator.actions[0].repetitions})")
+        assert state["playing"] and state["time"] > 0.1       # plays on open, in real time
+        assert state["duration"] == pytest.approx(3.0)
+        assert state["reps"] is None or state["reps"] > 1e300  # Infinity: loops
+        legend = page.inner_text("#urdfdyn-legend")
+        assert "planar_3dof" in legend and "sine" in legend and "3.00 s" in legend
+        assert page.is_visible("text=Open Controls")             # meshcat's own controls
+        assert errors == []
+    finally:
+        page.close()
+
+
+def test_robot_is_drawn(browser, pages):
+    images = {}
+    for name in ("robot", "empty"):
+        page, errors = open_playback(browser, pages[name])
+        try:
+            seek(page, 1.0)
+            images[name] = shot(page)
+            if name == "robot":
+                x0, y0, x1, y1 = robot_region(page)
+            assert errors == []
+        finally:
+            page.close()
+    diff = changed(images["robot"], images["empty"])
+    inside = diff[y0:y1, x0:x1]
+    outside = diff.copy()
+    outside[y0:y1, x0:x1] = False
+    assert inside.sum() > 500, (inside.sum(), (x0, y0, x1, y1))   # the arm's pixels
+    assert outside.sum() < 20                                     # nothing else changed
+
+
+def test_animation_moves(browser, pages):
+    page, errors = open_playback(browser, pages["robot"])
+    try:
+        seek(page, 0.4)
+        a, region_a = shot(page), robot_region(page)
+        seek(page, 1.6)
+        b, region_b = shot(page), robot_region(page)
+        seek(page, 0.4)
+        a_again = shot(page)
+        assert errors == []
+    finally:
+        page.close()
+    x0, y0 = min(region_a[0], region_b[0]), min(region_a[1], region_b[1])
+    x1, y1 = max(region_a[2], region_b[2]), max(region_a[3], region_b[3])
+    diff = changed(a, b)
+    assert diff[y0:y1, x0:x1].sum() > 500           # the arm moved
+    assert changed(a, a_again).sum() < 0.001 * diff.size   # seeking back gives the same picture

@@ -1,0 +1,206 @@
+"""The live viewer: meshcat's server on 127.0.0.1 only, the URL answers, frames stream in real
+time, no browser is waited for, and close() / context exit / Ctrl-C leave no process behind."""
+
+from __future__ import annotations
+
+import asyncio
+import os
+import pathlib
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+import urllib.request
+
+import numpy as np
+import pytest
+
+import urdfdyn as ud
+from urdfdyn.viewer import play
+
+from test_frames import sine
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return ud.load(ROOT / "urdf" / "planar_2dof.urdf")
+
+
+def gone(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return True
+    return False
+
+
+def listening(port: int) -> list:
+    """Local addresses (hex, as in /proc/net/tcp*) listening on ``port``."""
+    found = []
+    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
+        try:
+            lines = pathlib.Path(table).read_text().splitlines()[1:]
+        except OSError:
+            continue
+        for line in lines:
+            local, state = line.split()[1], line.split()[3]
+            address, hex_port = local.rsplit(":", 1)
+            if state == "0A" and int(hex_port, 16) == port:
+                found.append(address)
+    return found
+
+
+def port_of(url: str) -> int:
+    return int(url.split("//", 1)[1].split("/", 1)[0].rsplit(":", 1)[1])
+
+
+def test_url_answers_on_localhost_only_and_close_leaves_nothing(robot, capsys):
+    viewer = play(robot, sine(2), fps=30)
+    try:
+        assert capsys.readouterr().out.strip() == f"meshcat viewer: {viewer.url}"
+        assert viewer.url.startswith("http://127.0.0.1:") and viewer.url.endswith("/static/")
+        with urllib.request.urlopen(viewer.url, timeout=5) as response:
+            assert response.status == 200 and b"meshcat" in response.read().lower()
+        for port in (port_of(viewer.url), port_of(viewer.zmq_url)):
+            addresses = listening(port)
+            assert addresses, port
+            # 0100007F is 127.0.0.1; never 00000000 (0.0.0.0) or :: (all interfaces)
+            assert set(addresses) <= {"0100007F", "0000000000000000FFFF00000100007F"}, addresses
+        assert viewer.is_running and viewer.error is None
+    finally:
+        pid = viewer.pid
+        viewer.close()
+    assert gone(pid) and not viewer.is_running
+    viewer.close()  # idempotent
+
+
+def test_context_manager_and_port_in_use(robot):
+    with play(robot, sine(2), announce=False) as first:
+        with play(robot, sine(2), announce=False) as second:
+            assert port_of(first.url) != port_of(second.url)  # meshcat skipped the busy port
+            for v in (first, second):
+                with urllib.request.urlopen(v.url, timeout=5) as response:
+                    assert response.status == 200
+            pids = first.pid, second.pid
+    assert all(gone(pid) for pid in pids)
+
+
+def _collect(url: str, seconds: float) -> list:
+    """Messages a browser would receive over meshcat's websocket for ``seconds``."""
+    import umsgpack
+    from tornado.ioloop import IOLoop
+    from tornado.websocket import websocket_connect
+
+    ws_url = "ws://" + url.split("//", 1)[1].split("/", 1)[0] + "/"
+
+    async def run():
+        conn = await websocket_connect(ws_url)
+        out, end = [], time.monotonic() + seconds
+        while time.monotonic() < end:
+            try:
+                message = await asyncio.wait_for(conn.read_message(),
+                                                 max(0.01, end - time.monotonic()))
+            except asyncio.TimeoutError:
+                break
+            if message is None:
+                break
+            out.append((time.monotonic(), umsgpack.unpackb(message)))
+        conn.close()
+        return out
+
+    return IOLoop().run_sync(run)
+
+
+def test_frames_stream_in_real_time(robot):
+    with play(robot, sine(2, duration=5.0), fps=20, announce=False) as viewer:
+        messages = _collect(viewer.url, 1.5)
+        path = viewer.frames.node_paths[1]
+    kinds = {m["type"] for _, m in messages}
+    assert {"set_object", "set_transform"} <= kinds  # the scene first, then the stream
+    stamps = [t for t, m in messages if m["type"] == "set_transform" and m["path"] == path]
+    rate = (len(stamps) - 1) / (stamps[-1] - stamps[0])
+    assert 14 < rate < 26, rate  # 20 fps (scheduling jitter allowed; no timing of our code)
+
+
+def test_animation_mode_sends_one_meshcat_animation(robot):
+    with play(robot, sine(2), stream=False, announce=False) as viewer:
+        messages = _collect(viewer.url, 0.5)
+    animations = [m for _, m in messages if m["type"] == "set_animation"]
+    assert len(animations) == 1 and animations[0]["options"]["play"] is True
+
+
+def test_ctrl_c_stops_the_server(tmp_path):
+    script = tmp_path / "live.py"
+    script.write_text(textwrap.dedent(f"""
+        import numpy as np, sys
+        import urdfdyn as ud
+        robot = ud.load({str(ROOT / 'urdf' / 'planar_2dof.urdf')!r})
+        t = np.linspace(0, 2, 101)
+        with ud.play(robot, (t, np.sin(t)[:, None] * [0.5, 0.5]), announce=False) as v:
+            print(v.pid, v.url, flush=True)
+            try:
+                v.wait()
+            except KeyboardInterrupt:
+                print("interrupted", flush=True)
+    """))
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "src") + os.pathsep
+               + os.environ.get("PYTHONPATH", ""))
+    child = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True,
+                             env=env)
+    try:
+        pid, url = child.stdout.readline().split()
+        with urllib.request.urlopen(url, timeout=5) as response:
+            assert response.status == 200
+        child.send_signal(signal.SIGINT)
+        assert child.wait(20) == 0
+        assert "interrupted" in child.stdout.read()
+    finally:
+        if child.poll() is None:
+            child.kill()
+            child.wait()
+        child.stdout.close()
+    assert gone(int(pid))
+
+
+def test_server_exits_when_its_parent_is_killed(tmp_path):
+    """Even SIGKILL of the Python process (no atexit) does not leave a server behind."""
+    script = tmp_path / "orphan.py"
+    script.write_text(textwrap.dedent(f"""
+        import time, numpy as np
+        import urdfdyn as ud
+        robot = ud.load({str(ROOT / 'urdf' / 'planar_2dof.urdf')!r})
+        v = ud.play(robot, (np.array([0.0, 1.0]), np.zeros((2, 2))), announce=False)
+        print(v.pid, flush=True)
+        time.sleep(60)
+    """))
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "src") + os.pathsep
+               + os.environ.get("PYTHONPATH", ""))
+    child = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True,
+                             env=env)
+    pid = None
+    try:
+        pid = int(child.stdout.readline())
+        child.kill()
+        child.wait()
+        deadline = time.monotonic() + 10
+        while not gone(pid) and time.monotonic() < deadline:
+            time.sleep(0.1)
+            try:
+                os.waitpid(pid, os.WNOHANG)  # not our child: only init reaps it
+            except ChildProcessError:
+                pass
+        assert gone(pid) or _zombie(pid)
+    finally:
+        child.stdout.close()
+        if pid is not None and not gone(pid) and not _zombie(pid):
+            os.kill(pid, signal.SIGKILL)
+
+
+def _zombie(pid: int) -> bool:
+    try:
+        return pathlib.Path(f"/proc/{pid}/stat").read_text().split(")")[1].split()[0] == "Z"
+    except OSError:
+        return False
