@@ -162,3 +162,33 @@ def test_animation_moves(browser, pages):
     diff = changed(a, b)
     assert diff[y0:y1, x0:x1].sum() > 500           # the arm moved
     assert changed(a, a_again).sum() < 0.001 * diff.size   # seeking back gives the same picture
+
+
+def test_live_viewer_in_chromium(browser, robot):
+    """A browser opened on the live URL gets the scene and the stream: the arm moves."""
+    from urdfdyn.viewer import play
+    from test_live import gone
+
+    with play(robot, sine(3, duration=4.0, amplitude=1.2), announce=False) as viewer:
+        page = browser.new_page(viewport={"width": 640, "height": 480})
+        errors = []
+        page.on("console", lambda m: errors.append((m.text, m.location.get("url", "")))
+                if m.type == "error" else None)
+        try:
+            page.goto(viewer.url)
+            node = viewer.frames.node_paths[-1].strip("/").split("/")
+            probe = ("n => { const o = viewer.scene_tree.find(n).object; "
+                     "return [o.position.x, o.position.y, o.position.z]; }")
+            page.wait_for_function(f"() => viewer.scene_tree.find({node!r}.slice(0, 1))"
+                                   ".children['" + node[1] + "'] !== undefined", timeout=10000)
+            first = page.evaluate(probe, node)
+            page.wait_for_timeout(500)
+            second = page.evaluate(probe, node)
+            assert page.evaluate("document.querySelectorAll('canvas').length") == 1
+            assert np.linalg.norm(np.subtract(first, second)) > 1e-3
+            # meshcat's server has no /favicon.ico (its page, not ours): the one 404 allowed
+            assert [e for e in errors if not e[1].endswith("/favicon.ico")] == []
+        finally:
+            page.close()
+        pid = viewer.pid
+    assert gone(pid)

@@ -189,9 +189,11 @@ class LiveViewer:
         return not self._closed and self._proc.poll() is None
 
     def wait(self, timeout: float | None = None) -> None:
-        """Block until ``timeout`` seconds pass, the server exits, or Ctrl-C (re-raised)."""
+        """Block until ``timeout`` seconds pass, the server or the stream stops, or Ctrl-C
+        (re-raised)."""
         end = None if timeout is None else time.monotonic() + timeout
-        while self.is_running and (end is None or time.monotonic() < end):
+        while (self.is_running and self.error is None
+               and (end is None or time.monotonic() < end)):
             time.sleep(0.1)
 
     def close(self) -> None:
