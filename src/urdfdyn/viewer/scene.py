@@ -116,7 +116,13 @@ def run_style(frames: Frames, run_index: int) -> tuple:
     return RUN_COLOURS[run_index % len(RUN_COLOURS)], 1.0 if run_index == 0 else OVERLAY_OPACITY
 
 
+SINGLE_TRACE = "#ff7f0e"
+"""Trace colour of a single run (its robot keeps the URDF's colours): orange on meshcat's blue."""
+
+
 def trace_colour(frames: Frames, run_index: int) -> str:
+    if len(frames.runs) == 1:
+        return SINGLE_TRACE
     return RUN_COLOURS[run_index % len(RUN_COLOURS)]
 
 
@@ -214,7 +220,8 @@ def send_animation(vis, frames: Frames, *, play: bool = True, loop: bool = True)
 
 def _describe(run) -> str:
     meta = run.metadata
-    parts = [str(meta[k]) for k in ("controller", "integrator", "engine") if meta.get(k)]
+    parts = [str(meta[k]) for k in ("controller", "integrator", "engine")
+             if meta.get(k) and str(meta[k]) != run.name]
     if meta.get("dt"):
         parts.append(f"dt {float(meta['dt']):g} s")
     parts.append(f"{run.duration:.2f} s")
