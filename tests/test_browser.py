@@ -75,7 +75,7 @@ def robot_region(page, margin: int = 6) -> tuple:
     geometry's bounding box), projected by the page's own camera."""
     box = page.evaluate("""() => {
         const cam = viewer.camera, V = cam.position.constructor;
-        const w = viewer.renderer.domElement.clientWidth, h = viewer.renderer.domElement.clientHeight;
+        const canvas = viewer.renderer.domElement, w = canvas.clientWidth, h = canvas.clientHeight;
         let x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
         viewer.scene_tree.find(["urdfdyn"]).object.traverse(o => {
             if (!o.isMesh) return;
@@ -100,7 +100,7 @@ def changed(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.abs(a - b).max(axis=2) > CHANGED
 
 
-def test_page_loads_without_errors_with_one_webgl_canvas_and_plays(browser, pages):
+def test_page_loads_offline_without_errors_with_one_webgl_canvas_and_plays(browser, pages):
     page, errors = open_playback(browser, pages["full"])
     try:
         assert page.evaluate("document.querySelectorAll('canvas').length") == 1
@@ -192,3 +192,19 @@ def test_live_viewer_in_chromium(browser, robot):
             page.close()
         pid = viewer.pid
     assert gone(pid)
+
+
+@pytest.mark.parametrize("require, outcome, code", [("0", "skipped", 0), ("1", "error", 1)])
+def test_missing_browser_skips_or_fails(tmp_path, require, outcome, code):
+    """What .ci/run relies on: without a browser these tests skip, or fail when required."""
+    import subprocess
+    import sys
+    env = dict(os.environ, URDFDYN_CHROMIUM=str(tmp_path / "no-chromium"),
+               URDFDYN_REQUIRE_BROWSER=require)
+    result = subprocess.run(
+        [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-p", "no:warnings",
+         f"{__file__}::test_robot_is_drawn"], env=env, cwd=ROOT, capture_output=True, text=True,
+        timeout=120)
+    summary = result.stdout.strip().splitlines()[-1]
+    assert f"1 {outcome}" in summary and result.returncode == code, result.stdout[-2000:]
+    assert "Chromium not found" in result.stdout

@@ -237,3 +237,17 @@ def test_ur5_with_dae_meshes(tmp_path):
                if c["type"] == "set_object" and c["path"].endswith("/shape")}
     assert formats == {"dae"}
     assert "tool0" in html  # the traced end of the chain
+
+
+def test_robot_without_visuals_is_a_clear_error(tmp_path):
+    from urdfdyn.robot import from_text
+    text = MESH_URDF
+    for start in range(3):
+        a = text.find("<visual>")
+        if a < 0:
+            break
+        text = text[:a] + text[text.find("</visual>", a) + len("</visual>"):]
+    robot = from_text(text)
+    assert robot.visual_model.ngeoms == 0
+    with pytest.raises(ud.InvalidInput, match="no <visual> geometry"):
+        export_html(robot, (np.array([0.0]), np.zeros((1, 1))), tmp_path / "x.html")

@@ -21,8 +21,11 @@ LAUNCH_ARGS = [
 
 
 def chromium_path() -> str | None:
-    """The Chromium executable: $URDFDYN_CHROMIUM, /usr/bin/chromium, or ``chromium`` on PATH."""
-    for candidate in (os.environ.get("URDFDYN_CHROMIUM"), CHROMIUM, shutil.which("chromium")):
+    """The Chromium executable: $URDFDYN_CHROMIUM if set (only that), else /usr/bin/chromium or
+    ``chromium`` on PATH; ``None`` if there is none."""
+    override = os.environ.get("URDFDYN_CHROMIUM")
+    candidates = [override] if override else [CHROMIUM, shutil.which("chromium")]
+    for candidate in candidates:
         if candidate and os.path.isfile(candidate) and os.access(candidate, os.X_OK):
             return candidate
     return None
@@ -35,11 +38,26 @@ def launch(playwright, executable: str | None = None):
 
 
 def open_playback(browser, html_path: str, *, width: int = 900, height: int = 600):
-    """Open an exported playback; return (page, console error messages list, still filling)."""
+    """Open an exported playback with the network cut off; return (page, errors).
+
+    ``errors`` (still filling while the page lives) collects console errors, uncaught page
+    errors and every request that would have left the file (``network request: URL``), which is
+    refused.
+    """
     page = browser.new_page(viewport={"width": width, "height": height})
     errors: list[str] = []
     page.on("console", lambda msg: errors.append(msg.text) if msg.type == "error" else None)
     page.on("pageerror", lambda exc: errors.append(f"page error: {exc}"))
+
+    def offline(route):
+        url = route.request.url
+        if url.startswith(("file://", "data:", "blob:")):
+            route.continue_()
+        else:
+            errors.append(f"network request: {url}")
+            route.abort()
+
+    page.route("**/*", offline)
     page.goto("file://" + os.path.abspath(html_path))
     page.wait_for_function("() => window.viewer && viewer.animator && "
                            "viewer.animator.actions.length > 0", timeout=20000)

@@ -28,7 +28,7 @@ from ..errors import UrdfDynError
 from .frames import Frames, build_frames
 from .scene import send_animation, send_scene
 
-__all__ = ["LiveViewer", "play", "start_server", "HOST"]
+__all__ = ["LiveViewer", "ViewerError", "play", "start_server", "HOST"]
 
 HOST = "127.0.0.1"
 
@@ -66,8 +66,9 @@ def _read_urls(proc, timeout: float) -> tuple:
         while b"web_url=" not in buffer or not buffer.split(b"web_url=", 1)[1].count(b"\n"):
             left = deadline - time.monotonic()
             if left <= 0 or proc.poll() is not None:
-                raise ViewerError("the meshcat server did not start "
-                                  f"({'exit code ' + str(proc.poll()) if proc.poll() is not None else f'no URL after {timeout:g} s'})")
+                why = (f"exit code {proc.poll()}" if proc.poll() is not None
+                       else f"no URL after {timeout:g} s")
+                raise ViewerError(f"the meshcat server did not start ({why})")
             if sel.select(timeout=min(left, 0.2)):
                 chunk = os.read(fd, 4096)
                 if not chunk:

@@ -127,7 +127,8 @@ def trace_colour(frames: Frames, run_index: int) -> str:
 
 
 def scene_centre(frames: Frames) -> tuple:
-    """(centre [m] (3,), radius [m]) of a sphere around every node and trace point of every frame."""
+    """(centre [m] (3,), radius [m]): a sphere around every node and trace point of every frame
+    (and the world origin, where the base usually is)."""
     points = np.concatenate([frames.transforms[:, :, :3, 3].reshape(-1, 3),
                              frames.traces.reshape(-1, 3), np.zeros((1, 3))])
     low, high = points.min(axis=0), points.max(axis=0)
@@ -137,10 +138,10 @@ def scene_centre(frames: Frames) -> tuple:
 
 
 def camera_pose(frames: Frames, fov_deg: float = 75.0) -> tuple:
-    """(scene shift [m] (3,), camera position [m] (3,) relative to the look-at point, in world axes).
+    """(scene shift [m] (3,), camera offset [m] (3,) from the look-at point, in world axes).
 
     Planar scenes (thin along y, like urdfdyn's x–z arms) are viewed from −y; others obliquely.
-    The distance fits the bounding sphere in meshcat's 75° vertical field of view, with 15 % margin.
+    The distance fits the bounding sphere in meshcat's 75° vertical field of view (15 % margin).
     """
     centre, radius = scene_centre(frames)
     points = frames.transforms[:, :, :3, 3].reshape(-1, 3)
@@ -160,6 +161,9 @@ def send_scene(vis, robot, frames: Frames, *, robot_visible: bool = True,
     import meshcat.geometry as mg
     import meshcat.transformations as tf
 
+    if robot.visual_model.ngeoms == 0:
+        raise InvalidInput(f"{robot.name} has no <visual> geometry: nothing to draw (add "
+                           "<visual> elements to the URDF's links)")
     shift, camera = camera_pose(frames)
     shifted = tf.translation_matrix(shift)
     vis[f"/{ROOT}"].set_transform(shifted)
