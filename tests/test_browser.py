@@ -19,6 +19,7 @@ from urdfdyn.viewer import export_html
 from urdfdyn.viewer._chromium import chromium_path, launch, open_playback, seek
 
 from test_frames import sine
+from test_html_export import ERD
 
 pytestmark = pytest.mark.browser
 ROOT = pathlib.Path(__file__).resolve().parent.parent
@@ -143,6 +144,38 @@ def test_robot_is_drawn(browser, pages):
     outside[y0:y1, x0:x1] = False
     assert inside.sum() > 500, (inside.sum(), (x0, y0, x1, y1))   # the arm's pixels
     assert outside.sum() < 20                                     # nothing else changed
+
+
+def _drawn_pixels(browser, robot, traj, folder, seconds=0.5) -> tuple:
+    """(changed pixels inside the robot's screen box, changed pixels outside it)."""
+    images = {}
+    for name, visible in (("robot", True), ("empty", False)):
+        path = export_html(robot, traj, folder / f"{name}.html", legend=False, traces=False,
+                           robot_visible=visible)
+        page, errors = open_playback(browser, path)
+        try:
+            seek(page, seconds)
+            page.wait_for_function("() => { let n = 0; viewer.scene_tree.find(['urdfdyn'])"
+                                   ".object.traverse(o => { if (o.isMesh) n++; }); return n > 0; }",
+                                   timeout=10000)  # meshes are parsed asynchronously
+            seek(page, seconds)
+            images[name] = shot(page)
+            if visible:
+                x0, y0, x1, y1 = robot_region(page)
+            assert errors == []
+        finally:
+            page.close()
+    diff = changed(images["robot"], images["empty"])
+    inside = int(diff[y0:y1, x0:x1].sum())
+    return inside, int(diff.sum()) - inside
+
+
+@pytest.mark.skipif(ERD is None or not ERD.is_file(), reason="example-robot-data not installed")
+def test_mesh_robot_is_drawn(browser, tmp_path):
+    """UR5 from example-robot-data: DAE meshes through package://, drawn in Chromium."""
+    robot = ud.load(ERD, package_dirs=[str(ERD.parents[2].parent.parent)])
+    inside, outside = _drawn_pixels(browser, robot, sine(robot.nv, duration=1.0), tmp_path)
+    assert inside > 500 and outside < 20, (inside, outside)
 
 
 def test_animation_moves(browser, pages):

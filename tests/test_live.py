@@ -204,3 +204,12 @@ def _zombie(pid: int) -> bool:
         return pathlib.Path(f"/proc/{pid}/stat").read_text().split(")")[1].split()[0] == "Z"
     except OSError:
         return False
+
+
+def test_server_that_does_not_start_is_a_clear_error(robot, monkeypatch):
+    from urdfdyn.viewer import live
+    monkeypatch.setattr(live, "_SERVER", "import sys; print('no port for you', file=sys.stderr); "
+                                         "sys.exit(3)")
+    with pytest.raises(live.ViewerError, match=r"did not start \(exit code 3\).*no port for you"):
+        play(robot, sine(2), announce=False)
+    assert isinstance(live.ViewerError("x"), ud.UrdfDynError)

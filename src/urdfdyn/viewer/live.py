@@ -71,7 +71,8 @@ def _read_urls(proc, timeout: float) -> tuple:
                 raise ViewerError(f"the meshcat server did not start ({why})")
             if sel.select(timeout=min(left, 0.2)):
                 chunk = os.read(fd, 4096)
-                if not chunk:
+                if not chunk:  # end of output: the server is exiting
+                    proc.wait(max(0.0, min(left, 2.0)))
                     continue
                 buffer += chunk
     finally:
