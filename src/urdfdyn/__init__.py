@@ -31,6 +31,8 @@ _LAZY = {
     "pd_gravity": "controllers", "computed_torque": "controllers", "min_jerk": "controllers",
     "energy_audit": "energy", "torque_audit": "energy",
     "compare_controllers": "compare", "run_demo": "demo",
+    "build_frames": "viewer", "Frames": "viewer", "export_html": "viewer", "play": "viewer",
+    "LiveViewer": "viewer",
 }
 
 __all__ = ["__version__", "UrdfDynError", "InvalidModel", "InvalidUrdf", "UnsupportedJoint",
