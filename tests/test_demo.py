@@ -27,7 +27,7 @@ def test_demo_report(demo):
                                                         "zero_torque", "computed_torque"]
     assert not report.torque_audits["pd_gravity"].within_limits
     assert report.torque_audits["computed_torque"].within_limits
-    assert report.playback is None                    # no viewer yet: the hook returns None
+    assert report.playback == str(out / "playback.html")
     text = report.to_text()
     for phrase in ("PASS", "does NOT hold", "computed_torque", "motor limits", "playback"):
         assert phrase in text
@@ -40,6 +40,7 @@ def test_demo_files(demo):
                  "zero_torque.npz", "gravity_only.npz", "computed_torque.npz",
                  "energy_article_semi_implicit_euler.png", "article_rk4.npz"):
         assert name in names
+    assert "playback.html" in names
     assert len(report.files) == len(names)
     traj = ud.Trajectory.load(out / "pd_gravity.npz")
     assert traj.metadata["urdf_sha256"] and traj.metadata["integrator"] == "rk4"
@@ -52,17 +53,11 @@ def test_demo_command(tmp_path, capsys):
     assert (tmp_path / "d" / "comparison.png").exists()
 
 
-def test_playback_hook_uses_a_viewer_when_present(tmp_path, monkeypatch):
-    import sys
-    import types
+def test_demo_playback_overlays_every_controller(demo):
+    from test_html_export import commands
 
-    from urdfdyn import demo as demo_module
-
-    calls = []
-    fake = types.ModuleType("urdfdyn.viewer")
-    fake.write_playback_html = lambda robot, trajs, path: calls.append(path) or open(
-        path, "w").write("<html></html>")
-    monkeypatch.setitem(sys.modules, "urdfdyn.viewer", fake)
-    monkeypatch.setattr(ud, "viewer", fake, raising=False)
-    path = demo_module.write_playback(None, {}, str(tmp_path))
-    assert path == str(tmp_path / "playback.html") and calls == [path]
+    out, report = demo
+    html = (out / "playback.html").read_text()
+    runs = {c["path"].split("/")[2] for c in commands(html)
+            if c["type"] == "set_object" and c["path"].startswith("/urdfdyn/")}
+    assert runs == {"gravity_only", "pd_gravity", "zero_torque", "computed_torque"}

@@ -1,5 +1,4 @@
-"""``urdfdyn play``: .npz trajectories -> HTML / live viewer. The simulation's Trajectory is not in
-this branch: a stand-in module with the planned ``Trajectory.load`` is injected."""
+"""``urdfdyn play``: saved .npz trajectories (from ``simulate``) -> HTML / live viewer."""
 
 from __future__ import annotations
 
@@ -19,32 +18,24 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 URDF2 = str(ROOT / "urdf" / "planar_2dof.urdf")
 
 
-class StubTrajectory:
-    def __init__(self, t, q, metadata):
-        self.t, self.q, self.metadata = t, q, metadata
-
-    @classmethod
-    def load(cls, path):
-        with np.load(path) as npz:
-            return cls(npz["t"], npz["q"], json.loads(str(npz["metadata"])))
+@pytest.fixture(scope="module")
+def ref():
+    import urdfdyn as ud
+    return ud.PinocchioDynamics(ud.load(URDF2))
 
 
-@pytest.fixture
-def stub(monkeypatch):
-    module = types.ModuleType("urdfdyn.trajectory")
-    module.Trajectory = StubTrajectory
-    monkeypatch.setitem(sys.modules, "urdfdyn.trajectory", module)
-
-
-def save(path, amplitude=0.5, **meta):
-    t = np.linspace(0, 2, 201)
-    q = np.sin(t)[:, None] * [amplitude, -amplitude]
-    np.savez(path, t=t, q=q, metadata=np.array(json.dumps(meta)))
+def save(path, amplitude=0.5, ref=None, **meta):
+    """A real simulated run (zero torque from a pose set by ``amplitude``), saved to ``path``."""
+    import urdfdyn as ud
+    engine = ref if ref is not None else ud.PinocchioDynamics(ud.load(URDF2))
+    traj = ud.simulate(engine, [amplitude, -amplitude], [0.0, 0.0], duration=2.0, dt=1e-2,
+                       integrator="rk4", metadata=meta)
+    traj.save(path)
     return str(path)
 
 
-def test_html_from_recorded_urdf(stub, tmp_path, capsys):
-    run = save(tmp_path / "pd.npz", urdf=URDF2, controller="PD + gravity", integrator="rk4")
+def test_html_from_recorded_urdf(tmp_path, capsys):
+    run = save(tmp_path / "pd.npz", controller="PD + gravity")
     out = tmp_path / "run.html"
     assert main(["play", run, "--html", str(out)]) == 0
     assert "wrote" in capsys.readouterr().out
@@ -53,8 +44,8 @@ def test_html_from_recorded_urdf(stub, tmp_path, capsys):
     assert any(c["type"] == "set_animation" for c in commands(html))
 
 
-def test_several_runs_overlaid(stub, tmp_path):
-    runs = [save(tmp_path / f"{n}.npz", a, urdf=URDF2, controller=n)
+def test_several_runs_overlaid(tmp_path):
+    runs = [save(tmp_path / f"{n}.npz", a, controller=n)
             for n, a in (("gravity", 0.2), ("pd", 0.5), ("zero", 0.9))]
     out = tmp_path / "compare.html"
     assert main(["play", *runs, "--html", str(out), "--fps", "20"]) == 0
@@ -63,7 +54,7 @@ def test_several_runs_overlaid(stub, tmp_path):
     assert paths == {"gravity", "pd", "zero"}
 
 
-def test_live_prints_url_and_stops_on_ctrl_c(stub, tmp_path, capsys, monkeypatch):
+def test_live_prints_url_and_stops_on_ctrl_c(tmp_path, capsys, monkeypatch):
     from urdfdyn.viewer import live
     seen = {}
 
@@ -72,7 +63,7 @@ def test_live_prints_url_and_stops_on_ctrl_c(stub, tmp_path, capsys, monkeypatch
         raise KeyboardInterrupt
 
     monkeypatch.setattr(live.LiveViewer, "wait", interrupt)
-    run = save(tmp_path / "pd.npz", urdf=URDF2)
+    run = save(tmp_path / "pd.npz")
     assert main(["play", run, "--live"]) == 0
     out = capsys.readouterr().out
     assert "meshcat viewer: http://127.0.0.1:" in out
@@ -84,27 +75,39 @@ def test_live_prints_url_and_stops_on_ctrl_c(stub, tmp_path, capsys, monkeypatch
     (["--html", "x.html", "--urdf", "nope.urdf"], "nope.urdf"),
     ([], "--html PATH, --live"),
 ])
-def test_bad_input_is_one_line_exit_2(stub, tmp_path, capsys, argv, message):
-    run = save(tmp_path / "a.npz", urdf=URDF2)
+def test_bad_input_is_one_line_exit_2(tmp_path, capsys, argv, message):
+    run = save(tmp_path / "a.npz")
     assert main(["play", run, *argv]) == 2
     err = capsys.readouterr().err
     assert message in err and len(err.strip().splitlines()) == 1
 
 
-def test_no_recorded_urdf(stub, tmp_path, capsys):
-    run = save(tmp_path / "a.npz")
+def test_no_recorded_urdf(tmp_path, capsys):
+    run = save(tmp_path / "a.npz", urdf=None)
     assert main(["play", run, "--html", str(tmp_path / "x.html")]) == 2
     assert "--urdf" in capsys.readouterr().err
 
 
-def test_other_robot_refused(stub, tmp_path, capsys):
-    run = save(tmp_path / "a.npz", urdf=URDF2, urdf_sha256="0" * 64)
+def test_other_robot_refused(tmp_path, capsys):
+    run = save(tmp_path / "a.npz", urdf_sha256="0" * 64)
     assert main(["play", run, "--html", str(tmp_path / "x.html")]) == 2
     assert "different URDF" in capsys.readouterr().err
 
 
-def test_without_trajectory_module_says_so(tmp_path, capsys, monkeypatch):
-    monkeypatch.setitem(sys.modules, "urdfdyn.trajectory", None)  # import fails
-    run = save(tmp_path / "a.npz", urdf=URDF2)
-    assert main(["play", run, "--html", str(tmp_path / "x.html")]) == 2
-    assert "no trajectory module" in capsys.readouterr().err
+def test_simulate_then_play_end_to_end(tmp_path, capsys):
+    """The issue's commands: simulate -o run.npz --html run.html, then play run.npz --html."""
+    run, page = tmp_path / "run.npz", tmp_path / "sim.html"
+    assert main(["simulate", URDF2, "--q0", "0.5,0.8", "--duration", "1", "--dt", "1e-2",
+                 "--integrator", "rk4", "--quiet", "-o", str(run), "--html", str(page)]) == 0
+    assert page.exists() and any(c["type"] == "set_animation" for c in commands(page.read_text()))
+    out = tmp_path / "play.html"
+    assert main(["play", str(run), "--html", str(out)]) == 0
+    assert "rk4" in out.read_text()
+
+
+def test_corrupt_trajectory_is_one_line_exit_2(tmp_path, capsys):
+    bad = tmp_path / "bad.npz"
+    bad.write_bytes(b"not a zip file")
+    assert main(["play", str(bad), "--html", str(tmp_path / "x.html")]) == 2
+    err = capsys.readouterr().err
+    assert "bad.npz" in err and len(err.strip().splitlines()) == 1

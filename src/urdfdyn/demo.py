@@ -6,7 +6,7 @@ dt = 1 ms, 5 s) with semi-implicit Euler and RK4, run the article's three contro
 PD + gravity, zero torque) plus computed torque from rest at q = 0, audit energy and torque
 limits, and write plots (PNG) and trajectories (``.npz``) to the output folder.
 
-Playback: :func:`write_playback` is the hook the viewer plugs into (see its docstring).
+Playback: :func:`write_playback` writes ``playback.html``, the runs overlaid in one offline page.
 """
 
 from __future__ import annotations
@@ -26,8 +26,8 @@ TARGET = (1.0, 0.5)
 """The article's PD target [rad]."""
 
 
-def write_playback(robot, trajectories: dict, out_dir: str) -> str | None:
-    """Hook for the playback issue: write ``out_dir/playback.html`` and return its path.
+def write_playback(robot, trajectories: dict, out_dir: str) -> str:
+    """Write ``out_dir/playback.html``: the demo's runs overlaid in one offline meshcat page.
 
     Args:
         robot: the :class:`~urdfdyn.robot.Robot` simulated (visual geometry in
@@ -36,20 +36,13 @@ def write_playback(robot, trajectories: dict, out_dir: str) -> str | None:
         out_dir: the demo's output folder.
 
     Returns:
-        The path written, or ``None`` when no viewer is available. Until the viewer lands this
-        looks for ``urdfdyn.viewer.write_playback_html(robot, trajectories, path)`` and returns
-        ``None`` if it is missing; the viewer engineer may replace this body.
+        The path written.
     """
-    try:
-        from . import viewer  # noqa: F401  (lands with the playback issue)
-    except ImportError:
-        return None
-    writer = getattr(viewer, "write_playback_html", None)
-    if writer is None:
-        return None
+    from .viewer import export_html
+
     path = os.path.join(out_dir, "playback.html")
-    writer(robot, trajectories, path)
-    return path
+    return export_html(robot, trajectories, path, fps=30,
+                       title=f"urdfdyn demo: {robot.name}, {len(trajectories)} controllers")
 
 
 @dataclass
@@ -100,7 +93,7 @@ class DemoReport:
         lines.append("do torques stay within motor limits? " +
                      ("yes, for every controller" if not asked else
                       "no: " + ", ".join(asked) + " asked for more (clipped, counted above)"))
-        lines.append(f"playback: {self.playback or 'not written (viewer not available yet)'}")
+        lines.append(f"playback: {self.playback} (open it in a browser; it works offline)")
         lines.append(f"wrote {len(self.files)} files to {self.out_dir}/ in {self.seconds:.1f} s")
         return "\n".join(lines)
 

@@ -29,13 +29,8 @@ def register(sub) -> None:
 
 
 def load_trajectory(path: str):
-    """Read a ``.npz`` written by ``Trajectory.save`` (the simulation module)."""
-    from ..errors import InvalidInput
-    try:
-        from ..trajectory import Trajectory
-    except ImportError:
-        raise InvalidInput(f"cannot read {path}: this urdfdyn has no trajectory module "
-                           "(urdfdyn.trajectory, part of the simulation feature)") from None
+    """Read a ``.npz`` written by ``Trajectory.save`` (InvalidTrajectory names a bad file)."""
+    from ..trajectory import Trajectory
     return Trajectory.load(path)
 
 

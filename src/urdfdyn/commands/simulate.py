@@ -40,6 +40,9 @@ def register(sub) -> None:
     p.add_argument("--plot", metavar="PNG", help="plot angles, velocities and torques (PNG); "
                                                  "the energy plot goes next to it")
     p.add_argument("--csv", metavar="CSV", help="write the trajectory as CSV")
+    p.add_argument("--html", metavar="HTML", help="write a self-contained playback page "
+                                                  "(meshcat, opens offline)")
+    p.add_argument("--fps", default="30", help="playback frame rate for --html (default 30)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(run=run)
     # Let values such as "--q0 -1.2,0.3" or "--dt -1e-3" through as values (argparse only takes
@@ -132,6 +135,10 @@ def run(args) -> int:
     from ..user_engine import build_engine
 
     duration = _number(args.duration, "--duration")
+    fps = _number(args.fps, "--fps")
+    if not fps > 0:
+        from ..errors import InvalidInput
+        raise InvalidInput(f"--fps must be > 0, got {args.fps}")
     dt = _number(args.dt, "--dt")
     record_every = _number(args.record_every, "--record-every", int)
     integrator = get_integrator(args.integrator)   # unknown name -> InvalidInput (exit 2)
@@ -182,4 +189,8 @@ def run(args) -> int:
         energy_png = f"{root}_energy{ext or '.png'}"
         plot_energy(traj, energy_png)
         print(f"wrote {args.plot}, {energy_png}")
+    if args.html:
+        from ..viewer import export_html
+        export_html(robot, traj, args.html, fps=fps)
+        print(f"wrote {args.html}")
     return 0
