@@ -12,7 +12,42 @@ import numpy as np
 from ..arm import PlanarArm
 from ..errors import InvalidModel
 
-__all__ = ["PlanarChain", "cross"]
+__all__ = ["PlanarChain", "cross", "BLOCK", "blocks", "real_jacobian"]
+
+BLOCK = 2048
+"""States per block for the engines' (B, n, n)-sized temporaries: bounds memory, keeps blocks
+in cache. A block of 2048 states at n = 24 holds ~19 MB per (2n, n) real array."""
+
+
+def blocks(total: int, size: int = BLOCK):
+    """Slices ``[s, s + size)`` covering ``range(total)``; one slice when ``total <= size``."""
+    if total <= size:
+        return (slice(0, total),)
+    return tuple(slice(s, min(s + size, total)) for s in range(0, total, size))
+
+
+def real_jacobian(c, p, weight_mask, out=None):
+    """Weighted real form of the planar point Jacobians, shape (B, 2n, n).
+
+    With ``J[b, i, j] = i (c_i − p_j)`` for j ≤ i (the velocity of point ``c_i`` per unit rate of
+    joint j, as a complex number), returns ``[Re J; Im J]`` stacked along axis 1, i.e.
+    ``[−(c_i − p_j)_z; (c_i − p_j)_x]``, each row i scaled by ``weight_mask[i, j]`` (e.g.
+    √mᵢ·[j ≤ i]).
+
+    Args:
+        c: complex points, shape (B, n) (COM positions, or their velocities for J̇).
+        p: complex joint points, shape (B, n) (joint positions, or their velocities).
+        weight_mask: real, shape (n, n).
+        out: optional real array of shape (B, 2n, n) to fill.
+    """
+    B, n = c.shape
+    if out is None:
+        out = np.empty((B, 2 * n, n))
+    np.subtract(p.imag[:, None, :], c.imag[:, :, None], out=out[:, :n])
+    np.subtract(c.real[:, :, None], p.real[:, None, :], out=out[:, n:])
+    out[:, :n] *= weight_mask
+    out[:, n:] *= weight_mask
+    return out
 
 
 def cross(a, b):
@@ -59,3 +94,16 @@ class PlanarChain:
         np.cumsum(seg[:, :-1], axis=1, out=p[:, 1:])
         c = p + z * self.r
         return z, p, c
+
+    def velocities(self, z, dq):
+        """Joint and COM velocities [m/s], complex (B, n) each, from ``z`` of :meth:`positions`.
+
+        Returns:
+            ``(omega, dp, dc)``: absolute link rates ω [rad/s] (real), joint velocities ṗ and
+            COM velocities ċ; ``d/dt exp(iφ_i) = i ω_i exp(iφ_i)``.
+        """
+        omega = np.cumsum(dq, axis=1)
+        dz = 1j * omega * z
+        dp = np.zeros_like(z)
+        np.cumsum((dz * self.L)[:, :-1], axis=1, out=dp[:, 1:])
+        return omega, dp, dp + dz * self.r

@@ -10,18 +10,25 @@ With ``J_i`` the Jacobian of link i's centre of mass and ``Jω_i`` that of its a
 
 Column j of ``J_i`` is ``axis × (c_i − p_j)`` for j ≤ i, i.e. ``i·(c_i − p_j)`` with points of the
 plane as complex numbers; its derivative is analytic: ``∂J_i[:, j]/∂q_p = i·J_i[:, max(j, p)]``.
-``coriolis_matrix`` builds the Christoffel symbols from that analytic ∂M/∂q (no finite
-differences). ``inverse_dynamics`` evaluates the same Lagrange equations in Jacobian-factored form,
-``τ = Σ J_iᵀ m_i (J_i q̈ + J̇_i q̇ + g ẑ) + I_i Jωᵀ Jω q̈``, where ``J̇_i q̇`` is the centripetal
-acceleration of the COM; a test shows that ``C(q, q̇)·q̇`` from the Christoffel symbols is the same.
+``christoffel_symbols`` builds Γ from that analytic ∂M/∂q (no finite differences), O(n⁴) per
+state. ``coriolis_matrix`` returns the same Christoffel C in O(n³): for a planar chain Jω is
+constant and ``C = Σ_i m_i J_iᵀ J̇_i`` with ``J̇_i[:, j] = i (ċ_i − ṗ_j)`` equals ``Σ_p Γ_jkp q̇_p``
+entry by entry (a test checks it against the tensor). ``inverse_dynamics`` evaluates the same
+Lagrange equations in Jacobian-factored form, ``τ = Σ J_iᵀ m_i (J_i q̈ + J̇_i q̇ + g ẑ) +
+I_i Jωᵀ Jω q̈``, where ``J̇_i q̇`` is the centripetal acceleration of the COM, O(n²) per state; a
+test shows that ``C(q, q̇)·q̇`` from the Christoffel symbols is the same.
+
+Internally the Jacobians are real, mass-weighted and stacked, ``G = √m [Re J; Im J]`` of shape
+(B, 2n, n), so that ``M = Gᵀ G + Σ I_i Jωᵀ Jω`` is one batched real matmul; large batches are
+processed in blocks of :data:`~urdfdyn.engines._planar.BLOCK` states to bound memory.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .base import as_states, restore
-from ._planar import PlanarChain
+from .base import as_states, restore, solve_spd
+from ._planar import PlanarChain, blocks, real_jacobian
 
 __all__ = ["LagrangianDynamics"]
 
@@ -49,7 +56,9 @@ class LagrangianDynamics:
         self._lower = (idx[:, None] >= idx[None, :]).astype(float)   # [i, j]: j <= i
         suffix_I = np.cumsum(chain.I[::-1])[::-1]                    # Σ_{i>=s} I_i
         self._I_rot = suffix_I[self._max]                            # Σ_i I_i Jωᵀ Jω
-        self._w2 = np.concatenate([chain.m, chain.m])                # weights of [Re; Im] rows
+        self._sqrt_m = np.sqrt(chain.m)
+        self._wmask = self._sqrt_m[:, None] * self._lower            # √m_i [j <= i]
+        self._g_w = 1j * chain.g * self._sqrt_m                      # √m_i g ẑ, complex (n,)
 
     def __repr__(self) -> str:
         return f"LagrangianDynamics({self.arm.name!r}, n_dof={self.n_dof})"
@@ -61,6 +70,11 @@ class LagrangianDynamics:
         J = 1j * (c[:, :, None] - p[:, None, :]) * self._lower
         return z, c, J
 
+    def _G(self, Q):
+        """``(z, G)``: unit link directions (B, n) and ``G = √m [Re J; Im J]``, (B, 2n, n)."""
+        z, p, c = self.chain.positions(Q)
+        return z, real_jacobian(c, p, self._wmask)
+
     def _jdot_dq(self, z, dq):
         """``J̇_i q̇``: centripetal acceleration of each COM, complex (B, n)."""
         ch = self.chain
@@ -69,21 +83,32 @@ class LagrangianDynamics:
         np.cumsum(-(w2 * z * ch.L)[:, :-1], axis=1, out=a_joint[:, 1:])
         return a_joint - w2 * z * ch.r
 
-    def _mass(self, J):
-        Jr = np.concatenate([J.real, J.imag], axis=1)                # (B, 2n, n)
-        return np.matmul(np.swapaxes(Jr * self._w2[:, None], 1, 2), Jr) + self._I_rot
+    @staticmethod
+    def _stack(w):
+        """Complex (B, n) -> real (B, 2n, 1) ``[Re w; Im w]``, the row layout of ``G``."""
+        return np.concatenate([w.real, w.imag], axis=1)[..., None]
 
-    def _bias(self, z, J, dq):
-        """C·dq + g, both from the Jacobians, (B, n)."""
-        ch = self.chain
-        f = ch.m * (self._jdot_dq(z, dq) + 1j * ch.g)
-        return np.einsum("bij,bi->bj", J.conj(), f).real
+    def _mass(self, G):
+        return np.matmul(np.swapaxes(G, 1, 2), G) + self._I_rot
+
+    def _bias(self, z, G, dq):
+        """C·dq + g = Σ J_iᵀ m_i (J̇_i q̇ + g ẑ), both from the Jacobians, (B, n)."""
+        f = self._stack(self._sqrt_m * self._jdot_dq(z, dq) + self._g_w)
+        return np.matmul(np.swapaxes(G, 1, 2), f)[..., 0]
+
+    def _blockwise(self, fn, out, *arrays):
+        """``out[s] = fn(*(a[s] for a in arrays))`` over blocks of states; returns ``out``."""
+        for s in blocks(len(out)):
+            out[s] = fn(*(a[s] for a in arrays))
+        return out
 
     # ------------------------------------------------------------------ the protocol
     def mass_matrix(self, q):
         """M(q) = Σ mᵢ Jᵢᵀ Jᵢ + Iᵢ Jωᵢᵀ Jωᵢ [kg·m²], shape (..., n, n)."""
         shape, Q = as_states(self.n_dof, q)
-        return restore(shape, self._mass(self._jacobians(Q)[2]))
+        n = self.n_dof
+        return restore(shape, self._blockwise(lambda x: self._mass(self._G(x)[1]),
+                                              np.empty((len(Q), n, n)), Q))
 
     def mass_matrix_derivative(self, q):
         """Analytic ∂M/∂q [kg·m²/rad], shape (..., n, n, n); entry [j, k, p] is ∂M_jk/∂q_p."""
@@ -102,53 +127,78 @@ class LagrangianDynamics:
         return 0.5 * (dM + np.swapaxes(dM, -1, -2) - np.moveaxis(dM, -1, -3))
 
     def coriolis_matrix(self, q, dq):
-        """C(q, dq)_jk = Σ_p Γ_jkp dq_p [kg·m²/s], shape (..., n, n); Ṁ − 2C is skew-symmetric."""
+        """Christoffel C(q, dq)_jk = Σ_p Γ_jkp dq_p [kg·m²/s], shape (..., n, n).
+
+        Evaluated as ``Σ_i m_i J_iᵀ J̇_i`` (equal entry by entry for a planar chain, whose
+        angular Jacobians are constant), O(n³) per state instead of the tensor's O(n⁴);
+        Ṁ − 2C is skew-symmetric.
+        """
         shape, Q, V = as_states(self.n_dof, q, dq)
-        out = np.empty((len(Q), self.n_dof, self.n_dof))
-        for s in range(0, len(Q), _CHUNK):
-            dM = self._dM(self._jacobians(Q[s:s + _CHUNK])[2])
-            v = V[s:s + _CHUNK]
-            out[s:s + _CHUNK] = 0.5 * (np.einsum("bjkp,bp->bjk", dM, v)
-                                       + np.einsum("bjpk,bp->bjk", dM, v)
-                                       - np.einsum("bkpj,bp->bjk", dM, v))
-        return restore(shape, out)
+        n = self.n_dof
+        ch, wmask = self.chain, self._wmask
+
+        def block(x, v):
+            z, p, c = ch.positions(x)
+            _, dp, dc = ch.velocities(z, v)
+            G, Gdot = real_jacobian(c, p, wmask), real_jacobian(dc, dp, wmask)
+            return np.matmul(np.swapaxes(G, 1, 2), Gdot)
+
+        return restore(shape, self._blockwise(block, np.empty((len(Q), n, n)), Q, V))
 
     def gravity_vector(self, q):
         """g(q) = ∂V/∂q = Σ mᵢ g ∂zᵢ/∂q [N·m], shape (..., n)."""
         shape, Q = as_states(self.n_dof, q)
-        J = self._jacobians(Q)[2]
-        return restore(shape, self.chain.g * np.einsum("i,bij->bj", self.chain.m, J.imag))
+        f = self._stack(np.broadcast_to(self._g_w, Q.shape))[0]
+
+        def block(x):
+            G = self._G(x)[1]
+            return np.matmul(np.swapaxes(G, 1, 2), f)[..., 0]
+
+        return restore(shape, self._blockwise(block, np.empty(Q.shape), Q))
 
     def bias_forces(self, q, dq):
         """C(q, dq)·dq + g(q) [N·m], shape (..., n)."""
         shape, Q, V = as_states(self.n_dof, q, dq)
-        z, _, J = self._jacobians(Q)
-        return restore(shape, self._bias(z, J, V))
+
+        def block(x, v):
+            z, G = self._G(x)
+            return self._bias(z, G, v)
+
+        return restore(shape, self._blockwise(block, np.empty(Q.shape), Q, V))
 
     def inverse_dynamics(self, q, dq, ddq):
-        """τ = M ddq + C dq + g [N·m], shape (..., n)."""
+        """τ = Σ Jᵢᵀ mᵢ (Jᵢ ddq + J̇ᵢ dq + g ẑ) + Iᵢ Jωᵢᵀ Jωᵢ ddq [N·m], shape (..., n)."""
         shape, Q, V, A = as_states(self.n_dof, q, dq, ddq)
-        ch = self.chain
-        z, _, J = self._jacobians(Q)
-        acc = np.einsum("bij,bj->bi", J, A) + self._jdot_dq(z, V) + 1j * ch.g
-        tau = np.einsum("bij,bi->bj", J.conj(), ch.m * acc).real + A @ self._I_rot
-        return restore(shape, tau)
+
+        def block(x, v, a):
+            z, G = self._G(x)
+            # √m_i (J_i ddq + J̇_i dq + g ẑ) in G's real row layout, (B, 2n, 1)
+            acc = np.matmul(G, a[..., None])
+            acc += self._stack(self._sqrt_m * self._jdot_dq(z, v) + self._g_w)
+            return np.matmul(np.swapaxes(G, 1, 2), acc)[..., 0] + a @ self._I_rot
+
+        return restore(shape, self._blockwise(block, np.empty(Q.shape), Q, V, A))
 
     def forward_dynamics(self, q, dq, tau):
-        """ddq = M⁻¹ (τ − C dq − g) [rad/s²] by a linear solve, shape (..., n)."""
+        """ddq = M⁻¹ (τ − C dq − g) [rad/s²] by a Cholesky solve, shape (..., n)."""
         shape, Q, V, T = as_states(self.n_dof, q, dq, tau, names=("q", "dq", "tau"))
-        z, _, J = self._jacobians(Q)
-        rhs = T - self._bias(z, J, V)
-        return restore(shape, np.linalg.solve(self._mass(J), rhs[..., None])[..., 0])
+
+        def block(x, v, t):
+            z, G = self._G(x)
+            return solve_spd(self._mass(G), t - self._bias(z, G, v))
+
+        return restore(shape, self._blockwise(block, np.empty(Q.shape), Q, V, T))
 
     def kinetic_energy(self, q, dq):
         """½ Σ mᵢ |vᵢ|² + Iᵢ ωᵢ² [J], shape (...)."""
         shape, Q, V = as_states(self.n_dof, q, dq)
-        J = self._jacobians(Q)[2]
-        v = np.einsum("bij,bj->bi", J, V)
-        omega = np.cumsum(V, axis=1)
-        ch = self.chain
-        return restore(shape, 0.5 * (np.abs(v) ** 2 @ ch.m + omega ** 2 @ ch.I))
+        I = self.chain.I
+
+        def block(x, v):
+            Gv = np.matmul(self._G(x)[1], v[..., None])[..., 0]    # √m_i v_i, (B, 2n)
+            return 0.5 * (np.einsum("bi,bi->b", Gv, Gv) + np.cumsum(v, axis=1) ** 2 @ I)
+
+        return restore(shape, self._blockwise(block, np.empty(len(Q)), Q, V))
 
     def potential_energy(self, q):
         """V = Σ mᵢ g zᵢ [J], shape (...); zero when every COM is at the base height."""

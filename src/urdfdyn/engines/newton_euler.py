@@ -7,14 +7,18 @@ from a_0 = +g ẑ (gravity as an upward base acceleration). Inward pass (tip to 
 link i−1 exerts on link i is f_i = m_i a_ci + f_{i+1}; the moment about joint i is
 n_i = I_i α_i + (r_i u_i) × m_i a_ci + (L_i u_i) × f_{i+1} + n_{i+1}, and τ_i = n_i.
 Every loop runs over links; each statement works on the whole batch at once.
+
+The mass matrix is RNEA with unit accelerations, q̇ = 0 and no gravity, all n columns carried
+side by side as a (B, n) axis in one pass over the links (column j moves only links i ≥ j, and by
+symmetry only columns j ≤ i are needed at link i): O(n²) per state, no repeated kinematics.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .base import as_states, restore
-from ._planar import PlanarChain, cross
+from .base import as_states, restore, solve_spd
+from ._planar import PlanarChain, blocks, cross
 
 __all__ = ["NewtonEulerDynamics"]
 
@@ -83,17 +87,44 @@ class NewtonEulerDynamics:
         return restore(shape, self._rnea(Q, V, np.zeros_like(V)))
 
     def _mass(self, Q) -> np.ndarray:
-        """Column j of M = RNEA(q, 0, e_j) without gravity, all columns in one batched pass."""
+        """M for (B, n) angles: RNEA(q, 0, e_j) without gravity for every column j at once.
+
+        For unit acceleration of joint j every link i ≥ j has α_i = 1 and ω_i = 0, so the COM
+        acceleration is ``a_i + i u_i r_i`` with ``a`` the accumulated ``i u_k L_k`` of the links
+        between j and i; links i < j stay at rest. The inward pass gives ``M[i, j]`` for j ≤ i
+        (the lower triangle), mirrored to the upper one.
+        """
+        ch = self.chain
         B, n = Q.shape
-        Qn = np.repeat(Q, n, axis=0)                  # (B·n, n): state b, unit acceleration j
-        A = np.tile(self._eye, (B, 1))
-        cols = self._rnea(Qn, np.zeros_like(Qn), A, gravity=False)
-        return cols.reshape(B, n, n).transpose(0, 2, 1)
+        u = np.exp(1j * np.cumsum(Q, axis=1))
+        u_conj = u.conj()
+        du = 1j * u                                   # d u_i / d φ_i
+        a = np.zeros((B, n), dtype=complex)           # joint-i acceleration, one column per j
+        forces = []
+        for i in range(n):                            # outward: columns j <= i move
+            a_i, du_i = a[:, :i + 1], du[:, i, None]
+            forces.append(ch.m[i] * (a_i + du_i * ch.r[i]))
+            a_i += du_i * ch.L[i]
+        M = np.empty((B, n, n))
+        f = np.zeros((B, n), dtype=complex)
+        moment = np.zeros((B, n))
+        for i in range(n - 1, -1, -1):                # inward: columns j <= i
+            f_i, moment_i = f[:, :i + 1], moment[:, :i + 1]
+            moment_i += ch.I[i] + (u_conj[:, i, None] * (ch.r[i] * forces[i]
+                                                           + ch.L[i] * f_i)).imag
+            f_i += forces[i]
+            M[:, i, :i + 1] = moment_i
+            M[:, :i, i] = moment_i[:, :i]
+        return M
 
     def mass_matrix(self, q):
         """M(q) column by column from unit accelerations [kg·m²], shape (..., n, n)."""
         shape, Q = as_states(self.n_dof, q)
-        return restore(shape, self._mass(Q))
+        n = self.n_dof
+        out = np.empty((len(Q), n, n))
+        for s in blocks(len(Q)):
+            out[s] = self._mass(Q[s])
+        return restore(shape, out)
 
     def coriolis_matrix(self, q, dq):
         """The Christoffel C(q, dq) [kg·m²/s] by polarization of RNEA, shape (..., n, n).
@@ -115,10 +146,13 @@ class NewtonEulerDynamics:
         return restore(shape, np.stack(cols, axis=-1))
 
     def forward_dynamics(self, q, dq, tau):
-        """ddq = M⁻¹ (τ − RNEA(q, dq, 0)) [rad/s²] by a linear solve, shape (..., n)."""
+        """ddq = M⁻¹ (τ − RNEA(q, dq, 0)) [rad/s²] by a Cholesky solve, shape (..., n)."""
         shape, Q, V, T = as_states(self.n_dof, q, dq, tau, names=("q", "dq", "tau"))
-        rhs = T - self._rnea(Q, V, np.zeros_like(V))
-        return restore(shape, np.linalg.solve(self._mass(Q), rhs[..., None])[..., 0])
+        out = np.empty_like(T)
+        for s in blocks(len(Q)):
+            rhs = T[s] - self._rnea(Q[s], V[s], np.zeros_like(V[s]))
+            out[s] = solve_spd(self._mass(Q[s]), rhs)
+        return restore(shape, out)
 
     def kinetic_energy(self, q, dq):
         """Σ ½ mᵢ |v_ci|² + ½ Iᵢ ωᵢ² from the outward velocity recursion [J], shape (...)."""
