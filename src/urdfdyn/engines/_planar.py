@@ -19,8 +19,9 @@ BLOCK = 2048
 in cache. A block of 2048 states at n = 24 holds ~19 MB per (2n, n) real array."""
 
 
-def blocks(total: int, size: int = BLOCK):
-    """Slices ``[s, s + size)`` covering ``range(total)``; one slice when ``total <= size``."""
+def blocks(total: int, size: int | None = None):
+    """Slices ``[s, s + size)`` covering ``range(total)`` (default size :data:`BLOCK`)."""
+    size = BLOCK if size is None else int(size)
     if total <= size:
         return (slice(0, total),)
     return tuple(slice(s, min(s + size, total)) for s in range(0, total, size))

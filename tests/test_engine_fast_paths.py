@@ -1,0 +1,106 @@
+"""The engines' fast formulations equal the textbook ones they replace.
+
+- Lagrangian ``coriolis_matrix`` (``Σ mᵢ Jᵢᵀ J̇ᵢ``, O(n³)) equals the explicit contraction of the
+  analytic Christoffel tensor ``Σ_p Γ_jkp dq_p`` (O(n⁴)) entry by entry, not only in C·dq.
+- ``solve_spd`` (Cholesky over the batch axis) equals ``np.linalg.solve``.
+- Batches split into blocks give the same numbers as one block.
+Tolerances: EXACT (1e-10 relative) as in conftest; these are exact rewritings, differing by
+rounding only.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
+
+import urdfdyn as ud
+from conftest import EXACT, arms, reference_for, rel_err, states
+from urdfdyn.engines import _planar
+from urdfdyn.engines.base import solve_spd
+
+PROPERTY = settings(max_examples=60, deadline=None,
+                    suppress_health_check=[HealthCheck.too_slow])
+
+
+@PROPERTY
+@given(arm=arms(), seed=st.integers(0, 2**32 - 1))
+def test_coriolis_matrix_is_the_christoffel_tensor_contraction(arm, seed):
+    rng = np.random.default_rng(seed)
+    lag = ud.LagrangianDynamics(arm)
+    q, dq, _ = states(rng, arm.n_dof, batch=6)
+    Gamma = lag.christoffel_symbols(q)                      # [b, j, k, p]
+    C_tensor = np.einsum("bjkp,bp->bjk", Gamma, dq)
+    C = lag.coriolis_matrix(q, dq)
+    scale = np.max(np.abs(lag.mass_matrix(q))) * np.max(np.abs(dq))  # C can vanish (1 link)
+    assert rel_err(C, C_tensor, scale) < EXACT
+    # and both give the fast inverse dynamics' C·dq
+    cdq = lag.bias_forces(q, dq) - lag.gravity_vector(q)
+    assert rel_err(np.einsum("bjk,bk->bj", C, dq), cdq, scale * np.max(np.abs(dq))) < EXACT
+
+
+def test_newton_euler_coriolis_is_the_same_christoffel_matrix(arm6):
+    rng = np.random.default_rng(11)
+    q, dq, _ = states(rng, 6, batch=20)
+    C_ne = ud.NewtonEulerDynamics(arm6).coriolis_matrix(q, dq)
+    C_lag = ud.LagrangianDynamics(arm6).coriolis_matrix(q, dq)
+    assert rel_err(C_ne, C_lag) < EXACT
+
+
+@pytest.mark.parametrize("n", [2, 3, 6, 12, 13])
+def test_solve_spd_matches_lapack(n):
+    rng = np.random.default_rng(n)
+    X = rng.normal(size=(200, n, n))
+    M = X @ np.swapaxes(X, 1, 2) + 0.1 * np.eye(n)
+    b = rng.normal(size=(200, n))
+    expected = np.linalg.solve(M, b[..., None])[..., 0]
+    assert rel_err(solve_spd(M, b), expected) < 1e-9  # cond(M) up to ~1e4 here
+
+
+def test_solve_spd_singular_matrix_still_raises():
+    M = np.tile(np.eye(3), (64, 1, 1))
+    M[5] = 0.0
+    with pytest.raises(np.linalg.LinAlgError):
+        solve_spd(M, np.ones((64, 3)))
+
+
+@pytest.mark.parametrize("Engine", [ud.LagrangianDynamics, ud.NewtonEulerDynamics],
+                         ids=lambda E: E.name)
+def test_batched_forward_dynamics_matches_aba(Engine, arm6, ref6):
+    """B >= 32 takes the batched Cholesky path (the property tests use smaller batches)."""
+    rng = np.random.default_rng(5)
+    q, dq, tau = states(rng, 6, batch=300)
+    assert rel_err(Engine(arm6).forward_dynamics(q, dq, tau),
+                   ref6.forward_dynamics(q, dq, tau)) < EXACT
+
+
+@pytest.mark.parametrize("Engine", [ud.LagrangianDynamics, ud.NewtonEulerDynamics],
+                         ids=lambda E: E.name)
+def test_blocks_give_the_same_numbers(Engine, arm6, monkeypatch):
+    rng = np.random.default_rng(2)
+    q, dq, ddq = states(rng, 6, batch=50)
+    eng = Engine(arm6)
+    methods = {"mass_matrix": (q,), "coriolis_matrix": (q, dq), "gravity_vector": (q,),
+               "inverse_dynamics": (q, dq, ddq), "forward_dynamics": (q, dq, ddq),
+               "kinetic_energy": (q, dq)}
+    whole = {name: getattr(eng, name)(*args) for name, args in methods.items()}
+    monkeypatch.setattr(_planar, "BLOCK", 7)
+    for name, args in methods.items():
+        assert np.array_equal(getattr(eng, name)(*args), whole[name]) or \
+            rel_err(getattr(eng, name)(*args), whole[name]) < EXACT, name
+
+
+def test_large_arm_against_pinocchio():
+    """n = 24 (beyond the property tests' 8): M, τ, ddq and C·dq agree with Pinocchio."""
+    arm = ud.PlanarArm.uniform(24)
+    ref = reference_for(arm)
+    rng = np.random.default_rng(0)
+    q, dq, ddq = states(rng, 24, batch=40)
+    tau = ref.inverse_dynamics(q, dq, ddq)
+    for eng in (ud.LagrangianDynamics(arm), ud.NewtonEulerDynamics(arm)):
+        assert rel_err(eng.mass_matrix(q), ref.mass_matrix(q)) < EXACT
+        assert rel_err(eng.inverse_dynamics(q, dq, ddq), tau) < EXACT
+        assert rel_err(eng.forward_dynamics(q, dq, tau), ddq) < 1e-8  # through cond(M)
+        cdq = np.einsum("bij,bj->bi", eng.coriolis_matrix(q, dq), dq)
+        ref_cdq = np.einsum("bij,bj->bi", ref.coriolis_matrix(q, dq), dq)
+        assert rel_err(cdq, ref_cdq, np.max(np.abs(tau))) < EXACT
