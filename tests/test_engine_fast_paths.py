@@ -84,7 +84,7 @@ def test_blocks_give_the_same_numbers(Engine, arm6, monkeypatch):
                "inverse_dynamics": (q, dq, ddq), "forward_dynamics": (q, dq, ddq),
                "kinetic_energy": (q, dq)}
     whole = {name: getattr(eng, name)(*args) for name, args in methods.items()}
-    monkeypatch.setattr(_planar, "BLOCK", 7)
+    monkeypatch.setattr(_planar, "block_states", lambda n: 7)
     for name, args in methods.items():
         assert np.array_equal(getattr(eng, name)(*args), whole[name]) or \
             rel_err(getattr(eng, name)(*args), whole[name]) < EXACT, name
@@ -104,3 +104,16 @@ def test_large_arm_against_pinocchio():
         cdq = np.einsum("bij,bj->bi", eng.coriolis_matrix(q, dq), dq)
         ref_cdq = np.einsum("bij,bj->bi", ref.coriolis_matrix(q, dq), dq)
         assert rel_err(cdq, ref_cdq, np.max(np.abs(tau))) < EXACT
+
+
+@PROPERTY
+@given(arm=arms(), seed=st.integers(0, 2**32 - 1))
+def test_newton_euler_mass_paths_agree(arm, seed):
+    """The two evaluations of the unit-acceleration RNEA (few states / many states)."""
+    rng = np.random.default_rng(seed)
+    ne = ud.NewtonEulerDynamics(arm)
+    q, _, _ = states(rng, arm.n_dof, batch=5)
+    small, columns = ne._mass_small(q), ne._mass_columns(q)
+    assert rel_err(small, columns) < EXACT
+    assert np.array_equal(small, np.swapaxes(small, 1, 2))
+    assert rel_err(columns, reference_for(arm).mass_matrix(q)) < EXACT

@@ -12,16 +12,21 @@ import numpy as np
 from ..arm import PlanarArm
 from ..errors import InvalidModel
 
-__all__ = ["PlanarChain", "cross", "BLOCK", "blocks", "real_jacobian"]
+__all__ = ["PlanarChain", "cross", "BLOCK_BYTES", "block_states", "blocks", "real_jacobian"]
 
-BLOCK = 2048
-"""States per block for the engines' (B, n, n)-sized temporaries: bounds memory, keeps blocks
-in cache. A block of 2048 states at n = 24 holds ~19 MB per (2n, n) real array."""
+BLOCK_BYTES = 8 << 20
+"""Target size [bytes] of one (B, 2n, n) float64 temporary: batches are processed in blocks of
+:func:`block_states` states, which bounds memory at O(block · n²) and keeps blocks in cache."""
 
 
-def blocks(total: int, size: int | None = None):
-    """Slices ``[s, s + size)`` covering ``range(total)`` (default size :data:`BLOCK`)."""
-    size = BLOCK if size is None else int(size)
+def block_states(n: int) -> int:
+    """States per block for an n-DOF arm: ``BLOCK_BYTES / (16 n²)``, clamped to [64, 8192]."""
+    return int(min(8192, max(64, BLOCK_BYTES // (16 * n * n))))
+
+
+def blocks(total: int, n: int):
+    """Slices covering ``range(total)`` in blocks of :func:`block_states` ``(n)`` states."""
+    size = block_states(n)
     if total <= size:
         return (slice(0, total),)
     return tuple(slice(s, min(s + size, total)) for s in range(0, total, size))
@@ -81,6 +86,11 @@ class PlanarChain:
         self.I = np.array([link.inertia for link in arm.links])
         self.g = float(arm.gravity)
         self.joint_names = tuple(f"joint{i + 1}" for i in range(self.n))
+        # the same constants as (n, 1) columns, for (n, B) link-major arrays
+        self.m_col, self.L_col, self.r_col, self.I_col = (x[:, None] for x in (
+            self.m, self.L, self.r, self.I))
+        self.L_minus_r = self.L - self.r
+        self.L_minus_r_col = self.L_minus_r[:, None]
 
     def positions(self, q):
         """Kinematics of a batch ``q`` of shape (B, n).

@@ -20,7 +20,7 @@ test shows that ``C(q, q̇)·q̇`` from the Christoffel symbols is the same.
 
 Internally the Jacobians are real, mass-weighted and stacked, ``G = √m [Re J; Im J]`` of shape
 (B, 2n, n), so that ``M = Gᵀ G + Σ I_i Jωᵀ Jω`` is one batched real matmul; large batches are
-processed in blocks of :data:`~urdfdyn.engines._planar.BLOCK` states to bound memory.
+processed in blocks (:func:`~urdfdyn.engines._planar.block_states`) to bound memory.
 """
 
 from __future__ import annotations
@@ -76,12 +76,17 @@ class LagrangianDynamics:
         return z, real_jacobian(c, p, self._wmask)
 
     def _jdot_dq(self, z, dq):
-        """``J̇_i q̇``: centripetal acceleration of each COM, complex (B, n)."""
+        """``J̇_i q̇``: centripetal acceleration of each COM, complex (B, n).
+
+        ``−Σ_{k<i} ω_k² L_k u_k − ω_i² r_i u_i``, written as one running sum.
+        """
         ch = self.chain
-        w2 = np.cumsum(dq, axis=1) ** 2
-        a_joint = np.zeros_like(z)
-        np.cumsum(-(w2 * z * ch.L)[:, :-1], axis=1, out=a_joint[:, 1:])
-        return a_joint - w2 * z * ch.r
+        w2z = np.cumsum(dq, axis=1)
+        w2z *= w2z
+        w2z *= z
+        acc = np.cumsum(w2z * ch.L, axis=1)
+        acc -= w2z * ch.L_minus_r
+        return np.negative(acc, out=acc)
 
     @staticmethod
     def _stack(w):
@@ -98,7 +103,7 @@ class LagrangianDynamics:
 
     def _blockwise(self, fn, out, *arrays):
         """``out[s] = fn(*(a[s] for a in arrays))`` over blocks of states; returns ``out``."""
-        for s in blocks(len(out)):
+        for s in blocks(len(out), self.n_dof):
             out[s] = fn(*(a[s] for a in arrays))
         return out
 

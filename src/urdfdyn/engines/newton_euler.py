@@ -6,11 +6,13 @@ a_ci = a_i + (iα_i − ω_i²) r_i u_i, next joint a_{i+1} = a_i + (iα_i − �
 from a_0 = +g ẑ (gravity as an upward base acceleration). Inward pass (tip to base): the force
 link i−1 exerts on link i is f_i = m_i a_ci + f_{i+1}; the moment about joint i is
 n_i = I_i α_i + (r_i u_i) × m_i a_ci + (L_i u_i) × f_{i+1} + n_{i+1}, and τ_i = n_i.
-Every loop runs over links; each statement works on the whole batch at once.
+In the plane rotations commute, so every recursion is a running sum over links: ``np.cumsum``
+along the link axis (forward outward, reversed inward), each step one vector operation over the
+whole batch. Nothing loops over states.
 
 The mass matrix is RNEA with unit accelerations, q̇ = 0 and no gravity, all n columns carried
-side by side as a (B, n) axis in one pass over the links (column j moves only links i ≥ j, and by
-symmetry only columns j ≤ i are needed at link i): O(n²) per state, no repeated kinematics.
+side by side in one pass over the links (column j moves only links i ≥ j, and by symmetry only
+columns j ≤ i are needed at link i): O(n²) per state, no repeated kinematics.
 """
 
 from __future__ import annotations
@@ -21,6 +23,8 @@ from .base import as_states, restore, solve_spd
 from ._planar import PlanarChain, blocks, cross
 
 __all__ = ["NewtonEulerDynamics"]
+
+_SMALL_MASS = 1024  # B·n below which _mass_small (fewer, larger numpy calls) is faster
 
 
 class NewtonEulerDynamics:
@@ -39,33 +43,40 @@ class NewtonEulerDynamics:
         self.n_dof = chain.n
         self.joint_names = chain.joint_names
         self._eye = np.eye(chain.n)
+        lower = np.tril(np.ones((chain.n, chain.n)))[:, :, None]   # [i, j, 1]: j <= i
+        self._lower_m = lower * chain.m[:, None, None]
+        self._lower_I = lower * chain.I[:, None, None]
 
     def __repr__(self) -> str:
         return f"NewtonEulerDynamics({self.arm.name!r}, n_dof={self.n_dof})"
 
     def _rnea(self, Q, V, A, gravity: bool = True) -> np.ndarray:
-        """τ for (B, n) arrays; ``gravity=False`` drops the base acceleration."""
+        """τ for (B, n) arrays; ``gravity=False`` drops the base acceleration.
+
+        Planar rotations commute, so each recursion is a running sum along the link axis:
+        ``a_{i+1} = a_i + spin_i L_i`` outward and ``f_i = f_{i+1} + F_i``,
+        ``n_i = n_{i+1} + (moment of link i)`` inward are ``np.cumsum`` over links (forward and
+        reversed), evaluated on (n, B) arrays so each step of the recursion is one contiguous
+        vector operation over the batch. O(n) per state.
+        """
         ch = self.chain
-        B, n = Q.shape
-        u = np.exp(1j * np.cumsum(Q, axis=1))
-        omega = np.cumsum(V, axis=1)
-        alpha = np.cumsum(A, axis=1)
-        spin = (1j * alpha - omega ** 2) * u          # second derivative of u_i
-        a = np.full(B, 1j * ch.g if gravity else 0.0, dtype=complex)
-        a_com = np.empty((B, n), dtype=complex)
-        for i in range(n):                            # outward
-            a_com[:, i] = a + spin[:, i] * ch.r[i]
-            a = a + spin[:, i] * ch.L[i]
-        tau = np.empty((B, n))
-        f = np.zeros(B, dtype=complex)
-        moment = np.zeros(B)
-        for i in range(n - 1, -1, -1):                # inward
-            F = ch.m[i] * a_com[:, i]
-            moment = (ch.I[i] * alpha[:, i] + cross(u[:, i], ch.r[i] * F + ch.L[i] * f)
-                      + moment)
-            f = f + F
-            tau[:, i] = moment
-        return tau
+        u = np.exp(1j * np.cumsum(Q.T, axis=0))      # (n, B): exp(iφ_i)
+        omega = np.cumsum(V.T, axis=0)
+        alpha = np.cumsum(A.T, axis=0)
+        spin = (1j * alpha - omega * omega) * u        # second derivative of u_i
+        # outward: a_com_i = a_i + spin_i r_i, a_i = a_0 + Σ_{k<i} spin_k L_k
+        a_com = np.cumsum(spin * ch.L_col, axis=0)
+        a_com -= spin * ch.L_minus_r_col
+        if gravity:
+            a_com += 1j * ch.g                         # a_0 = +g ẑ
+        F = a_com * ch.m_col                           # m_i a_ci
+        f_next = np.zeros_like(F)                      # f_{i+1} = Σ_{k>i} F_k
+        np.cumsum(F[:0:-1], axis=0, out=f_next[-2::-1])
+        moment = cross(u, F * ch.r_col + f_next * ch.L_col)
+        moment += alpha * ch.I_col
+        tau = np.empty_like(moment)                    # τ_i = n_i = Σ_{k>=i} moment_k
+        np.cumsum(moment[::-1], axis=0, out=tau[::-1])
+        return tau.T
 
     # ------------------------------------------------------------------ the protocol
     def inverse_dynamics(self, q, dq, ddq):
@@ -87,12 +98,17 @@ class NewtonEulerDynamics:
         return restore(shape, self._rnea(Q, V, np.zeros_like(V)))
 
     def _mass(self, Q) -> np.ndarray:
-        """M for (B, n) angles: RNEA(q, 0, e_j) without gravity for every column j at once.
+        """M for (B, n) angles: RNEA(q, 0, e_j) without gravity for every column j at once."""
+        B, n = Q.shape
+        return self._mass_small(Q) if B * n < _SMALL_MASS else self._mass_columns(Q)
+
+    def _mass_columns(self, Q) -> np.ndarray:
+        """The unit-acceleration RNEA with the n columns as a (B, n) axis, a loop over links.
 
         For unit acceleration of joint j every link i ≥ j has α_i = 1 and ω_i = 0, so the COM
         acceleration is ``a_i + i u_i r_i`` with ``a`` the accumulated ``i u_k L_k`` of the links
         between j and i; links i < j stay at rest. The inward pass gives ``M[i, j]`` for j ≤ i
-        (the lower triangle), mirrored to the upper one.
+        (the lower triangle), mirrored to the upper one. Fastest for large batches.
         """
         ch = self.chain
         B, n = Q.shape
@@ -117,12 +133,33 @@ class NewtonEulerDynamics:
             M[:, :i, i] = moment_i[:, :i]
         return M
 
+    def _mass_small(self, Q) -> np.ndarray:
+        """The same recursion as running sums over links, (n, n, B) arrays: fewest numpy calls,
+        for one state or a few (the column loop's per-link overhead dominates there)."""
+        ch = self.chain
+        n = Q.shape[1]
+        u = np.exp(1j * np.cumsum(Q.T, axis=0))      # (n, B)
+        du = 1j * u
+        before = np.cumsum(du * ch.L_col, axis=0)
+        before -= du * ch.L_col                        # Σ_{k<i} du_k L_k
+        # unit acceleration of joint j: a_com[i, j] = Σ_{j<=k<i} du_k L_k + du_i r_i (j <= i)
+        F = (before + du * ch.r_col)[:, None] - before[None, :]
+        F *= self._lower_m
+        f_next = np.zeros_like(F)
+        np.cumsum(F[:0:-1], axis=0, out=f_next[-2::-1])
+        moment = cross(u[:, None], F * ch.r_col[:, None] + f_next * ch.L_col[:, None])
+        moment += self._lower_I
+        M = np.empty_like(moment)
+        np.cumsum(moment[::-1], axis=0, out=M[::-1])
+        M = np.tril(M.transpose(2, 0, 1))
+        return M + np.swapaxes(np.tril(M, -1), 1, 2)
+
     def mass_matrix(self, q):
         """M(q) column by column from unit accelerations [kg·m²], shape (..., n, n)."""
         shape, Q = as_states(self.n_dof, q)
         n = self.n_dof
         out = np.empty((len(Q), n, n))
-        for s in blocks(len(Q)):
+        for s in blocks(len(Q), self.n_dof):
             out[s] = self._mass(Q[s])
         return restore(shape, out)
 
@@ -149,7 +186,7 @@ class NewtonEulerDynamics:
         """ddq = M⁻¹ (τ − RNEA(q, dq, 0)) [rad/s²] by a Cholesky solve, shape (..., n)."""
         shape, Q, V, T = as_states(self.n_dof, q, dq, tau, names=("q", "dq", "tau"))
         out = np.empty_like(T)
-        for s in blocks(len(Q)):
+        for s in blocks(len(Q), self.n_dof):
             rhs = T[s] - self._rnea(Q[s], V[s], np.zeros_like(V[s]))
             out[s] = solve_spd(self._mass(Q[s]), rhs)
         return restore(shape, out)
