@@ -81,9 +81,8 @@ class LagrangianDynamics:
         ``−Σ_{k<i} ω_k² L_k u_k − ω_i² r_i u_i``, written as one running sum.
         """
         ch = self.chain
-        w2z = np.cumsum(dq, axis=1)
-        w2z *= w2z
-        w2z *= z
+        omega = np.cumsum(dq, axis=1)
+        w2z = omega * omega * z
         acc = np.cumsum(w2z * ch.L, axis=1)
         acc -= w2z * ch.L_minus_r
         return np.negative(acc, out=acc)
