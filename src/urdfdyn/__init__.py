@@ -25,6 +25,7 @@ _LAZY = {
     "crosscheck": "crosscheck", "DEFAULT_TOLERANCES": "crosscheck",
     "CrosscheckReport": "report", "Row": "report",
     "read_urdf": "urdf_io",
+    "run_bench": "bench", "BenchResult": "bench",
 }
 
 __all__ = ["__version__", "UrdfDynError", "InvalidModel", "InvalidUrdf", "UnsupportedJoint",

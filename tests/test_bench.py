@@ -1,0 +1,93 @@
+"""The benchmark at a tiny size: structure of its outputs, never its times."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+import urdfdyn as ud
+from urdfdyn.bench import ENGINES, QUANTITIES, default_dofs, run_bench
+from urdfdyn.cli import main
+
+TINY = dict(batch=40, repeats=2, single_calls=3, memory_dof=3, memory_states=40)
+
+
+@pytest.fixture(scope="module")
+def tiny():
+    return run_bench([2, 3], **TINY)
+
+
+def test_result_structure(tiny):
+    keys = {(t.engine, t.quantity, t.mode, t.n) for t in tiny.timings}
+    assert keys == {(e, q, m, n) for e in ENGINES for q in QUANTITIES
+                    for m in ("batch", "single") for n in (2, 3)}
+    for t in tiny.timings:
+        assert t.min_s <= t.p25_s <= t.per_state_s <= t.p75_s <= t.max_s
+        assert t.repeats == 2 and t.states == (40 if t.mode == "batch" else 3)
+    assert {(f.engine, f.quantity, f.mode) for f in tiny.fits} == {
+        (e, q, m) for e in ENGINES for q in QUANTITIES for m in ("batch", "single")}
+    assert all(f.n_min == 2 and f.n_max == 3 for f in tiny.fits)
+    names = [t.name for t in tiny.targets]
+    assert "newton-euler batched ID / pinocchio RNEA" in names
+    assert "crosscheck of both engines, 1000 states, wall [s]" in names
+    assert all((t.met is None) == (t.limit is None) for t in tiny.targets)
+    assert {(m.engine, m.quantity) for m in tiny.memory} == {
+        (e, q) for e in ("lagrangian", "newton-euler")
+        for q in ("mass_matrix", "coriolis_matrix", "inverse_dynamics", "forward_dynamics")}
+    assert all(m.peak_bytes >= m.output_bytes > 0 for m in tiny.memory)
+    for key in ("cpu", "cores", "python", "numpy", "pinocchio", "urdfdyn"):
+        assert key in tiny.machine
+
+
+def test_json_has_stable_keys(tiny):
+    data = json.loads(tiny.to_json())
+    assert data["schema"] == "urdfdyn.bench/1"
+    assert set(data) == {"schema", "machine", "config", "timings", "fits", "targets", "memory"}
+    assert set(data["timings"][0]) == {"engine", "quantity", "mode", "n", "per_state_s", "p25_s",
+                                       "p75_s", "min_s", "max_s", "repeats", "states", "path"}
+    assert set(data["fits"][0]) == {"engine", "quantity", "mode", "exponent", "n_min", "n_max"}
+    assert set(data["targets"][0]) == {"name", "ratio", "limit", "detail", "met"}
+    assert data["config"]["dofs"] == [2, 3] and data["config"]["batch"] == 40
+
+
+def test_text_and_markdown(tiny):
+    text = tiny.to_text()
+    for title in ("Per-state time [µs], per state in a batch", "single-state calls",
+                  "Growth exponent", "Speed targets", "Peak memory"):
+        assert title in text
+    md = tiny.to_markdown()
+    assert "| quantity | n | lagrangian | newton-euler | pinocchio | lag/pin | ne/pin |" in md
+    assert md.count("| inverse_dynamics | 3 |") == 2  # batch and single tables
+
+
+def test_plot_writes_a_png(tiny, tmp_path):
+    path = tmp_path / "bench.png"
+    tiny.plot(path)
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_cli_writes_every_output(capsys, tmp_path):
+    paths = {k: tmp_path / f"b.{k}" for k in ("json", "md", "png")}
+    code = main(["bench", "--dofs", "2,3", "--batch", "40", "--repeats", "2",
+                 "--single-calls", "3", "--memory-dof", "0", "--no-targets", "--no-progress",
+                 "--json", str(paths["json"]), "--markdown", str(paths["md"]),
+                 "--plot", str(paths["png"])])
+    out = capsys.readouterr().out
+    assert code == 0 and "Growth exponent" in out and "Speed targets" not in out
+    assert json.loads(paths["json"].read_text())["targets"] == []
+    assert paths["md"].read_text().startswith("- machine:")
+    assert paths["png"].stat().st_size > 1000
+
+
+def test_cli_bad_input(capsys):
+    assert main(["bench", "--dofs", "2,x", "--no-progress"]) == 2
+    assert "--dofs" in capsys.readouterr().err
+    with pytest.raises(ud.InvalidInput, match="batch must be >= 1"):
+        run_bench([2], batch=0)
+
+
+def test_default_dofs():
+    assert default_dofs() == (2, 3, 4, 6, 8, 12, 16, 24)
+    assert default_dofs(50) == (2, 3, 4, 6, 8, 12, 16, 24, 32, 40, 50)
+    assert default_dofs(10)[-1] == 10 and default_dofs(1) == (1,)
