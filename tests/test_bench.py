@@ -27,7 +27,7 @@ def test_result_structure(tiny):
         assert t.repeats == 2 and t.states == (40 if t.mode == "batch" else 3)
     assert {(f.engine, f.quantity, f.mode) for f in tiny.fits} == {
         (e, q, m) for e in ENGINES for q in QUANTITIES for m in ("batch", "single")}
-    assert all(f.n_min == 2 and f.n_max == 3 for f in tiny.fits)
+    assert all(f.n_min == 2 and f.n_max == 3 and f.span == "all" for f in tiny.fits)
     names = [t.name for t in tiny.targets]
     assert "newton-euler batched ID / pinocchio RNEA" in names
     assert "crosscheck of both engines, 1000 states, wall [s]" in names
@@ -46,7 +46,8 @@ def test_json_has_stable_keys(tiny):
     assert set(data) == {"schema", "machine", "config", "timings", "fits", "targets", "memory"}
     assert set(data["timings"][0]) == {"engine", "quantity", "mode", "n", "per_state_s", "p25_s",
                                        "p75_s", "min_s", "max_s", "repeats", "states", "path"}
-    assert set(data["fits"][0]) == {"engine", "quantity", "mode", "exponent", "n_min", "n_max"}
+    assert set(data["fits"][0]) == {"engine", "quantity", "mode", "exponent", "n_min", "n_max",
+                                    "span"}
     assert set(data["targets"][0]) == {"name", "ratio", "limit", "detail", "met"}
     assert data["config"]["dofs"] == [2, 3] and data["config"]["batch"] == 40
 

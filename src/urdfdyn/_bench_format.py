@@ -52,17 +52,22 @@ def tables(result) -> list[tuple[str, list[str], list[list[str]]]]:
         out.append((f"Per-state time [µs], {title}",
                     ["quantity", "n", *ENGINES, "lag/pin", "ne/pin"], rows))
     if result.fits:
+        spans = {f.span: (f.n_min, f.n_max) for f in result.fits}
+        headers = ["quantity", "mode"]
+        for e in ENGINES:
+            headers += [f"{_ENGINE_SHORT[e]} n={lo}…{hi}" for lo, hi in spans.values()]
         rows = []
         for quantity in QUANTITIES:
             for mode in MODES:
-                fits = {f.engine: f for f in result.fits
+                fits = {(f.engine, f.span): f for f in result.fits
                         if (f.quantity, f.mode) == (quantity, mode)}
                 if fits:
-                    rows.append([quantity, mode] + [f"{fits[e].exponent:.2f}" if e in fits
-                                                    else "–" for e in ENGINES])
-        span = f"n = {result.fits[0].n_min}…{result.fits[0].n_max}"
-        out.append((f"Growth exponent: log-log slope of per-state time vs n ({span})",
-                    ["quantity", "mode", *ENGINES], rows))
+                    rows.append([quantity, mode] + [
+                        f"{fits[e, span].exponent:.2f}" if (e, span) in fits else "–"
+                        for e in ENGINES for span in spans])
+        out.append(("Growth exponent: log-log slope of per-state time vs n, over all n and over "
+                    "the larger n (lag = lagrangian, ne = newton-euler, pin = pinocchio)",
+                    headers, rows))
     if result.targets:
         rows = [[t.name, f"{t.ratio:.3g}", "–" if t.limit is None else f"≤ {t.limit:g}",
                  {True: "met", False: "NOT MET", None: "(report)"}[t.met], t.detail]
@@ -120,8 +125,8 @@ def plot(result, path: str | os.PathLike) -> None:
                              if (t.engine, t.quantity, t.mode) == (engine, quantity, mode))
                 if not pts:
                     continue
-                fit = next((f for f in result.fits if (f.engine, f.quantity, f.mode)
-                            == (engine, quantity, mode)), None)
+                fit = next((f for f in result.fits if (f.engine, f.quantity, f.mode, f.span)
+                            == (engine, quantity, mode, "all")), None)
                 label = f"{engine}, {mode}" + (f" (n^{fit.exponent:.2f})" if fit else "")
                 ax.plot(*zip(*pts), style, color=colors[engine], label=label, markersize=3.5,
                         linewidth=1.4 if mode == "batch" else 1.0)

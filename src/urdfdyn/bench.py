@@ -81,7 +81,11 @@ class Timing:
 
 @dataclass
 class Fit:
-    """Log-log slope of per-state time vs n: time ∝ n^exponent over ``n_min`` … ``n_max``."""
+    """Log-log slope of per-state time vs n: time ∝ n^exponent over ``n_min`` … ``n_max``.
+
+    ``span`` is ``"all"`` (every n of the sweep) or ``"large"`` (the larger half of the n, at
+    least 3 points: closer to the asymptotic exponent, less call overhead in it).
+    """
 
     engine: str
     quantity: str
@@ -89,6 +93,7 @@ class Fit:
     exponent: float
     n_min: int
     n_max: int
+    span: str = "all"
 
 
 @dataclass
@@ -288,18 +293,24 @@ def _timings_from(measured: dict, n: int, cases: dict) -> list[Timing]:
 
 
 def _fits(timings: list[Timing]) -> list[Fit]:
-    """Least-squares slope of log(time) vs log(n) per engine, quantity and mode."""
+    """Least-squares slope of log(time) vs log(n) per engine, quantity and mode, over all n
+    and over the larger half of them."""
+    dofs = sorted({t.n for t in timings})
+    large = [n for n in dofs if n >= dofs[len(dofs) // 2]]
+    spans = [("all", dofs)] + ([("large", large)] if 3 <= len(large) < len(dofs) else [])
     fits = []
     for engine in ENGINES:
         for quantity in QUANTITIES:
             for mode in MODES:
-                pts = sorted((t.n, t.per_state_s) for t in timings
-                             if (t.engine, t.quantity, t.mode) == (engine, quantity, mode))
-                if len(pts) < 2:
-                    continue
-                n, s = np.log([p[0] for p in pts]), np.log([p[1] for p in pts])
-                fits.append(Fit(engine, quantity, mode, float(np.polyfit(n, s, 1)[0]),
-                                pts[0][0], pts[-1][0]))
+                for span, ns in spans:
+                    pts = sorted((t.n, t.per_state_s) for t in timings
+                                 if (t.engine, t.quantity, t.mode) == (engine, quantity, mode)
+                                 and t.n in ns)
+                    if len(pts) < 2:
+                        continue
+                    x, y = np.log([p[0] for p in pts]), np.log([p[1] for p in pts])
+                    fits.append(Fit(engine, quantity, mode, float(np.polyfit(x, y, 1)[0]),
+                                    pts[0][0], pts[-1][0], span))
     return fits
 
 

@@ -46,6 +46,7 @@ class NewtonEulerDynamics:
         lower = np.tril(np.ones((chain.n, chain.n)))[:, :, None]   # [i, j, 1]: j <= i
         self._lower_m = lower * chain.m[:, None, None]
         self._lower_I = lower * chain.I[:, None, None]
+        self._tril = lower[:, :, 0].astype(bool)
 
     def __repr__(self) -> str:
         return f"NewtonEulerDynamics({self.arm.name!r}, n_dof={self.n_dof})"
@@ -151,8 +152,8 @@ class NewtonEulerDynamics:
         moment += self._lower_I
         M = np.empty_like(moment)
         np.cumsum(moment[::-1], axis=0, out=M[::-1])
-        M = np.tril(M.transpose(2, 0, 1))
-        return M + np.swapaxes(np.tril(M, -1), 1, 2)
+        M = M.transpose(2, 0, 1)
+        return np.where(self._tril, M, np.swapaxes(M, 1, 2))  # exactly symmetric
 
     def mass_matrix(self, q):
         """M(q) column by column from unit accelerations [kg·m²], shape (..., n, n)."""
@@ -178,9 +179,11 @@ class NewtonEulerDynamics:
             return self._rnea(Q, vel, zero, gravity=False)
 
         hv = h(V)
-        cols = [0.5 * (h(V + self._eye[k]) - h(np.broadcast_to(self._eye[k], (B, n))) - hv)
-                for k in range(n)]
-        return restore(shape, np.stack(cols, axis=-1))
+        C = np.empty((B, n, n))
+        for k in range(n):
+            C[:, :, k] = 0.5 * (h(V + self._eye[k]) - h(np.broadcast_to(self._eye[k], (B, n)))
+                                - hv)
+        return restore(shape, C)
 
     def forward_dynamics(self, q, dq, tau):
         """ddq = M⁻¹ (τ − RNEA(q, dq, 0)) [rad/s²] by a Cholesky solve, shape (..., n)."""
