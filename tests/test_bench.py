@@ -7,7 +7,7 @@ import json
 import pytest
 
 import urdfdyn as ud
-from urdfdyn.bench import ENGINES, QUANTITIES, default_dofs, run_bench
+from urdfdyn.bench import ENGINES, QUANTITIES, TEXTBOOK, default_dofs, run_bench
 from urdfdyn.cli import main
 
 TINY = dict(batch=40, repeats=2, single_calls=3, memory_dof=3, memory_states=40)
@@ -21,12 +21,14 @@ def tiny():
 def test_result_structure(tiny):
     keys = {(t.engine, t.quantity, t.mode, t.n) for t in tiny.timings}
     assert keys == {(e, q, m, n) for e in ENGINES for q in QUANTITIES
-                    for m in ("batch", "single") for n in (2, 3)}
+                    for m in ("batch", "single") for n in (2, 3)} | {
+        (TEXTBOOK, "inverse_dynamics", m, n) for m in ("batch", "single") for n in (2, 3)}
     for t in tiny.timings:
         assert t.min_s <= t.p25_s <= t.per_state_s <= t.p75_s <= t.max_s
         assert t.repeats == 2 and t.states == (40 if t.mode == "batch" else 3)
     assert {(f.engine, f.quantity, f.mode) for f in tiny.fits} == {
-        (e, q, m) for e in ENGINES for q in QUANTITIES for m in ("batch", "single")}
+        (e, q, m) for e in ENGINES for q in QUANTITIES for m in ("batch", "single")} | {
+        (TEXTBOOK, "inverse_dynamics", m) for m in ("batch", "single")}
     assert all(f.n_min == 2 and f.n_max == 3 and f.span == "all" for f in tiny.fits)
     names = [t.name for t in tiny.targets]
     assert "newton-euler batched ID / pinocchio RNEA" in names
@@ -58,7 +60,8 @@ def test_text_and_markdown(tiny):
                   "Growth exponent", "Speed targets", "Peak memory"):
         assert title in text
     md = tiny.to_markdown()
-    assert "| quantity | n | lagrangian | newton-euler | pinocchio | lag/pin | ne/pin |" in md
+    assert ("| quantity | n | lagrangian | lagrangian-textbook | newton-euler | pinocchio | "
+            "lag/pin | lag-tb/pin | ne/pin |") in md
     assert md.count("| inverse_dynamics | 3 |") == 2  # batch and single tables
 
 
@@ -76,6 +79,7 @@ def test_cli_writes_every_output(capsys, tmp_path):
                  "--plot", str(paths["png"])])
     out = capsys.readouterr().out
     assert code == 0 and "Growth exponent" in out and "Speed targets" not in out
+    assert "| mass_matrix | 2 |" in paths["md"].read_text()
     assert json.loads(paths["json"].read_text())["targets"] == []
     assert paths["md"].read_text().startswith("- machine:")
     assert paths["png"].stat().st_size > 1000

@@ -9,7 +9,8 @@ import os
 
 __all__ = ["tables", "to_text", "to_markdown", "plot"]
 
-_ENGINE_SHORT = {"lagrangian": "lag", "newton-euler": "ne", "pinocchio": "pin"}
+_ENGINE_SHORT = {"lagrangian": "lag", "lagrangian-textbook": "lag-tb", "newton-euler": "ne",
+                 "pinocchio": "pin"}
 
 
 def _us(seconds: float) -> str:
@@ -30,15 +31,17 @@ def _header(result) -> list[str]:
 
 def tables(result) -> list[tuple[str, list[str], list[list[str]]]]:
     """The result as tables: ``[(title, headers, rows), ...]``."""
-    from .bench import ENGINES, MODES, QUANTITIES
+    from .bench import MODES, QUANTITIES, SWEEP_ENGINES
 
     out = []
     dofs = sorted({t.n for t in result.timings})
+    present = {t.engine for t in result.timings}
+    engines = [e for e in SWEEP_ENGINES if e in present]
     for mode in MODES:
         rows = []
         for quantity in QUANTITIES:
             for n in dofs:
-                cells = {e: result.timing(e, quantity, mode, n) for e in ENGINES}
+                cells = {e: result.timing(e, quantity, mode, n) for e in engines}
                 if not any(cells.values()):
                     continue
                 pin = cells["pinocchio"]
@@ -46,15 +49,16 @@ def tables(result) -> list[tuple[str, list[str], list[list[str]]]]:
                 row += [f"{_us(t.per_state_s)} ±{100 * t.spread:.0f}%" if t else "–"
                         for t in cells.values()]
                 row += [f"{cells[e].per_state_s / pin.per_state_s:.2f}"
-                        if cells[e] and pin else "–" for e in ENGINES[:2]]
+                        if cells[e] and pin else "–" for e in engines if e != "pinocchio"]
                 rows.append(row)
         title = ("per state in a batch" if mode == "batch" else "single-state calls")
         out.append((f"Per-state time [µs], {title}",
-                    ["quantity", "n", *ENGINES, "lag/pin", "ne/pin"], rows))
+                    ["quantity", "n", *engines,
+                     *(f"{_ENGINE_SHORT[e]}/pin" for e in engines if e != "pinocchio")], rows))
     if result.fits:
         spans = {f.span: (f.n_min, f.n_max) for f in result.fits}
         headers = ["quantity", "mode"]
-        for e in ENGINES:
+        for e in engines:
             headers += [f"{_ENGINE_SHORT[e]} n={lo}…{hi}" for lo, hi in spans.values()]
         rows = []
         for quantity in QUANTITIES:
@@ -64,9 +68,10 @@ def tables(result) -> list[tuple[str, list[str], list[list[str]]]]:
                 if fits:
                     rows.append([quantity, mode] + [
                         f"{fits[e, span].exponent:.2f}" if (e, span) in fits else "–"
-                        for e in ENGINES for span in spans])
+                        for e in engines for span in spans])
         out.append(("Growth exponent: log-log slope of per-state time vs n, over all n and over "
-                    "the larger n (lag = lagrangian, ne = newton-euler, pin = pinocchio)",
+                    "the larger n (lag = lagrangian, lag-tb = textbook M·q̈ + C·q̇ + g, "
+                    "ne = newton-euler, pin = pinocchio)",
                     headers, rows))
     if result.targets:
         rows = [[t.name, f"{t.ratio:.3g}", "–" if t.limit is None else f"≤ {t.limit:g}",
@@ -114,12 +119,13 @@ def plot(result, path: str | os.PathLike) -> None:
     import matplotlib.pyplot as plt
 
     from ._fileio import atomic_open
-    from .bench import ENGINES, QUANTITIES
+    from .bench import QUANTITIES, SWEEP_ENGINES
 
-    colors = {"lagrangian": "tab:red", "newton-euler": "tab:blue", "pinocchio": "tab:gray"}
+    colors = {"lagrangian": "tab:red", "lagrangian-textbook": "tab:orange",
+              "newton-euler": "tab:blue", "pinocchio": "tab:gray"}
     fig, axes = plt.subplots(1, len(QUANTITIES), figsize=(13, 4.2), sharey=True)
     for ax, quantity in zip(axes, QUANTITIES):
-        for engine in ENGINES:
+        for engine in SWEEP_ENGINES:
             for mode, style in (("batch", "-o"), ("single", "--s")):
                 pts = sorted((t.n, t.per_state_s * 1e6) for t in result.timings
                              if (t.engine, t.quantity, t.mode) == (engine, quantity, mode))

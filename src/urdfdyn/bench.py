@@ -30,10 +30,15 @@ from typing import Callable, Sequence
 import numpy as np
 
 __all__ = ["run_bench", "BenchResult", "Timing", "Fit", "Target", "Memory", "DEFAULT_DOFS",
-           "default_dofs", "ENGINES", "QUANTITIES"]
+           "default_dofs", "ENGINES", "SWEEP_ENGINES", "TEXTBOOK", "QUANTITIES"]
 
 SCHEMA = "urdfdyn.bench/1"
 ENGINES = ("lagrangian", "newton-euler", "pinocchio")
+TEXTBOOK = "lagrangian-textbook"
+"""The textbook Lagrangian inverse dynamics ``M(q) q̈ + C(q, q̇) q̇ + g(q)`` with the full
+Christoffel C (urdfdyn's ``coriolis_matrix``, O(n³)), timed for inverse dynamics only: the
+article's way, next to urdfdyn's Jacobian-factored Lagrangian (O(n²))."""
+SWEEP_ENGINES = ("lagrangian", TEXTBOOK, "newton-euler", "pinocchio")
 QUANTITIES = ("mass_matrix", "inverse_dynamics", "forward_dynamics")
 MODES = ("batch", "single")
 DEFAULT_DOFS = (2, 3, 4, 6, 8, 12, 16, 24)
@@ -200,8 +205,16 @@ class _Arm:
         return self._pools[threads]
 
     # Each case returns a zero-argument callable doing the work for the first ``k`` states.
+    def textbook_inverse_dynamics(self, q, dq, ddq):
+        """τ = M q̈ + C q̇ + g from the three matrices/vectors, shape (..., n)."""
+        lag = self.engines["lagrangian"]
+        M, C = lag.mass_matrix(q), lag.coriolis_matrix(q, dq)
+        return (np.matmul(M, ddq[..., None]) + np.matmul(C, dq[..., None]))[..., 0] \
+            + lag.gravity_vector(q)
+
     def hand(self, engine: str, quantity: str, k: int, single: bool) -> Callable:
-        fn = getattr(self.engines[engine], quantity)
+        fn = (self.textbook_inverse_dynamics if engine == TEXTBOOK
+              else getattr(self.engines[engine], quantity))
         args = {"mass_matrix": (self.q,), "inverse_dynamics": (self.q, self.dq, self.ddq),
                 "forward_dynamics": (self.q, self.dq, self.tau)}[quantity]
         if single:
@@ -263,7 +276,8 @@ def _timing(engine, quantity, mode, n, samples, states, path="") -> Timing:
                   max_s=float(samples.max()), repeats=len(samples), states=states, path=path)
 
 
-def _cases_for(arm: _Arm, batch: int, single_calls: int, threads: int = 1) -> dict:
+def _cases_for(arm: _Arm, batch: int, single_calls: int, threads: int = 1,
+               textbook: bool = True) -> dict:
     cases = {}
     for quantity in QUANTITIES:
         for engine in ("lagrangian", "newton-euler"):
@@ -271,6 +285,10 @@ def _cases_for(arm: _Arm, batch: int, single_calls: int, threads: int = 1) -> di
                                                      batch)
             cases[(engine, quantity, "single", "")] = (
                 arm.hand(engine, quantity, single_calls, True), single_calls)
+        if quantity == "inverse_dynamics" and textbook:
+            for mode, k in (("batch", batch), ("single", single_calls)):
+                cases[(TEXTBOOK, quantity, mode, "")] = (arm.hand(TEXTBOOK, quantity, k,
+                                                                 mode == "single"), k)
         cases[("pinocchio", quantity, "batch", "loop")] = (arm.pin_loop(quantity, batch), batch)
         par = arm.pin_parallel(quantity, batch, threads)
         if par is not None:
@@ -299,7 +317,7 @@ def _fits(timings: list[Timing]) -> list[Fit]:
     large = [n for n in dofs if n >= dofs[len(dofs) // 2]]
     spans = [("all", dofs)] + ([("large", large)] if 3 <= len(large) < len(dofs) else [])
     fits = []
-    for engine in ENGINES:
+    for engine in SWEEP_ENGINES:
         for quantity in QUANTITIES:
             for mode in MODES:
                 for span, ns in spans:
@@ -320,7 +338,7 @@ def _targets(batch: int, repeats: int, single_calls: int, rng) -> list[Target]:
     from .crosscheck import crosscheck
 
     arm = _Arm(6, batch, rng)
-    cases = _cases_for(arm, batch, single_calls)
+    cases = _cases_for(arm, batch, single_calls, textbook=False)
     cases[("pinocchio", "inverse_dynamics", "batch2", "InParallel(2)")] = (
         arm.pin_parallel("inverse_dynamics", batch, 2), batch)
     for quantity in QUANTITIES:
@@ -439,7 +457,7 @@ def machine_info() -> dict:
 
 def run_bench(dofs: Sequence[int] = DEFAULT_DOFS, *, batch: int = 10_000, repeats: int = 5,
               single_calls: int = 200, targets: bool = True, memory_dof: int | None = 24,
-              memory_states: int | None = None, seed: int = 0,
+              memory_states: int | None = None, textbook: bool = True, seed: int = 0,
               progress: Callable[[str], None] | None = None) -> BenchResult:
     """Run the sweep (and the targets and memory measurements).
 
@@ -451,6 +469,7 @@ def run_bench(dofs: Sequence[int] = DEFAULT_DOFS, *, batch: int = 10_000, repeat
         targets: also measure the speed targets at planar_6dof.
         memory_dof: n for the peak-memory measurement (``None`` skips it).
         memory_states: states for the memory measurement (default ``batch``).
+        textbook: also time the textbook Lagrangian inverse dynamics (:data:`TEXTBOOK`).
         seed: seed of the random states.
         progress: called with a label after each step (``len(dofs) + targets + memory`` steps).
 
@@ -473,12 +492,12 @@ def run_bench(dofs: Sequence[int] = DEFAULT_DOFS, *, batch: int = 10_000, repeat
     states = max(batch, single_calls)
     result = BenchResult(machine=machine_info(), config={
         "dofs": list(dofs), "batch": batch, "repeats": repeats, "single_calls": single_calls,
-        "seed": seed, "threads": 1, "memory_dof": memory_dof,
+        "seed": seed, "threads": 1, "textbook": textbook, "memory_dof": memory_dof,
         "memory_states": memory_states or batch, "timer": "time.perf_counter"})
     step = progress or (lambda label: None)
     for n in dofs:
         arm = _Arm(n, states, rng)
-        cases = _cases_for(arm, batch, single_calls)
+        cases = _cases_for(arm, batch, single_calls, textbook=textbook)
         result.timings += _timings_from(_measure(cases, repeats), n, cases)
         step(f"n = {n}")
     result.fits = _fits(result.timings)

@@ -37,6 +37,8 @@ def register(sub) -> None:
     p.add_argument("--memory-dof", type=int, default=24,
                    help="n for the peak-memory measurement (default 24; 0 skips it)")
     p.add_argument("--no-targets", action="store_true", help="skip the speed targets")
+    p.add_argument("--no-textbook", action="store_true",
+                   help="skip the textbook Lagrangian M*ddq + C*dq + g (O(n^3), slow at large n)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--json", metavar="PATH", help="also write the results as JSON")
     p.add_argument("--markdown", metavar="PATH", help="also write the tables as Markdown")
@@ -70,7 +72,8 @@ def run(args) -> int:
     try:
         result = run_bench(dofs, batch=args.batch, repeats=args.repeats,
                            single_calls=args.single_calls, targets=not args.no_targets,
-                           memory_dof=memory_dof, seed=args.seed, progress=progress)
+                           memory_dof=memory_dof, textbook=not args.no_textbook,
+                           seed=args.seed, progress=progress)
     finally:
         if bar is not None:
             bar.close()
