@@ -121,33 +121,38 @@ def plot(result, path: str | os.PathLike) -> None:
     from ._fileio import atomic_open
     from .bench import QUANTITIES, SWEEP_ENGINES
 
+    from matplotlib.ticker import NullFormatter, ScalarFormatter
+
     colors = {"lagrangian": "tab:red", "lagrangian-textbook": "tab:orange",
               "newton-euler": "tab:blue", "pinocchio": "tab:gray"}
-    fig, axes = plt.subplots(1, len(QUANTITIES), figsize=(13, 4.2), sharey=True)
+    dofs = sorted({t.n for t in result.timings})
+    fig, axes = plt.subplots(1, len(QUANTITIES), figsize=(13, 4.8), sharey=True)
+    handles = {}
     for ax, quantity in zip(axes, QUANTITIES):
         for engine in SWEEP_ENGINES:
             for mode, style in (("batch", "-o"), ("single", "--s")):
                 pts = sorted((t.n, t.per_state_s * 1e6) for t in result.timings
                              if (t.engine, t.quantity, t.mode) == (engine, quantity, mode))
-                if not pts:
-                    continue
-                fit = next((f for f in result.fits if (f.engine, f.quantity, f.mode, f.span)
-                            == (engine, quantity, mode, "all")), None)
-                label = f"{engine}, {mode}" + (f" (n^{fit.exponent:.2f})" if fit else "")
-                ax.plot(*zip(*pts), style, color=colors[engine], label=label, markersize=3.5,
-                        linewidth=1.4 if mode == "batch" else 1.0)
+                if pts:
+                    (line,) = ax.plot(*zip(*pts), style, color=colors[engine], markersize=3.5,
+                                      linewidth=1.4 if mode == "batch" else 1.0)
+                    handles[f"{engine}, {mode}"] = line
         ax.set_xscale("log")
         ax.set_yscale("log")
+        ax.set_xticks(dofs)
+        ax.xaxis.set_major_formatter(ScalarFormatter())
+        ax.xaxis.set_minor_formatter(NullFormatter())
         ax.set_title(quantity)
         ax.set_xlabel("DOF n")
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=7)
     axes[0].set_ylabel("time per state [µs]")
+    fig.legend(handles.values(), handles.keys(), loc="lower center", ncol=4, fontsize=8,
+               frameon=False)
     m = result.machine
-    fig.suptitle(f"urdfdyn bench: per-state cost vs DOF ({m.get('cpu')}, {m.get('cores')} cores;"
-                 f" batch {result.config['batch']}; absolute times vary, read the ratios)",
-                 fontsize=9)
-    fig.tight_layout()
+    fig.suptitle(f"urdfdyn bench: per-state cost vs DOF (batch: {result.config['batch']} states "
+                 f"per call; single: one per call). {m.get('cpu')}, {m.get('cores')} cores: "
+                 "absolute times vary, read the ratios", fontsize=9)
+    fig.tight_layout(rect=(0, 0.1, 1, 1))
     with atomic_open(path, "wb") as handle:
         fig.savefig(handle, format="png", dpi=110)
     plt.close(fig)
