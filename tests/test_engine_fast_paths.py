@@ -117,3 +117,18 @@ def test_newton_euler_mass_paths_agree(arm, seed):
     assert rel_err(small, columns) < EXACT
     assert np.array_equal(small, np.swapaxes(small, 1, 2))
     assert rel_err(columns, reference_for(arm).mass_matrix(q)) < EXACT
+
+
+@PROPERTY
+@given(arm=arms(), seed=st.integers(0, 2**32 - 1), gravity=st.booleans())
+def test_newton_euler_single_state_recursion_matches_the_batched_one(arm, seed, gravity):
+    """One state takes the scalar (plain-Python) recursion; it equals the batched row."""
+    rng = np.random.default_rng(seed)
+    ne = ud.NewtonEulerDynamics(arm)
+    q, dq, ddq = states(rng, arm.n_dof, batch=3)
+    batched = ne._rnea(q, dq, ddq, gravity=gravity)
+    one = np.array([ne._rnea(q[i:i + 1], dq[i:i + 1], ddq[i:i + 1], gravity=gravity)[0]
+                    for i in range(3)])
+    assert rel_err(one, batched, np.max(np.abs(batched)) + 1e-300) < EXACT
+    assert rel_err(ne.inverse_dynamics(q[0], dq[0], ddq[0]),
+                   reference_for(arm).inverse_dynamics(q[0], dq[0], ddq[0])) < EXACT

@@ -17,6 +17,8 @@ columns j ≤ i are needed at link i): O(n²) per state, no repeated kinematics.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .base import as_states, restore, solve_spd
@@ -25,6 +27,7 @@ from ._planar import PlanarChain, blocks, cross
 __all__ = ["NewtonEulerDynamics"]
 
 _SMALL_MASS = 1024  # B·n below which _mass_small (fewer, larger numpy calls) is faster
+_SCALAR_RNEA = 32   # n up to which one state goes through the scalar recursion (no numpy)
 
 
 class NewtonEulerDynamics:
@@ -47,6 +50,7 @@ class NewtonEulerDynamics:
         self._lower_m = lower * chain.m[:, None, None]
         self._lower_I = lower * chain.I[:, None, None]
         self._tril = lower[:, :, 0].astype(bool)
+        self._links = tuple(zip(*(x.tolist() for x in (chain.m, chain.L, chain.r, chain.I))))
 
     def __repr__(self) -> str:
         return f"NewtonEulerDynamics({self.arm.name!r}, n_dof={self.n_dof})"
@@ -60,6 +64,8 @@ class NewtonEulerDynamics:
         reversed), evaluated on (n, B) arrays so each step of the recursion is one contiguous
         vector operation over the batch. O(n) per state.
         """
+        if len(Q) == 1 and self.n_dof <= _SCALAR_RNEA:
+            return self._rnea_one(Q[0], V[0], A[0], gravity)[None]
         ch = self.chain
         u = np.exp(1j * np.cumsum(Q.T, axis=0))      # (n, B): exp(iφ_i)
         omega = np.cumsum(V.T, axis=0)
@@ -78,6 +84,34 @@ class NewtonEulerDynamics:
         tau = np.empty_like(moment)                    # τ_i = n_i = Σ_{k>=i} moment_k
         np.cumsum(moment[::-1], axis=0, out=tau[::-1])
         return tau.T
+
+    def _rnea_one(self, q, dq, ddq, gravity: bool = True) -> np.ndarray:
+        """The same recursion for one state in plain Python floats, (n,) -> (n,).
+
+        For a single state numpy's per-call overhead (~1 µs per operation on tiny arrays)
+        dominates; a scalar loop over the links is several times faster up to a few dozen links.
+        """
+        phi = omega = alpha = 0.0
+        a = 1j * self.chain.g if gravity else 0j
+        outward = []
+        for (m, L, r, _), qi, vi, ai in zip(self._links, q.tolist(), dq.tolist(), ddq.tolist()):
+            phi += qi
+            omega += vi
+            alpha += ai
+            u = complex(math.cos(phi), math.sin(phi))
+            spin = complex(-omega * omega, alpha) * u
+            outward.append((u, alpha, m * (a + spin * r)))   # (u_i, α_i, m_i a_ci)
+            a += spin * L
+        tau = np.empty(len(outward))
+        f, moment = 0j, 0.0
+        for i in range(len(outward) - 1, -1, -1):
+            _, L, r, I = self._links[i]
+            u, alpha, F = outward[i]
+            x = r * F + L * f
+            moment += I * alpha + (u.real * x.imag - u.imag * x.real)   # u × x
+            f += F
+            tau[i] = moment
+        return tau
 
     # ------------------------------------------------------------------ the protocol
     def inverse_dynamics(self, q, dq, ddq):
