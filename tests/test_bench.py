@@ -45,7 +45,10 @@ def test_result_structure(tiny):
 def test_json_has_stable_keys(tiny):
     data = json.loads(tiny.to_json())
     assert data["schema"] == "urdfdyn.bench/1"
-    assert set(data) == {"schema", "machine", "config", "timings", "fits", "targets", "memory"}
+    assert set(data) == {"schema", "machine", "config", "timings", "fits", "targets", "memory",
+                         "memory_bound_bytes"}
+    assert set(data["memory"][0]) == {"engine", "quantity", "n", "states", "peak_bytes",
+                                      "output_bytes", "within_bound"}
     assert set(data["timings"][0]) == {"engine", "quantity", "mode", "n", "per_state_s", "p25_s",
                                        "p75_s", "min_s", "max_s", "repeats", "states", "path"}
     assert set(data["fits"][0]) == {"engine", "quantity", "mode", "exponent", "n_min", "n_max",

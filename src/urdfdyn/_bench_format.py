@@ -31,7 +31,7 @@ def _header(result) -> list[str]:
 
 def tables(result) -> list[tuple[str, list[str], list[list[str]]]]:
     """The result as tables: ``[(title, headers, rows), ...]``."""
-    from .bench import MODES, QUANTITIES, SWEEP_ENGINES
+    from .bench import MEMORY_BOUND_BYTES, MODES, QUANTITIES, SWEEP_ENGINES
 
     out = []
     dofs = sorted({t.n for t in result.timings})
@@ -83,10 +83,13 @@ def tables(result) -> list[tuple[str, list[str], list[list[str]]]]:
         m0 = result.memory[0]
         rows = [[m.engine, m.quantity, f"{m.peak_bytes / 2**20:.1f}",
                  f"{m.output_bytes / 2**20:.1f}",
-                 f"{(m.peak_bytes - m.output_bytes) / 2**20:.1f}"] for m in result.memory]
+                 f"{(m.peak_bytes - m.output_bytes) / 2**20:.1f}",
+                 "yes" if m.within_bound else "NO"] for m in result.memory]
         out.append((f"Peak memory of one batched call (tracemalloc), n = {m0.n}, "
-                    f"{m0.states} states [MiB]",
-                    ["engine", "quantity", "peak", "output", "peak − output"], rows))
+                    f"{m0.states} states [MiB]; bound: peak − output ≤ "
+                    f"{MEMORY_BOUND_BYTES / 2**20:g} MiB",
+                    ["engine", "quantity", "peak", "output", "peak − output", "within bound"],
+                    rows))
     return out
 
 

@@ -30,6 +30,9 @@ __all__ = ["run_bench", "BenchResult", "Timing", "Fit", "Target", "Memory", "DEF
            "default_dofs", "ENGINES", "SWEEP_ENGINES", "TEXTBOOK", "QUANTITIES"]
 
 SCHEMA = "urdfdyn.bench/1"
+MEMORY_BOUND_BYTES = 64 << 20
+"""The stated bound on peak memory above a batched call's output (temporaries are processed in
+blocks of O(block · n²) bytes, independent of the batch size)."""
 ENGINES = ("lagrangian", "newton-euler", "pinocchio")
 TEXTBOOK = "lagrangian-textbook"
 """The textbook Lagrangian inverse dynamics ``M(q) q̈ + C(q, q̇) q̇ + g(q)`` with the full
@@ -123,6 +126,11 @@ class Memory:
     peak_bytes: int
     output_bytes: int
 
+    @property
+    def within_bound(self) -> bool:
+        """``peak − output <= MEMORY_BOUND_BYTES``."""
+        return self.peak_bytes - self.output_bytes <= MEMORY_BOUND_BYTES
+
 
 @dataclass
 class BenchResult:
@@ -145,7 +153,8 @@ class BenchResult:
                 "timings": [asdict(t) for t in self.timings],
                 "fits": [asdict(f) for f in self.fits],
                 "targets": [{**asdict(t), "met": t.met} for t in self.targets],
-                "memory": [asdict(m) for m in self.memory]}
+                "memory": [{**asdict(m), "within_bound": m.within_bound} for m in self.memory],
+                "memory_bound_bytes": MEMORY_BOUND_BYTES}
 
     def to_json(self) -> str:
         return json.dumps(self.to_dict(), indent=2, ensure_ascii=False)
