@@ -132,3 +132,27 @@ def test_newton_euler_single_state_recursion_matches_the_batched_one(arm, seed, 
     assert rel_err(one, batched, np.max(np.abs(batched)) + 1e-300) < EXACT
     assert rel_err(ne.inverse_dynamics(q[0], dq[0], ddq[0]),
                    reference_for(arm).inverse_dynamics(q[0], dq[0], ddq[0])) < EXACT
+
+
+@pytest.mark.parametrize("Engine", [ud.LagrangianDynamics, ud.NewtonEulerDynamics],
+                         ids=lambda E: E.name)
+@pytest.mark.parametrize("name", ["planar_2dof", "planar_6dof", "uniform_12"])
+def test_single_state_calls_match_batch_rows(Engine, name):
+    """crosscheck calls an engine batched only if its first rows equal single-state calls
+    (rtol 1e-12, no atol): the single-state fast paths must keep that, or crosscheck falls
+    back to one call per state (correct, only slower). forward_dynamics is the exception: a
+    batch is solved by the batched Cholesky, one state by LAPACK's LU, which differ by rounding
+    amplified by cond(M) (~1e-12 relative at n = 12), so it is held to 1e-9."""
+    arm = ud.PlanarArm.uniform(12) if name == "uniform_12" else ud.PlanarArm.preset(name)
+    eng = Engine(arm)
+    rng = np.random.default_rng(4)
+    q, dq, ddq = states(rng, arm.n_dof, batch=50)
+    for method, args in {"mass_matrix": (q,), "coriolis_matrix": (q, dq),
+                         "gravity_vector": (q,), "inverse_dynamics": (q, dq, ddq),
+                         "forward_dynamics": (q, dq, ddq), "kinetic_energy": (q, dq),
+                         "potential_energy": (q,)}.items():
+        fn = getattr(eng, method)
+        batch = fn(*args)
+        single = np.array([fn(*(a[i] for a in args)) for i in range(5)])
+        rtol = 1e-9 if method == "forward_dynamics" else 1e-12
+        assert np.allclose(batch[:5], single, rtol=rtol, atol=1e-300), method

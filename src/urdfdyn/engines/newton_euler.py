@@ -55,8 +55,9 @@ class NewtonEulerDynamics:
     def __repr__(self) -> str:
         return f"NewtonEulerDynamics({self.arm.name!r}, n_dof={self.n_dof})"
 
-    def _rnea(self, Q, V, A, gravity: bool = True) -> np.ndarray:
-        """τ for (B, n) arrays; ``gravity=False`` drops the base acceleration.
+    def _rnea(self, Q, V, A, gravity: bool = True, scalar: bool = True) -> np.ndarray:
+        """τ for (B, n) arrays; ``gravity=False`` drops the base acceleration; ``scalar=False``
+        keeps one state on the vectorized path (bitwise the same as a row of a batch).
 
         Planar rotations commute, so each recursion is a running sum along the link axis:
         ``a_{i+1} = a_i + spin_i L_i`` outward and ``f_i = f_{i+1} + F_i``,
@@ -64,7 +65,7 @@ class NewtonEulerDynamics:
         reversed), evaluated on (n, B) arrays so each step of the recursion is one contiguous
         vector operation over the batch. O(n) per state.
         """
-        if len(Q) == 1 and self.n_dof <= _SCALAR_RNEA:
+        if scalar and len(Q) == 1 and self.n_dof <= _SCALAR_RNEA:
             return self._rnea_one(Q[0], V[0], A[0], gravity)[None]
         ch = self.chain
         u = np.exp(1j * np.cumsum(Q.T, axis=0))      # (n, B): exp(iφ_i)
@@ -209,8 +210,9 @@ class NewtonEulerDynamics:
         B, n = Q.shape
         zero = np.zeros((B, n))
 
-        def h(vel):
-            return self._rnea(Q, vel, zero, gravity=False)
+        def h(vel):  # vectorized even for one state: C has exact zeros up to cancellation, and
+            # a single state must give bitwise the batch's numbers (crosscheck compares them)
+            return self._rnea(Q, vel, zero, gravity=False, scalar=False)
 
         hv = h(V)
         C = np.empty((B, n, n))
