@@ -109,12 +109,15 @@ def test_large_arm_against_pinocchio():
 @PROPERTY
 @given(arm=arms(), seed=st.integers(0, 2**32 - 1))
 def test_newton_euler_mass_paths_agree(arm, seed):
-    """The two evaluations of the unit-acceleration RNEA (few states / many states)."""
+    """The three evaluations of the unit-acceleration RNEA (one state / a few / many)."""
     rng = np.random.default_rng(seed)
     ne = ud.NewtonEulerDynamics(arm)
     q, _, _ = states(rng, arm.n_dof, batch=5)
     small, columns = ne._mass_small(q), ne._mass_columns(q)
+    one = np.array([ne._mass_one(x) for x in q])
     assert rel_err(small, columns) < EXACT
+    assert rel_err(one, columns) < EXACT
+    assert np.array_equal(one, np.swapaxes(one, 1, 2))
     assert np.array_equal(small, np.swapaxes(small, 1, 2))
     assert rel_err(columns, reference_for(arm).mass_matrix(q)) < EXACT
 

@@ -136,6 +136,8 @@ class NewtonEulerDynamics:
     def _mass(self, Q) -> np.ndarray:
         """M for (B, n) angles: RNEA(q, 0, e_j) without gravity for every column j at once."""
         B, n = Q.shape
+        if B == 1 and n <= _SCALAR_RNEA:
+            return self._mass_one(Q[0])[None]
         return self._mass_small(Q) if B * n < _SMALL_MASS else self._mass_columns(Q)
 
     def _mass_columns(self, Q) -> np.ndarray:
@@ -168,6 +170,41 @@ class NewtonEulerDynamics:
             M[:, i, :i + 1] = moment_i
             M[:, :i, i] = moment_i[:, :i]
         return M
+
+    def _mass_one(self, q) -> np.ndarray:
+        """M for one state in plain Python floats, (n,) -> (n, n).
+
+        The inward pass of the unit-acceleration RNEA collapses into composite-body sums: for
+        j ≤ i, ``M[i, j] = Σ_{k≥i} I_k + m_k (c_k − p_i)·(c_k − p_j)``
+        ``= D_i + (p_i − p_j)·H_i`` with ``H_i = Σ_{k≥i} m_k (c_k − p_i)`` and
+        ``D_i = Σ_{k≥i} I_k + m_k |c_k − p_i|² = M[i, i]``, both carried from joint i+1 to
+        joint i by the shift ``d = L_i u_i`` (O(n²) per state, no numpy per-call overhead).
+        """
+        n = len(q)
+        phi, p, joint, u = 0.0, [], 0j, []
+        for (_, L, _, _), qi in zip(self._links, q.tolist()):
+            phi += qi
+            u.append(complex(math.cos(phi), math.sin(phi)))
+            p.append(joint)
+            joint += L * u[-1]
+        rows = [[0.0] * n for _ in range(n)]
+        H, K, m_out, I_out = 0j, 0.0, 0.0, 0.0     # composite of links > i about joint i + 1
+        for i in range(n - 1, -1, -1):
+            m, L, r, I = self._links[i]
+            d = L * u[i]
+            K += 2.0 * (d.real * H.real + d.imag * H.imag) + m_out * L * L
+            H += m_out * d                           # now about joint i
+            K += m * r * r
+            H += m * r * u[i]
+            m_out += m
+            I_out += I
+            D = I_out + K
+            rows[i][i] = D
+            p_i = p[i]
+            for j in range(i):
+                x = p_i - p[j]
+                rows[i][j] = rows[j][i] = D + x.real * H.real + x.imag * H.imag
+        return np.array(rows)
 
     def _mass_small(self, Q) -> np.ndarray:
         """The same recursion as running sums over links, (n, n, B) arrays: fewest numpy calls,
