@@ -27,7 +27,8 @@ from ._planar import PlanarChain, blocks, cross
 __all__ = ["NewtonEulerDynamics"]
 
 _SMALL_MASS = 1024  # B·n below which _mass_small (fewer, larger numpy calls) is faster
-_SCALAR_RNEA = 32   # n up to which one state goes through the scalar recursion (no numpy)
+_SCALAR_RNEA = 24   # n up to which one state goes through the scalar recursion (no numpy)
+_SCALAR_MASS = 10   # n up to which one state's M is summed in plain floats (O(n²) Python ops)
 
 
 class NewtonEulerDynamics:
@@ -136,7 +137,7 @@ class NewtonEulerDynamics:
     def _mass(self, Q) -> np.ndarray:
         """M for (B, n) angles: RNEA(q, 0, e_j) without gravity for every column j at once."""
         B, n = Q.shape
-        if B == 1 and n <= _SCALAR_RNEA:
+        if B == 1 and n <= _SCALAR_MASS:
             return self._mass_one(Q[0])[None]
         return self._mass_small(Q) if B * n < _SMALL_MASS else self._mass_columns(Q)
 
