@@ -33,6 +33,7 @@ _LAZY = {
     "compare_controllers": "compare", "run_demo": "demo",
     "build_frames": "viewer", "Frames": "viewer", "export_html": "viewer", "play": "viewer",
     "LiveViewer": "viewer",
+    "run_bench": "bench", "BenchResult": "bench",
 }
 
 __all__ = ["__version__", "UrdfDynError", "InvalidModel", "InvalidUrdf", "UnsupportedJoint",

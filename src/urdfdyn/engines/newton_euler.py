@@ -6,17 +6,29 @@ a_ci = a_i + (iα_i − ω_i²) r_i u_i, next joint a_{i+1} = a_i + (iα_i − �
 from a_0 = +g ẑ (gravity as an upward base acceleration). Inward pass (tip to base): the force
 link i−1 exerts on link i is f_i = m_i a_ci + f_{i+1}; the moment about joint i is
 n_i = I_i α_i + (r_i u_i) × m_i a_ci + (L_i u_i) × f_{i+1} + n_{i+1}, and τ_i = n_i.
-Every loop runs over links; each statement works on the whole batch at once.
+In the plane rotations commute, so every recursion is a running sum over links: ``np.cumsum``
+along the link axis (forward outward, reversed inward), each step one vector operation over the
+whole batch. Nothing loops over states.
+
+The mass matrix is RNEA with unit accelerations, q̇ = 0 and no gravity, all n columns carried
+side by side in one pass over the links (column j moves only links i ≥ j, and by symmetry only
+columns j ≤ i are needed at link i): O(n²) per state, no repeated kinematics.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from .base import as_states, restore
-from ._planar import PlanarChain, cross
+from .base import as_states, restore, solve_spd
+from ._planar import PlanarChain, blocks, cross
 
 __all__ = ["NewtonEulerDynamics"]
+
+_SMALL_MASS = 1024  # B·n below which _mass_small (fewer, larger numpy calls) is faster
+_SCALAR_RNEA = 24   # n up to which one state goes through the scalar recursion (no numpy)
+_SCALAR_MASS = 10   # n up to which one state's M is summed in plain floats (O(n²) Python ops)
 
 
 class NewtonEulerDynamics:
@@ -35,32 +47,72 @@ class NewtonEulerDynamics:
         self.n_dof = chain.n
         self.joint_names = chain.joint_names
         self._eye = np.eye(chain.n)
+        lower = np.tril(np.ones((chain.n, chain.n)))[:, :, None]   # [i, j, 1]: j <= i
+        self._lower_m = lower * chain.m[:, None, None]
+        self._lower_I = lower * chain.I[:, None, None]
+        self._tril = lower[:, :, 0].astype(bool)
+        self._links = tuple(zip(*(x.tolist() for x in (chain.m, chain.L, chain.r, chain.I))))
 
     def __repr__(self) -> str:
         return f"NewtonEulerDynamics({self.arm.name!r}, n_dof={self.n_dof})"
 
-    def _rnea(self, Q, V, A, gravity: bool = True) -> np.ndarray:
-        """τ for (B, n) arrays; ``gravity=False`` drops the base acceleration."""
+    def _rnea(self, Q, V, A, gravity: bool = True, scalar: bool = True) -> np.ndarray:
+        """τ for (B, n) arrays; ``gravity=False`` drops the base acceleration; ``scalar=False``
+        keeps one state on the vectorized path (bitwise the same as a row of a batch).
+
+        Planar rotations commute, so each recursion is a running sum along the link axis:
+        ``a_{i+1} = a_i + spin_i L_i`` outward and ``f_i = f_{i+1} + F_i``,
+        ``n_i = n_{i+1} + (moment of link i)`` inward are ``np.cumsum`` over links (forward and
+        reversed), evaluated on (n, B) arrays so each step of the recursion is one contiguous
+        vector operation over the batch. O(n) per state.
+        """
+        if scalar and len(Q) == 1 and self.n_dof <= _SCALAR_RNEA:
+            return self._rnea_one(Q[0], V[0], A[0], gravity)[None]
         ch = self.chain
-        B, n = Q.shape
-        u = np.exp(1j * np.cumsum(Q, axis=1))
-        omega = np.cumsum(V, axis=1)
-        alpha = np.cumsum(A, axis=1)
-        spin = (1j * alpha - omega ** 2) * u          # second derivative of u_i
-        a = np.full(B, 1j * ch.g if gravity else 0.0, dtype=complex)
-        a_com = np.empty((B, n), dtype=complex)
-        for i in range(n):                            # outward
-            a_com[:, i] = a + spin[:, i] * ch.r[i]
-            a = a + spin[:, i] * ch.L[i]
-        tau = np.empty((B, n))
-        f = np.zeros(B, dtype=complex)
-        moment = np.zeros(B)
-        for i in range(n - 1, -1, -1):                # inward
-            F = ch.m[i] * a_com[:, i]
-            moment = (ch.I[i] * alpha[:, i] + cross(u[:, i], ch.r[i] * F + ch.L[i] * f)
-                      + moment)
-            f = f + F
-            tau[:, i] = moment
+        u = np.exp(1j * np.cumsum(Q.T, axis=0))      # (n, B): exp(iφ_i)
+        omega = np.cumsum(V.T, axis=0)
+        alpha = np.cumsum(A.T, axis=0)
+        spin = (1j * alpha - omega * omega) * u        # second derivative of u_i
+        # outward: a_com_i = a_i + spin_i r_i, a_i = a_0 + Σ_{k<i} spin_k L_k
+        a_com = np.cumsum(spin * ch.L_col, axis=0)
+        a_com -= spin * ch.L_minus_r_col
+        if gravity:
+            a_com += 1j * ch.g                         # a_0 = +g ẑ
+        F = a_com * ch.m_col                           # m_i a_ci
+        f_next = np.zeros_like(F)                      # f_{i+1} = Σ_{k>i} F_k
+        np.cumsum(F[:0:-1], axis=0, out=f_next[-2::-1])
+        moment = cross(u, F * ch.r_col + f_next * ch.L_col)
+        moment += alpha * ch.I_col
+        tau = np.empty_like(moment)                    # τ_i = n_i = Σ_{k>=i} moment_k
+        np.cumsum(moment[::-1], axis=0, out=tau[::-1])
+        return tau.T
+
+    def _rnea_one(self, q, dq, ddq, gravity: bool = True) -> np.ndarray:
+        """The same recursion for one state in plain Python floats, (n,) -> (n,).
+
+        For a single state numpy's per-call overhead (~1 µs per operation on tiny arrays)
+        dominates; a scalar loop over the links is several times faster up to a few dozen links.
+        """
+        phi = omega = alpha = 0.0
+        a = 1j * self.chain.g if gravity else 0j
+        outward = []
+        for (m, L, r, _), qi, vi, ai in zip(self._links, q.tolist(), dq.tolist(), ddq.tolist()):
+            phi += qi
+            omega += vi
+            alpha += ai
+            u = complex(math.cos(phi), math.sin(phi))
+            spin = complex(-omega * omega, alpha) * u
+            outward.append((u, alpha, m * (a + spin * r)))   # (u_i, α_i, m_i a_ci)
+            a += spin * L
+        tau = np.empty(len(outward))
+        f, moment = 0j, 0.0
+        for i in range(len(outward) - 1, -1, -1):
+            _, L, r, I = self._links[i]
+            u, alpha, F = outward[i]
+            x = r * F + L * f
+            moment += I * alpha + (u.real * x.imag - u.imag * x.real)   # u × x
+            f += F
+            tau[i] = moment
         return tau
 
     # ------------------------------------------------------------------ the protocol
@@ -83,17 +135,107 @@ class NewtonEulerDynamics:
         return restore(shape, self._rnea(Q, V, np.zeros_like(V)))
 
     def _mass(self, Q) -> np.ndarray:
-        """Column j of M = RNEA(q, 0, e_j) without gravity, all columns in one batched pass."""
+        """M for (B, n) angles: RNEA(q, 0, e_j) without gravity for every column j at once."""
         B, n = Q.shape
-        Qn = np.repeat(Q, n, axis=0)                  # (B·n, n): state b, unit acceleration j
-        A = np.tile(self._eye, (B, 1))
-        cols = self._rnea(Qn, np.zeros_like(Qn), A, gravity=False)
-        return cols.reshape(B, n, n).transpose(0, 2, 1)
+        if B == 1 and n <= _SCALAR_MASS:
+            return self._mass_one(Q[0])[None]
+        return self._mass_small(Q) if B * n < _SMALL_MASS else self._mass_columns(Q)
+
+    def _mass_columns(self, Q) -> np.ndarray:
+        """The unit-acceleration RNEA with the n columns as a (B, n) axis, a loop over links.
+
+        For unit acceleration of joint j every link i ≥ j has α_i = 1 and ω_i = 0, so the COM
+        acceleration is ``a_i + i u_i r_i`` with ``a`` the accumulated ``i u_k L_k`` of the links
+        between j and i; links i < j stay at rest. The inward pass gives ``M[i, j]`` for j ≤ i
+        (the lower triangle), mirrored to the upper one. Fastest for large batches.
+        """
+        ch = self.chain
+        B, n = Q.shape
+        u = np.exp(1j * np.cumsum(Q, axis=1))
+        u_conj = u.conj()
+        du = 1j * u                                   # d u_i / d φ_i
+        a = np.zeros((B, n), dtype=complex)           # joint-i acceleration, one column per j
+        forces = []
+        for i in range(n):                            # outward: columns j <= i move
+            a_i, du_i = a[:, :i + 1], du[:, i, None]
+            forces.append(ch.m[i] * (a_i + du_i * ch.r[i]))
+            a_i += du_i * ch.L[i]
+        M = np.empty((B, n, n))
+        f = np.zeros((B, n), dtype=complex)
+        moment = np.zeros((B, n))
+        for i in range(n - 1, -1, -1):                # inward: columns j <= i
+            f_i, moment_i = f[:, :i + 1], moment[:, :i + 1]
+            moment_i += ch.I[i] + (u_conj[:, i, None] * (ch.r[i] * forces[i]
+                                                           + ch.L[i] * f_i)).imag
+            f_i += forces[i]
+            M[:, i, :i + 1] = moment_i
+            M[:, :i, i] = moment_i[:, :i]
+        return M
+
+    def _mass_one(self, q) -> np.ndarray:
+        """M for one state in plain Python floats, (n,) -> (n, n).
+
+        The inward pass of the unit-acceleration RNEA collapses into composite-body sums: for
+        j ≤ i, ``M[i, j] = Σ_{k≥i} I_k + m_k (c_k − p_i)·(c_k − p_j)``
+        ``= D_i + (p_i − p_j)·H_i`` with ``H_i = Σ_{k≥i} m_k (c_k − p_i)`` and
+        ``D_i = Σ_{k≥i} I_k + m_k |c_k − p_i|² = M[i, i]``, both carried from joint i+1 to
+        joint i by the shift ``d = L_i u_i`` (O(n²) per state, no numpy per-call overhead).
+        """
+        n = len(q)
+        phi, p, joint, u = 0.0, [], 0j, []
+        for (_, L, _, _), qi in zip(self._links, q.tolist()):
+            phi += qi
+            u.append(complex(math.cos(phi), math.sin(phi)))
+            p.append(joint)
+            joint += L * u[-1]
+        rows = [[0.0] * n for _ in range(n)]
+        H, K, m_out, I_out = 0j, 0.0, 0.0, 0.0     # composite of links > i about joint i + 1
+        for i in range(n - 1, -1, -1):
+            m, L, r, I = self._links[i]
+            d = L * u[i]
+            K += 2.0 * (d.real * H.real + d.imag * H.imag) + m_out * L * L
+            H += m_out * d                           # now about joint i
+            K += m * r * r
+            H += m * r * u[i]
+            m_out += m
+            I_out += I
+            D = I_out + K
+            rows[i][i] = D
+            p_i = p[i]
+            for j in range(i):
+                x = p_i - p[j]
+                rows[i][j] = rows[j][i] = D + x.real * H.real + x.imag * H.imag
+        return np.array(rows)
+
+    def _mass_small(self, Q) -> np.ndarray:
+        """The same recursion as running sums over links, (n, n, B) arrays: fewest numpy calls,
+        for one state or a few (the column loop's per-link overhead dominates there)."""
+        ch = self.chain
+        n = Q.shape[1]
+        u = np.exp(1j * np.cumsum(Q.T, axis=0))      # (n, B)
+        du = 1j * u
+        before = np.cumsum(du * ch.L_col, axis=0)
+        before -= du * ch.L_col                        # Σ_{k<i} du_k L_k
+        # unit acceleration of joint j: a_com[i, j] = Σ_{j<=k<i} du_k L_k + du_i r_i (j <= i)
+        F = (before + du * ch.r_col)[:, None] - before[None, :]
+        F *= self._lower_m
+        f_next = np.zeros_like(F)
+        np.cumsum(F[:0:-1], axis=0, out=f_next[-2::-1])
+        moment = cross(u[:, None], F * ch.r_col[:, None] + f_next * ch.L_col[:, None])
+        moment += self._lower_I
+        M = np.empty_like(moment)
+        np.cumsum(moment[::-1], axis=0, out=M[::-1])
+        M = M.transpose(2, 0, 1)
+        return np.where(self._tril, M, np.swapaxes(M, 1, 2))  # exactly symmetric
 
     def mass_matrix(self, q):
         """M(q) column by column from unit accelerations [kg·m²], shape (..., n, n)."""
         shape, Q = as_states(self.n_dof, q)
-        return restore(shape, self._mass(Q))
+        n = self.n_dof
+        out = np.empty((len(Q), n, n))
+        for s in blocks(len(Q), self.n_dof):
+            out[s] = self._mass(Q[s])
+        return restore(shape, out)
 
     def coriolis_matrix(self, q, dq):
         """The Christoffel C(q, dq) [kg·m²/s] by polarization of RNEA, shape (..., n, n).
@@ -106,19 +248,25 @@ class NewtonEulerDynamics:
         B, n = Q.shape
         zero = np.zeros((B, n))
 
-        def h(vel):
-            return self._rnea(Q, vel, zero, gravity=False)
+        def h(vel):  # vectorized even for one state: C has exact zeros up to cancellation, and
+            # a single state must give bitwise the batch's numbers (crosscheck compares them)
+            return self._rnea(Q, vel, zero, gravity=False, scalar=False)
 
         hv = h(V)
-        cols = [0.5 * (h(V + self._eye[k]) - h(np.broadcast_to(self._eye[k], (B, n))) - hv)
-                for k in range(n)]
-        return restore(shape, np.stack(cols, axis=-1))
+        C = np.empty((B, n, n))
+        for k in range(n):
+            C[:, :, k] = 0.5 * (h(V + self._eye[k]) - h(np.broadcast_to(self._eye[k], (B, n)))
+                                - hv)
+        return restore(shape, C)
 
     def forward_dynamics(self, q, dq, tau):
-        """ddq = M⁻¹ (τ − RNEA(q, dq, 0)) [rad/s²] by a linear solve, shape (..., n)."""
+        """ddq = M⁻¹ (τ − RNEA(q, dq, 0)) [rad/s²] by a Cholesky solve, shape (..., n)."""
         shape, Q, V, T = as_states(self.n_dof, q, dq, tau, names=("q", "dq", "tau"))
-        rhs = T - self._rnea(Q, V, np.zeros_like(V))
-        return restore(shape, np.linalg.solve(self._mass(Q), rhs[..., None])[..., 0])
+        out = np.empty_like(T)
+        for s in blocks(len(Q), self.n_dof):
+            rhs = T[s] - self._rnea(Q[s], V[s], np.zeros_like(V[s]))
+            out[s] = solve_spd(self._mass(Q[s]), rhs)
+        return restore(shape, out)
 
     def kinetic_energy(self, q, dq):
         """Σ ½ mᵢ |v_ci|² + ½ Iᵢ ωᵢ² from the outward velocity recursion [J], shape (...)."""
