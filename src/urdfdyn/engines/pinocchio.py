@@ -95,12 +95,10 @@ class PinocchioDynamics:
         """M(q) by CRBA [kg·m²], shape (..., n, n), both triangles filled."""
         shape, Q, _ = self._states(q)
         pin, model, data = self._pin, self.model, self.data
-
-        def crba(x):
-            M = pin.crba(model, data, x)
-            return np.triu(M) + np.triu(M, 1).T
-
-        return restore(shape, self._each(crba, Q))
+        M = self._each(lambda x: pin.crba(model, data, x), Q)
+        # Pinocchio fills the upper triangle (older versions leave the lower one stale):
+        # mirror it once for the whole batch
+        return restore(shape, np.triu(M) + np.swapaxes(np.triu(M, 1), -1, -2))
 
     def coriolis_matrix(self, q, dq):
         """C(q, dq) by ``computeCoriolisMatrix`` [kg·m²/s], shape (..., n, n); Ṁ − 2C is skew."""
