@@ -26,12 +26,15 @@ class Robot:
     Attributes:
         name: robot name from the URDF.
         model: ``pinocchio.Model``.
-        visual_model: ``pinocchio.GeometryModel`` of the ``<visual>`` elements.
-        collision_model: ``pinocchio.GeometryModel`` of the ``<collision>`` elements.
+        visual_model: ``pinocchio.GeometryModel`` of the ``<visual>`` elements (``None`` when
+            loaded with ``geometry=False``).
+        collision_model: ``pinocchio.GeometryModel`` of the ``<collision>`` elements (or ``None``).
         urdf: the screened URDF (text, parsed tree, path).
         source: what was loaded (a path, or a name for example-robot-data robots).
         joint_names: names of the movable joints, in Pinocchio order (one per joint, not per dof).
         nq, nv: sizes of Pinocchio's configuration and velocity vectors.
+        package_dirs: the extra package folders given to :func:`load`.
+        floating_base: whether the model has a free-flyer root joint (named ``root_joint``).
     """
 
     name: str
@@ -40,6 +43,8 @@ class Robot:
     collision_model: object
     urdf: UrdfText
     source: str
+    package_dirs: tuple[str, ...] = ()
+    floating_base: bool = False
     joint_names: tuple[str, ...] = field(init=False)
     nq: int = field(init=False)
     nv: int = field(init=False)
@@ -127,46 +132,79 @@ class Robot:
         return f"Robot({self.name!r}, nq={self.nq}, nv={self.nv}, source={self.source!r})"
 
 
-def _build(urdf: UrdfText, source: str, package_dirs) -> Robot:
+def _build(urdf: UrdfText, source: str, package_dirs=(), *, floating: bool = False,
+           geometry: bool = True) -> Robot:
     import pinocchio as pin
 
+    from .robot_data import check_meshes, package_dirs_for
+
     try:
-        model = pin.buildModelFromXML(urdf.text)
+        if floating:
+            model = pin.buildModelFromXML(urdf.text, pin.JointModelFreeFlyer())
+        else:
+            model = pin.buildModelFromXML(urdf.text)
     except Exception as exc:  # Pinocchio raises ValueError/RuntimeError with urdfdom's message
         raise InvalidUrdf(f"Pinocchio cannot build a model: {exc}", path=urdf.path) from None
-    dirs = list(package_dirs or [])
-    if urdf.path is not None:
-        dirs.append(os.path.dirname(os.path.abspath(urdf.path)))
-    geometry = []
-    for kind in (pin.GeometryType.VISUAL, pin.GeometryType.COLLISION):
-        try:
-            geometry.append(pin.buildGeomFromUrdfString(model, urdf.text, kind,
-                                                        package_dirs=dirs))
-        except Exception as exc:
-            raise InvalidUrdf(f"cannot load {kind.name.lower()} geometry: {exc}",
-                              path=urdf.path) from None
-    return Robot(name=model.name, model=model, visual_model=geometry[0],
-                 collision_model=geometry[1], urdf=urdf, source=source)
+    dirs = package_dirs_for(urdf.path, package_dirs)
+    geometry_models = [None, None]
+    if geometry:
+        check_meshes(urdf, package_dirs)  # a missing mesh: InvalidUrdf naming file, link, line
+        for i, kind in enumerate((pin.GeometryType.VISUAL, pin.GeometryType.COLLISION)):
+            try:
+                geometry_models[i] = pin.buildGeomFromUrdfString(model, urdf.text, kind,
+                                                                 package_dirs=dirs)
+            except Exception as exc:
+                raise InvalidUrdf(f"cannot load {kind.name.lower()} geometry: {exc}",
+                                  path=urdf.path) from None
+    return Robot(name=model.name, model=model, visual_model=geometry_models[0],
+                 collision_model=geometry_models[1], urdf=urdf, source=source,
+                 package_dirs=tuple(os.path.abspath(os.fspath(d)) for d in package_dirs or ()),
+                 floating_base=floating)
 
 
-def from_text(text: str | bytes, *, package_dirs=None) -> Robot:
-    """Load a robot from URDF text (screened like a file; meshes found through ``package_dirs``).
+def from_text(text: str | bytes, *, package_dirs=None, floating_base: bool = False,
+              geometry: bool = True) -> Robot:
+    """Load a robot from URDF text (screened like a file; meshes found through ``package_dirs``,
+    relative mesh paths against the current folder).
 
     Raises:
-        InvalidUrdf: unsafe or malformed text, or a model Pinocchio rejects.
+        InvalidUrdf: unsafe or malformed text, a missing mesh, or a model Pinocchio rejects.
     """
     from .urdf_io import parse_urdf_text
-    return _build(parse_urdf_text(text), "<string>", package_dirs)
+    return _build(parse_urdf_text(text), "<string>", package_dirs, floating=floating_base,
+                  geometry=geometry)
 
 
-def load(source: str | os.PathLike, *, package_dirs=None) -> Robot:
-    """Load a robot: a URDF file path.
+def load(source, *, package_dirs=None, floating_base: bool | None = None,
+         geometry: bool = True) -> Robot:
+    """Load a robot: a URDF file path, an example-robot-data name, or a :class:`Robot`.
+
+    Every robot goes through the same safe path: the URDF is screened and parsed strictly
+    (:func:`urdfdyn.read_urdf`), every mesh is resolved, then Pinocchio builds the model. For a
+    name, the URDF file, its package folder and whether it has a floating base come from
+    example-robot-data's loader classes (``urdfdyn robots`` lists the names).
 
     Args:
-        source: path of a URDF file.
-        package_dirs: extra folders searched for ``package://`` meshes.
+        source: path of a URDF file, a robot name such as ``"ur5"``, or a Robot (returned as is).
+        package_dirs: extra folders containing the packages of ``package://`` meshes (the URDF's
+            parent folders are always searched).
+        floating_base: give the robot a free-flyer root joint; ``None`` means "as the robot data
+            says" for names and no for files.
+        geometry: also build the visual and collision geometry (loads every mesh file); with
+            ``False`` ``visual_model`` and ``collision_model`` are ``None`` (dynamics only, fast).
 
     Raises:
-        InvalidUrdf: missing, unsafe or malformed file (with its line), or a model Pinocchio rejects.
+        InvalidUrdf: missing, unsafe or malformed file (with its line), an unknown robot name
+            (with the valid names), a missing mesh (naming it), or a model Pinocchio rejects.
     """
-    return _build(read_urdf(source), os.fspath(source), package_dirs)
+    if isinstance(source, Robot):
+        return source
+    from .robot_data import is_robot_name, robot_entry
+
+    if is_robot_name(source):
+        entry = robot_entry(source)
+        dirs = list(package_dirs or []) + list(entry.package_dirs)
+        floating = entry.floating if floating_base is None else bool(floating_base)
+        return _build(read_urdf(entry.urdf), source, dirs, floating=floating, geometry=geometry)
+    return _build(read_urdf(source), os.fspath(source), package_dirs,
+                  floating=bool(floating_base), geometry=geometry)
