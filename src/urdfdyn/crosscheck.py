@@ -92,8 +92,12 @@ class _Method:
                     out = np.asarray(self.fn(*args), dtype=float)
                     probe = np.array([self._single([a[i] for a in args])
                                       for i in range(min(B, 3))])
+                    # rounding may differ between a batched and a single call (BLAS picks other
+                    # kernels), which shows in entries that are ~0: compare against the scale
+                    scale = float(np.max(np.abs(probe), initial=0.0)) if probe.size else 0.0
                     self.batched = (out.shape == (B, *self.out_tail) and np.allclose(
-                        out[:len(probe)], probe, rtol=1e-12, atol=1e-300, equal_nan=True))
+                        out[:len(probe)], probe, rtol=1e-12, atol=1e-12 * scale + 1e-300,
+                        equal_nan=True))
                     if self.batched:
                         return self.from_engine(out)
                 except Exception:
