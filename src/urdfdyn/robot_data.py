@@ -160,7 +160,7 @@ def resolve_mesh(filename: str, urdf_path: str | None, dirs) -> str | None:
 def mesh_references(urdf):
     """Every ``<mesh>`` of a :class:`~urdfdyn.urdf_io.UrdfText`: (link, kind, filename, line)."""
     out = []
-    for link in urdf.root.iter("link"):
+    for link in urdf.root.iterchildren("link"):
         for kind in ("visual", "collision"):
             for element in link.iter(kind):
                 for mesh in element.iter("mesh"):

@@ -6,13 +6,63 @@ import importlib
 import importlib.util
 import os
 import sys
+from dataclasses import dataclass, field
 
 from .engines.base import PROTOCOL_METHODS
-from .errors import EngineError, UrdfDynError
+from .errors import EngineError, UnsupportedJoint, UrdfDynError
 
-__all__ = ["build_engine", "import_attribute", "BUILTIN_ENGINES"]
+__all__ = ["build_engine", "import_attribute", "BUILTIN_ENGINES", "RobotDescription",
+           "describe_robot"]
 
-BUILTIN_ENGINES = ("lagrangian", "newton-euler")
+BUILTIN_ENGINES = ("lagrangian", "newton-euler", "tree")
+
+
+@dataclass(eq=False)
+class RobotDescription:
+    """What a user's engine factory receives for a URDF that is not a urdfdyn planar arm.
+
+    ``urdfdyn check SOURCE --engine MODULE:ATTR`` calls ``ATTR(description)``; a planar-chain URDF
+    gives a :class:`~urdfdyn.arm.PlanarArm` instead (``links[i].mass``, ``.length``, ...).
+
+    Attributes:
+        robot: the loaded :class:`~urdfdyn.robot.Robot` (``robot.model`` is Pinocchio's model).
+        urdf: the URDF as yourdfpy's data model (``urdf.robot.links``, ``urdf.robot.joints``:
+            each joint's ``type``, ``parent``, ``child``, ``origin`` (4×4), ``axis``; each link's
+            ``inertial.mass``, ``.inertia`` (3×3 about the COM), ``.origin`` (4×4)).
+        joint_names: the moving joints in the reference's order; the engine's arrays must use
+            this order (or the engine sets its own ``joint_names``, mapped by name).
+        n_dof: number of joint velocities (nv).
+        gravity: magnitude of gravity along −z [m/s²].
+        floating_base: whether the robot has a free-flyer root joint (its first 6 velocities).
+    """
+
+    robot: object
+    urdf: object
+    joint_names: tuple[str, ...]
+    n_dof: int
+    gravity: float = 9.81
+    floating_base: bool = False
+    source: str = field(default="")
+
+    def __repr__(self) -> str:
+        return (f"RobotDescription({self.robot.name!r}, n_dof={self.n_dof}, "
+                f"floating_base={self.floating_base})")
+
+
+def describe_robot(robot, gravity: float = 9.81):
+    """The description a factory receives: the :class:`~urdfdyn.arm.PlanarArm` for a planar
+    chain, else a :class:`RobotDescription`."""
+    from .arm import PlanarArm
+
+    if not robot.floating_base:
+        try:
+            return PlanarArm.from_urdf(robot.urdf, gravity=gravity)
+        except UrdfDynError:
+            pass
+    return RobotDescription(robot=robot, urdf=robot.urdf.to_yourdfpy(),
+                            joint_names=tuple(robot.joint_names), n_dof=int(robot.nv),
+                            gravity=float(gravity), floating_base=bool(robot.floating_base),
+                            source=str(robot.source))
 
 
 def _is_engine(obj) -> bool:
@@ -62,17 +112,27 @@ def import_attribute(spec: str):
 def build_engine(spec: str, robot):
     """The engine named by ``spec`` for ``robot`` (a :class:`~urdfdyn.robot.Robot`).
 
-    ``lagrangian`` and ``newton-euler`` are urdfdyn's planar engines; ``MODULE:ATTR`` is a user's
-    engine object, or a class/factory called with the robot description: the
-    :class:`~urdfdyn.arm.PlanarArm` recovered from the URDF.
+    ``lagrangian`` and ``newton-euler`` are urdfdyn's planar engines, ``tree`` its general
+    fixed-base tree engine (:class:`~urdfdyn.engines.tree.TreeDynamics`); ``MODULE:ATTR`` is a
+    user's engine object, or a class/factory called with the robot description: the
+    :class:`~urdfdyn.arm.PlanarArm` recovered from a planar-chain URDF, else a
+    :class:`RobotDescription`.
 
     Raises:
-        EngineError / InvalidUrdf: unknown engine, import failure, or a non-planar URDF.
+        EngineError / InvalidUrdf / UnsupportedJoint: unknown engine, import failure, a robot the
+            built-in engine cannot handle (non-planar for the planar engines, floating base).
     """
     from .arm import PlanarArm
     from .engines import LagrangianDynamics, NewtonEulerDynamics
 
+    if spec == "tree":
+        from .engines.tree import TreeDynamics
+        return TreeDynamics(robot)
     if spec in BUILTIN_ENGINES:
+        if robot.floating_base:
+            raise UnsupportedJoint(f"engine {spec!r} handles fixed-base planar chains only; "
+                                   f"{robot.name} has a floating base (free-flyer root joint)",
+                                   joint="root_joint", path=robot.urdf.path)
         try:
             arm = PlanarArm.from_urdf(robot.urdf)
         except UrdfDynError as exc:
@@ -84,12 +144,13 @@ def build_engine(spec: str, robot):
     if not callable(obj):
         raise EngineError(f"{spec} is neither an engine (no {', '.join(PROTOCOL_METHODS[:3])}, "
                           "...) nor a class or factory to call")
-    description = PlanarArm.from_urdf(robot.urdf)
+    description = describe_robot(robot)
+    what = "arm" if isinstance(description, PlanarArm) else "description"
     try:
         engine = obj(description)
     except Exception as exc:
-        raise EngineError(f"calling {spec}(arm) raised {type(exc).__name__}: {exc}") from None
+        raise EngineError(f"calling {spec}({what}) raised {type(exc).__name__}: {exc}") from None
     if not _is_engine(engine):
-        raise EngineError(f"{spec}(arm) returned {type(engine).__name__}, which has none of the "
-                          f"protocol methods ({', '.join(PROTOCOL_METHODS)})")
+        raise EngineError(f"{spec}({what}) returned {type(engine).__name__}, which has none of "
+                          f"the protocol methods ({', '.join(PROTOCOL_METHODS)})")
     return engine

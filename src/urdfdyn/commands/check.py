@@ -10,11 +10,16 @@ def register(sub) -> None:
                        description="Compare an engine with Pinocchio (CRBA/RNEA/ABA) on random "
                                    "states, term by term. Exit 0 when every row passes, 1 on a "
                                    "mismatch, 2 on bad input.")
-    p.add_argument("urdf", help="URDF file")
+    p.add_argument("urdf", metavar="SOURCE",
+                   help="URDF file or example-robot-data robot name (see `urdfdyn robots`)")
     p.add_argument("--engine", default="lagrangian",
-                   help="lagrangian, newton-euler, or MODULE:ATTR (a class or factory called "
-                        "with the PlanarArm recovered from the URDF, or an engine object); "
-                        "MODULE may be a path to a .py file. Default: lagrangian")
+                   help="lagrangian, newton-euler (planar chains), tree (urdfdyn's own "
+                        "fixed-base tree engine), or MODULE:ATTR (an engine object, or a class "
+                        "or factory called with the PlanarArm recovered from a planar URDF, else "
+                        "a urdfdyn.RobotDescription); MODULE may be a path to a .py file. "
+                        "Default: lagrangian")
+    p.add_argument("--package-dir", action="append", default=[], metavar="DIR",
+                   help="folder containing the packages of package:// meshes (repeatable)")
     p.add_argument("--samples", type=int, default=1000, help="random states (default 1000)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--joint-names", help="the engine's joint order, comma separated, when it "
@@ -34,7 +39,7 @@ def run(args) -> int:
 
     if args.samples < 1:
         raise InvalidInput(f"--samples must be >= 1, got {args.samples}")
-    robot = load(args.urdf)
+    robot = load(args.urdf, package_dirs=args.package_dir, geometry=False)
     reference = PinocchioDynamics(robot)
     engine = build_engine(args.engine, robot)
     names = None
