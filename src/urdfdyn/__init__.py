@@ -25,6 +25,9 @@ _LAZY = {
     "crosscheck": "crosscheck", "DEFAULT_TOLERANCES": "crosscheck",
     "CrosscheckReport": "report", "Row": "report",
     "read_urdf": "urdf_io",
+    "TreeDynamics": "engines.tree", "RobotDescription": "user_engine",
+    "inspect_urdf": "lint", "InspectReport": "lint", "Finding": "lint",
+    "check_meshes": "robot_data", "robot_entries": "robot_data",
 }
 
 __all__ = ["__version__", "UrdfDynError", "InvalidModel", "InvalidUrdf", "UnsupportedJoint",

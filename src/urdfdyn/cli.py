@@ -15,7 +15,7 @@ from typing import Sequence
 
 __all__ = ["build_parser", "main", "entry_point", "COMMANDS"]
 
-COMMANDS = ("emit", "check")
+COMMANDS = ("emit", "check", "robots", "inspect")
 """Sub-command modules under :mod:`urdfdyn.commands`, in help order."""
 
 

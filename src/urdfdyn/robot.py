@@ -145,6 +145,7 @@ def _build(urdf: UrdfText, source: str, package_dirs=(), *, floating: bool = Fal
             model = pin.buildModelFromXML(urdf.text)
     except Exception as exc:  # Pinocchio raises ValueError/RuntimeError with urdfdom's message
         raise InvalidUrdf(f"Pinocchio cannot build a model: {exc}", path=urdf.path) from None
+    _check_finite(model, urdf)
     dirs = package_dirs_for(urdf.path, package_dirs)
     geometry_models = [None, None]
     if geometry:
@@ -160,6 +161,24 @@ def _build(urdf: UrdfText, source: str, package_dirs=(), *, floating: bool = Fal
                  collision_model=geometry_models[1], urdf=urdf, source=source,
                  package_dirs=tuple(os.path.abspath(os.fspath(d)) for d in package_dirs or ()),
                  floating_base=floating)
+
+
+def _check_finite(model, urdf: UrdfText) -> None:
+    """Refuse NaN/inf in the model: urdfdom parses "nan" and "inf" as numbers without a word."""
+    for i in range(1, model.njoints):
+        inertia = model.inertias[i]
+        placement = model.jointPlacements[i]
+        values = np.concatenate([[inertia.mass], inertia.lever, inertia.inertia.ravel(),
+                                 placement.translation, placement.rotation.ravel()])
+        if not np.all(np.isfinite(values)):
+            name = model.names[i]
+            raise InvalidUrdf(f"joint {name!r} or a link it moves has a non-finite number (NaN "
+                              "or inf) in its origin or inertia",
+                              path=urdf.path, line=urdf.line_of("joint", name))
+    frames_ok = all(np.all(np.isfinite(f.placement.homogeneous)) for f in model.frames)
+    if not frames_ok:
+        bad = next(f.name for f in model.frames if not np.all(np.isfinite(f.placement.homogeneous)))
+        raise InvalidUrdf(f"frame {bad!r} has a non-finite origin (NaN or inf)", path=urdf.path)
 
 
 def from_text(text: str | bytes, *, package_dirs=None, floating_base: bool = False,

@@ -127,7 +127,9 @@ def build_engine(spec: str, robot):
 
     if spec == "tree":
         from .engines.tree import TreeDynamics
-        return TreeDynamics(robot)
+        # the reference (Pinocchio built without mimic support) moves mimic joints freely; the
+        # tree engine does the same so both read the URDF alike (`urdfdyn inspect` warns)
+        return TreeDynamics(robot, mimic="independent")
     if spec in BUILTIN_ENGINES:
         if robot.floating_base:
             raise UnsupportedJoint(f"engine {spec!r} handles fixed-base planar chains only; "

@@ -282,6 +282,9 @@ class TreeDynamics:
         mass = 0.0 if inertial.mass is None else float(inertial.mass)
         Ic = np.zeros((3, 3)) if inertial.inertia is None else np.asarray(inertial.inertia, float)
         Ri, ti = _frame(inertial.origin)
+        if not all(np.all(np.isfinite(x)) for x in (mass, Ic, Ri, ti)):
+            raise InvalidUrdf(f"link {link.name!r} has a non-finite number (NaN or inf) in its "
+                              "<inertial>")
         Rb = R @ Ri                       # inertia axes in the body frame
         com = R @ ti + t                  # COM in the body frame
         body.inertia = body.inertia + _spatial_inertia(mass, com, Rb @ Ic @ Rb.T)
