@@ -1,0 +1,73 @@
+"""Tree engine vs Pinocchio on every example-robot-data robot: the table of max relative errors.
+
+Usage: python scripts/tree_sweep.py [--samples N] [--markdown]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+
+def sweep(samples: int = 200, seed: int = 0):
+    """Rows (name, nv, base, errors by quantity or None, skip reason or None, seconds)."""
+    import urdfdyn as ud
+    from urdfdyn.engines.tree import TreeDynamics
+    from urdfdyn.errors import UrdfDynError
+    from urdfdyn.robot_data import robot_entries
+
+    rows = []
+    for entry in robot_entries():
+        start = time.perf_counter()
+        row = {"name": entry.name, "nv": None, "base": "floating" if entry.floating else "fixed",
+               "errors": None, "skip": None, "mimic": False}
+        if entry.urdf is None:
+            row["skip"] = entry.note
+            rows.append(row)
+            continue
+        try:
+            robot = ud.load(entry.name, geometry=False)
+            row["nv"] = robot.nv
+            if robot.floating_base:
+                raise ud.UnsupportedJoint("floating base: the tree engine is fixed-base only; "
+                                          "dynamics come from Pinocchio")
+            engine = TreeDynamics(robot, mimic="independent")
+            row["mimic"] = any(j.mimic is not None for j in robot.urdf.to_yourdfpy().robot.joints)
+        except UrdfDynError as exc:
+            row["skip"] = str(exc).split(": ")[-1] if "floating base" in str(exc) else str(exc)
+            rows.append(row)
+            continue
+        report = ud.crosscheck(engine, ud.PinocchioDynamics(robot), samples=samples, seed=seed)
+        row["errors"] = {r.quantity: r.max_rel for r in report.rows}
+        row["passed"] = {r.quantity: r.passed for r in report.rows}
+        row["seconds"] = time.perf_counter() - start
+        rows.append(row)
+    return rows
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--samples", type=int, default=200)
+    args = parser.parse_args(argv)
+    rows = sweep(args.samples)
+    q = ("M", "tau", "g", "ddq", "C·dq")
+    print("| robot | DOF | base | " + " | ".join(f"{x} rel err" for x in q) + " | note |")
+    print("|---|---|---|" + "---|" * len(q) + "---|")
+    for r in rows:
+        if r["errors"] is None:
+            print(f"| {r['name']} | {r['nv'] or '-'} | {r['base']} | "
+                  + " | ".join("-" for _ in q) + f" | skipped: {r['skip']} |")
+        else:
+            cells = [f"{r['errors'].get(x, float('nan')):.1e}" for x in q]
+            note = "mimic joints moved independently (as Pinocchio)" if r["mimic"] else ""
+            bad = [x for x in q if x in r["passed"] and not r["passed"][x]]
+            if bad:
+                note = (note + "; " if note else "") + "FAIL " + ",".join(bad)
+            print(f"| {r['name']} | {r['nv']} | {r['base']} | " + " | ".join(cells)
+                  + f" | {note} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
