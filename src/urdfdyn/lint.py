@@ -333,7 +333,7 @@ class _Linter:
                      line=line, **where)
 
     # ------------------------------------------------------------------ the whole file
-    def run(self) -> InspectReport:
+    def run(self, meshes: bool = True) -> InspectReport:
         u = self.urdf
         root_el = self.root_el
         report = InspectReport(source=u.where, path=u.path, robot=root_el.get("name") or "",
@@ -366,7 +366,8 @@ class _Linter:
                 self.add("error", "bad-mimic", f"mimics joint {target!r}, which is not defined",
                          joint=name, line=line)
         self.tree(report, link_names)
-        self.meshes()
+        if meshes:
+            self.meshes()
         report.total_mass = float(sum(max(link["mass"], 0.0) for link in report.links))
         report.findings = self.findings
         return report
@@ -490,7 +491,7 @@ def _rpy(rpy):
 
 
 def lint_urdf(urdf, *, package_dirs=(), floating_base: bool = False,
-              parsers: bool = True) -> InspectReport:
+              parsers: bool = True, meshes: bool = True) -> InspectReport:
     """Lint a screened :class:`~urdfdyn.urdf_io.UrdfText`.
 
     Args:
@@ -498,9 +499,10 @@ def lint_urdf(urdf, *, package_dirs=(), floating_base: bool = False,
         package_dirs: extra folders with the packages of ``package://`` meshes.
         floating_base: the robot gets a free-flyer root joint.
         parsers: also ask yourdfpy and Pinocchio whether they accept the file (errors if not).
+        meshes: also check that every mesh file exists.
     """
     linter = _Linter(urdf, package_dirs or (), floating_base)
-    report = linter.run()
+    report = linter.run(meshes=meshes)
     if parsers and not report.errors:
         linter.parsers()
     report.findings = linter.findings

@@ -138,6 +138,7 @@ def _build(urdf: UrdfText, source: str, package_dirs=(), *, floating: bool = Fal
 
     from .robot_data import check_meshes, package_dirs_for
 
+    _check_structure(urdf)
     try:
         if floating:
             model = pin.buildModelFromXML(urdf.text, pin.JointModelFreeFlyer())
@@ -161,6 +162,28 @@ def _build(urdf: UrdfText, source: str, package_dirs=(), *, floating: bool = Fal
                  collision_model=geometry_models[1], urdf=urdf, source=source,
                  package_dirs=tuple(os.path.abspath(os.fspath(d)) for d in package_dirs or ()),
                  floating_base=floating)
+
+
+STRUCTURAL_CODES = ("bad-number", "non-finite", "missing-element", "missing-name",
+                    "duplicate-link", "duplicate-joint", "dangling-joint", "multiple-parents",
+                    "multiple-roots", "no-root", "unreachable-link", "bad-joint-type",
+                    "missing-limit")
+"""Lint errors that make :func:`load` fail: files that parsers reject or silently repair (urdfdom
+drops an ``<inertial>`` whose numbers it cannot read and makes the link massless, printing only
+to stderr). Physical problems (inconsistent inertias, massless links) load; `inspect` reports them."""
+
+
+def _check_structure(urdf: UrdfText) -> None:
+    from .lint import lint_urdf
+
+    report = lint_urdf(urdf, parsers=False, meshes=False)
+    bad = [f for f in report.errors if f.code in STRUCTURAL_CODES]
+    if bad:
+        first = bad[0]
+        where = first.where().replace(f", line {first.line}", "").replace(f"line {first.line}", "")
+        more = f" (and {len(bad) - 1} more; run `urdfdyn inspect`)" if len(bad) > 1 else ""
+        raise InvalidUrdf(f"{first.code}: {where + ': ' if where else ''}{first.message}{more}",
+                          path=urdf.path, line=first.line)
 
 
 def _check_finite(model, urdf: UrdfText) -> None:
