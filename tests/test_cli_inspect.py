@@ -1,0 +1,98 @@
+"""`urdfdyn robots`, `urdfdyn inspect` and `urdfdyn check` on URDFs that are not planar arms."""
+
+from __future__ import annotations
+
+import json
+
+from urdfdyn.cli import main
+
+from _urdfgen import VALID_URDF
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_robots_lists_names_with_base_and_dof(capsys, tmp_path):
+    out_json = tmp_path / "robots.json"
+    code, out, _ = run(capsys, "robots", "--json", str(out_json))
+    assert code == 0
+    rows = {line.split()[0]: line.split() for line in out.splitlines() if line.strip()}
+    assert rows["ur5"][1:4] == ["fixed", "6", "6"]
+    assert rows["solo12"][1:4] == ["floating", "19", "18"]
+    assert rows["double_pendulum_continuous"][1:4] == ["fixed", "4", "2"]
+    assert "cassie: described by an SDF file" in out          # the not-loadable list
+    data = {r["name"]: r for r in json.loads(out_json.read_text())}
+    assert data["panda"]["nv"] == 9 and data["cassie"]["error"]
+
+
+def test_inspect_a_stock_robot(capsys, tmp_path):
+    report = tmp_path / "ur5.json"
+    code, out, _ = run(capsys, "inspect", "ur5", "--json", str(report))
+    assert code == 0
+    assert "fixed base, 11 links, 10 joints (6 moving)" in out
+    assert "shoulder_pan_joint (revolute, axis [0, 0, 1]" in out
+    assert "upper_arm_link" in out and "PASS: no errors" in out
+    data = json.loads(report.read_text())
+    assert data["passed"] and data["robot"] == "ur5"
+    assert abs(data["total_mass"] - sum(link["mass"] for link in data["links"])) < 1e-12
+
+
+def test_inspect_exit_1_on_errors_and_names_the_place(capsys, tmp_path):
+    path = tmp_path / "bad.urdf"
+    path.write_text(VALID_URDF.replace('izz="0.025"', 'izz="0.035"'))
+    code, out, _ = run(capsys, "inspect", str(path))
+    assert code == 1
+    assert "ERROR triangle-inequality (link l1, line 8)" in out and "FAIL" in out
+
+
+def test_inspect_warnings_only_exit_0(capsys, tmp_path):
+    path = tmp_path / "warn.urdf"
+    path.write_text(VALID_URDF.replace('<axis xyz="0 0 1"/>', '<axis xyz="0 0 2"/>'))
+    code, out, _ = run(capsys, "inspect", str(path), "--quiet")
+    assert code == 0 and "warn  non-unit-axis (joint j1" in out and "tree:" not in out
+
+
+def test_inspect_bad_input_exit_2(capsys, tmp_path):
+    path = tmp_path / "broken.urdf"
+    path.write_text(VALID_URDF[:300])                     # truncated: malformed XML
+    code, _, err = run(capsys, "inspect", str(path))
+    assert code == 2 and "malformed XML" in err and str(path) in err
+    code, _, err = run(capsys, "inspect", "not_a_robot")
+    assert code == 2 and "example-robot-data" in err
+    path.write_text('<!DOCTYPE r [<!ENTITY x "y">]>' + VALID_URDF.split("?>", 1)[1])
+    code, _, err = run(capsys, "inspect", str(path))
+    assert code == 2 and "DOCTYPE" in err
+
+
+def test_inspect_missing_mesh_and_package_dir(capsys, tmp_path):
+    (tmp_path / "share" / "pkg").mkdir(parents=True)
+    (tmp_path / "share" / "pkg" / "m.stl").write_text("solid t\nendsolid t\n")
+    path = tmp_path / "mesh.urdf"
+    path.write_text(VALID_URDF.replace(
+        '<link name="l2">',
+        '<link name="l2"><visual><geometry><mesh filename="package://pkg/m.stl"/></geometry>'
+        '</visual>'))
+    code, out, _ = run(capsys, "inspect", str(path), "--quiet")
+    assert code == 1 and "missing-mesh" in out and "package://pkg/m.stl" in out
+    code, out, _ = run(capsys, "inspect", str(path), "--quiet", "--package-dir",
+                       str(tmp_path / "share"))
+    assert code == 0 and "missing-mesh" not in out
+
+
+def test_check_tree_engine_on_a_user_urdf(capsys, tmp_path):
+    path = tmp_path / "two_link.urdf"
+    path.write_text(VALID_URDF)
+    code, out, _ = run(capsys, "check", str(path), "--engine", "tree", "--samples", "50")
+    assert code == 0 and out.startswith("PASS: tree vs pinocchio, 2 DOF")
+
+
+def test_planar_engines_refuse_floating_and_non_planar(capsys):
+    code, _, err = run(capsys, "check", "solo12", "--engine", "lagrangian")
+    assert code == 2 and "floating base" in err
+    code, _, err = run(capsys, "check", "ur5", "--engine", "newton-euler")
+    assert code == 2 and "planar chains only" in err
+    code, _, err = run(capsys, "check", "solo12", "--engine", "tree")
+    assert code == 2 and "fixed-base robots only" in err
