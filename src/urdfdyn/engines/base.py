@@ -83,7 +83,8 @@ def as_states(n: int, *arrays, names=("q", "dq", "ddq")):
         elif arr.shape[:-1] != shape:
             raise InvalidInput(f"{name} has batch shape {arr.shape[:-1]} but {names[0]} has "
                                f"{shape}; give states with the same leading shape")
-        out.append(np.ascontiguousarray(arr.reshape(-1, n)))
+        # explicit batch size: reshape(-1, 0) is ambiguous for a model without joints (n = 0)
+        out.append(np.ascontiguousarray(arr.reshape(int(np.prod(arr.shape[:-1])), n)))
     return (shape, *out)
 
 

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import InvalidUrdf, UnsupportedJoint
+from ..errors import InvalidModel, InvalidUrdf, UnsupportedJoint
 from .base import as_states, restore
 
 __all__ = ["TreeDynamics", "TreeBody"]
@@ -408,7 +408,12 @@ class TreeDynamics:
 
         def block(Qb, Vb, Tb):
             rhs = Tb - self._rnea(Qb, Vb, np.zeros_like(Vb))
-            return np.linalg.solve(self._crba(Qb), rhs[..., None])[..., 0]
+            try:
+                return np.linalg.solve(self._crba(Qb), rhs[..., None])[..., 0]
+            except np.linalg.LinAlgError:
+                raise InvalidModel("M(q) is singular: a moving joint carries no mass or inertia "
+                                   "about its axis (see `urdfdyn inspect`: no-inertial, "
+                                   "massless-subtree)") from None
 
         return restore(shape, self._chunks(block, Q, V, T))
 
