@@ -135,3 +135,13 @@ def test_non_finite_numbers_are_refused():
         from_text(VALID_URDF.replace('<mass value="1.5"/>', '<mass value="nan"/>'))
     with pytest.raises(InvalidUrdf, match="non-finite"):
         from_text(VALID_URDF.replace('xyz="0.3 0 0"', 'xyz="inf 0 0"'))
+
+
+def test_check_meshes_on_a_robot_names_the_missing_file(tmp_path):
+    robot = ud.load("ur5", geometry=False)
+    found = check_meshes(robot)
+    assert all(os.path.isfile(p) for p in found.values()) and len(found) > 5
+    urdf = tmp_path / "robot.urdf"
+    urdf.write_text(_with_mesh("meshes/nothing.dae"))
+    with pytest.raises(InvalidUrdf, match=r"robot.urdf:5: visual mesh 'meshes/nothing.dae'"):
+        check_meshes(ud.load(urdf, geometry=False))

@@ -173,7 +173,8 @@ def check_meshes(urdf, package_dirs=(), *, kinds=("visual", "collision")) -> dic
     """Resolve every mesh of ``urdf``; raise naming the first one that does not exist.
 
     Args:
-        urdf: a :class:`~urdfdyn.urdf_io.UrdfText`.
+        urdf: a :class:`~urdfdyn.urdf_io.UrdfText`, or a :class:`~urdfdyn.robot.Robot` (its
+            URDF and the package folders it was loaded with).
         package_dirs: extra folders containing ``package://`` packages.
         kinds: which geometry to check.
 
@@ -183,6 +184,9 @@ def check_meshes(urdf, package_dirs=(), *, kinds=("visual", "collision")) -> dic
     Raises:
         InvalidUrdf: a mesh file is missing (its name, link, line and the folders searched).
     """
+    if hasattr(urdf, "urdf") and hasattr(urdf, "model"):  # a Robot
+        package_dirs = list(package_dirs or ()) + list(getattr(urdf, "package_dirs", ()))
+        urdf = urdf.urdf
     dirs = package_dirs_for(urdf.path, package_dirs)
     found = {}
     for link, kind, filename, line in mesh_references(urdf):
