@@ -96,3 +96,18 @@ def test_planar_engines_refuse_floating_and_non_planar(capsys):
     assert code == 2 and "planar chains only" in err
     code, _, err = run(capsys, "check", "solo12", "--engine", "tree")
     assert code == 2 and "fixed-base robots only" in err
+
+
+def test_floating_base_user_file(capsys, tmp_path):
+    path = tmp_path / "r.urdf"
+    path.write_text(VALID_URDF)
+    code, out, _ = run(capsys, "inspect", str(path), "--floating-base", "--quiet")
+    assert code == 0 and "floating base" in out
+    code, _, err = run(capsys, "check", str(path), "--floating-base", "--engine", "tree")
+    assert code == 2 and "floating base" in err
+
+
+def test_robots_notes_the_upstream_ur3_mapping(capsys):
+    code, out, _ = run(capsys, "robots")
+    ur3 = next(line for line in out.splitlines() if line.startswith("ur3 "))
+    assert "UR5Loader" in ur3

@@ -509,8 +509,11 @@ def lint_urdf(urdf, *, package_dirs=(), floating_base: bool = False,
     return report
 
 
-def inspect_urdf(source, *, package_dirs=None) -> InspectReport:
+def inspect_urdf(source, *, package_dirs=None, floating_base: bool | None = None
+                 ) -> InspectReport:
     """Inspect a URDF file or an example-robot-data robot name.
+
+    ``floating_base`` ``None`` means: as the robot data says for a name, fixed for a file.
 
     Raises:
         InvalidUrdf: the file is missing, unsafe or malformed XML (with its line), or the name is
@@ -523,9 +526,11 @@ def inspect_urdf(source, *, package_dirs=None) -> InspectReport:
         entry = robot_entry(source)
         report = lint_urdf(read_urdf(entry.urdf),
                            package_dirs=list(package_dirs or []) + list(entry.package_dirs),
-                           floating_base=entry.floating)
+                           floating_base=entry.floating if floating_base is None
+                           else bool(floating_base))
         report.source = source
         return report
-    report = lint_urdf(read_urdf(source), package_dirs=package_dirs or ())
+    report = lint_urdf(read_urdf(source), package_dirs=package_dirs or (),
+                       floating_base=bool(floating_base))
     report.source = os.fspath(source)
     return report

@@ -29,6 +29,14 @@ _LOADER_BUILT = {
     "panda_collision": "the loader turns collision cylinders into capsules in Python; urdfdyn "
                        "loads panda_collision.urdf as is",
 }
+
+
+def _upstream_note(name: str, cls) -> str:
+    """Mappings in example-robot-data-loaders that look wrong (reported, not changed)."""
+    if name == "ur3" and getattr(cls, "urdf_filename", "") == "ur5_robot.urdf":
+        return ("example-robot-data-loaders maps 'ur3' to UR5Loader: this is the UR5 "
+                "(ur5_robot.urdf); ur3_limited and ur3_gripper are UR3s")
+    return ""
 """Loaders that change the model after reading the URDF: what urdfdyn loads differs (noted)."""
 
 
@@ -76,7 +84,8 @@ def _entry(name: str, cls, robots_loader) -> RobotEntry:
                           f"its URDF {sub} is not installed")
     urdf = os.path.normpath(os.path.join(model_path, sub))
     dirs = (os.path.normpath(os.path.join(model_path, "..", "..")),)
-    return RobotEntry(name, cls.__name__, urdf, floating, dirs, _LOADER_BUILT.get(name, ""))
+    note = _LOADER_BUILT.get(name, "") or _upstream_note(name, cls)
+    return RobotEntry(name, cls.__name__, urdf, floating, dirs, note)
 
 
 def robot_entries() -> list[RobotEntry]:

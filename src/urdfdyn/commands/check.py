@@ -20,6 +20,8 @@ def register(sub) -> None:
                         "Default: lagrangian")
     p.add_argument("--package-dir", action="append", default=[], metavar="DIR",
                    help="folder containing the packages of package:// meshes (repeatable)")
+    p.add_argument("--floating-base", action="store_true",
+                   help="give a URDF file a free-flyer root joint (names know their base)")
     p.add_argument("--samples", type=int, default=1000, help="random states (default 1000)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--joint-names", help="the engine's joint order, comma separated, when it "
@@ -39,7 +41,8 @@ def run(args) -> int:
 
     if args.samples < 1:
         raise InvalidInput(f"--samples must be >= 1, got {args.samples}")
-    robot = load(args.urdf, package_dirs=args.package_dir, geometry=False)
+    robot = load(args.urdf, package_dirs=args.package_dir, geometry=False,
+                 floating_base=True if args.floating_base else None)
     reference = PinocchioDynamics(robot)
     engine = build_engine(args.engine, robot)
     names = None

@@ -18,6 +18,8 @@ def register(sub) -> None:
                    help="URDF file or example-robot-data robot name (see `urdfdyn robots`)")
     p.add_argument("--package-dir", action="append", default=[], metavar="DIR",
                    help="folder containing the packages of package:// meshes (repeatable)")
+    p.add_argument("--floating-base", action="store_true",
+                   help="lint a URDF file as a floating-base robot (names know their base)")
     p.add_argument("--json", metavar="PATH", help="also write the report as JSON")
     p.add_argument("--quiet", action="store_true", help="print only the findings")
     p.set_defaults(run=run)
@@ -85,7 +87,8 @@ def run(args) -> int:
     from .._fileio import atomic_write_text
     from ..lint import inspect_urdf
 
-    report = inspect_urdf(args.source, package_dirs=args.package_dir)
+    report = inspect_urdf(args.source, package_dirs=args.package_dir,
+                          floating_base=True if args.floating_base else None)
     print(format_report(report, quiet=args.quiet))
     if args.json:
         atomic_write_text(args.json, report.to_json() + "\n")
