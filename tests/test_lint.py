@@ -153,3 +153,25 @@ def test_stock_robots_have_findings():
     bravo = inspect_urdf("bravo7_gripper")
     assert "no-inertial" in bravo.codes("error")
     assert inspect_urdf("ur5").passed
+
+
+@pytest.mark.parametrize("geometry,code", [
+    ('<box size="0.1 0.1"/>', "bad-number"),
+    ('<cylinder radius="-0.1" length="0.2"/>', "bad-number"),
+    ('<sphere radius="nan"/>', "non-finite"),
+])
+def test_geometry_numbers_are_checked(geometry, code):
+    """urdfdom drops a <visual> whose numbers it cannot read, silently: the lint reports it."""
+    text = VALID_URDF.replace('<link name="l2">', '<link name="l2"><visual><geometry>'
+                              + geometry + '</geometry></visual>')
+    hit = next(f for f in lint(text).findings if f.code == code)
+    assert hit.link == "l2" and hit.severity == "error"
+
+
+def test_mirrored_mesh_scale_is_fine(tmp_path):
+    (tmp_path / "m.stl").write_text("solid t\nendsolid t\n")
+    path = tmp_path / "r.urdf"
+    path.write_text(VALID_URDF.replace('<link name="l2">', '<link name="l2"><visual><geometry>'
+                                       '<mesh filename="m.stl" scale="1 -1 1"/></geometry>'
+                                       '</visual>'))
+    assert inspect_urdf(str(path)).findings == []

@@ -165,11 +165,38 @@ class _Linter:
         return values
 
     # ------------------------------------------------------------------ links
+    _SHAPES = {"box": (("size", 3),), "cylinder": (("radius", 1), ("length", 1)),
+               "sphere": (("radius", 1),), "mesh": (("scale", 3),),
+               "capsule": (("radius", 1), ("length", 1))}
+
+    def geometry(self, el, name):
+        """Numbers of <visual>/<collision>: urdfdom drops an element it cannot read, silently."""
+        for kind in ("visual", "collision"):
+            for part in el.iterchildren(kind):
+                origin = part.find("origin")
+                self.numbers(origin, "xyz", 3, [0, 0, 0], f"{kind} origin", link=name)
+                self.numbers(origin, "rpy", 3, [0, 0, 0], f"{kind} origin", link=name)
+                geometry = part.find("geometry")
+                if geometry is None:
+                    self.add("error", "missing-element", f"<{kind}> has no <geometry>",
+                             link=name, line=part.sourceline)
+                    continue
+                for shape in geometry:
+                    for attr, count in self._SHAPES.get(shape.tag, ()):
+                        values = self.numbers(shape, attr, count, [1] * count,
+                                              f"{kind} {shape.tag}", link=name)
+                        # a negative mesh scale mirrors the mesh (left/right parts): fine
+                        if values is not None and shape.tag != "mesh" and np.any(values < 0):
+                            self.add("error", "bad-number", f"{kind} {shape.tag} {attr} "
+                                     f"{values.tolist()} is negative", link=name,
+                                     line=shape.sourceline)
+
     def link(self, el):
         name = el.get("name")
         info = {"name": name, "line": el.sourceline, "mass": 0.0, "com": [0.0, 0.0, 0.0],
                 "inertia": np.zeros((3, 3)).tolist(), "principal_moments": [0.0, 0.0, 0.0],
-                "has_inertial": False, "meshes": []}
+                "has_inertial": False}
+        self.geometry(el, name)
         inertial = el.find("inertial")
         if inertial is None:
             return info
