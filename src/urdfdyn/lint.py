@@ -8,7 +8,8 @@ tree (links, joints), per-link mass properties and the findings, and turns into 
 Inertia consistency (for a link with ``<inertial>``): mass > 0 and the rotational inertia about
 the COM positive definite with principal moments satisfying the triangle inequality
 ``I₁ + I₂ ≥ I₃``, which together are equivalent to a positive-definite pseudo-inertia matrix
-(Wensing et al., 2017). Violations beyond :data:`INERTIA_RTOL` are errors; a point mass or thin
+(Wensing et al., 2017). Violations beyond :data:`INERTIA_RTOL` (relative) and
+:data:`INERTIA_ATOL` (absolute) are errors; a point mass or thin
 rod (a zero principal moment, or equality in the triangle inequality) is a warning.
 
 Codes: ``duplicate-link``, ``duplicate-joint``, ``missing-name``, ``missing-element``,
@@ -36,6 +37,10 @@ INERTIA_RTOL = 1e-6
 """Relative slack (to the largest principal moment) before an inertia violation is an error:
 URDF numbers are printed with 6-8 digits, so an exact limit case (a thin rod, a point mass)
 rounds to either side of it."""
+
+INERTIA_ATOL = 1e-12
+"""Absolute slack [kg·m²]: moments below it are zero (a point mass written as 1e-20-ish noise,
+as real models do), far below any physical part (a 1 g, 1 mm bead has ~1e-10 kg·m²)."""
 
 _JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
 _MOVING = ("revolute", "continuous", "prismatic", "floating", "planar")
@@ -250,7 +255,7 @@ class _Linter:
 
     def inertia_checks(self, moments, name, line, mass):
         scale = max(float(np.max(np.abs(moments))), 1e-300)
-        slack = INERTIA_RTOL * scale
+        slack = max(INERTIA_RTOL * scale, INERTIA_ATOL)
         low, mid, high = moments
         shown = ", ".join(f"{x:.6g}" for x in moments)
         if mass == 0 and scale <= 1e-300:
