@@ -29,72 +29,14 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InvalidModel, InvalidUrdf, UnsupportedJoint
+from ._spatial import (cross_force, cross_motion, motion_transform, rotation,
+                       spatial_inertia)
 from .base import as_states, restore
 
 __all__ = ["TreeDynamics", "TreeBody"]
 
 _MOVING = ("revolute", "continuous", "prismatic")
 _CHUNK = 512  # states per block where (B, bodies, 6, 6) arrays are kept (bounds memory)
-
-
-def _skew(v):
-    """``v×`` as a matrix, for v of shape (..., 3)."""
-    out = np.zeros(v.shape[:-1] + (3, 3))
-    out[..., 0, 1], out[..., 0, 2] = -v[..., 2], v[..., 1]
-    out[..., 1, 0], out[..., 1, 2] = v[..., 2], -v[..., 0]
-    out[..., 2, 0], out[..., 2, 1] = -v[..., 1], v[..., 0]
-    return out
-
-
-def _spatial_inertia(mass, com, inertia_com):
-    """6×6 spatial inertia about the frame origin, from mass [kg], COM [m] and the 3×3 inertia
-    about the COM [kg·m²] (all in the body frame)."""
-    cx = _skew(np.asarray(com, float))
-    out = np.zeros((6, 6))
-    out[:3, :3] = inertia_com + mass * cx @ cx.T
-    out[:3, 3:] = mass * cx
-    out[3:, :3] = mass * cx.T
-    out[3:, 3:] = mass * np.eye(3)
-    return out
-
-
-def _transform(E, r):
-    """Featherstone's motion transform, batched: ``[[E, 0], [−E r×, E]]`` for E (B, 3, 3), r
-    (B, 3): coordinates of the parent (rotation E from parent to child, r the child origin in
-    parent coordinates) to the child's."""
-    X = np.zeros(E.shape[:-2] + (6, 6))
-    X[..., :3, :3] = E
-    X[..., 3:, 3:] = E
-    X[..., 3:, :3] = -E @ _skew(r)
-    return X
-
-
-def _rotation(axis, angle):
-    """Rotation matrices about unit ``axis`` by ``angle`` (B,) [rad] (Rodrigues), (B, 3, 3)."""
-    K = _skew(axis)
-    s, c = np.sin(angle)[:, None, None], np.cos(angle)[:, None, None]
-    return np.eye(3) + s * K + (1.0 - c) * (K @ K)
-
-
-def _cross(a, b):
-    """Row-wise cross product of (B, 3) arrays (``np.cross`` is slow on small arrays)."""
-    a0, a1, a2 = a[:, 0], a[:, 1], a[:, 2]
-    b0, b1, b2 = b[:, 0], b[:, 1], b[:, 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=1)
-
-
-def _cross_motion(v, m):
-    """``v ×ₘ m`` for spatial motion vectors (B, 6)."""
-    w, u = v[:, :3], v[:, 3:]
-    return np.concatenate([_cross(w, m[:, :3]), _cross(w, m[:, 3:]) + _cross(u, m[:, :3])],
-                          axis=1)
-
-
-def _cross_force(v, f):
-    """``v ×* f`` for a motion vector v and a force vector f (B, 6)."""
-    w, u = v[:, :3], v[:, 3:]
-    return np.concatenate([_cross(w, f[:, :3]) + _cross(u, f[:, 3:]), _cross(w, f[:, 3:])],
-                          axis=1)
 
 
 class TreeBody:
@@ -287,7 +229,7 @@ class TreeDynamics:
                               "<inertial>")
         Rb = R @ Ri                       # inertia axes in the body frame
         com = R @ ti + t                  # COM in the body frame
-        body.inertia = body.inertia + _spatial_inertia(mass, com, Rb @ Ic @ Rb.T)
+        body.inertia = body.inertia + spatial_inertia(mass, com, Rb @ Ic @ Rb.T)
 
     # ------------------------------------------------------------------ kinematics
     def _transforms(self, Q):
@@ -299,9 +241,9 @@ class TreeDynamics:
                 R = np.broadcast_to(b.rotation, (B, 3, 3))
                 r = b.translation + (Q[:, i, None] * (b.rotation @ b.axis))
             else:
-                R = b.rotation @ _rotation(b.axis, Q[:, i])
+                R = b.rotation @ rotation(b.axis, Q[:, i])
                 r = np.broadcast_to(b.translation, (B, 3))
-            out.append(_transform(np.swapaxes(R, -1, -2), r))
+            out.append(motion_transform(np.swapaxes(R, -1, -2), r))
         return out
 
     def _rnea(self, Q, V, A, gravity: bool = True, X=None):
@@ -317,10 +259,10 @@ class TreeDynamics:
             ap = a0 if b.parent < 0 else acc[b.parent]
             Sqd = V[:, i, None] * b.S
             v[i] = np.einsum("bij,bj->bi", X[i], vp) + Sqd
-            a = np.einsum("bij,bj->bi", X[i], ap) + A[:, i, None] * b.S + _cross_motion(v[i], Sqd)
+            a = np.einsum("bij,bj->bi", X[i], ap) + A[:, i, None] * b.S + cross_motion(v[i], Sqd)
             acc[i] = a
             Iv = v[i] @ b.inertia.T
-            f[i] = a @ b.inertia.T + _cross_force(v[i], Iv)
+            f[i] = a @ b.inertia.T + cross_force(v[i], Iv)
         tau = np.empty((B, n))
         for i in range(n - 1, -1, -1):
             b = self.bodies[i]
@@ -444,7 +386,7 @@ class TreeDynamics:
                 R = np.broadcast_to(b.rotation, (B, 3, 3))
                 t = b.translation + Q[:, i, None] * (b.rotation @ b.axis)
             else:
-                R = b.rotation @ _rotation(b.axis, Q[:, i])
+                R = b.rotation @ rotation(b.axis, Q[:, i])
                 t = np.broadcast_to(b.translation, (B, 3))
             if b.parent < 0:
                 Rw[:, i], pw[:, i] = R, t
