@@ -117,3 +117,23 @@ def test_description_for_floating_and_planar():
     arm = ud.PlanarArm.preset("planar_2dof")
     assert isinstance(describe_robot(from_text(arm.to_urdf())),
                       ud.PlanarArm)
+
+
+def test_batched_engine_with_last_bit_noise_is_still_called_batched():
+    """A batched call may round differently from a single one on entries that are ~0 (BLAS picks
+    other kernels); crosscheck must keep calling it batched, not fall back to a loop. For two
+    parallel revolute joints C[elbow, elbow] = 0 analytically."""
+    robot = from_text(TILTED, geometry=False)
+    ref = ud.PinocchioDynamics(robot)
+    calls = []
+
+    def coriolis_matrix(q, dq):
+        q = np.asarray(q)
+        calls.append(q.ndim)
+        C = ref.coriolis_matrix(q, dq).copy()
+        C[..., 1, 1] = 1e-17 if q.ndim == 2 else 0.0   # rounding noise only in the batch
+        return C
+
+    report = ud.crosscheck(None, ref, samples=200, coriolis_matrix=coriolis_matrix)
+    assert report.passed
+    assert calls.count(1) <= 4, f"fell back to one call per state ({calls.count(1)} calls)"
