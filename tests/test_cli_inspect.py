@@ -59,7 +59,7 @@ def test_inspect_bad_input_exit_2(capsys, tmp_path):
     path = tmp_path / "broken.urdf"
     path.write_text(VALID_URDF[:300])                     # truncated: malformed XML
     code, _, err = run(capsys, "inspect", str(path))
-    assert code == 2 and "malformed XML" in err and str(path) in err
+    assert code == 2 and "malformed XML" in err and f"{path}:" in err   # file:line: message
     code, _, err = run(capsys, "inspect", "not_a_robot")
     assert code == 2 and "example-robot-data" in err
     path.write_text('<!DOCTYPE r [<!ENTITY x "y">]>' + VALID_URDF.split("?>", 1)[1])

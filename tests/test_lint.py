@@ -4,12 +4,16 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
+from urdfdyn.engines.tree import TreeDynamics
 from urdfdyn.lint import INERTIA_RTOL, inspect_urdf, lint_urdf
 from urdfdyn.urdf_io import parse_urdf_text
 
-from _urdfgen import VALID_URDF
+from _urdfgen import VALID_URDF, random_tree_urdf
 
 L1_INERTIA = '<inertia ixx="0.01" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.025"/>'
 L1_INERTIAL = VALID_URDF[VALID_URDF.index("    <inertial>"):VALID_URDF.index("    </inertial>")
@@ -175,3 +179,17 @@ def test_mirrored_mesh_scale_is_fine(tmp_path):
                                        '<mesh filename="m.stl" scale="1 -1 1"/></geometry>'
                                        '</visual>'))
     assert inspect_urdf(str(path)).findings == []
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_random_valid_trees_have_no_errors(seed):
+    """Generated trees are physically valid (random boxes): no error, and the lint's total mass is
+    the tree engine's moving bodies plus the links fixed to the base, to rounding (1e-12)."""
+    rng = np.random.default_rng(seed)
+    text = random_tree_urdf(rng, int(rng.integers(1, 6)), int(rng.integers(0, 3)), unit_axes=True)
+    report = lint(text)
+    assert report.errors == [] and report.warnings == []
+    tree = TreeDynamics(parse_urdf_text(text))
+    base = sum(link["mass"] for link in report.links if link["name"] in tree.base_links)
+    assert report.total_mass == pytest.approx(base + sum(b.mass for b in tree.bodies), rel=1e-12)
