@@ -180,7 +180,8 @@ def _check_structure(urdf: UrdfText) -> None:
     bad = [f for f in report.errors if f.code in STRUCTURAL_CODES]
     if bad:
         first = bad[0]
-        where = first.where().replace(f", line {first.line}", "").replace(f"line {first.line}", "")
+        where = ", ".join(f"{kind} {name}" for kind, name in (("link", first.link),
+                                                               ("joint", first.joint)) if name)
         more = f" (and {len(bad) - 1} more; run `urdfdyn inspect`)" if len(bad) > 1 else ""
         raise InvalidUrdf(f"{first.code}: {where + ': ' if where else ''}{first.message}{more}",
                           path=urdf.path, line=first.line)
