@@ -125,20 +125,28 @@ class TreeDynamics:
                                    "PinocchioDynamics for its dynamics)", joint="root_joint",
                                    path=robot.urdf.path)
         self.gravity = float(gravity)
-        self._build(urdf.robot, mimic)
+        try:
+            self._build(urdf.robot, mimic)
+        except InvalidUrdf as exc:  # name the file in every message
+            if exc.path is not None or where == "<string>":
+                raise
+            extra = {"joint": exc.joint} if isinstance(exc, UnsupportedJoint) else {}
+            raise type(exc)(str(exc), path=where, **extra) from None
         self.n_dof = len(self.bodies)
         self.joint_names = tuple(b.joint for b in self.bodies)
-        self._parents = np.array([b.parent for b in self.bodies], dtype=int)
-        self._revolute = np.array([b.kind != "prismatic" for b in self.bodies])
-        lower = [getattr(j.limit, "lower", None) if j.limit is not None else None
-                 for j in (self._joints[n] for n in self.joint_names)]
-        upper = [getattr(j.limit, "upper", None) if j.limit is not None else None
-                 for j in (self._joints[n] for n in self.joint_names)]
-        lo = np.array([-np.inf if x is None else float(x) for x in lower])
-        hi = np.array([np.inf if x is None else float(x) for x in upper])
-        cont = np.array([b.kind == "continuous" for b in self.bodies], dtype=bool)
-        bad = (lo >= hi) | cont
-        self.position_limits = (np.where(bad, -np.inf, lo), np.where(bad, np.inf, hi))
+        self.position_limits = self._limits()
+
+    def _limits(self):
+        """(lower, upper) joint limits [rad or m], ±inf for continuous joints or none given."""
+        lo, hi = np.full(self.n_dof, -np.inf), np.full(self.n_dof, np.inf)
+        for i, b in enumerate(self.bodies):
+            limit = self._joints[b.joint].limit
+            if b.kind == "continuous" or limit is None:
+                continue
+            low, up = getattr(limit, "lower", None), getattr(limit, "upper", None)
+            if low is not None and up is not None and float(low) < float(up):
+                lo[i], hi[i] = float(low), float(up)
+        return lo, hi
 
     def __repr__(self) -> str:
         return f"TreeDynamics({self.where!r}, n_dof={self.n_dof})"
@@ -153,7 +161,7 @@ class TreeDynamics:
         for j in robot.joints:
             if j.child in child_of:
                 raise InvalidUrdf(f"link {j.child!r} is the child of two joints "
-                                  f"({child_of[j.child]!r}, {j.name!r})", path=None)
+                                  f"({child_of[j.child]!r}, {j.name!r})")
             child_of[j.child] = j.name
             children.setdefault(j.parent, []).append(j)
         roots = [n for n in links if n not in child_of]
@@ -163,8 +171,6 @@ class TreeDynamics:
         self.root = roots[0]
         self.bodies: list[TreeBody] = []
         self.base_links: list[str] = []
-        # depth first; each stack item: (link, body index, rotation and translation of the link
-        # frame in that body's frame)
         # depth first, children in joint-name order; an item is (link, body index, the link
         # frame in that body's frame, or a moving joint still to create in the parent body)
         stack = [(self.root, -1, np.eye(3), np.zeros(3), None)]
