@@ -9,6 +9,8 @@ import argparse
 import sys
 import time
 
+import numpy as np
+
 
 def sweep(samples: int = 200, seed: int = 0):
     """Rows (name, nv, base, errors by quantity or None, skip reason or None, seconds)."""
@@ -38,7 +40,10 @@ def sweep(samples: int = 200, seed: int = 0):
             row["skip"] = str(exc).split(": ")[-1] if "floating base" in str(exc) else str(exc)
             rows.append(row)
             continue
-        report = ud.crosscheck(engine, ud.PinocchioDynamics(robot), samples=samples, seed=seed)
+        reference = ud.PinocchioDynamics(robot)
+        report = ud.crosscheck(engine, reference, samples=samples, seed=seed)
+        M = reference.mass_matrix(np.full(robot.nv, 0.1))
+        row["singular"] = bool(np.linalg.matrix_rank(M) < robot.nv)
         row["errors"] = {r.quantity: r.max_rel for r in report.rows}
         row["passed"] = {r.quantity: r.passed for r in report.rows}
         row["seconds"] = time.perf_counter() - start
@@ -62,7 +67,10 @@ def main(argv=None) -> int:
             cells = [f"{r['errors'].get(x, float('nan')):.1e}" for x in q]
             note = "mimic joints moved independently (as Pinocchio)" if r["mimic"] else ""
             bad = [x for x in q if x in r["passed"] and not r["passed"][x]]
-            if bad:
+            if r.get("singular") and bad == ["ddq"]:
+                note = (note + "; " if note else "") + ("M singular (links without <inertial>, "
+                                                         "see `urdfdyn inspect`): ddq undefined")
+            elif bad:
                 note = (note + "; " if note else "") + "FAIL " + ",".join(bad)
             print(f"| {r['name']} | {r['nv']} | {r['base']} | " + " | ".join(cells)
                   + f" | {note} |")
