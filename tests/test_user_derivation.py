@@ -137,3 +137,14 @@ def test_batched_engine_with_last_bit_noise_is_still_called_batched():
     report = ud.crosscheck(None, ref, samples=200, coriolis_matrix=coriolis_matrix)
     assert report.passed
     assert calls.count(1) <= 4, f"fell back to one call per state ({calls.count(1)} calls)"
+
+
+def test_dotted_package_class_as_in_the_issue(tilted, capsys):
+    """`urdfdyn check my_robot.urdf --engine mypkg.dyn:MyDynamics`: a class in a package."""
+    pkg = tilted.parent / "mypkg"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    (pkg / "dyn.py").write_text(USER_MODULE + "\nMyDynamics = HandGravity\n")
+    assert main(["check", str(tilted), "--engine", "mypkg.dyn:MyDynamics",
+                 "--samples", "50"]) == 0
+    assert "PASS: HandGravity vs pinocchio, 2 DOF" in capsys.readouterr().out
