@@ -32,7 +32,7 @@ def _base(index: int, seed: int) -> str:
     return random_tree_urdf(rng, int(rng.integers(1, 5)), int(rng.integers(0, 3)))
 
 
-@settings(max_examples=300, deadline=None,
+@settings(max_examples=300, deadline=10_000,   # [ms]: generous; a slow case is a finding
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 @given(base=st.integers(0, 3), seed=st.integers(0, 2**32 - 1),
        kinds=st.lists(st.sampled_from(KINDS), min_size=1, max_size=3))
