@@ -179,3 +179,25 @@ def test_check_engine_tree_on_a_stock_robot(capsys):
     from urdfdyn.cli import main
     assert main(["check", "ur5", "--engine", "tree", "--samples", "50"]) == 0
     assert "PASS: tree vs pinocchio, 6 DOF" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("aspect,old,new", [
+    ("inertial origin rpy", '<origin xyz="0.1 0 0" rpy="0 0.3 0"/>', '<origin xyz="0.1 0 0"/>'),
+    ("inertial origin xyz", '<origin xyz="0.2 0 0.05" rpy="0.1 0 0"/>',
+     '<origin xyz="0.2 0 0" rpy="0.1 0 0"/>'),
+    ("joint origin rpy", 'rpy="0.2 0 0.1"', 'rpy="0 0 0.1"'),
+    ("joint origin xyz", 'xyz="0.3 0 0" rpy="0.2 0 0.1"', 'xyz="0.3 0.1 0" rpy="0.2 0 0.1"'),
+    ("axis direction", '<axis xyz="0 0 1"/>', '<axis xyz="0 0.1 1"/>'),
+    ("fixed joint origin", '<origin xyz="0.4 0 0"/>', '<origin xyz="0.4 0.1 0"/>'),
+    ("off-diagonal inertia", 'ixy="0.0001"', 'ixy="0.001"'),
+])
+def test_the_comparison_sees_each_interpretation_aspect(aspect, old, new):
+    """Guard against a vacuous agreement: reading one aspect differently (here: giving Pinocchio
+    the edited URDF) must show up far above the 1e-9 bound."""
+    assert old in VALID_URDF
+    tree = TreeDynamics(parse_urdf_text(VALID_URDF))
+    ref = ud.PinocchioDynamics(from_text(VALID_URDF.replace(old, new, 1), geometry=False))
+    q, dq, ddq = _states(np.random.default_rng(3), 2, 16)
+    error = max(rel(tree.mass_matrix(q), ref.mass_matrix(q)),
+                rel(tree.inverse_dynamics(q, dq, ddq), ref.inverse_dynamics(q, dq, ddq)))
+    assert error > 1e-6, aspect
