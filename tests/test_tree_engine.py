@@ -189,7 +189,7 @@ def test_check_engine_tree_on_a_stock_robot(capsys):
     ("joint origin xyz", 'xyz="0.3 0 0" rpy="0.2 0 0.1"', 'xyz="0.3 0.1 0" rpy="0.2 0 0.1"'),
     ("axis direction", '<axis xyz="0 0 1"/>', '<axis xyz="0 0.1 1"/>'),
     ("fixed joint origin", '<origin xyz="0.4 0 0"/>', '<origin xyz="0.4 0.1 0"/>'),
-    ("off-diagonal inertia", 'ixy="0.0001"', 'ixy="0.001"'),
+    ("off-diagonal inertia", 'ixz="0"', 'ixz="0.002"'),     # l1's: its axes are tilted
 ])
 def test_the_comparison_sees_each_interpretation_aspect(aspect, old, new):
     """Guard against a vacuous agreement: reading one aspect differently (here: giving Pinocchio
