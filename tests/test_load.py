@@ -145,3 +145,16 @@ def test_check_meshes_on_a_robot_names_the_missing_file(tmp_path):
     urdf.write_text(_with_mesh("meshes/nothing.dae"))
     with pytest.raises(InvalidUrdf, match=r"robot.urdf:5: visual mesh 'meshes/nothing.dae'"):
         check_meshes(ud.load(urdf, geometry=False))
+
+
+def test_floating_base_crosscheck_and_dof_names():
+    """Per-velocity names: the free flyer's six, then the joints (crosscheck maps by them)."""
+    robot = ud.load("solo12", geometry=False)
+    assert robot.dof_names[:7] == ("root_joint.vx", "root_joint.vy", "root_joint.vz",
+                                   "root_joint.wx", "root_joint.wy", "root_joint.wz", "FL_HAA")
+    assert len(robot.dof_names) == robot.nv
+    ref = ud.PinocchioDynamics(robot)
+    report = ud.crosscheck(ud.PinocchioDynamics(robot), ref, samples=20, seed=0)
+    assert report.passed
+    fixed = ud.load("ur5", geometry=False)
+    assert fixed.dof_names == fixed.joint_names

@@ -148,3 +148,16 @@ def test_dotted_package_class_as_in_the_issue(tilted, capsys):
     assert main(["check", str(tilted), "--engine", "mypkg.dyn:MyDynamics",
                  "--samples", "50"]) == 0
     assert "PASS: HandGravity vs pinocchio, 2 DOF" in capsys.readouterr().out
+
+
+def test_user_engine_on_a_floating_base_robot(tmp_path, monkeypatch, capsys):
+    """A quadruped: the factory gets a RobotDescription with floating_base set; here the "user"
+    engine is Pinocchio itself, so the check must pass (all rows, incl. the skew property)."""
+    (tmp_path / "floaty.py").write_text(
+        "import urdfdyn as ud\n"
+        "def make(desc):\n"
+        "    assert desc.floating_base and desc.joint_names[0] == 'root_joint.vx'\n"
+        "    return ud.PinocchioDynamics(desc.robot)\n")
+    monkeypatch.chdir(tmp_path)
+    assert main(["check", "solo12", "--engine", "floaty:make", "--samples", "20"]) == 0
+    assert "PASS: pinocchio vs pinocchio, 18 DOF" in capsys.readouterr().out

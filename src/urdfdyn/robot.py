@@ -32,6 +32,9 @@ class Robot:
         urdf: the screened URDF (text, parsed tree, path).
         source: what was loaded (a path, or a name for example-robot-data robots).
         joint_names: names of the movable joints, in Pinocchio order (one per joint, not per dof).
+        dof_names: one name per velocity (nv): the joint name for a 1-DOF joint, ``name.vx`` ...
+            ``name.wz`` for a free flyer (Pinocchio's local linear then angular velocity),
+            ``name.0``, ``name.1``, ... for other multi-DOF joints.
         nq, nv: sizes of Pinocchio's configuration and velocity vectors.
         package_dirs: the extra package folders given to :func:`load`.
         floating_base: whether the model has a free-flyer root joint (named ``root_joint``).
@@ -46,6 +49,7 @@ class Robot:
     package_dirs: tuple[str, ...] = ()
     floating_base: bool = False
     joint_names: tuple[str, ...] = field(init=False)
+    dof_names: tuple[str, ...] = field(init=False)
     nq: int = field(init=False)
     nv: int = field(init=False)
 
@@ -54,6 +58,17 @@ class Robot:
 
         model = self.model
         self.joint_names = tuple(model.names[1:])
+        dofs = [""] * model.nv
+        for i, joint in enumerate(model.joints[1:], start=1):
+            name = model.names[i]
+            if joint.nv == 1:
+                labels = [name]
+            elif joint.shortname() == "JointModelFreeFlyer":
+                labels = [f"{name}.{c}" for c in ("vx", "vy", "vz", "wx", "wy", "wz")]
+            else:
+                labels = [f"{name}.{k}" for k in range(joint.nv)]
+            dofs[joint.idx_v:joint.idx_v + joint.nv] = labels
+        self.dof_names = tuple(dofs)
         self.nq, self.nv = model.nq, model.nv
         copy_q, copy_v, cs_q, cs_v, other = [], [], [], [], []
         for joint in model.joints[1:]:

@@ -29,8 +29,9 @@ class RobotDescription:
         urdf: the URDF as yourdfpy's data model (``urdf.robot.links``, ``urdf.robot.joints``:
             each joint's ``type``, ``parent``, ``child``, ``origin`` (4×4), ``axis``; each link's
             ``inertial.mass``, ``.inertia`` (3×3 about the COM), ``.origin`` (4×4)).
-        joint_names: the moving joints in the reference's order; the engine's arrays must use
-            this order (or the engine sets its own ``joint_names``, mapped by name).
+        joint_names: one name per velocity, in the reference's order (the joint names; a free
+            flyer's six are ``root_joint.vx`` ... ``root_joint.wz``); the engine's arrays use this
+            order, or the engine sets its own ``joint_names``, mapped by name.
         n_dof: number of joint velocities (nv).
         gravity: magnitude of gravity along −z [m/s²].
         floating_base: whether the robot has a free-flyer root joint (its first 6 velocities).
@@ -60,7 +61,7 @@ def describe_robot(robot, gravity: float = 9.81):
         except UrdfDynError:
             pass
     return RobotDescription(robot=robot, urdf=robot.urdf.to_yourdfpy(),
-                            joint_names=tuple(robot.joint_names), n_dof=int(robot.nv),
+                            joint_names=tuple(robot.dof_names), n_dof=int(robot.nv),
                             gravity=float(gravity), floating_base=bool(robot.floating_base),
                             source=str(robot.source))
 

@@ -41,7 +41,7 @@ class PinocchioDynamics:
         self.threads = int(threads)
         self._pool = None
         self.n_dof = self.model.nv
-        self.joint_names = robot.joint_names
+        self.joint_names = robot.dof_names  # one per velocity (= joint_names for 1-DOF joints)
 
     @classmethod
     def from_urdf(cls, path: str | os.PathLike, **kwargs) -> "PinocchioDynamics":
