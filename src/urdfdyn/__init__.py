@@ -34,6 +34,9 @@ _LAZY = {
     "build_frames": "viewer", "Frames": "viewer", "export_html": "viewer", "play": "viewer",
     "LiveViewer": "viewer",
     "run_bench": "bench", "BenchResult": "bench",
+    "TreeDynamics": "engines.tree", "RobotDescription": "user_engine",
+    "inspect_urdf": "lint", "InspectReport": "lint", "Finding": "lint",
+    "check_meshes": "robot_data", "robot_entries": "robot_data",
 }
 
 __all__ = ["__version__", "UrdfDynError", "InvalidModel", "InvalidUrdf", "UnsupportedJoint",
