@@ -238,3 +238,13 @@ def test_floating_base_robots_are_refused():
                      collision_model=robot.collision_model, urdf=robot.urdf, source="<string>")
     with pytest.raises(ud.InvalidInput, match="fixed-base"):
         ud.simulate(ud.PinocchioDynamics(flyer), np.zeros(6), None, 0.01, 1e-3)
+
+
+def test_a_run_that_moves_no_energy_reports_rounding_as_small(ref2):
+    """Gravity compensation from rest: E_scale is ~0; the relative drift must not read as large."""
+    from urdfdyn.controllers import gravity_compensation
+    traj = ud.simulate(ref2, [0.3, -0.2], [0.0, 0.0], duration=0.5, dt=1e-3,
+                       controller=gravity_compensation(ref2))
+    audit = energy_audit(traj)
+    assert audit.scale < 1e-9                   # nothing moves
+    assert audit.max_drift_rel < 1e-6           # rounding of E (~1e-15 J) against 1e-8·|E|

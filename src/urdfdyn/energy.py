@@ -11,7 +11,10 @@ Relative drift uses the scale
 
 the energy the run moves around, which does not depend on where the potential's zero is (dividing
 by E(0), as the article does, makes the figure depend on that arbitrary zero and blows up when
-E(0) ≈ 0). A run that does not move has scale 0 and relative drift 0 (or ``inf`` if it drifted).
+E(0) ≈ 0). A run that moves (almost) no energy, e.g. gravity compensation from rest, has
+E_scale at the rounding level of E itself; the relative drift is then taken against
+``1e-8 · max |E(t)|`` instead, so rounding reads as rounding rather than as a large fraction of
+nothing (only then does the potential's zero enter, and only as that floor).
 """
 
 from __future__ import annotations
@@ -39,7 +42,8 @@ class EnergyAudit:
         work: work done by the applied torques [J]. passive_work: by damping/friction [J] (≤ 0).
         drift: the residual E(t) − E(0) − W(t) − W_p(t) [J], shape (N,).
         max_drift: max |drift| [J]. final_drift: drift at the end [J].
-        scale: E_scale [J]. max_drift_rel: max_drift / scale.
+        scale: E_scale [J]. max_drift_rel: max_drift / scale (scale floored at
+            1e-8·max|E| for runs that move no energy).
     """
 
     initial: float
@@ -66,7 +70,8 @@ def energy_audit(traj) -> EnergyAudit:
     drift = E - E[0] - traj.work - traj.passive_work
     scale = energy_scale(ke, pe)
     worst = float(np.max(np.abs(drift)))
-    rel = worst / scale if scale > 0 else (0.0 if worst == 0 else float("inf"))
+    denominator = max(scale, 1e-8 * float(np.max(np.abs(E))))  # see the module docstring
+    rel = worst / denominator if denominator > 0 else (0.0 if worst == 0 else float("inf"))
     return EnergyAudit(initial=float(E[0]), final=float(E[-1]), work=float(traj.work[-1]),
                        passive_work=float(traj.passive_work[-1]), drift=drift, max_drift=worst,
                        final_drift=float(drift[-1]), scale=scale, max_drift_rel=rel)

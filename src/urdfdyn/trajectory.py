@@ -117,15 +117,20 @@ class Trajectory:
         ke, pe = self._energies()
         return {"kinetic": ke, "potential": pe, "total": ke + pe}
 
+    LIMIT_SLACK = 1e-9
+    """Excursions past a limit by less than this [rad, rad/s] are rounding, not violations (a
+    joint resting on its limit drifts by ~1e-16)."""
+
     @property
     def position_violation(self) -> np.ndarray:
-        """True where q is outside [lower, upper], (N, n) bool."""
-        return (self.q < self.lower) | (self.q > self.upper)
+        """True where q is outside [lower, upper] by more than :attr:`LIMIT_SLACK`, (N, n) bool."""
+        slack = self.LIMIT_SLACK
+        return (self.q < self.lower - slack) | (self.q > self.upper + slack)
 
     @property
     def velocity_violation(self) -> np.ndarray:
-        """True where |dq| exceeds its limit, (N, n) bool."""
-        return np.abs(self.dq) > self.velocity_limits
+        """True where |dq| exceeds its limit by more than :attr:`LIMIT_SLACK`, (N, n) bool."""
+        return np.abs(self.dq) > self.velocity_limits + self.LIMIT_SLACK
 
     def energy_audit(self):
         """See :func:`urdfdyn.energy.energy_audit`."""

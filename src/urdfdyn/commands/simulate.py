@@ -16,7 +16,8 @@ def register(sub) -> None:
                     "Vectors are comma lists (one number per joint). Exit 0 ok, 1 the run "
                     "diverged, 2 bad input.")
     p.add_argument("urdf", help="URDF file")
-    p.add_argument("--q0", help="initial joint angles [rad] (default: zeros)")
+    p.add_argument("--q0", help="initial joint angles [rad] (default: zeros, moved inside the "
+                                "joint limits where zero is outside them)")
     p.add_argument("--dq0", help="initial joint velocities [rad/s] (default: zeros)")
     p.add_argument("--duration", default="5", help="simulated time [s] (default 5)")
     p.add_argument("--dt", default="1e-3", help="time step [s] (default 1e-3)")
@@ -147,7 +148,13 @@ def run(args) -> int:
               else build_engine(args.engine, robot))
     n = engine.n_dof
     q0 = _vector(args.q0, n, "--q0")
-    q0 = np.zeros(n) if q0 is None else q0
+    if q0 is None:  # zeros, moved inside the joint limits where zero is outside them
+        limits = getattr(engine, "position_limits", None)
+        q0 = np.zeros(n) if limits is None else np.clip(np.zeros(n), *limits)
+        moved = [f"{name} = {x:g}" for name, x in zip(engine.joint_names, q0) if x != 0]
+        if moved:
+            print("--q0 not given: zeros, except inside the joint limits " + ", ".join(moved)
+                  + " rad")
     dq0 = _vector(args.dq0, n, "--dq0")
     controller, target = _controller(args, engine, q0, n, duration)
     lim = args.torque_limits.strip().lower()
