@@ -53,6 +53,8 @@ def exercise(text: str) -> str:
     """Screen, lint, load, build the tree engine and evaluate it once.
 
     Returns ``"ok"`` (a valid model) or ``"urdfdyn-error"``; any other exception propagates.
+    Values such as 1e308 are finite, hence accepted, and overflow in the dynamics: NaN results are
+    the expected outcome there, not a finding, so numpy's overflow warnings are silenced.
     """
     from urdfdyn.engines.pinocchio import PinocchioDynamics
     from urdfdyn.engines.tree import TreeDynamics
@@ -62,16 +64,17 @@ def exercise(text: str) -> str:
     from urdfdyn.urdf_io import parse_urdf_text
 
     try:
-        lint_urdf(parse_urdf_text(text))
-        robot = from_text(text, geometry=False)
-        ref = PinocchioDynamics(robot)
-        q = np.full(ref.n_dof, 0.3)
-        ref.mass_matrix(q)
-        ref.inverse_dynamics(q, q, q)
-        tree = TreeDynamics(robot, mimic="independent")
-        q = np.full(tree.n_dof, 0.3)
-        tree.inverse_dynamics(q, q, q)
-        tree.forward_dynamics(q, q, q)
+        with np.errstate(over="ignore", invalid="ignore"):
+            lint_urdf(parse_urdf_text(text))
+            robot = from_text(text, geometry=False)
+            ref = PinocchioDynamics(robot)
+            q = np.full(ref.n_dof, 0.3)
+            ref.mass_matrix(q)
+            ref.inverse_dynamics(q, q, q)
+            tree = TreeDynamics(robot, mimic="independent")
+            q = np.full(tree.n_dof, 0.3)
+            tree.inverse_dynamics(q, q, q)
+            tree.forward_dynamics(q, q, q)
         return "ok"
     except UrdfDynError as exc:
         assert str(exc), "a urdfdyn error must carry a message"

@@ -75,7 +75,7 @@ class Integrator:
 
 
 class ExplicitRungeKutta(Integrator):
-    """Explicit Runge–Kutta on ``x = (q, dq)`` with Butcher tableau ``A`` (s×s, strictly lower),
+    r"""Explicit Runge–Kutta on ``x = (q, dq)`` with Butcher tableau ``A`` (s×s, strictly lower),
     weights ``B`` (s,) and nodes ``C`` (s,); invariants: ``A.sum(1) == C``, ``B.sum() == 1``.
 
     For the second-order system ``q̈ = a(q, q̇)`` the stages are linear in
