@@ -7,6 +7,8 @@ velocities (nv); joint angles are given as nv numbers even for continuous joints
 
 from __future__ import annotations
 
+import math
+
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -84,7 +86,8 @@ def as_states(n: int, *arrays, names=("q", "dq", "ddq")):
             raise InvalidInput(f"{name} has batch shape {arr.shape[:-1]} but {names[0]} has "
                                f"{shape}; give states with the same leading shape")
         # explicit batch size: reshape(-1, 0) is ambiguous for a model without joints (n = 0)
-        out.append(np.ascontiguousarray(arr.reshape(int(np.prod(arr.shape[:-1])), n)))
+        out.append(np.ascontiguousarray(arr.reshape(arr.size // n if n else
+                                                    math.prod(arr.shape[:-1]), n)))
     return (shape, *out)
 
 
