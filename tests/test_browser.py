@@ -202,7 +202,7 @@ def test_live_viewer_in_chromium(browser, robot):
     from urdfdyn.viewer import play
     from test_live import gone
 
-    with play(robot, sine(3, duration=4.0, amplitude=1.2), announce=False) as viewer:
+    with play(robot, sine(3, duration=4.0, amplitude=1.2)) as viewer:
         page = browser.new_page(viewport={"width": 640, "height": 480})
         errors = []
         page.on("console", lambda m: errors.append((m.text, m.location.get("url", "")))

@@ -60,7 +60,7 @@ def port_of(url: str) -> int:
 def test_url_answers_on_localhost_only_and_close_leaves_nothing(robot, capsys):
     viewer = play(robot, sine(2), fps=30)
     try:
-        assert capsys.readouterr().out.strip() == f"meshcat viewer: {viewer.url}"
+        assert capsys.readouterr().out == ""  # the library prints nothing; the CLI prints the URL
         assert viewer.url.startswith("http://127.0.0.1:") and viewer.url.endswith("/static/")
         with urllib.request.urlopen(viewer.url, timeout=5) as response:
             assert response.status == 200 and b"meshcat" in response.read().lower()
@@ -78,8 +78,8 @@ def test_url_answers_on_localhost_only_and_close_leaves_nothing(robot, capsys):
 
 
 def test_context_manager_and_port_in_use(robot):
-    with play(robot, sine(2), announce=False) as first:
-        with play(robot, sine(2), announce=False) as second:
+    with play(robot, sine(2)) as first:
+        with play(robot, sine(2)) as second:
             assert port_of(first.url) != port_of(second.url)  # meshcat skipped the busy port
             for v in (first, second):
                 with urllib.request.urlopen(v.url, timeout=5) as response:
@@ -115,7 +115,7 @@ def _collect(url: str, seconds: float) -> list:
 
 
 def test_frames_stream_in_real_time(robot):
-    with play(robot, sine(2, duration=5.0), fps=20, announce=False) as viewer:
+    with play(robot, sine(2, duration=5.0), fps=20) as viewer:
         messages = _collect(viewer.url, 1.5)
         path = viewer.frames.node_paths[1]
     kinds = {m["type"] for _, m in messages}
@@ -126,7 +126,7 @@ def test_frames_stream_in_real_time(robot):
 
 
 def test_animation_mode_sends_one_meshcat_animation(robot):
-    with play(robot, sine(2), stream=False, announce=False) as viewer:
+    with play(robot, sine(2), stream=False) as viewer:
         messages = _collect(viewer.url, 0.5)
     animations = [m for _, m in messages if m["type"] == "set_animation"]
     assert len(animations) == 1 and animations[0]["options"]["play"] is True
@@ -139,7 +139,7 @@ def test_ctrl_c_stops_the_server(tmp_path):
         import urdfdyn as ud
         robot = ud.load({str(ROOT / 'urdf' / 'planar_2dof.urdf')!r})
         t = np.linspace(0, 2, 101)
-        with ud.play(robot, (t, np.sin(t)[:, None] * [0.5, 0.5]), announce=False) as v:
+        with ud.play(robot, (t, np.sin(t)[:, None] * [0.5, 0.5])) as v:
             print(v.pid, v.url, flush=True)
             try:
                 v.wait()
@@ -172,7 +172,7 @@ def test_server_exits_when_its_parent_is_killed(tmp_path):
         import time, numpy as np
         import urdfdyn as ud
         robot = ud.load({str(ROOT / 'urdf' / 'planar_2dof.urdf')!r})
-        v = ud.play(robot, (np.array([0.0, 1.0]), np.zeros((2, 2))), announce=False)
+        v = ud.play(robot, (np.array([0.0, 1.0]), np.zeros((2, 2))))
         print(v.pid, flush=True)
         time.sleep(60)
     """))
@@ -211,5 +211,5 @@ def test_server_that_does_not_start_is_a_clear_error(robot, monkeypatch):
     monkeypatch.setattr(live, "_SERVER", "import sys; print('no port for you', file=sys.stderr); "
                                          "sys.exit(3)")
     with pytest.raises(live.ViewerError, match=r"did not start \(exit code 3\).*no port for you"):
-        play(robot, sine(2), announce=False)
+        play(robot, sine(2))
     assert isinstance(live.ViewerError("x"), ud.UrdfDynError)

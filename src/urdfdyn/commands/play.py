@@ -86,7 +86,7 @@ def run(args) -> int:
         print(f"wrote {args.html}: {len(runs)} run(s) of {robot.name}, open it in a browser")
     if args.live:
         viewer = play(robot, runs, fps=args.fps, open_browser=args.open,
-                      ee_frame=args.ee_frame, announce=False)
+                      ee_frame=args.ee_frame)
         with viewer:
             print(f"meshcat viewer: {viewer.url}  (Ctrl-C to stop)", flush=True)
             try:

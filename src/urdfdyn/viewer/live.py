@@ -228,8 +228,10 @@ class LiveViewer:
 
 
 def play(robot, trajectories, fps: float = 30.0, open_browser: bool = False, *,
-         ee_frame: str | None = None, stream: bool = True, announce: bool = True) -> LiveViewer:
+         ee_frame: str | None = None, stream: bool = True) -> LiveViewer:
     """Play trajectories in a live meshcat viewer on 127.0.0.1; returns at once.
+
+    The URL is ``viewer.url`` (also in its repr); ``urdfdyn play --live`` prints it.
 
     Args:
         robot: a :class:`urdfdyn.Robot`.
@@ -239,15 +241,12 @@ def play(robot, trajectories, fps: float = 30.0, open_browser: bool = False, *,
         ee_frame: frame whose path is traced.
         stream: send the frames in real time from a background thread (looping); ``False``
             sends one meshcat animation that the browser plays (with its controls).
-        announce: print the URL (standard output).
 
     Returns:
         :class:`LiveViewer` (``.url``, ``.close()``, a context manager).
     """
     frames = build_frames(robot, trajectories, fps, ee_frame=ee_frame)
     viewer = LiveViewer(robot, frames, stream=stream)
-    if announce:
-        print(f"meshcat viewer: {viewer.url}", flush=True)
     if open_browser:
         import webbrowser
         webbrowser.open(viewer.url, new=2)
