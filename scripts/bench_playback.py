@@ -57,7 +57,7 @@ def main() -> int:
     print(f"{'duration':>8} {'frames':>6} {'nodes':>5} {'bytes':>10} {'MB':>6} {'export s':>8}")
     for d, f, n, size, t in rows:
         print(f"{d:8.0f} {f:6d} {n:5d} {size:10d} {size / 1e6:6.2f} {t:8.3f}")
-    (d1, f1, n1, s1, _), (_, f2, _, s2, _) = rows[1], rows[2]
+    (_, f1, n1, s1, _), (_, f2, _, s2, _) = rows[1], rows[2]
     per_frame = (s2 - s1) / (f2 - f1)
     print(f"growth 10 s -> 60 s: {per_frame:.0f} bytes per frame, "
           f"{per_frame / n1:.1f} bytes per animated node per frame "

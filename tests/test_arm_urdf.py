@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import yourdfpy
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
 
 import urdfdyn as ud
 from conftest import arms

@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 import urdfdyn as ud
-from conftest import reference_for
 
 
 class Wrapped:

@@ -8,7 +8,6 @@ import math
 import os
 import pathlib
 import re
-import shutil
 import struct
 
 import numpy as np
@@ -18,7 +17,7 @@ import umsgpack
 import urdfdyn as ud
 from urdfdyn.viewer import build_frames, export_html
 
-from test_frames import Traj, sine
+from test_frames import sine
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 ERD = None

@@ -13,7 +13,6 @@ import textwrap
 import time
 import urllib.request
 
-import numpy as np
 import pytest
 
 import urdfdyn as ud

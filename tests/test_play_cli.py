@@ -2,12 +2,8 @@
 
 from __future__ import annotations
 
-import json
 import pathlib
-import sys
-import types
 
-import numpy as np
 import pytest
 
 from urdfdyn.cli import main

@@ -18,8 +18,9 @@ from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
-from .diagnosis import describe
-from .errors import EngineError, InvalidInput
+from ._engine_adapter import ALIASES, EngineAdapter, joint_permutation, name_of, safe_call
+from .diagnosis import angle_hints, describe, matrix_diagnosis, probe_parts
+from .errors import InvalidInput
 from .report import CrosscheckReport, Row
 
 __all__ = ["crosscheck", "DEFAULT_TOLERANCES", "sample_states"]
@@ -36,17 +37,6 @@ differences (step 1e-5 along dq: truncation ~1e-10, rounding ~1e-11), hence 1e-6
 the states) when that is larger."""
 
 _FD_STEP = 1e-5
-_ALIASES = {
-    "mass_matrix": ("mass_matrix",),
-    "coriolis_matrix": ("coriolis_matrix",),
-    "gravity_vector": ("gravity_vector",),
-    "inverse_dynamics": ("inverse_dynamics", "compute_torques"),
-    "forward_dynamics": ("forward_dynamics",),
-    "kinetic_energy": ("kinetic_energy",),
-    "potential_energy": ("potential_energy",),
-}
-
-
 def sample_states(n: int, samples: int, rng: np.random.Generator, limits=None):
     """Random states: q ~ U(−π, π) (within joint limits), dq ~ U(−2, 2), ddq ~ U(−5, 5).
 
@@ -62,122 +52,6 @@ def sample_states(n: int, samples: int, rng: np.random.Generator, limits=None):
     dq = rng.uniform(-2.0, 2.0, size=(samples, n))
     ddq = rng.uniform(-5.0, 5.0, size=(samples, n))
     return q, dq, ddq
-
-
-class _Method:
-    """One protocol method of a user engine, called on (B, ...) batches in reference order.
-
-    Tries one batched call; if that raises, gives the wrong shape or differs from per-state calls,
-    it calls the method once per state instead.
-    """
-
-    def __init__(self, fn: Callable, name: str, out_tail: tuple, to_engine, from_engine):
-        self.fn, self.name, self.out_tail = fn, name, out_tail
-        self.to_engine, self.from_engine = to_engine, from_engine
-        self.batched: bool | None = None
-
-    def _single(self, args):
-        out = np.asarray(self.fn(*args), dtype=float)
-        if out.shape != self.out_tail:
-            raise EngineError(f"{self.name} returned shape {out.shape} for one state, expected "
-                              f"{self.out_tail}")
-        return out
-
-    def __call__(self, *arrays):
-        args = [self.to_engine(a) for a in arrays]
-        B = len(args[0])
-        if self.batched is None:
-            first = self._single([a[0] for a in args])
-            self.batched = False
-            if B > 1:
-                try:
-                    out = np.asarray(self.fn(*args), dtype=float)
-                    probe = np.array([self._single([a[i] for a in args])
-                                      for i in range(min(B, 3))])
-                    # rounding may differ between a batched and a single call (BLAS picks other
-                    # kernels), which shows in entries that are ~0: compare against the scale
-                    scale = float(np.max(np.abs(probe), initial=0.0)) if probe.size else 0.0
-                    self.batched = (out.shape == (B, *self.out_tail) and np.allclose(
-                        out[:len(probe)], probe, rtol=1e-12, atol=1e-12 * scale + 1e-300,
-                        equal_nan=True))
-                    if self.batched:
-                        return self.from_engine(out)
-                except Exception:
-                    self.batched = False
-        if self.batched:
-            out = np.asarray(self.fn(*args), dtype=float)
-            if out.shape != (B, *self.out_tail):
-                raise EngineError(f"{self.name} returned shape {out.shape}, expected "
-                                  f"{(B, *self.out_tail)}")
-        else:
-            out = np.array([self._single([a[i] for a in args]) for i in range(B)])
-        return self.from_engine(out)
-
-
-class _Adapter:
-    """The engine's methods, mapped to the reference's joint order by name."""
-
-    def __init__(self, engine, functions: Mapping[str, Callable], n: int, perm):
-        self.methods: dict[str, _Method] = {}
-        self.skipped: dict[str, str] = {}
-        perm = np.asarray(perm)
-        inv = np.argsort(perm)
-        vec_in = lambda a: a[..., perm]              # reference order -> engine order
-        vec_out = lambda a: a[..., inv]              # engine order -> reference order
-        mat_out = lambda a: a[..., inv, :][..., :, inv]
-        for method, aliases in _ALIASES.items():
-            fn = functions.get(method)
-            if fn is None and engine is not None:
-                fn = next((getattr(engine, a) for a in aliases
-                           if callable(getattr(engine, a, None))), None)
-            if fn is None:
-                self.skipped[method] = "not provided"
-                continue
-            tail = (n, n) if method in ("mass_matrix", "coriolis_matrix") else (
-                () if method.endswith("energy") else (n,))
-            out = mat_out if len(tail) == 2 else (vec_out if tail else (lambda a: a))
-            self.methods[method] = _Method(fn, method, tail, vec_in, out)
-
-    def has(self, *names) -> bool:
-        return all(name in self.methods for name in names)
-
-    def __getattr__(self, name):
-        try:
-            return self.__dict__["methods"][name]
-        except KeyError:
-            raise AttributeError(name) from None
-
-
-def _name_of(obj) -> str:
-    if obj is None:
-        return "functions"
-    name = getattr(obj, "name", None)
-    return name if isinstance(name, str) else type(obj).__name__
-
-
-def _joint_perm(engine, reference, n: int, joint_names):
-    ref_names = tuple(getattr(reference, "joint_names", ()) or ())
-    names = joint_names if joint_names is not None else getattr(engine, "joint_names", None)
-    if names is None or not ref_names:
-        return np.arange(n), ref_names
-    names = tuple(names)
-    if len(names) != n:
-        raise InvalidInput(f"the engine names {len(names)} joints but the reference has {n}: "
-                           f"{', '.join(ref_names)}")
-    missing = [x for x in names if x not in ref_names]
-    if missing:
-        if joint_names is None:  # the engine's own labels do not match: compare by position
-            return np.arange(n), ref_names
-        raise InvalidInput(f"joint names {', '.join(missing)} are not in the reference; valid "
-                           f"names: {', '.join(ref_names)}")
-    return np.array([ref_names.index(x) for x in names]), ref_names
-
-
-def _safe(fn, *args):
-    try:
-        return fn(*args), None
-    except Exception as exc:  # a user engine's bug becomes a failed row, not a crash
-        return None, f"raised {type(exc).__name__}: {exc}"
 
 
 def _compare(quantity, detail, unit, e, r, tol, states, *, kind="reference",
@@ -226,10 +100,10 @@ def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | Non
     if reference is None:
         raise InvalidInput("crosscheck needs a reference engine, e.g. "
                            "PinocchioDynamics.from_urdf(path)")
-    unknown = set(functions) - set(_ALIASES) - {"compute_torques"}
+    unknown = set(functions) - set(ALIASES) - {"compute_torques"}
     if unknown:
         raise InvalidInput(f"unknown function(s) {', '.join(sorted(unknown))}; valid: "
-                           f"{', '.join(_ALIASES)}")
+                           f"{', '.join(ALIASES)}")
     if "compute_torques" in functions:
         functions.setdefault("inverse_dynamics", functions.pop("compute_torques"))
     if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 1:
@@ -245,8 +119,8 @@ def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | Non
     engine_n = getattr(engine, "n_dof", None)
     if engine_n is not None and int(engine_n) != n:
         raise InvalidInput(f"the engine has {engine_n} DOF but the reference has {n}")
-    perm, ref_names = _joint_perm(engine, reference, n, joint_names)
-    eng = _Adapter(engine, functions, n, perm)
+    perm, ref_names = joint_permutation(engine, reference, n, joint_names)
+    eng = EngineAdapter(engine, functions, n, perm)
     given_rng = rng
     rng = rng if rng is not None else np.random.default_rng(seed)
     limits = getattr(reference, "position_limits", None)
@@ -278,7 +152,7 @@ def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | Non
     def add(quantity, detail, unit, method, compute, *, offsets=False):
         if not eng.has(method):
             return
-        value, error = _safe(compute)
+        value, error = safe_call(compute)
         if error:
             rows.append(_error_row(quantity, detail, f"{method} {error}", tol[quantity]))
             return
@@ -301,86 +175,15 @@ def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | Non
         offsets=True)
     add("PE", "potential_energy(q)", "J", "potential_energy", lambda: eng.potential_energy(q),
         offsets=True)
-    _matrix_diagnosis(rows, found, ref, tol, names)
-    _probe_parts(rows, eng, reference, q, dq, ddq, zero, tol, names, found)
+    matrix_diagnosis(rows, found, ref, tol, names)
+    probe_parts(rows, eng, reference, q, dq, ddq, zero, tol, names, found)
     for quantity, method, ref_method in (("g", "gravity_vector", reference.gravity_vector),
                                          ("M", "mass_matrix", reference.mass_matrix)):
-        _angle_hints(rows, quantity, getattr(eng, method, None), ref_method, q, tol, names)
+        angle_hints(rows, quantity, getattr(eng, method, None), ref_method, q, tol, names)
     _structure_rows(rows, eng, found, reference.mass_matrix, q, dq, ddq, tol, states)
-    return CrosscheckReport(engine=_name_of(engine), reference=_name_of(reference), n_dof=n,
+    return CrosscheckReport(engine=name_of(engine), reference=name_of(reference), n_dof=n,
                             samples=int(samples), seed=seed if given_rng is None else None,
                             rows=rows, skipped=eng.skipped, joint_names=tuple(names))
-
-
-def _matrix_diagnosis(rows, found, ref, tol, names):
-    """For a failed M row: which entries and patterns."""
-    row = next((r for r in rows if r.quantity == "M" and not r.passed and "M" in found), None)
-    if row is None:
-        return
-    e, r = found["M"], ref["M"]
-    n = e.shape[-1]
-    lines = []
-    for j in range(n):
-        for k in range(j, n):
-            found_jk = describe(e[:, j, k], r[:, j, k], tol["M"])
-            scale = np.max(np.abs(r))
-            if found_jk and np.max(np.abs(e[:, j, k] - r[:, j, k])) > tol["M"] * scale:
-                lines.append(f"M[{names[j]}, {names[k]}]: {found_jk[0]}")
-    row.diagnosis = lines[:12] + ([f"... and {len(lines) - 12} more entries"]
-                                  if len(lines) > 12 else [])
-
-
-def _angle_hints(rows, quantity, engine_fn, ref_fn, q, tol, names):
-    """For a failed q-only row: does the error vanish whenever one joint angle is zero?
-
-    That is the signature of an angle entering wrongly, e.g. ``cos(q2)`` written for
-    ``cos(q1 + q2)`` vanishes in error when q1 = 0.
-    """
-    row = next((r for r in rows if r.quantity == quantity and not r.passed), None)
-    if row is None or engine_fn is None or math.isnan(row.max_abs):
-        return
-    for j in range(q.shape[1]):
-        qj = q.copy()
-        qj[:, j] = 0.0
-        value, error = _safe(engine_fn, qj)
-        if error:
-            return
-        reference = ref_fn(qj)
-        scale = max(float(np.max(np.abs(reference))), 1e-300)
-        if np.max(np.abs(value - reference)) <= tol[quantity] * scale:
-            row.diagnosis.append(f"the error vanishes whenever {names[j]} = 0: check how "
-                                 f"{names[j]}'s angle enters (e.g. cos(q2) written where "
-                                 "cos(q1 + q2), an absolute link angle, belongs)")
-
-
-def _probe_parts(rows, eng, reference, q, dq, ddq, zero, tol, names, found):
-    """For a failed tau row: separate gravity, inertial and velocity parts with dq/ddq = 0."""
-    row = next((r for r in rows if r.quantity == "tau" and not r.passed), None)
-    if row is None or "tau" not in found:
-        return
-    t = tol["tau"]
-    g_e, err = _safe(eng.inverse_dynamics, q, zero, zero)
-    if err:
-        row.diagnosis.append(f"probe inverse_dynamics(q, 0, 0) {err}")
-        return
-    inertial_e = eng.inverse_dynamics(q, zero, ddq) - g_e
-    velocity_e = eng.inverse_dynamics(q, dq, zero) - g_e
-    g_r = reference.gravity_vector(q)
-    parts = [("gravity part g(q) = tau(q, 0, 0)", g_e, g_r),
-             ("inertial part M(q)·ddq = tau(q, 0, ddq) − tau(q, 0, 0)", inertial_e,
-              reference.inverse_dynamics(q, zero, ddq) - g_r),
-             ("velocity part C(q, dq)·dq = tau(q, dq, 0) − tau(q, 0, 0)", velocity_e,
-              reference.inverse_dynamics(q, dq, zero) - g_r)]
-    scale = float(np.max(np.abs(reference.inverse_dynamics(q, dq, ddq))))
-    lines = []
-    for label, e, r in parts:
-        # judged against the full torque's scale: a part is wrong if it moves tau beyond tolerance
-        if np.max(np.abs(e - r)) <= t * scale:
-            lines.append(f"{label}: agrees")
-            continue
-        lines.append(f"{label}: WRONG")
-        lines += [f"    {x}" for x in describe(e, r, t, names)]
-    row.diagnosis = lines
 
 
 def _structure_rows(rows, eng, found, ref_mass, q, dq, ddq, tol, states):
@@ -405,7 +208,7 @@ def _structure_rows(rows, eng, found, ref_mass, q, dq, ddq, tol, states):
         row.worst_state = {k: v[row.worst].tolist() for k, v in states.items()}
         rows.append(row)
     if eng.has("inverse_dynamics", "forward_dynamics"):
-        value, error = _safe(lambda: eng.forward_dynamics(q, dq, eng.inverse_dynamics(q, dq,
+        value, error = safe_call(lambda: eng.forward_dynamics(q, dq, eng.inverse_dynamics(q, dq,
                                                                                        ddq)))
         if error:
             rows.append(_error_row("FD(ID)", "forward_dynamics(inverse_dynamics(ddq)) = ddq",
@@ -419,7 +222,7 @@ def _structure_rows(rows, eng, found, ref_mass, q, dq, ddq, tol, states):
             rows.append(row)
     if eng.has("coriolis_matrix"):
         mass = eng.mass_matrix if eng.has("mass_matrix") else ref_mass
-        value, error = _safe(_skew_error, mass, eng.coriolis_matrix, q, dq)
+        value, error = safe_call(_skew_error, mass, eng.coriolis_matrix, q, dq)
         detail = "Ṁ − 2C skew-symmetric (Ṁ by central differences)"
         if error:
             rows.append(_error_row("Mdot-2C skew", detail, error, tol["Mdot-2C skew"],

@@ -1,5 +1,8 @@
 """Recognising common mistakes in a failed comparison.
 
+:func:`probe_parts`, :func:`matrix_diagnosis` and :func:`angle_hints` add findings to the failed
+rows of a cross-check (probing with dq = 0, ddq = 0; per matrix entry; per zeroed joint angle).
+
 :func:`describe` compares an engine's values ``e`` with the reference's ``r`` (arrays over sampled
 states, optionally with a joint axis) and names the pattern per joint: agreement, a sign flip, a
 constant scale factor, a missing term (the engine gives ~0), a constant offset, or no simple
@@ -8,9 +11,13 @@ pattern.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-__all__ = ["pattern", "describe", "PATTERN_TOL"]
+from ._engine_adapter import safe_call
+
+__all__ = ["pattern", "describe", "PATTERN_TOL", "matrix_diagnosis", "angle_hints", "probe_parts"]
 
 PATTERN_TOL = 1e-6
 """Relative residual below which a pattern (sign, scale, offset) is taken as exact."""
@@ -78,3 +85,74 @@ def describe(e, r, tol: float, joint_names=(), *, offsets: bool = False) -> list
             who = "all joints" if len(names) == e.shape[-1] else "joints " + ", ".join(names)
             return [f"{who}: {kinds.pop()}"]
     return lines
+
+
+def matrix_diagnosis(rows, found, ref, tol, names):
+    """For a failed M row: which entries and patterns."""
+    row = next((r for r in rows if r.quantity == "M" and not r.passed and "M" in found), None)
+    if row is None:
+        return
+    e, r = found["M"], ref["M"]
+    n = e.shape[-1]
+    lines = []
+    for j in range(n):
+        for k in range(j, n):
+            found_jk = describe(e[:, j, k], r[:, j, k], tol["M"])
+            scale = np.max(np.abs(r))
+            if found_jk and np.max(np.abs(e[:, j, k] - r[:, j, k])) > tol["M"] * scale:
+                lines.append(f"M[{names[j]}, {names[k]}]: {found_jk[0]}")
+    row.diagnosis = lines[:12] + ([f"... and {len(lines) - 12} more entries"]
+                                  if len(lines) > 12 else [])
+
+
+def angle_hints(rows, quantity, engine_fn, ref_fn, q, tol, names):
+    """For a failed q-only row: does the error vanish whenever one joint angle is zero?
+
+    That is the signature of an angle entering wrongly, e.g. ``cos(q2)`` written for
+    ``cos(q1 + q2)`` vanishes in error when q1 = 0.
+    """
+    row = next((r for r in rows if r.quantity == quantity and not r.passed), None)
+    if row is None or engine_fn is None or math.isnan(row.max_abs):
+        return
+    for j in range(q.shape[1]):
+        qj = q.copy()
+        qj[:, j] = 0.0
+        value, error = safe_call(engine_fn, qj)
+        if error:
+            return
+        reference = ref_fn(qj)
+        scale = max(float(np.max(np.abs(reference))), 1e-300)
+        if np.max(np.abs(value - reference)) <= tol[quantity] * scale:
+            row.diagnosis.append(f"the error vanishes whenever {names[j]} = 0: check how "
+                                 f"{names[j]}'s angle enters (e.g. cos(q2) written where "
+                                 "cos(q1 + q2), an absolute link angle, belongs)")
+
+
+def probe_parts(rows, eng, reference, q, dq, ddq, zero, tol, names, found):
+    """For a failed tau row: separate gravity, inertial and velocity parts with dq/ddq = 0."""
+    row = next((r for r in rows if r.quantity == "tau" and not r.passed), None)
+    if row is None or "tau" not in found:
+        return
+    t = tol["tau"]
+    g_e, err = safe_call(eng.inverse_dynamics, q, zero, zero)
+    if err:
+        row.diagnosis.append(f"probe inverse_dynamics(q, 0, 0) {err}")
+        return
+    inertial_e = eng.inverse_dynamics(q, zero, ddq) - g_e
+    velocity_e = eng.inverse_dynamics(q, dq, zero) - g_e
+    g_r = reference.gravity_vector(q)
+    parts = [("gravity part g(q) = tau(q, 0, 0)", g_e, g_r),
+             ("inertial part M(q)·ddq = tau(q, 0, ddq) − tau(q, 0, 0)", inertial_e,
+              reference.inverse_dynamics(q, zero, ddq) - g_r),
+             ("velocity part C(q, dq)·dq = tau(q, dq, 0) − tau(q, 0, 0)", velocity_e,
+              reference.inverse_dynamics(q, dq, zero) - g_r)]
+    scale = float(np.max(np.abs(reference.inverse_dynamics(q, dq, ddq))))
+    lines = []
+    for label, e, r in parts:
+        # judged against the full torque's scale: a part is wrong if it moves tau beyond tolerance
+        if np.max(np.abs(e - r)) <= t * scale:
+            lines.append(f"{label}: agrees")
+            continue
+        lines.append(f"{label}: WRONG")
+        lines += [f"    {x}" for x in describe(e, r, t, names)]
+    row.diagnosis = lines

@@ -211,7 +211,6 @@ class NewtonEulerDynamics:
         """The same recursion as running sums over links, (n, n, B) arrays: fewest numpy calls,
         for one state or a few (the column loop's per-link overhead dominates there)."""
         ch = self.chain
-        n = Q.shape[1]
         u = np.exp(1j * np.cumsum(Q.T, axis=0))      # (n, B)
         du = 1j * u
         before = np.cumsum(du * ch.L_col, axis=0)
