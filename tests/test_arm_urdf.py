@@ -74,7 +74,7 @@ def test_positive_q_raises_the_arm():
                                                                        1.1 * np.sin(0.3)))]:
         pin.framesForwardKinematics(robot.model, data, robot.q_from_angles(np.array(angles)))
         assert np.allclose(data.oMf[tip].translation, expected, rtol=0, atol=1e-14)
-    assert np.allclose(robot.model.gravity.linear, [0, 0, -9.81])
+    assert np.array_equal(robot.model.gravity.linear, [0, 0, -9.81])  # Pinocchio's default
 
 
 def _mutate(text, old, new):

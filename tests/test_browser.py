@@ -116,7 +116,7 @@ def test_page_loads_offline_without_errors_with_one_webgl_canvas_and_plays(brows
                               "loop: viewer.animator.actions[0].loop, "
                               "reps: viewer.animator.actions[0].repetitions})")
         assert state["playing"] and state["time"] > 0.1       # plays on open, in real time
-        assert state["duration"] == pytest.approx(3.0)
+        assert state["duration"] == pytest.approx(3.0, rel=1e-6)  # the run's 3 s (float32 JS)
         assert state["reps"] is None or state["reps"] > 1e300  # Infinity: loops
         legend = page.inner_text("#urdfdyn-legend")
         assert "planar_3dof" in legend and "sine" in legend and "3.00 s" in legend

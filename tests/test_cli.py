@@ -151,9 +151,13 @@ def test_help_does_not_import_heavy_modules():
 
 
 def test_console_script_runs():
-    result = subprocess.run([sys.executable, "-m", "urdfdyn", "--version"], capture_output=True,
-                            text=True, cwd=ROOT)
-    assert result.returncode == 0 and result.stdout.startswith("urdfdyn ")
+    """The installed `urdfdyn` command (pip install . puts it on PATH) and `python -m urdfdyn`."""
+    import shutil
+    script = shutil.which("urdfdyn")
+    assert script, "no urdfdyn on PATH: install the package first (pip install .)"
+    for argv in ([script, "--version"], [sys.executable, "-m", "urdfdyn", "--version"]):
+        result = subprocess.run(argv, capture_output=True, text=True, cwd=ROOT)
+        assert result.returncode == 0 and result.stdout.startswith("urdfdyn "), argv
 
 
 def test_readme_example_engine(capsys):
@@ -166,3 +170,27 @@ def test_readme_example_engine(capsys):
     assert code == 1
     assert "the error vanishes whenever joint1 = 0" in out
     assert "inertial part M(q)·ddq = tau(q, 0, ddq) − tau(q, 0, 0): agrees" in out
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["check", URDF2, "--json", "/nonexistent-dir/r.json"],
+     "cannot write /nonexistent-dir/r.json: folder /nonexistent-dir does not exist"),
+    (["check", URDF2, "--seed", "-1"], "seed must be an integer >= 0"),
+    (["emit", "--dof", "2", "-o", "/"], "cannot write /: it is a directory"),
+    (["simulate", URDF2, "--duration", "1", "-o", "/nonexistent-dir/a.npz"],
+     "cannot write /nonexistent-dir/a.npz"),
+    (["simulate", URDF2, "--duration", "1e9", "--dt", "1e-9"], "GiB allowed"),
+])
+def test_unwritable_outputs_and_bad_sizes_exit_2_before_any_work(capsys, argv, message):
+    code, _, err = run(capsys, *argv)
+    assert code == 2 and message in one_line_error(err)
+
+
+def test_a_module_that_fails_on_import_exits_2(capsys, tmp_path):
+    broken = tmp_path / "broken_engine.py"
+    broken.write_text("raise RuntimeError('boom at import')\n")
+    code, _, err = run(capsys, "check", URDF2, "--engine", f"{broken}:X")
+    assert code == 2 and "RuntimeError: boom at import" in one_line_error(err)
+    broken.write_text("def f(:\n")
+    code, _, err = run(capsys, "check", URDF2, "--engine", f"{broken}:X")
+    assert code == 2 and "SyntaxError" in one_line_error(err)

@@ -88,9 +88,10 @@ def test_computed_torque_to_a_constant_target(ref2):
 
 def test_min_jerk_boundary_values():
     path = ud.min_jerk((0.0, 1.0), (1.0, -1.0), 2.0)
-    assert np.allclose(path(0.0), [0.0, 1.0]) and np.allclose(path(2.0), [1.0, -1.0])
-    assert np.allclose(path(5.0), [1.0, -1.0]) and np.allclose(path.velocity(0.0), 0.0)
-    assert np.allclose(path.velocity(2.0), 0.0) and np.allclose(path.acceleration(2.0), 0.0)
+    close = lambda a, b: np.allclose(a, b, rtol=0, atol=1e-12)  # exact up to rounding
+    assert close(path(0.0), [0.0, 1.0]) and close(path(2.0), [1.0, -1.0])
+    assert close(path(5.0), [1.0, -1.0]) and close(path.velocity(0.0), 0.0)
+    assert close(path.velocity(2.0), 0.0) and close(path.acceleration(2.0), 0.0)
     h = 1e-6   # central difference: truncation ~1e-12, rounding ~1e-10 -> 1e-7
     assert np.allclose((path(0.7 + h) - path(0.7 - h)) / (2 * h), path.velocity(0.7), atol=1e-7)
 

@@ -45,7 +45,7 @@ def test_count_and_times_follow_fps_not_record_rate(robot2):
         frames = build_frames(robot2, sine(2, duration=2.0, rate=rate), fps=30)
         assert len(frames.times) == 61  # floor(2 s · 30) + 1: both ends shown
         np.testing.assert_allclose(frames.times, np.arange(61) / 30, atol=1e-15)
-        assert frames.duration == pytest.approx(2.0)
+        assert frames.duration == pytest.approx(2.0, rel=1e-12)  # 60 frames of 1/30 s
 
 
 def test_times_start_at_zero_for_a_shifted_trajectory(robot2):

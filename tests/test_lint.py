@@ -141,7 +141,7 @@ def test_json_is_the_same_data(tmp_path):
     assert data["findings"][0]["code"] == "triangle-inequality"
     assert data["findings"][0]["link"] == "l1"
     assert [x["name"] for x in data["links"]] == ["base", "l1", "l2", "tip"]
-    assert data["total_mass"] == pytest.approx(2.5)
+    assert data["total_mass"] == pytest.approx(2.5, rel=1e-12)  # 1.5 + 0.8 + 0.2 kg: rounding
 
 
 def test_json_turns_non_finite_values_into_text():

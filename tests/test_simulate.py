@@ -81,7 +81,8 @@ def test_energy_matches_the_engine(ref2):
     traj = ud.simulate(ref2, ARTICLE_Q0, None, 0.2, 1e-3)
     assert np.allclose(traj.energy["kinetic"], ref2.kinetic_energy(traj.q, traj.dq), atol=1e-12)
     assert np.allclose(traj.potential_energy, ref2.potential_energy(traj.q), atol=1e-12)
-    assert np.allclose(traj.energy["total"], traj.kinetic_energy + traj.potential_energy)
+    assert np.allclose(traj.energy["total"], traj.kinetic_energy + traj.potential_energy,
+                       rtol=0, atol=1e-12)  # a sum of the two: rounding only
 
 
 def test_work_energy_balance_of_a_driven_run(ref2):
@@ -102,7 +103,7 @@ def test_damping_from_the_urdf_dissipates_and_balances():
     arm = ud.PlanarArm("damped", [ud.Link(1.0, 0.6, 0.03, damping=0.5, friction=0.05),
                                   ud.Link(0.8, 0.5, 0.02, damping=0.5, friction=0.05)])
     ref = ud.PinocchioDynamics(from_text(arm.to_urdf()))
-    assert np.allclose(ud.simulator.engine_limits(ref)["damping"], 0.5)
+    assert np.array_equal(ud.simulator.engine_limits(ref)["damping"], [0.5, 0.5])  # read back
     free = ud.simulate(ref, ARTICLE_Q0, None, 2.0, 1e-3, integrator="rk4")
     damped = ud.simulate(ref, ARTICLE_Q0, None, 2.0, 1e-3, integrator="rk4", damping=True)
     assert np.max(np.abs(free.q - damped.q)) > 0.1
@@ -159,7 +160,7 @@ def test_divergence_on_nan_names_step_and_time_and_keeps_the_partial_run(ref2):
         ud.simulate(ref2, ARTICLE_Q0, None, 1.0, 1e-3, controller=bad, torque_limits=None)
     exc = info.value
     # the NaN torque is applied over step 100 (t = 0.1 s); state 101 is the first bad one
-    assert exc.step == 101 and exc.time == pytest.approx(0.101)
+    assert exc.step == 101 and exc.time == pytest.approx(0.101, rel=1e-12)  # 101 · dt
     assert "step 101" in str(exc) and "t = 0.101" in str(exc)
     assert len(exc.trajectory) == 101 and np.isfinite(exc.trajectory.q).all()
 

@@ -178,7 +178,8 @@ def arm_from_urdf(source: str | os.PathLike | UrdfText, *, gravity: float = 9.81
     for k, joint in enumerate(movable):
         axis = np.asarray(joint.axis if joint.axis is not None else (1.0, 0.0, 0.0), dtype=float)
         if not np.allclose(axis, AXIS, atol=_TOL, rtol=0):
-            _fail(urdf, f"joint {joint.name!r} axis is {tuple(axis)}; planar arms use (0, -1, 0)",
+            shown = ", ".join(f"{x:g}" for x in axis)
+            _fail(urdf, f"joint {joint.name!r} axis is ({shown}); planar arms use (0, -1, 0)",
                   joint=joint.name, unsupported=True)
         if joint.mimic is not None:
             _fail(urdf, f"joint {joint.name!r} is a mimic joint", joint=joint.name,

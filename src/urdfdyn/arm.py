@@ -22,6 +22,9 @@ __all__ = ["Link", "PlanarArm", "PRESETS"]
 
 
 def _finite(value, what: str, link: int | None) -> float:
+    if isinstance(value, bool):  # float(True) is 1.0: almost certainly a mistake
+        raise InvalidModel(f"{what} must be a number, got {value!r}", link=link,
+                           field=what.split()[-1])
     try:
         x = float(value)
     except (TypeError, ValueError):

@@ -63,6 +63,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())  # so the interpreter's final flush stays quiet
         return 0
+    except OSError as exc:  # the environment (disk full, permissions), not a bug
+        where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
+        print(f"urdfdyn {args.command}: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        return 2
     except Exception as exc:  # a bug: one line unless --debug
         if args.debug:
             raise

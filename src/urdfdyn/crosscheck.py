@@ -36,6 +36,9 @@ differences (step 1e-5 along dq: truncation ~1e-10, rounding ~1e-11), hence 1e-6
 ``ddq`` and ``FD(ID)`` are raised to 1e-14·κ(M) (largest condition number of the reference M over
 the states) when that is larger."""
 
+MAX_SAMPLES = 1_000_000
+"""Most random states one cross-check draws (memory grows as samples · n²)."""
+
 _FD_STEP = 1e-5
 def sample_states(n: int, samples: int, rng: np.random.Generator, limits=None):
     """Random states: q ~ U(−π, π) (within joint limits), dq ~ U(−2, 2), ddq ~ U(−5, 5).
@@ -121,6 +124,13 @@ def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | Non
         raise InvalidInput(f"the engine has {engine_n} DOF but the reference has {n}")
     perm, ref_names = joint_permutation(engine, reference, n, joint_names)
     eng = EngineAdapter(engine, functions, n, perm)
+    if rng is None and seed is not None and (isinstance(seed, bool) or not isinstance(
+            seed, (int, np.integer)) or seed < 0):
+        raise InvalidInput(f"seed must be an integer >= 0 (or None for fresh entropy), got "
+                           f"{seed!r}")
+    if samples > MAX_SAMPLES:
+        raise InvalidInput(f"samples must be <= {MAX_SAMPLES}, got {samples}; a few thousand "
+                           "random states already find any modelling error")
     given_rng = rng
     rng = rng if rng is not None else np.random.default_rng(seed)
     limits = getattr(reference, "position_limits", None)

@@ -103,3 +103,15 @@ class SimulationDiverged(UrdfDynError, RuntimeError):
         self.step = step
         self.time = time
         self.trajectory = trajectory
+
+
+class OutputError(UrdfDynError, OSError):
+    """An output file cannot be written (missing folder, no permission, a directory in the way).
+
+    Attributes:
+        path: the file that could not be written.
+    """
+
+    def __init__(self, path: str, reason: str):
+        super().__init__(f"cannot write {path}: {reason}")
+        self.path = path

@@ -93,6 +93,10 @@ def _passive(damping, limits, n):
     return _vector(damping, n, "damping", positive=True), None
 
 
+MAX_RECORD_BYTES = 4 * 2**30
+"""Largest recorded trajectory a run may allocate [bytes] (about 4 GiB)."""
+
+
 def _metadata(engine, integrator, dt, controller, steps, record_every, limits_desc, damping):
     from ._version import __version__
     meta = {"urdfdyn_version": __version__, "engine": getattr(engine, "name",
@@ -193,6 +197,12 @@ def simulate(dynamics, q0, dq0=None, duration: float = 1.0, dt: float = 1e-3, co
     meta.update(metadata or {})
 
     N = steps // record_every + 1 + (1 if steps % record_every else 0)
+    recorded_bytes = N * n * 8 * 7   # q, dq, ddq, tau, tau_cmd, saturation flags, energies
+    if recorded_bytes > MAX_RECORD_BYTES:
+        raise InvalidInput(f"{steps} steps recorded every {record_every} would need "
+                           f"{recorded_bytes / 2**30:.3g} GiB (more than the "
+                           f"{MAX_RECORD_BYTES / 2**30:g} GiB allowed); raise record_every, "
+                           "shorten the run or use a larger dt")
     T = t0 + dt * np.minimum(np.arange(N) * record_every, steps)
     # Z[k] = (q_k, dq_k, ddq_k): the lean loops write a whole step with one matrix product
     Z = np.zeros((N, 3, n))

@@ -53,13 +53,17 @@ def run(args) -> int:
     from ..bench import default_dofs, run_bench
     from ..errors import InvalidInput
 
+    from .._fileio import check_writable
+
     if args.max_dof < 1:
         raise InvalidInput(f"--max-dof must be >= 1, got {args.max_dof}")
+    for path in (args.json, args.markdown, args.plot):   # before the sweep, not after it
+        check_writable(path)
     dofs = _dofs(args.dofs) if args.dofs else list(default_dofs(args.max_dof))
     memory_dof = args.memory_dof if args.memory_dof > 0 else None
     steps = len(dofs) + (not args.no_targets) + (memory_dof is not None)
     bar = None
-    if not args.no_progress:
+    if not args.no_progress and sys.stderr.isatty():
         from tqdm import tqdm
         bar = tqdm(total=steps, desc="urdfdyn bench", unit="step", file=sys.stderr,
                    leave=False)

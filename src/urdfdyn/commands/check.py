@@ -39,8 +39,12 @@ def run(args) -> int:
     from ..robot import load
     from ..user_engine import build_engine
 
+    from .._fileio import check_writable
+
     if args.samples < 1:
         raise InvalidInput(f"--samples must be >= 1, got {args.samples}")
+    for path in (args.json, args.markdown):
+        check_writable(path)
     robot = load(args.urdf, package_dirs=args.package_dir, geometry=False,
                  floating_base=True if args.floating_base else None)
     reference = PinocchioDynamics(robot)

@@ -18,6 +18,11 @@ def register(sub) -> None:
 def run(args) -> int:
     from ..demo import run_demo
 
+    import os
+
+    from ..errors import OutputError
+    if os.path.exists(args.out) and not os.path.isdir(args.out):
+        raise OutputError(args.out, "it is a file; --out names a folder")
     report = run_demo(args.out)
     print(report.to_text())
     return 0 if report.passed else 1

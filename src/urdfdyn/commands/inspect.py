@@ -87,6 +87,8 @@ def run(args) -> int:
     from .._fileio import atomic_write_text
     from ..lint import inspect_urdf
 
+    from .._fileio import check_writable
+    check_writable(args.json)
     report = inspect_urdf(args.source, package_dirs=args.package_dir,
                           floating_base=True if args.floating_base else None)
     print(format_report(report, quiet=args.quiet))

@@ -135,6 +135,14 @@ def run(args) -> int:
     from ..simulator import simulate
     from ..user_engine import build_engine
 
+    from .._fileio import check_writable
+
+    energy_png = None
+    if args.plot:
+        root, ext = os.path.splitext(args.plot)
+        energy_png = f"{root}_energy{ext or '.png'}"
+    for path in (args.output, args.plot, energy_png, args.csv, args.html):
+        check_writable(path)   # now, not after a long run
     duration = _number(args.duration, "--duration")
     fps = _number(args.fps, "--fps")
     if not fps > 0:
@@ -177,6 +185,10 @@ def run(args) -> int:
                   file=sys.stderr)
         return 1
     progress.close()
+    simulated = traj.metadata["steps"] * dt
+    if abs(simulated - duration) > 1e-9 * duration:
+        print(f"note: --duration {duration:g} s is not a whole number of --dt {dt:g} s steps; "
+              f"ran {traj.metadata['steps']} steps = {simulated:g} s")
     energy, torques = traj.energy_audit(), traj.torque_audit()
     print(f"simulated {robot.name} ({n} joints) for {traj.t[-1] - traj.t[0]:g} s: "
           f"{traj.metadata['steps']} steps of {dt:g} s, {integrator.name}, {engine.name} engine, "
@@ -192,8 +204,6 @@ def run(args) -> int:
             print(f"wrote {path}")
     if args.plot:
         plot_trajectory(traj, args.plot)
-        root, ext = os.path.splitext(args.plot)
-        energy_png = f"{root}_energy{ext or '.png'}"
         plot_energy(traj, energy_png)
         print(f"wrote {args.plot}, {energy_png}")
     if args.html:
