@@ -100,7 +100,7 @@ def test_user_engine_module(capsys, tmp_path, monkeypatch):
     (["check", URDF2, "--engine", "nosuchmodule:X"], "cannot import module 'nosuchmodule'"),
     (["check", URDF2, "--engine", "mycode:Nope"], "module 'mycode' has no attribute 'Nope'"),
     (["check", URDF2, "--engine", "mycode:not_an_engine"], "neither an engine"),
-    (["check", URDF2, "--engine", "bogus"], "not one of lagrangian, newton-euler"),
+    (["check", URDF2, "--engine", "bogus"], "not one of auto, lagrangian, newton-euler, tree"),
     (["check", URDF2, "--samples", "0"], "--samples must be >= 1"),
     (["emit", "--dof", "0"], "n_dof must be an integer >= 1"),
     (["emit"], "give --dof N or --preset NAME"),

@@ -185,3 +185,18 @@ def test_reproducible_with_seed(arm2, ref2):
     a = ud.crosscheck(ud.LagrangianDynamics(arm2), ref2, samples=10, seed=5)
     b = ud.crosscheck(ud.LagrangianDynamics(arm2), ref2, samples=10, seed=5)
     assert a.to_json() == b.to_json()
+
+
+def test_constant_mass_matrix_does_not_fake_a_skew_failure():
+    """A 2-link arm whose last COM sits on its joint has constant M and C = 0: Ṁ − 2C = 0 is
+    skew, and finite-difference noise must not read as 'no'."""
+    arm = ud.PlanarArm("const", [ud.Link(mass=1.0, length=0.5, inertia=0.02),
+                                 ud.Link(mass=0.5, length=0.3, inertia=0.01, com_ratio=0.0)])
+    from urdfdyn.robot import from_text
+    report = ud.crosscheck(ud.LagrangianDynamics(arm), from_text(arm.to_urdf()), samples=50)
+    assert report.row("Mdot-2C skew").passed, report.to_text()
+
+
+def test_reference_must_be_an_engine_or_a_robot(arm2):
+    with pytest.raises(ud.InvalidInput, match="lacks n_dof"):
+        ud.crosscheck(ud.LagrangianDynamics(arm2), object())

@@ -212,3 +212,14 @@ def test_server_that_does_not_start_is_a_clear_error(robot, monkeypatch):
     with pytest.raises(live.ViewerError, match=r"did not start \(exit code 3\).*no port for you"):
         play(robot, sine(2))
     assert isinstance(live.ViewerError("x"), ud.UrdfDynError)
+
+
+def test_no_server_log_is_left_in_tmp(robot):
+    """The server's log file is removed once the server is up, however the parent ends."""
+    import glob
+    import tempfile
+    pattern = os.path.join(tempfile.gettempdir(), "urdfdyn-meshcat-*.log")
+    before = set(glob.glob(pattern))
+    with play(robot, sine(2)):
+        assert set(glob.glob(pattern)) == before
+    assert set(glob.glob(pattern)) == before

@@ -107,3 +107,24 @@ def test_corrupt_trajectory_is_one_line_exit_2(tmp_path, capsys):
     assert main(["play", str(bad), "--html", str(tmp_path / "x.html")]) == 2
     err = capsys.readouterr().err
     assert "bad.npz" in err and len(err.strip().splitlines()) == 1
+
+
+def test_simulated_by_name_plays_back_even_when_the_recorded_path_is_gone(tmp_path, capsys):
+    """`urdfdyn simulate NAME -o run.npz` then `urdfdyn play run.npz`: the name is recorded too,
+    so the run still finds its robot on a machine where the URDF lives elsewhere."""
+    import urdfdyn as ud
+    run = tmp_path / "dp.npz"
+    assert main(["simulate", "double_pendulum_simple", "--duration", "0.2", "--quiet",
+                 "-o", str(run)]) == 0
+    traj = ud.Trajectory.load(run)
+    assert traj.metadata["source"] == "double_pendulum_simple"
+    traj.metadata["urdf"] = str(tmp_path / "elsewhere" / "robot.urdf")   # not on this machine
+    traj.save(run)
+    out = tmp_path / "dp.html"
+    assert main(["play", str(run), "--html", str(out)]) == 0 and out.exists()
+
+
+def test_fps_is_bounded(tmp_path, capsys):
+    run = save(tmp_path / "a.npz")
+    assert main(["play", run, "--html", str(tmp_path / "x.html"), "--fps", "1e6"]) == 2
+    assert "fps must be a number in (0, 240]" in capsys.readouterr().err

@@ -26,7 +26,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="urdfdyn",
         description="Rigid-body robot dynamics from URDF, cross-validated against Pinocchio.",
-        epilog="Exit codes: 0 success, 1 a mismatch or failed check, 2 bad input.")
+        epilog="Exit codes: 0 success, 1 a mismatch or failed check, 2 bad input, 3 an internal "
+               "error (a bug: please report it with the --debug traceback).")
     parser.add_argument("--version", action="version", version=f"urdfdyn {__version__}")
     parser.add_argument("--debug", action="store_true",
                         help="show a traceback for unexpected errors")

@@ -118,6 +118,16 @@ def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | Non
         if not (isinstance(value, (int, float)) and value > 0):
             raise InvalidInput(f"tolerance {key!r} must be a positive number, got {value!r}")
         tol[key] = float(value)
+    from .robot import Robot
+    if isinstance(reference, Robot):   # a loaded robot: its Pinocchio dynamics are the reference
+        from .engines.pinocchio import PinocchioDynamics
+        reference = PinocchioDynamics(reference)
+    missing = [m for m in ("n_dof", "mass_matrix", "coriolis_matrix", "gravity_vector",
+                           "inverse_dynamics", "forward_dynamics", "kinetic_energy",
+                           "potential_energy") if not hasattr(reference, m)]
+    if missing:
+        raise InvalidInput(f"the reference {type(reference).__name__} lacks {', '.join(missing)};"
+                           " give a full engine such as PinocchioDynamics(robot) (or a Robot)")
     n = int(reference.n_dof)
     engine_n = getattr(engine, "n_dof", None)
     if engine_n is not None and int(engine_n) != n:
@@ -258,4 +268,8 @@ def _skew_error(mass, coriolis, q, dq):
     Mdot = (mass(q + h * dq) - mass(q - h * dq)) / (2 * h)
     S = Mdot - 2 * coriolis(q, dq)
     err = np.abs(S + np.swapaxes(S, 1, 2)).reshape(len(S), -1).max(axis=1)
-    return err, max(float(np.max(np.abs(Mdot))), 1e-300)
+    # Ṁ vanishes when M is constant (e.g. a 2-link arm whose last COM sits on its joint): the
+    # natural size of Ṁ is then |M|·|dq|, which also sizes the finite-difference noise
+    M = mass(q)
+    natural = float(np.max(np.abs(M))) * float(np.max(np.abs(dq)))
+    return err, max(float(np.max(np.abs(Mdot))), natural, 1e-300)

@@ -180,6 +180,17 @@ class Trajectory:
         """
         path = os.fspath(path)
         try:
+            with open(path, "rb") as handle:
+                magic = handle.read(4)
+        except FileNotFoundError:
+            raise InvalidTrajectory("no such file", path=path) from None
+        except OSError as exc:
+            raise InvalidTrajectory(f"cannot read: {exc.strerror}", path=path) from None
+        if magic != b"PK\x03\x04":   # every .npz is a zip archive
+            what = "a URDF (XML) file" if magic.lstrip().startswith(b"<") else "not a .npz file"
+            raise InvalidTrajectory(f"{what}; urdfdyn trajectories are the .npz files written by "
+                                    "Trajectory.save / urdfdyn simulate -o", path=path)
+        try:
             with np.load(path, allow_pickle=False) as npz:
                 keys = set(npz.files)
                 if "format" not in keys or str(npz["format"]) != FORMAT:

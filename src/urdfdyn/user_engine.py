@@ -14,7 +14,7 @@ from .errors import EngineError, UnsupportedJoint, UrdfDynError
 __all__ = ["build_engine", "import_attribute", "BUILTIN_ENGINES", "RobotDescription",
            "describe_robot"]
 
-BUILTIN_ENGINES = ("lagrangian", "newton-euler", "tree")
+BUILTIN_ENGINES = ("auto", "lagrangian", "newton-euler", "tree")
 
 
 @dataclass(eq=False)
@@ -113,6 +113,7 @@ def import_attribute(spec: str):
 def build_engine(spec: str, robot):
     """The engine named by ``spec`` for ``robot`` (a :class:`~urdfdyn.robot.Robot`).
 
+    ``auto`` picks ``lagrangian`` for a planar chain and ``tree`` otherwise;
     ``lagrangian`` and ``newton-euler`` are urdfdyn's planar engines, ``tree`` its general
     fixed-base tree engine (:class:`~urdfdyn.engines.tree.TreeDynamics`); ``MODULE:ATTR`` is a
     user's engine object, or a class/factory called with the robot description: the
@@ -126,6 +127,13 @@ def build_engine(spec: str, robot):
     from .arm import PlanarArm
     from .engines import LagrangianDynamics, NewtonEulerDynamics
 
+    if spec == "auto":   # the hand-written Lagrangian for a planar chain, the tree engine else
+        try:
+            if not robot.floating_base:
+                return LagrangianDynamics(PlanarArm.from_urdf(robot.urdf))
+        except UrdfDynError:
+            pass
+        spec = "tree"
     if spec == "tree":
         from .engines.tree import TreeDynamics
         # the reference (Pinocchio built without mimic support) moves mimic joints freely; the

@@ -12,12 +12,12 @@ def register(sub) -> None:
                                    "mismatch, 2 on bad input.")
     p.add_argument("urdf", metavar="SOURCE",
                    help="URDF file or example-robot-data robot name (see `urdfdyn robots`)")
-    p.add_argument("--engine", default="lagrangian",
-                   help="lagrangian, newton-euler (planar chains), tree (urdfdyn's own "
+    p.add_argument("--engine", default="auto",
+                   help="auto (the default: lagrangian for a planar chain, tree otherwise), "
+                        "lagrangian, newton-euler (planar chains), tree (urdfdyn's own "
                         "fixed-base tree engine), or MODULE:ATTR (an engine object, or a class "
                         "or factory called with the PlanarArm recovered from a planar URDF, else "
-                        "a urdfdyn.RobotDescription); MODULE may be a path to a .py file. "
-                        "Default: lagrangian")
+                        "a urdfdyn.RobotDescription); MODULE may be a path to a .py file.")
     p.add_argument("--package-dir", action="append", default=[], metavar="DIR",
                    help="folder containing the packages of package:// meshes (repeatable)")
     p.add_argument("--floating-base", action="store_true",
@@ -47,6 +47,8 @@ def run(args) -> int:
         check_writable(path)
     robot = load(args.urdf, package_dirs=args.package_dir, geometry=False,
                  floating_base=True if args.floating_base else None)
+    from ._common import warn_lint_errors
+    warn_lint_errors(robot, "check")
     reference = PinocchioDynamics(robot)
     engine = build_engine(args.engine, robot)
     names = None

@@ -49,18 +49,26 @@ def _robot_for(args, trajectories):
     from ..errors import InvalidInput
     from ..robot import load
 
+    from ..robot_data import is_robot_name
+
     urdf = args.urdf
     first = args.trajectories[0]
+    package_dirs = list(args.package_dir or [])
     if urdf is None:
-        recorded = (getattr(trajectories[0], "metadata", None) or {}).get("urdf")
+        meta = getattr(trajectories[0], "metadata", None) or {}
+        recorded = meta.get("urdf")
         if not recorded:
             raise InvalidInput(f"{first} does not record its URDF; pass --urdf PATH")
         candidates = [recorded, os.path.join(os.path.dirname(os.path.abspath(first)), recorded)]
         urdf = next((c for c in candidates if os.path.isfile(c)), None)
+        source = meta.get("source")
+        if urdf is None and isinstance(source, str) and is_robot_name(source):
+            urdf = source          # simulated by example-robot-data name: load it by name
         if urdf is None:
             raise InvalidInput(f"{first} was simulated with {recorded}, which is not found "
                                "from here; pass --urdf PATH")
-    robot = load(urdf, package_dirs=args.package_dir)
+        package_dirs += [d for d in meta.get("package_dirs") or [] if os.path.isdir(d)]
+    robot = load(urdf, package_dirs=package_dirs or None)
     for path, traj in zip(args.trajectories, trajectories):
         sha = (getattr(traj, "metadata", None) or {}).get("urdf_sha256")
         if sha and sha != robot.sha256:

@@ -15,7 +15,10 @@ def register(sub) -> None:
         description="Simulate a robot from (q0, dq0) and print energy and torque audits. "
                     "Vectors are comma lists (one number per joint). Exit 0 ok, 1 the run "
                     "diverged, 2 bad input.")
-    p.add_argument("urdf", help="URDF file")
+    p.add_argument("urdf", metavar="URDF", help="URDF file or example-robot-data name "
+                                               "(urdfdyn robots lists them)")
+    p.add_argument("--package-dir", action="append", metavar="DIR",
+                   help="folder holding the packages of package:// meshes (repeatable)")
     p.add_argument("--q0", help="initial joint angles [rad] (default: zeros, moved inside the "
                                 "joint limits where zero is outside them)")
     p.add_argument("--dq0", help="initial joint velocities [rad/s] (default: zeros)")
@@ -151,7 +154,10 @@ def run(args) -> int:
     dt = _number(args.dt, "--dt")
     record_every = _number(args.record_every, "--record-every", int)
     integrator = get_integrator(args.integrator)   # unknown name -> InvalidInput (exit 2)
-    robot = load(args.urdf)
+    # meshes are loaded only for the playback page
+    robot = load(args.urdf, package_dirs=args.package_dir, geometry=bool(args.html))
+    from ._common import warn_lint_errors
+    warn_lint_errors(robot, "simulate")
     engine = (PinocchioDynamics(robot) if args.engine == "pinocchio"
               else build_engine(args.engine, robot))
     n = engine.n_dof
@@ -170,7 +176,10 @@ def run(args) -> int:
                                                  else _vector(lim, n, "--torque-limits",
                                                               allow_scalar=True))
     progress = _Progress(not args.quiet and sys.stderr.isatty())
-    meta = {"urdf": os.path.abspath(args.urdf), "urdf_sha256": robot.sha256, "robot": robot.name}
+    meta = {"urdf": os.path.abspath(robot.urdf.path) if robot.urdf.path else args.urdf,
+            "source": args.urdf, "package_dirs": [os.path.abspath(d) for d in
+                                                  args.package_dir or []],
+            "urdf_sha256": robot.sha256, "robot": robot.name}
     try:
         traj = simulate(engine, q0, dq0, duration, dt, controller=controller,
                         integrator=integrator, record_every=record_every,
@@ -178,7 +187,8 @@ def run(args) -> int:
                         progress=progress, metadata=meta)
     except SimulationDiverged as exc:
         progress.close()
-        print(f"urdfdyn simulate: {exc}", file=sys.stderr)
+        print(f"urdfdyn simulate: {exc} (smaller --dt, or check the model: urdfdyn inspect "
+              f"{args.urdf})", file=sys.stderr)
         if args.output and exc.trajectory is not None:
             exc.trajectory.save(args.output)
             print(f"urdfdyn simulate: partial trajectory written to {args.output}",

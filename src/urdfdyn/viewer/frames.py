@@ -21,7 +21,7 @@ import numpy as np
 
 from ..errors import InvalidInput
 
-__all__ = ["Frames", "Run", "build_frames", "as_runs", "ROOT", "end_effector_frame"]
+__all__ = ["Frames", "Run", "build_frames", "as_runs", "ROOT", "end_effector_frame", "MAX_FPS"]
 
 ROOT = "urdfdyn"
 """Top meshcat node: every run lives under ``/urdfdyn/<run>/``."""
@@ -161,6 +161,10 @@ def end_effector_frame(model, ee_frame: str | None = None) -> int:
     return deepest
 
 
+MAX_FPS = 240.0
+"""Highest playback frame rate [1/s]; beyond what screens show, it only inflates the page."""
+
+
 def build_frames(robot, trajectories, fps: float = 30.0, *, ee_frame: str | None = None) -> Frames:
     """Resample trajectories to ``fps`` and compute every visual geometry's pose per frame.
 
@@ -183,8 +187,9 @@ def build_frames(robot, trajectories, fps: float = 30.0, *, ee_frame: str | None
     """
     import pinocchio as pin
 
-    if not (isinstance(fps, (int, float)) and math.isfinite(fps) and fps > 0):
-        raise InvalidInput(f"fps must be a positive number, got {fps!r}")
+    if not (isinstance(fps, (int, float)) and math.isfinite(fps) and 0 < fps <= MAX_FPS):
+        raise InvalidInput(f"fps must be a number in (0, {MAX_FPS:g}] frames per second, got "
+                           f"{fps!r} (a page stores every frame: its size grows with fps)")
     fps = float(fps)
     runs = as_runs(trajectories, robot.nv)
     ee = end_effector_frame(robot.model, ee_frame)

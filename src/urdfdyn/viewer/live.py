@@ -82,7 +82,10 @@ def _read_urls(proc, timeout: float) -> tuple:
 
 
 def start_server(timeout: float = 20.0):
-    """Start meshcat's server on 127.0.0.1 -> (process, zmq_url, web_url, log path)."""
+    """Start meshcat's server on 127.0.0.1 -> (process, zmq_url, web_url, None).
+
+    The server's stderr goes to a temporary file that is read if the start fails and removed as
+    soon as it succeeds (the last item is kept for the callers' unpacking)."""
     log = tempfile.NamedTemporaryFile(prefix="urdfdyn-meshcat-", suffix=".log", delete=False)
     proc = subprocess.Popen([sys.executable, "-u", "-c", _SERVER], stdin=subprocess.DEVNULL,
                             stdout=subprocess.PIPE, stderr=log, start_new_session=True)
@@ -98,7 +101,10 @@ def start_server(timeout: float = 20.0):
             raise ViewerError(f"{exc}; server log: {tail or '(empty)'}") from None
         os.unlink(log.name)
         raise
-    return proc, zmq_url, web_url, log.name
+    # the server is up: its log is only read on a failed start, so remove the name now (the child
+    # keeps its open descriptor); nothing is left in /tmp however the parent ends
+    os.unlink(log.name)
+    return proc, zmq_url, web_url, None
 
 
 def _stop(proc, grace: float = 3.0) -> None:
@@ -138,7 +144,7 @@ class LiveViewer:
         self._stop_event = threading.Event()
         self._thread = None
         self.error: BaseException | None = None
-        self._proc, self.zmq_url, self.url, self._log = start_server(server_timeout)
+        self._proc, self.zmq_url, self.url, _ = start_server(server_timeout)
         self.pid = self._proc.pid
         atexit.register(self.close)
         try:
@@ -210,10 +216,6 @@ class LiveViewer:
         if socket is not None:
             socket.close(linger=0)
         _stop(self._proc)
-        try:
-            os.unlink(self._log)
-        except OSError:
-            pass
         atexit.unregister(self.close)
 
     def __enter__(self) -> "LiveViewer":
