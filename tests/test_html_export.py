@@ -250,3 +250,25 @@ def test_robot_without_visuals_is_a_clear_error(tmp_path):
     assert robot.visual_model.ngeoms == 0
     with pytest.raises(ud.InvalidInput, match="no <visual> geometry"):
         export_html(robot, (np.array([0.0]), np.zeros((1, 1))), tmp_path / "x.html")
+
+
+def test_camera_sphere_holds_every_geometry_not_just_origins(robot3):
+    """Every corner of every box of the arm, at every frame, lies inside the bounding sphere the
+    camera is fitted to (so meshes and long links are not clipped)."""
+    from urdfdyn.viewer.scene import scene_centre
+
+    frames = build_frames(robot3, sine(3, duration=1.0, amplitude=1.0), fps=10)
+    centre, radius = scene_centre(frames, robot3)
+    objects = list(robot3.visual_model.geometryObjects)
+    signs = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])
+    checked = 0
+    for node, g in enumerate(frames.node_geometry):
+        shape = objects[int(g)].geometry
+        if not hasattr(shape, "halfSide"):
+            continue
+        corners = signs * np.asarray(shape.halfSide)                  # (8, 3) local
+        T = frames.transforms[:, node]                                 # (F, 4, 4)
+        world = np.einsum("fij,cj->fci", T[:, :3, :3], corners) + T[:, None, :3, 3]
+        assert np.all(np.linalg.norm(world - centre, axis=-1) <= radius * (1 + 1e-9))
+        checked += 1
+    assert checked >= 4   # the base and three link boxes

@@ -126,24 +126,50 @@ def trace_colour(frames: Frames, run_index: int) -> str:
     return RUN_COLOURS[run_index % len(RUN_COLOURS)]
 
 
-def scene_centre(frames: Frames) -> tuple:
-    """(centre [m] (3,), radius [m]): a sphere around every node and trace point of every frame
-    (and the world origin, where the base usually is)."""
-    points = np.concatenate([frames.transforms[:, :, :3, 3].reshape(-1, 3),
-                             frames.traces.reshape(-1, 3), np.zeros((1, 3))])
+def _geometry_bounds(robot, frames: Frames):
+    """Per node: its geometry's local bounding-box centre [m] (N, 3) and bounding radius [m] (N,),
+    mesh scale included (coal's local AABB of the shape or mesh)."""
+    objects = list(robot.visual_model.geometryObjects)
+    centres, radii = [], []
+    for g in frames.node_geometry:
+        obj = objects[int(g)]
+        scale = np.asarray(getattr(obj, "meshScale", np.ones(3)), dtype=float)
+        try:
+            obj.geometry.computeLocalAABB()
+            centre = np.asarray(obj.geometry.aabb_center, dtype=float) * scale
+            radius = float(obj.geometry.aabb_radius) * float(np.max(np.abs(scale)))
+        except (AttributeError, RuntimeError):   # a shape coal cannot bound: its origin only
+            centre, radius = np.zeros(3), 0.0
+        centres.append(centre)
+        radii.append(radius if np.isfinite(radius) else 0.0)
+    return np.array(centres).reshape(-1, 3), np.array(radii)
+
+
+def scene_centre(frames: Frames, robot=None) -> tuple:
+    """(centre [m] (3,), radius [m]): a box around every node of every frame (with its geometry's
+    extent when ``robot`` is given, so meshes are not clipped), every trace point and the world
+    origin (where the base usually is), as a sphere."""
+    nodes = frames.transforms[:, :, :3, 3].reshape(-1, 3)
+    pieces = [nodes, frames.traces.reshape(-1, 3), np.zeros((1, 3))]
+    if robot is not None and frames.transforms.shape[1]:
+        local, radius = _geometry_bounds(robot, frames)
+        R, t = frames.transforms[:, :, :3, :3], frames.transforms[:, :, :3, 3]
+        world = np.einsum("fnij,nj->fni", R, local) + t            # (F, N, 3)
+        pieces += [(world - radius[:, None]).reshape(-1, 3), (world + radius[:, None]).reshape(-1, 3)]
+    points = np.concatenate(pieces)
     low, high = points.min(axis=0), points.max(axis=0)
     centre = (low + high) / 2
     radius = max(float(np.linalg.norm(high - low)) / 2, 0.2)
     return centre, radius
 
 
-def camera_pose(frames: Frames, fov_deg: float = 75.0) -> tuple:
+def camera_pose(frames: Frames, fov_deg: float = 75.0, robot=None) -> tuple:
     """(scene shift [m] (3,), camera offset [m] (3,) from the look-at point, in world axes).
 
     Planar scenes (thin along y, like urdfdyn's x–z arms) are viewed from −y; others obliquely.
     The distance fits the bounding sphere in meshcat's 75° vertical field of view (15 % margin).
     """
-    centre, radius = scene_centre(frames)
+    centre, radius = scene_centre(frames, robot)
     points = frames.transforms[:, :, :3, 3].reshape(-1, 3)
     extent = points.max(axis=0) - points.min(axis=0)
     if extent[1] < 0.05 * max(extent[0], extent[2], 1e-9):
@@ -164,7 +190,7 @@ def send_scene(vis, robot, frames: Frames, *, robot_visible: bool = True,
     if robot.visual_model.ngeoms == 0:
         raise InvalidInput(f"{robot.name} has no <visual> geometry: nothing to draw (add "
                            "<visual> elements to the URDF's links)")
-    shift, camera = camera_pose(frames)
+    shift, camera = camera_pose(frames, robot=robot)
     shifted = tf.translation_matrix(shift)
     vis[f"/{ROOT}"].set_transform(shifted)
     vis["/Axes"].set_transform(shifted)
