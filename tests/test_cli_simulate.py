@@ -82,10 +82,12 @@ def test_divergence_exits_1_and_keeps_the_partial_run(tmp_path, capsys):
 def test_progress_bar_appears_after_a_second(capsys):
     from urdfdyn.commands.simulate import _Progress
 
+    import time
     bar = _Progress(enabled=True)
+    bar.start = time.perf_counter() + 3600.0    # the clock, not the machine's speed, decides
     bar(10, 100)
     assert bar.bar is None                      # not within the first second
-    bar.start -= 2.0
+    bar.start = time.perf_counter() - 2.0
     bar(50, 100)
     assert bar.bar is not None and bar.bar.n == 50
     bar.close()
