@@ -29,6 +29,7 @@ and ``plant.momentum_rate(q, dq) -> (n,)`` (dp/dt). :mod:`urdfdyn.simulator` bui
 
 from __future__ import annotations
 
+import abc
 from typing import ClassVar
 
 import numpy as np
@@ -39,7 +40,7 @@ __all__ = ["Integrator", "ExplicitRungeKutta", "ExplicitEuler", "SemiImplicitEul
            "ImplicitMidpoint", "INTEGRATORS", "get_integrator"]
 
 
-class Integrator:
+class Integrator(abc.ABC):
     """One fixed step of size ``h`` [s] from ``(q, dq)`` (shape (n,) each).
 
     Subclasses set ``name``, ``order`` and implement ``_step``.
@@ -63,8 +64,9 @@ class Integrator:
         """
         return self._step(plant, q, dq, h, q_out, dq_out)
 
-    def _step(self, plant, q, dq, h, q_out, dq_out):  # pragma: no cover - abstract
-        raise NotImplementedError
+    @abc.abstractmethod
+    def _step(self, plant, q, dq, h, q_out, dq_out):
+        """The step rule of the scheme (see :meth:`step`); each subclass supplies its own."""
 
     def describe(self) -> str:
         """A one-line description for metadata."""
