@@ -158,3 +158,12 @@ def test_floating_base_crosscheck_and_dof_names():
     assert report.passed
     fixed = ud.load("ur5", geometry=False)
     assert fixed.dof_names == fixed.joint_names
+
+
+def test_velocity_units_name_prismatic_and_free_flyer_axes():
+    """Used to print N vs N·m and m vs rad in the simulation summary."""
+    panda = ud.load("panda", geometry=False)
+    assert panda.velocity_units == ("rad",) * 7 + ("m", "m")   # the two fingers slide
+    solo = ud.load("solo12", geometry=False)
+    assert solo.velocity_units[:6] == ("m", "m", "m", "rad", "rad", "rad")
+    assert len(solo.velocity_units) == solo.nv

@@ -83,7 +83,7 @@ class TorqueAudit:
 
     Attributes:
         joint_names: (n,).
-        max_commanded: max |τ| the controller asked for [N·m], (n,).
+        max_commanded: max |τ| the controller asked for [N·m, or N for a prismatic joint], (n,).
         max_applied: max |τ| applied after saturation [N·m], (n,).
         limit: torque limit [N·m], (n,), inf where none.
         saturated_samples: samples in which each joint was clipped, (n,).
@@ -97,6 +97,8 @@ class TorqueAudit:
     saturated_samples: np.ndarray
     position_violations: np.ndarray
     velocity_violations: np.ndarray
+    joint_units: tuple = ()
+    """Per joint "rad" (torque in N·m) or "m" (a prismatic joint: force in N); empty: all rad."""
 
     @property
     def within_limits(self) -> bool:
@@ -113,8 +115,10 @@ class TorqueAudit:
                  "q-limit", "dq-limit")]
         for i, name in enumerate(self.joint_names):
             lim = self.limit[i]
-            rows.append((name, f"{self.max_commanded[i]:.4g} N·m", f"{self.max_applied[i]:.4g} N·m",
-                         "none" if not np.isfinite(lim) else f"{lim:.4g} N·m",
+            unit = "N" if i < len(self.joint_units) and self.joint_units[i] == "m" else "N·m"
+            rows.append((name, f"{self.max_commanded[i]:.4g} {unit}",
+                         f"{self.max_applied[i]:.4g} {unit}",
+                         "none" if not np.isfinite(lim) else f"{lim:.4g} {unit}",
                          "yes" if self.max_commanded[i] <= lim else "NO",
                          str(int(self.saturated_samples[i])),
                          str(int(self.position_violations[i])),
@@ -132,4 +136,5 @@ def torque_audit(traj) -> TorqueAudit:
                        max_applied=np.abs(traj.tau).max(axis=0), limit=traj.torque_limits,
                        saturated_samples=traj.saturated.sum(axis=0),
                        position_violations=traj.position_violation.sum(axis=0),
-                       velocity_violations=traj.velocity_violation.sum(axis=0))
+                       velocity_violations=traj.velocity_violation.sum(axis=0),
+                       joint_units=tuple((traj.metadata or {}).get("joint_units") or ()))

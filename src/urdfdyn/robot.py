@@ -89,6 +89,23 @@ class Robot:
         self._neutral = pin.neutral(model)
 
     @property
+    def velocity_units(self) -> tuple[str, ...]:
+        """Per velocity coordinate, the unit of the joint's position: ``"m"`` (prismatic axes, the
+        translations of free-flyer and planar joints) or ``"rad"``; shape (nv,)."""
+        units = []
+        for joint in self.model.joints[1:]:
+            kind = joint.shortname()
+            if kind == "JointModelFreeFlyer":
+                units += ["m"] * 3 + ["rad"] * 3
+            elif kind == "JointModelPlanar":
+                units += ["m", "m", "rad"]
+            elif kind.startswith("JointModelP"):   # PX, PY, PZ, PrismaticUnaligned
+                units += ["m"] * joint.nv
+            else:
+                units += ["rad"] * joint.nv
+        return tuple(units)
+
+    @property
     def sha256(self) -> str:
         """SHA-256 of the URDF text (for trajectory metadata)."""
         return hashlib.sha256(self.urdf.text.encode("utf-8")).hexdigest()

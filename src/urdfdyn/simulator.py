@@ -108,6 +108,8 @@ def _metadata(engine, integrator, dt, controller, steps, record_every, limits_de
     if robot is not None and hasattr(robot, "sha256"):
         meta["urdf"], meta["urdf_sha256"] = robot.source, robot.sha256
         meta["robot"] = robot.name
+        # per velocity: "m" for prismatic joints (forces in N), "rad" otherwise (torques in N·m)
+        meta["joint_units"] = list(robot.velocity_units)
     elif getattr(engine, "arm", None) is not None and hasattr(engine.arm, "to_urdf"):
         import hashlib
         meta["robot"] = engine.arm.name

@@ -203,7 +203,8 @@ def run(args) -> int:
     print(f"simulated {robot.name} ({n} joints) for {traj.t[-1] - traj.t[0]:g} s: "
           f"{traj.metadata['steps']} steps of {dt:g} s, {integrator.name}, {engine.name} engine, "
           f"{traj.metadata['controller']}")
-    print("final q [rad]: " + ", ".join(f"{x:.6g}" for x in traj.q[-1]))
+    units = traj.metadata.get("joint_units") or ["rad"] * n
+    print("final q: " + ", ".join(f"{x:.6g} {u}" for x, u in zip(traj.q[-1], units)))
     if target is not None:
         print(f"final tracking error |q* - q|: {np.linalg.norm(target - traj.q[-1]):.3e} rad")
     print(energy.to_text())
