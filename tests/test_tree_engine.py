@@ -19,16 +19,14 @@ from urdfdyn.engines.tree import TreeDynamics
 from urdfdyn.errors import InvalidUrdf, UnsupportedJoint
 from urdfdyn.robot import from_text
 from urdfdyn.robot_data import robot_entries
+
+from conftest import rel_err
 from urdfdyn.urdf_io import parse_urdf_text
 
 from _urdfgen import VALID_URDF, random_tree_urdf
 
+
 TOL = 1e-9   # the bound, relative to the quantity's magnitude (see module docstring)
-
-
-def rel(a, b, floor=0.0):
-    scale = max(float(np.max(np.abs(b))), floor)
-    return float(np.max(np.abs(np.asarray(a) - np.asarray(b)))) / (scale or 1.0)
 
 
 def _pair(text):
@@ -50,17 +48,17 @@ def test_random_trees_agree_with_pinocchio(seed, n_moving, n_fixed):
     assert tree.joint_names == ref.joint_names       # the same depth-first order as urdfdom
     q, dq, ddq = _states(rng, tree.n_dof)
     tau = ref.inverse_dynamics(q, dq, ddq)
-    assert rel(tree.mass_matrix(q), ref.mass_matrix(q)) < TOL
-    assert rel(tree.inverse_dynamics(q, dq, ddq), tau) < TOL
-    assert rel(tree.gravity_vector(q), ref.gravity_vector(q), np.max(np.abs(tau))) < TOL
+    assert rel_err(tree.mass_matrix(q), ref.mass_matrix(q)) < TOL
+    assert rel_err(tree.inverse_dynamics(q, dq, ddq), tau) < TOL
+    assert rel_err(tree.gravity_vector(q), ref.gravity_vector(q), np.max(np.abs(tau))) < TOL
     Cdq = np.einsum("bij,bj->bi", tree.coriolis_matrix(q, dq), dq)
     Cdq_ref = np.einsum("bij,bj->bi", ref.coriolis_matrix(q, dq), dq)
-    assert rel(Cdq, Cdq_ref, np.max(np.abs(tau))) < TOL
+    assert rel_err(Cdq, Cdq_ref, np.max(np.abs(tau))) < TOL
     energy = max(np.max(np.abs(ref.kinetic_energy(q, dq))), np.max(np.abs(ref.potential_energy(q))))
-    assert rel(tree.kinetic_energy(q, dq), ref.kinetic_energy(q, dq), energy) < TOL
-    assert rel(tree.potential_energy(q), ref.potential_energy(q), energy) < TOL
+    assert rel_err(tree.kinetic_energy(q, dq), ref.kinetic_energy(q, dq), energy) < TOL
+    assert rel_err(tree.potential_energy(q), ref.potential_energy(q), energy) < TOL
     # ddq through M⁻¹: condition numbers of random trees reach ~1e4; 1e-8 leaves that room
-    assert rel(tree.forward_dynamics(q, dq, tau), ddq) < 1e-8
+    assert rel_err(tree.forward_dynamics(q, dq, tau), ddq) < 1e-8
 
 
 def test_structure_identities():
@@ -70,12 +68,12 @@ def test_structure_identities():
     tree = TreeDynamics(parse_urdf_text(random_tree_urdf(rng, 5, 2)))
     q, dq, _ = _states(rng, tree.n_dof, 6)
     M, C = tree.mass_matrix(q), tree.coriolis_matrix(q, dq)
-    assert rel(tree.kinetic_energy(q, dq), 0.5 * np.einsum("bi,bij,bj->b", dq, M, dq)) < 1e-12
-    assert rel(tree.bias_forces(q, dq),
+    assert rel_err(tree.kinetic_energy(q, dq), 0.5 * np.einsum("bi,bij,bj->b", dq, M, dq)) < 1e-12
+    assert rel_err(tree.bias_forces(q, dq),
                np.einsum("bij,bj->bi", C, dq) + tree.gravity_vector(q)) < 1e-12
     h = 1e-6
     Mdot = (tree.mass_matrix(q + h * dq) - tree.mass_matrix(q - h * dq)) / (2 * h)
-    assert rel(C + np.swapaxes(C, 1, 2), Mdot) < 1e-7
+    assert rel_err(C + np.swapaxes(C, 1, 2), Mdot) < 1e-7
 
 
 def test_batches_keep_their_shape_and_match_single_states():
@@ -91,7 +89,7 @@ def test_batches_keep_their_shape_and_match_single_states():
     single = tree.inverse_dynamics(q[1, 2], dq[1, 2], ddq[1, 2])
     assert single.shape == (n,)
     # batched and single calls differ by rounding only
-    assert rel(single, tree.inverse_dynamics(q, dq, ddq)[1, 2]) < 1e-14
+    assert rel_err(single, tree.inverse_dynamics(q, dq, ddq)[1, 2]) < 1e-14
 
 
 def test_fixed_joint_merging_and_mass():
@@ -105,7 +103,7 @@ def test_non_unit_axis_is_normalised_like_pinocchio():
     text = VALID_URDF.replace('<axis xyz="0 0 1"/>', '<axis xyz="0 0 3"/>')
     tree, ref = _pair(text)
     q = np.array([0.3, 0.1])
-    assert rel(tree.mass_matrix(q), ref.mass_matrix(q)) < TOL
+    assert rel_err(tree.mass_matrix(q), ref.mass_matrix(q)) < TOL
 
 
 def test_floating_mimic_and_planar_are_refused_clearly():
@@ -157,13 +155,13 @@ def test_example_robot_data_sweep(name, fixed_robots):
     for src, dst in ((q, Q), (dq, DQ), (ddq, DDQ)):   # reference order -> engine order
         dst[:, perm] = src
     tau = ref.inverse_dynamics(q, dq, ddq)
-    assert rel(tree.mass_matrix(Q)[:, perm][:, :, perm], ref.mass_matrix(q)) < TOL
-    assert rel(tree.inverse_dynamics(Q, DQ, DDQ)[:, perm], tau) < TOL
-    assert rel(tree.gravity_vector(Q)[:, perm], ref.gravity_vector(q), np.max(np.abs(tau))) < TOL
+    assert rel_err(tree.mass_matrix(Q)[:, perm][:, :, perm], ref.mass_matrix(q)) < TOL
+    assert rel_err(tree.inverse_dynamics(Q, DQ, DDQ)[:, perm], tau) < TOL
+    assert rel_err(tree.gravity_vector(Q)[:, perm], ref.gravity_vector(q), np.max(np.abs(tau))) < TOL
     if name in _SINGULAR:
         assert np.linalg.matrix_rank(ref.mass_matrix(q[0])) < ref.n_dof
         return
-    assert rel(tree.forward_dynamics(Q, DQ, tau[:, np.argsort(perm)])[:, perm], ddq) < TOL
+    assert rel_err(tree.forward_dynamics(Q, DQ, tau[:, np.argsort(perm)])[:, perm], ddq) < TOL
 
 
 def test_sweep_lists_what_it_skips():
@@ -198,6 +196,6 @@ def test_the_comparison_sees_each_interpretation_aspect(aspect, old, new):
     tree = TreeDynamics(parse_urdf_text(VALID_URDF))
     ref = ud.PinocchioDynamics(from_text(VALID_URDF.replace(old, new, 1), geometry=False))
     q, dq, ddq = _states(np.random.default_rng(3), 2, 16)
-    error = max(rel(tree.mass_matrix(q), ref.mass_matrix(q)),
-                rel(tree.inverse_dynamics(q, dq, ddq), ref.inverse_dynamics(q, dq, ddq)))
+    error = max(rel_err(tree.mass_matrix(q), ref.mass_matrix(q)),
+                rel_err(tree.inverse_dynamics(q, dq, ddq), ref.inverse_dynamics(q, dq, ddq)))
     assert error > 1e-6, aspect

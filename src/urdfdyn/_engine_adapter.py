@@ -7,19 +7,14 @@ from typing import Callable, Mapping
 
 import numpy as np
 
+from .engines.base import PROTOCOL_METHODS
 from .errors import EngineError, InvalidInput
 
 __all__ = ["ALIASES", "EngineAdapter", "joint_permutation", "name_of", "safe_call"]
 
-ALIASES = {
-    "mass_matrix": ("mass_matrix",),
-    "coriolis_matrix": ("coriolis_matrix",),
-    "gravity_vector": ("gravity_vector",),
-    "inverse_dynamics": ("inverse_dynamics", "compute_torques"),
-    "forward_dynamics": ("forward_dynamics",),
-    "kinetic_energy": ("kinetic_energy",),
-    "potential_energy": ("potential_energy",),
-}
+ALIASES = {method: (method, *{"inverse_dynamics": ("compute_torques",)}.get(method, ()))
+           for method in PROTOCOL_METHODS}
+"""Protocol method -> the attribute names that provide it (``compute_torques`` is the article's)."""
 
 
 class _Method:

@@ -19,6 +19,7 @@ from typing import Callable, Mapping, Sequence
 import numpy as np
 
 from ._engine_adapter import ALIASES, EngineAdapter, joint_permutation, name_of, safe_call
+from .engines.base import PROTOCOL_METHODS
 from .diagnosis import angle_hints, describe, matrix_diagnosis, probe_parts
 from .errors import InvalidInput
 from .report import CrosscheckReport, Row
@@ -122,9 +123,7 @@ def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | Non
     if isinstance(reference, Robot):   # a loaded robot: its Pinocchio dynamics are the reference
         from .engines.pinocchio import PinocchioDynamics
         reference = PinocchioDynamics(reference)
-    missing = [m for m in ("n_dof", "mass_matrix", "coriolis_matrix", "gravity_vector",
-                           "inverse_dynamics", "forward_dynamics", "kinetic_energy",
-                           "potential_energy") if not hasattr(reference, m)]
+    missing = [m for m in ("n_dof", *PROTOCOL_METHODS) if not hasattr(reference, m)]
     if missing:
         raise InvalidInput(f"the reference {type(reference).__name__} lacks {', '.join(missing)};"
                            " give a full engine such as PinocchioDynamics(robot) (or a Robot)")
@@ -200,13 +199,14 @@ def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | Non
     for quantity, method, ref_method in (("g", "gravity_vector", reference.gravity_vector),
                                          ("M", "mass_matrix", reference.mass_matrix)):
         angle_hints(rows, quantity, getattr(eng, method, None), ref_method, q, tol, names)
-    _structure_rows(rows, eng, found, reference.mass_matrix, q, dq, ddq, tol, states)
+    _structure_rows(rows, eng, found, reference.mass_matrix, q, dq, ddq, tol, states,
+                    size_M=float(np.max(np.abs(ref["M"]))))
     return CrosscheckReport(engine=name_of(engine), reference=name_of(reference), n_dof=n,
                             samples=int(samples), seed=seed if given_rng is None else None,
                             rows=rows, skipped=eng.skipped, joint_names=tuple(names))
 
 
-def _structure_rows(rows, eng, found, ref_mass, q, dq, ddq, tol, states):
+def _structure_rows(rows, eng, found, ref_mass, q, dq, ddq, tol, states, size_M):
     """The engine's own identities: M SPD, FD(ID(ddq)) = ddq, Ṁ − 2C skew-symmetric."""
     if "M" in found:
         M = found["M"]
@@ -242,7 +242,7 @@ def _structure_rows(rows, eng, found, ref_mass, q, dq, ddq, tol, states):
             rows.append(row)
     if eng.has("coriolis_matrix"):
         mass = eng.mass_matrix if eng.has("mass_matrix") else ref_mass
-        value, error = safe_call(_skew_error, mass, eng.coriolis_matrix, q, dq)
+        value, error = safe_call(_skew_error, mass, eng.coriolis_matrix, q, dq, size_M)
         detail = "Ṁ − 2C skew-symmetric (Ṁ by central differences)"
         if error:
             rows.append(_error_row("Mdot-2C skew", detail, error, tol["Mdot-2C skew"],
@@ -263,13 +263,12 @@ def _structure_rows(rows, eng, found, ref_mass, q, dq, ddq, tol, states):
             rows.append(row)
 
 
-def _skew_error(mass, coriolis, q, dq):
+def _skew_error(mass, coriolis, q, dq, size_M):
     h = _FD_STEP
     Mdot = (mass(q + h * dq) - mass(q - h * dq)) / (2 * h)
     S = Mdot - 2 * coriolis(q, dq)
     err = np.abs(S + np.swapaxes(S, 1, 2)).reshape(len(S), -1).max(axis=1)
     # Ṁ vanishes when M is constant (e.g. a 2-link arm whose last COM sits on its joint): the
     # natural size of Ṁ is then |M|·|dq|, which also sizes the finite-difference noise
-    M = mass(q)
-    natural = float(np.max(np.abs(M))) * float(np.max(np.abs(dq)))
+    natural = size_M * float(np.max(np.abs(dq)))
     return err, max(float(np.max(np.abs(Mdot))), natural, 1e-300)
