@@ -17,7 +17,7 @@ import sys
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "src"))
 
-from urdfdyn.cli import main  # noqa: E402
+from urdfdyn.cli.main import main  # noqa: E402
 
 START, END = "<!-- bench:start -->", "<!-- bench:end -->"
 

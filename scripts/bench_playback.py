@@ -23,7 +23,7 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "src"))
 
 import urdfdyn as ud  # noqa: E402
-from urdfdyn.viewer import build_frames, export_html  # noqa: E402
+from urdfdyn.viz import build_frames, export_html  # noqa: E402
 
 
 def motion(duration: float, nv: int, rate: float = 1000.0):

@@ -59,9 +59,9 @@ def exercise(text: str) -> str:
     from urdfdyn.engines.pinocchio import PinocchioDynamics
     from urdfdyn.engines.tree import TreeDynamics
     from urdfdyn.errors import UrdfDynError
-    from urdfdyn.lint import lint_urdf
-    from urdfdyn.robot import from_text
-    from urdfdyn.urdf_io import parse_urdf_text
+    from urdfdyn.lint.inspect import lint_urdf
+    from urdfdyn.model.robot import from_text
+    from urdfdyn.model.urdf_text import parse_urdf_text
 
     try:
         with np.errstate(over="ignore", invalid="ignore"):

@@ -16,7 +16,7 @@ import pytest
 from hypothesis import settings, strategies as st
 
 import urdfdyn as ud
-from urdfdyn.robot import from_text
+from urdfdyn.model.robot import from_text
 
 # CI and plain runs are reproducible (derandomized); HYPOTHESIS_PROFILE=explore searches anew
 # with many more examples.

@@ -9,7 +9,7 @@ from hypothesis import given, settings
 
 import urdfdyn as ud
 from conftest import arms
-from urdfdyn.urdf_io import parse_urdf_text
+from urdfdyn.model.urdf_text import parse_urdf_text
 
 
 def _fields(link):
@@ -64,7 +64,7 @@ def test_emitted_urdf_follows_the_planar_convention():
 
 def test_positive_q_raises_the_arm():
     """q = 0 along +x; positive q lifts the tip (+z), with gravity −z."""
-    from urdfdyn.robot import from_text
+    from urdfdyn.model.robot import from_text
     import pinocchio as pin
     arm = ud.PlanarArm.preset("planar_2dof")
     robot = from_text(arm.to_urdf())

@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 
 import urdfdyn as ud
-from urdfdyn.viewer import export_html
-from urdfdyn.viewer._chromium import chromium_path, launch, open_playback, seek
+from urdfdyn.viz import export_html
+from support.chromium import chromium_path, launch, open_playback, seek
 
 from test_frames import sine
 from test_html_export import ERD
@@ -199,7 +199,7 @@ def test_animation_moves(browser, pages):
 
 def test_live_viewer_in_chromium(browser, robot):
     """A browser opened on the live URL gets the scene and the stream: the arm moves."""
-    from urdfdyn.viewer import play
+    from urdfdyn.viz import play
     from test_live import gone
 
     with play(robot, sine(3, duration=4.0, amplitude=1.2)) as viewer:

@@ -11,7 +11,7 @@ import textwrap
 
 import pytest
 
-from urdfdyn.cli import main
+from urdfdyn.cli.main import main
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 URDF2 = str(ROOT / "urdf" / "planar_2dof.urdf")
@@ -142,7 +142,7 @@ def test_usage_errors_exit_2(capsys):
 
 def test_help_does_not_import_heavy_modules():
     """`urdfdyn --help` stays fast: building the parser imports neither numpy nor Pinocchio."""
-    code = ("import sys; from urdfdyn.cli import build_parser; build_parser(); "
+    code = ("import sys; from urdfdyn.cli.main import build_parser; build_parser(); "
             "heavy = [m for m in ('numpy', 'pinocchio', 'yourdfpy', 'lxml') if m in sys.modules];"
             "print(','.join(heavy))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,

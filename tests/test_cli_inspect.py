@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 
-from urdfdyn.cli import main
+from urdfdyn.cli.main import main
 
 from _urdfgen import VALID_URDF
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import urdfdyn as ud
-from urdfdyn.cli import main
+from urdfdyn.cli.main import main
 
 URDF = pathlib.Path(__file__).resolve().parent.parent / "urdf"
 U3, U2 = str(URDF / "planar_3dof.urdf"), str(URDF / "planar_2dof.urdf")
@@ -80,7 +80,7 @@ def test_divergence_exits_1_and_keeps_the_partial_run(tmp_path, capsys):
 
 
 def test_progress_bar_appears_after_a_second(capsys):
-    from urdfdyn.commands.simulate import _Progress
+    from urdfdyn.cli.simulate import _Progress
 
     import time
     bar = _Progress(enabled=True)

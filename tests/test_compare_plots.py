@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import urdfdyn as ud
-from urdfdyn.plots import plot_comparison, plot_energy, plot_trajectory
+from urdfdyn.viz.plots import plot_comparison, plot_energy, plot_trajectory
 
 PNG = b"\x89PNG\r\n\x1a\n"
 

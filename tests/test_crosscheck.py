@@ -192,7 +192,7 @@ def test_constant_mass_matrix_does_not_fake_a_skew_failure():
     skew, and finite-difference noise must not read as 'no'."""
     arm = ud.PlanarArm("const", [ud.Link(mass=1.0, length=0.5, inertia=0.02),
                                  ud.Link(mass=0.5, length=0.3, inertia=0.01, com_ratio=0.0)])
-    from urdfdyn.robot import from_text
+    from urdfdyn.model.robot import from_text
     report = ud.crosscheck(ud.LagrangianDynamics(arm), from_text(arm.to_urdf()), samples=50)
     assert report.row("Mdot-2C skew").passed, report.to_text()
 

@@ -7,7 +7,7 @@ import os
 import pytest
 
 import urdfdyn as ud
-from urdfdyn.cli import main
+from urdfdyn.cli.main import main
 
 
 @pytest.fixture(scope="module")

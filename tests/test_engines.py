@@ -199,7 +199,7 @@ def test_article_field_names_work_unchanged():
 
 
 def test_pinocchio_reference_does_not_touch_the_callers_model(arm2):
-    from urdfdyn.robot import from_text
+    from urdfdyn.model.robot import from_text
     robot = from_text(arm2.to_urdf())
     before = robot.model.gravity.linear.copy()
     ud.PinocchioDynamics(robot, gravity=1.62)

@@ -10,7 +10,7 @@ import pinocchio as pin
 import pytest
 
 import urdfdyn as ud
-from urdfdyn.viewer import build_frames
+from urdfdyn.viz import build_frames
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 EXACT = 1e-12  # the same Pinocchio calls on the same q: only rounding differs

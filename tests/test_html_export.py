@@ -15,7 +15,7 @@ import pytest
 import umsgpack
 
 import urdfdyn as ud
-from urdfdyn.viewer import build_frames, export_html
+from urdfdyn.viz import build_frames, export_html
 
 from test_frames import sine
 
@@ -239,7 +239,7 @@ def test_ur5_with_dae_meshes(tmp_path):
 
 
 def test_robot_without_visuals_is_a_clear_error(tmp_path):
-    from urdfdyn.robot import from_text
+    from urdfdyn.model.robot import from_text
     text = MESH_URDF
     for start in range(3):
         a = text.find("<visual>")
@@ -255,7 +255,7 @@ def test_robot_without_visuals_is_a_clear_error(tmp_path):
 def test_camera_sphere_holds_every_geometry_not_just_origins(robot3):
     """Every corner of every box of the arm, at every frame, lies inside the bounding sphere the
     camera is fitted to (so meshes and long links are not clipped)."""
-    from urdfdyn.viewer.scene import scene_centre
+    from urdfdyn.viz.scene import scene_centre
 
     frames = build_frames(robot3, sine(3, duration=1.0, amplitude=1.0), fps=10)
     centre, radius = scene_centre(frames, robot3)

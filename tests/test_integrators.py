@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import urdfdyn as ud
-from urdfdyn.integrators import (INTEGRATORS, RK4, ExplicitEuler, ExplicitRungeKutta,
+from urdfdyn.sim.integrators import (INTEGRATORS, RK4, ExplicitEuler, ExplicitRungeKutta,
                                  ImplicitMidpoint, get_integrator)
 
 SWING_Q0 = (-1.2, 0.3)  # 0.37 rad from hanging: a smooth swing, no near-singular motion
@@ -24,7 +24,7 @@ def test_butcher_tableau_invariants(cls):
 
 def test_rk4_stage_matrices_equal_the_textbook_step(ref2):
     """The (q, dq, a)-matrix form of the tableau is the classical RK4 on y = (q, dq)."""
-    from urdfdyn._plant import make_plant
+    from urdfdyn.sim.plants import make_plant
     plant = make_plant(ref2)
     rng = np.random.default_rng(1)
     q, dq, h = rng.uniform(-1, 1, 2), rng.uniform(-1, 1, 2), 0.01

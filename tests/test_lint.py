@@ -10,8 +10,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from urdfdyn.engines.tree import TreeDynamics
-from urdfdyn.lint import INERTIA_RTOL, inspect_urdf, lint_urdf
-from urdfdyn.urdf_io import parse_urdf_text
+from urdfdyn.lint.inspect import INERTIA_RTOL, inspect_urdf, lint_urdf
+from urdfdyn.model.urdf_text import parse_urdf_text
 
 from _urdfgen import VALID_URDF, random_tree_urdf
 

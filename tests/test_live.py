@@ -16,7 +16,7 @@ import urllib.request
 import pytest
 
 import urdfdyn as ud
-from urdfdyn.viewer import play
+from urdfdyn.viz import play
 
 from test_frames import sine
 
@@ -206,7 +206,7 @@ def _zombie(pid: int) -> bool:
 
 
 def test_server_that_does_not_start_is_a_clear_error(robot, monkeypatch):
-    from urdfdyn.viewer import live
+    from urdfdyn.viz import live
     monkeypatch.setattr(live, "_SERVER", "import sys; print('no port for you', file=sys.stderr); "
                                          "sys.exit(3)")
     with pytest.raises(live.ViewerError, match=r"did not start \(exit code 3\).*no port for you"):

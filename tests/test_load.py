@@ -9,9 +9,9 @@ import pytest
 
 import urdfdyn as ud
 from urdfdyn.errors import InvalidUrdf
-from urdfdyn.robot import from_text
-from urdfdyn.robot_data import check_meshes, is_robot_name, robot_entries, robot_entry
-from urdfdyn.urdf_io import read_urdf
+from urdfdyn.model.robot import from_text
+from urdfdyn.model.robot_data import check_meshes, is_robot_name, robot_entries, robot_entry
+from urdfdyn.model.urdf_text import read_urdf
 
 from _urdfgen import VALID_URDF
 

@@ -6,7 +6,7 @@ import pathlib
 
 import pytest
 
-from urdfdyn.cli import main
+from urdfdyn.cli.main import main
 
 from test_html_export import commands
 
@@ -51,7 +51,7 @@ def test_several_runs_overlaid(tmp_path):
 
 
 def test_live_prints_url_and_stops_on_ctrl_c(tmp_path, capsys, monkeypatch):
-    from urdfdyn.viewer import live
+    from urdfdyn.viz import live
     seen = {}
 
     def interrupt(self, timeout=None):

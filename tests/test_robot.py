@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import urdfdyn as ud
+from urdfdyn.model.robot import from_text
 
 
 def test_load_planar_arm(tmp_path):
@@ -20,7 +21,7 @@ def test_load_planar_arm(tmp_path):
 
 def test_angle_conversion_round_trip():
     rng = np.random.default_rng(2)
-    robot = ud.robot.from_text(ud.PlanarArm.preset("planar_2dof").to_urdf())
+    robot = from_text(ud.PlanarArm.preset("planar_2dof").to_urdf())
     angles = rng.uniform(-np.pi, np.pi, (5, 3, 2))
     q = robot.q_from_angles(angles)
     assert q.shape == (5, 3, 4)

@@ -6,15 +6,16 @@ import numpy as np
 import pytest
 
 import urdfdyn as ud
-from urdfdyn.robot import from_text
-from urdfdyn.energy import energy_audit, energy_scale
+from urdfdyn.model.robot import from_text
+from urdfdyn.sim.audits import energy_audit, energy_scale
+from urdfdyn.sim.simulator import engine_limits
 
 ARTICLE_Q0 = (0.5, 0.8)
 
 
 def test_simulate_is_the_function_even_after_importing_the_module():
-    import urdfdyn.simulator  # noqa: F401
-    assert callable(ud.simulate) and ud.simulate.__module__ == "urdfdyn.simulator"
+    import urdfdyn.sim.simulator  # noqa: F401
+    assert callable(ud.simulate) and ud.simulate.__module__ == "urdfdyn.sim.simulator"
 
 
 @pytest.mark.parametrize("integrator", ["semi_implicit_euler", "rk4", "implicit_midpoint"])
@@ -103,7 +104,7 @@ def test_damping_from_the_urdf_dissipates_and_balances():
     arm = ud.PlanarArm("damped", [ud.Link(1.0, 0.6, 0.03, damping=0.5, friction=0.05),
                                   ud.Link(0.8, 0.5, 0.02, damping=0.5, friction=0.05)])
     ref = ud.PinocchioDynamics(from_text(arm.to_urdf()))
-    assert np.array_equal(ud.simulator.engine_limits(ref)["damping"], [0.5, 0.5])  # read back
+    assert np.array_equal(engine_limits(ref)["damping"], [0.5, 0.5])  # read back
     free = ud.simulate(ref, ARTICLE_Q0, None, 2.0, 1e-3, integrator="rk4")
     damped = ud.simulate(ref, ARTICLE_Q0, None, 2.0, 1e-3, integrator="rk4", damping=True)
     assert np.max(np.abs(free.q - damped.q)) > 0.1
@@ -243,7 +244,7 @@ def test_floating_base_robots_are_refused():
 
 def test_a_run_that_moves_no_energy_reports_rounding_as_small(ref2):
     """Gravity compensation from rest: E_scale is ~0; the relative drift must not read as large."""
-    from urdfdyn.controllers import gravity_compensation
+    from urdfdyn.sim.controllers import gravity_compensation
     traj = ud.simulate(ref2, [0.3, -0.2], [0.0, 0.0], duration=0.5, dt=1e-3,
                        controller=gravity_compensation(ref2))
     audit = energy_audit(traj)

@@ -17,11 +17,11 @@ from hypothesis import strategies as st
 import urdfdyn as ud
 from urdfdyn.engines.tree import TreeDynamics
 from urdfdyn.errors import InvalidUrdf, UnsupportedJoint
-from urdfdyn.robot import from_text
-from urdfdyn.robot_data import robot_entries
+from urdfdyn.model.robot import from_text
+from urdfdyn.model.robot_data import robot_entries
 
 from conftest import rel_err
-from urdfdyn.urdf_io import parse_urdf_text
+from urdfdyn.model.urdf_text import parse_urdf_text
 
 from _urdfgen import VALID_URDF, random_tree_urdf
 
@@ -174,7 +174,7 @@ def test_sweep_lists_what_it_skips():
 
 
 def test_check_engine_tree_on_a_stock_robot(capsys):
-    from urdfdyn.cli import main
+    from urdfdyn.cli.main import main
     assert main(["check", "ur5", "--engine", "tree", "--samples", "50"]) == 0
     assert "PASS: tree vs pinocchio, 6 DOF" in capsys.readouterr().out
 

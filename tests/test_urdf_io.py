@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 import urdfdyn as ud
-from urdfdyn.urdf_io import MAX_URDF_BYTES, read_urdf
+from urdfdyn.model.urdf_text import MAX_URDF_BYTES, read_urdf
 
 
 def test_malformed_xml_reports_file_and_line(tmp_path):

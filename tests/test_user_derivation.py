@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 
 import urdfdyn as ud
-from urdfdyn.cli import main
-from urdfdyn.robot import from_text
-from urdfdyn.user_engine import RobotDescription, build_engine, describe_robot
+from urdfdyn.cli.main import main
+from urdfdyn.model.robot import from_text
+from urdfdyn.engines.user import RobotDescription, build_engine, describe_robot
 
 M1, R1, L1, M2, R2 = 1.2, 0.2, 0.4, 0.7, 0.15
 

@@ -30,7 +30,7 @@ def write_playback(robot, trajectories: dict, out_dir: str) -> str:
     """Write ``out_dir/playback.html``: the demo's runs overlaid in one offline meshcat page.
 
     Args:
-        robot: the :class:`~urdfdyn.robot.Robot` simulated (visual geometry in
+        robot: the :class:`~urdfdyn.model.robot.Robot` simulated (visual geometry in
             ``robot.visual_model``).
         trajectories: ``{name: Trajectory}`` of the demo's runs.
         out_dir: the demo's output folder.
@@ -38,7 +38,7 @@ def write_playback(robot, trajectories: dict, out_dir: str) -> str:
     Returns:
         The path written.
     """
-    from .viewer import export_html
+    from .viz import export_html
 
     path = os.path.join(out_dir, "playback.html")
     return export_html(robot, trajectories, path, fps=30,
@@ -101,14 +101,14 @@ class DemoReport:
 def run_demo(out_dir: str | os.PathLike = DEFAULT_OUT, *, samples: int = 1000,
              seed: int = 0) -> DemoReport:
     """Run the main job (see the module docstring) and write its files to ``out_dir``."""
-    from .arm import PlanarArm
-    from .compare import compare_controllers
-    from .controllers import computed_torque, gravity_compensation, min_jerk, pd_gravity
-    from .controllers import zero_torque
-    from .crosscheck import crosscheck
+    from .model.arm import PlanarArm
+    from .sim.compare import compare_controllers
+    from .sim.controllers import computed_torque, gravity_compensation, min_jerk, pd_gravity
+    from .sim.controllers import zero_torque
+    from .check.crosscheck import crosscheck
     from .engines import LagrangianDynamics, NewtonEulerDynamics, PinocchioDynamics
-    from .plots import plot_comparison, plot_energy, plot_trajectory
-    from .simulator import simulate
+    from .viz.plots import plot_comparison, plot_energy, plot_trajectory
+    from .sim.simulator import simulate
 
     start = time.perf_counter()
     out_dir = os.fspath(out_dir)

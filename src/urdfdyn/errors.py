@@ -94,7 +94,7 @@ class SimulationDiverged(UrdfDynError, RuntimeError):
     Attributes:
         step: index of the first bad step (0-based; the state after ``step`` steps).
         time: simulated time of that state [s].
-        trajectory: the :class:`~urdfdyn.trajectory.Trajectory` recorded up to the last good
+        trajectory: the :class:`~urdfdyn.sim.trajectory.Trajectory` recorded up to the last good
             sample, or ``None``.
     """
 

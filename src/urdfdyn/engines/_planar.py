@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..arm import PlanarArm
+from ..model.arm import PlanarArm
 from ..errors import InvalidModel
 
 __all__ = ["PlanarChain", "cross", "BLOCK_BYTES", "block_states", "blocks", "real_jacobian"]
@@ -65,7 +65,7 @@ class PlanarChain:
     """Precomputed constants of a planar arm (built once per engine, reused by every call).
 
     Attributes:
-        arm: the validated :class:`~urdfdyn.arm.PlanarArm`.
+        arm: the validated :class:`~urdfdyn.model.arm.PlanarArm`.
         n: number of links.
         m, L, r, I: masses [kg], lengths [m], joint-to-COM distances [m], COM inertias [kg·m²],
             each of shape (n,).

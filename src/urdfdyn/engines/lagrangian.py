@@ -36,7 +36,7 @@ _CHUNK = 256  # states per block for the (B, n, n, n) Christoffel tensors (bound
 
 
 class LagrangianDynamics:
-    """Closed-form Lagrangian dynamics of a :class:`~urdfdyn.arm.PlanarArm`, any number of links.
+    """Closed-form Lagrangian dynamics of a :class:`~urdfdyn.model.arm.PlanarArm`, any number of links.
 
     Args:
         arm: a PlanarArm, or any object with ``.links`` (mass, length, inertia, com_ratio) and

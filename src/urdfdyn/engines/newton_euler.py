@@ -32,7 +32,7 @@ _SCALAR_MASS = 10   # n up to which one state's M is summed in plain floats (O(n
 
 
 class NewtonEulerDynamics:
-    """Recursive Newton–Euler dynamics of a :class:`~urdfdyn.arm.PlanarArm`.
+    """Recursive Newton–Euler dynamics of a :class:`~urdfdyn.model.arm.PlanarArm`.
 
     Args:
         arm: a PlanarArm, or any object with ``.links`` and ``.gravity`` (the article's model).

@@ -12,14 +12,14 @@ import os
 
 import numpy as np
 
-from ..robot import Robot, load
+from ..model.robot import Robot, load
 from .base import as_states, restore
 
 __all__ = ["PinocchioDynamics"]
 
 
 class PinocchioDynamics:
-    """Dynamics of a :class:`~urdfdyn.robot.Robot` computed by Pinocchio.
+    """Dynamics of a :class:`~urdfdyn.model.robot.Robot` computed by Pinocchio.
 
     Args:
         robot: a loaded robot (see :func:`urdfdyn.load`).

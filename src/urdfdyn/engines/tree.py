@@ -76,8 +76,8 @@ class TreeBody:
 
 def _urdf_model(source):
     """(yourdfpy URDF, where-string, Robot-or-None) from a Robot, path, name or UrdfText."""
-    from ..robot import Robot, load
-    from ..urdf_io import UrdfText
+    from ..model.robot import Robot, load
+    from ..model.urdf_text import UrdfText
 
     if isinstance(source, UrdfText):
         return source.to_yourdfpy(), source.where, None
@@ -95,8 +95,8 @@ class TreeDynamics:
     joints, computed by urdfdyn (RNEA, CRBA) from the URDF as parsed by yourdfpy.
 
     Args:
-        source: a URDF path, an example-robot-data name, a :class:`~urdfdyn.robot.Robot` or a
-            :class:`~urdfdyn.urdf_io.UrdfText`.
+        source: a URDF path, an example-robot-data name, a :class:`~urdfdyn.model.robot.Robot` or a
+            :class:`~urdfdyn.model.urdf_text.UrdfText`.
         gravity: magnitude of gravity along −z [m/s²] (9.81, Pinocchio's default).
         mimic: ``"error"`` (default) refuses mimic joints; ``"independent"`` treats them as
             independent joints, as Pinocchio does when built without mimic support.

@@ -1,0 +1,274 @@
+"""Compare any dynamics engine with a reference, term by term: :func:`crosscheck`.
+
+The engine is duck-typed: whichever of ``mass_matrix``, ``coriolis_matrix``, ``gravity_vector``,
+``inverse_dynamics`` (or ``compute_torques``), ``forward_dynamics``, ``kinetic_energy`` and
+``potential_energy`` it has are compared; the others are listed as skipped. Methods that only take
+one state at a time (like the article's classes) are called in a loop.
+
+Errors are reported absolute and relative to the largest magnitude of the reference quantity over
+the sampled states. When a row fails, probes with dq = 0 and ddq = 0 separate the gravity,
+inertial (M·ddq) and velocity (C·dq) parts, and :mod:`urdfdyn.check.diagnosis` names the pattern per
+joint (sign flip, scale factor, missing term).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Callable, Mapping, Sequence
+
+import numpy as np
+
+from .adapter import ALIASES, EngineAdapter, joint_permutation, name_of, safe_call
+from ..engines.base import PROTOCOL_METHODS
+from .diagnosis import angle_hints, describe, matrix_diagnosis, probe_parts
+from ..errors import InvalidInput
+from .report import CrosscheckReport, Row
+
+__all__ = ["crosscheck", "DEFAULT_TOLERANCES", "sample_states"]
+
+DEFAULT_TOLERANCES = {
+    "M": 1e-9, "C·dq": 1e-9, "g": 1e-9, "tau": 1e-9, "ddq": 1e-8, "KE": 1e-9, "PE": 1e-9,
+    "M SPD": 1e-9, "FD(ID)": 1e-8, "Mdot-2C skew": 1e-6,
+}
+"""Relative tolerances. Exact engines agree to ~1e-15; 1e-9 leaves room for rounding in long
+arms and catches any modelling error. ``ddq`` and ``FD(ID)`` go through a solve with M, whose
+condition number amplifies rounding, hence 1e-8. The skew row differentiates M by central finite
+differences (step 1e-5 along dq: truncation ~1e-10, rounding ~1e-11), hence 1e-6.
+``ddq`` and ``FD(ID)`` are raised to 1e-14·κ(M) (largest condition number of the reference M over
+the states) when that is larger."""
+
+MAX_SAMPLES = 1_000_000
+"""Most random states one cross-check draws (memory grows as samples · n²)."""
+
+_FD_STEP = 1e-5
+def sample_states(n: int, samples: int, rng: np.random.Generator, limits=None):
+    """Random states: q ~ U(−π, π) (within joint limits), dq ~ U(−2, 2), ddq ~ U(−5, 5).
+
+    Returns:
+        ``(q, dq, ddq)``, each of shape (samples, n).
+    """
+    lo, hi = np.full(n, -math.pi), np.full(n, math.pi)
+    if limits is not None:
+        lo = np.maximum(lo, np.asarray(limits[0], dtype=float))
+        hi = np.minimum(hi, np.asarray(limits[1], dtype=float))
+        hi = np.where(hi > lo, hi, lo)
+    q = rng.uniform(lo, hi, size=(samples, n))
+    dq = rng.uniform(-2.0, 2.0, size=(samples, n))
+    ddq = rng.uniform(-5.0, 5.0, size=(samples, n))
+    return q, dq, ddq
+
+
+def _compare(quantity, detail, unit, e, r, tol, states, *, kind="reference",
+             floor: float = 0.0) -> Row:
+    err = np.abs(e - r).reshape(len(e), -1).max(axis=1)
+    if not np.all(np.isfinite(e)):
+        err = np.where(np.isfinite(e).reshape(len(e), -1).all(axis=1), err, np.inf)
+    scale = max(float(np.max(np.abs(r))) if r.size else 0.0, floor)
+    worst = int(np.argmax(err))
+    max_abs = float(err[worst])
+    max_rel = max_abs / scale if scale > 0 else (0.0 if max_abs == 0 else math.inf)
+    return Row(quantity=quantity, kind=kind, max_abs=max_abs, max_rel=max_rel, tolerance=tol,
+               passed=bool(max_rel <= tol), unit=unit, worst=worst,
+               worst_state={k: v[worst].tolist() for k, v in states.items()}, detail=detail)
+
+
+def _error_row(quantity, detail, message, tol, kind="reference") -> Row:
+    return Row(quantity=quantity, kind=kind, max_abs=math.nan, max_rel=math.nan, tolerance=tol,
+               passed=False, detail=detail, diagnosis=[message])
+
+
+def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | None = 0,
+               tolerances: Mapping[str, float] | None = None, *,
+               joint_names: Sequence[str] | None = None, rng: np.random.Generator | None = None,
+               **functions: Callable) -> CrosscheckReport:
+    """Compare ``engine`` with ``reference`` on random states.
+
+    Args:
+        engine: any object with some of the protocol's methods (single-state or batched), or
+            ``None`` when plain functions are given by keyword (``mass_matrix=f, ...``).
+        reference: a full engine, normally :class:`~urdfdyn.PinocchioDynamics`.
+        samples: number of random states (>= 1).
+        seed: seed for ``np.random.default_rng`` (ignored when ``rng`` is given).
+        tolerances: relative tolerances overriding :data:`DEFAULT_TOLERANCES` by row name.
+        joint_names: the engine's joint order by name, when it differs from the reference's.
+        rng: a generator to draw the states from.
+        **functions: protocol methods as plain functions, overriding the engine's.
+
+    Returns:
+        A :class:`~urdfdyn.check.report.CrosscheckReport`.
+
+    Raises:
+        InvalidInput: no reference, bad ``samples`` or tolerances, unknown function names or
+            joint names.
+    """
+    if reference is None:
+        raise InvalidInput("crosscheck needs a reference engine, e.g. "
+                           "PinocchioDynamics.from_urdf(path)")
+    unknown = set(functions) - set(ALIASES) - {"compute_torques"}
+    if unknown:
+        raise InvalidInput(f"unknown function(s) {', '.join(sorted(unknown))}; valid: "
+                           f"{', '.join(ALIASES)}")
+    if "compute_torques" in functions:
+        functions.setdefault("inverse_dynamics", functions.pop("compute_torques"))
+    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 1:
+        raise InvalidInput(f"samples must be an integer >= 1, got {samples!r}")
+    tol = dict(DEFAULT_TOLERANCES)
+    for key, value in (tolerances or {}).items():
+        if key not in tol:
+            raise InvalidInput(f"unknown tolerance {key!r}; valid: {', '.join(tol)}")
+        if not (isinstance(value, (int, float)) and value > 0):
+            raise InvalidInput(f"tolerance {key!r} must be a positive number, got {value!r}")
+        tol[key] = float(value)
+    from ..model.robot import Robot
+    if isinstance(reference, Robot):   # a loaded robot: its Pinocchio dynamics are the reference
+        from ..engines.pinocchio import PinocchioDynamics
+        reference = PinocchioDynamics(reference)
+    missing = [m for m in ("n_dof", *PROTOCOL_METHODS) if not hasattr(reference, m)]
+    if missing:
+        raise InvalidInput(f"the reference {type(reference).__name__} lacks {', '.join(missing)};"
+                           " give a full engine such as PinocchioDynamics(robot) (or a Robot)")
+    n = int(reference.n_dof)
+    engine_n = getattr(engine, "n_dof", None)
+    if engine_n is not None and int(engine_n) != n:
+        raise InvalidInput(f"the engine has {engine_n} DOF but the reference has {n}")
+    perm, ref_names = joint_permutation(engine, reference, n, joint_names)
+    eng = EngineAdapter(engine, functions, n, perm)
+    if rng is None and seed is not None and (isinstance(seed, bool) or not isinstance(
+            seed, (int, np.integer)) or seed < 0):
+        raise InvalidInput(f"seed must be an integer >= 0 (or None for fresh entropy), got "
+                           f"{seed!r}")
+    if samples > MAX_SAMPLES:
+        raise InvalidInput(f"samples must be <= {MAX_SAMPLES}, got {samples}; a few thousand "
+                           "random states already find any modelling error")
+    given_rng = rng
+    rng = rng if rng is not None else np.random.default_rng(seed)
+    limits = getattr(reference, "position_limits", None)
+    q, dq, ddq = sample_states(n, int(samples), rng, limits)
+    states = {"q": q, "dq": dq, "ddq": ddq}
+    names = ref_names or tuple(f"joint {j}" for j in range(n))
+    zero = np.zeros_like(q)
+
+    ref = {"M": reference.mass_matrix(q), "g": reference.gravity_vector(q)}
+    ref["C·dq"] = np.einsum("bij,bj->bi", reference.coriolis_matrix(q, dq), dq)
+    ref["tau"] = reference.inverse_dynamics(q, dq, ddq)
+    ref["ddq"] = reference.forward_dynamics(q, dq, ref["tau"])  # = ddq up to rounding
+    ref["KE"] = reference.kinetic_energy(q, dq)
+    ref["PE"] = reference.potential_energy(q)
+    rows: list[Row] = []
+    found: dict[str, np.ndarray] = {}
+    # C·dq and g are parts of tau, PE and KE of the total energy; either can vanish identically
+    # (an arm whose last COM sits on its joint has C = 0; no gravity gives g = 0), so their
+    # relative error is taken against at least the size of the whole they belong to.
+    size_tau = float(np.max(np.abs(ref["tau"])))
+    size_energy = float(max(np.max(np.abs(ref["KE"])), np.max(np.abs(ref["PE"]))))
+    floors = {"C·dq": size_tau, "g": size_tau, "KE": size_energy, "PE": size_energy}
+    # A solve with M loses up to κ(M)·(a few eps) in any algorithm, the reference's too: the
+    # accelerations' tolerance is at least 1e-14·κ(M) (so ill-conditioned robots do not fail).
+    kappa = float(np.max(np.linalg.cond(ref["M"])))
+    for key in ("ddq", "FD(ID)"):
+        tol[key] = max(tol[key], 1e-14 * kappa)
+
+    def add(quantity, detail, unit, method, compute, *, offsets=False):
+        if not eng.has(method):
+            return
+        value, error = safe_call(compute)
+        if error:
+            rows.append(_error_row(quantity, detail, f"{method} {error}", tol[quantity]))
+            return
+        found[quantity] = value
+        row = _compare(quantity, detail, unit, value, ref[quantity], tol[quantity], states,
+                       floor=floors.get(quantity, 0.0))
+        if not row.passed:
+            row.diagnosis = describe(value, ref[quantity], tol[quantity], names, offsets=offsets)
+        rows.append(row)
+
+    add("M", "mass_matrix(q) vs CRBA", "kg·m²", "mass_matrix", lambda: eng.mass_matrix(q))
+    add("C·dq", "coriolis_matrix(q, dq) @ dq", "N·m", "coriolis_matrix",
+        lambda: np.einsum("bij,bj->bi", eng.coriolis_matrix(q, dq), dq))
+    add("g", "gravity_vector(q)", "N·m", "gravity_vector", lambda: eng.gravity_vector(q))
+    add("tau", "inverse_dynamics(q, dq, ddq)", "N·m", "inverse_dynamics",
+        lambda: eng.inverse_dynamics(q, dq, ddq))
+    add("ddq", "forward_dynamics(q, dq, tau)", "rad/s²", "forward_dynamics",
+        lambda: eng.forward_dynamics(q, dq, ref["tau"]))
+    add("KE", "kinetic_energy(q, dq)", "J", "kinetic_energy", lambda: eng.kinetic_energy(q, dq),
+        offsets=True)
+    add("PE", "potential_energy(q)", "J", "potential_energy", lambda: eng.potential_energy(q),
+        offsets=True)
+    matrix_diagnosis(rows, found, ref, tol, names)
+    probe_parts(rows, eng, reference, q, dq, ddq, zero, tol, names, found)
+    for quantity, method, ref_method in (("g", "gravity_vector", reference.gravity_vector),
+                                         ("M", "mass_matrix", reference.mass_matrix)):
+        angle_hints(rows, quantity, getattr(eng, method, None), ref_method, q, tol, names)
+    _structure_rows(rows, eng, found, reference.mass_matrix, q, dq, ddq, tol, states,
+                    size_M=float(np.max(np.abs(ref["M"]))))
+    return CrosscheckReport(engine=name_of(engine), reference=name_of(reference), n_dof=n,
+                            samples=int(samples), seed=seed if given_rng is None else None,
+                            rows=rows, skipped=eng.skipped, joint_names=tuple(names))
+
+
+def _structure_rows(rows, eng, found, ref_mass, q, dq, ddq, tol, states, size_M):
+    """The engine's own identities: M SPD, FD(ID(ddq)) = ddq, Ṁ − 2C skew-symmetric."""
+    if "M" in found:
+        M = found["M"]
+        asym = np.abs(M - np.swapaxes(M, 1, 2)).reshape(len(M), -1).max(axis=1)
+        scale = float(np.max(np.abs(M))) or 1.0
+        eig = np.linalg.eigvalsh(0.5 * (M + np.swapaxes(M, 1, 2)))[:, 0]
+        worst = int(np.argmax(asym))
+        row = Row(quantity="M SPD", kind="structure", max_abs=float(asym[worst]),
+                  max_rel=float(asym[worst]) / scale, tolerance=tol["M SPD"],
+                  passed=bool(asym[worst] / scale <= tol["M SPD"] and np.all(eig > 0)),
+                  unit="kg·m²", worst=worst, detail="M = Mᵀ and positive definite")
+        if not np.all(eig > 0):
+            bad = int(np.argmin(eig))
+            row.worst = bad
+            row.diagnosis.append(f"M is not positive definite at state {bad} (smallest "
+                                 f"eigenvalue {eig[bad]:.3g}) in {int(np.sum(eig <= 0))} states")
+        if asym[worst] / scale > tol["M SPD"]:
+            row.diagnosis.append(f"M is not symmetric (max |M − Mᵀ| = {asym[worst]:.3g})")
+        row.worst_state = {k: v[row.worst].tolist() for k, v in states.items()}
+        rows.append(row)
+    if eng.has("inverse_dynamics", "forward_dynamics"):
+        value, error = safe_call(lambda: eng.forward_dynamics(q, dq, eng.inverse_dynamics(q, dq,
+                                                                                       ddq)))
+        if error:
+            rows.append(_error_row("FD(ID)", "forward_dynamics(inverse_dynamics(ddq)) = ddq",
+                                   error, tol["FD(ID)"], "structure"))
+        else:
+            row = _compare("FD(ID)", "forward_dynamics(inverse_dynamics(ddq)) = ddq", "rad/s²",
+                           value, ddq, tol["FD(ID)"], states, kind="structure")
+            if not row.passed:
+                row.diagnosis = ["the engine's forward and inverse dynamics are not inverse of "
+                                 "each other (different M, C or g inside?)"]
+            rows.append(row)
+    if eng.has("coriolis_matrix"):
+        mass = eng.mass_matrix if eng.has("mass_matrix") else ref_mass
+        value, error = safe_call(_skew_error, mass, eng.coriolis_matrix, q, dq, size_M)
+        detail = "Ṁ − 2C skew-symmetric (Ṁ by central differences)"
+        if error:
+            rows.append(_error_row("Mdot-2C skew", detail, error, tol["Mdot-2C skew"],
+                                   "property"))
+        elif value is not None:
+            err, scale = value
+            worst = int(np.argmax(err))
+            rel = float(err[worst]) / scale
+            row = Row(quantity="Mdot-2C skew", kind="property", max_abs=float(err[worst]),
+                      max_rel=rel, tolerance=tol["Mdot-2C skew"],
+                      passed=bool(rel <= tol["Mdot-2C skew"]), unit="kg·m²/s", worst=worst,
+                      worst_state={k: v[worst].tolist() for k, v in states.items()},
+                      detail=detail)
+            if not row.passed:
+                row.diagnosis = ["this C is not the Christoffel choice: Ṁ − 2C is not skew. "
+                                 "C·dq can still be right (see the C·dq row); passivity-based "
+                                 "controllers and proofs need the skew property"]
+            rows.append(row)
+
+
+def _skew_error(mass, coriolis, q, dq, size_M):
+    h = _FD_STEP
+    Mdot = (mass(q + h * dq) - mass(q - h * dq)) / (2 * h)
+    S = Mdot - 2 * coriolis(q, dq)
+    err = np.abs(S + np.swapaxes(S, 1, 2)).reshape(len(S), -1).max(axis=1)
+    # Ṁ vanishes when M is constant (e.g. a 2-link arm whose last COM sits on its joint): the
+    # natural size of Ṁ is then |M|·|dq|, which also sizes the finite-difference noise
+    natural = size_M * float(np.max(np.abs(dq)))
+    return err, max(float(np.max(np.abs(Mdot))), natural, 1e-300)

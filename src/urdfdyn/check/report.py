@@ -1,0 +1,178 @@
+"""The cross-check report: one :class:`Row` per quantity, rendered as text, Markdown or JSON."""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, field
+
+__all__ = ["Row", "CrosscheckReport"]
+
+
+@dataclass
+class Row:
+    """One compared quantity.
+
+    Attributes:
+        quantity: short name ("M", "C·dq", "g", "tau", "ddq", "KE", "PE", or a structure check).
+        kind: ``"reference"`` (engine vs reference), ``"structure"`` (the engine's own identities)
+            or ``"property"`` (reported, not required: e.g. skew-symmetry of Ṁ − 2C, since C is not
+            unique).
+        max_abs: largest absolute error over all sampled states and entries [unit].
+        max_rel: ``max_abs`` divided by the largest magnitude of the reference quantity over the
+            sampled states (for C·dq and g at least the largest |tau|, for KE and PE at least the
+            largest energy, since those parts can vanish identically).
+        tolerance: the relative tolerance the row is held to.
+        passed: ``max_rel <= tolerance`` (and, for "M SPD", every M positive definite).
+        unit: unit of ``max_abs``.
+        worst: index of the sampled state with the largest error, or ``None``.
+        worst_state: that state (``q``, ``dq``, ``ddq`` lists), to reproduce it.
+        detail: what was compared, in words.
+        diagnosis: findings when the row fails (which part, which joint, which pattern).
+    """
+
+    quantity: str
+    kind: str
+    max_abs: float
+    max_rel: float
+    tolerance: float
+    passed: bool
+    unit: str = ""
+    worst: int | None = None
+    worst_state: dict | None = None
+    detail: str = ""
+    diagnosis: list[str] = field(default_factory=list)
+
+    @property
+    def required(self) -> bool:
+        """Whether the row counts towards :attr:`CrosscheckReport.passed`."""
+        return self.kind != "property"
+
+    @property
+    def status(self) -> str:
+        """``PASS``, ``FAIL``, or ``yes``/``no`` for a property row."""
+        if self.kind == "property":
+            return "yes" if self.passed else "no"
+        return "PASS" if self.passed else "FAIL"
+
+
+def _bullet(line: str) -> str:
+    """Top-level findings get a dash; indented ones (sub-findings) keep their indent."""
+    return f"      {line.strip()}" if line.startswith(" ") else f"  - {line}"
+
+
+def _num(x: float) -> str:
+    return "nan" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.2e}"
+
+
+@dataclass
+class CrosscheckReport:
+    """Result of :func:`urdfdyn.check.crosscheck`.
+
+    Attributes:
+        engine: the checked engine's name.
+        reference: the reference engine's name.
+        n_dof: number of joints compared.
+        samples: number of random states.
+        seed: seed of the ``np.random.Generator`` that drew them.
+        rows: the compared quantities.
+        skipped: protocol methods the engine does not provide, with the reason.
+        joint_names: joint names in reference order (diagnoses use them).
+    """
+
+    engine: str
+    reference: str
+    n_dof: int
+    samples: int
+    seed: int | None
+    rows: list[Row]
+    skipped: dict[str, str] = field(default_factory=dict)
+    joint_names: tuple[str, ...] = ()
+
+    @property
+    def passed(self) -> bool:
+        """True when every required row passed and at least one quantity was compared."""
+        required = [row for row in self.rows if row.required]
+        return bool(required) and all(row.passed for row in required)
+
+    def failures(self) -> list[Row]:
+        """The required rows that failed."""
+        return [row for row in self.rows if row.required and not row.passed]
+
+    def row(self, quantity: str) -> Row:
+        """The row named ``quantity`` (KeyError if absent)."""
+        for row in self.rows:
+            if row.quantity == quantity:
+                return row
+        raise KeyError(f"no row {quantity!r}; rows: {', '.join(r.quantity for r in self.rows)}")
+
+    def _header(self) -> str:
+        verdict = "PASS" if self.passed else "FAIL"
+        return (f"{verdict}: {self.engine} vs {self.reference}, {self.n_dof} DOF, "
+                f"{self.samples} random states (seed {self.seed})")
+
+    def to_text(self) -> str:
+        """A plain-text table with diagnoses and skipped methods."""
+        cols = ("quantity", "status", "max abs err", "max rel err", "tolerance", "worst")
+        body = [(r.quantity, r.status, _num(r.max_abs) + (f" {r.unit}" if r.unit else ""),
+                 _num(r.max_rel), _num(r.tolerance), "-" if r.worst is None else str(r.worst))
+                for r in self.rows]
+        widths = [max(len(c), *(len(b[i]) for b in body)) if body else len(c)
+                  for i, c in enumerate(cols)]
+        line = lambda cells: "  ".join(c.ljust(w) for c, w in zip(cells, widths)).rstrip()
+        out = [self._header(), "", line(cols), line(["-" * w for w in widths])]
+        out += [line(b) for b in body]
+        for r in self.rows:
+            if r.diagnosis:
+                out += ["", f"{r.quantity} ({r.detail}):"] + [_bullet(d) for d in r.diagnosis]
+        if self.skipped:
+            out += ["", "skipped: " + "; ".join(f"{k} ({v})" for k, v in self.skipped.items())]
+        notes = [r for r in self.rows if r.kind == "property"]
+        if notes:
+            out += ["", "rows marked yes/no are properties, reported but not required "
+                        "(C is not unique; only C·dq is)."]
+        return "\n".join(out)
+
+    def to_markdown(self) -> str:
+        """A Markdown table with diagnoses and skipped methods."""
+        out = [f"**{self._header()}**", "",
+               "| quantity | status | max abs err | max rel err | tolerance | worst state |",
+               "|---|---|---|---|---|---|"]
+        for r in self.rows:
+            unit = f" {r.unit}" if r.unit else ""
+            out.append(f"| {r.quantity} | {r.status} | {_num(r.max_abs)}{unit} | "
+                       f"{_num(r.max_rel)} | {_num(r.tolerance)} | "
+                       f"{'-' if r.worst is None else r.worst} |")
+        for r in self.rows:
+            if r.diagnosis:
+                out += ["", f"*{r.quantity}* ({r.detail}):"] + [f"- {d}" for d in r.diagnosis]
+        if self.skipped:
+            out += ["", "Skipped: " + "; ".join(f"`{k}` ({v})" for k, v in self.skipped.items())]
+        return "\n".join(out)
+
+    def to_dict(self) -> dict:
+        """Plain data (JSON-compatible; non-finite numbers become ``None``)."""
+        def clean(x):
+            if isinstance(x, float) and not math.isfinite(x):
+                return None
+            if isinstance(x, dict):
+                return {k: clean(v) for k, v in x.items()}
+            if isinstance(x, (list, tuple)):
+                return [clean(v) for v in x]
+            return x
+        rows = []
+        for r in self.rows:
+            d = asdict(r)
+            d["status"], d["required"] = r.status, r.required
+            rows.append(d)
+        return clean({"engine": self.engine, "reference": self.reference, "n_dof": self.n_dof,
+                      "samples": self.samples, "seed": self.seed, "passed": self.passed,
+                      "joint_names": list(self.joint_names), "rows": rows,
+                      "skipped": dict(self.skipped)})
+
+    def to_json(self, indent: int = 2) -> str:
+        """:meth:`to_dict` as JSON text."""
+        return json.dumps(self.to_dict(), indent=indent, ensure_ascii=False)
+
+    def __str__(self) -> str:
+        return self.to_text()

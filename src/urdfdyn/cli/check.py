@@ -1,0 +1,64 @@
+"""``urdfdyn check``: cross-check an engine against Pinocchio on random states."""
+
+from __future__ import annotations
+
+
+
+
+def register(sub) -> None:
+    p = sub.add_parser("check", help="cross-check an engine against Pinocchio",
+                       description="Compare an engine with Pinocchio (CRBA/RNEA/ABA) on random "
+                                   "states, term by term. Exit 0 when every row passes, 1 on a "
+                                   "mismatch, 2 on bad input.")
+    p.add_argument("urdf", metavar="SOURCE",
+                   help="URDF file or example-robot-data robot name (see `urdfdyn robots`)")
+    p.add_argument("--engine", default="auto",
+                   help="auto (the default: lagrangian for a planar chain, tree otherwise), "
+                        "lagrangian, newton-euler (planar chains), tree (urdfdyn's own "
+                        "fixed-base tree engine), or MODULE:ATTR (an engine object, or a class "
+                        "or factory called with the PlanarArm recovered from a planar URDF, else "
+                        "a urdfdyn.RobotDescription); MODULE may be a path to a .py file.")
+    p.add_argument("--package-dir", action="append", default=[], metavar="DIR",
+                   help="folder containing the packages of package:// meshes (repeatable)")
+    p.add_argument("--floating-base", action="store_true",
+                   help="give a URDF file a free-flyer root joint (names know their base)")
+    p.add_argument("--samples", type=int, default=1000, help="random states (default 1000)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--joint-names", help="the engine's joint order, comma separated, when it "
+                                         "differs from the URDF's")
+    p.add_argument("--json", metavar="PATH", help="also write the report as JSON")
+    p.add_argument("--markdown", metavar="PATH", help="also write the report as Markdown")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    from .._util.files import atomic_write_text
+    from ..check.crosscheck import crosscheck
+    from ..engines import PinocchioDynamics
+    from ..errors import InvalidInput
+    from ..model.robot import load
+    from ..engines.user import build_engine
+
+    from .._util.files import check_writable
+
+    if args.samples < 1:
+        raise InvalidInput(f"--samples must be >= 1, got {args.samples}")
+    for path in (args.json, args.markdown):
+        check_writable(path)
+    robot = load(args.urdf, package_dirs=args.package_dir, geometry=False,
+                 floating_base=True if args.floating_base else None)
+    from ._options import warn_lint_errors
+    warn_lint_errors(robot, "check")
+    reference = PinocchioDynamics(robot)
+    engine = build_engine(args.engine, robot)
+    names = None
+    if args.joint_names:
+        names = [x.strip() for x in args.joint_names.split(",") if x.strip()]
+    report = crosscheck(engine, reference, samples=args.samples, seed=args.seed,
+                        joint_names=names)
+    print(report.to_text())
+    if args.json:
+        atomic_write_text(args.json, report.to_json() + "\n")
+    if args.markdown:
+        atomic_write_text(args.markdown, report.to_markdown() + "\n")
+    return 0 if report.passed else 1

@@ -1,0 +1,81 @@
+"""The ``urdfdyn`` command line: :func:`build_parser` and :func:`main`.
+
+Each sub-command lives in :mod:`urdfdyn.cli` as a module with ``register(subparsers)``;
+heavy libraries (numpy, Pinocchio) are imported only when a command runs, so ``--help`` is fast.
+
+Exit codes: 0 success (all rows pass), 1 a mismatch or failed check, 2 bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from typing import Sequence
+
+__all__ = ["build_parser", "main", "entry_point", "COMMANDS"]
+
+COMMANDS = ("emit", "check", "inspect", "robots", "simulate", "demo", "play", "bench")
+"""Sub-command modules under :mod:`urdfdyn.cli`, in help order."""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with every sub-command."""
+    from .. import __version__
+
+    parser = argparse.ArgumentParser(
+        prog="urdfdyn",
+        description="Rigid-body robot dynamics from URDF, cross-validated against Pinocchio.",
+        epilog="Exit codes: 0 success, 1 a mismatch or failed check, 2 bad input, 3 an internal "
+               "error (a bug: please report it with the --debug traceback).")
+    parser.add_argument("--version", action="version", version=f"urdfdyn {__version__}")
+    parser.add_argument("--debug", action="store_true",
+                        help="show a traceback for unexpected errors")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in COMMANDS:
+        importlib.import_module(f".{name}", __package__).register(sub)
+    return parser
+
+
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line with ``argv`` (default ``sys.argv[1:]``); return the exit code."""
+    from ..errors import UrdfDynError
+
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse exits 2 on bad usage, 0 on --help
+        return int(exc.code or 0)
+    if args.command is None:
+        parser.print_help()
+        return 2
+    try:
+        return int(args.run(args))
+    except UrdfDynError as exc:
+        print(f"urdfdyn {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"urdfdyn {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:  # e.g. `urdfdyn check ... | head`: the reader left; not an error
+        import os
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())  # so the interpreter's final flush stays quiet
+        return 0
+    except OSError as exc:  # the environment (disk full, permissions), not a bug
+        where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
+        print(f"urdfdyn {args.command}: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        return 2
+    except Exception as exc:  # a bug: one line unless --debug
+        if args.debug:
+            raise
+        print(f"urdfdyn {args.command}: internal error: {type(exc).__name__}: {exc} "
+              "(rerun with --debug for the traceback)", file=sys.stderr)
+        return 3
+
+
+def entry_point() -> None:
+    """Console-script entry: ``sys.exit(main())``."""
+    sys.exit(main())

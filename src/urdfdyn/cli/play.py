@@ -1,0 +1,106 @@
+"""``urdfdyn play``: saved trajectories (.npz) -> one HTML file and/or a live meshcat viewer."""
+
+from __future__ import annotations
+
+import os
+import sys
+
+
+def register(sub) -> None:
+    p = sub.add_parser("play", help="play saved trajectories in the browser (meshcat)",
+                       description="Play one or more trajectories saved by `urdfdyn simulate -o "
+                                   "run.npz`: --html writes one self-contained HTML file (opens "
+                                   "offline, plays in real time, loops); --live starts a meshcat "
+                                   "server on 127.0.0.1 and prints its URL (Ctrl-C stops it). "
+                                   "Several files are overlaid, one colour each.")
+    p.add_argument("trajectories", nargs="+", metavar="RUN.npz", help="saved trajectories")
+    p.add_argument("--urdf", help="robot URDF (default: the one recorded in the first "
+                                  "trajectory's metadata)")
+    p.add_argument("--package-dir", action="append", default=[], metavar="DIR",
+                   help="folder searched for package:// meshes (repeatable)")
+    p.add_argument("--html", metavar="PATH", help="write a self-contained HTML playback")
+    p.add_argument("--live", action="store_true", help="serve a live viewer on 127.0.0.1")
+    p.add_argument("--open", action="store_true", help="with --live, open the default browser")
+    p.add_argument("--fps", type=float, default=30.0, help="frames per second (default 30)")
+    p.add_argument("--title", help="legend title")
+    p.add_argument("--ee-frame", help="frame whose path is traced (default: tip, or the end "
+                                      "of the kinematic chain)")
+    p.set_defaults(run=run)
+
+
+def load_trajectory(path: str):
+    """Read a ``.npz`` written by ``Trajectory.save`` (InvalidTrajectory names a bad file)."""
+    from ..sim.trajectory import Trajectory
+    return Trajectory.load(path)
+
+
+def _names(paths) -> list:
+    names = []
+    for path in paths:
+        stem = os.path.splitext(os.path.basename(path))[0] or "run"
+        name, i = stem, 2
+        while name in names:
+            name, i = f"{stem}_{i}", i + 1
+        names.append(name)
+    return names
+
+
+def _robot_for(args, trajectories):
+    from ..errors import InvalidInput
+    from ..model.robot import load
+
+    from ..model.robot_data import is_robot_name
+
+    urdf = args.urdf
+    first = args.trajectories[0]
+    package_dirs = list(args.package_dir or [])
+    if urdf is None:
+        meta = getattr(trajectories[0], "metadata", None) or {}
+        recorded = meta.get("urdf")
+        if not recorded:
+            raise InvalidInput(f"{first} does not record its URDF; pass --urdf PATH")
+        candidates = [recorded, os.path.join(os.path.dirname(os.path.abspath(first)), recorded)]
+        urdf = next((c for c in candidates if os.path.isfile(c)), None)
+        source = meta.get("source")
+        if urdf is None and isinstance(source, str) and is_robot_name(source):
+            urdf = source          # simulated by example-robot-data name: load it by name
+        if urdf is None:
+            raise InvalidInput(f"{first} was simulated with {recorded}, which is not found "
+                               "from here; pass --urdf PATH")
+        package_dirs += [d for d in meta.get("package_dirs") or [] if os.path.isdir(d)]
+    robot = load(urdf, package_dirs=package_dirs or None)
+    for path, traj in zip(args.trajectories, trajectories):
+        sha = (getattr(traj, "metadata", None) or {}).get("urdf_sha256")
+        if sha and sha != robot.sha256:
+            raise InvalidInput(f"{path} was simulated with a different URDF than {urdf} "
+                               "(sha256 differs); overlays need one robot")
+    return robot
+
+
+def run(args) -> int:
+    from ..errors import InvalidInput
+    from ..viz import export_html, play
+
+    if not args.html and not args.live:
+        raise InvalidInput("give --html PATH, --live, or both")
+    if not (args.fps > 0):
+        raise InvalidInput(f"--fps must be > 0, got {args.fps}")
+    trajectories = [load_trajectory(p) for p in args.trajectories]
+    robot = _robot_for(args, trajectories)
+    runs = dict(zip(_names(args.trajectories), trajectories))
+    if args.html:
+        export_html(robot, runs, args.html, fps=args.fps, title=args.title,
+                    ee_frame=args.ee_frame)
+        print(f"wrote {args.html}: {len(runs)} run(s) of {robot.name}, open it in a browser")
+    if args.live:
+        viewer = play(robot, runs, fps=args.fps, open_browser=args.open,
+                      ee_frame=args.ee_frame)
+        with viewer:
+            print(f"meshcat viewer: {viewer.url}  (Ctrl-C to stop)", flush=True)
+            try:
+                viewer.wait()
+            except KeyboardInterrupt:
+                print("stopped", file=sys.stderr)
+        if viewer.error is not None:
+            raise InvalidInput(f"the live viewer stopped: {viewer.error}")
+    return 0

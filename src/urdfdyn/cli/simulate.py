@@ -1,0 +1,224 @@
+"""``urdfdyn simulate``: run a URDF forward in time with a controller; save, plot, audit."""
+
+from __future__ import annotations
+
+import re
+import sys
+import time
+
+CONTROLLERS = ("zero", "gravity", "pd", "computed-torque")
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "simulate", help="simulate a URDF with a controller",
+        description="Simulate a robot from (q0, dq0) and print energy and torque audits. "
+                    "Vectors are comma lists (one number per joint). Exit 0 ok, 1 the run "
+                    "diverged, 2 bad input.")
+    p.add_argument("urdf", metavar="URDF", help="URDF file or example-robot-data name "
+                                               "(urdfdyn robots lists them)")
+    p.add_argument("--package-dir", action="append", metavar="DIR",
+                   help="folder holding the packages of package:// meshes (repeatable)")
+    p.add_argument("--q0", help="initial joint angles [rad] (default: zeros, moved inside the "
+                                "joint limits where zero is outside them)")
+    p.add_argument("--dq0", help="initial joint velocities [rad/s] (default: zeros)")
+    p.add_argument("--duration", default="5", help="simulated time [s] (default 5)")
+    p.add_argument("--dt", default="1e-3", help="time step [s] (default 1e-3)")
+    p.add_argument("--integrator", default="semi-implicit-euler",
+                   help="explicit-euler, semi-implicit-euler (default), rk4, implicit-midpoint")
+    p.add_argument("--engine", default="pinocchio",
+                   help="pinocchio (default), lagrangian, newton-euler, or MODULE:ATTR")
+    p.add_argument("--controller", default="zero", help=f"{', '.join(CONTROLLERS)} (default zero)")
+    p.add_argument("--target", help="target angles [rad] for pd / computed-torque")
+    p.add_argument("--ramp", help="computed-torque: seconds of the min-jerk path from q0 to "
+                                  "target (default: half the duration)")
+    p.add_argument("--kp", help="proportional gain, one number or a comma list "
+                                "(default 50 for pd, 100 for computed-torque)")
+    p.add_argument("--kd", help="derivative gain (default 10 for pd, 20 for computed-torque)")
+    p.add_argument("--torque-limits", default="urdf",
+                   help="urdf (default: the URDF's effort limits), none, or a comma list [N·m]")
+    p.add_argument("--damping", action="store_true",
+                   help="apply the URDF's <dynamics> damping and friction")
+    p.add_argument("--record-every", default="1", help="record every k-th step (default 1)")
+    p.add_argument("-o", "--output", metavar="NPZ", help="write the trajectory (.npz)")
+    p.add_argument("--plot", metavar="PNG", help="plot angles, velocities and torques (PNG); "
+                                                 "the energy plot goes next to it")
+    p.add_argument("--csv", metavar="CSV", help="write the trajectory as CSV")
+    p.add_argument("--html", metavar="HTML", help="write a self-contained playback page "
+                                                  "(meshcat, opens offline)")
+    p.add_argument("--fps", default="30", help="playback frame rate for --html (default 30)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(run=run)
+    # Let values such as "--q0 -1.2,0.3" or "--dt -1e-3" through as values (argparse only takes
+    # plain negative numbers like "-1.2" for values); no option of this command looks like that.
+    if hasattr(p, "_negative_number_matcher"):
+        p._negative_number_matcher = re.compile(r"^-(\d|\.\d)[\d.eE+\-,\s]*$")
+
+
+def _number(text, what, kind=float):
+    from ..errors import InvalidInput
+    try:
+        return kind(text)
+    except (TypeError, ValueError):
+        raise InvalidInput(f"{what} must be a number, got {text!r}") from None
+
+
+def _vector(text, n, what, *, allow_scalar=False):
+    import numpy as np
+    from ..errors import InvalidInput
+    if text is None:
+        return None
+    try:
+        values = [float(x) for x in str(text).split(",") if x.strip()]
+    except ValueError:
+        raise InvalidInput(f"{what} must be a comma list of numbers, got {text!r}") from None
+    if allow_scalar and len(values) == 1:
+        return np.full(n, values[0])
+    if len(values) != n:
+        raise InvalidInput(f"{what} needs {n} numbers (one per joint), got {len(values)}")
+    return np.array(values)
+
+
+class _Progress:
+    """A tqdm bar on stderr that appears once a run has taken about a second."""
+
+    def __init__(self, enabled: bool):
+        self.enabled, self.bar, self.start = enabled, None, time.perf_counter()
+
+    def __call__(self, done, total):
+        if not self.enabled:
+            return
+        if self.bar is None:
+            if time.perf_counter() - self.start < 1.0:
+                return
+            from tqdm import tqdm
+            self.bar = tqdm(total=total, file=sys.stderr, unit="step", leave=False)
+        self.bar.update(done - self.bar.n)
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _controller(args, engine, q0, n, duration):
+    from ..sim.controllers import computed_torque, gravity_compensation, min_jerk, pd_gravity
+    from ..errors import InvalidInput
+
+    kind = args.controller.strip().lower().replace("_", "-")
+    if kind not in CONTROLLERS:
+        raise InvalidInput(f"unknown controller {args.controller!r}; choose one of: "
+                           f"{', '.join(CONTROLLERS)}")
+    if kind == "zero":
+        return None, None
+    if kind == "gravity":
+        return gravity_compensation(engine), None
+    target = _vector(args.target, n, "--target")
+    if target is None:
+        raise InvalidInput(f"--controller {kind} needs --target (one angle per joint)")
+    pd = kind == "pd"
+    kp = _vector(args.kp, n, "--kp", allow_scalar=True) if args.kp else (50.0 if pd else 100.0)
+    kd = _vector(args.kd, n, "--kd", allow_scalar=True) if args.kd else (10.0 if pd else 20.0)
+    if pd:
+        return pd_gravity(engine, target, kp, kd), target
+    ramp = duration / 2 if args.ramp is None else _number(args.ramp, "--ramp")
+    path = min_jerk(q0, target, ramp)
+    return computed_torque(engine, path, path.velocity, path.acceleration, kp, kd), target
+
+
+def run(args) -> int:
+    import os
+
+    import numpy as np
+
+    from ..engines import PinocchioDynamics
+    from ..errors import SimulationDiverged
+    from ..sim.integrators import get_integrator
+    from ..viz.plots import plot_energy, plot_trajectory
+    from ..model.robot import load
+    from ..sim.simulator import simulate
+    from ..engines.user import build_engine
+
+    from .._util.files import check_writable
+
+    energy_png = None
+    if args.plot:
+        root, ext = os.path.splitext(args.plot)
+        energy_png = f"{root}_energy{ext or '.png'}"
+    for path in (args.output, args.plot, energy_png, args.csv, args.html):
+        check_writable(path)   # now, not after a long run
+    duration = _number(args.duration, "--duration")
+    fps = _number(args.fps, "--fps")
+    if not fps > 0:
+        from ..errors import InvalidInput
+        raise InvalidInput(f"--fps must be > 0, got {args.fps}")
+    dt = _number(args.dt, "--dt")
+    record_every = _number(args.record_every, "--record-every", int)
+    integrator = get_integrator(args.integrator)   # unknown name -> InvalidInput (exit 2)
+    # meshes are loaded only for the playback page
+    robot = load(args.urdf, package_dirs=args.package_dir, geometry=bool(args.html))
+    from ._options import warn_lint_errors
+    warn_lint_errors(robot, "simulate")
+    engine = (PinocchioDynamics(robot) if args.engine == "pinocchio"
+              else build_engine(args.engine, robot))
+    n = engine.n_dof
+    q0 = _vector(args.q0, n, "--q0")
+    if q0 is None:  # zeros, moved inside the joint limits where zero is outside them
+        limits = getattr(engine, "position_limits", None)
+        q0 = np.zeros(n) if limits is None else np.clip(np.zeros(n), *limits)
+        moved = [f"{name} = {x:g}" for name, x in zip(engine.joint_names, q0) if x != 0]
+        if moved:
+            print("--q0 not given: zeros, except inside the joint limits " + ", ".join(moved)
+                  + " rad")
+    dq0 = _vector(args.dq0, n, "--dq0")
+    controller, target = _controller(args, engine, q0, n, duration)
+    lim = args.torque_limits.strip().lower()
+    torque_limits = None if lim == "none" else ("urdf" if lim == "urdf"
+                                                 else _vector(lim, n, "--torque-limits",
+                                                              allow_scalar=True))
+    progress = _Progress(not args.quiet and sys.stderr.isatty())
+    meta = {"urdf": os.path.abspath(robot.urdf.path) if robot.urdf.path else args.urdf,
+            "source": args.urdf, "package_dirs": [os.path.abspath(d) for d in
+                                                  args.package_dir or []],
+            "urdf_sha256": robot.sha256, "robot": robot.name}
+    try:
+        traj = simulate(engine, q0, dq0, duration, dt, controller=controller,
+                        integrator=integrator, record_every=record_every,
+                        torque_limits=torque_limits, damping=bool(args.damping) or None,
+                        progress=progress, metadata=meta)
+    except SimulationDiverged as exc:
+        progress.close()
+        print(f"urdfdyn simulate: {exc} (smaller --dt, or check the model: urdfdyn inspect "
+              f"{args.urdf})", file=sys.stderr)
+        if args.output and exc.trajectory is not None:
+            exc.trajectory.save(args.output)
+            print(f"urdfdyn simulate: partial trajectory written to {args.output}",
+                  file=sys.stderr)
+        return 1
+    progress.close()
+    simulated = traj.metadata["steps"] * dt
+    if abs(simulated - duration) > 1e-9 * duration:
+        print(f"note: --duration {duration:g} s is not a whole number of --dt {dt:g} s steps; "
+              f"ran {traj.metadata['steps']} steps = {simulated:g} s")
+    energy, torques = traj.energy_audit(), traj.torque_audit()
+    print(f"simulated {robot.name} ({n} joints) for {traj.t[-1] - traj.t[0]:g} s: "
+          f"{traj.metadata['steps']} steps of {dt:g} s, {integrator.name}, {engine.name} engine, "
+          f"{traj.metadata['controller']}")
+    units = traj.metadata.get("joint_units") or ["rad"] * n
+    print("final q: " + ", ".join(f"{x:.6g} {u}" for x, u in zip(traj.q[-1], units)))
+    if target is not None:
+        print(f"final tracking error |q* - q|: {np.linalg.norm(target - traj.q[-1]):.3e} rad")
+    print(energy.to_text())
+    print(torques.to_text())
+    for path, write in ((args.output, traj.save), (args.csv, traj.to_csv)):
+        if path:
+            write(path)
+            print(f"wrote {path}")
+    if args.plot:
+        plot_trajectory(traj, args.plot)
+        plot_energy(traj, energy_png)
+        print(f"wrote {args.plot}, {energy_png}")
+    if args.html:
+        from ..viz import export_html
+        export_html(robot, traj, args.html, fps=fps)
+        print(f"wrote {args.html}")
+    return 0

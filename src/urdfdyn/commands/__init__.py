@@ -1,1 +1,0 @@
-"""Sub-commands of the ``urdfdyn`` CLI, one module each (``register(subparsers)``)."""

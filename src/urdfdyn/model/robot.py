@@ -1,0 +1,285 @@
+"""Loading a URDF into Pinocchio: :func:`load` and :class:`Robot`.
+
+A :class:`Robot` holds the Pinocchio model, its visual and collision geometry, the joint names and
+the conversion between joint angles (nv numbers, what urdfdyn's public API takes) and Pinocchio's
+configuration vector (nq numbers: a continuous joint is stored as (cos θ, sin θ)).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InvalidInput, InvalidUrdf
+from .urdf_text import UrdfText, read_urdf
+
+__all__ = ["Robot", "load", "from_text"]
+
+
+@dataclass(eq=False)
+class Robot:
+    """A robot loaded into Pinocchio.
+
+    Attributes:
+        name: robot name from the URDF.
+        model: ``pinocchio.Model``.
+        visual_model: ``pinocchio.GeometryModel`` of the ``<visual>`` elements (``None`` when
+            loaded with ``geometry=False``).
+        collision_model: ``pinocchio.GeometryModel`` of the ``<collision>`` elements (or ``None``).
+        urdf: the screened URDF (text, parsed tree, path).
+        source: what was loaded (a path, or a name for example-robot-data robots).
+        joint_names: names of the movable joints, in Pinocchio order (one per joint, not per dof).
+        dof_names: one name per velocity (nv): the joint name for a 1-DOF joint, ``name.vx`` ...
+            ``name.wz`` for a free flyer (Pinocchio's local linear then angular velocity),
+            ``name.0``, ``name.1``, ... for other multi-DOF joints.
+        nq, nv: sizes of Pinocchio's configuration and velocity vectors.
+        package_dirs: the extra package folders given to :func:`load`.
+        floating_base: whether the model has a free-flyer root joint (named ``root_joint``).
+    """
+
+    name: str
+    model: object
+    visual_model: object
+    collision_model: object
+    urdf: UrdfText
+    source: str
+    package_dirs: tuple[str, ...] = ()
+    floating_base: bool = False
+    joint_names: tuple[str, ...] = field(init=False)
+    dof_names: tuple[str, ...] = field(init=False)
+    nq: int = field(init=False)
+    nv: int = field(init=False)
+
+    def __post_init__(self):
+        import pinocchio as pin
+
+        model = self.model
+        self.joint_names = tuple(model.names[1:])
+        dofs = [""] * model.nv
+        for i, joint in enumerate(model.joints[1:], start=1):
+            name = model.names[i]
+            if joint.nv == 1:
+                labels = [name]
+            elif joint.shortname() == "JointModelFreeFlyer":
+                labels = [f"{name}.{c}" for c in ("vx", "vy", "vz", "wx", "wy", "wz")]
+            else:
+                labels = [f"{name}.{k}" for k in range(joint.nv)]
+            dofs[joint.idx_v:joint.idx_v + joint.nv] = labels
+        self.dof_names = tuple(dofs)
+        self.nq, self.nv = model.nq, model.nv
+        copy_q, copy_v, cs_q, cs_v, other = [], [], [], [], []
+        for joint in model.joints[1:]:
+            if joint.nq == joint.nv:
+                if joint.nq == 1:
+                    copy_q.append(joint.idx_q)
+                    copy_v.append(joint.idx_v)
+                else:
+                    other.append(joint)
+            elif joint.nq == 2 and joint.nv == 1:
+                cs_q.append(joint.idx_q)
+                cs_v.append(joint.idx_v)
+            else:
+                other.append(joint)
+        self._copy = (np.array(copy_q, int), np.array(copy_v, int))
+        self._cs = (np.array(cs_q, int), np.array(cs_v, int))
+        self._general = bool(other)  # free-flyer, spherical, planar... go through pin.integrate
+        self._neutral = pin.neutral(model)
+
+    @property
+    def velocity_units(self) -> tuple[str, ...]:
+        """Per velocity coordinate, the unit of the joint's position: ``"m"`` (prismatic axes, the
+        translations of free-flyer and planar joints) or ``"rad"``; shape (nv,)."""
+        units = []
+        for joint in self.model.joints[1:]:
+            kind = joint.shortname()
+            if kind == "JointModelFreeFlyer":
+                units += ["m"] * 3 + ["rad"] * 3
+            elif kind == "JointModelPlanar":
+                units += ["m", "m", "rad"]
+            elif kind.startswith("JointModelP"):   # PX, PY, PZ, PrismaticUnaligned
+                units += ["m"] * joint.nv
+            else:
+                units += ["rad"] * joint.nv
+        return tuple(units)
+
+    @property
+    def sha256(self) -> str:
+        """SHA-256 of the URDF text (for trajectory metadata)."""
+        return hashlib.sha256(self.urdf.text.encode("utf-8")).hexdigest()
+
+    @property
+    def is_fixed_base(self) -> bool:
+        """True when every joint has one configuration coordinate per velocity or is (cos, sin)."""
+        return not self._general
+
+    def q_from_angles(self, angles) -> np.ndarray:
+        """Joint angles (nv numbers) -> Pinocchio configuration (nq numbers).
+
+        Args:
+            angles: [rad or m], shape (..., nv).
+
+        Returns:
+            Pinocchio ``q``, shape (..., nq). Continuous joints become (cos θ, sin θ); other joint
+            kinds (e.g. a free flyer) are mapped by ``pinocchio.integrate`` from the neutral pose.
+        """
+        angles = np.asarray(angles, dtype=float)
+        if angles.shape[-1:] != (self.nv,):
+            raise InvalidInput(f"joint angles must have shape (..., {self.nv}) for {self.name}, "
+                               f"got {angles.shape}")
+        if self._general:
+            import pinocchio as pin
+            flat = angles.reshape(-1, self.nv)
+            out = np.array([pin.integrate(self.model, self._neutral, a) for a in flat])
+            return out.reshape(angles.shape[:-1] + (self.nq,))
+        q = np.empty(angles.shape[:-1] + (self.nq,))
+        iq, iv = self._copy
+        q[..., iq] = angles[..., iv]
+        iq, iv = self._cs
+        theta = angles[..., iv]
+        q[..., iq] = np.cos(theta)
+        q[..., iq + 1] = np.sin(theta)
+        return q
+
+    def angles_from_q(self, q) -> np.ndarray:
+        """Pinocchio configuration (nq) -> joint angles (nv); continuous angles in (−π, π]."""
+        q = np.asarray(q, dtype=float)
+        if q.shape[-1:] != (self.nq,):
+            raise InvalidInput(f"Pinocchio q must have shape (..., {self.nq}), got {q.shape}")
+        if self._general:
+            import pinocchio as pin
+            flat = q.reshape(-1, self.nq)
+            out = np.array([pin.difference(self.model, self._neutral, x) for x in flat])
+            return out.reshape(q.shape[:-1] + (self.nv,))
+        angles = np.empty(q.shape[:-1] + (self.nv,))
+        iq, iv = self._copy
+        angles[..., iv] = q[..., iq]
+        iq, iv = self._cs
+        angles[..., iv] = np.arctan2(q[..., iq + 1], q[..., iq])
+        return angles
+
+    def __repr__(self) -> str:
+        return f"Robot({self.name!r}, nq={self.nq}, nv={self.nv}, source={self.source!r})"
+
+
+def _build(urdf: UrdfText, source: str, package_dirs=(), *, floating: bool = False,
+           geometry: bool = True) -> Robot:
+    import pinocchio as pin
+
+    from .robot_data import check_meshes, package_dirs_for
+
+    _check_structure(urdf)
+    try:
+        if floating:
+            model = pin.buildModelFromXML(urdf.text, pin.JointModelFreeFlyer())
+        else:
+            model = pin.buildModelFromXML(urdf.text)
+    except Exception as exc:  # Pinocchio raises ValueError/RuntimeError with urdfdom's message
+        raise InvalidUrdf(f"Pinocchio cannot build a model: {exc}", path=urdf.path) from None
+    _check_finite(model, urdf)
+    dirs = package_dirs_for(urdf.path, package_dirs)
+    geometry_models = [None, None]
+    if geometry:
+        check_meshes(urdf, package_dirs)  # a missing mesh: InvalidUrdf naming file, link, line
+        for i, kind in enumerate((pin.GeometryType.VISUAL, pin.GeometryType.COLLISION)):
+            try:
+                geometry_models[i] = pin.buildGeomFromUrdfString(model, urdf.text, kind,
+                                                                 package_dirs=dirs)
+            except Exception as exc:
+                raise InvalidUrdf(f"cannot load {kind.name.lower()} geometry: {exc}",
+                                  path=urdf.path) from None
+    return Robot(name=model.name, model=model, visual_model=geometry_models[0],
+                 collision_model=geometry_models[1], urdf=urdf, source=source,
+                 package_dirs=tuple(os.path.abspath(os.fspath(d)) for d in package_dirs or ()),
+                 floating_base=floating)
+
+
+STRUCTURAL_CODES = ("bad-number", "non-finite", "missing-element", "missing-name",
+                    "duplicate-link", "duplicate-joint", "dangling-joint", "multiple-parents",
+                    "multiple-roots", "no-root", "unreachable-link", "bad-joint-type",
+                    "missing-limit")
+"""Lint errors that make :func:`load` fail: files that parsers reject or silently repair (urdfdom
+drops an ``<inertial>`` whose numbers it cannot read and makes the link massless, printing only
+to stderr). Physical problems (inconsistent inertias, massless links) load; `inspect` reports them."""
+
+
+def _check_structure(urdf: UrdfText) -> None:
+    from ..lint.inspect import lint_urdf
+
+    report = lint_urdf(urdf, parsers=False, meshes=False)
+    bad = [f for f in report.errors if f.code in STRUCTURAL_CODES]
+    if bad:
+        first = bad[0]
+        where = ", ".join(f"{kind} {name}" for kind, name in (("link", first.link),
+                                                               ("joint", first.joint)) if name)
+        more = f" (and {len(bad) - 1} more; run `urdfdyn inspect`)" if len(bad) > 1 else ""
+        raise InvalidUrdf(f"{first.code}: {where + ': ' if where else ''}{first.message}{more}",
+                          path=urdf.path, line=first.line)
+
+
+def _check_finite(model, urdf: UrdfText) -> None:
+    """Refuse NaN/inf in the model: urdfdom parses "nan" and "inf" as numbers without a word."""
+    for i in range(1, model.njoints):
+        inertia = model.inertias[i]
+        placement = model.jointPlacements[i]
+        values = np.concatenate([[inertia.mass], inertia.lever, inertia.inertia.ravel(),
+                                 placement.translation, placement.rotation.ravel()])
+        if not np.all(np.isfinite(values)):
+            name = model.names[i]
+            raise InvalidUrdf(f"joint {name!r} or a link it moves has a non-finite number (NaN "
+                              "or inf) in its origin or inertia",
+                              path=urdf.path, line=urdf.line_of("joint", name))
+    frames_ok = all(np.all(np.isfinite(f.placement.homogeneous)) for f in model.frames)
+    if not frames_ok:
+        bad = next(f.name for f in model.frames if not np.all(np.isfinite(f.placement.homogeneous)))
+        raise InvalidUrdf(f"frame {bad!r} has a non-finite origin (NaN or inf)", path=urdf.path)
+
+
+def from_text(text: str | bytes, *, package_dirs=None, floating_base: bool = False,
+              geometry: bool = True) -> Robot:
+    """Load a robot from URDF text (screened like a file; meshes found through ``package_dirs``,
+    relative mesh paths against the current folder).
+
+    Raises:
+        InvalidUrdf: unsafe or malformed text, a missing mesh, or a model Pinocchio rejects.
+    """
+    from .urdf_text import parse_urdf_text
+    return _build(parse_urdf_text(text), "<string>", package_dirs, floating=floating_base,
+                  geometry=geometry)
+
+
+def load(source, *, package_dirs=None, floating_base: bool | None = None,
+         geometry: bool = True) -> Robot:
+    """Load a robot: a URDF file path, an example-robot-data name, or a :class:`Robot`.
+
+    Every robot goes through the same safe path: the URDF is screened and parsed strictly
+    (:func:`urdfdyn.read_urdf`), every mesh is resolved, then Pinocchio builds the model. For a
+    name, the URDF file, its package folder and whether it has a floating base come from
+    example-robot-data's loader classes (``urdfdyn robots`` lists the names).
+
+    Args:
+        source: path of a URDF file, a robot name such as ``"ur5"``, or a Robot (returned as is).
+        package_dirs: extra folders containing the packages of ``package://`` meshes (the URDF's
+            parent folders are always searched).
+        floating_base: give the robot a free-flyer root joint; ``None`` means "as the robot data
+            says" for names and no for files.
+        geometry: also build the visual and collision geometry (loads every mesh file); with
+            ``False`` ``visual_model`` and ``collision_model`` are ``None`` (dynamics only, fast).
+
+    Raises:
+        InvalidUrdf: missing, unsafe or malformed file (with its line), an unknown robot name
+            (with the valid names), a missing mesh (naming it), or a model Pinocchio rejects.
+    """
+    if isinstance(source, Robot):
+        return source
+    from .robot_data import is_robot_name, robot_entry
+
+    if is_robot_name(source):
+        entry = robot_entry(source)
+        dirs = list(package_dirs or []) + list(entry.package_dirs)
+        floating = entry.floating if floating_base is None else bool(floating_base)
+        return _build(read_urdf(entry.urdf), source, dirs, floating=floating, geometry=geometry)
+    return _build(read_urdf(source), os.fspath(source), package_dirs,
+                  floating=bool(floating_base), geometry=geometry)

@@ -1,0 +1,117 @@
+"""Several controllers from one start: :func:`compare_controllers` (the article's comparison).
+
+For each controller, one :func:`~urdfdyn.sim.simulator.simulate` run, summarised in a table: max |τ|
+per joint against its limit, final and RMS tracking error, energy-balance drift and saturations.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InvalidInput
+from .simulator import simulate
+
+__all__ = ["compare_controllers", "Comparison", "ComparisonRow"]
+
+
+@dataclass(frozen=True)
+class ComparisonRow:
+    """One controller's summary.
+
+    Attributes:
+        name: the controller's key.
+        max_tau: max |commanded τ| per joint [N·m], (n,). limit: torque limits [N·m], (n,).
+        final_error: |q_d(T) − q(T)| (Euclidean over joints) [rad]; nan without a target.
+        rms_error: RMS over samples of |q_d(t) − q(t)| [rad]; nan without a target.
+        max_drift: max |energy-balance residual| [J]; drift_rel: relative to E_scale.
+        saturations: clipped (sample, joint) pairs.
+    """
+
+    name: str
+    max_tau: np.ndarray
+    limit: np.ndarray
+    final_error: float
+    rms_error: float
+    max_drift: float
+    drift_rel: float
+    saturations: int
+
+    @property
+    def within_limits(self) -> bool:
+        return bool(np.all(self.max_tau <= self.limit))
+
+
+@dataclass
+class Comparison:
+    """The result of :func:`compare_controllers`: ``rows`` and the ``trajectories`` by name."""
+
+    rows: list
+    trajectories: dict = field(default_factory=dict)
+    target_description: str = ""
+
+    def row(self, name: str) -> ComparisonRow:
+        for r in self.rows:
+            if r.name == name:
+                return r
+        raise KeyError(name)
+
+    def to_text(self) -> str:
+        header = ("controller", "max|tau| per joint [N·m]", "limits ok", "final err [rad]",
+                  "RMS err [rad]", "energy drift", "saturations")
+        rows = [header]
+        for r in self.rows:
+            rows.append((r.name, ", ".join(f"{x:.3g}" for x in r.max_tau),
+                         "yes" if r.within_limits else "NO",
+                         f"{r.final_error:.3g}", f"{r.rms_error:.3g}",
+                         f"{r.max_drift:.2e} J ({r.drift_rel:.1e})", str(r.saturations)))
+        widths = [max(len(x[c]) for x in rows) for c in range(len(header))]
+        lines = ["  ".join(c.ljust(w) for c, w in zip(x, widths)).rstrip() for x in rows]
+        lines.insert(1, "  ".join("-" * w for w in widths))
+        return "\n".join(lines)
+
+
+def compare_controllers(dynamics, q0, dq0, controllers: dict, duration: float = 3.0,
+                        dt: float = 1e-3, target=None, **simulate_kwargs) -> Comparison:
+    """Run each controller from ``(q0, dq0)`` and tabulate the results.
+
+    Args:
+        dynamics: the engine simulated.
+        q0, dq0: start state [rad], [rad/s], (n,).
+        controllers: ``{name: controller}``; a controller is ``(q, dq, t) -> tau`` or ``None``.
+        duration, dt: [s].
+        target: the reference for the tracking error: (n,) angles [rad] or a callable q_d(t);
+            ``None`` leaves the errors as nan.
+        **simulate_kwargs: passed to :func:`~urdfdyn.sim.simulator.simulate` (integrator,
+            torque_limits, damping, record_every...).
+    """
+    if not controllers:
+        raise InvalidInput("compare_controllers needs at least one controller")
+    n = dynamics.n_dof
+    if target is None:
+        ref = None
+    elif callable(target):
+        ref = target
+    else:
+        goal = np.asarray(target, float)
+        if goal.shape != (n,):
+            raise InvalidInput(f"target must have {n} entries, got shape {goal.shape}")
+        ref = lambda t: goal  # noqa: E731
+    rows, trajs = [], {}
+    for name, ctrl in controllers.items():
+        traj = simulate(dynamics, q0, dq0, duration, dt, controller=ctrl, **simulate_kwargs)
+        audit = traj.energy_audit()
+        if ref is None:
+            final = rms = float("nan")
+        else:
+            qd = np.array([np.asarray(ref(t), float) for t in traj.t])
+            err = np.linalg.norm(qd - traj.q, axis=1)
+            final, rms = float(err[-1]), float(np.sqrt(np.mean(err ** 2)))
+        rows.append(ComparisonRow(name=name, max_tau=np.abs(traj.tau_cmd).max(axis=0),
+                                  limit=traj.torque_limits, final_error=final, rms_error=rms,
+                                  max_drift=audit.max_drift, drift_rel=audit.max_drift_rel,
+                                  saturations=int(traj.saturated.sum())))
+        trajs[name] = traj
+    desc = "" if target is None else str(getattr(target, "description", target))
+    return Comparison(rows=rows, trajectories=trajs, target_description=desc)

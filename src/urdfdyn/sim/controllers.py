@@ -1,0 +1,173 @@
+"""Controllers: callables ``(q, dq, t) -> tau`` built on any engine of the Dynamics protocol.
+
+Shapes: ``q`` [rad], ``dq`` [rad/s] of shape (n,), ``t`` [s]; the returned ``tau`` [N·m] has shape
+(n,). Gains are scalars or (n,) arrays: ``kp`` [N·m/rad], ``kd`` [N·m·s/rad]. Each controller has
+a ``description`` (stored in trajectory metadata). Any plain callable works as a controller too.
+
+================================  ===========================================================
+``zero_torque(dyn)``               τ = 0
+``gravity_compensation(dyn)``      τ = g(q)
+``pd_gravity(dyn, target, kp, kd)``  τ = g(q) + kp (q* − q) − kd dq  (the article's PD + gravity)
+``computed_torque(dyn, q_d, ...)``   τ = M(q) (q̈_d + kp e + kd ė) + C(q, dq) dq + g(q),
+                                     e = q_d(t) − q, ė = dq_d(t) − dq
+================================  ===========================================================
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import InvalidInput
+
+__all__ = ["Controller", "zero_torque", "gravity_compensation", "pd_gravity", "computed_torque",
+           "min_jerk"]
+
+
+class Controller:
+    """A named controller: ``controller(q, dq, t) -> tau`` with a ``description``."""
+
+    def __init__(self, fn, description: str):
+        self._fn = fn
+        self.description = description
+
+    def __call__(self, q, dq, t):
+        return self._fn(q, dq, t)
+
+    def __repr__(self) -> str:
+        return f"Controller({self.description!r})"
+
+
+def _n(dynamics) -> int:
+    n = getattr(dynamics, "n_dof", None)
+    if n is None:
+        if isinstance(dynamics, (int, np.integer)):
+            return int(dynamics)
+        raise InvalidInput(f"expected a Dynamics engine (with n_dof), got {type(dynamics).__name__}")
+    return int(n)
+
+
+def _gain(value, n: int, what: str) -> np.ndarray:
+    try:
+        arr = np.broadcast_to(np.asarray(value, float), (n,)).copy()
+    except (TypeError, ValueError):
+        raise InvalidInput(f"{what} must be a number or {n} numbers (one per joint), "
+                           f"got {value!r}") from None
+    if not np.isfinite(arr).all() or (arr < 0).any():
+        raise InvalidInput(f"{what} must be finite and >= 0, got {arr}")
+    return arr
+
+
+def _target(value, n: int, what: str) -> np.ndarray:
+    arr = np.asarray(value, float)
+    if arr.shape != (n,):
+        raise InvalidInput(f"{what} must have {n} entries (one per joint), got shape {arr.shape}")
+    if not np.isfinite(arr).all():
+        raise InvalidInput(f"{what} must be finite, got {arr}")
+    return arr
+
+
+def _fmt(x: np.ndarray) -> str:
+    return f"{x[0]:g}" if np.all(x == x[0]) else "[" + ", ".join(f"{v:g}" for v in x) + "]"
+
+
+def zero_torque(dynamics) -> Controller:
+    """τ = 0 (free motion). ``dynamics`` may also be the number of joints."""
+    zero = np.zeros(_n(dynamics))
+    return Controller(lambda q, dq, t: zero.copy(), "zero torque")
+
+
+def gravity_compensation(dynamics) -> Controller:
+    """τ = g(q) from ``dynamics.gravity_vector``: the arm floats where it is (drifts with dq0)."""
+    return Controller(lambda q, dq, t: np.asarray(dynamics.gravity_vector(q), float),
+                      "gravity compensation, tau = g(q)")
+
+
+def pd_gravity(dynamics, target, kp=50.0, kd=10.0) -> Controller:
+    """PD + gravity: τ = g(q) + kp (target − q) − kd dq.
+
+    Args:
+        dynamics: engine used for g(q).
+        target: joint angles to hold [rad], shape (n,).
+        kp: [N·m/rad], kd: [N·m·s/rad], scalars or (n,).
+    """
+    n = _n(dynamics)
+    target = _target(target, n, "target")
+    kp, kd = _gain(kp, n, "kp"), _gain(kd, n, "kd")
+
+    def control(q, dq, t):
+        return np.asarray(dynamics.gravity_vector(q), float) + kp * (target - q) - kd * dq
+
+    return Controller(control, f"PD + gravity, target {_fmt(target)} rad, kp {_fmt(kp)}, "
+                               f"kd {_fmt(kd)}")
+
+
+def _signal(value, n: int, what: str):
+    if value is None:
+        zero = np.zeros(n)
+        return lambda t: zero
+    if callable(value):
+        return lambda t: np.asarray(value(t), float)
+    const = _target(value, n, what)
+    return lambda t: const
+
+
+def computed_torque(dynamics, q_d, dq_d=None, ddq_d=None, kp=100.0, kd=20.0) -> Controller:
+    """Computed torque (inverse dynamics) tracking a reference trajectory.
+
+    :math:`\\tau = M(q)(\\ddot q_d + k_p e + k_d \\dot e) + C(q,\\dot q)\\dot q + g(q)`, with
+    ``e = q_d(t) − q``, evaluated as ``dynamics.inverse_dynamics(q, dq, ddq_ref)``.
+
+    Args:
+        dynamics: engine used for the inverse dynamics.
+        q_d, dq_d, ddq_d: reference angles [rad], velocities [rad/s], accelerations [rad/s²]:
+            callables of t returning (n,), or constant (n,) arrays; ``None`` means zero (for q_d,
+            ``None`` is not allowed). See :func:`min_jerk` for a smooth reference.
+        kp: [1/s²], kd: [1/s], scalars or (n,) (gains of the linearised error dynamics).
+    """
+    n = _n(dynamics)
+    if q_d is None:
+        raise InvalidInput("computed_torque needs a reference q_d (a callable of t or angles)")
+    qd, dqd, ddqd = _signal(q_d, n, "q_d"), _signal(dq_d, n, "dq_d"), _signal(ddq_d, n, "ddq_d")
+    kp, kd = _gain(kp, n, "kp"), _gain(kd, n, "kd")
+
+    def control(q, dq, t):
+        ref = ddqd(t) + kp * (qd(t) - q) + kd * (dqd(t) - dq)
+        return np.asarray(dynamics.inverse_dynamics(q, dq, ref), float)
+
+    name = getattr(q_d, "description", "given reference" if callable(q_d) else
+                   f"target {_fmt(_target(q_d, n, 'q_d'))} rad")
+    return Controller(control, f"computed torque, {name}, kp {_fmt(kp)}, kd {_fmt(kd)}")
+
+
+class min_jerk:  # noqa: N801 - used like a function
+    """Minimum-jerk reference from ``start`` to ``goal`` [rad] over ``duration`` [s], then hold.
+
+    ``s(τ) = 10τ³ − 15τ⁴ + 6τ⁵``, τ = t / duration. Calling it gives q_d(t); ``.velocity(t)`` and
+    ``.acceleration(t)`` give dq_d, ddq_d; each returns shape (n,).
+    """
+
+    def __init__(self, start, goal, duration: float):
+        self.start = np.asarray(start, float)
+        self.goal = np.asarray(goal, float)
+        if self.start.shape != self.goal.shape or self.start.ndim != 1:
+            raise InvalidInput(f"start and goal must be (n,) arrays of one shape, got "
+                               f"{self.start.shape} and {self.goal.shape}")
+        if not float(duration) > 0:
+            raise InvalidInput(f"min_jerk duration must be > 0, got {duration}")
+        self.duration = float(duration)
+        self.description = f"min-jerk to {_fmt(self.goal)} rad in {self.duration:g} s"
+
+    def _tau(self, t):
+        return min(max(float(t) / self.duration, 0.0), 1.0)
+
+    def __call__(self, t):
+        x = self._tau(t)
+        return self.start + (self.goal - self.start) * (10 * x**3 - 15 * x**4 + 6 * x**5)
+
+    def velocity(self, t):
+        x = self._tau(t)
+        return (self.goal - self.start) * (30 * x**2 - 60 * x**3 + 30 * x**4) / self.duration
+
+    def acceleration(self, t):
+        x = self._tau(t)
+        return (self.goal - self.start) * (60 * x - 180 * x**2 + 120 * x**3) / self.duration**2

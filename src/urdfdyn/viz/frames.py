@@ -1,0 +1,227 @@
+"""Playback as data: (robot, trajectories, fps) -> :class:`Frames`, plain numpy arrays.
+
+No meshcat, no server: :func:`build_frames` resamples each trajectory to the frame rate from its own
+times (so playback is real time whatever the record rate), runs Pinocchio's forward kinematics and
+geometry placements on every frame, and returns the meshcat node paths, the 4×4 rigid transforms
+of every visual geometry and the end-effector trace of every run.
+
+A trajectory is anything with ``.t`` (T,) [s] and ``.q`` (T, nv) joint angles [rad or m]
+(optionally ``.metadata``, a dict with keys such as ``controller``, ``integrator``, ``engine``,
+``urdf``, ``dt``), or a plain ``(t, q)`` tuple. Several runs are given as a ``{name: trajectory}``
+dict (insertion order is the legend order).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InvalidInput
+
+__all__ = ["Frames", "Run", "build_frames", "as_runs", "ROOT", "end_effector_frame", "MAX_FPS"]
+
+ROOT = "urdfdyn"
+"""Top meshcat node: every run lives under ``/urdfdyn/<run>/``."""
+
+
+@dataclass(frozen=True)
+class Run:
+    """One trajectory, validated.
+
+    Attributes:
+        name: legend name (also the meshcat node name, sanitized).
+        t: sample times [s], shape (T,), strictly increasing.
+        q: joint angles [rad or m], shape (T, nv).
+        metadata: the trajectory's metadata dict (empty if it had none).
+    """
+
+    name: str
+    t: np.ndarray
+    q: np.ndarray
+    metadata: dict = field(default_factory=dict)
+
+    @property
+    def duration(self) -> float:
+        """t[-1] − t[0] [s]."""
+        return float(self.t[-1] - self.t[0])
+
+
+@dataclass(frozen=True)
+class Frames:
+    """The whole playback as arrays (``F`` frames, ``N`` animated nodes, ``R`` runs).
+
+    Attributes:
+        times: playback times [s] from 0, shape (F,): ``k / fps``.
+        fps: frame rate [1/s].
+        runs: the validated runs, in legend order.
+        node_paths: meshcat path of each animated node, length N
+            (``/urdfdyn/<run>/robot/<geometry>``), grouped run by run.
+        node_run: index into ``runs`` of each node, shape (N,).
+        node_geometry: index into ``robot.visual_model.geometryObjects`` of each node, shape (N,).
+        transforms: world pose of each node [m], shape (F, N, 4, 4): Pinocchio's
+            ``visual_data.oMg[i].homogeneous`` (rigid; mesh scale and primitive axis fixes are
+            static and live on the node's ``shape`` child, see :mod:`urdfdyn.viz.scene`).
+        traces: end-effector positions [m], shape (R, F, 3).
+        ee_frame: name of the Pinocchio frame traced.
+    """
+
+    times: np.ndarray
+    fps: float
+    runs: tuple
+    node_paths: list
+    node_run: np.ndarray
+    node_geometry: np.ndarray
+    transforms: np.ndarray
+    traces: np.ndarray
+    ee_frame: str
+
+    @property
+    def duration(self) -> float:
+        """Playback length [s] (time of the last frame)."""
+        return float(self.times[-1])
+
+
+def _node_name(name: str) -> str:
+    """A meshcat path element: no '/', no spaces (they are legal but awkward in the GUI)."""
+    cleaned = re.sub(r"[^A-Za-z0-9_.-]+", "_", str(name)).strip("_")
+    return cleaned or "run"
+
+
+def _unique(names: list) -> list:
+    seen, out = set(), []
+    for i, name in enumerate(names):
+        out.append(name if name not in seen else f"{name}_{i}")
+        seen.add(out[-1])
+    return out
+
+
+def _as_run(name: str, traj, nv: int) -> Run:
+    if isinstance(traj, tuple) and len(traj) == 2:
+        t, q, metadata = traj[0], traj[1], {}
+    elif hasattr(traj, "t") and hasattr(traj, "q"):
+        t, q = traj.t, traj.q
+        metadata = dict(getattr(traj, "metadata", None) or {})
+    else:
+        raise InvalidInput(f"run {name!r}: expected a trajectory with .t and .q, or a (t, q) "
+                           f"tuple, got {type(traj).__name__}")
+    t = np.asarray(t, dtype=float)
+    q = np.asarray(q, dtype=float)
+    if t.ndim != 1 or t.size < 1:
+        raise InvalidInput(f"run {name!r}: t must have shape (T,) with T >= 1, got {t.shape}")
+    if q.ndim == 1 and nv == 1:
+        q = q[:, None]
+    if q.shape != (t.size, nv):
+        raise InvalidInput(f"run {name!r}: q must have shape (T, nv) = ({t.size}, {nv}) "
+                           f"for this robot, got {q.shape}")
+    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(q))):
+        raise InvalidInput(f"run {name!r}: t and q must be finite (NaN or inf found)")
+    if t.size > 1 and np.any(np.diff(t) <= 0):
+        raise InvalidInput(f"run {name!r}: t must be strictly increasing")
+    return Run(str(name), t, q, metadata)
+
+
+def as_runs(trajectories, nv: int) -> tuple:
+    """Validate one trajectory or a ``{name: trajectory}`` dict -> tuple of :class:`Run`.
+
+    A single trajectory is named by its ``metadata['controller']`` if it has one, else ``run``.
+    """
+    if isinstance(trajectories, dict):
+        if not trajectories:
+            raise InvalidInput("no trajectories given (empty dict)")
+        items = list(trajectories.items())
+    else:
+        meta = getattr(trajectories, "metadata", None) or {}
+        items = [(meta.get("controller") or "run", trajectories)]
+    runs = tuple(_as_run(name, traj, nv) for name, traj in items)
+    nodes = [_node_name(r.name) for r in runs]
+    if len(set(nodes)) != len(nodes):
+        raise InvalidInput(f"run names must stay distinct as meshcat nodes, got {nodes}")
+    return runs
+
+
+def end_effector_frame(model, ee_frame: str | None = None) -> int:
+    """Index of the traced frame: ``ee_frame`` if given, else ``tip`` if the model has one, else
+    the last frame attached to the deepest joint (the end of the kinematic chain).
+
+    Raises:
+        InvalidInput: ``ee_frame`` is not a frame of the model (the message lists them).
+    """
+    names = [f.name for f in model.frames]
+    if ee_frame is not None:
+        if ee_frame not in names:
+            raise InvalidInput(f"no frame {ee_frame!r} in {model.name}; frames: "
+                               f"{', '.join(names)}")
+        return names.index(ee_frame)
+    if "tip" in names:
+        return names.index("tip")
+    deepest = max(range(len(names)), key=lambda i: (model.frames[i].parentJoint, i))
+    return deepest
+
+
+MAX_FPS = 240.0
+"""Highest playback frame rate [1/s]; beyond what screens show, it only inflates the page."""
+
+
+def build_frames(robot, trajectories, fps: float = 30.0, *, ee_frame: str | None = None) -> Frames:
+    """Resample trajectories to ``fps`` and compute every visual geometry's pose per frame.
+
+    Frame ``k`` is at playback time ``k / fps`` [s]; there are ``floor(D·fps) + 1`` frames for the
+    longest run's duration ``D`` (so the last sample is shown). Joint angles are interpolated
+    linearly from each run's own times (``t − t[0]``); a run shorter than the longest holds its
+    last pose.
+
+    Args:
+        robot: a :class:`urdfdyn.Robot` (``model``, ``visual_model``, ``q_from_angles``).
+        trajectories: one trajectory, a ``(t, q)`` tuple, or a ``{name: trajectory}`` dict.
+        fps: frames per second, > 0.
+        ee_frame: frame to trace (default: ``tip`` or the end of the chain).
+
+    Returns:
+        :class:`Frames`.
+
+    Raises:
+        InvalidInput: bad shapes, non-increasing times, non-finite values, bad fps or frame.
+    """
+    import pinocchio as pin
+
+    if not (isinstance(fps, (int, float)) and math.isfinite(fps) and 0 < fps <= MAX_FPS):
+        raise InvalidInput(f"fps must be a number in (0, {MAX_FPS:g}] frames per second, got "
+                           f"{fps!r} (a page stores every frame: its size grows with fps)")
+    fps = float(fps)
+    runs = as_runs(trajectories, robot.nv)
+    ee = end_effector_frame(robot.model, ee_frame)
+    duration = max(r.duration for r in runs)
+    count = int(math.floor(duration * fps + 1e-9)) + 1
+    times = np.arange(count) / fps
+
+    model, vmodel = robot.model, robot.visual_model
+    data, vdata = model.createData(), pin.GeometryData(vmodel)
+    n_geom = vmodel.ngeoms
+    geom_names = _unique([_node_name(g.name) for g in vmodel.geometryObjects])
+    paths, node_run, node_geom = [], [], []
+    for r_index, run in enumerate(runs):
+        for g_index, name in enumerate(geom_names):
+            paths.append(f"/{ROOT}/{_node_name(run.name)}/robot/{name}")
+            node_run.append(r_index)
+            node_geom.append(g_index)
+    transforms = np.empty((count, len(paths), 4, 4))
+    traces = np.empty((len(runs), count, 3))
+    for r_index, run in enumerate(runs):
+        rel = run.t - run.t[0]
+        angles = np.column_stack([np.interp(times, rel, run.q[:, j])
+                                  for j in range(robot.nv)]) if robot.nv else \
+            np.zeros((count, 0))
+        qs = robot.q_from_angles(angles)
+        base = r_index * n_geom
+        for k in range(count):
+            pin.forwardKinematics(model, data, qs[k])
+            pin.updateGeometryPlacements(model, data, vmodel, vdata)
+            for g in range(n_geom):
+                transforms[k, base + g] = vdata.oMg[g].homogeneous
+            traces[r_index, k] = pin.updateFramePlacement(model, data, ee).translation
+    return Frames(times=times, fps=fps, runs=runs, node_paths=paths,
+                  node_run=np.array(node_run, int), node_geometry=np.array(node_geom, int),
+                  transforms=transforms, traces=traces, ee_frame=model.frames[ee].name)

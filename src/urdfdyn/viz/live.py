@@ -1,0 +1,255 @@
+"""A live meshcat viewer: :func:`play` -> :class:`LiveViewer` (``.url``, ``.close()``).
+
+meshcat 0.3.2's own server binds its ZeroMQ socket to 127.0.0.1 but its web server to every
+interface (tornado's ``listen(port)``), so urdfdyn starts the same server
+(``meshcat.servers.zmqserver.main``) in a subprocess whose web server listens on 127.0.0.1 only.
+A port in use is skipped by meshcat (7000, 7001, ...); the URL reported is the one the server
+actually bound. The subprocess exits on :meth:`LiveViewer.close`, on interpreter exit (atexit), and
+by itself when its parent process dies (a watchdog thread), so no server outlives the viewer.
+
+Nothing here waits for a browser: frames are streamed whether or not a page is open (a page
+opened later gets the scene, then the stream).
+"""
+
+from __future__ import annotations
+
+import atexit
+import os
+import selectors
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+
+import numpy as np
+
+from ..errors import UrdfDynError
+from .frames import Frames, build_frames
+from .scene import send_animation, send_scene
+
+__all__ = ["LiveViewer", "ViewerError", "play", "start_server", "HOST"]
+
+HOST = "127.0.0.1"
+
+_SERVER = r"""
+import os, sys, threading, time
+import tornado.web
+_listen = tornado.web.Application.listen
+def _local_listen(self, port, address="", **kwargs):
+    return _listen(self, port, address="127.0.0.1", **kwargs)
+tornado.web.Application.listen = _local_listen
+_parent = os.getppid()
+def _watchdog():
+    while os.getppid() == _parent:
+        time.sleep(0.5)
+    os._exit(0)
+threading.Thread(target=_watchdog, daemon=True).start()
+sys.argv = ["meshcat-server"]
+from meshcat.servers.zmqserver import main
+main()
+"""
+
+
+class ViewerError(UrdfDynError):
+    """The meshcat server could not be started or stopped answering."""
+
+
+def _read_urls(proc, timeout: float) -> tuple:
+    """Read ``zmq_url=...`` and ``web_url=...`` from the server's stdout, without blocking."""
+    fd = proc.stdout.fileno()
+    sel = selectors.DefaultSelector()
+    sel.register(fd, selectors.EVENT_READ)
+    buffer = b""
+    deadline = time.monotonic() + timeout
+    try:
+        while b"web_url=" not in buffer or not buffer.split(b"web_url=", 1)[1].count(b"\n"):
+            left = deadline - time.monotonic()
+            if left <= 0 or proc.poll() is not None:
+                why = (f"exit code {proc.poll()}" if proc.poll() is not None
+                       else f"no URL after {timeout:g} s")
+                raise ViewerError(f"the meshcat server did not start ({why})")
+            if sel.select(timeout=min(left, 0.2)):
+                chunk = os.read(fd, 4096)
+                if not chunk:  # end of output: the server is exiting
+                    proc.wait(max(0.0, min(left, 2.0)))
+                    continue
+                buffer += chunk
+    finally:
+        sel.close()
+    lines = dict(line.split("=", 1) for line in buffer.decode().splitlines() if "=" in line)
+    return lines["zmq_url"].strip(), lines["web_url"].strip()
+
+
+def start_server(timeout: float = 20.0):
+    """Start meshcat's server on 127.0.0.1 -> (process, zmq_url, web_url, None).
+
+    The server's stderr goes to a temporary file that is read if the start fails and removed as
+    soon as it succeeds (the last item is kept for the callers' unpacking)."""
+    log = tempfile.NamedTemporaryFile(prefix="urdfdyn-meshcat-", suffix=".log", delete=False)
+    proc = subprocess.Popen([sys.executable, "-u", "-c", _SERVER], stdin=subprocess.DEVNULL,
+                            stdout=subprocess.PIPE, stderr=log, start_new_session=True)
+    log.close()
+    try:
+        zmq_url, web_url = _read_urls(proc, timeout)
+    except BaseException as exc:
+        _stop(proc)
+        if isinstance(exc, ViewerError):
+            with open(log.name, encoding="utf-8", errors="replace") as handle:
+                tail = handle.read()[-500:].strip()
+            os.unlink(log.name)
+            raise ViewerError(f"{exc}; server log: {tail or '(empty)'}") from None
+        os.unlink(log.name)
+        raise
+    # the server is up: its log is only read on a failed start, so remove the name now (the child
+    # keeps its open descriptor); nothing is left in /tmp however the parent ends
+    os.unlink(log.name)
+    return proc, zmq_url, web_url, None
+
+
+def _stop(proc, grace: float = 3.0) -> None:
+    if proc.poll() is None:
+        proc.terminate()
+        try:
+            proc.wait(grace)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+    if proc.stdout is not None:
+        proc.stdout.close()
+
+
+class LiveViewer:
+    """A running meshcat server streaming a playback. Use as a context manager or call
+    :meth:`close`.
+
+    Attributes:
+        url: the viewer's web address (``http://127.0.0.1:<port>/static/``).
+        zmq_url: the server's command socket.
+        frames: the :class:`~urdfdyn.viz.Frames` being played.
+        visualizer: the ``meshcat.Visualizer`` (send your own objects through it, from the
+            thread that created the viewer only while ``stream=False``).
+        pid: the server process id.
+    """
+
+    def __init__(self, robot, frames: Frames, *, stream: bool = True, timeout: float = 5.0,
+                 server_timeout: float = 20.0):
+        import meshcat
+        import zmq
+        from meshcat.visualizer import ViewerWindow
+
+        self.frames = frames
+        self._closed = False
+        self._lock = threading.Lock()
+        self._stop_event = threading.Event()
+        self._thread = None
+        self.error: BaseException | None = None
+        self._proc, self.zmq_url, self.url, _ = start_server(server_timeout)
+        self.pid = self._proc.pid
+        atexit.register(self.close)
+        try:
+            window = ViewerWindow.__new__(ViewerWindow)  # meshcat's window, without its print
+            window.server_proc, window.zmq_url, window.web_url = self._proc, self.zmq_url, self.url
+            socket = ViewerWindow.context.socket(zmq.REQ)
+            for option in (zmq.RCVTIMEO, zmq.SNDTIMEO):
+                socket.setsockopt(option, int(timeout * 1000))  # never hang on a dead server
+            socket.setsockopt(zmq.LINGER, 0)
+            socket.connect(self.zmq_url)
+            window.zmq_socket = socket
+            self._socket = socket
+            self.visualizer = meshcat.Visualizer(window=window)
+            send_scene(self.visualizer, robot, frames)
+            if stream:
+                self._thread = threading.Thread(target=self._stream, name="urdfdyn-live",
+                                                daemon=True)
+                self._thread.start()
+            else:
+                send_animation(self.visualizer, frames)
+        except BaseException:
+            self.close()
+            raise
+
+    def _stream(self) -> None:
+        """Send frame k at wall time k / fps after the start, looping; skip late frames."""
+        frames = self.frames
+        count = len(frames.times)
+        flat = frames.transforms.reshape(count, len(frames.node_paths), -1)
+        moving = [n for n in range(len(frames.node_paths)) if np.ptp(flat[:, n], axis=0).max() > 0]
+        nodes = [self.visualizer[frames.node_paths[n]] for n in moving]
+        start, last = time.monotonic(), -1
+        try:
+            while not self._stop_event.is_set():
+                elapsed = time.monotonic() - start
+                k = int(elapsed * frames.fps) % count
+                if k != last:
+                    with self._lock:
+                        for node, n in zip(nodes, moving):
+                            node.set_transform(frames.transforms[k, n])
+                    last = k
+                next_time = start + (int(elapsed * frames.fps) + 1) / frames.fps
+                self._stop_event.wait(max(0.0, next_time - time.monotonic()))
+        except BaseException as exc:  # the server died: record it, stop streaming
+            self.error = exc
+
+    @property
+    def is_running(self) -> bool:
+        """True while the server process is alive."""
+        return not self._closed and self._proc.poll() is None
+
+    def wait(self, timeout: float | None = None) -> None:
+        """Block until ``timeout`` seconds pass, the server or the stream stops, or Ctrl-C
+        (re-raised)."""
+        end = None if timeout is None else time.monotonic() + timeout
+        while (self.is_running and self.error is None
+               and (end is None or time.monotonic() < end)):
+            time.sleep(0.1)
+
+    def close(self) -> None:
+        """Stop streaming and shut the server subprocess down (idempotent)."""
+        if self._closed:
+            return
+        self._closed = True
+        self._stop_event.set()
+        if self._thread is not None:
+            self._thread.join(5.0)
+        socket = getattr(self, "_socket", None)
+        if socket is not None:
+            socket.close(linger=0)
+        _stop(self._proc)
+        atexit.unregister(self.close)
+
+    def __enter__(self) -> "LiveViewer":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        state = "running" if self.is_running else "closed"
+        return f"<LiveViewer {self.url} ({state}, {len(self.frames.times)} frames)>"
+
+
+def play(robot, trajectories, fps: float = 30.0, open_browser: bool = False, *,
+         ee_frame: str | None = None, stream: bool = True) -> LiveViewer:
+    """Play trajectories in a live meshcat viewer on 127.0.0.1; returns at once.
+
+    The URL is ``viewer.url`` (also in its repr); ``urdfdyn play --live`` prints it.
+
+    Args:
+        robot: a :class:`urdfdyn.Robot`.
+        trajectories: a trajectory, a ``(t, q)`` tuple, or a ``{name: trajectory}`` dict.
+        fps: frame rate [1/s].
+        open_browser: also open the URL in the default web browser.
+        ee_frame: frame whose path is traced.
+        stream: send the frames in real time from a background thread (looping); ``False``
+            sends one meshcat animation that the browser plays (with its controls).
+
+    Returns:
+        :class:`LiveViewer` (``.url``, ``.close()``, a context manager).
+    """
+    frames = build_frames(robot, trajectories, fps, ee_frame=ee_frame)
+    viewer = LiveViewer(robot, frames, stream=stream)
+    if open_browser:
+        import webbrowser
+        webbrowser.open(viewer.url, new=2)
+    return viewer
