@@ -17,7 +17,7 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 import urdfdyn as ud
 from conftest import EXACT, arms, reference_for, rel_err, states
 from urdfdyn.engines import _planar
-from urdfdyn.engines.base import solve_spd
+from urdfdyn.engines.batching import solve_spd
 
 PROPERTY = settings(max_examples=60, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow])

@@ -27,14 +27,17 @@ class InvalidModel(UrdfDynError, ValueError):
     """A model parameter is out of range (e.g. a link with non-positive mass).
 
     Attributes:
-        link: index of the offending link, or ``None``.
+        link: index (planar arms) or name of the offending link, or ``None``.
         field: name of the offending field, or ``None``.
+        joint: name of the offending joint (e.g. one that moves no mass), or ``None``.
     """
 
-    def __init__(self, message: str, *, link: int | None = None, field: str | None = None):
+    def __init__(self, message: str, *, link: int | str | None = None,
+                 field: str | None = None, joint: str | None = None):
         super().__init__(message)
         self.link = link
         self.field = field
+        self.joint = joint
 
 
 class InvalidUrdf(UrdfDynError, ValueError):

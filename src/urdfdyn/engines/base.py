@@ -1,151 +1,249 @@
-"""The Dynamics protocol every engine implements, and the batching helpers they share.
+"""The engine contract: :class:`Engine`, the abstract base every urdfdyn engine inherits.
 
-Shapes: a single state is ``(n,)``; a batch is ``(..., n)`` and results keep the leading axes:
-``mass_matrix`` returns ``(..., n, n)``, energies return ``(...)``. ``n`` is the number of joint
-velocities (nv); joint angles are given as nv numbers even for continuous joints.
+An engine computes the rigid-body dynamics
+
+.. math::
+    M(q)\\,\\ddot q + C(q, \\dot q)\\,\\dot q + g(q) = \\tau
+
+of one model. Every method takes array-likes and returns float arrays: a single state has shape
+``(n,)``, a batch ``(..., n)``, and results keep the leading axes (``mass_matrix`` returns
+``(..., n, n)``, the energies ``(...)``). ``n`` is the number of joint velocities (nv); joint
+angles are given as nv numbers even for continuous joints.
+
+What every engine also provides, so that consumers never probe for attributes:
+
+* ``n_dof`` and ``joint_names`` (one name per velocity, the URDF's joint names);
+* :meth:`Engine.limits`, one :class:`JointLimits` (position, velocity, effort, damping, friction);
+* :attr:`Engine.identity`, a :class:`ModelIdentity` (name, source, URDF sha256) for metadata;
+* one policy for a singular mass matrix: :func:`singular_mass_error` builds the
+  :class:`~urdfdyn.errors.InvalidModel` naming the joints that move no mass; no engine returns NaN
+  or raises numpy's ``LinAlgError`` instead.
+
+``bias_forces`` (C·dq + g) and ``inverse_dynamics`` (M·ddq + C·dq + g) have defaults derived from
+the other methods; engines override them with faster recursions.
 """
 
 from __future__ import annotations
 
-import math
-
-from typing import Protocol, runtime_checkable
+import abc
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
-from ..errors import InvalidInput
+from ..errors import InvalidModel
 
-__all__ = ["Dynamics", "PROTOCOL_METHODS", "as_states", "restore", "solve_spd"]
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+__all__ = ["Engine", "Dynamics", "JointLimits", "ModelIdentity", "PROTOCOL_METHODS",
+           "singular_mass_error", "massless_joints"]
+
+FloatArray = NDArray[np.float64]
 
 PROTOCOL_METHODS = ("mass_matrix", "coriolis_matrix", "gravity_vector", "inverse_dynamics",
                     "forward_dynamics", "kinetic_energy", "potential_energy")
 """The protocol's method names, in report order."""
 
 
-@runtime_checkable
-class Dynamics(Protocol):
-    """Rigid-body dynamics :math:`M(q)\\ddot q + C(q,\\dot q)\\dot q + g(q) = \\tau`.
+@dataclass(frozen=True, eq=False)
+class JointLimits:
+    """Limits and passive parameters of a model's joints, one entry per velocity, each (n,).
 
     Attributes:
-        n_dof: number of joint velocities ``n`` (nv).
-        joint_names: names of the ``n`` joints, in the engine's order.
+        lower, upper: position limits [rad or m]; ``∓inf`` where there is none (continuous
+            joints, or a URDF with no or an empty ``<limit>`` range).
+        velocity: velocity limits [rad/s or m/s]; ``inf`` where none (a URDF 0 means none).
+        effort: torque or force limits [N·m or N]; ``inf`` where none (a URDF 0 means none).
+        damping: viscous damping of ``<dynamics>`` [N·m·s/rad or N·s/m]; 0 where none.
+        friction: Coulomb friction of ``<dynamics>`` [N·m or N]; 0 where none.
     """
 
+    lower: FloatArray
+    upper: FloatArray
+    velocity: FloatArray
+    effort: FloatArray
+    damping: FloatArray
+    friction: FloatArray
+
+    def __post_init__(self) -> None:
+        n = len(self.lower)
+        for name in ("lower", "upper", "velocity", "effort", "damping", "friction"):
+            value = np.array(getattr(self, name), dtype=float).reshape(-1)
+            if value.shape != (n,):
+                raise ValueError(f"JointLimits.{name} has shape {value.shape}, expected ({n},)")
+            value.setflags(write=False)
+            object.__setattr__(self, name, value)
+
+    @classmethod
+    def unlimited(cls, n: int) -> JointLimits:
+        """No limits, no damping and no friction for ``n`` velocities."""
+        inf = np.full(n, np.inf)
+        return cls(lower=-inf, upper=inf, velocity=inf, effort=inf, damping=np.zeros(n),
+                   friction=np.zeros(n))
+
+    @property
+    def n(self) -> int:
+        """Number of velocities."""
+        return len(self.lower)
+
+    @property
+    def position(self) -> tuple[FloatArray, FloatArray]:
+        """``(lower, upper)`` [rad or m], shape (n,) each."""
+        return self.lower, self.upper
+
+    def as_dict(self) -> dict[str, FloatArray]:
+        """The six arrays by name (``lower``, ``upper``, ``velocity``, ``effort``, ``damping``,
+        ``friction``)."""
+        return {name: getattr(self, name) for name in
+                ("lower", "upper", "velocity", "effort", "damping", "friction")}
+
+
+@dataclass(frozen=True)
+class ModelIdentity:
+    """What an engine's model is, for trajectory metadata and for matching runs to URDFs.
+
+    Attributes:
+        name: the robot or arm name.
+        source: the path or example-robot-data name it was loaded from (``None`` when built in
+            Python).
+        urdf_sha256: SHA-256 of the URDF text the model was built from (of the emitted URDF for
+            a planar arm); ``None`` when the engine has no URDF.
+        joint_units: per velocity, ``"rad"`` or ``"m"`` (prismatic axes).
+    """
+
+    name: str
+    source: str | None = None
+    urdf_sha256: str | None = None
+    joint_units: tuple[str, ...] = field(default=())
+
+
+def massless_joints(mass_matrix: FloatArray, joint_names: Sequence[str]) -> list[str]:
+    """The joints whose diagonal entry of M is (numerically) zero in any state of the batch.
+
+    Args:
+        mass_matrix: M, shape (..., n, n).
+        joint_names: n names.
+
+    Returns:
+        The names, in joint order (empty when no diagonal entry vanishes).
+    """
+    M = np.asarray(mass_matrix, dtype=float)
+    diag = np.abs(np.diagonal(M, axis1=-2, axis2=-1)).reshape(-1, M.shape[-1])
+    scale = float(np.max(diag, initial=0.0))
+    bad = ~(diag > 1e-12 * scale if scale > 0 else diag > 0) | ~np.isfinite(diag)
+    return [joint_names[j] for j in np.flatnonzero(bad.any(axis=0))]
+
+
+def singular_mass_error(joint_names: Sequence[str], mass_matrix: FloatArray | None = None,
+                        *, where: str | None = None) -> InvalidModel:
+    """The one error every engine raises when M(q) is singular.
+
+    Args:
+        joint_names: the engine's joint names.
+        mass_matrix: M at the offending state(s), shape (..., n, n), to name the joints whose
+            diagonal vanishes; ``None`` when it is not at hand.
+        where: the model's name or file, for the message.
+
+    Returns:
+        An :class:`~urdfdyn.errors.InvalidModel` with ``joint`` set to the first such joint.
+    """
+    names = massless_joints(mass_matrix, joint_names) if mass_matrix is not None else []
+    subject = f"{where}: " if where else ""
+    if names:
+        which = ", ".join(names)
+        message = (f"{subject}M(q) is singular: joint(s) {which} move no mass (their subtree "
+                   "has no mass or inertia about the joint axis); give the links an <inertial> "
+                   "or fix the joint (see `urdfdyn inspect`)")
+    else:
+        message = (f"{subject}M(q) is singular: the joints move no mass in some combination; "
+                   "check the links' <inertial> (see `urdfdyn inspect`)")
+    return InvalidModel(message, joint=names[0] if names else None)
+
+
+class Engine(abc.ABC):
+    """Abstract base of every urdfdyn engine (see the module docstring for the contract).
+
+    Subclasses set ``name`` (class attribute, the registry name), ``n_dof`` and ``joint_names``
+    in ``__init__`` and implement the abstract methods; shapes and units are those of the
+    docstrings below.
+    """
+
+    name: ClassVar[str] = "engine"
     n_dof: int
     joint_names: tuple[str, ...]
 
-    def mass_matrix(self, q):
-        """Joint-space inertia M(q) [kg·m²], shape (..., n, n)."""
+    # ------------------------------------------------------------------ the protocol
+    @abc.abstractmethod
+    def mass_matrix(self, q: ArrayLike) -> FloatArray:
+        """Joint-space inertia M(q) [kg·m²], shape (..., n, n), symmetric positive definite."""
 
-    def coriolis_matrix(self, q, dq):
-        """Coriolis/centrifugal matrix C(q, dq) [kg·m²/s], shape (..., n, n); only C·dq is unique."""
+    @abc.abstractmethod
+    def coriolis_matrix(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
+        """Coriolis/centrifugal matrix C(q, dq) [kg·m²/s], shape (..., n, n); only C·dq is
+        unique."""
 
-    def gravity_vector(self, q):
+    @abc.abstractmethod
+    def gravity_vector(self, q: ArrayLike) -> FloatArray:
         """Generalized gravity g(q) = ∂V/∂q [N·m], shape (..., n)."""
 
-    def inverse_dynamics(self, q, dq, ddq):
-        """Joint torques τ = M ddq + C dq + g [N·m], shape (..., n)."""
+    @abc.abstractmethod
+    def forward_dynamics(self, q: ArrayLike, dq: ArrayLike, tau: ArrayLike) -> FloatArray:
+        """Joint accelerations ddq = M⁻¹(τ − C dq − g) [rad/s²], shape (..., n).
 
-    def forward_dynamics(self, q, dq, tau):
-        """Joint accelerations ddq = M⁻¹(τ − C dq − g) [rad/s²], shape (..., n)."""
+        Raises:
+            InvalidModel: M(q) is singular (see :func:`singular_mass_error`).
+        """
 
-    def kinetic_energy(self, q, dq):
+    @abc.abstractmethod
+    def kinetic_energy(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
         """Kinetic energy ½ dqᵀ M dq [J], shape (...)."""
 
-    def potential_energy(self, q):
+    @abc.abstractmethod
+    def potential_energy(self, q: ArrayLike) -> FloatArray:
         """Gravitational potential energy [J], shape (...); zero when all masses are at z = 0."""
 
+    def inverse_dynamics(self, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike) -> FloatArray:
+        """Joint torques τ = M ddq + C dq + g [N·m], shape (..., n).
 
-def as_states(n: int, *arrays, names=("q", "dq", "ddq")):
-    """Validate state arrays of last dimension ``n`` and flatten them to ``(B, n)``.
+        The default evaluates M and :meth:`bias_forces`; engines override it with a recursion.
+        """
+        M = self.mass_matrix(q)
+        return np.einsum("...ij,...j->...i", M, np.asarray(ddq, dtype=float)) + \
+            self.bias_forces(q, dq)
 
-    Args:
-        n: expected last dimension.
-        *arrays: array-likes of shape ``(n,)`` or ``(..., n)``; they must share their batch shape.
-        names: the argument names, for messages.
+    def bias_forces(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
+        """C(q, dq)·dq + g(q) [N·m], shape (..., n) (the default from the two methods)."""
+        dq = np.asarray(dq, dtype=float)
+        return np.einsum("...ij,...j->...i", self.coriolis_matrix(q, dq), dq) + \
+            self.gravity_vector(q)
 
-    Returns:
-        ``(batch_shape, flat_arrays...)``, each flat array of shape ``(B, n)``, float64, C order.
+    # ------------------------------------------------------------------ the model
+    def limits(self) -> JointLimits:
+        """The model's joint limits, damping and friction (default: none)."""
+        return JointLimits.unlimited(self.n_dof)
 
-    Raises:
-        InvalidInput: wrong last dimension, mismatched batch shapes, or non-numeric values.
+    @property
+    def identity(self) -> ModelIdentity:
+        """Name, source and URDF hash of the model (default: the class name only)."""
+        return ModelIdentity(name=type(self).__name__)
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.identity.name!r}, n_dof={self.n_dof})"
+
+
+@runtime_checkable
+class Dynamics(Protocol):
+    """The duck-typed protocol a user's engine may follow instead of inheriting :class:`Engine`.
+
+    Any subset of the protocol methods is accepted by :func:`urdfdyn.crosscheck`; a user's
+    object is wrapped once into an :class:`Engine` at the boundary
+    (:func:`urdfdyn.engines.user.wrap_engine`).
     """
-    out = []
-    shape = None
-    for name, value in zip(names, arrays):
-        try:
-            arr = np.asarray(value, dtype=float)
-        except (TypeError, ValueError):
-            raise InvalidInput(f"{name} must be numeric, got {type(value).__name__}") from None
-        if arr.ndim == 0 or arr.shape[-1] != n:
-            raise InvalidInput(f"{name} must have shape (..., {n}) for this {n}-DOF model, "
-                               f"got {arr.shape}")
-        if shape is None:
-            shape = arr.shape[:-1]
-        elif arr.shape[:-1] != shape:
-            raise InvalidInput(f"{name} has batch shape {arr.shape[:-1]} but {names[0]} has "
-                               f"{shape}; give states with the same leading shape")
-        # explicit batch size: reshape(-1, 0) is ambiguous for a model without joints (n = 0)
-        out.append(np.ascontiguousarray(arr.reshape(arr.size // n if n else
-                                                    math.prod(arr.shape[:-1]), n)))
-    return (shape, *out)
 
+    def mass_matrix(self, q: ArrayLike) -> ArrayLike:
+        """M(q), shape (..., n, n)."""
 
-def restore(batch_shape: tuple, flat: np.ndarray) -> np.ndarray:
-    """Reshape a ``(B, ...)`` result back to ``batch_shape + (...)``."""
-    return flat.reshape(batch_shape + flat.shape[1:])
-
-
-_SMALL_BATCH = 32  # below this, LAPACK's per-matrix solve beats the Python loop over columns
-_MAX_BATCHED_N = 12  # above this, LAPACK's O(n³) kernels beat n² elementwise passes
-
-
-def solve_spd(M: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Solve ``M x = b`` for a batch of symmetric positive-definite matrices.
-
-    For many small systems: a Cholesky factorization ``M = L Lᵀ`` and two triangular solves
-    written over the batch axis (loops over the n columns, each step vectorized over the B
-    states, entries laid out contiguously in B), 2–4× faster than ``np.linalg.solve`` on stacks
-    of small matrices. Otherwise, and for any state whose M is not numerically positive
-    definite, ``np.linalg.solve`` (which raises ``LinAlgError`` for a singular M).
-
-    Args:
-        M: shape (B, n, n), symmetric (the Cholesky path reads the lower triangle).
-        b: shape (B, n).
-
-    Returns:
-        x, shape (B, n).
-    """
-    B, n = b.shape
-    if B < _SMALL_BATCH or n == 1 or n > _MAX_BATCHED_N:
-        return np.linalg.solve(M, b[..., None])[..., 0]
-    with np.errstate(invalid="ignore", divide="ignore"):  # non-SPD states: re-solved below
-        y = _cholesky_solve(M, b)
-    x = y.T
-    bad = ~np.isfinite(x).all(axis=1)
-    if bad.any():
-        x = np.array(x)
-        x[bad] = np.linalg.solve(M[bad], b[bad][..., None])[..., 0]
-    return x
-
-
-def _cholesky_solve(M, b):
-    """Cholesky solve over the batch axis; returns x transposed, shape (n, B)."""
-    n = b.shape[1]
-    A = np.ascontiguousarray(M.transpose(1, 2, 0))       # (n, n, B), overwritten by L
-    y = np.ascontiguousarray(b.T)                         # (n, B), overwritten by y, then x
-    for j in range(n):                                    # right-looking Cholesky, L y = b
-        d = np.sqrt(A[j, j])
-        A[j, j] = d
-        col = A[j + 1:, j]
-        col /= d
-        y[j] /= d
-        if j + 1 < n:
-            y[j + 1:] -= col * y[j]
-            for i in range(j + 1, n):                     # lower triangle of the trailing block
-                A[i, j + 1:i + 1] -= col[i - j - 1] * col[:i - j]
-    for j in range(n - 1, -1, -1):                        # Lᵀ x = y
-        if j + 1 < n:
-            y[j] -= np.einsum("kb,kb->b", A[j + 1:, j], y[j + 1:])
-        y[j] /= A[j, j]
-    return y
+    def forward_dynamics(self, q: ArrayLike, dq: ArrayLike, tau: ArrayLike) -> ArrayLike:
+        """ddq, shape (..., n)."""

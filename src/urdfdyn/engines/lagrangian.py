@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import as_states, restore, solve_spd
+from .batching import as_states, restore, solve_spd
 from ._planar import PlanarChain, blocks, real_jacobian
 
 __all__ = ["LagrangianDynamics"]

@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-from .base import as_states, restore, solve_spd
+from .batching import as_states, restore, solve_spd
 from ._planar import PlanarChain, blocks, cross
 
 __all__ = ["NewtonEulerDynamics"]

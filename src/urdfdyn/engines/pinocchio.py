@@ -13,7 +13,7 @@ import os
 import numpy as np
 
 from ..model.robot import Robot, load
-from .base import as_states, restore
+from .batching import as_states, restore
 
 __all__ = ["PinocchioDynamics"]
 

@@ -31,7 +31,7 @@ import numpy as np
 from ..errors import InvalidModel, InvalidUrdf, UnsupportedJoint
 from ._spatial import (cross_force, cross_motion, motion_transform, rotation,
                        spatial_inertia)
-from .base import as_states, restore
+from .batching import as_states, restore
 
 __all__ = ["TreeDynamics", "TreeBody"]
 

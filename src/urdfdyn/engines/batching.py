@@ -1,0 +1,109 @@
+"""Batching helpers shared by the engines: state validation, reshaping, batched SPD solves.
+
+Shapes: a single state is ``(n,)``; a batch is ``(..., n)`` and results keep the leading axes.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import InvalidInput
+
+__all__ = ["as_states", "restore", "solve_spd"]
+
+
+def as_states(n: int, *arrays, names=("q", "dq", "ddq")):
+    """Validate state arrays of last dimension ``n`` and flatten them to ``(B, n)``.
+
+    Args:
+        n: expected last dimension.
+        *arrays: array-likes of shape ``(n,)`` or ``(..., n)``; they must share their batch shape.
+        names: the argument names, for messages.
+
+    Returns:
+        ``(batch_shape, flat_arrays...)``, each flat array of shape ``(B, n)``, float64, C order.
+
+    Raises:
+        InvalidInput: wrong last dimension, mismatched batch shapes, or non-numeric values.
+    """
+    out = []
+    shape = None
+    for name, value in zip(names, arrays):
+        try:
+            arr = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            raise InvalidInput(f"{name} must be numeric, got {type(value).__name__}") from None
+        if arr.ndim == 0 or arr.shape[-1] != n:
+            raise InvalidInput(f"{name} must have shape (..., {n}) for this {n}-DOF model, "
+                               f"got {arr.shape}")
+        if shape is None:
+            shape = arr.shape[:-1]
+        elif arr.shape[:-1] != shape:
+            raise InvalidInput(f"{name} has batch shape {arr.shape[:-1]} but {names[0]} has "
+                               f"{shape}; give states with the same leading shape")
+        # explicit batch size: reshape(-1, 0) is ambiguous for a model without joints (n = 0)
+        out.append(np.ascontiguousarray(arr.reshape(arr.size // n if n else
+                                                    math.prod(arr.shape[:-1]), n)))
+    return (shape, *out)
+
+
+def restore(batch_shape: tuple, flat: np.ndarray) -> np.ndarray:
+    """Reshape a ``(B, ...)`` result back to ``batch_shape + (...)``."""
+    return flat.reshape(batch_shape + flat.shape[1:])
+
+
+_SMALL_BATCH = 32  # below this, LAPACK's per-matrix solve beats the Python loop over columns
+_MAX_BATCHED_N = 12  # above this, LAPACK's O(n³) kernels beat n² elementwise passes
+
+
+def solve_spd(M: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Solve ``M x = b`` for a batch of symmetric positive-definite matrices.
+
+    For many small systems: a Cholesky factorization ``M = L Lᵀ`` and two triangular solves
+    written over the batch axis (loops over the n columns, each step vectorized over the B
+    states, entries laid out contiguously in B), 2–4× faster than ``np.linalg.solve`` on stacks
+    of small matrices. Otherwise, and for any state whose M is not numerically positive
+    definite, ``np.linalg.solve`` (which raises ``LinAlgError`` for a singular M).
+
+    Args:
+        M: shape (B, n, n), symmetric (the Cholesky path reads the lower triangle).
+        b: shape (B, n).
+
+    Returns:
+        x, shape (B, n).
+    """
+    B, n = b.shape
+    if B < _SMALL_BATCH or n == 1 or n > _MAX_BATCHED_N:
+        return np.linalg.solve(M, b[..., None])[..., 0]
+    with np.errstate(invalid="ignore", divide="ignore"):  # non-SPD states: re-solved below
+        y = _cholesky_solve(M, b)
+    x = y.T
+    bad = ~np.isfinite(x).all(axis=1)
+    if bad.any():
+        x = np.array(x)
+        x[bad] = np.linalg.solve(M[bad], b[bad][..., None])[..., 0]
+    return x
+
+
+def _cholesky_solve(M, b):
+    """Cholesky solve over the batch axis; returns x transposed, shape (n, B)."""
+    n = b.shape[1]
+    A = np.ascontiguousarray(M.transpose(1, 2, 0))       # (n, n, B), overwritten by L
+    y = np.ascontiguousarray(b.T)                         # (n, B), overwritten by y, then x
+    for j in range(n):                                    # right-looking Cholesky, L y = b
+        d = np.sqrt(A[j, j])
+        A[j, j] = d
+        col = A[j + 1:, j]
+        col /= d
+        y[j] /= d
+        if j + 1 < n:
+            y[j + 1:] -= col * y[j]
+            for i in range(j + 1, n):                     # lower triangle of the trailing block
+                A[i, j + 1:i + 1] -= col[i - j - 1] * col[:i - j]
+    for j in range(n - 1, -1, -1):                        # Lᵀ x = y
+        if j + 1 < n:
+            y[j] -= np.einsum("kb,kb->b", A[j + 1:, j], y[j + 1:])
+        y[j] /= A[j, j]
+    return y
