@@ -7,12 +7,15 @@ the joint axis (0, −1, 0)) is ``Im(conj(a) b)``.
 
 from __future__ import annotations
 
+import hashlib
+
 import numpy as np
 
 from ..model.arm import PlanarArm
 from ..errors import InvalidModel
+from .base import JointLimits, ModelIdentity
 
-__all__ = ["PlanarChain", "cross", "BLOCK_BYTES", "block_states", "blocks", "real_jacobian"]
+__all__ = ["PlanarChain", "planar_limits", "planar_identity", "cross", "BLOCK_BYTES", "block_states", "blocks", "real_jacobian"]
 
 BLOCK_BYTES = 8 << 20
 """Target size [bytes] of one (B, 2n, n) float64 temporary: batches are processed in blocks of
@@ -59,6 +62,24 @@ def real_jacobian(c, p, weight_mask, out=None):
 def cross(a, b):
     """Planar cross product about the joint axis: ``a_x b_z − a_z b_x`` for complex a, b."""
     return (a.conjugate() * b).imag
+
+
+def planar_limits(arm: PlanarArm) -> JointLimits:
+    """Joint limits, damping and friction of a planar arm's links (``None``/0 means none)."""
+    links = arm.links
+    return JointLimits(
+        lower=[-np.inf if link.lower is None else link.lower for link in links],
+        upper=[np.inf if link.upper is None else link.upper for link in links],
+        velocity=[link.velocity or np.inf for link in links],
+        effort=[link.effort or np.inf for link in links],
+        damping=[link.damping for link in links],
+        friction=[link.friction for link in links])
+
+
+def planar_identity(arm: PlanarArm) -> ModelIdentity:
+    """A planar arm's identity: its name and the SHA-256 of its emitted URDF."""
+    digest = hashlib.sha256(arm.to_urdf().encode("utf-8")).hexdigest()
+    return ModelIdentity(name=arm.name, urdf_sha256=digest, joint_units=("rad",) * arm.n_dof)
 
 
 class PlanarChain:

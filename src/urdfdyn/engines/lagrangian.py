@@ -28,14 +28,15 @@ from __future__ import annotations
 import numpy as np
 
 from .batching import as_states, restore, solve_spd
-from ._planar import PlanarChain, blocks, real_jacobian
+from .base import Engine, JointLimits, ModelIdentity
+from ._planar import PlanarChain, planar_identity, planar_limits, blocks, real_jacobian
 
 __all__ = ["LagrangianDynamics"]
 
 _CHUNK = 256  # states per block for the (B, n, n, n) Christoffel tensors (bounds memory)
 
 
-class LagrangianDynamics:
+class LagrangianDynamics(Engine):
     """Closed-form Lagrangian dynamics of a :class:`~urdfdyn.model.arm.PlanarArm`, any number of links.
 
     Args:
@@ -59,6 +60,15 @@ class LagrangianDynamics:
         self._sqrt_m = np.sqrt(chain.m)
         self._wmask = self._sqrt_m[:, None] * self._lower            # √m_i [j <= i]
         self._g_w = 1j * chain.g * self._sqrt_m                      # √m_i g ẑ, complex (n,)
+
+    def limits(self) -> JointLimits:
+        """The arm's joint limits, damping and friction (from its links)."""
+        return planar_limits(self.arm)
+
+    @property
+    def identity(self) -> ModelIdentity:
+        """The arm's name and the SHA-256 of its emitted URDF."""
+        return planar_identity(self.arm)
 
     def __repr__(self) -> str:
         return f"LagrangianDynamics({self.arm.name!r}, n_dof={self.n_dof})"

@@ -22,7 +22,8 @@ import math
 import numpy as np
 
 from .batching import as_states, restore, solve_spd
-from ._planar import PlanarChain, blocks, cross
+from .base import Engine, JointLimits, ModelIdentity
+from ._planar import PlanarChain, planar_identity, planar_limits, blocks, cross
 
 __all__ = ["NewtonEulerDynamics"]
 
@@ -31,7 +32,7 @@ _SCALAR_RNEA = 24   # n up to which one state goes through the scalar recursion 
 _SCALAR_MASS = 10   # n up to which one state's M is summed in plain floats (O(n²) Python ops)
 
 
-class NewtonEulerDynamics:
+class NewtonEulerDynamics(Engine):
     """Recursive Newton–Euler dynamics of a :class:`~urdfdyn.model.arm.PlanarArm`.
 
     Args:
@@ -52,6 +53,15 @@ class NewtonEulerDynamics:
         self._lower_I = lower * chain.I[:, None, None]
         self._tril = lower[:, :, 0].astype(bool)
         self._links = tuple(zip(*(x.tolist() for x in (chain.m, chain.L, chain.r, chain.I))))
+
+    def limits(self) -> JointLimits:
+        """The arm's joint limits, damping and friction (from its links)."""
+        return planar_limits(self.arm)
+
+    @property
+    def identity(self) -> ModelIdentity:
+        """The arm's name and the SHA-256 of its emitted URDF."""
+        return planar_identity(self.arm)
 
     def __repr__(self) -> str:
         return f"NewtonEulerDynamics({self.arm.name!r}, n_dof={self.n_dof})"

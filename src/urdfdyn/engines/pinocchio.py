@@ -13,12 +13,13 @@ import os
 import numpy as np
 
 from ..model.robot import Robot, load
+from .base import Engine, JointLimits, ModelIdentity
 from .batching import as_states, restore
 
 __all__ = ["PinocchioDynamics"]
 
 
-class PinocchioDynamics:
+class PinocchioDynamics(Engine):
     """Dynamics of a :class:`~urdfdyn.model.robot.Robot` computed by Pinocchio.
 
     Args:
@@ -64,6 +65,29 @@ class PinocchioDynamics:
                 if lo < hi:
                     lower[joint.idx_v], upper[joint.idx_v] = lo, hi
         return lower, upper
+
+    def limits(self) -> JointLimits:
+        """Joint limits from Pinocchio's model (``effortLimit``, ``velocityLimit``, position
+        limits of 1-DOF joints, ``damping``, ``friction``); a URDF 0 or a missing limit is none."""
+        model = self.model
+
+        def finite_positive(values) -> np.ndarray:
+            value = np.array(values, float)
+            return np.where((value > 0) & np.isfinite(value), value, np.inf)
+
+        lower, upper = self.position_limits
+        return JointLimits(lower=lower, upper=upper,
+                           velocity=finite_positive(model.velocityLimit),
+                           effort=finite_positive(model.effortLimit),
+                           damping=np.array(model.damping, float),
+                           friction=np.array(model.friction, float))
+
+    @property
+    def identity(self) -> ModelIdentity:
+        """The loaded robot: name, source and the URDF's SHA-256."""
+        robot = self.robot
+        return ModelIdentity(name=robot.name, source=str(robot.source), urdf_sha256=robot.sha256,
+                             joint_units=tuple(robot.velocity_units))
 
     def __repr__(self) -> str:
         return f"PinocchioDynamics({self.robot.name!r}, nv={self.n_dof})"

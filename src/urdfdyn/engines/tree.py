@@ -26,11 +26,15 @@ run over bodies only.
 
 from __future__ import annotations
 
+import hashlib
+from dataclasses import replace
+
 import numpy as np
 
 from ..errors import InvalidModel, InvalidUrdf, UnsupportedJoint
 from ._spatial import (cross_force, cross_motion, motion_transform, rotation,
                        spatial_inertia)
+from .base import Engine, JointLimits, ModelIdentity
 from .batching import as_states, restore
 
 __all__ = ["TreeDynamics", "TreeBody"]
@@ -80,9 +84,9 @@ def _urdf_model(source):
     from ..model.urdf_text import UrdfText
 
     if isinstance(source, UrdfText):
-        return source.to_yourdfpy(), source.where, None
+        return source.to_yourdfpy(), source, None
     robot = source if isinstance(source, Robot) else load(source, geometry=False)
-    return robot.urdf.to_yourdfpy(), robot.urdf.where, robot
+    return robot.urdf.to_yourdfpy(), robot.urdf, robot
 
 
 def _frame(matrix):
@@ -90,7 +94,7 @@ def _frame(matrix):
     return T[:3, :3].copy(), T[:3, 3].copy()
 
 
-class TreeDynamics:
+class TreeDynamics(Engine):
     """Dynamics of a fixed-base kinematic tree of revolute, continuous, prismatic and fixed
     joints, computed by urdfdyn (RNEA, CRBA) from the URDF as parsed by yourdfpy.
 
@@ -117,8 +121,11 @@ class TreeDynamics:
     def __init__(self, source, *, gravity: float = 9.81, mimic: str = "error"):
         if mimic not in ("error", "independent"):
             raise InvalidUrdf(f"mimic must be 'error' or 'independent', got {mimic!r}")
-        urdf, where, robot = _urdf_model(source)
-        self.where = where
+        urdf, text, robot = _urdf_model(source)
+        self.where = where = text.where
+        self._identity = ModelIdentity(
+            name=str(urdf.robot.name), source=None if robot is None else str(robot.source),
+            urdf_sha256=hashlib.sha256(text.text.encode("utf-8")).hexdigest())
         if robot is not None and robot.floating_base:
             raise UnsupportedJoint(f"{robot.name} has a floating base (free-flyer root joint); "
                                    "the tree engine handles fixed-base robots only (use "
@@ -134,19 +141,43 @@ class TreeDynamics:
             raise type(exc)(str(exc), path=where, **extra) from None
         self.n_dof = len(self.bodies)
         self.joint_names = tuple(b.joint for b in self.bodies)
-        self.position_limits = self._limits()
+        self._limits = self._read_limits()
 
-    def _limits(self):
+    @property
+    def position_limits(self) -> tuple[np.ndarray, np.ndarray]:
         """(lower, upper) joint limits [rad or m], ±inf for continuous joints or none given."""
-        lo, hi = np.full(self.n_dof, -np.inf), np.full(self.n_dof, np.inf)
+        return self._limits.position
+
+    def limits(self) -> JointLimits:
+        """The URDF's ``<limit>`` and ``<dynamics>`` of the moving joints (0 or missing: none)."""
+        return self._limits
+
+    @property
+    def identity(self) -> ModelIdentity:
+        """The URDF's robot name, source and SHA-256."""
+        units = tuple("m" if b.kind == "prismatic" else "rad" for b in self.bodies)
+        return replace(self._identity, joint_units=units)
+
+    def _read_limits(self) -> JointLimits:
+        n = self.n_dof
+        out = JointLimits.unlimited(n).as_dict()
+        out = {key: np.array(value) for key, value in out.items()}
         for i, b in enumerate(self.bodies):
-            limit = self._joints[b.joint].limit
-            if b.kind == "continuous" or limit is None:
-                continue
-            low, up = getattr(limit, "lower", None), getattr(limit, "upper", None)
-            if low is not None and up is not None and float(low) < float(up):
-                lo[i], hi[i] = float(low), float(up)
-        return lo, hi
+            joint = self._joints[b.joint]
+            limit, dynamics = joint.limit, joint.dynamics
+            if limit is not None:
+                low, up = getattr(limit, "lower", None), getattr(limit, "upper", None)
+                if (b.kind != "continuous" and low is not None and up is not None
+                        and float(low) < float(up)):
+                    out["lower"][i], out["upper"][i] = float(low), float(up)
+                for key in ("velocity", "effort"):
+                    value = getattr(limit, key, None)
+                    if value is not None and np.isfinite(float(value)) and float(value) > 0:
+                        out[key][i] = float(value)
+            if dynamics is not None:
+                out["damping"][i] = float(getattr(dynamics, "damping", None) or 0.0)
+                out["friction"][i] = float(getattr(dynamics, "friction", None) or 0.0)
+        return JointLimits(**out)
 
     def __repr__(self) -> str:
         return f"TreeDynamics({self.where!r}, n_dof={self.n_dof})"
