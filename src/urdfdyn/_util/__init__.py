@@ -1,1 +1,1 @@
-"""_util"""
+"""Small infrastructure shared by every family: atomic files, text tables, JSON, validation."""
