@@ -79,11 +79,12 @@ def test_divergence_exits_1_and_keeps_the_partial_run(tmp_path, capsys):
     assert np.isfinite(partial.q).all() and len(partial) > 1
 
 
-def test_progress_bar_appears_after_a_second(capsys):
-    from urdfdyn.cli.simulate import _Progress
+def test_progress_bar_appears_after_a_second(capsys, monkeypatch):
+    from urdfdyn.cli._options import Progress
 
     import time
-    bar = _Progress(enabled=True)
+    monkeypatch.setattr("sys.stderr.isatty", lambda: True)   # the bar is for terminals only
+    bar = Progress(enabled=True)
     bar.start = time.perf_counter() + 3600.0    # the clock, not the machine's speed, decides
     bar(10, 100)
     assert bar.bar is None                      # not within the first second
@@ -91,7 +92,7 @@ def test_progress_bar_appears_after_a_second(capsys):
     bar(50, 100)
     assert bar.bar is not None and bar.bar.n == 50
     bar.close()
-    off = _Progress(enabled=False)
+    off = Progress(enabled=False)
     off.start -= 2.0
     off(50, 100)
     assert off.bar is None

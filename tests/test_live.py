@@ -209,9 +209,9 @@ def test_server_that_does_not_start_is_a_clear_error(robot, monkeypatch):
     from urdfdyn.viz import live
     monkeypatch.setattr(live, "_SERVER", "import sys; print('no port for you', file=sys.stderr); "
                                          "sys.exit(3)")
-    with pytest.raises(live.ViewerError, match=r"did not start \(exit code 3\).*no port for you"):
+    with pytest.raises(ud.errors.ViewerError, match=r"did not start \(exit code 3\).*no port for you"):
         play(robot, sine(2))
-    assert isinstance(live.ViewerError("x"), ud.UrdfDynError)
+    assert isinstance(ud.errors.ViewerError("x"), ud.UrdfDynError)
 
 
 def test_no_server_log_is_left_in_tmp(robot):

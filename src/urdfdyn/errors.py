@@ -16,6 +16,8 @@ __all__ = [
     "EngineError",
     "InvalidTrajectory",
     "SimulationDiverged",
+    "OutputError",
+    "ViewerError",
 ]
 
 
@@ -118,3 +120,8 @@ class OutputError(UrdfDynError, OSError):
     def __init__(self, path: str, reason: str):
         super().__init__(f"cannot write {path}: {reason}")
         self.path = path
+
+
+class ViewerError(UrdfDynError, RuntimeError):
+    """The meshcat server could not be started or stopped answering (the message includes the
+    server's own log)."""

@@ -6,7 +6,7 @@ An interrupted write never leaves a half-written file under the final name.
 from __future__ import annotations
 
 import os
-import tempfile
+import secrets
 from contextlib import contextmanager
 from typing import IO, Iterator
 
@@ -14,8 +14,19 @@ from ..errors import OutputError
 
 __all__ = ["atomic_write_bytes", "atomic_write_text", "atomic_open", "check_writable"]
 
-_UMASK = os.umask(0)
-os.umask(_UMASK)  # read once, at import (reading it means setting it: not thread-safe later)
+_CREATE = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)
+
+
+def _temporary(path: str, folder: str) -> tuple[int, str]:
+    """A new file next to ``path``, created with mode 0o666 so that the process umask gives it
+    the usual permissions (``tempfile.mkstemp`` would make it 0600)."""
+    for _ in range(100):
+        tmp = os.path.join(folder, f".{os.path.basename(path)}.{secrets.token_hex(4)}.tmp")
+        try:
+            return os.open(tmp, _CREATE, 0o666), tmp
+        except FileExistsError:
+            continue
+    raise FileExistsError(f"no free temporary name next to {path}")
 
 
 def check_writable(path: str | os.PathLike | None) -> None:
@@ -46,12 +57,10 @@ def atomic_open(path: str | os.PathLike, mode: str = "wb") -> Iterator[IO]:
     check_writable(path)
     folder = os.path.dirname(os.path.abspath(path))
     try:
-        fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=".tmp",
-                                   dir=folder)
+        fd, tmp = _temporary(path, folder)
     except OSError as exc:
         raise OutputError(path, exc.strerror or str(exc)) from None
     try:
-        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the file the usual permissions
         with os.fdopen(fd, mode) as handle:
             yield handle
             handle.flush()

@@ -1,11 +1,100 @@
-"""Helpers shared by sub-commands."""
+"""Helpers shared by the sub-commands: numeric option values, the progress bar, lint warnings."""
 
 from __future__ import annotations
 
+import re
 import sys
+import time
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from ..model.robot import Robot
+
+__all__ = ["attach_negative_values", "Progress", "warn_lint_errors"]
+
+_NUMERIC = re.compile(r"^-(\d|\.\d|inf\b)[\w.+\-,\s]*$", re.IGNORECASE)
+"""A value that starts like a negative number: ``-1.2``, ``-1.2,0.3``, ``-1e-3``, ``-inf``."""
 
 
-def warn_lint_errors(robot, command: str) -> int:
+def attach_negative_values(argv: Sequence[str]) -> list[str]:
+    """``["--q0", "-1.2,0.3"]`` -> ``["--q0=-1.2,0.3"]``: negative numeric values kept as values.
+
+    argparse reads a word that starts with ``-`` as an option unless it is a plain negative
+    number, so ``--q0 -1.2,0.3`` or ``--dt -1e-3`` would fail with "expected one argument" (or
+    reach the command as a misleading message). Joining such a value to the long option before
+    it with ``=`` is argparse's own documented spelling, and needs none of its internals. No
+    urdfdyn flag is ever followed by a negative number, and positionals are file names and robot
+    names, so the rule is unambiguous.
+
+    Args:
+        argv: the command line (without the program name).
+
+    Returns:
+        A new list; words that are not such a pair are unchanged.
+    """
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        word = argv[i]
+        if (word.startswith("--") and "=" not in word and i + 1 < len(argv)
+                and _NUMERIC.match(argv[i + 1]) is not None):
+            out.append(f"{word}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(word)
+        i += 1
+    return out
+
+
+class Progress:
+    """A tqdm bar on stderr for ``(done, total)`` progress callbacks.
+
+    It appears only on a terminal and only once the work has taken ``delay`` seconds, so short
+    runs and pipes stay quiet.
+
+    Args:
+        enabled: ``False`` for ``--quiet``/``--no-progress``.
+        unit: what is counted (``"step"``).
+        description: the bar's label.
+        delay: seconds before the bar appears.
+    """
+
+    def __init__(self, enabled: bool = True, *, unit: str = "step",
+                 description: str | None = None, delay: float = 1.0):
+        self.enabled = bool(enabled) and sys.stderr.isatty()
+        self.unit, self.description, self.delay = unit, description, float(delay)
+        self.bar: Any = None
+        self.start = time.perf_counter()
+
+    def __call__(self, done: int, total: int, label: str | None = None) -> None:
+        """Report that ``done`` of ``total`` units are finished."""
+        if not self.enabled:
+            return
+        if self.bar is None:
+            if time.perf_counter() - self.start < self.delay:
+                return
+            from tqdm import tqdm
+            self.bar = tqdm(total=total, file=sys.stderr, unit=self.unit, leave=False,
+                            desc=self.description)
+        if label:
+            self.bar.set_postfix_str(label)
+        self.bar.update(done - self.bar.n)
+
+    def close(self) -> None:
+        """Remove the bar from the terminal."""
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
+
+    def __enter__(self) -> Progress:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def warn_lint_errors(robot: Robot, command: str) -> int:
     """Print the lint errors of ``robot``'s URDF (``urdfdyn inspect`` finds them) as warnings on
     stderr, so a physically impossible model is not simulated or checked without a word.
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import sys
 
 
 def _dofs(text: str) -> list[int]:
@@ -54,6 +53,7 @@ def run(args) -> int:
     from ..errors import InvalidInput
 
     from .._util.files import check_writable
+    from ._options import Progress
 
     if args.max_dof < 1:
         raise InvalidInput(f"--max-dof must be >= 1, got {args.max_dof}")
@@ -62,25 +62,18 @@ def run(args) -> int:
     dofs = _dofs(args.dofs) if args.dofs else list(default_dofs(args.max_dof))
     memory_dof = args.memory_dof if args.memory_dof > 0 else None
     steps = len(dofs) + (not args.no_targets) + (memory_dof is not None)
-    bar = None
-    if not args.no_progress and sys.stderr.isatty():
-        from tqdm import tqdm
-        bar = tqdm(total=steps, desc="urdfdyn bench", unit="step", file=sys.stderr,
-                   leave=False)
+    done = 0
 
-    def progress(label: str) -> None:
-        if bar is not None:
-            bar.set_postfix_str(label)
-            bar.update(1)
+    with Progress(not args.no_progress, description="urdfdyn bench", delay=0.0) as bar:
+        def progress(label: str) -> None:
+            nonlocal done
+            done += 1
+            bar(done, steps, label)
 
-    try:
         result = run_bench(dofs, batch=args.batch, repeats=args.repeats,
                            single_calls=args.single_calls, targets=not args.no_targets,
                            memory_dof=memory_dof, textbook=not args.no_textbook,
                            seed=args.seed, progress=progress)
-    finally:
-        if bar is not None:
-            bar.close()
     print(result.to_text())
     if args.json:
         atomic_write_text(args.json, result.to_json() + "\n")

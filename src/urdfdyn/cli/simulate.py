@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import re
 import sys
-import time
 
 CONTROLLERS = ("zero", "gravity", "pd", "computed-torque")
 
@@ -49,10 +47,6 @@ def register(sub) -> None:
     p.add_argument("--fps", default="30", help="playback frame rate for --html (default 30)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(run=run)
-    # Let values such as "--q0 -1.2,0.3" or "--dt -1e-3" through as values (argparse only takes
-    # plain negative numbers like "-1.2" for values); no option of this command looks like that.
-    if hasattr(p, "_negative_number_matcher"):
-        p._negative_number_matcher = re.compile(r"^-(\d|\.\d)[\d.eE+\-,\s]*$")
 
 
 def _number(text, what, kind=float):
@@ -77,27 +71,6 @@ def _vector(text, n, what, *, allow_scalar=False):
     if len(values) != n:
         raise InvalidInput(f"{what} needs {n} numbers (one per joint), got {len(values)}")
     return np.array(values)
-
-
-class _Progress:
-    """A tqdm bar on stderr that appears once a run has taken about a second."""
-
-    def __init__(self, enabled: bool):
-        self.enabled, self.bar, self.start = enabled, None, time.perf_counter()
-
-    def __call__(self, done, total):
-        if not self.enabled:
-            return
-        if self.bar is None:
-            if time.perf_counter() - self.start < 1.0:
-                return
-            from tqdm import tqdm
-            self.bar = tqdm(total=total, file=sys.stderr, unit="step", leave=False)
-        self.bar.update(done - self.bar.n)
-
-    def close(self):
-        if self.bar is not None:
-            self.bar.close()
 
 
 def _controller(args, engine, q0, n, duration):
@@ -156,7 +129,7 @@ def run(args) -> int:
     integrator = get_integrator(args.integrator)   # unknown name -> InvalidInput (exit 2)
     # meshes are loaded only for the playback page
     robot = load(args.urdf, package_dirs=args.package_dir, geometry=bool(args.html))
-    from ._options import warn_lint_errors
+    from ._options import Progress, warn_lint_errors
     warn_lint_errors(robot, "simulate")
     engine = (PinocchioDynamics(robot) if args.engine == "pinocchio"
               else build_engine(args.engine, robot))
@@ -175,7 +148,7 @@ def run(args) -> int:
     torque_limits = None if lim == "none" else ("urdf" if lim == "urdf"
                                                  else _vector(lim, n, "--torque-limits",
                                                               allow_scalar=True))
-    progress = _Progress(not args.quiet and sys.stderr.isatty())
+    progress = Progress(not args.quiet)
     meta = {"urdf": os.path.abspath(robot.urdf.path) if robot.urdf.path else args.urdf,
             "source": args.urdf, "package_dirs": [os.path.abspath(d) for d in
                                                   args.package_dir or []],

@@ -24,7 +24,7 @@ import time
 
 import numpy as np
 
-from ..errors import UrdfDynError
+from ..errors import ViewerError
 from .frames import Frames, build_frames
 from .scene import send_animation, send_scene
 
@@ -49,10 +49,6 @@ sys.argv = ["meshcat-server"]
 from meshcat.servers.zmqserver import main
 main()
 """
-
-
-class ViewerError(UrdfDynError):
-    """The meshcat server could not be started or stopped answering."""
 
 
 def _read_urls(proc, timeout: float) -> tuple:
