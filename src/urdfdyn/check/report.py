@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import asdict, dataclass, field
+
+from .._util.jsonio import dumps, to_jsonable
+from .._util.tables import markdown_table, text_table
 
 __all__ = ["Row", "CrosscheckReport"]
 
@@ -117,11 +119,7 @@ class CrosscheckReport:
         body = [(r.quantity, r.status, _num(r.max_abs) + (f" {r.unit}" if r.unit else ""),
                  _num(r.max_rel), _num(r.tolerance), "-" if r.worst is None else str(r.worst))
                 for r in self.rows]
-        widths = [max(len(c), *(len(b[i]) for b in body)) if body else len(c)
-                  for i, c in enumerate(cols)]
-        line = lambda cells: "  ".join(c.ljust(w) for c, w in zip(cells, widths)).rstrip()
-        out = [self._header(), "", line(cols), line(["-" * w for w in widths])]
-        out += [line(b) for b in body]
+        out = [self._header(), "", *text_table(cols, body)]
         for r in self.rows:
             if r.diagnosis:
                 out += ["", f"{r.quantity} ({r.detail}):"] + [_bullet(d) for d in r.diagnosis]
@@ -135,14 +133,11 @@ class CrosscheckReport:
 
     def to_markdown(self) -> str:
         """A Markdown table with diagnoses and skipped methods."""
-        out = [f"**{self._header()}**", "",
-               "| quantity | status | max abs err | max rel err | tolerance | worst state |",
-               "|---|---|---|---|---|---|"]
-        for r in self.rows:
-            unit = f" {r.unit}" if r.unit else ""
-            out.append(f"| {r.quantity} | {r.status} | {_num(r.max_abs)}{unit} | "
-                       f"{_num(r.max_rel)} | {_num(r.tolerance)} | "
-                       f"{'-' if r.worst is None else r.worst} |")
+        header = ("quantity", "status", "max abs err", "max rel err", "tolerance", "worst state")
+        out = [f"**{self._header()}**", "", *markdown_table(header, (
+            (r.quantity, r.status, _num(r.max_abs) + (f" {r.unit}" if r.unit else ""),
+             _num(r.max_rel), _num(r.tolerance), "-" if r.worst is None else r.worst)
+            for r in self.rows))]
         for r in self.rows:
             if r.diagnosis:
                 out += ["", f"*{r.quantity}* ({r.detail}):"] + [f"- {d}" for d in r.diagnosis]
@@ -151,28 +146,21 @@ class CrosscheckReport:
         return "\n".join(out)
 
     def to_dict(self) -> dict:
-        """Plain data (JSON-compatible; non-finite numbers become ``None``)."""
-        def clean(x):
-            if isinstance(x, float) and not math.isfinite(x):
-                return None
-            if isinstance(x, dict):
-                return {k: clean(v) for k, v in x.items()}
-            if isinstance(x, (list, tuple)):
-                return [clean(v) for v in x]
-            return x
+        """Plain data, JSON-compatible: non-finite numbers become ``"nan"``/``"inf"`` (the one
+        rule of :mod:`urdfdyn._util.jsonio`)."""
         rows = []
         for r in self.rows:
             d = asdict(r)
             d["status"], d["required"] = r.status, r.required
             rows.append(d)
-        return clean({"engine": self.engine, "reference": self.reference, "n_dof": self.n_dof,
+        return to_jsonable({"engine": self.engine, "reference": self.reference, "n_dof": self.n_dof,
                       "samples": self.samples, "seed": self.seed, "passed": self.passed,
                       "joint_names": list(self.joint_names), "rows": rows,
                       "skipped": dict(self.skipped)})
 
     def to_json(self, indent: int = 2) -> str:
         """:meth:`to_dict` as JSON text."""
-        return json.dumps(self.to_dict(), indent=indent, ensure_ascii=False)
+        return dumps(self.to_dict(), indent=indent)
 
     def __str__(self) -> str:
         return self.to_text()
