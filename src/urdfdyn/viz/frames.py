@@ -49,6 +49,11 @@ class Run:
         return float(self.t[-1] - self.t[0])
 
 
+MOTION_TOL = 1e-12
+"""A node moves when an entry of its 4×4 pose changes by more than this [m, or unitless for
+rotations]: well above the rounding of forward kinematics (~1e-16), far below anything visible."""
+
+
 @dataclass(frozen=True)
 class Frames:
     """The whole playback as arrays (``F`` frames, ``N`` animated nodes, ``R`` runs).
@@ -82,6 +87,13 @@ class Frames:
     def duration(self) -> float:
         """Playback length [s] (time of the last frame)."""
         return float(self.times[-1])
+
+    def moving_nodes(self) -> list[int]:
+        """Indices of the nodes whose pose changes during the playback (by more than
+        :data:`MOTION_TOL` in any entry of the 4×4 transform); the others keep a static pose."""
+        flat = self.transforms.reshape(len(self.times), len(self.node_paths), -1)
+        spread = np.ptp(flat, axis=0).max(axis=1) if len(self.times) else np.zeros(0)
+        return [int(n) for n in np.flatnonzero(spread > MOTION_TOL)]
 
 
 def _node_name(name: str) -> str:

@@ -22,7 +22,6 @@ import tempfile
 import threading
 import time
 
-import numpy as np
 
 from ..errors import ViewerError
 from .frames import Frames, build_frames
@@ -169,8 +168,7 @@ class LiveViewer:
         """Send frame k at wall time k / fps after the start, looping; skip late frames."""
         frames = self.frames
         count = len(frames.times)
-        flat = frames.transforms.reshape(count, len(frames.node_paths), -1)
-        moving = [n for n in range(len(frames.node_paths)) if np.ptp(flat[:, n], axis=0).max() > 0]
+        moving = frames.moving_nodes()
         nodes = [self.visualizer[frames.node_paths[n]] for n in moving]
         start, last = time.monotonic(), -1
         try:

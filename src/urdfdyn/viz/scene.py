@@ -9,7 +9,7 @@ camera looks at; meshcat 0.3.2's orbit controls always look at the world origin)
     /urdfdyn/<run>/trace                     end-effector path (a line)
 
 :class:`RecordingWindow` stands in for meshcat's ``ViewerWindow``: ``meshcat.Visualizer``
-sends its commands to it, and ``static_html()`` packs them into one offline HTML document with
+sends its commands to it, and :func:`static_page` packs them into one offline HTML document with
 meshcat's own ``main.min.js`` inlined (the same page meshcat's server would produce, but the
 commands run synchronously in order, not through ``fetch`` of data URLs).
 """
@@ -236,9 +236,7 @@ def send_animation(vis, frames: Frames, *, play: bool = True, loop: bool = True)
     from meshcat.animation import Animation
 
     anim = Animation(default_framerate=frames.fps)
-    moving = [n for n in range(len(frames.node_paths))
-              if np.ptp(frames.transforms[:, n].reshape(len(frames.times), -1), axis=0).max()
-              > 1e-12]
+    moving = frames.moving_nodes()
     if not moving and frames.node_paths:  # a still robot: one constant track keeps the clip
         moving = [0]
     for k in range(len(frames.times)):
