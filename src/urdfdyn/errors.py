@@ -1,11 +1,18 @@
-"""The urdfdyn exception family.
+"""The urdfdyn exception family: every exception urdfdyn raises on purpose lives here.
 
-Every error urdfdyn raises on bad input derives from :class:`UrdfDynError`, so a caller can catch one
-type. Messages say what was wrong, where (file, line, link, joint) and, where there is a choice,
-the valid choices.
+Every error derives from :class:`UrdfDynError`, so a caller can catch one type. Messages say what
+was wrong, where (file, line, link, joint) and, where there is a choice, the valid choices. The
+"where" is also kept as structured attributes, ``None`` when unknown, on every error:
+
+* ``path``: the file (URDF, trajectory, output);
+* ``line``: 1-based line in that file;
+* ``link``: the link's name (or, for a :class:`~urdfdyn.model.arm.PlanarArm`, its index);
+* ``joint``: the joint's name.
 """
 
 from __future__ import annotations
+
+from typing import Any
 
 __all__ = [
     "UrdfDynError",
@@ -22,55 +29,58 @@ __all__ = [
 
 
 class UrdfDynError(Exception):
-    """Root of every error urdfdyn raises on purpose."""
+    """Root of every error urdfdyn raises on purpose.
+
+    Args:
+        message: what was wrong, where, and the valid choices.
+        path, line, link, joint: where it was (see the module docstring).
+
+    Attributes:
+        path, line, link, joint: as given (``None`` when unknown).
+    """
+
+    def __init__(self, message: str = "", *, path: str | None = None, line: int | None = None,
+                 link: int | str | None = None, joint: str | None = None):
+        super().__init__(message)
+        self.path = None if path is None else str(path)
+        self.line = line
+        self.link = link
+        self.joint = joint
 
 
 class InvalidModel(UrdfDynError, ValueError):
-    """A model parameter is out of range (e.g. a link with non-positive mass).
+    """A model parameter is out of range (e.g. a link with non-positive mass), or the model is
+    physically unusable (a joint that moves no mass makes M(q) singular).
 
     Attributes:
-        link: index (planar arms) or name of the offending link, or ``None``.
         field: name of the offending field, or ``None``.
-        joint: name of the offending joint (e.g. one that moves no mass), or ``None``.
     """
 
     def __init__(self, message: str, *, link: int | str | None = None,
-                 field: str | None = None, joint: str | None = None):
-        super().__init__(message)
-        self.link = link
+                 field: str | None = None, joint: str | None = None, path: str | None = None):
+        super().__init__(message, link=link, joint=joint, path=path)
         self.field = field
-        self.joint = joint
 
 
 class InvalidUrdf(UrdfDynError, ValueError):
     """A URDF file or text cannot be used: unreadable, malformed XML, unsafe, or inconsistent.
 
-    Attributes:
-        path: the file, or ``None`` for URDF text.
-        line: 1-based line number of the problem, when known.
+    The message starts with ``path:line:`` when they are known.
     """
 
-    def __init__(self, message: str, *, path: str | None = None, line: int | None = None):
+    def __init__(self, message: str, *, path: str | None = None, line: int | None = None,
+                 link: str | None = None, joint: str | None = None):
         where = ""
         if path is not None:
             where = f"{path}:{line}: " if line is not None else f"{path}: "
         elif line is not None:
             where = f"line {line}: "
-        super().__init__(where + message)
-        self.path = path
-        self.line = line
+        super().__init__(where + message, path=path, line=line, link=link, joint=joint)
 
 
 class UnsupportedJoint(InvalidUrdf):
-    """The URDF is valid but uses a joint this part of urdfdyn cannot handle.
-
-    Attributes:
-        joint: name of the offending joint.
-    """
-
-    def __init__(self, message: str, *, joint: str | None = None, path: str | None = None):
-        super().__init__(message, path=path)
-        self.joint = joint
+    """The URDF is valid but uses a joint this part of urdfdyn cannot handle (``joint`` names
+    it)."""
 
 
 class InvalidInput(UrdfDynError, ValueError):
@@ -82,15 +92,10 @@ class EngineError(UrdfDynError):
 
 
 class InvalidTrajectory(InvalidInput):
-    """A trajectory file cannot be loaded: corrupt, truncated, or not a urdfdyn trajectory.
-
-    Attributes:
-        path: the file.
-    """
+    """A trajectory file cannot be loaded: corrupt, truncated, or not a urdfdyn trajectory."""
 
     def __init__(self, message: str, *, path: str | None = None):
-        super().__init__(f"{path}: {message}" if path is not None else message)
-        self.path = path
+        super().__init__(f"{path}: {message}" if path is not None else message, path=path)
 
 
 class SimulationDiverged(UrdfDynError, RuntimeError):
@@ -103,7 +108,7 @@ class SimulationDiverged(UrdfDynError, RuntimeError):
             sample, or ``None``.
     """
 
-    def __init__(self, message: str, *, step: int, time: float, trajectory=None):
+    def __init__(self, message: str, *, step: int, time: float, trajectory: Any = None):
         super().__init__(message)
         self.step = step
         self.time = time
@@ -118,8 +123,7 @@ class OutputError(UrdfDynError, OSError):
     """
 
     def __init__(self, path: str, reason: str):
-        super().__init__(f"cannot write {path}: {reason}")
-        self.path = path
+        super().__init__(f"cannot write {path}: {reason}", path=path)
 
 
 class ViewerError(UrdfDynError, RuntimeError):
