@@ -24,8 +24,8 @@ def test_butcher_tableau_invariants(cls):
 
 def test_rk4_stage_matrices_equal_the_textbook_step(ref2):
     """The (q, dq, a)-matrix form of the tableau is the classical RK4 on y = (q, dq)."""
-    from urdfdyn.sim.plants import make_plant
-    plant = make_plant(ref2)
+    from urdfdyn.sim.plants import Plant
+    plant = Plant(ref2)
     rng = np.random.default_rng(1)
     q, dq, h = rng.uniform(-1, 1, 2), rng.uniform(-1, 1, 2), 0.01
 

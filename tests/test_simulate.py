@@ -8,7 +8,6 @@ import pytest
 import urdfdyn as ud
 from urdfdyn.model.robot import from_text
 from urdfdyn.sim.audits import energy_audit, energy_scale
-from urdfdyn.sim.simulator import engine_limits
 
 ARTICLE_Q0 = (0.5, 0.8)
 
@@ -104,7 +103,7 @@ def test_damping_from_the_urdf_dissipates_and_balances():
     arm = ud.PlanarArm("damped", [ud.Link(1.0, 0.6, 0.03, damping=0.5, friction=0.05),
                                   ud.Link(0.8, 0.5, 0.02, damping=0.5, friction=0.05)])
     ref = ud.PinocchioDynamics(from_text(arm.to_urdf()))
-    assert np.array_equal(engine_limits(ref)["damping"], [0.5, 0.5])  # read back
+    assert np.array_equal(ref.limits().damping, [0.5, 0.5])  # read back
     free = ud.simulate(ref, ARTICLE_Q0, None, 2.0, 1e-3, integrator="rk4")
     damped = ud.simulate(ref, ARTICLE_Q0, None, 2.0, 1e-3, integrator="rk4", damping=True)
     assert np.max(np.abs(free.q - damped.q)) > 0.1

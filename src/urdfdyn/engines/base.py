@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import abc
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, ClassVar, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Callable, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -38,7 +38,7 @@ if TYPE_CHECKING:
     from collections.abc import Sequence
 
 __all__ = ["Engine", "Dynamics", "JointLimits", "ModelIdentity", "PROTOCOL_METHODS",
-           "singular_mass_error", "massless_joints"]
+           "singular_mass_error", "massless_joints", "SingleState"]
 
 FloatArray = NDArray[np.float64]
 
@@ -232,6 +232,31 @@ class Engine(abc.ABC):
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.identity.name!r}, n_dof={self.n_dof})"
 
+    # ------------------------------------------------------------------ one state at a time
+    def single_state(self) -> SingleState:
+        """Plain callables for one state at a time (what a simulator calls at every stage).
+
+        The default wraps the protocol methods; an engine with a cheaper single-state path (for
+        example one library call on preallocated arrays) overrides this. The callables must give
+        the protocol methods' values for one state (shape (n,)).
+        """
+        def forward(q: FloatArray, dq: FloatArray, tau: FloatArray) -> FloatArray:
+            return np.asarray(self.forward_dynamics(q, dq, tau), dtype=float)
+
+        def mass(q: FloatArray) -> FloatArray:
+            return np.asarray(self.mass_matrix(q), dtype=float)
+
+        def momentum_rate(q: FloatArray, dq: FloatArray, tau: FloatArray) -> FloatArray:
+            C = np.asarray(self.coriolis_matrix(q, dq), dtype=float)
+            return tau - np.asarray(self.gravity_vector(q), dtype=float) + C.T @ dq
+
+        def energies(Q: FloatArray, V: FloatArray) -> tuple[FloatArray, FloatArray]:
+            return (np.asarray(self.kinetic_energy(Q, V), dtype=float),
+                    np.asarray(self.potential_energy(Q), dtype=float))
+
+        return SingleState(forward_dynamics=forward, mass_matrix=mass,
+                           momentum_rate=momentum_rate, energies=energies)
+
 
 @runtime_checkable
 class Dynamics(Protocol):
@@ -247,3 +272,23 @@ class Dynamics(Protocol):
 
     def forward_dynamics(self, q: ArrayLike, dq: ArrayLike, tau: ArrayLike) -> ArrayLike:
         """ddq, shape (..., n)."""
+
+
+@dataclass(frozen=True)
+class SingleState:
+    """An engine's single-state functions (see :meth:`Engine.single_state`); ``n`` = nv.
+
+    Attributes:
+        forward_dynamics: ``(q, dq, tau) -> ddq`` [rad/s²], shape (n,), for q [rad], dq [rad/s],
+            tau [N·m] of shape (n,).
+        mass_matrix: ``q -> M(q)`` [kg·m²], shape (n, n), both triangles filled.
+        momentum_rate: ``(q, dq, tau) -> dp/dt = tau − g(q) + C(q, dq)ᵀ dq`` [N·m], shape (n,):
+            the rate of the canonical momentum p = M(q) dq (Hamilton's equations).
+        energies: ``(Q, V) -> (kinetic, potential)`` [J], shape (B,) each, for a batch of
+            states Q, V of shape (B, n).
+    """
+
+    forward_dynamics: Callable[[FloatArray, FloatArray, FloatArray], FloatArray]
+    mass_matrix: Callable[[FloatArray], FloatArray]
+    momentum_rate: Callable[[FloatArray, FloatArray, FloatArray], FloatArray]
+    energies: Callable[[FloatArray, FloatArray], tuple[FloatArray, FloatArray]]

@@ -13,7 +13,7 @@ import os
 import numpy as np
 
 from ..model.robot import Robot, load
-from .base import Engine, JointLimits, ModelIdentity
+from .base import Engine, JointLimits, ModelIdentity, SingleState
 from .batching import as_states, restore
 
 __all__ = ["PinocchioDynamics"]
@@ -170,3 +170,41 @@ class PinocchioDynamics(Engine):
         shape, Q, _ = self._states(q)
         pin, model, data = self._pin, self.model, self.data
         return restore(shape, self._each(lambda x: pin.computePotentialEnergy(model, data, x), Q))
+
+    # ------------------------------------------------------------------ one state at a time
+    def single_state(self) -> SingleState:
+        """One ``pin.aba`` / ``crba`` / ``computeCoriolisMatrix`` per call on a twin model.
+
+        The twin (:func:`~urdfdyn.engines._pinocchio_twin.twin_model`) takes joint angles
+        directly (continuous joints become revolute), so ``forward_dynamics`` is ``pin.aba`` on
+        the caller's arrays. A model the twin cannot represent gets the default (the protocol
+        methods). Each call of this method builds its own ``pin.Data``.
+        """
+        from functools import partial
+
+        from ._pinocchio_twin import twin_model
+
+        twin = twin_model(self.model)
+        if twin is None:
+            return super().single_state()
+        pin, data = self._pin, twin.createData()
+        aba, crba, coriolis = pin.aba, pin.crba, pin.computeCoriolisMatrix
+        gravity = pin.computeGeneralizedGravity
+        kinetic, potential = pin.computeKineticEnergy, pin.computePotentialEnergy
+
+        def mass(q):
+            M = crba(twin, data, q)
+            return np.triu(M) + np.triu(M, 1).T
+
+        def momentum_rate(q, dq, tau):
+            C = coriolis(twin, data, q, dq)
+            return tau - gravity(twin, data, q) + C.T @ dq
+
+        def energies(Q, V):
+            ke = np.array([kinetic(twin, data, q, v) for q, v in zip(Q, V)])
+            pe = np.array([potential(twin, data, q) for q in Q])
+            return ke, pe
+
+        # a partial, not a Python function: the hot loops call it once per stage
+        return SingleState(forward_dynamics=partial(aba, twin, data), mass_matrix=mass,
+                           momentum_rate=momentum_rate, energies=energies)

@@ -1,0 +1,164 @@
+"""The integrator base class: a public :meth:`~Integrator.step` over a private step rule, and
+:meth:`~Integrator.run`, the loop that steps a plant and records a run.
+
+A *plant* (:class:`~urdfdyn.sim.plants.Plant`) is what a step rule calls: ``plant.ddq(q, dq)``
+(forward dynamics with the held torque and passive joint torques), and for implicit schemes
+``plant.mass(q)`` and ``plant.momentum_rate(q, dq)``.
+
+Fast paths: a subclass may offer a leaner loop for runs without a controller or passive torques
+that record every step (:meth:`Integrator._fast_run`). It must compute exactly what its own step
+rule computes, and is used only while the instance's step rule *is* that class's rule: a subclass
+that overrides ``_step`` (or ``step``) always runs through :meth:`Integrator._general_run`, which
+calls :meth:`step` once per step.
+"""
+
+from __future__ import annotations
+
+import abc
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any, ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..errors import InvalidInput, SimulationDiverged
+from .recorder import CHECK_EVERY, PROGRESS_EVERY
+
+if TYPE_CHECKING:
+    from .plants import Plant
+    from .recorder import Recorder
+
+__all__ = ["Integrator", "Controller"]
+
+FloatArray = NDArray[np.float64]
+Controller = Callable[[FloatArray, FloatArray, float], Any]
+"""``(q, dq, t) -> tau``: joint angles [rad], velocities [rad/s], time [s] -> torque [N·m]."""
+
+_CHECK_MASK = CHECK_EVERY - 1
+_PROGRESS_MASK = PROGRESS_EVERY - 1
+
+
+class Integrator(abc.ABC):
+    """A fixed-step scheme: one step of size ``h`` [s] from ``(q, dq)`` (shape (n,) each).
+
+    Subclasses set ``name`` and ``order`` and implement ``_step``; they may add a fast path
+    (``_fast_run``) for their own rule.
+    """
+
+    name: ClassVar[str] = ""
+    order: ClassVar[int] = 0
+    implicit: ClassVar[bool] = False
+
+    def step(self, plant: Plant, q: FloatArray, dq: FloatArray, h: float, q_out: FloatArray,
+             dq_out: FloatArray) -> FloatArray:
+        """Advance one step, writing the new state into ``q_out``, ``dq_out`` (shape (n,)).
+
+        Args:
+            plant: see the module docstring.
+            q, dq: state at the start of the step [rad], [rad/s], shape (n,).
+            h: step size [s], > 0.
+            q_out, dq_out: arrays to receive the new state (may not alias ``q``/``dq``).
+
+        Returns:
+            ddq at the start state [rad/s²], shape (n,) (recorded with the sample).
+        """
+        return self._step(plant, q, dq, h, q_out, dq_out)
+
+    @abc.abstractmethod
+    def _step(self, plant: Plant, q: FloatArray, dq: FloatArray, h: float, q_out: FloatArray,
+              dq_out: FloatArray) -> FloatArray:
+        """The step rule of the scheme (see :meth:`step`); each subclass supplies its own."""
+
+    def describe(self) -> str:
+        """A one-line description for metadata."""
+        return self.name
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}()"
+
+    # ------------------------------------------------------------------ running
+    def run(self, plant: Plant, recorder: Recorder, controller: Controller | None = None) -> None:
+        """Step ``recorder.settings.steps`` times from sample 0 and record the run.
+
+        Uses this class's fast path when there is one, the instance's step rule is this
+        class's own, and the run has no controller, no passive torques and records every step;
+        otherwise :meth:`_general_run`. The final sample's state is written; its acceleration
+        and torques are the caller's (they need the controller at the final state).
+
+        Raises:
+            SimulationDiverged: a non-finite or exploding state, or a failed implicit solve.
+            InvalidInput: the controller returned the wrong shape.
+        """
+        s = recorder.settings
+        if controller is None and s.record_every == 1 and not plant.passive_active:
+            if self._fast_run(plant, recorder):
+                return
+        self._general_run(plant, recorder, controller)
+
+    def _owns_rule(self, cls: type[Integrator]) -> bool:
+        """Whether this instance steps by ``cls``'s rule (no subclass overrides ``_step`` or
+        ``step``): the condition for ``cls``'s fast path."""
+        kind = type(self)
+        return kind._step is cls._step and kind.step is Integrator.step
+
+    def _fast_run(self, plant: Plant, recorder: Recorder) -> bool:
+        """Run the fast path if this class has one for this instance; return whether it ran.
+
+        Called only for runs without a controller or passive torques that record every step.
+        The default has none.
+        """
+        return False
+
+    def _general_run(self, plant: Plant, recorder: Recorder,
+                     controller: Controller | None) -> None:
+        """The loop for every run: controller sampled once per step and held, saturation,
+        passive torques, work, ``record_every``; one :meth:`step` call per step."""
+        s = recorder.settings
+        n, dt, steps, every, max_state = len(recorder.q0), s.dt, s.steps, s.record_every, \
+            s.max_state
+        tau_lim, progress = s.torque_limits, s.progress
+        q, dq = recorder.q[0].copy(), recorder.dq[0].copy()
+        qn, dqn = np.empty(n), np.empty(n)
+        limited = bool(np.isfinite(tau_lim).any())
+        passive = plant.passive_active
+        work = pwork = 0.0
+        applied = np.zeros(n)
+        cmd, sat = applied, None
+        r = 0
+        t0 = float(recorder.t[0])
+        for k in range(steps):
+            if controller is not None:
+                cmd = np.asarray(controller(q, dq, t0 + k * dt), float)
+                if k == 0 and cmd.shape != (n,):
+                    raise InvalidInput(f"the controller returned shape {cmd.shape}, "
+                                       f"expected ({n},)")
+                if limited:
+                    applied = np.clip(cmd, -tau_lim, tau_lim)
+                    sat = np.abs(cmd) > tau_lim
+                else:
+                    applied, sat = cmd, None
+                plant.tau = applied
+            try:
+                a = self.step(plant, q, dq, dt, qn, dqn)
+            except SimulationDiverged as exc:   # the implicit solve failed from a good state
+                recorder.record(r, q, dq, plant.ddq(q, dq), work, pwork)
+                recorder.check(r + 1)
+                recorder.diverged(r + 1, str(exc))
+            if k % every == 0:
+                recorder.record(r, q, dq, a, work, pwork)
+                if controller is not None:
+                    recorder.record_torque(r, applied, cmd, sat)
+                r += 1
+            if controller is not None:
+                work += float(applied @ (qn - q))
+            if passive:
+                pwork += 0.5 * dt * float(plant.passive(dq) @ dq + plant.passive(dqn) @ dqn)
+            q, qn = qn, q
+            dq, dqn = dqn, dq
+            if not k & _CHECK_MASK:
+                if not (abs(dq).max() <= max_state and abs(q).max() <= max_state):
+                    recorder.record(r, q, dq, None, work, pwork)
+                    recorder.check(r + 1)
+                if progress is not None and not k & _PROGRESS_MASK:
+                    progress(k, steps)
+        recorder.record(r, q, dq, None, work, pwork)

@@ -1,0 +1,144 @@
+"""One run's settings and its recorder: preallocated samples, divergence check, the trajectory.
+
+An integrator's :meth:`~urdfdyn.sim.integrator.Integrator.run` steps a plant and writes every
+``record_every``-th state into a :class:`Recorder`; :func:`~urdfdyn.sim.simulator.simulate`
+builds both. Everything here belongs to one run: a second run gets a new recorder.
+
+Divergence: every :data:`CHECK_EVERY` steps and at the end the recorded states are checked; a
+NaN/Inf or a state beyond ``max_state`` raises :class:`~urdfdyn.errors.SimulationDiverged` naming
+the first bad recorded step and its time, with the samples up to the last good one attached.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any, NoReturn
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..errors import SimulationDiverged
+from .trajectory import Trajectory
+
+__all__ = ["RunSettings", "Recorder", "CHECK_EVERY", "PROGRESS_EVERY"]
+
+FloatArray = NDArray[np.float64]
+
+CHECK_EVERY = 64
+"""Steps between divergence checks inside the loops (a power of two: checked as ``k & 63``)."""
+PROGRESS_EVERY = 1024
+"""Steps between calls of the progress callback (a power of two)."""
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """How one run steps.
+
+    Attributes:
+        dt: step [s], > 0. steps: number of steps, >= 1.
+        torque_limits: |τ| bound applied to the controller's torque [N·m], shape (n,), ``inf``
+            where none.
+        record_every: record every k-th step (the final state is always recorded).
+        max_state: |q| or |dq| above this counts as exploding.
+        t0: time of the first sample [s].
+        progress: optional callable ``(steps_done, steps_total)``, called every
+            :data:`PROGRESS_EVERY` steps.
+    """
+
+    dt: float
+    steps: int
+    torque_limits: FloatArray
+    record_every: int = 1
+    max_state: float = 1e6
+    t0: float = 0.0
+    progress: Callable[[int, int], Any] | None = None
+
+    @property
+    def samples(self) -> int:
+        """Recorded samples: every ``record_every``-th step, and the final state."""
+        r = self.record_every
+        return self.steps // r + 1 + (1 if self.steps % r else 0)
+
+
+@dataclass(eq=False)
+class Recorder:
+    """Preallocated samples of one run (``N = settings.samples`` rows, ``n`` joints).
+
+    Args:
+        settings: the run's settings.
+        q0, dq0: initial state [rad], [rad/s], shape (n,) (sample 0).
+        fields: the trajectory's other fields (limits, joint names, metadata, energy source),
+            passed to :class:`~urdfdyn.sim.trajectory.Trajectory`.
+        stats: per-run statistics of the step rule (the plant's ``stats``), stored in the
+            trajectory's metadata as ``integrator_stats``.
+
+    Attributes:
+        states: ``Z[k] = (q_k, dq_k, ddq_k)``, shape (N, 3, n); ``q``, ``dq``, ``ddq`` are views.
+        tau, tau_cmd: applied and commanded torque [N·m], (N, n). saturated: (N, n) bool.
+        work, passive_work: cumulative work [J], (N,). t: sample times [s], (N,).
+    """
+
+    settings: RunSettings
+    q0: FloatArray
+    dq0: FloatArray
+    fields: dict[str, Any] = field(default_factory=dict)
+    stats: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        s = self.settings
+        N, n = s.samples, len(self.q0)
+        self.count = N
+        self.t = s.t0 + s.dt * np.minimum(np.arange(N) * s.record_every, s.steps)
+        self.states = np.zeros((N, 3, n))
+        self.q, self.dq, self.ddq = self.states[:, 0], self.states[:, 1], self.states[:, 2]
+        self.tau, self.tau_cmd = np.zeros((N, n)), np.zeros((N, n))
+        self.saturated = np.zeros((N, n), bool)
+        self.work, self.passive_work = np.zeros(N), np.zeros(N)
+        self.q[0], self.dq[0] = self.q0, self.dq0
+
+    def record(self, r: int, q: FloatArray, dq: FloatArray, ddq: FloatArray | None,
+               work: float, passive_work: float) -> None:
+        """Write sample ``r``: state [rad], [rad/s], acceleration [rad/s²] (``None``: leave it)
+        and the cumulative works [J]."""
+        self.q[r], self.dq[r] = q, dq
+        if ddq is not None:
+            self.ddq[r] = ddq
+        self.work[r], self.passive_work[r] = work, passive_work
+
+    def record_torque(self, r: int, applied: FloatArray, commanded: FloatArray,
+                      saturated: NDArray[np.bool_] | None) -> None:
+        """Write the torques of sample ``r`` [N·m], (n,) each, and the clip flags."""
+        self.tau[r], self.tau_cmd[r] = applied, commanded
+        if saturated is not None:
+            self.saturated[r] = saturated
+
+    def check(self, upto: int) -> None:
+        """Raise :class:`SimulationDiverged` if any of the first ``upto`` samples is bad."""
+        limit = self.settings.max_state
+        bad = ~(np.abs(self.q[:upto]) <= limit).all(1) | ~(np.abs(self.dq[:upto]) <= limit).all(1)
+        if bad.any():
+            self.diverged(int(np.argmax(bad)))
+
+    def diverged(self, first_bad: int, reason: str | None = None) -> NoReturn:
+        """Raise :class:`SimulationDiverged` at sample ``first_bad``, keeping the ones before."""
+        s = self.settings
+        good = max(first_bad, 1)
+        step = min(first_bad * s.record_every, s.steps)
+        time = float(self.t[first_bad])
+        reason = reason or (f"non-finite or exploding state (NaN, Inf, or |q| or |dq| > "
+                            f"{s.max_state:g})")
+        raise SimulationDiverged(
+            f"simulation diverged at step {step} (t = {time:.6g} s): {reason}; {good} good "
+            f"samples kept on the exception", step=step, time=time, trajectory=self.trajectory(good))
+
+    def trajectory(self, count: int | None = None) -> Trajectory:
+        """The first ``count`` samples (default all) as a :class:`Trajectory`."""
+        c = self.count if count is None else count
+        fields = dict(self.fields)
+        metadata = dict(fields.pop("metadata", None) or {})
+        metadata["integrator_stats"] = dict(self.stats)
+        return Trajectory(t=self.t[:c], q=self.q[:c], dq=self.dq[:c], ddq=self.ddq[:c],
+                          tau=self.tau[:c], tau_cmd=self.tau_cmd[:c],
+                          saturated=self.saturated[:c], work=self.work[:c],
+                          passive_work=self.passive_work[:c], metadata=metadata, **fields)

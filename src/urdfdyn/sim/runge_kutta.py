@@ -1,0 +1,144 @@
+r"""Explicit Runge–Kutta schemes on ``x = (q, dq)``: one step rule, Butcher tableaux as class data.
+
+For the second-order system ``q̈ = a(q, q̇)`` the stages are linear in
+``S = [q, dq, a_1, …, a_s]``: stage i evaluates ``a`` at
+
+.. math:: q_i = q + h c_i \dot q + h^2 (A^2)_{i\cdot}\, a, \qquad
+          \dot q_i = \dot q + h A_{i\cdot}\, a,
+
+and the step ends at ``q' = q + h q̇ + h² (BᵀA)·a``, ``q̇' = q̇ + h Bᵀa``. This is exactly the
+tableau applied to (q, dq); :meth:`ExplicitRungeKutta.matrices` gives those coefficients for a
+step ``h``, so each stage is one small matrix product, in the step rule and in its fast path alike.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from typing import TYPE_CHECKING, ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .integrator import _CHECK_MASK, _PROGRESS_MASK, Integrator
+
+if TYPE_CHECKING:
+    from .plants import Plant
+    from .recorder import Recorder
+
+__all__ = ["ExplicitRungeKutta", "ExplicitEuler", "RK4"]
+
+FloatArray = NDArray[np.float64]
+
+
+class ExplicitRungeKutta(Integrator):
+    """Explicit Runge–Kutta with Butcher tableau ``A`` (s×s, strictly lower), weights ``B`` (s,)
+    and nodes ``C`` (s,); invariants: ``A.sum(1) == C``, ``B.sum() == 1`` (see the module
+    docstring for the matrix form of a step)."""
+
+    A: ClassVar[FloatArray]
+    B: ClassVar[FloatArray]
+    C: ClassVar[FloatArray]
+
+    def matrices(self, h: float) -> tuple[list[FloatArray], FloatArray]:
+        """Coefficients for step ``h`` [s]: ``(stages, final)``; ``stages[i]`` has shape
+        (2, 2 + i) and maps ``S[:2 + i]`` to ``(q_i, dq_i)``; ``final`` (2, 2 + s) maps ``S`` to
+        the new state. A pure function of the class's tableau and ``h`` (cached, read-only)."""
+        return _matrices(type(self), float(h))
+
+    @staticmethod
+    def _build(A: FloatArray, B: FloatArray, C: FloatArray,
+               h: float) -> tuple[list[FloatArray], FloatArray]:
+        s = len(B)
+        A2, BA = A @ A, B @ A
+        stages = []
+        for i in range(s):
+            M = np.zeros((2, 2 + i))
+            M[0, 0], M[0, 1], M[1, 1] = 1.0, h * C[i], 1.0
+            M[0, 2:] = h * h * A2[i, :i]
+            M[1, 2:] = h * A[i, :i]
+            stages.append(M)
+        final = np.zeros((2, 2 + s))
+        final[0, 0], final[0, 1], final[1, 1] = 1.0, h, 1.0
+        final[0, 2:] = h * h * BA
+        final[1, 2:] = h * B
+        for M in (*stages, final):
+            M.setflags(write=False)
+        return stages, final
+
+    def _step(self, plant: Plant, q: FloatArray, dq: FloatArray, h: float, q_out: FloatArray,
+              dq_out: FloatArray) -> FloatArray:
+        stages, final = self.matrices(h)
+        s = len(stages)
+        S = np.empty((2 + s, q.shape[0]))
+        S[0], S[1] = q, dq
+        S[2] = plant.ddq(q, dq)
+        for i in range(1, s):
+            y = np.dot(stages[i], S[:2 + i])
+            S[2 + i] = plant.ddq(y[0], y[1])
+        y = np.dot(final, S)
+        q_out[:] = y[0]
+        dq_out[:] = y[1]
+        return S[2].copy()
+
+    def _fast_run(self, plant: Plant, recorder: Recorder) -> bool:
+        """The step rule's arithmetic on preallocated buffers, straight into the recorder's rows
+        (no controller, no passive torques: the plant's forward dynamics at zero torque)."""
+        if not self._owns_rule(ExplicitRungeKutta):
+            return False
+        settings = recorder.settings
+        steps, max_state, progress = settings.steps, settings.max_state, settings.progress
+        Z = recorder.states
+        stages, final = self.matrices(settings.dt)
+        s, n = len(stages), Z.shape[2]
+        S = np.zeros((2 + s, n))
+        Y = np.empty((s, 2, n))
+        heads = [S[:2 + i] for i in range(s)]
+        ins = [(Y[i, 0], Y[i, 1]) for i in range(s)]
+        forward, tau, dot = plant.forward, np.zeros(n), np.dot
+        S0, S1, S2 = S[0], S[1], S[:2]
+        for k in range(steps):
+            z = Z[k]
+            S2[...] = z[:2]
+            a = forward(S0, S1, tau)
+            z[2] = a
+            S[2] = a
+            for i in range(1, s):
+                dot(stages[i], heads[i], out=Y[i])
+                q_i, dq_i = ins[i]
+                S[2 + i] = forward(q_i, dq_i, tau)
+            xn = Z[k + 1, :2]
+            dot(final, S, out=xn)
+            if not k & _CHECK_MASK:
+                if not (abs(xn).max() <= max_state):
+                    recorder.check(k + 2)
+                if progress is not None and not k & _PROGRESS_MASK:
+                    progress(k, steps)
+        return True
+
+
+@lru_cache(maxsize=64)
+def _matrices(cls: type[ExplicitRungeKutta], h: float) -> tuple[list[FloatArray], FloatArray]:
+    return ExplicitRungeKutta._build(cls.A, cls.B, cls.C, h)
+
+
+class ExplicitEuler(ExplicitRungeKutta):
+    """Forward Euler: q' = q + h dq, dq' = dq + h ddq(q, dq). Order 1; energy grows."""
+
+    name = "explicit_euler"
+    order = 1
+    A = np.zeros((1, 1))
+    B = np.array([1.0])
+    C = np.array([0.0])
+
+
+class RK4(ExplicitRungeKutta):
+    """Classical 4-stage Runge–Kutta. Order 4."""
+
+    name = "rk4"
+    order = 4
+    A = np.array([[0.0, 0.0, 0.0, 0.0],
+                  [0.5, 0.0, 0.0, 0.0],
+                  [0.0, 0.5, 0.0, 0.0],
+                  [0.0, 0.0, 1.0, 0.0]])
+    B = np.array([1.0, 2.0, 2.0, 1.0]) / 6.0
+    C = np.array([0.0, 0.5, 0.5, 1.0])
