@@ -47,8 +47,9 @@ def test_gains_per_joint(ref2):
 
 @pytest.mark.parametrize("kwargs, match", [
     (dict(target=(1.0,)), "target must have 2"),
-    (dict(target=TARGET, kp=[1.0, 2.0, 3.0]), "kp must be"),
-    (dict(target=TARGET, kd=-1.0), "kd must be finite and >= 0"),
+    (dict(target=TARGET, kp=[1.0, 2.0, 3.0]), "kp must have 2 entries"),
+    (dict(target=TARGET, kd=-1.0), "kd must be >= 0"),
+    (dict(target=TARGET, kd=np.inf), "kd must be finite"),
     (dict(target=TARGET, kp="a"), "kp must be"),
 ])
 def test_bad_controller_arguments(ref2, kwargs, match):

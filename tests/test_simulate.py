@@ -29,16 +29,18 @@ def test_every_engine_gives_the_same_run(arm2, ref2, integrator):
 
 
 @pytest.mark.parametrize("integrator", ["semi_implicit_euler", "rk4", "explicit_euler"])
-def test_lean_loop_equals_general_loop(ref6, integrator):
-    """No controller takes the lean loop; a zero-torque controller the general one. Same maths,
-    different grouping of the arithmetic: agreement to 1e-10 over 300 steps."""
+@pytest.mark.parametrize("engine", ["pinocchio", "lagrangian"])
+def test_fast_path_equals_general_loop(arm6, ref6, integrator, engine):
+    """No controller takes the integrator's fast path; a zero-torque controller its general loop
+    (one step() per step). The fast path does the step rule's own arithmetic: bitwise equal."""
+    dyn = ref6 if engine == "pinocchio" else ud.LagrangianDynamics(arm6)
     rng = np.random.default_rng(2)
     q0 = rng.uniform(-1, 1, 6)
-    lean = ud.simulate(ref6, q0, None, 0.3, 1e-3, integrator=integrator)
-    general = ud.simulate(ref6, q0, None, 0.3, 1e-3, integrator=integrator,
-                          controller=ud.zero_torque(ref6))
-    assert np.max(np.abs(lean.q - general.q)) < 1e-10
-    assert np.max(np.abs(lean.ddq - general.ddq)) < 1e-7   # accelerations ~1e3 rad/s² here
+    lean = ud.simulate(dyn, q0, None, 0.3, 1e-3, integrator=integrator)
+    general = ud.simulate(dyn, q0, None, 0.3, 1e-3, integrator=integrator,
+                          controller=ud.zero_torque(dyn))
+    assert np.array_equal(lean.q, general.q) and np.array_equal(lean.dq, general.dq)
+    assert np.array_equal(lean.ddq, general.ddq)
 
 
 def test_recorded_shapes_times_and_metadata(ref2):
@@ -54,14 +56,10 @@ def test_recorded_shapes_times_and_metadata(ref2):
     assert np.allclose(full.q[[0, 30, 60, 90, 100]], traj.q, rtol=0, atol=1e-15)
 
 
-def test_article_example_energy_figure(ref2):
-    """The article's check: its arm, q0 = (0.5, 0.8), zero torque, dt = 1 ms, semi-implicit
-    Euler, 5 s. Its '< 1 %' claim fails: max |ΔE| = 0.524 J = 1.73 % of E_scale (30.3 J)
-    (measured; the bounds below bracket it). RK4 on the same run: < 1e-6 relative (the issue's
-    bound; measured 1.5e-8)."""
-    semi = ud.simulate(ref2, ARTICLE_Q0, (0, 0), 5.0, 1e-3).energy_audit()
-    assert 0.5 < semi.max_drift < 0.55
-    assert 0.015 < semi.max_drift_rel < 0.02
+def test_article_example_energy_figure_rk4(ref2):
+    """The article's check (its arm, q0 = (0.5, 0.8), zero torque, dt = 1 ms, 5 s) with RK4:
+    < 1e-6 of E_scale (the issue's bound; measured 1.5e-8). The semi-implicit Euler figure is
+    checked against an independent loop of bare pin.aba calls in test_sim_runs.py."""
     rk4 = ud.simulate(ref2, ARTICLE_Q0, (0, 0), 5.0, 1e-3, integrator="rk4").energy_audit()
     assert rk4.max_drift_rel < 1e-6
 

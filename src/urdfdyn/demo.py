@@ -103,7 +103,7 @@ def run_demo(out_dir: str | os.PathLike = DEFAULT_OUT, *, samples: int = 1000,
     """Run the main job (see the module docstring) and write its files to ``out_dir``."""
     from .model.arm import PlanarArm
     from .sim.compare import compare_controllers
-    from .sim.controllers import computed_torque, gravity_compensation, min_jerk, pd_gravity
+    from .sim.controller_registry import make_controller
     from .sim.controllers import zero_torque
     from .check.crosscheck import crosscheck
     from .engines import LagrangianDynamics, NewtonEulerDynamics, PinocchioDynamics
@@ -132,13 +132,12 @@ def run_demo(out_dir: str | os.PathLike = DEFAULT_OUT, *, samples: int = 1000,
         files.append(traj.save(os.path.join(out_dir, f"article_{integ}.npz")))
 
     q0 = np.zeros(2)
-    reference = min_jerk(q0, TARGET, 1.5)
-    controllers = {
-        "gravity_only": gravity_compensation(ref),
-        "pd_gravity": pd_gravity(ref, TARGET, kp=50.0, kd=10.0),
+    controllers = {   # the registry's laws with its default gains; zero torque as a controller
+        "gravity_only": make_controller("gravity", ref),
+        "pd_gravity": make_controller("pd", ref, target=TARGET),
         "zero_torque": zero_torque(ref),
-        "computed_torque": computed_torque(ref, reference, reference.velocity,
-                                           reference.acceleration, kp=100.0, kd=20.0),
+        "computed_torque": make_controller("computed-torque", ref, q0=q0, target=TARGET,
+                                           ramp=1.5),
     }
     comparison = compare_controllers(ref, q0, q0, controllers, duration=3.0, dt=1e-3,
                                      target=TARGET, integrator="rk4")

@@ -6,7 +6,11 @@ import re
 import sys
 import time
 
-CONTROLLERS = ("zero", "gravity", "pd", "computed-torque")
+
+def _gain_help(which: str) -> str:
+    from ..sim.controller_registry import CONTROLLERS
+    return ", ".join(f"{getattr(e, which):g} for {name}" for name, e in CONTROLLERS.items()
+                     if getattr(e, which) is not None)
 
 
 def register(sub) -> None:
@@ -24,6 +28,7 @@ def register(sub) -> None:
     p.add_argument("--dq0", help="initial joint velocities [rad/s] (default: zeros)")
     p.add_argument("--duration", default="5", help="simulated time [s] (default 5)")
     p.add_argument("--dt", default="1e-3", help="time step [s] (default 1e-3)")
+    from ..sim.controller_registry import CONTROLLERS
     p.add_argument("--integrator", default="semi-implicit-euler",
                    help="explicit-euler, semi-implicit-euler (default), rk4, implicit-midpoint")
     p.add_argument("--engine", default="pinocchio",
@@ -33,8 +38,8 @@ def register(sub) -> None:
     p.add_argument("--ramp", help="computed-torque: seconds of the min-jerk path from q0 to "
                                   "target (default: half the duration)")
     p.add_argument("--kp", help="proportional gain, one number or a comma list "
-                                "(default 50 for pd, 100 for computed-torque)")
-    p.add_argument("--kd", help="derivative gain (default 10 for pd, 20 for computed-torque)")
+                                f"(default {_gain_help('kp')})")
+    p.add_argument("--kd", help=f"derivative gain (default {_gain_help('kd')})")
     p.add_argument("--torque-limits", default="urdf",
                    help="urdf (default: the URDF's effort limits), none, or a comma list [N·m]")
     p.add_argument("--damping", action="store_true",
@@ -101,28 +106,24 @@ class _Progress:
 
 
 def _controller(args, engine, q0, n, duration):
-    from ..sim.controllers import computed_torque, gravity_compensation, min_jerk, pd_gravity
+    """The ``--controller`` from the registry, and its target [rad] (or ``None``)."""
     from ..errors import InvalidInput
+    from ..sim.controller_registry import CONTROLLERS, make_controller
 
     kind = args.controller.strip().lower().replace("_", "-")
     if kind not in CONTROLLERS:
         raise InvalidInput(f"unknown controller {args.controller!r}; choose one of: "
                            f"{', '.join(CONTROLLERS)}")
-    if kind == "zero":
-        return None, None
-    if kind == "gravity":
-        return gravity_compensation(engine), None
+    entry = CONTROLLERS[kind]
+    if not entry.needs_target:   # options of the laws with a target are not read
+        return make_controller(kind, engine, q0=q0), None
     target = _vector(args.target, n, "--target")
     if target is None:
         raise InvalidInput(f"--controller {kind} needs --target (one angle per joint)")
-    pd = kind == "pd"
-    kp = _vector(args.kp, n, "--kp", allow_scalar=True) if args.kp else (50.0 if pd else 100.0)
-    kd = _vector(args.kd, n, "--kd", allow_scalar=True) if args.kd else (10.0 if pd else 20.0)
-    if pd:
-        return pd_gravity(engine, target, kp, kd), target
+    kp = _vector(args.kp, n, "--kp", allow_scalar=True)
+    kd = _vector(args.kd, n, "--kd", allow_scalar=True)
     ramp = duration / 2 if args.ramp is None else _number(args.ramp, "--ramp")
-    path = min_jerk(q0, target, ramp)
-    return computed_torque(engine, path, path.velocity, path.acceleration, kp, kd), target
+    return make_controller(kind, engine, q0=q0, target=target, kp=kp, kd=kd, ramp=ramp), target
 
 
 def run(args) -> int:

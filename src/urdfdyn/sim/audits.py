@@ -23,6 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._util.tables import text_table
+
 __all__ = ["EnergyAudit", "TorqueAudit", "energy_audit", "torque_audit", "energy_scale"]
 
 
@@ -111,8 +113,9 @@ class TorqueAudit:
         return int(self.saturated_samples.sum())
 
     def to_text(self) -> str:
-        rows = [("joint", "max|tau| asked", "max|tau| applied", "limit", "within", "saturated",
-                 "q-limit", "dq-limit")]
+        header = ("joint", "max|tau| asked", "max|tau| applied", "limit", "within", "saturated",
+                  "q-limit", "dq-limit")
+        rows = []
         for i, name in enumerate(self.joint_names):
             lim = self.limit[i]
             unit = "N" if i < len(self.joint_units) and self.joint_units[i] == "m" else "N·m"
@@ -123,9 +126,7 @@ class TorqueAudit:
                          str(int(self.saturated_samples[i])),
                          str(int(self.position_violations[i])),
                          str(int(self.velocity_violations[i]))))
-        widths = [max(len(r[c]) for r in rows) for c in range(len(rows[0]))]
-        lines = ["  ".join(cell.ljust(w) for cell, w in zip(r, widths)).rstrip() for r in rows]
-        lines.insert(1, "  ".join("-" * w for w in widths))
+        lines = text_table(header, rows)
         return "\n".join(lines)
 
 

@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._util.tables import text_table
 from ..errors import InvalidInput
 from .simulator import simulate
 
@@ -60,15 +61,11 @@ class Comparison:
     def to_text(self) -> str:
         header = ("controller", "max|tau| per joint [N·m]", "limits ok", "final err [rad]",
                   "RMS err [rad]", "energy drift", "saturations")
-        rows = [header]
-        for r in self.rows:
-            rows.append((r.name, ", ".join(f"{x:.3g}" for x in r.max_tau),
-                         "yes" if r.within_limits else "NO",
-                         f"{r.final_error:.3g}", f"{r.rms_error:.3g}",
-                         f"{r.max_drift:.2e} J ({r.drift_rel:.1e})", str(r.saturations)))
-        widths = [max(len(x[c]) for x in rows) for c in range(len(header))]
-        lines = ["  ".join(c.ljust(w) for c, w in zip(x, widths)).rstrip() for x in rows]
-        lines.insert(1, "  ".join("-" * w for w in widths))
+        rows = [(r.name, ", ".join(f"{x:.3g}" for x in r.max_tau),
+                 "yes" if r.within_limits else "NO", f"{r.final_error:.3g}",
+                 f"{r.rms_error:.3g}", f"{r.max_drift:.2e} J ({r.drift_rel:.1e})",
+                 str(r.saturations)) for r in self.rows]
+        lines = text_table(header, rows)
         return "\n".join(lines)
 
 

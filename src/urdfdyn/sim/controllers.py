@@ -11,16 +11,25 @@ a ``description`` (stored in trajectory metadata). Any plain callable works as a
 ``computed_torque(dyn, q_d, ...)``   τ = M(q) (q̈_d + kp e + kd ė) + C(q, dq) dq + g(q),
                                      e = q_d(t) − q, ė = dq_d(t) − dq
 ================================  ===========================================================
+
+:data:`~urdfdyn.sim.controller_registry.CONTROLLERS` is the registry the CLI (``--controller``) and
+the demo build from, with the default gains (written only there). A new controller is one function
+here plus one registry entry there.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
+from .._util.validate import joint_vector
 from ..errors import InvalidInput
+from .controller_registry import CONTROLLERS, default_gains, make_controller
 
 __all__ = ["Controller", "zero_torque", "gravity_compensation", "pd_gravity", "computed_torque",
-           "min_jerk"]
+           "min_jerk", "CONTROLLERS", "make_controller"]
+
+FloatArray = NDArray[np.float64]
 
 
 class Controller:
@@ -46,24 +55,12 @@ def _n(dynamics) -> int:
     return int(n)
 
 
-def _gain(value, n: int, what: str) -> np.ndarray:
-    try:
-        arr = np.broadcast_to(np.asarray(value, float), (n,)).copy()
-    except (TypeError, ValueError):
-        raise InvalidInput(f"{what} must be a number or {n} numbers (one per joint), "
-                           f"got {value!r}") from None
-    if not np.isfinite(arr).all() or (arr < 0).any():
-        raise InvalidInput(f"{what} must be finite and >= 0, got {arr}")
-    return arr
+def _gain(value: ArrayLike, n: int, what: str) -> FloatArray:
+    return joint_vector(value, n, what, nonnegative=True)
 
 
-def _target(value, n: int, what: str) -> np.ndarray:
-    arr = np.asarray(value, float)
-    if arr.shape != (n,):
-        raise InvalidInput(f"{what} must have {n} entries (one per joint), got shape {arr.shape}")
-    if not np.isfinite(arr).all():
-        raise InvalidInput(f"{what} must be finite, got {arr}")
-    return arr
+def _target(value: ArrayLike, n: int, what: str) -> FloatArray:
+    return joint_vector(value, n, what, scalar=False)
 
 
 def _fmt(x: np.ndarray) -> str:
@@ -82,16 +79,18 @@ def gravity_compensation(dynamics) -> Controller:
                       "gravity compensation, tau = g(q)")
 
 
-def pd_gravity(dynamics, target, kp=50.0, kd=10.0) -> Controller:
+def pd_gravity(dynamics, target, kp=None, kd=None) -> Controller:
     """PD + gravity: τ = g(q) + kp (target − q) − kd dq.
 
     Args:
         dynamics: engine used for g(q).
         target: joint angles to hold [rad], shape (n,).
-        kp: [N·m/rad], kd: [N·m·s/rad], scalars or (n,).
+        kp: [N·m/rad], kd: [N·m·s/rad], scalars or (n,); ``None``: the registry's defaults
+            (``CONTROLLERS["pd"]``, the article's 50 and 10).
     """
     n = _n(dynamics)
     target = _target(target, n, "target")
+    kp, kd = default_gains("pd", kp, kd)
     kp, kd = _gain(kp, n, "kp"), _gain(kd, n, "kd")
 
     def control(q, dq, t):
@@ -111,7 +110,7 @@ def _signal(value, n: int, what: str):
     return lambda t: const
 
 
-def computed_torque(dynamics, q_d, dq_d=None, ddq_d=None, kp=100.0, kd=20.0) -> Controller:
+def computed_torque(dynamics, q_d, dq_d=None, ddq_d=None, kp=None, kd=None) -> Controller:
     """Computed torque (inverse dynamics) tracking a reference trajectory.
 
     :math:`\\tau = M(q)(\\ddot q_d + k_p e + k_d \\dot e) + C(q,\\dot q)\\dot q + g(q)`, with
@@ -122,12 +121,14 @@ def computed_torque(dynamics, q_d, dq_d=None, ddq_d=None, kp=100.0, kd=20.0) -> 
         q_d, dq_d, ddq_d: reference angles [rad], velocities [rad/s], accelerations [rad/s²]:
             callables of t returning (n,), or constant (n,) arrays; ``None`` means zero (for q_d,
             ``None`` is not allowed). See :func:`min_jerk` for a smooth reference.
-        kp: [1/s²], kd: [1/s], scalars or (n,) (gains of the linearised error dynamics).
+        kp: [1/s²], kd: [1/s], scalars or (n,) (gains of the linearised error dynamics);
+            ``None``: the registry's defaults (``CONTROLLERS["computed-torque"]``, 100 and 20).
     """
     n = _n(dynamics)
     if q_d is None:
         raise InvalidInput("computed_torque needs a reference q_d (a callable of t or angles)")
     qd, dqd, ddqd = _signal(q_d, n, "q_d"), _signal(dq_d, n, "dq_d"), _signal(ddq_d, n, "ddq_d")
+    kp, kd = default_gains("computed-torque", kp, kd)
     kp, kd = _gain(kp, n, "kp"), _gain(kd, n, "kd")
 
     def control(q, dq, t):
