@@ -8,7 +8,12 @@ import pinocchio as pin
 import pytest
 
 import urdfdyn as ud
-from urdfdyn.sim.integrators import RK4, ExplicitEuler, ImplicitMidpoint, SemiImplicitEuler
+from urdfdyn.sim.integrators import (
+    RK4,
+    ExplicitEuler,
+    ImplicitMidpoint,
+    SemiImplicitEuler,
+)
 
 ARTICLE_Q0 = (0.5, 0.8)
 
@@ -42,9 +47,9 @@ def test_article_energy_figure_from_an_independent_loop_of_bare_aba_calls(arm2, 
         V.append(dq.copy())
     Q, V = np.array(Q), np.array(V)
     E = np.array([pin.computeKineticEnergy(model, data, x, v) +
-                  pin.computePotentialEnergy(model, data, x) for x, v in zip(Q, V)])
+                  pin.computePotentialEnergy(model, data, x) for x, v in zip(Q, V, strict=True)])
     drift = float(np.max(np.abs(E - E[0])))
-    KE = np.array([pin.computeKineticEnergy(model, data, x, v) for x, v in zip(Q, V)])
+    KE = np.array([pin.computeKineticEnergy(model, data, x, v) for x, v in zip(Q, V, strict=True)])
     PE = E - KE
     scale = KE.max() + PE.max() - PE.min()
 

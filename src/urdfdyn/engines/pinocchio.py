@@ -177,8 +177,11 @@ class PinocchioDynamics(Engine):
 
         The twin (:func:`~urdfdyn.engines._pinocchio_twin.twin_model`) takes joint angles
         directly (continuous joints become revolute), so ``forward_dynamics`` is ``pin.aba`` on
-        the caller's arrays. A model the twin cannot represent gets the default (the protocol
-        methods). Each call of this method builds its own ``pin.Data``.
+        the caller's arrays. Each call of this method builds its own ``pin.Data``.
+
+        Raises:
+            InvalidInput: the model has a joint that joint angles do not describe (a free
+                flyer, spherical or planar joint): one state is not nv angles.
         """
         from functools import partial
 
@@ -186,7 +189,11 @@ class PinocchioDynamics(Engine):
 
         twin = twin_model(self.model)
         if twin is None:
-            return super().single_state()
+            from ..errors import InvalidInput
+            raise InvalidInput(f"single-state dynamics (simulate) integrate joint angles: they "
+                               f"support fixed-base robots with 1-DOF (revolute, continuous, "
+                               f"prismatic) joints; {self.robot.name} has a free-flyer, "
+                               f"spherical or planar joint")
         pin, data = self._pin, twin.createData()
         aba, crba, coriolis = pin.aba, pin.crba, pin.computeCoriolisMatrix
         gravity = pin.computeGeneralizedGravity

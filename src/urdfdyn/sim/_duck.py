@@ -53,7 +53,8 @@ class _Wrapped(Engine):
         first = np.asarray(arrays[0], dtype=float)
         if first.ndim <= 1:
             return np.asarray(fn(*arrays), dtype=float)
-        rows = zip(*(np.asarray(a, dtype=float).reshape(-1, self.n_dof) for a in arrays))
+        rows = zip(*(np.asarray(a, dtype=float).reshape(-1, self.n_dof) for a in arrays),
+                   strict=True)
         out = np.array([np.asarray(fn(*row), dtype=float) for row in rows])
         return out.reshape(first.shape[:-1] + out.shape[1:])
 

@@ -20,15 +20,20 @@ nothing (only then does the potential's zero enter, and only as that floor).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._util.tables import text_table
+
+if TYPE_CHECKING:
+    from .trajectory import Trajectory
 
 __all__ = ["EnergyAudit", "TorqueAudit", "energy_audit", "torque_audit", "energy_scale"]
 
 
-def energy_scale(kinetic, potential) -> float:
+def energy_scale(kinetic: ArrayLike, potential: ArrayLike) -> float:
     """``max KE + (max V − min V)`` over the samples [J] (see the module docstring)."""
     kinetic, potential = np.asarray(kinetic, float), np.asarray(potential, float)
     return float(kinetic.max() + potential.max() - potential.min())
@@ -65,7 +70,7 @@ class EnergyAudit:
                 f"{self.scale:.6g} J (max KE + V range)")
 
 
-def energy_audit(traj) -> EnergyAudit:
+def energy_audit(traj: Trajectory) -> EnergyAudit:
     """The :class:`EnergyAudit` of ``traj`` (see the module docstring for drift and scale)."""
     ke, pe = traj.kinetic_energy, traj.potential_energy
     E = ke + pe
@@ -130,7 +135,7 @@ class TorqueAudit:
         return "\n".join(lines)
 
 
-def torque_audit(traj) -> TorqueAudit:
+def torque_audit(traj: Trajectory) -> TorqueAudit:
     """The :class:`TorqueAudit` of ``traj``."""
     return TorqueAudit(joint_names=tuple(traj.joint_names),
                        max_commanded=np.abs(traj.tau_cmd).max(axis=0),

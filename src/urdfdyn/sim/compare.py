@@ -7,8 +7,10 @@ per joint against its limit, final and RMS tracking error, energy-balance drift 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._util.tables import text_table
 from ..errors import InvalidInput
@@ -69,8 +71,9 @@ class Comparison:
         return "\n".join(lines)
 
 
-def compare_controllers(dynamics, q0, dq0, controllers: dict, duration: float = 3.0,
-                        dt: float = 1e-3, target=None, **simulate_kwargs) -> Comparison:
+def compare_controllers(dynamics: Any, q0: ArrayLike, dq0: ArrayLike | None,
+                        controllers: dict[str, Any], duration: float = 3.0, dt: float = 1e-3,
+                        target: Any = None, **simulate_kwargs: Any) -> Comparison:
     """Run each controller from ``(q0, dq0)`` and tabulate the results.
 
     Args:

@@ -19,6 +19,9 @@ here plus one registry entry there.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -35,18 +38,19 @@ FloatArray = NDArray[np.float64]
 class Controller:
     """A named controller: ``controller(q, dq, t) -> tau`` with a ``description``."""
 
-    def __init__(self, fn, description: str):
+    def __init__(self, fn: Callable[[FloatArray, FloatArray, float], ArrayLike],
+                 description: str) -> None:
         self._fn = fn
         self.description = description
 
-    def __call__(self, q, dq, t):
+    def __call__(self, q: FloatArray, dq: FloatArray, t: float) -> ArrayLike:
         return self._fn(q, dq, t)
 
     def __repr__(self) -> str:
         return f"Controller({self.description!r})"
 
 
-def _n(dynamics) -> int:
+def _n(dynamics: Any) -> int:
     n = getattr(dynamics, "n_dof", None)
     if n is None:
         if isinstance(dynamics, (int, np.integer)):
@@ -67,19 +71,20 @@ def _fmt(x: np.ndarray) -> str:
     return f"{x[0]:g}" if np.all(x == x[0]) else "[" + ", ".join(f"{v:g}" for v in x) + "]"
 
 
-def zero_torque(dynamics) -> Controller:
+def zero_torque(dynamics: Any) -> Controller:
     """τ = 0 (free motion). ``dynamics`` may also be the number of joints."""
     zero = np.zeros(_n(dynamics))
     return Controller(lambda q, dq, t: zero.copy(), "zero torque")
 
 
-def gravity_compensation(dynamics) -> Controller:
+def gravity_compensation(dynamics: Any) -> Controller:
     """τ = g(q) from ``dynamics.gravity_vector``: the arm floats where it is (drifts with dq0)."""
     return Controller(lambda q, dq, t: np.asarray(dynamics.gravity_vector(q), float),
                       "gravity compensation, tau = g(q)")
 
 
-def pd_gravity(dynamics, target, kp=None, kd=None) -> Controller:
+def pd_gravity(dynamics: Any, target: ArrayLike, kp: ArrayLike | None = None,
+               kd: ArrayLike | None = None) -> Controller:
     """PD + gravity: τ = g(q) + kp (target − q) − kd dq.
 
     Args:
@@ -93,14 +98,14 @@ def pd_gravity(dynamics, target, kp=None, kd=None) -> Controller:
     kp, kd = default_gains("pd", kp, kd)
     kp, kd = _gain(kp, n, "kp"), _gain(kd, n, "kd")
 
-    def control(q, dq, t):
+    def control(q: FloatArray, dq: FloatArray, t: float) -> FloatArray:
         return np.asarray(dynamics.gravity_vector(q), float) + kp * (target - q) - kd * dq
 
     return Controller(control, f"PD + gravity, target {_fmt(target)} rad, kp {_fmt(kp)}, "
                                f"kd {_fmt(kd)}")
 
 
-def _signal(value, n: int, what: str):
+def _signal(value: Any, n: int, what: str) -> Callable[[float], FloatArray]:
     if value is None:
         zero = np.zeros(n)
         return lambda t: zero
@@ -110,7 +115,8 @@ def _signal(value, n: int, what: str):
     return lambda t: const
 
 
-def computed_torque(dynamics, q_d, dq_d=None, ddq_d=None, kp=None, kd=None) -> Controller:
+def computed_torque(dynamics: Any, q_d: Any, dq_d: Any = None, ddq_d: Any = None,
+                    kp: ArrayLike | None = None, kd: ArrayLike | None = None) -> Controller:
     """Computed torque (inverse dynamics) tracking a reference trajectory.
 
     :math:`\\tau = M(q)(\\ddot q_d + k_p e + k_d \\dot e) + C(q,\\dot q)\\dot q + g(q)`, with
@@ -131,7 +137,7 @@ def computed_torque(dynamics, q_d, dq_d=None, ddq_d=None, kp=None, kd=None) -> C
     kp, kd = default_gains("computed-torque", kp, kd)
     kp, kd = _gain(kp, n, "kp"), _gain(kd, n, "kd")
 
-    def control(q, dq, t):
+    def control(q: FloatArray, dq: FloatArray, t: float) -> FloatArray:
         ref = ddqd(t) + kp * (qd(t) - q) + kd * (dqd(t) - dq)
         return np.asarray(dynamics.inverse_dynamics(q, dq, ref), float)
 
@@ -147,7 +153,7 @@ class min_jerk:  # noqa: N801 - used like a function
     ``.acceleration(t)`` give dq_d, ddq_d; each returns shape (n,).
     """
 
-    def __init__(self, start, goal, duration: float):
+    def __init__(self, start: ArrayLike, goal: ArrayLike, duration: float) -> None:
         self.start = np.asarray(start, float)
         self.goal = np.asarray(goal, float)
         if self.start.shape != self.goal.shape or self.start.ndim != 1:
@@ -158,17 +164,17 @@ class min_jerk:  # noqa: N801 - used like a function
         self.duration = float(duration)
         self.description = f"min-jerk to {_fmt(self.goal)} rad in {self.duration:g} s"
 
-    def _tau(self, t):
+    def _tau(self, t: float) -> float:
         return min(max(float(t) / self.duration, 0.0), 1.0)
 
-    def __call__(self, t):
+    def __call__(self, t: float) -> FloatArray:
         x = self._tau(t)
         return self.start + (self.goal - self.start) * (10 * x**3 - 15 * x**4 + 6 * x**5)
 
-    def velocity(self, t):
+    def velocity(self, t: float) -> FloatArray:
         x = self._tau(t)
         return (self.goal - self.start) * (30 * x**2 - 60 * x**3 + 30 * x**4) / self.duration
 
-    def acceleration(self, t):
+    def acceleration(self, t: float) -> FloatArray:
         x = self._tau(t)
         return (self.goal - self.start) * (60 * x - 180 * x**2 + 120 * x**3) / self.duration**2

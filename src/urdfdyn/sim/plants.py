@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 if TYPE_CHECKING:
-    from ..engines.base import Engine
+    from ..engines.base import Engine, SingleState
 
 __all__ = ["FRICTION_VELOCITY", "Plant"]
 
@@ -37,6 +37,8 @@ class Plant:
         engine: the engine simulated.
         damping: viscous coefficients [N·m·s/rad], shape (n,), or ``None``.
         friction: Coulomb friction [N·m], shape (n,), or ``None``.
+        functions: the engine's :meth:`~urdfdyn.engines.base.Engine.single_state` when the
+            caller has it already (default: asked here).
 
     Attributes:
         tau: the torque held over the current step [N·m], shape (n,).
@@ -47,11 +49,13 @@ class Plant:
     """
 
     def __init__(self, engine: Engine, damping: ArrayLike | None = None,
-                 friction: ArrayLike | None = None) -> None:
+                 friction: ArrayLike | None = None, *,
+                 functions: SingleState | None = None) -> None:
         n = int(engine.n_dof)
         self.n = n
         self.engine = engine
-        functions = engine.single_state()
+        if functions is None:
+            functions = engine.single_state()
         self.forward = functions.forward_dynamics
         self._mass = functions.mass_matrix
         self._momentum_rate = functions.momentum_rate

@@ -135,16 +135,13 @@ def simulate(dynamics: Engine, q0: ArrayLike, dq0: ArrayLike | None = None,
         holds this run's statistics of the step rule (e.g. ``max_iterations_used``).
 
     Raises:
-        InvalidInput: wrong vector length, non-finite values, dt <= 0, unknown integrator...
+        InvalidInput: wrong vector length, non-finite values, dt <= 0, unknown integrator, a
+            model whose state is not joint angles (free-flyer, spherical or planar joints)...
         SimulationDiverged: NaN/Inf or exploding state (``exc.trajectory`` is the partial run).
     """
     engine = as_engine(dynamics)
     n = int(engine.n_dof)
-    robot = getattr(dynamics, "robot", None)
-    if getattr(robot, "is_fixed_base", True) is False:
-        raise InvalidInput(f"simulate integrates joint angles: it supports fixed-base robots "
-                           f"with 1-DOF (revolute, continuous, prismatic) joints; "
-                           f"{robot.name} has a free-flyer, spherical or planar joint")
+    plant_functions = engine.single_state()   # refuses models that angles do not describe
     q0 = joint_vector(q0, n, "q0", scalar=False)
     dq0 = np.zeros(n) if dq0 is None else joint_vector(dq0, n, "dq0", scalar=False)
     try:
@@ -171,7 +168,7 @@ def simulate(dynamics: Engine, q0: ArrayLike, dq0: ArrayLike | None = None,
                            f"{recorded_bytes / 2**30:.3g} GiB (more than the "
                            f"{MAX_RECORD_BYTES / 2**30:g} GiB allowed); raise record_every, "
                            "shorten the run or use a larger dt")
-    plant = Plant(engine, damp, fric)
+    plant = Plant(engine, damp, fric, functions=plant_functions)
     meta = _metadata(engine, integ, dt, controller, steps, record_every, limits_desc,
                      "none" if damp is None else {"damping": damp.tolist(), "friction":
                                                   None if fric is None else fric.tolist()})

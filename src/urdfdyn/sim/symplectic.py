@@ -118,7 +118,7 @@ class ImplicitMidpoint(Integrator):
             pm = 0.5 * (p0 + p1)
             vm = np.linalg.solve(plant.mass(qm), pm)
             q_new = q + h * vm
-            p_new = p0 + h * plant.momentum_rate(qm, vm)
+            p_new: FloatArray = p0 + h * plant.momentum_rate(qm, np.asarray(vm, dtype=float))
             dq_err = np.max(np.abs(q_new - q1) / (1.0 + np.abs(q_new)))
             dp_err = np.max(np.abs(p_new - p1) / (1.0 + np.abs(p_new)))
             q1, p1 = q_new, p_new

@@ -9,12 +9,17 @@ from __future__ import annotations
 import json
 import os
 import zipfile
-from typing import Callable
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._util.files import atomic_open, atomic_write_text
 from ..errors import InvalidTrajectory
+
+if TYPE_CHECKING:
+    from .audits import EnergyAudit, TorqueAudit
 
 __all__ = ["Trajectory", "FORMAT", "FORMAT_VERSION"]
 
@@ -53,10 +58,16 @@ class Trajectory:
             run they are computed on first access (so stepping is not slowed), then cached.
     """
 
-    def __init__(self, *, t, q, dq, ddq, tau, tau_cmd=None, saturated=None, work=None,
-                 passive_work=None, torque_limits=None, lower=None, upper=None,
-                 velocity_limits=None, joint_names=None, metadata=None, kinetic=None,
-                 potential=None, energy_source: Callable | None = None):
+    def __init__(self, *, t: ArrayLike, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike,
+                 tau: ArrayLike, tau_cmd: ArrayLike | None = None,
+                 saturated: ArrayLike | None = None, work: ArrayLike | None = None,
+                 passive_work: ArrayLike | None = None, torque_limits: ArrayLike | None = None,
+                 lower: ArrayLike | None = None, upper: ArrayLike | None = None,
+                 velocity_limits: ArrayLike | None = None,
+                 joint_names: Sequence[str] | None = None,
+                 metadata: dict[str, Any] | None = None, kinetic: ArrayLike | None = None,
+                 potential: ArrayLike | None = None,
+                 energy_source: Callable[..., Any] | None = None) -> None:
         self.t = np.asarray(t, float)
         self.q, self.dq, self.ddq = (np.asarray(x, float) for x in (q, dq, ddq))
         self.tau = np.asarray(tau, float)
@@ -84,15 +95,18 @@ class Trajectory:
 
     @property
     def n_dof(self) -> int:
-        return self.q.shape[1]
+        """Number of joints n."""
+        return int(self.q.shape[1])
 
-    def _energies(self):
+    def _energies(self) -> tuple[np.ndarray, np.ndarray]:
         if self._kinetic is None:
             if self._energy_source is None:
                 raise InvalidTrajectory("this trajectory has no energies and no engine to "
                                         "compute them")
             ke, pe = self._energy_source(self.q, self.dq)
             self._kinetic, self._potential = np.asarray(ke, float), np.asarray(pe, float)
+        if self._potential is None:   # given kinetic without potential: none either
+            raise InvalidTrajectory("this trajectory has a kinetic but no potential energy")
         return self._kinetic, self._potential
 
     @property
@@ -132,12 +146,12 @@ class Trajectory:
         """True where |dq| exceeds its limit by more than :attr:`LIMIT_SLACK`, (N, n) bool."""
         return np.abs(self.dq) > self.velocity_limits + self.LIMIT_SLACK
 
-    def energy_audit(self):
+    def energy_audit(self) -> EnergyAudit:
         """See :func:`urdfdyn.sim.audits.energy_audit`."""
         from .audits import energy_audit
         return energy_audit(self)
 
-    def torque_audit(self):
+    def torque_audit(self) -> TorqueAudit:
         """See :func:`urdfdyn.sim.audits.torque_audit`."""
         from .audits import torque_audit
         return torque_audit(self)
@@ -215,7 +229,7 @@ class Trajectory:
             raise InvalidTrajectory(f"corrupt or truncated trajectory file "
                                     f"({type(exc).__name__}: {exc})", path=path) from None
         N, n = len(data["t"]), len(names)
-        for key, (kind, dtype) in _ARRAYS.items():
+        for key, (kind, _dtype) in _ARRAYS.items():
             shape = {"N": (N,), "Nn": (N, n), "n": (n,)}[kind]
             if data[key].shape != shape:
                 raise InvalidTrajectory(f"array {key!r} has shape {data[key].shape}, expected "
