@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -106,3 +108,49 @@ def test_a_user_callable_is_a_controller(ref2):
 
     traj = ud.simulate(ref2, (0.5, 0.8), None, 0.01, 1e-3, controller=mine)
     assert len(seen) == 11 and traj.metadata["controller"] == "mine"   # 10 steps + final sample
+
+
+def test_the_registry_holds_the_cli_choices_and_the_default_gains(ref2, capsys):
+    """The CLI's --controller choices and gain help are the registry's; pd_gravity and
+    computed_torque without gains use the registry's defaults (the article's 50/10; 100/20)."""
+    from urdfdyn.cli.main import main
+    from urdfdyn.sim.controllers import CONTROLLERS, make_controller
+
+    assert list(CONTROLLERS) == ["zero", "gravity", "pd", "computed-torque"]
+    with pytest.raises(SystemExit):
+        main(["simulate", "--help"])
+    help_text = " ".join(capsys.readouterr().out.split())
+    assert "zero, gravity, pd, computed-torque" in help_text
+    assert "default 50 for pd, 100 for computed-torque" in help_text
+    assert "default 10 for pd, 20 for computed-torque" in help_text
+    pd = make_controller("pd", ref2, target=TARGET)
+    assert pd.description == ud.pd_gravity(ref2, TARGET, kp=50.0, kd=10.0).description
+    assert pd.description == ud.pd_gravity(ref2, TARGET).description
+    q, dq = np.array([0.2, 0.1]), np.array([0.3, -0.4])
+    assert np.array_equal(pd(q, dq, 0.0), ud.pd_gravity(ref2, TARGET, 50.0, 10.0)(q, dq, 0.0))
+    ct = make_controller("computed_torque", ref2, target=TARGET, ramp=1.0)
+    assert "kp 100, kd 20" in ct.description
+    assert make_controller("zero", ref2) is None
+    assert "gravity" in make_controller("gravity", ref2).description
+    with pytest.raises(ud.InvalidInput, match="choose one of: zero, gravity, pd"):
+        make_controller("lqr", ref2)
+    with pytest.raises(ud.InvalidInput, match="needs a target"):
+        make_controller("pd", ref2)
+
+
+def test_a_new_controller_is_one_function_and_one_registry_entry(ref2, monkeypatch, capsys):
+    """Registering an entry is all the CLI needs: `urdfdyn simulate --controller damp` runs it."""
+    from urdfdyn.cli.main import main
+    from urdfdyn.sim import controller_registry
+    from urdfdyn.sim.controllers import Controller
+
+    def damp(engine, *, kd=None, **_):
+        gain = 3.0 if kd is None else kd
+        return Controller(lambda q, dq, t: -gain * np.asarray(dq), "pure damping")
+
+    monkeypatch.setitem(controller_registry.CONTROLLERS, "damp",
+                        controller_registry.ControllerEntry(damp, "pure damping"))
+    path = str(Path(__file__).resolve().parents[1] / "urdf" / "planar_2dof.urdf")
+    code = main(["simulate", path, "--q0", "0.5,0.8", "--duration", "0.05", "--controller",
+                 "damp", "--quiet"])
+    assert code == 0 and "pure damping" in capsys.readouterr().out

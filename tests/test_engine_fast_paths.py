@@ -159,3 +159,41 @@ def test_single_state_calls_match_batch_rows(Engine, name):
         single = np.array([fn(*(a[i] for a in args)) for i in range(5)])
         rtol = 1e-9 if method == "forward_dynamics" else 1e-12
         assert np.allclose(batch[:5], single, rtol=rtol, atol=1e-300), method
+
+
+@pytest.mark.parametrize("name", ["planar_2dof", "planar_6dof"])
+def test_pinocchio_single_state_hook_equals_the_protocol_methods(name):
+    """PinocchioDynamics.single_state() runs on a twin model (continuous -> revolute joints,
+    angles in directly); its functions equal the engine's own protocol methods (the Engine
+    default hook) on random states: 1e-12 relative (the twin's revolute joint and the
+    continuous joint's (cos, sin) differ by rounding only)."""
+    from urdfdyn.engines.base import Engine
+
+    arm = ud.PlanarArm.preset(name)
+    ref = reference_for(arm)
+    assert ref.model.nq == 2 * arm.n_dof          # continuous joints: (cos, sin) pairs
+    fast, default = ref.single_state(), Engine.single_state(ref)
+    rng = np.random.default_rng(7)
+    q, dq, tau = states(rng, arm.n_dof, batch=20)
+    for i in range(20):
+        for a, b in ((fast.forward_dynamics(q[i], dq[i], tau[i]),
+                      default.forward_dynamics(q[i], dq[i], tau[i])),
+                     (fast.mass_matrix(q[i]), default.mass_matrix(q[i])),
+                     (fast.momentum_rate(q[i], dq[i], tau[i]),
+                      default.momentum_rate(q[i], dq[i], tau[i]))):
+            assert rel_err(a, b) < 1e-12
+    for a, b in zip(fast.energies(q, dq), default.energies(q, dq), strict=True):
+        assert a.shape == (20,) and rel_err(a, b) < 1e-12
+
+
+def test_single_state_default_is_the_protocol(arm2):
+    """An engine without its own hook gets the protocol methods, one state at a time."""
+    lag = ud.LagrangianDynamics(arm2)
+    functions = lag.single_state()
+    rng = np.random.default_rng(8)
+    q, dq, tau = (x[0] for x in states(rng, 2, batch=1))
+    assert np.array_equal(functions.forward_dynamics(q, dq, tau), lag.forward_dynamics(q, dq, tau))
+    assert np.array_equal(functions.mass_matrix(q), lag.mass_matrix(q))
+    C, g = lag.coriolis_matrix(q, dq), lag.gravity_vector(q)
+    assert np.allclose(functions.momentum_rate(q, dq, tau), tau - g + C.T @ dq, rtol=0,
+                       atol=1e-12)   # the same sum, rounding only
