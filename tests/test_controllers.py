@@ -117,8 +117,7 @@ def test_the_registry_holds_the_cli_choices_and_the_default_gains(ref2, capsys):
     from urdfdyn.sim.controllers import CONTROLLERS, make_controller
 
     assert list(CONTROLLERS) == ["zero", "gravity", "pd", "computed-torque"]
-    with pytest.raises(SystemExit):
-        main(["simulate", "--help"])
+    assert main(["simulate", "--help"]) == 0
     help_text = " ".join(capsys.readouterr().out.split())
     assert "zero, gravity, pd, computed-torque" in help_text
     assert "default 50 for pd, 100 for computed-torque" in help_text
