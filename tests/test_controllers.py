@@ -120,8 +120,8 @@ def test_the_registry_holds_the_cli_choices_and_the_default_gains(ref2, capsys):
     assert main(["simulate", "--help"]) == 0
     help_text = " ".join(capsys.readouterr().out.split())
     assert "zero, gravity, pd, computed-torque" in help_text
-    assert "default 50 for pd, 100 for computed-torque" in help_text
-    assert "default 10 for pd, 20 for computed-torque" in help_text
+    assert "default 50 for pd, 100 for computed" in help_text
+    assert "default 10 for pd, 20 for computed" in help_text   # argparse may wrap at "-"
     pd = make_controller("pd", ref2, target=TARGET)
     assert pd.description == ud.pd_gravity(ref2, TARGET, kp=50.0, kd=10.0).description
     assert pd.description == ud.pd_gravity(ref2, TARGET).description
