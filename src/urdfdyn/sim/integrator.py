@@ -28,10 +28,10 @@ if TYPE_CHECKING:
     from .plants import Plant
     from .recorder import Recorder
 
-__all__ = ["Integrator", "Controller"]
+__all__ = ["Integrator", "ControlLaw"]
 
 FloatArray = NDArray[np.float64]
-Controller = Callable[[FloatArray, FloatArray, float], Any]
+ControlLaw = Callable[[FloatArray, FloatArray, float], Any]
 """``(q, dq, t) -> tau``: joint angles [rad], velocities [rad/s], time [s] -> torque [N·m]."""
 
 _CHECK_MASK = CHECK_EVERY - 1
@@ -77,7 +77,7 @@ class Integrator(abc.ABC):
         return f"{type(self).__name__}()"
 
     # ------------------------------------------------------------------ running
-    def run(self, plant: Plant, recorder: Recorder, controller: Controller | None = None) -> None:
+    def run(self, plant: Plant, recorder: Recorder, controller: ControlLaw | None = None) -> None:
         """Step ``recorder.settings.steps`` times from sample 0 and record the run.
 
         Uses this class's fast path when there is one, the instance's step rule is this
@@ -110,7 +110,7 @@ class Integrator(abc.ABC):
         return False
 
     def _general_run(self, plant: Plant, recorder: Recorder,
-                     controller: Controller | None) -> None:
+                     controller: ControlLaw | None) -> None:
         """The loop for every run: controller sampled once per step and held, saturation,
         passive torques, work, ``record_every``; one :meth:`step` call per step."""
         s = recorder.settings

@@ -38,7 +38,7 @@ from .trajectory import Trajectory
 
 if TYPE_CHECKING:
     from ..engines.base import Engine, JointLimits
-    from .integrator import Controller, Integrator
+    from .integrator import ControlLaw, Integrator
 
 __all__ = ["simulate", "DEFAULT_INTEGRATOR", "MAX_RECORD_BYTES"]
 
@@ -102,7 +102,7 @@ def _metadata(engine: Engine, integrator: Integrator, dt: float, controller: Any
 
 
 def simulate(dynamics: Engine, q0: ArrayLike, dq0: ArrayLike | None = None,
-             duration: float = 1.0, dt: float = 1e-3, controller: Controller | None = None,
+             duration: float = 1.0, dt: float = 1e-3, controller: ControlLaw | None = None,
              integrator: str | Integrator | type[Integrator] = DEFAULT_INTEGRATOR,
              record_every: int = 1, torque_limits: Any = "urdf", damping: Any = None, *,
              t0: float = 0.0, max_state: float = 1e6,
