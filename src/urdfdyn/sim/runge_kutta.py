@@ -42,8 +42,9 @@ class ExplicitRungeKutta(Integrator):
     def matrices(self, h: float) -> tuple[list[FloatArray], FloatArray]:
         """Coefficients for step ``h`` [s]: ``(stages, final)``; ``stages[i]`` has shape
         (2, 2 + i) and maps ``S[:2 + i]`` to ``(q_i, dq_i)``; ``final`` (2, 2 + s) maps ``S`` to
-        the new state. A pure function of the class's tableau and ``h`` (cached, read-only)."""
-        return _matrices(type(self), float(h))
+        the new state. A pure function of the tableau and ``h`` (cached, read-only)."""
+        A, B, C = (np.asarray(x, dtype=float) for x in (self.A, self.B, self.C))
+        return _matrices(A.tobytes(), A.shape, B.tobytes(), C.tobytes(), float(h))
 
     @staticmethod
     def _build(A: FloatArray, B: FloatArray, C: FloatArray,
@@ -117,8 +118,11 @@ class ExplicitRungeKutta(Integrator):
 
 
 @lru_cache(maxsize=64)
-def _matrices(cls: type[ExplicitRungeKutta], h: float) -> tuple[list[FloatArray], FloatArray]:
-    return ExplicitRungeKutta._build(cls.A, cls.B, cls.C, h)
+def _matrices(A: bytes, shape: tuple[int, ...], B: bytes, C: bytes,
+              h: float) -> tuple[list[FloatArray], FloatArray]:
+    """:meth:`ExplicitRungeKutta._build`, cached by the tableau's bytes and ``h``."""
+    return ExplicitRungeKutta._build(np.frombuffer(A).reshape(shape), np.frombuffer(B),
+                                     np.frombuffer(C), h)
 
 
 class ExplicitEuler(ExplicitRungeKutta):
