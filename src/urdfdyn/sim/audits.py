@@ -20,13 +20,20 @@ nothing (only then does the potential's zero enter, and only as that floor).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
+
+from .._util.tables import text_table
+
+if TYPE_CHECKING:
+    from .trajectory import Trajectory
 
 __all__ = ["EnergyAudit", "TorqueAudit", "energy_audit", "torque_audit", "energy_scale"]
 
 
-def energy_scale(kinetic, potential) -> float:
+def energy_scale(kinetic: ArrayLike, potential: ArrayLike) -> float:
     """``max KE + (max V − min V)`` over the samples [J] (see the module docstring)."""
     kinetic, potential = np.asarray(kinetic, float), np.asarray(potential, float)
     return float(kinetic.max() + potential.max() - potential.min())
@@ -63,7 +70,7 @@ class EnergyAudit:
                 f"{self.scale:.6g} J (max KE + V range)")
 
 
-def energy_audit(traj) -> EnergyAudit:
+def energy_audit(traj: Trajectory) -> EnergyAudit:
     """The :class:`EnergyAudit` of ``traj`` (see the module docstring for drift and scale)."""
     ke, pe = traj.kinetic_energy, traj.potential_energy
     E = ke + pe
@@ -111,8 +118,9 @@ class TorqueAudit:
         return int(self.saturated_samples.sum())
 
     def to_text(self) -> str:
-        rows = [("joint", "max|tau| asked", "max|tau| applied", "limit", "within", "saturated",
-                 "q-limit", "dq-limit")]
+        header = ("joint", "max|tau| asked", "max|tau| applied", "limit", "within", "saturated",
+                  "q-limit", "dq-limit")
+        rows = []
         for i, name in enumerate(self.joint_names):
             lim = self.limit[i]
             unit = "N" if i < len(self.joint_units) and self.joint_units[i] == "m" else "N·m"
@@ -123,13 +131,11 @@ class TorqueAudit:
                          str(int(self.saturated_samples[i])),
                          str(int(self.position_violations[i])),
                          str(int(self.velocity_violations[i]))))
-        widths = [max(len(r[c]) for r in rows) for c in range(len(rows[0]))]
-        lines = ["  ".join(cell.ljust(w) for cell, w in zip(r, widths)).rstrip() for r in rows]
-        lines.insert(1, "  ".join("-" * w for w in widths))
+        lines = text_table(header, rows)
         return "\n".join(lines)
 
 
-def torque_audit(traj) -> TorqueAudit:
+def torque_audit(traj: Trajectory) -> TorqueAudit:
     """The :class:`TorqueAudit` of ``traj``."""
     return TorqueAudit(joint_names=tuple(traj.joint_names),
                        max_commanded=np.abs(traj.tau_cmd).max(axis=0),
