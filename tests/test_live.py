@@ -214,10 +214,12 @@ def test_server_that_does_not_start_is_a_clear_error(robot, monkeypatch):
     assert isinstance(ud.errors.ViewerError("x"), ud.UrdfDynError)
 
 
-def test_no_server_log_is_left_in_tmp(robot):
+def test_no_server_log_is_left_in_tmp(robot, tmp_path, monkeypatch):
     """The server's log file is removed once the server is up, however the parent ends."""
     import glob
     import tempfile
+    # a private temporary folder: other processes on the machine may start viewers meanwhile
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
     pattern = os.path.join(tempfile.gettempdir(), "urdfdyn-meshcat-*.log")
     before = set(glob.glob(pattern))
     with play(robot, sine(2)):
