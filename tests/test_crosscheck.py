@@ -198,5 +198,5 @@ def test_constant_mass_matrix_does_not_fake_a_skew_failure():
 
 
 def test_reference_must_be_an_engine_or_a_robot(arm2):
-    with pytest.raises(ud.InvalidInput, match="lacks n_dof"):
+    with pytest.raises(ud.InvalidInput, match="is not a urdfdyn Engine"):
         ud.crosscheck(ud.LagrangianDynamics(arm2), object())

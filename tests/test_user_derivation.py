@@ -17,7 +17,8 @@ import pytest
 import urdfdyn as ud
 from urdfdyn.cli.main import main
 from urdfdyn.model.robot import from_text
-from urdfdyn.engines.user import RobotDescription, build_engine, describe_robot
+from urdfdyn.engines.registry import build_engine
+from urdfdyn.engines.user import RobotDescription, UserEngine, describe_robot
 
 M1, R1, L1, M2, R2 = 1.2, 0.2, 0.4, 0.7, 0.15
 
@@ -79,7 +80,7 @@ def tilted(tmp_path, monkeypatch):
 def test_factory_gets_a_robot_description(tilted):
     robot = ud.load(tilted, geometry=False)
     engine = build_engine("mydyn:make", robot)
-    assert engine.kind == "RobotDescription"
+    assert isinstance(engine, UserEngine) and engine.wrapped.kind == "RobotDescription"
     report = ud.crosscheck(engine, ud.PinocchioDynamics(robot), samples=200, seed=0)
     assert report.passed and "mass_matrix" in report.skipped
 

@@ -1,9 +1,11 @@
 """Compare any dynamics engine with a reference, term by term: :func:`crosscheck`.
 
-The engine is duck-typed: whichever of ``mass_matrix``, ``coriolis_matrix``, ``gravity_vector``,
-``inverse_dynamics`` (or ``compute_torques``), ``forward_dynamics``, ``kinetic_energy`` and
-``potential_energy`` it has are compared; the others are listed as skipped. Methods that only take
-one state at a time (like the article's classes) are called in a loop.
+The engine is duck-typed and wrapped once (:func:`urdfdyn.engines.user.wrap_engine`): whichever of
+``mass_matrix``, ``coriolis_matrix``, ``gravity_vector``, ``inverse_dynamics`` (or
+``compute_torques``), ``forward_dynamics``, ``kinetic_energy`` and ``potential_energy`` the user
+wrote are compared; the others are listed as skipped (the wrapper's derived defaults are never
+checked as if they were the user's). Methods that only take one state at a time (like the
+article's classes) are called in a loop.
 
 Errors are reported absolute and relative to the largest magnitude of the reference quantity over
 the sampled states. When a row fails, probes with dq = 0 and ddq = 0 separate the gravity,
@@ -18,10 +20,11 @@ from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
-from .adapter import ALIASES, EngineAdapter, joint_permutation, name_of, safe_call
-from ..engines.base import PROTOCOL_METHODS
-from .diagnosis import angle_hints, describe, matrix_diagnosis, probe_parts
+from ..engines.base import PROTOCOL_METHODS, Engine
+from ..engines.user import wrap_engine
 from ..errors import InvalidInput
+from .adapter import ALIASES, safe_call
+from .diagnosis import angle_hints, describe, matrix_diagnosis, probe_parts
 from .report import CrosscheckReport, Row
 
 __all__ = ["crosscheck", "DEFAULT_TOLERANCES", "sample_states"]
@@ -41,6 +44,8 @@ MAX_SAMPLES = 1_000_000
 """Most random states one cross-check draws (memory grows as samples · n²)."""
 
 _FD_STEP = 1e-5
+
+
 def sample_states(n: int, samples: int, rng: np.random.Generator, limits=None):
     """Random states: q ~ U(−π, π) (within joint limits), dq ~ U(−2, 2), ddq ~ U(−5, 5).
 
@@ -108,8 +113,6 @@ def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | Non
     if unknown:
         raise InvalidInput(f"unknown function(s) {', '.join(sorted(unknown))}; valid: "
                            f"{', '.join(ALIASES)}")
-    if "compute_torques" in functions:
-        functions.setdefault("inverse_dynamics", functions.pop("compute_torques"))
     if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 1:
         raise InvalidInput(f"samples must be an integer >= 1, got {samples!r}")
     tol = dict(DEFAULT_TOLERANCES)
@@ -123,16 +126,11 @@ def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | Non
     if isinstance(reference, Robot):   # a loaded robot: its Pinocchio dynamics are the reference
         from ..engines.pinocchio import PinocchioDynamics
         reference = PinocchioDynamics(reference)
-    missing = [m for m in ("n_dof", *PROTOCOL_METHODS) if not hasattr(reference, m)]
-    if missing:
-        raise InvalidInput(f"the reference {type(reference).__name__} lacks {', '.join(missing)};"
-                           " give a full engine such as PinocchioDynamics(robot) (or a Robot)")
+    if not isinstance(reference, Engine):
+        raise InvalidInput(f"the reference {type(reference).__name__} is not a urdfdyn Engine; "
+                           "give a full engine such as PinocchioDynamics(robot) (or a Robot)")
     n = int(reference.n_dof)
-    engine_n = getattr(engine, "n_dof", None)
-    if engine_n is not None and int(engine_n) != n:
-        raise InvalidInput(f"the engine has {engine_n} DOF but the reference has {n}")
-    perm, ref_names = joint_permutation(engine, reference, n, joint_names)
-    eng = EngineAdapter(engine, functions, n, perm)
+    eng = wrap_engine(engine, reference, joint_names=joint_names, functions=functions)
     if rng is None and seed is not None and (isinstance(seed, bool) or not isinstance(
             seed, (int, np.integer)) or seed < 0):
         raise InvalidInput(f"seed must be an integer >= 0 (or None for fresh entropy), got "
@@ -142,10 +140,9 @@ def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | Non
                            "random states already find any modelling error")
     given_rng = rng
     rng = rng if rng is not None else np.random.default_rng(seed)
-    limits = getattr(reference, "position_limits", None)
-    q, dq, ddq = sample_states(n, int(samples), rng, limits)
+    q, dq, ddq = sample_states(n, int(samples), rng, reference.limits().position)
     states = {"q": q, "dq": dq, "ddq": ddq}
-    names = ref_names or tuple(f"joint {j}" for j in range(n))
+    names = tuple(reference.joint_names) or tuple(f"joint {j}" for j in range(n))
     zero = np.zeros_like(q)
 
     ref = {"M": reference.mass_matrix(q), "g": reference.gravity_vector(q)}
@@ -169,7 +166,7 @@ def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | Non
         tol[key] = max(tol[key], 1e-14 * kappa)
 
     def add(quantity, detail, unit, method, compute, *, offsets=False):
-        if not eng.has(method):
+        if not eng.provides(method):
             return
         value, error = safe_call(compute)
         if error:
@@ -196,14 +193,17 @@ def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | Non
         offsets=True)
     matrix_diagnosis(rows, found, ref, tol, names)
     probe_parts(rows, eng, reference, q, dq, ddq, zero, tol, names, found)
-    for quantity, method, ref_method in (("g", "gravity_vector", reference.gravity_vector),
-                                         ("M", "mass_matrix", reference.mass_matrix)):
-        angle_hints(rows, quantity, getattr(eng, method, None), ref_method, q, tol, names)
+    for quantity, method, mine, ref_method in (
+            ("g", "gravity_vector", eng.gravity_vector, reference.gravity_vector),
+            ("M", "mass_matrix", eng.mass_matrix, reference.mass_matrix)):
+        angle_hints(rows, quantity, mine if eng.provides(method) else None, ref_method, q, tol,
+                    names)
     _structure_rows(rows, eng, found, reference.mass_matrix, q, dq, ddq, tol, states,
                     size_M=float(np.max(np.abs(ref["M"]))))
-    return CrosscheckReport(engine=name_of(engine), reference=name_of(reference), n_dof=n,
+    skipped = {m: "not provided" for m in PROTOCOL_METHODS if not eng.provides(m)}
+    return CrosscheckReport(engine=eng.name, reference=reference.name, n_dof=n,
                             samples=int(samples), seed=seed if given_rng is None else None,
-                            rows=rows, skipped=eng.skipped, joint_names=tuple(names))
+                            rows=rows, skipped=skipped, joint_names=tuple(names))
 
 
 def _structure_rows(rows, eng, found, ref_mass, q, dq, ddq, tol, states, size_M):
@@ -227,7 +227,7 @@ def _structure_rows(rows, eng, found, ref_mass, q, dq, ddq, tol, states, size_M)
             row.diagnosis.append(f"M is not symmetric (max |M − Mᵀ| = {asym[worst]:.3g})")
         row.worst_state = {k: v[row.worst].tolist() for k, v in states.items()}
         rows.append(row)
-    if eng.has("inverse_dynamics", "forward_dynamics"):
+    if eng.provides("inverse_dynamics", "forward_dynamics"):
         value, error = safe_call(lambda: eng.forward_dynamics(q, dq, eng.inverse_dynamics(q, dq,
                                                                                        ddq)))
         if error:
@@ -240,8 +240,8 @@ def _structure_rows(rows, eng, found, ref_mass, q, dq, ddq, tol, states, size_M)
                 row.diagnosis = ["the engine's forward and inverse dynamics are not inverse of "
                                  "each other (different M, C or g inside?)"]
             rows.append(row)
-    if eng.has("coriolis_matrix"):
-        mass = eng.mass_matrix if eng.has("mass_matrix") else ref_mass
+    if eng.provides("coriolis_matrix"):
+        mass = eng.mass_matrix if eng.provides("mass_matrix") else ref_mass
         value, error = safe_call(_skew_error, mass, eng.coriolis_matrix, q, dq, size_M)
         detail = "Ṁ − 2C skew-symmetric (Ṁ by central differences)"
         if error:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-
+from ..engines.registry import engine_help
 
 
 def register(sub) -> None:
@@ -13,11 +13,10 @@ def register(sub) -> None:
     p.add_argument("urdf", metavar="SOURCE",
                    help="URDF file or example-robot-data robot name (see `urdfdyn robots`)")
     p.add_argument("--engine", default="auto",
-                   help="auto (the default: lagrangian for a planar chain, tree otherwise), "
-                        "lagrangian, newton-euler (planar chains), tree (urdfdyn's own "
-                        "fixed-base tree engine), or MODULE:ATTR (an engine object, or a class "
-                        "or factory called with the PlanarArm recovered from a planar URDF, else "
-                        "a urdfdyn.RobotDescription); MODULE may be a path to a .py file.")
+                   help=f"{engine_help()} (default auto); MODULE:ATTR is an engine object, or "
+                        "a class or factory called with the PlanarArm recovered from a planar "
+                        "URDF, else a urdfdyn.RobotDescription; MODULE may be a path to a .py "
+                        "file.")
     p.add_argument("--package-dir", action="append", default=[], metavar="DIR",
                    help="folder containing the packages of package:// meshes (repeatable)")
     p.add_argument("--floating-base", action="store_true",
@@ -37,7 +36,7 @@ def run(args) -> int:
     from ..engines import PinocchioDynamics
     from ..errors import InvalidInput
     from ..model.robot import load
-    from ..engines.user import build_engine
+    from ..engines.registry import build_engine
 
     from .._util.files import check_writable
 

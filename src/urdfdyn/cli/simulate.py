@@ -6,6 +6,8 @@ import re
 import sys
 import time
 
+from ..engines.registry import engine_help
+
 CONTROLLERS = ("zero", "gravity", "pd", "computed-torque")
 
 
@@ -27,7 +29,7 @@ def register(sub) -> None:
     p.add_argument("--integrator", default="semi-implicit-euler",
                    help="explicit-euler, semi-implicit-euler (default), rk4, implicit-midpoint")
     p.add_argument("--engine", default="pinocchio",
-                   help="pinocchio (default), lagrangian, newton-euler, or MODULE:ATTR")
+                   help=f"{engine_help()} (default pinocchio)")
     p.add_argument("--controller", default="zero", help=f"{', '.join(CONTROLLERS)} (default zero)")
     p.add_argument("--target", help="target angles [rad] for pd / computed-torque")
     p.add_argument("--ramp", help="computed-torque: seconds of the min-jerk path from q0 to "
@@ -130,13 +132,12 @@ def run(args) -> int:
 
     import numpy as np
 
-    from ..engines import PinocchioDynamics
     from ..errors import SimulationDiverged
     from ..sim.integrators import get_integrator
     from ..viz.plots import plot_energy, plot_trajectory
     from ..model.robot import load
     from ..sim.simulator import simulate
-    from ..engines.user import build_engine
+    from ..engines.registry import build_engine
 
     from .._util.files import check_writable
 
@@ -158,8 +159,7 @@ def run(args) -> int:
     robot = load(args.urdf, package_dirs=args.package_dir, geometry=bool(args.html))
     from ._options import warn_lint_errors
     warn_lint_errors(robot, "simulate")
-    engine = (PinocchioDynamics(robot) if args.engine == "pinocchio"
-              else build_engine(args.engine, robot))
+    engine = build_engine(args.engine, robot)
     n = engine.n_dof
     q0 = _vector(args.q0, n, "--q0")
     if q0 is None:  # zeros, moved inside the joint limits where zero is outside them

@@ -1,9 +1,34 @@
-"""Dynamics engines: the Pinocchio reference and urdfdyn's hand-written ones."""
+"""Dynamics engines: the contract (:mod:`.base`), the registry (:mod:`.registry`), the Pinocchio
+reference, urdfdyn's hand-written ones and the wrapper for a user's engine (:mod:`.user`).
 
-from .base import PROTOCOL_METHODS, Dynamics
-from .lagrangian import LagrangianDynamics
-from .newton_euler import NewtonEulerDynamics
-from .pinocchio import PinocchioDynamics
+The names are imported on first use (``urdfdyn --help`` reads the registry without numpy).
+"""
 
-__all__ = ["Dynamics", "PROTOCOL_METHODS", "PinocchioDynamics", "LagrangianDynamics",
-           "NewtonEulerDynamics"]
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from .base import PROTOCOL_METHODS, Dynamics, Engine, JointLimits, ModelIdentity
+    from .lagrangian import LagrangianDynamics
+    from .newton_euler import NewtonEulerDynamics
+    from .pinocchio import PinocchioDynamics
+    from .tree import TreeDynamics
+    from .user import UserEngine, wrap_engine
+
+_HOMES = {"Dynamics": "base", "Engine": "base", "JointLimits": "base", "ModelIdentity": "base",
+          "PROTOCOL_METHODS": "base", "PinocchioDynamics": "pinocchio",
+          "LagrangianDynamics": "lagrangian", "NewtonEulerDynamics": "newton_euler",
+          "TreeDynamics": "tree", "UserEngine": "user", "wrap_engine": "user"}
+
+__all__ = list(_HOMES)
+
+
+def __getattr__(name: str) -> Any:
+    home = _HOMES.get(name)
+    if home is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{home}", __name__), name)
+    globals()[name] = value
+    return value

@@ -8,14 +8,19 @@ the joint axis (0, −1, 0)) is ``Im(conj(a) b)``.
 from __future__ import annotations
 
 import hashlib
+import xml.etree.ElementTree as ET
+from collections.abc import Sequence
+from functools import lru_cache
 
 import numpy as np
 
+from ..errors import InvalidInput
 from ..model.arm import PlanarArm
-from ..errors import InvalidModel
-from .base import JointLimits, ModelIdentity
+from .base import Engine, JointLimits, ModelIdentity
 
-__all__ = ["PlanarChain", "planar_limits", "planar_identity", "cross", "BLOCK_BYTES", "block_states", "blocks", "real_jacobian"]
+__all__ = ["PlanarChain", "PlanarEngine", "planar_limits", "planar_identity",
+           "planar_joint_names", "cross", "BLOCK_BYTES", "block_states", "blocks",
+           "real_jacobian"]
 
 BLOCK_BYTES = 8 << 20
 """Target size [bytes] of one (B, 2n, n) float64 temporary: batches are processed in blocks of
@@ -76,9 +81,23 @@ def planar_limits(arm: PlanarArm) -> JointLimits:
         friction=[link.friction for link in links])
 
 
+@lru_cache(maxsize=64)
+def _emitted(arm: PlanarArm) -> tuple[str, tuple[str, ...]]:
+    """The arm's emitted URDF text and the names of its moving joints, in chain order."""
+    text = arm.to_urdf()
+    root = ET.fromstring(text.encode("utf-8"))
+    names = tuple(j.get("name", "") for j in root.iter("joint") if j.get("type") != "fixed")
+    return text, names
+
+
+def planar_joint_names(arm: PlanarArm) -> tuple[str, ...]:
+    """The joint names a planar arm's emitted URDF carries (one per link, base outwards)."""
+    return _emitted(arm)[1]
+
+
 def planar_identity(arm: PlanarArm) -> ModelIdentity:
     """A planar arm's identity: its name and the SHA-256 of its emitted URDF."""
-    digest = hashlib.sha256(arm.to_urdf().encode("utf-8")).hexdigest()
+    digest = hashlib.sha256(_emitted(arm)[0].encode("utf-8")).hexdigest()
     return ModelIdentity(name=arm.name, urdf_sha256=digest, joint_units=("rad",) * arm.n_dof)
 
 
@@ -95,10 +114,7 @@ class PlanarChain:
 
     def __init__(self, arm):
         if not isinstance(arm, PlanarArm):
-            try:
-                arm = PlanarArm.from_model(arm)
-            except InvalidModel:
-                raise
+            arm = PlanarArm.from_model(arm)
         self.arm = arm
         self.n = arm.n_dof
         self.m = np.array([link.mass for link in arm.links])
@@ -106,7 +122,6 @@ class PlanarChain:
         self.r = np.array([link.com_ratio * link.length for link in arm.links])
         self.I = np.array([link.inertia for link in arm.links])
         self.g = float(arm.gravity)
-        self.joint_names = tuple(f"joint{i + 1}" for i in range(self.n))
         # the same constants as (n, 1) columns, for (n, B) link-major arrays
         self.m_col, self.L_col, self.r_col, self.I_col = (x[:, None] for x in (
             self.m, self.L, self.r, self.I))
@@ -139,3 +154,47 @@ class PlanarChain:
         dp = np.zeros_like(z)
         np.cumsum((dz * self.L)[:, :-1], axis=1, out=dp[:, 1:])
         return omega, dp, dp + dz * self.r
+
+
+class PlanarEngine(Engine):
+    """What the planar engines share: the arm, its joint names, limits and identity.
+
+    Args:
+        arm: a :class:`~urdfdyn.model.arm.PlanarArm`, or any object with ``.links`` (mass,
+            length, inertia, com_ratio) and ``.gravity``, such as the article's ``RobotModel``.
+        joint_names: the joint names of the URDF the arm was read from (default: those of the
+            arm's emitted URDF).
+        identity: the identity of the URDF the arm was read from (default: the arm's name and
+            the SHA-256 of its emitted URDF).
+
+    Attributes:
+        arm: the validated PlanarArm.
+        chain: its precomputed :class:`PlanarChain`.
+    """
+
+    def __init__(self, arm, *, joint_names: Sequence[str] | None = None,
+                 identity: ModelIdentity | None = None):
+        self.chain = PlanarChain(arm)
+        self.arm = self.chain.arm
+        self.n_dof = self.chain.n
+        self._names = None if joint_names is None else tuple(str(x) for x in joint_names)
+        if self._names is not None and len(self._names) != self.n_dof:
+            raise InvalidInput(f"{len(self._names)} joint names for a {self.n_dof}-link arm")
+        self._identity = identity
+
+    @property  # type: ignore[override]
+    def joint_names(self) -> tuple[str, ...]:
+        """One name per joint: the URDF's (read from the emitted URDF when built in Python)."""
+        return self._names if self._names is not None else planar_joint_names(self.arm)
+
+    def limits(self) -> JointLimits:
+        """The arm's joint limits, damping and friction (from its links)."""
+        return planar_limits(self.arm)
+
+    @property
+    def identity(self) -> ModelIdentity:
+        """The URDF's identity, or the arm's name and the SHA-256 of its emitted URDF."""
+        return self._identity if self._identity is not None else planar_identity(self.arm)
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.arm.name!r}, n_dof={self.n_dof})"

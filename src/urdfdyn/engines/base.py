@@ -131,9 +131,20 @@ def massless_joints(mass_matrix: FloatArray, joint_names: Sequence[str]) -> list
     """
     M = np.asarray(mass_matrix, dtype=float)
     diag = np.abs(np.diagonal(M, axis1=-2, axis2=-1)).reshape(-1, M.shape[-1])
-    scale = float(np.max(diag, initial=0.0))
-    bad = ~(diag > 1e-12 * scale if scale > 0 else diag > 0) | ~np.isfinite(diag)
-    return [joint_names[j] for j in np.flatnonzero(bad.any(axis=0))]
+    return [joint_names[j] for j in np.flatnonzero(_massless(diag).any(axis=0))]
+
+
+MASSLESS_RATIO = 1e-12
+"""A joint moves no mass when its diagonal entry of M is at most this fraction of the largest
+diagonal entry (over the batch): M is then singular to working precision (κ(M) >= 1e12)."""
+
+
+def _massless(diag: FloatArray) -> NDArray[np.bool_]:
+    """Per entry of ``|diag M|`` (B, n): numerically zero. Non-finite entries (from a non-finite
+    q) say nothing about mass and are not flagged."""
+    finite = np.isfinite(diag)
+    scale = float(np.max(diag, where=finite, initial=0.0))
+    return finite & (diag <= MASSLESS_RATIO * scale)
 
 
 def singular_mass_error(joint_names: Sequence[str], mass_matrix: FloatArray | None = None,
@@ -231,6 +242,39 @@ class Engine(abc.ABC):
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.identity.name!r}, n_dof={self.n_dof})"
+
+    # ------------------------------------------------------------------ the singular-M policy
+    def singular_error(self, mass_matrix: FloatArray | None = None) -> InvalidModel:
+        """:func:`singular_mass_error` for this engine's joints and model name."""
+        return singular_mass_error(self.joint_names, mass_matrix, where=self.identity.name)
+
+    def check_mass(self, mass_matrix: FloatArray) -> None:
+        """Raise :meth:`singular_error` when a joint of ``mass_matrix`` (B, n, n) moves no mass.
+
+        O(B·n): engines call it on the M they solve with.
+        """
+        M = np.asarray(mass_matrix)
+        if M.shape[-1] and _massless(np.abs(np.diagonal(M, axis1=-2, axis2=-1))).any():
+            raise self.singular_error(M)
+
+    def check_solution(self, ddq: FloatArray, q: FloatArray, *inputs: FloatArray) -> FloatArray:
+        """Return ``ddq`` (B, n), or raise when it is non-finite for finite inputs and M is
+        singular there (for engines that do not form M, e.g. Pinocchio's ABA).
+
+        A finite ``ddq`` costs one ``np.isfinite`` pass; M is computed only for bad states.
+        Non-finite inputs (a diverging simulation) pass through unchanged.
+        """
+        if np.isfinite(ddq).all():
+            return ddq
+        rows = ~np.isfinite(ddq).all(axis=-1) & np.isfinite(q).all(axis=-1)
+        for x in inputs:
+            rows &= np.isfinite(x).all(axis=-1)
+        if rows.any():
+            M = self.mass_matrix(q[rows])
+            self.check_mass(M)
+            if not np.all(np.linalg.eigvalsh(M)[..., 0] > 0):
+                raise self.singular_error(M)
+        return ddq
 
 
 @runtime_checkable

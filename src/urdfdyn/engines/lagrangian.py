@@ -28,15 +28,14 @@ from __future__ import annotations
 import numpy as np
 
 from .batching import as_states, restore, solve_spd
-from .base import Engine, JointLimits, ModelIdentity
-from ._planar import PlanarChain, planar_identity, planar_limits, blocks, real_jacobian
+from ._planar import PlanarEngine, blocks, real_jacobian
 
 __all__ = ["LagrangianDynamics"]
 
 _CHUNK = 256  # states per block for the (B, n, n, n) Christoffel tensors (bounds memory)
 
 
-class LagrangianDynamics(Engine):
+class LagrangianDynamics(PlanarEngine):
     """Closed-form Lagrangian dynamics of a :class:`~urdfdyn.model.arm.PlanarArm`, any number of links.
 
     Args:
@@ -46,12 +45,10 @@ class LagrangianDynamics(Engine):
 
     name = "lagrangian"
 
-    def __init__(self, arm):
-        self.chain = chain = PlanarChain(arm)
-        self.arm = chain.arm
-        self.robot = self.arm  # the article's attribute name
-        self.n_dof = n = chain.n
-        self.joint_names = chain.joint_names
+    def __init__(self, arm, *, joint_names=None, identity=None):
+        super().__init__(arm, joint_names=joint_names, identity=identity)
+        chain = self.chain
+        n = self.n_dof
         idx = np.arange(n)
         self._max = np.maximum.outer(idx, idx)                       # max(j, k)
         self._lower = (idx[:, None] >= idx[None, :]).astype(float)   # [i, j]: j <= i
@@ -60,18 +57,6 @@ class LagrangianDynamics(Engine):
         self._sqrt_m = np.sqrt(chain.m)
         self._wmask = self._sqrt_m[:, None] * self._lower            # √m_i [j <= i]
         self._g_w = 1j * chain.g * self._sqrt_m                      # √m_i g ẑ, complex (n,)
-
-    def limits(self) -> JointLimits:
-        """The arm's joint limits, damping and friction (from its links)."""
-        return planar_limits(self.arm)
-
-    @property
-    def identity(self) -> ModelIdentity:
-        """The arm's name and the SHA-256 of its emitted URDF."""
-        return planar_identity(self.arm)
-
-    def __repr__(self) -> str:
-        return f"LagrangianDynamics({self.arm.name!r}, n_dof={self.n_dof})"
 
     # ------------------------------------------------------------------ kinematics
     def _jacobians(self, Q):
@@ -194,12 +179,21 @@ class LagrangianDynamics(Engine):
         return restore(shape, self._blockwise(block, np.empty(Q.shape), Q, V, A))
 
     def forward_dynamics(self, q, dq, tau):
-        """ddq = M⁻¹ (τ − C dq − g) [rad/s²] by a Cholesky solve, shape (..., n)."""
+        """ddq = M⁻¹ (τ − C dq − g) [rad/s²] by a Cholesky solve, shape (..., n).
+
+        Raises:
+            InvalidModel: a joint moves no mass (see :func:`~urdfdyn.engines.base.singular_mass_error`).
+        """
         shape, Q, V, T = as_states(self.n_dof, q, dq, tau, names=("q", "dq", "tau"))
 
         def block(x, v, t):
             z, G = self._G(x)
-            return solve_spd(self._mass(G), t - self._bias(z, G, v))
+            M = self._mass(G)
+            self.check_mass(M)
+            try:
+                return solve_spd(M, t - self._bias(z, G, v))
+            except np.linalg.LinAlgError:
+                raise self.singular_error(M) from None
 
         return restore(shape, self._blockwise(block, np.empty(Q.shape), Q, V, T))
 

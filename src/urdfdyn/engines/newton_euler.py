@@ -22,8 +22,7 @@ import math
 import numpy as np
 
 from .batching import as_states, restore, solve_spd
-from .base import Engine, JointLimits, ModelIdentity
-from ._planar import PlanarChain, planar_identity, planar_limits, blocks, cross
+from ._planar import PlanarEngine, blocks, cross
 
 __all__ = ["NewtonEulerDynamics"]
 
@@ -32,7 +31,7 @@ _SCALAR_RNEA = 24   # n up to which one state goes through the scalar recursion 
 _SCALAR_MASS = 10   # n up to which one state's M is summed in plain floats (O(n²) Python ops)
 
 
-class NewtonEulerDynamics(Engine):
+class NewtonEulerDynamics(PlanarEngine):
     """Recursive Newton–Euler dynamics of a :class:`~urdfdyn.model.arm.PlanarArm`.
 
     Args:
@@ -41,30 +40,15 @@ class NewtonEulerDynamics(Engine):
 
     name = "newton-euler"
 
-    def __init__(self, arm):
-        self.chain = chain = PlanarChain(arm)
-        self.arm = chain.arm
-        self.robot = self.arm
-        self.n_dof = chain.n
-        self.joint_names = chain.joint_names
+    def __init__(self, arm, *, joint_names=None, identity=None):
+        super().__init__(arm, joint_names=joint_names, identity=identity)
+        chain = self.chain
         self._eye = np.eye(chain.n)
         lower = np.tril(np.ones((chain.n, chain.n)))[:, :, None]   # [i, j, 1]: j <= i
         self._lower_m = lower * chain.m[:, None, None]
         self._lower_I = lower * chain.I[:, None, None]
         self._tril = lower[:, :, 0].astype(bool)
         self._links = tuple(zip(*(x.tolist() for x in (chain.m, chain.L, chain.r, chain.I))))
-
-    def limits(self) -> JointLimits:
-        """The arm's joint limits, damping and friction (from its links)."""
-        return planar_limits(self.arm)
-
-    @property
-    def identity(self) -> ModelIdentity:
-        """The arm's name and the SHA-256 of its emitted URDF."""
-        return planar_identity(self.arm)
-
-    def __repr__(self) -> str:
-        return f"NewtonEulerDynamics({self.arm.name!r}, n_dof={self.n_dof})"
 
     def _rnea(self, Q, V, A, gravity: bool = True, scalar: bool = True) -> np.ndarray:
         """τ for (B, n) arrays; ``gravity=False`` drops the base acceleration; ``scalar=False``
@@ -269,12 +253,21 @@ class NewtonEulerDynamics(Engine):
         return restore(shape, C)
 
     def forward_dynamics(self, q, dq, tau):
-        """ddq = M⁻¹ (τ − RNEA(q, dq, 0)) [rad/s²] by a Cholesky solve, shape (..., n)."""
+        """ddq = M⁻¹ (τ − RNEA(q, dq, 0)) [rad/s²] by a Cholesky solve, shape (..., n).
+
+        Raises:
+            InvalidModel: a joint moves no mass (see :func:`~urdfdyn.engines.base.singular_mass_error`).
+        """
         shape, Q, V, T = as_states(self.n_dof, q, dq, tau, names=("q", "dq", "tau"))
         out = np.empty_like(T)
         for s in blocks(len(Q), self.n_dof):
             rhs = T[s] - self._rnea(Q[s], V[s], np.zeros_like(V[s]))
-            out[s] = solve_spd(self._mass(Q[s]), rhs)
+            M = self._mass(Q[s])
+            self.check_mass(M)
+            try:
+                out[s] = solve_spd(M, rhs)
+            except np.linalg.LinAlgError:
+                raise self.singular_error(M) from None
         return restore(shape, out)
 
     def kinetic_energy(self, q, dq):

@@ -1,7 +1,7 @@
 """The reference engine: Pinocchio's CRBA, RNEA, ABA, Coriolis matrix and energies.
 
-This is the only module that speaks Pinocchio's language (``q`` of size nq, ``v``, ``a``); its
-public methods take joint angles ``q`` (nv numbers), ``dq``, ``ddq``, ``tau`` like every engine.
+Pinocchio's own vectors (``q`` of size nq, ``v``, ``a``) stay inside this module; its public
+methods take joint angles ``q`` (nv numbers), ``dq``, ``ddq``, ``tau`` like every engine.
 Batches go through ``pin.rneaInParallel`` / ``pin.abaInParallel`` where Pinocchio has a batch
 function, and through one loop (:meth:`PinocchioDynamics._each`) otherwise.
 """
@@ -148,15 +148,21 @@ class PinocchioDynamics(Engine):
         return restore(shape, self._rnea(Q, V, np.zeros_like(V)))
 
     def forward_dynamics(self, q, dq, tau):
-        """ddq = ABA(q, dq, τ) [rad/s²], shape (..., n)."""
-        shape, Q, (V, T) = self._states(q, dq, tau, names=("q", "dq", "tau"))
+        """ddq = ABA(q, dq, τ) [rad/s²], shape (..., n).
+
+        Raises:
+            InvalidModel: M(q) is singular (ABA returned non-finite values for finite inputs).
+        """
+        shape, angles, V, T = as_states(self.n_dof, q, dq, tau, names=("q", "dq", "tau"))
+        Q = self.robot.q_from_angles(angles)
         if len(Q) == 1:
-            return restore(shape, self._pin.aba(self.model, self.data, Q[0], V[0],
-                                                T[0]).copy()[None])
-        ddq = np.empty((self.n_dof, len(Q)), order="F")
-        self._pin.abaInParallel(self.threads, self._pool_for(), np.asfortranarray(Q.T),
-                                np.asfortranarray(V.T), np.asfortranarray(T.T), ddq)
-        return restore(shape, ddq.T)
+            ddq = self._pin.aba(self.model, self.data, Q[0], V[0], T[0]).copy()[None]
+        else:
+            out = np.empty((self.n_dof, len(Q)), order="F")
+            self._pin.abaInParallel(self.threads, self._pool_for(), np.asfortranarray(Q.T),
+                                    np.asfortranarray(V.T), np.asfortranarray(T.T), out)
+            ddq = out.T
+        return restore(shape, self.check_solution(ddq, angles, V, T))
 
     def kinetic_energy(self, q, dq):
         """½ dqᵀ M dq [J], shape (...)."""

@@ -31,7 +31,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..errors import InvalidModel, InvalidUrdf, UnsupportedJoint
+from ..errors import InvalidUrdf, UnsupportedJoint
 from ._spatial import (cross_force, cross_motion, motion_transform, rotation,
                        spatial_inertia)
 from .base import Engine, JointLimits, ModelIdentity
@@ -382,17 +382,21 @@ class TreeDynamics(Engine):
         return restore(shape, self._chunks(block, Q, V))
 
     def forward_dynamics(self, q, dq, tau):
-        """ddq = M⁻¹ (τ − RNEA(q, dq, 0)) by a linear solve, shape (..., n)."""
+        """ddq = M⁻¹ (τ − RNEA(q, dq, 0)) by a linear solve, shape (..., n).
+
+        Raises:
+            InvalidModel: a joint moves no mass (see :func:`~urdfdyn.engines.base.singular_mass_error`).
+        """
         shape, Q, V, T = as_states(self.n_dof, q, dq, tau, names=("q", "dq", "tau"))
 
         def block(Qb, Vb, Tb):
             rhs = Tb - self._rnea(Qb, Vb, np.zeros_like(Vb))
+            M = self._crba(Qb)
+            self.check_mass(M)
             try:
-                return np.linalg.solve(self._crba(Qb), rhs[..., None])[..., 0]
+                return np.linalg.solve(M, rhs[..., None])[..., 0]
             except np.linalg.LinAlgError:
-                raise InvalidModel("M(q) is singular: a moving joint carries no mass or inertia "
-                                   "about its axis (see `urdfdyn inspect`: no-inertial, "
-                                   "massless-subtree)") from None
+                raise self.singular_error(M) from None
 
         return restore(shape, self._chunks(block, Q, V, T))
 

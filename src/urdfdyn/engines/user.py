@@ -1,20 +1,37 @@
-"""Turning an ``--engine`` spec into an engine: built-in names or a user's ``MODULE:ATTR``."""
+"""A user's duck-typed engine, wrapped once at the boundary into the :class:`Engine` contract.
+
+:func:`wrap_engine` turns any object with some of the protocol methods (``mass_matrix``, ...,
+the article's ``compute_torques`` for ``inverse_dynamics``), or plain functions, into a
+:class:`UserEngine`:
+
+* each method is called batched or one state at a time, decided once per method (a batched call
+  that raises, gives the wrong shape or differs from per-state calls means one state at a time);
+  arguments become float arrays and the output shape is checked at every call;
+* the user's joint order is mapped to the model's by name when the user gives names;
+* ``n_dof`` and ``joint_names`` come from the model description when the object lacks them;
+* :attr:`UserEngine.provided` lists the methods the user wrote; the others are derived where
+  possible (``inverse_dynamics`` = M ddq + C dq + g, ``forward_dynamics`` by a solve with M,
+  ``kinetic_energy`` = ½ dqᵀ M dq, ``potential_energy`` as the line integral of g) and raise an
+  :class:`~urdfdyn.errors.EngineError` naming the missing methods otherwise.
+"""
 
 from __future__ import annotations
 
-import importlib
-import importlib.util
-import os
-import sys
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
-from .base import PROTOCOL_METHODS
-from ..errors import EngineError, UnsupportedJoint, UrdfDynError
+import numpy as np
+from numpy.typing import ArrayLike
 
-__all__ = ["build_engine", "import_attribute", "BUILTIN_ENGINES", "RobotDescription",
-           "describe_robot"]
+from ..errors import EngineError, InvalidInput, UrdfDynError
+from ._user_calls import ALIASES, UserMethod, user_functions
+from .base import PROTOCOL_METHODS, Engine, FloatArray, JointLimits, ModelIdentity
+from .batching import as_states, restore, solve_spd
 
-BUILTIN_ENGINES = ("auto", "lagrangian", "newton-euler", "tree")
+__all__ = ["UserEngine", "wrap_engine", "RobotDescription", "describe_robot", "ALIASES"]
+
+_GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(8)
 
 
 @dataclass(eq=False)
@@ -37,8 +54,8 @@ class RobotDescription:
         floating_base: whether the robot has a free-flyer root joint (its first 6 velocities).
     """
 
-    robot: object
-    urdf: object
+    robot: Any
+    urdf: Any
     joint_names: tuple[str, ...]
     n_dof: int
     gravity: float = 9.81
@@ -66,102 +83,269 @@ def describe_robot(robot, gravity: float = 9.81):
                             source=str(robot.source))
 
 
-def _is_engine(obj) -> bool:
-    names = PROTOCOL_METHODS + ("compute_torques",)
-    return not isinstance(obj, type) and any(callable(getattr(obj, n, None)) for n in names)
+@dataclass(frozen=True)
+class _ModelFacts:
+    n_dof: int
+    joint_names: tuple[str, ...]
+    limits: JointLimits
+    identity: ModelIdentity
 
 
-def import_attribute(spec: str):
-    """Import ``MODULE:ATTR`` (MODULE a dotted name importable from the current folder, or a path
-    to a ``.py`` file) and return the attribute.
-
-    Raises:
-        EngineError: malformed spec, module not importable, or attribute missing.
-    """
-    module_name, sep, attr = spec.partition(":")
-    if not sep or not module_name or not attr:
-        raise EngineError(f"engine {spec!r} is not one of {', '.join(BUILTIN_ENGINES)} nor "
-                          "MODULE:ATTR (e.g. mycode:MyDynamics)")
-    try:
-        if module_name.endswith(".py") or os.sep in module_name:
-            if not os.path.isfile(module_name):
-                raise EngineError(f"engine module file {module_name!r} does not exist")
-            name = "urdfdyn_user_" + os.path.splitext(os.path.basename(module_name))[0]
-            loc = importlib.util.spec_from_file_location(name, module_name)
-            module = importlib.util.module_from_spec(loc)
-            sys.modules[name] = module
-            loc.loader.exec_module(module)
-        else:
-            if os.getcwd() not in sys.path and "" not in sys.path:
-                sys.path.insert(0, os.getcwd())
-            module = importlib.import_module(module_name)
-    except EngineError:
-        raise
-    except Exception as exc:  # ImportError, SyntaxError, anything the user's module raises
-        raise EngineError(f"cannot import module {module_name!r}: {type(exc).__name__}: "
-                          f"{exc}") from None
-    obj = module
-    for part in attr.split("."):
-        if not hasattr(obj, part):
-            public = sorted(n for n in dir(module) if not n.startswith("_"))
-            raise EngineError(f"module {module_name!r} has no attribute {attr!r}; it has: "
-                              f"{', '.join(public[:20]) or 'nothing public'}")
-        obj = getattr(obj, part)
-    return obj
-
-
-def build_engine(spec: str, robot):
-    """The engine named by ``spec`` for ``robot`` (a :class:`~urdfdyn.model.robot.Robot`).
-
-    ``auto`` picks ``lagrangian`` for a planar chain and ``tree`` otherwise;
-    ``lagrangian`` and ``newton-euler`` are urdfdyn's planar engines, ``tree`` its general
-    fixed-base tree engine (:class:`~urdfdyn.engines.tree.TreeDynamics`); ``MODULE:ATTR`` is a
-    user's engine object, or a class/factory called with the robot description: the
-    :class:`~urdfdyn.model.arm.PlanarArm` recovered from a planar-chain URDF, else a
-    :class:`RobotDescription`.
-
-    Raises:
-        EngineError / InvalidUrdf / UnsupportedJoint: unknown engine, import failure, a robot the
-            built-in engine cannot handle (non-planar for the planar engines, floating base).
-    """
+def _facts(description) -> _ModelFacts:
+    """Size, joint names, limits and identity of the model a description stands for."""
     from ..model.arm import PlanarArm
-    from . import LagrangianDynamics, NewtonEulerDynamics
+    from ..model.robot import Robot
 
-    if spec == "auto":   # the hand-written Lagrangian for a planar chain, the tree engine else
+    if isinstance(description, RobotDescription):
+        description = description.robot
+    if isinstance(description, Robot):
+        from .pinocchio import PinocchioDynamics
+        description = PinocchioDynamics(description)
+    if isinstance(description, PlanarArm):
+        from ._planar import planar_identity, planar_joint_names, planar_limits
+        return _ModelFacts(description.n_dof, planar_joint_names(description),
+                           planar_limits(description), planar_identity(description))
+    if isinstance(description, Engine):
+        return _ModelFacts(int(description.n_dof), tuple(description.joint_names),
+                           description.limits(), description.identity)
+    raise InvalidInput(f"a user engine is described by a Robot, a RobotDescription, a PlanarArm "
+                       f"or a reference Engine, got {type(description).__name__}")
+
+
+def _permutation(user_names, model_names: tuple[str, ...], explicit: bool) -> np.ndarray | None:
+    """Indices into the model's order of the user's joints, or ``None`` for the same order."""
+    n = len(model_names)
+    names = tuple(str(x) for x in user_names)
+    if len(names) != n:
+        raise InvalidInput(f"the engine names {len(names)} joints but the model has {n}: "
+                           f"{', '.join(model_names)}")
+    missing = [x for x in names if x not in model_names]
+    if missing:
+        if not explicit:   # the engine's own labels do not match: compare by position
+            return None
+        raise InvalidInput(f"joint names {', '.join(missing)} are not in the model; valid "
+                           f"names: {', '.join(model_names)}")
+    perm = np.array([model_names.index(x) for x in names])
+    return None if np.array_equal(perm, np.arange(n)) else perm
+
+
+class UserEngine(Engine):
+    """A user's engine under the :class:`Engine` contract (build it with :func:`wrap_engine`).
+
+    Attributes:
+        wrapped: the user's object (``None`` for plain functions).
+        functions: the user's callables by protocol method name.
+        provided: the protocol methods the user wrote (``compute_torques`` counts as
+            ``inverse_dynamics``); the others are derived or raise :class:`EngineError`.
+        user_joint_names: the user's joint order when it differs from ``joint_names``.
+    """
+
+    def __init__(self, wrapped, methods: Mapping[str, Callable], facts: _ModelFacts,
+                 perm: np.ndarray | None, name: str):
+        self.wrapped = wrapped
+        self.name = name  # type: ignore[misc]  # per instance: the user's engine name
+        self.n_dof = n = facts.n_dof
+        self.joint_names = facts.joint_names
+        self._facts = facts
+        self._perm = perm
+        self._inv = None if perm is None else np.argsort(perm)
+        self.user_joint_names = None if perm is None else tuple(
+            facts.joint_names[i] for i in perm)
+        self.functions = dict(methods)
+        self._methods = {m: UserMethod(fn, m, _tail(m, n)) for m, fn in methods.items()}
+        self.provided = frozenset(self._methods)
+
+    def provides(self, *methods: str) -> bool:
+        """Whether the user wrote every one of ``methods``."""
+        return all(m in self.provided for m in methods)
+
+    def limits(self) -> JointLimits:
+        """The limits of the model the engine was wrapped for."""
+        return self._facts.limits
+
+    @property
+    def identity(self) -> ModelIdentity:
+        """The identity of the model the engine was wrapped for, named after the engine."""
+        return self._facts.identity
+
+    def __repr__(self) -> str:
+        return (f"UserEngine({self.name!r}, n_dof={self.n_dof}, "
+                f"provided={sorted(self.provided)})")
+
+    # ------------------------------------------------------------------ plumbing
+    def _call(self, method: str, *arrays: ArrayLike) -> FloatArray:
+        """The user's ``method`` on states in the model's order; result in the model's order."""
+        names = ("q", "dq", "tau" if method == "forward_dynamics" else "ddq")
+        shape, *flat = as_states(self.n_dof, *arrays, names=names)
+        if self._perm is not None:
+            flat = [a[:, self._perm] for a in flat]
+        out = self._methods[method](*flat)
+        if self._inv is not None and out.ndim >= 2:
+            out = out[:, self._inv]
+            if out.ndim == 3:
+                out = out[:, :, self._inv]
+        return restore(shape, out)
+
+    def _missing(self, method: str, *alternatives: tuple[str, ...]) -> EngineError:
+        ways = " or ".join(", ".join(a) for a in alternatives)
+        have = ", ".join(sorted(self.provided)) or "nothing"
+        return EngineError(f"{self.name} has no {method}, and it cannot be derived without "
+                           f"{ways}; the engine provides {have}")
+
+    # ------------------------------------------------------------------ the protocol
+    def mass_matrix(self, q):
+        """The user's M(q) [kg·m²], shape (..., n, n)."""
+        if not self.provides("mass_matrix"):
+            raise self._missing("mass_matrix", ("mass_matrix",))
+        return self._call("mass_matrix", q)
+
+    def coriolis_matrix(self, q, dq):
+        """The user's C(q, dq) [kg·m²/s], shape (..., n, n)."""
+        if not self.provides("coriolis_matrix"):
+            raise self._missing("coriolis_matrix", ("coriolis_matrix",))
+        return self._call("coriolis_matrix", q, dq)
+
+    def gravity_vector(self, q):
+        """The user's g(q) [N·m], shape (..., n); else inverse_dynamics(q, 0, 0)."""
+        if self.provides("gravity_vector"):
+            return self._call("gravity_vector", q)
+        if self.provides("inverse_dynamics"):
+            zero = np.zeros(np.shape(q))
+            return self._call("inverse_dynamics", q, zero, zero)
+        raise self._missing("gravity_vector", ("gravity_vector",), ("inverse_dynamics",))
+
+    def bias_forces(self, q, dq):
+        """C(q, dq)·dq + g(q) [N·m], shape (..., n): inverse_dynamics(q, dq, 0) or C·dq + g."""
+        if self.provides("inverse_dynamics"):
+            return self._call("inverse_dynamics", q, dq, np.zeros(np.shape(dq)))
+        if self.provides("coriolis_matrix"):
+            return super().bias_forces(q, dq)
+        raise self._missing("bias_forces", ("inverse_dynamics",),
+                            ("coriolis_matrix", "gravity_vector"))
+
+    def inverse_dynamics(self, q, dq, ddq):
+        """The user's τ [N·m], shape (..., n); else M ddq + C dq + g."""
+        if self.provides("inverse_dynamics"):
+            return self._call("inverse_dynamics", q, dq, ddq)
+        if self.provides("mass_matrix", "coriolis_matrix"):
+            return super().inverse_dynamics(q, dq, ddq)
+        raise self._missing("inverse_dynamics", ("inverse_dynamics",),
+                            ("mass_matrix", "coriolis_matrix", "gravity_vector"))
+
+    def forward_dynamics(self, q, dq, tau):
+        """The user's ddq [rad/s²], shape (..., n); else M⁻¹(τ − C dq − g) by a solve.
+
+        Raises:
+            EngineError: neither forward_dynamics nor M with the bias forces is provided.
+            InvalidModel: the user's M is singular (see :func:`singular_mass_error`).
+        """
+        if self.provides("forward_dynamics"):
+            return self._call("forward_dynamics", q, dq, tau)
+        if not (self.provides("mass_matrix") and (self.provides("inverse_dynamics")
+                                                  or self.provides("coriolis_matrix"))):
+            raise self._missing("forward_dynamics", ("forward_dynamics",),
+                                ("mass_matrix", "inverse_dynamics"),
+                                ("mass_matrix", "coriolis_matrix", "gravity_vector"))
+        shape, Q, V, T = as_states(self.n_dof, q, dq, tau, names=("q", "dq", "tau"))
+        M = self.mass_matrix(Q)
+        self.check_mass(M)
         try:
-            if not robot.floating_base:
-                return LagrangianDynamics(PlanarArm.from_urdf(robot.urdf))
-        except UrdfDynError:
-            pass
-        spec = "tree"
-    if spec == "tree":
-        from .tree import TreeDynamics
-        # the reference (Pinocchio built without mimic support) moves mimic joints freely; the
-        # tree engine does the same so both read the URDF alike (`urdfdyn inspect` warns)
-        return TreeDynamics(robot, mimic="independent")
-    if spec in BUILTIN_ENGINES:
-        if robot.floating_base:
-            raise UnsupportedJoint(f"engine {spec!r} handles fixed-base planar chains only; "
-                                   f"{robot.name} has a floating base (free-flyer root joint)",
-                                   joint="root_joint", path=robot.urdf.path)
-        try:
-            arm = PlanarArm.from_urdf(robot.urdf)
-        except UrdfDynError as exc:
-            raise type(exc)(f"engine {spec!r} handles planar chains only: {exc}") from None
-        return (LagrangianDynamics if spec == "lagrangian" else NewtonEulerDynamics)(arm)
-    obj = import_attribute(spec)
-    if _is_engine(obj):
-        return obj
-    if not callable(obj):
-        raise EngineError(f"{spec} is neither an engine (no {', '.join(PROTOCOL_METHODS[:3])}, "
-                          "...) nor a class or factory to call")
-    description = describe_robot(robot)
-    what = "arm" if isinstance(description, PlanarArm) else "description"
-    try:
-        engine = obj(description)
-    except Exception as exc:
-        raise EngineError(f"calling {spec}({what}) raised {type(exc).__name__}: {exc}") from None
-    if not _is_engine(engine):
-        raise EngineError(f"{spec}({what}) returned {type(engine).__name__}, which has none of "
-                          f"the protocol methods ({', '.join(PROTOCOL_METHODS)})")
+            ddq = solve_spd(M, T - self.bias_forces(Q, V))
+        except np.linalg.LinAlgError:
+            raise self.singular_error(M) from None
+        return restore(shape, ddq)
+
+    def kinetic_energy(self, q, dq):
+        """The user's kinetic energy [J], shape (...); else ½ dqᵀ M dq."""
+        if self.provides("kinetic_energy"):
+            return self._call("kinetic_energy", q, dq)
+        if self.provides("mass_matrix"):
+            dq = np.asarray(dq, dtype=float)
+            return 0.5 * np.einsum("...i,...ij,...j->...", dq, self.mass_matrix(q), dq)
+        raise self._missing("kinetic_energy", ("kinetic_energy",), ("mass_matrix",))
+
+    def potential_energy(self, q):
+        """The user's potential energy [J], shape (...); else ``V(q) = ∫₀¹ g(s q)·q ds``.
+
+        The derived V is zero at q = 0 (energy audits use differences of V only); the integral
+        is Gauss–Legendre with 8 nodes on segments of at most 0.5 rad (or m) of ``|q|₁``, exact
+        to rounding for the trigonometric polynomials of a chain's gravity.
+        """
+        if self.provides("potential_energy"):
+            return self._call("potential_energy", q)
+        if not (self.provides("gravity_vector") or self.provides("inverse_dynamics")):
+            raise self._missing("potential_energy", ("potential_energy",), ("gravity_vector",),
+                                ("inverse_dynamics",))
+        shape, Q = as_states(self.n_dof, q)
+        segments = max(1, int(np.ceil(float(np.max(np.abs(Q).sum(axis=1), initial=0.0)) / 0.5)))
+        edges = np.linspace(0.0, 1.0, segments + 1)
+        half = 0.5 * np.diff(edges)
+        s = (edges[:-1, None] + half[:, None] * (_GL_NODES + 1.0)).ravel()       # (S,)
+        w = (half[:, None] * _GL_WEIGHTS).ravel()
+        points = s[:, None, None] * Q[None]                                        # (S, B, n)
+        g = self.gravity_vector(points.reshape(-1, self.n_dof)).reshape(points.shape)
+        return restore(shape, np.einsum("s,sbi,bi->b", w, g, Q))
+
+
+def _tail(method: str, n: int) -> tuple[int, ...]:
+    if method in ("mass_matrix", "coriolis_matrix"):
+        return (n, n)
+    return () if method.endswith("energy") else (n,)
+
+
+def _name_of(obj) -> str:
+    if obj is None:
+        return "functions"
+    name = getattr(obj, "name", None)
+    return name if isinstance(name, str) and name else type(obj).__name__
+
+
+def wrap_engine(obj, description, *, joint_names: Sequence[str] | None = None,
+                functions: Mapping[str, Callable] | None = None) -> UserEngine:
+    """Wrap a user's engine into the :class:`Engine` contract, once.
+
+    Args:
+        obj: any object with some protocol methods (single-state or batched), an
+            :class:`Engine`, or ``None`` when only ``functions`` are given.
+        description: the model the engine is for: a :class:`~urdfdyn.model.robot.Robot`, a
+            :class:`RobotDescription`, a :class:`~urdfdyn.model.arm.PlanarArm` or a reference
+            :class:`Engine`; it gives ``n_dof``, ``joint_names``, limits and identity.
+        joint_names: the user's joint order by name when it differs from the model's (default:
+            the object's own ``joint_names``, used only when they match the model's names).
+        functions: protocol methods as plain functions (``compute_torques`` allowed), overriding
+            the object's.
+
+    Returns:
+        A :class:`UserEngine`.
+
+    Raises:
+        InvalidInput: the object's ``n_dof`` differs from the model's, unknown joint names, or
+            an unknown function name.
+        EngineError: the object provides none of the protocol methods.
+    """
+    facts = _facts(description)
+    name = _name_of(obj)
+    if isinstance(obj, UserEngine):   # wrapped before: wrap the user's own methods again
+        functions = {**obj.functions, **(functions or {})}
+        joint_names = joint_names if joint_names is not None else obj.user_joint_names
+        name, obj = obj.name, obj.wrapped
+        if obj is None or isinstance(obj, Engine):
+            obj = None
+    methods = user_functions(obj, functions or {})
+    if not methods:
+        raise EngineError(f"{_name_of(obj)} has none of the protocol methods "
+                          f"({', '.join(PROTOCOL_METHODS)}, or compute_torques)")
+    own_n = obj.n_dof if isinstance(obj, Engine) else getattr(obj, "n_dof", None)
+    if own_n is not None and int(own_n) != facts.n_dof:
+        raise InvalidInput(f"the engine has {own_n} DOF but the reference has {facts.n_dof}")
+    names = joint_names
+    if names is None and obj is not None:
+        names = obj.joint_names if isinstance(obj, Engine) else getattr(obj, "joint_names", None)
+    perm = None
+    if names is not None and facts.joint_names:
+        perm = _permutation(names, facts.joint_names, explicit=joint_names is not None)
+    engine = UserEngine(obj, methods, facts, perm, name)
+    if isinstance(obj, Engine):   # the contract: every method takes batches
+        for method in engine._methods.values():
+            method.batched = True
     return engine

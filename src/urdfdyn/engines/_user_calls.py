@@ -1,0 +1,108 @@
+"""Calling one method of a user's engine: batched or one state at a time, shapes checked."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+
+import numpy as np
+
+from ..errors import EngineError, InvalidInput
+from .base import PROTOCOL_METHODS
+
+__all__ = ["ALIASES", "UserMethod", "user_functions"]
+
+ALIASES = {method: (method, *{"inverse_dynamics": ("compute_torques",)}.get(method, ()))
+           for method in PROTOCOL_METHODS}
+"""Protocol method -> the attribute names that provide it (``compute_torques`` is the article's)."""
+
+
+def user_functions(obj, functions: Mapping[str, Callable]) -> dict[str, Callable]:
+    """The protocol methods ``obj`` and ``functions`` provide, by protocol name.
+
+    Raises:
+        InvalidInput: a function name that is not a protocol method (nor ``compute_torques``).
+    """
+    unknown = set(functions) - set(ALIASES) - {"compute_torques"}
+    if unknown:
+        raise InvalidInput(f"unknown function(s) {', '.join(sorted(unknown))}; valid: "
+                           f"{', '.join(ALIASES)}")
+    given = dict(functions)
+    if "compute_torques" in given:
+        given.setdefault("inverse_dynamics", given.pop("compute_torques"))
+    out = {}
+    for method, aliases in ALIASES.items():
+        fn = given.get(method)
+        if fn is None and obj is not None and not isinstance(obj, type):
+            fn = next((getattr(obj, a) for a in aliases if callable(getattr(obj, a, None))),
+                      None)
+        if fn is not None:
+            out[method] = fn
+    return out
+
+
+class UserMethod:
+    """One protocol method of a user engine, called on ``(B, ...)`` float batches.
+
+    The first call decides whether the method takes batches: one batched call that raises, gives
+    the wrong shape or differs from per-state calls means one state at a time from then on.
+    Every call checks the output's shape.
+
+    Args:
+        fn: the user's callable.
+        name: the protocol method name, for messages.
+        out_tail: the shape of one state's result: ``(n, n)``, ``(n,)`` or ``()``.
+    """
+
+    def __init__(self, fn: Callable, name: str, out_tail: tuple[int, ...]):
+        self.fn, self.name, self.out_tail = fn, name, out_tail
+        self.batched: bool | None = None
+
+    def _single(self, args) -> np.ndarray:
+        out = np.asarray(self.fn(*args), dtype=float)
+        if out.shape != self.out_tail:
+            raise EngineError(f"{self.name} returned shape {out.shape} for one state, expected "
+                              f"{self.out_tail}")
+        return out
+
+    def _batch(self, args, B: int) -> np.ndarray:
+        out = np.asarray(self.fn(*args), dtype=float)
+        if out.shape != (B, *self.out_tail):
+            raise EngineError(f"{self.name} returned shape {out.shape} for {B} states, "
+                              f"expected {(B, *self.out_tail)}")
+        return out
+
+    def _decide(self, args, B: int) -> np.ndarray | None:
+        """First call: the batched result if the method takes batches, else ``None``."""
+        self._single([a[0] for a in args])  # raises EngineError on a wrong shape
+        self.batched = False
+        if B < 2:
+            return None
+        try:
+            out = np.asarray(self.fn(*args), dtype=float)
+            probe = np.array([self._single([a[i] for a in args]) for i in range(min(B, 3))])
+        except Exception:  # a single-state method may fail on a batch in any way
+            return None
+        # rounding may differ between a batched and a single call (BLAS picks other kernels),
+        # which shows in entries that are ~0: compare against the scale
+        scale = float(np.max(np.abs(probe), initial=0.0)) if probe.size else 0.0
+        self.batched = bool(out.shape == (B, *self.out_tail) and np.allclose(
+            out[:len(probe)], probe, rtol=1e-12, atol=1e-12 * scale + 1e-300, equal_nan=True))
+        return out if self.batched else None
+
+    def __call__(self, *args: np.ndarray) -> np.ndarray:
+        """Results for ``(B, n)`` arguments, shape ``(B, *out_tail)``.
+
+        Raises:
+            EngineError: the method returned an array of the wrong shape.
+        """
+        B = len(args[0])
+        if self.batched is None:
+            out = self._decide(args, B)
+            if out is not None:
+                return out
+        if self.batched:
+            return self._batch(args, B)
+        out = np.empty((B, *self.out_tail))
+        for i in range(B):
+            out[i] = self._single([a[i] for a in args])
+        return out
