@@ -5,7 +5,7 @@ Adding an engine is one module plus one registry entry: write the engine (an
 :class:`EngineEntry` to :data:`ENGINES` below (or call :func:`register` at run time); the CLI's
 choices and help texts follow.
 
-A spec is a registered name (``pinocchio``, ``lagrangian``, ``newton-euler``, ``tree``, ``auto``)
+A spec is a registered name (``auto``, ``lagrangian``, ``newton-euler``, ``tree``, ``pinocchio``)
 or ``MODULE:ATTR``, a user's engine: an engine object, or a class or factory called with the
 model description (the :class:`~urdfdyn.model.arm.PlanarArm` recovered from a planar-chain URDF,
 else a :class:`~urdfdyn.engines.user.RobotDescription`), wrapped once into the contract
@@ -109,7 +109,8 @@ def _auto(robot, **options) -> Engine:
 
 
 ENGINES: dict[str, EngineEntry] = {entry.name: entry for entry in (
-    EngineEntry("pinocchio", _pinocchio, "Pinocchio's CRBA/RNEA/ABA (the reference)"),
+    EngineEntry("auto", _auto, "lagrangian for a planar chain, tree otherwise",
+                lambda robot: not robot.floating_base),
     EngineEntry("lagrangian", _planar_factory("lagrangian", ".lagrangian", "LagrangianDynamics"),
                 "urdfdyn's closed-form Lagrangian (planar chains)", _is_planar),
     EngineEntry("newton-euler", _planar_factory("newton-euler", ".newton_euler",
@@ -117,8 +118,7 @@ ENGINES: dict[str, EngineEntry] = {entry.name: entry for entry in (
                 "urdfdyn's recursive Newton-Euler (planar chains)", _is_planar),
     EngineEntry("tree", _tree, "urdfdyn's own fixed-base tree engine (RNEA/CRBA)",
                 lambda robot: not robot.floating_base),
-    EngineEntry("auto", _auto, "lagrangian for a planar chain, tree otherwise",
-                lambda robot: not robot.floating_base),
+    EngineEntry("pinocchio", _pinocchio, "Pinocchio's CRBA/RNEA/ABA (the reference)"),
 )}
 """The registered engines, in help order."""
 
@@ -136,8 +136,8 @@ def engine_names() -> tuple[str, ...]:
 
 
 def engine_help() -> str:
-    """One sentence for ``--engine`` help texts, e.g. ``"pinocchio, ..., auto, or MODULE:ATTR
-    (a user's engine)"``."""
+    """The choices for ``--engine`` help texts and messages: ``"auto, lagrangian, newton-euler,
+    tree, pinocchio, or MODULE:ATTR (a user's engine)"``."""
     return f"{', '.join(ENGINES)}, or {USER_SPEC} (a user's engine)"
 
 
@@ -158,7 +158,7 @@ def build_engine(spec: str, robot, **options) -> Engine:
     if entry is not None:
         return entry.factory(robot, **options)
     if ":" not in spec:
-        raise EngineError(f"unknown engine {spec!r}; choose {engine_help()}")
+        raise EngineError(f"engine {spec!r} is not one of {engine_help()}")
     return _user_engine(spec, robot)
 
 
