@@ -26,6 +26,7 @@ the other methods; engines override them with faster recursions.
 from __future__ import annotations
 
 import abc
+import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, ClassVar, Protocol, runtime_checkable
 
@@ -254,7 +255,16 @@ class Engine(abc.ABC):
         O(B·n): engines call it on the M they solve with.
         """
         M = np.asarray(mass_matrix)
-        if M.shape[-1] and _massless(np.abs(np.diagonal(M, axis1=-2, axis2=-1))).any():
+        if not M.size:
+            return
+        diag = np.diagonal(M, axis1=-2, axis2=-1)
+        if diag.size <= 64:   # one state or a few: Python's min/max beat numpy's call overhead
+            d = diag.ravel().tolist()
+            if min(d) > MASSLESS_RATIO * max(d):
+                return
+        elif diag.min() > MASSLESS_RATIO * diag.max():   # the usual case: two reductions
+            return
+        if _massless(np.abs(diag)).any():
             raise self.singular_error(M)
 
     def check_solution(self, ddq: FloatArray, q: FloatArray, *inputs: FloatArray) -> FloatArray:
@@ -264,7 +274,7 @@ class Engine(abc.ABC):
         A finite ``ddq`` costs one ``np.isfinite`` pass; M is computed only for bad states.
         Non-finite inputs (a diverging simulation) pass through unchanged.
         """
-        if np.isfinite(ddq).all():
+        if math.isfinite(np.add.reduce(ddq, axis=None)):   # one reduction: all finite
             return ddq
         rows = ~np.isfinite(ddq).all(axis=-1) & np.isfinite(q).all(axis=-1)
         for x in inputs:
