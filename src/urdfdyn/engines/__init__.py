@@ -22,7 +22,9 @@ _HOMES = {"Dynamics": "base", "Engine": "base", "JointLimits": "base", "ModelIde
           "LagrangianDynamics": "lagrangian", "NewtonEulerDynamics": "newton_euler",
           "TreeDynamics": "tree", "UserEngine": "user", "wrap_engine": "user"}
 
-__all__ = list(_HOMES)
+__all__ = ["Dynamics", "Engine", "JointLimits", "ModelIdentity", "PROTOCOL_METHODS",
+           "PinocchioDynamics", "LagrangianDynamics", "NewtonEulerDynamics", "TreeDynamics",
+           "UserEngine", "wrap_engine"]
 
 
 def __getattr__(name: str) -> Any:
