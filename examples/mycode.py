@@ -1,10 +1,13 @@
 """An example of a user's own hand derivation, checked by urdfdyn.
 
     urdfdyn check urdf/planar_2dof.urdf --engine examples/mycode.py:MyDynamics
+    urdfdyn simulate urdf/planar_2dof.urdf --engine examples/mycode.py:MyDynamics --duration 0.5
 
 ``MyDynamics`` is the textbook closed form of a planar 2-link arm (Spong, *Robot Modeling and
 Control*, §6.4), written one state at a time, the way people write it on paper. urdfdyn calls
 the class with the ``PlanarArm`` recovered from the URDF and compares each method with Pinocchio.
+To simulate it, urdfdyn derives what the class does not write: the forward dynamics by a solve
+with its M and its C·dq + g, the kinetic energy ½ dqᵀ M dq and the potential energy from its g.
 ``MyDynamicsWithATypo`` makes a classic mistake (gravity of link 2 uses cos q2 instead of
 cos(q1 + q2)); ``urdfdyn check ... --engine examples/mycode.py:MyDynamicsWithATypo`` names it.
 """

@@ -202,7 +202,8 @@ def test_a_wrong_shape_is_caught_at_every_call(batched):
     q = np.zeros((3, 2))
     for _ in range(2):
         assert engine.gravity_vector(q).shape == (3, 2)
-    with pytest.raises(EngineError, match=r"gravity_vector returned shape \((3, )?3,?\).*expected"):
+    wrong = r"gravity_vector returned shape \((3, )?3,?\).*expected"
+    with pytest.raises(EngineError, match=wrong):
         for _ in range(10):
             engine.gravity_vector(q)
 

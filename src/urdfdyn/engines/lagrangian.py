@@ -182,7 +182,7 @@ class LagrangianDynamics(PlanarEngine):
         """ddq = M⁻¹ (τ − C dq − g) [rad/s²] by a Cholesky solve, shape (..., n).
 
         Raises:
-            InvalidModel: a joint moves no mass (see :func:`~urdfdyn.engines.base.singular_mass_error`).
+            InvalidModel: a joint moves no mass (see :meth:`Engine.singular_error`).
         """
         shape, Q, V, T = as_states(self.n_dof, q, dq, tau, names=("q", "dq", "tau"))
 

@@ -256,7 +256,7 @@ class NewtonEulerDynamics(PlanarEngine):
         """ddq = M⁻¹ (τ − RNEA(q, dq, 0)) [rad/s²] by a Cholesky solve, shape (..., n).
 
         Raises:
-            InvalidModel: a joint moves no mass (see :func:`~urdfdyn.engines.base.singular_mass_error`).
+            InvalidModel: a joint moves no mass (see :meth:`Engine.singular_error`).
         """
         shape, Q, V, T = as_states(self.n_dof, q, dq, tau, names=("q", "dq", "tau"))
         out = np.empty_like(T)

@@ -229,7 +229,7 @@ class TreeDynamics(TreeBuilder, Engine):
         """ddq = M⁻¹ (τ − RNEA(q, dq, 0)) by a linear solve, shape (..., n).
 
         Raises:
-            InvalidModel: a joint moves no mass (see :func:`~urdfdyn.engines.base.singular_mass_error`).
+            InvalidModel: a joint moves no mass (see :meth:`Engine.singular_error`).
         """
         shape, Q, V, T = as_states(self.n_dof, q, dq, tau, names=("q", "dq", "tau"))
 

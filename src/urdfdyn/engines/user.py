@@ -42,7 +42,7 @@ class RobotDescription:
     gives a :class:`~urdfdyn.model.arm.PlanarArm` instead (``links[i].mass``, ``.length``, ...).
 
     Attributes:
-        robot: the loaded :class:`~urdfdyn.model.robot.Robot` (``robot.model`` is Pinocchio's model).
+        robot: the loaded :class:`~urdfdyn.model.robot.Robot` (``robot.model``: Pinocchio's).
         urdf: the URDF as yourdfpy's data model (``urdf.robot.links``, ``urdf.robot.joints``:
             each joint's ``type``, ``parent``, ``child``, ``origin`` (4×4), ``axis``; each link's
             ``inertial.mass``, ``.inertia`` (3×3 about the COM), ``.origin`` (4×4)).
@@ -165,7 +165,7 @@ class UserEngine(Engine):
 
     @property
     def identity(self) -> ModelIdentity:
-        """The identity of the model the engine was wrapped for, named after the engine."""
+        """The identity of the model the engine was wrapped for."""
         return self._facts.identity
 
     def __repr__(self) -> str:
