@@ -72,13 +72,17 @@ def cross(a, b):
 def planar_limits(arm: PlanarArm) -> JointLimits:
     """Joint limits, damping and friction of a planar arm's links (``None``/0 means none)."""
     links = arm.links
+
+    def column(values) -> np.ndarray:
+        return np.array(values, dtype=float)
+
     return JointLimits(
-        lower=[-np.inf if link.lower is None else link.lower for link in links],
-        upper=[np.inf if link.upper is None else link.upper for link in links],
-        velocity=[link.velocity or np.inf for link in links],
-        effort=[link.effort or np.inf for link in links],
-        damping=[link.damping for link in links],
-        friction=[link.friction for link in links])
+        lower=column([-np.inf if link.lower is None else link.lower for link in links]),
+        upper=column([np.inf if link.upper is None else link.upper for link in links]),
+        velocity=column([link.velocity or np.inf for link in links]),
+        effort=column([link.effort or np.inf for link in links]),
+        damping=column([link.damping for link in links]),
+        friction=column([link.friction for link in links]))
 
 
 @lru_cache(maxsize=64)
@@ -182,8 +186,8 @@ class PlanarEngine(Engine):
             raise InvalidInput(f"{len(self._names)} joint names for a {self.n_dof}-link arm")
         self._identity = identity
 
-    @property  # type: ignore[override]
-    def joint_names(self) -> tuple[str, ...]:
+    @property
+    def joint_names(self) -> tuple[str, ...]:  # type: ignore[override]
         """One name per joint: the URDF's (read from the emitted URDF when built in Python)."""
         return self._names if self._names is not None else planar_joint_names(self.arm)
 

@@ -132,7 +132,7 @@ def massless_joints(mass_matrix: FloatArray, joint_names: Sequence[str]) -> list
     """
     M = np.asarray(mass_matrix, dtype=float)
     diag = np.abs(np.diagonal(M, axis1=-2, axis2=-1)).reshape(-1, M.shape[-1])
-    return [joint_names[j] for j in np.flatnonzero(_massless(diag).any(axis=0))]
+    return [joint_names[int(j)] for j in np.flatnonzero(_massless(diag).any(axis=0))]
 
 
 MASSLESS_RATIO = 1e-12

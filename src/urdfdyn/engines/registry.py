@@ -76,9 +76,11 @@ def _planar_arm(robot, spec: str):
                                joint="root_joint", path=robot.urdf.path)
     try:
         return PlanarArm.from_urdf(robot.urdf)
+    except UnsupportedJoint as exc:
+        raise UnsupportedJoint(f"engine {spec!r} handles planar chains only: {exc}",
+                               joint=exc.joint) from None
     except UrdfDynError as exc:
-        extra = {"joint": exc.joint} if isinstance(exc, UnsupportedJoint) else {}
-        raise type(exc)(f"engine {spec!r} handles planar chains only: {exc}", **extra) from None
+        raise type(exc)(f"engine {spec!r} handles planar chains only: {exc}") from None
 
 
 def _is_planar(robot) -> bool:

@@ -88,8 +88,9 @@ class TreeDynamics(TreeBuilder, Engine):
         except InvalidUrdf as exc:  # name the file in every message
             if exc.path is not None or where == "<string>":
                 raise
-            extra = {"joint": exc.joint} if isinstance(exc, UnsupportedJoint) else {}
-            raise type(exc)(str(exc), path=where, **extra) from None
+            if isinstance(exc, UnsupportedJoint):
+                raise UnsupportedJoint(str(exc), path=where, joint=exc.joint) from None
+            raise InvalidUrdf(str(exc), path=where) from None
         self.n_dof = len(self.bodies)
         self.joint_names = tuple(b.joint for b in self.bodies)
         self._limits = self._read_limits()
