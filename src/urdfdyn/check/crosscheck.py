@@ -23,7 +23,7 @@ import numpy as np
 from ..engines.base import PROTOCOL_METHODS, Engine
 from ..engines.user import wrap_engine
 from ..errors import InvalidInput
-from .adapter import ALIASES, safe_call
+from .adapter import safe_call
 from .diagnosis import angle_hints, describe, matrix_diagnosis, probe_parts
 from .report import CrosscheckReport, Row
 
@@ -109,10 +109,6 @@ def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | Non
     if reference is None:
         raise InvalidInput("crosscheck needs a reference engine, e.g. "
                            "PinocchioDynamics.from_urdf(path)")
-    unknown = set(functions) - set(ALIASES) - {"compute_torques"}
-    if unknown:
-        raise InvalidInput(f"unknown function(s) {', '.join(sorted(unknown))}; valid: "
-                           f"{', '.join(ALIASES)}")
     if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 1:
         raise InvalidInput(f"samples must be an integer >= 1, got {samples!r}")
     tol = dict(DEFAULT_TOLERANCES)

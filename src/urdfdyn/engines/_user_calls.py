@@ -84,7 +84,7 @@ class UserMethod:
             return None
         # rounding may differ between a batched and a single call (BLAS picks other kernels),
         # which shows in entries that are ~0: compare against the scale
-        scale = float(np.max(np.abs(probe), initial=0.0)) if probe.size else 0.0
+        scale = float(np.max(np.abs(probe), where=np.isfinite(probe), initial=0.0))
         self.batched = bool(out.shape == (B, *self.out_tail) and np.allclose(
             out[:len(probe)], probe, rtol=1e-12, atol=1e-12 * scale + 1e-300, equal_nan=True))
         return out if self.batched else None

@@ -32,6 +32,7 @@ from .batching import as_states, restore, solve_spd
 __all__ = ["UserEngine", "wrap_engine", "RobotDescription", "describe_robot", "ALIASES"]
 
 _GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(8)
+_MAX_SEGMENTS = 256  # bounds the cost for far-wound states (|q|₁ > 128 rad loses accuracy)
 
 
 @dataclass(eq=False)
@@ -268,8 +269,9 @@ class UserEngine(Engine):
         """The user's potential energy [J], shape (...); else ``V(q) = ∫₀¹ g(s q)·q ds``.
 
         The derived V is zero at q = 0 (energy audits use differences of V only); the integral
-        is Gauss–Legendre with 8 nodes on segments of at most 0.5 rad (or m) of ``|q|₁``, exact
-        to rounding for the trigonometric polynomials of a chain's gravity.
+        is Gauss–Legendre with 8 nodes on segments of at most 0.5 rad (or m) of ``|q|₁`` (at
+        most 256 segments), exact to rounding for the trigonometric polynomials of a chain's
+        gravity. Non-finite states give NaN.
         """
         if self.provides("potential_energy"):
             return self._call("potential_energy", q)
@@ -277,7 +279,9 @@ class UserEngine(Engine):
             raise self._missing("potential_energy", ("potential_energy",), ("gravity_vector",),
                                 ("inverse_dynamics",))
         shape, Q = as_states(self.n_dof, q)
-        segments = max(1, int(np.ceil(float(np.max(np.abs(Q).sum(axis=1), initial=0.0)) / 0.5)))
+        span = np.abs(Q).sum(axis=1)
+        span = float(np.max(span, where=np.isfinite(span), initial=0.0))
+        segments = int(min(_MAX_SEGMENTS, max(1, np.ceil(span / 0.5))))
         edges = np.linspace(0.0, 1.0, segments + 1)
         half = 0.5 * np.diff(edges)
         s = (edges[:-1, None] + half[:, None] * (_GL_NODES + 1.0)).ravel()       # (S,)
