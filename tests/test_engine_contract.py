@@ -222,3 +222,23 @@ def test_user_joint_order_is_mapped_by_name():
     assert isinstance(engine, UserEngine) and engine.user_joint_names == ("joint2", "joint1")
     q = np.random.default_rng(1).uniform(-1, 1, (5, 2))
     assert rel_err(engine.gravity_vector(q), lag.gravity_vector(q)) < EXACT
+
+
+def test_one_state_first_does_not_lock_a_batched_engine_into_a_loop():
+    """Simulation calls one state at a time before the energy audit calls a batch: the batch
+    must still go through one batched call."""
+    arm = ud.PlanarArm.preset("planar_2dof")
+    lag = ud.LagrangianDynamics(arm)
+    calls = []
+
+    class Counting:
+        def gravity_vector(self, q):
+            calls.append(np.ndim(q))
+            return lag.gravity_vector(q)
+
+    engine = wrap_engine(Counting(), arm)
+    engine.gravity_vector(np.zeros(2))
+    engine.gravity_vector(np.zeros((50, 2)))
+    calls.clear()
+    engine.gravity_vector(np.zeros((50, 2)))
+    assert calls == [2]

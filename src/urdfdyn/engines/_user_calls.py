@@ -43,8 +43,9 @@ def user_functions(obj, functions: Mapping[str, Callable]) -> dict[str, Callable
 class UserMethod:
     """One protocol method of a user engine, called on ``(B, ...)`` float batches.
 
-    The first call decides whether the method takes batches: one batched call that raises, gives
-    the wrong shape or differs from per-state calls means one state at a time from then on.
+    The first call with two or more states decides whether the method takes batches: one batched
+    call that raises, gives the wrong shape or differs from per-state calls means one state at a
+    time from then on.
     Every call checks the output's shape.
 
     Args:
@@ -72,11 +73,12 @@ class UserMethod:
         return out
 
     def _decide(self, args, B: int) -> np.ndarray | None:
-        """First call: the batched result if the method takes batches, else ``None``."""
-        self._single([a[0] for a in args])  # raises EngineError on a wrong shape
-        self.batched = False
+        """First call on a batch: the batched result if the method takes batches, else
+        ``None``; one state is answered without deciding (a later batch decides)."""
+        first = self._single([a[0] for a in args])  # raises EngineError on a wrong shape
         if B < 2:
-            return None
+            return first[None]
+        self.batched = False
         try:
             out = np.asarray(self.fn(*args), dtype=float)
             probe = np.array([self._single([a[i] for a in args]) for i in range(min(B, 3))])
