@@ -39,6 +39,19 @@ def test_check_accepts_every_registered_engine(capsys, name):
     assert capsys.readouterr().out.startswith("PASS: ")
 
 
+@pytest.mark.parametrize("name", engine_names())
+def test_simulate_accepts_every_registered_engine(capsys, name):
+    assert main(["simulate", URDF2, "--engine", name, "--duration", "0.01", "--quiet"]) == 0
+    assert "simulated planar_2dof" in capsys.readouterr().out
+
+
+def test_entries_know_which_robots_they_apply_to():
+    planar, ur5 = ud.load(URDF2, geometry=False), ud.load("ur5", geometry=False)
+    applies = {name: entry.applies for name, entry in registry.ENGINES.items()}
+    assert applies["lagrangian"](planar) and not applies["lagrangian"](ur5)
+    assert applies["tree"](ur5) and applies["pinocchio"] is None
+
+
 @pytest.mark.parametrize("command", ["check", "simulate"])
 def test_help_texts_list_the_registry(capsys, command):
     try:
