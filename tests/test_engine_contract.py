@@ -242,3 +242,19 @@ def test_one_state_first_does_not_lock_a_batched_engine_into_a_loop():
     calls.clear()
     engine.gravity_vector(np.zeros((50, 2)))
     assert calls == [2]
+
+
+def test_an_object_with_its_own_size_and_names_needs_no_description():
+    arm = ud.PlanarArm.preset("planar_2dof")
+    lag = ud.LagrangianDynamics(arm)
+
+    class Own:
+        n_dof, joint_names = 2, ("a", "b")
+
+        def mass_matrix(self, q):
+            return lag.mass_matrix(q)
+
+    engine = wrap_engine(Own(), None)
+    assert engine.joint_names == ("a", "b") and engine.limits().n == 2
+    with pytest.raises(ud.InvalidInput, match="give the model it is for"):
+        wrap_engine(_Batched(lag), None)

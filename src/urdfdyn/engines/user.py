@@ -92,11 +92,19 @@ class _ModelFacts:
     identity: ModelIdentity
 
 
-def _facts(description) -> _ModelFacts:
-    """Size, joint names, limits and identity of the model a description stands for."""
+def _facts(description, obj) -> _ModelFacts:
+    """Size, joint names, limits and identity of the model a description stands for (``None``:
+    the object's own ``n_dof`` and ``joint_names``, no limits)."""
     from ..model.arm import PlanarArm
     from ..model.robot import Robot
 
+    if description is None:
+        n, names = getattr(obj, "n_dof", None), getattr(obj, "joint_names", None)
+        if n is None or names is None or len(tuple(names)) != int(n):
+            raise InvalidInput(f"{_name_of(obj)} has no n_dof and joint_names of its own: give "
+                               "the model it is for (a Robot, PlanarArm or reference engine)")
+        return _ModelFacts(int(n), tuple(str(x) for x in names), JointLimits.unlimited(int(n)),
+                           ModelIdentity(name=_name_of(obj)))
     if isinstance(description, RobotDescription):
         description = description.robot
     if isinstance(description, Robot):
@@ -313,7 +321,8 @@ def wrap_engine(obj, description, *, joint_names: Sequence[str] | None = None,
             :class:`Engine`, or ``None`` when only ``functions`` are given.
         description: the model the engine is for: a :class:`~urdfdyn.model.robot.Robot`, a
             :class:`RobotDescription`, a :class:`~urdfdyn.model.arm.PlanarArm` or a reference
-            :class:`Engine`; it gives ``n_dof``, ``joint_names``, limits and identity.
+            :class:`Engine`; it gives ``n_dof``, ``joint_names``, limits and identity. ``None``
+            takes ``n_dof`` and ``joint_names`` from the object (no limits).
         joint_names: the user's joint order by name when it differs from the model's (default:
             the object's own ``joint_names``, used only when they match the model's names).
         functions: protocol methods as plain functions (``compute_torques`` allowed), overriding
@@ -327,7 +336,7 @@ def wrap_engine(obj, description, *, joint_names: Sequence[str] | None = None,
             an unknown function name.
         EngineError: the object provides none of the protocol methods.
     """
-    facts = _facts(description)
+    facts = _facts(description, obj)
     name = _name_of(obj)
     if isinstance(obj, UserEngine):   # wrapped before: wrap the user's own methods again
         functions = {**obj.functions, **(functions or {})}
