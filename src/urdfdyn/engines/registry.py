@@ -12,6 +12,9 @@ else a :class:`~urdfdyn.engines.user.RobotDescription`), wrapped once into the c
 (:func:`~urdfdyn.engines.user.wrap_engine`). ``MODULE`` is a dotted name importable from the
 current folder or a path to a ``.py`` file; neither changes ``sys.path`` nor leaves a module
 behind in ``sys.modules`` for a file.
+
+Engine modules (and numpy) are imported when an engine is built, not when this module is: the
+CLI reads the names and help texts at start-up.
 """
 
 from __future__ import annotations

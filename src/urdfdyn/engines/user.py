@@ -25,9 +25,13 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import EngineError, InvalidInput, UrdfDynError
+from ..model.arm import PlanarArm
+from ..model.robot import Robot
+from ._planar import planar_identity, planar_joint_names, planar_limits
 from ._user_calls import ALIASES, UserMethod, user_functions
 from .base import PROTOCOL_METHODS, Engine, FloatArray, JointLimits, ModelIdentity
 from .batching import as_states, restore, solve_spd
+from .pinocchio import PinocchioDynamics
 
 __all__ = ["UserEngine", "wrap_engine", "RobotDescription", "describe_robot", "ALIASES"]
 
@@ -71,8 +75,6 @@ class RobotDescription:
 def describe_robot(robot, gravity: float = 9.81):
     """The description a factory receives: the :class:`~urdfdyn.model.arm.PlanarArm` for a planar
     chain, else a :class:`RobotDescription`."""
-    from ..model.arm import PlanarArm
-
     if not robot.floating_base:
         try:
             return PlanarArm.from_urdf(robot.urdf, gravity=gravity)
@@ -95,9 +97,6 @@ class _ModelFacts:
 def _facts(description, obj) -> _ModelFacts:
     """Size, joint names, limits and identity of the model a description stands for (``None``:
     the object's own ``n_dof`` and ``joint_names``, no limits)."""
-    from ..model.arm import PlanarArm
-    from ..model.robot import Robot
-
     if description is None:
         n, names = getattr(obj, "n_dof", None), getattr(obj, "joint_names", None)
         if n is None or names is None or len(tuple(names)) != int(n):
@@ -108,10 +107,8 @@ def _facts(description, obj) -> _ModelFacts:
     if isinstance(description, RobotDescription):
         description = description.robot
     if isinstance(description, Robot):
-        from .pinocchio import PinocchioDynamics
         description = PinocchioDynamics(description)
     if isinstance(description, PlanarArm):
-        from ._planar import planar_identity, planar_joint_names, planar_limits
         return _ModelFacts(description.n_dof, planar_joint_names(description),
                            planar_limits(description), planar_identity(description))
     if isinstance(description, Engine):
