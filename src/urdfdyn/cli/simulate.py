@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import sys
 
+from ..engines.registry import engine_help
+
 
 def _gain_help(which: str) -> str:
     from ..sim.controller_registry import CONTROLLERS
@@ -30,7 +32,7 @@ def register(sub) -> None:
     p.add_argument("--integrator", default="semi-implicit-euler",
                    help="explicit-euler, semi-implicit-euler (default), rk4, implicit-midpoint")
     p.add_argument("--engine", default="pinocchio",
-                   help="pinocchio (default), lagrangian, newton-euler, or MODULE:ATTR")
+                   help=f"{engine_help()} (default pinocchio)")
     p.add_argument("--controller", default="zero", help=f"{', '.join(CONTROLLERS)} (default zero)")
     p.add_argument("--target", help="target angles [rad] for pd / computed-torque")
     p.add_argument("--ramp", help="computed-torque: seconds of the min-jerk path from q0 to "
@@ -104,13 +106,12 @@ def run(args) -> int:
 
     import numpy as np
 
-    from ..engines import PinocchioDynamics
     from ..errors import SimulationDiverged
     from ..sim.integrators import get_integrator
     from ..viz.plots import plot_energy, plot_trajectory
     from ..model.robot import load
     from ..sim.simulator import simulate
-    from ..engines.user import build_engine
+    from ..engines.registry import build_engine
 
     from .._util.files import check_writable
 
@@ -132,13 +133,11 @@ def run(args) -> int:
     robot = load(args.urdf, package_dirs=args.package_dir, geometry=bool(args.html))
     from ._options import Progress, warn_lint_errors
     warn_lint_errors(robot, "simulate")
-    engine = (PinocchioDynamics(robot) if args.engine == "pinocchio"
-              else build_engine(args.engine, robot))
+    engine = build_engine(args.engine, robot)
     n = engine.n_dof
     q0 = _vector(args.q0, n, "--q0")
     if q0 is None:  # zeros, moved inside the joint limits where zero is outside them
-        limits = getattr(engine, "position_limits", None)
-        q0 = np.zeros(n) if limits is None else np.clip(np.zeros(n), *limits)
+        q0 = np.clip(np.zeros(n), *engine.limits().position)
         moved = [f"{name} = {x:g}" for name, x in zip(engine.joint_names, q0) if x != 0]
         if moved:
             print("--q0 not given: zeros, except inside the joint limits " + ", ".join(moved)

@@ -29,8 +29,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._util.validate import joint_vector
+from ..engines.base import Engine
+from ..engines.user import wrap_engine
 from ..errors import InvalidInput
-from ._duck import as_engine
 from .integrators import get_integrator
 from .plants import Plant
 from .recorder import Recorder, RunSettings
@@ -139,7 +140,7 @@ def simulate(dynamics: Engine, q0: ArrayLike, dq0: ArrayLike | None = None,
             model whose state is not joint angles (free-flyer, spherical or planar joints)...
         SimulationDiverged: NaN/Inf or exploding state (``exc.trajectory`` is the partial run).
     """
-    engine = as_engine(dynamics)
+    engine = dynamics if isinstance(dynamics, Engine) else wrap_engine(dynamics, None)
     n = int(engine.n_dof)
     plant_functions = engine.single_state()   # refuses models that angles do not describe
     q0 = joint_vector(q0, n, "q0", scalar=False)
