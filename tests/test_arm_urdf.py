@@ -8,7 +8,7 @@ import yourdfpy
 from hypothesis import given, settings
 
 import urdfdyn as ud
-from conftest import arms
+from support.strategies import arms
 from urdfdyn.model.urdf_text import parse_urdf_text
 
 

@@ -17,9 +17,7 @@ import pytest
 import urdfdyn as ud
 from urdfdyn.viz import export_html
 from support.chromium import chromium_path, launch, open_playback, seek
-
-from test_frames import sine
-from test_html_export import ERD
+from support.playback import ERD, gone, sine
 
 pytestmark = pytest.mark.browser
 ROOT = pathlib.Path(__file__).resolve().parent.parent
@@ -200,7 +198,6 @@ def test_animation_moves(browser, pages):
 def test_live_viewer_in_chromium(browser, robot):
     """A browser opened on the live URL gets the scene and the stream: the arm moves."""
     from urdfdyn.viz import play
-    from test_live import gone
 
     with play(robot, sine(3, duration=4.0, amplitude=1.2)) as viewer:
         page = browser.new_page(viewport={"width": 640, "height": 480})

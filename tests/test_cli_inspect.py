@@ -6,7 +6,7 @@ import json
 
 from urdfdyn.cli.main import main
 
-from _urdfgen import VALID_URDF
+from support.urdfgen import VALID_URDF
 
 
 def run(capsys, *argv):

@@ -8,6 +8,7 @@ import pytest
 
 import urdfdyn as ud
 from urdfdyn.cli.main import main
+from support.playback import commands
 
 
 @pytest.fixture(scope="module")
@@ -54,8 +55,6 @@ def test_demo_command(tmp_path, capsys):
 
 
 def test_demo_playback_overlays_every_controller(demo):
-    from test_html_export import commands
-
     out, report = demo
     html = (out / "playback.html").read_text()
     runs = {c["path"].split("/")[2] for c in commands(html)

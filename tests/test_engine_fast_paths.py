@@ -15,7 +15,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 import urdfdyn as ud
-from conftest import EXACT, arms, reference_for, rel_err, states
+from support.numerics import EXACT, rel_err, states
+from support.strategies import arms, reference_for
 from urdfdyn.engines import _planar
 from urdfdyn.engines.batching import solve_spd
 

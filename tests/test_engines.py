@@ -11,7 +11,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 import urdfdyn as ud
-from conftest import EXACT, FD_TOL, arms, reference_for, rel_err, states
+from support.numerics import EXACT, FD_TOL, rel_err, states
+from support.strategies import arms, reference_for
 
 ENGINES = [ud.LagrangianDynamics, ud.NewtonEulerDynamics]
 PROPERTY = settings(suppress_health_check=[HealthCheck.too_slow])  # examples: conftest profile

@@ -3,31 +3,16 @@
 from __future__ import annotations
 
 import pathlib
-from dataclasses import dataclass, field
-
 import numpy as np
 import pinocchio as pin
 import pytest
 
 import urdfdyn as ud
 from urdfdyn.viz import build_frames
+from support.playback import sine
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 EXACT = 1e-12  # the same Pinocchio calls on the same q: only rounding differs
-
-
-@dataclass
-class Traj:
-    """The duck-typed trajectory the viewer accepts (what urdfdyn.Trajectory provides)."""
-    t: np.ndarray
-    q: np.ndarray
-    metadata: dict = field(default_factory=dict)
-
-
-def sine(nv, duration=2.0, rate=100.0, amplitude=0.8, t0=0.0):
-    t = t0 + np.arange(int(round(duration * rate)) + 1) / rate
-    return Traj(t, np.sin(t - t0)[:, None] * amplitude * np.linspace(1.0, 0.4, nv),
-                {"controller": "sine", "integrator": "analytic"})
 
 
 @pytest.fixture(scope="module")

@@ -18,8 +18,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from _fuzz_helpers import KINDS, exercise, mutate
-from _urdfgen import VALID_URDF, random_tree_urdf
+from support.fuzz import KINDS, exercise, mutate
+from support.urdfgen import VALID_URDF, random_tree_urdf
 
 HERE = Path(__file__).resolve().parent
 SRC = HERE.parent / "src"
@@ -55,7 +55,7 @@ def test_unmutated_bases_are_valid():
 RUNNER = textwrap.dedent("""
     import json, sys
     sys.path[:0] = [sys.argv[1], sys.argv[2]]
-    from _fuzz_helpers import exercise
+    from support.fuzz import exercise
     for path in sys.argv[3:]:
         print(json.dumps({"start": path}), flush=True)
         try:

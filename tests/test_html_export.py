@@ -3,7 +3,6 @@ overlays, meshes (STL/OBJ/DAE, package://) and missing meshes. No browser here (
 
 from __future__ import annotations
 
-import base64
 import math
 import os
 import pathlib
@@ -12,28 +11,12 @@ import struct
 
 import numpy as np
 import pytest
-import umsgpack
 
 import urdfdyn as ud
 from urdfdyn.viz import build_frames, export_html
-
-from test_frames import sine
+from support.playback import ERD, commands, sine
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-ERD = None
-try:
-    import example_robot_data
-    _UR5 = "ur_description/urdf/ur5_robot.urdf"
-    ERD = pathlib.Path(example_robot_data.getModelPath(_UR5)) / _UR5
-except Exception:  # example-robot-data not installed: the UR5 test skips
-    pass
-
-
-def commands(html: str) -> list:
-    """The meshcat commands a page runs, decoded."""
-    block = html.split("var commands = [", 1)[1].split("];", 1)[0]
-    return [umsgpack.unpackb(base64.b64decode(b)) for b in re.findall(r'"([A-Za-z0-9+/=]+)"',
-                                                                       block)]
 
 
 @pytest.fixture(scope="module")

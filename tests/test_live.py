@@ -17,8 +17,7 @@ import pytest
 
 import urdfdyn as ud
 from urdfdyn.viz import play
-
-from test_frames import sine
+from support.playback import gone, sine
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 
@@ -26,14 +25,6 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 @pytest.fixture(scope="module")
 def robot():
     return ud.load(ROOT / "urdf" / "planar_2dof.urdf")
-
-
-def gone(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return True
-    return False
 
 
 def listening(port: int) -> list:
@@ -214,12 +205,13 @@ def test_server_that_does_not_start_is_a_clear_error(robot, monkeypatch):
     assert isinstance(live.ViewerError("x"), ud.UrdfDynError)
 
 
-def test_no_server_log_is_left_in_tmp(robot):
+def test_no_server_log_is_left_in_tmp(robot, tmp_path, monkeypatch):
     """The server's log file is removed once the server is up, however the parent ends."""
     import glob
     import tempfile
+    # a temporary folder of this test's own: other test runs on the machine start servers too
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
     pattern = os.path.join(tempfile.gettempdir(), "urdfdyn-meshcat-*.log")
-    before = set(glob.glob(pattern))
     with play(robot, sine(2)):
-        assert set(glob.glob(pattern)) == before
-    assert set(glob.glob(pattern)) == before
+        assert glob.glob(pattern) == []
+    assert glob.glob(pattern) == []

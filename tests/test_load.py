@@ -13,7 +13,7 @@ from urdfdyn.model.robot import from_text
 from urdfdyn.model.robot_data import check_meshes, is_robot_name, robot_entries, robot_entry
 from urdfdyn.model.urdf_text import read_urdf
 
-from _urdfgen import VALID_URDF
+from support.urdfgen import VALID_URDF
 
 STL = """solid t
 facet normal 0 0 1

@@ -7,8 +7,7 @@ import pathlib
 import pytest
 
 from urdfdyn.cli.main import main
-
-from test_html_export import commands
+from support.playback import commands, gone
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 URDF2 = str(ROOT / "urdf" / "planar_2dof.urdf")
@@ -63,7 +62,6 @@ def test_live_prints_url_and_stops_on_ctrl_c(tmp_path, capsys, monkeypatch):
     assert main(["play", run, "--live"]) == 0
     out = capsys.readouterr().out
     assert "meshcat viewer: http://127.0.0.1:" in out
-    from test_live import gone
     assert gone(seen["pid"])
 
 

@@ -20,10 +20,10 @@ from urdfdyn.errors import InvalidUrdf, UnsupportedJoint
 from urdfdyn.model.robot import from_text
 from urdfdyn.model.robot_data import robot_entries
 
-from conftest import rel_err
+from support.numerics import rel_err
 from urdfdyn.model.urdf_text import parse_urdf_text
 
-from _urdfgen import VALID_URDF, random_tree_urdf
+from support.urdfgen import VALID_URDF, random_tree_urdf
 
 
 TOL = 1e-9   # the bound, relative to the quantity's magnitude (see module docstring)
