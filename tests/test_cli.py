@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import re
 import pathlib
 import subprocess
@@ -150,14 +151,36 @@ def test_help_does_not_import_heavy_modules():
     assert out == ""
 
 
+def _console_script() -> pathlib.Path:
+    """The installed ``urdfdyn`` command, found from the installation, not from ``PATH``.
+
+    The files pip recorded for the distribution (its RECORD) name the script; failing that, the
+    script sits next to the interpreter (a venv's ``bin/``) or in the interpreter's scripts folder.
+    """
+    import importlib.metadata as metadata
+    import sysconfig
+
+    points = [e for e in metadata.entry_points(group="console_scripts") if e.name == "urdfdyn"]
+    assert points, "urdfdyn is not installed (pip install .): no console_scripts entry point"
+    assert points[0].value == "urdfdyn.cli:entry_point"
+    names = ("urdfdyn", "urdfdyn.exe")
+    recorded = [pathlib.Path(f.locate()).resolve() for f in metadata.distribution("urdfdyn").files
+                or () if f.name in names and f.parent.name in ("bin", "Scripts")]
+    folders = (pathlib.Path(sys.executable).parent, pathlib.Path(sysconfig.get_path("scripts")))
+    candidates = recorded + [folder / name for folder in folders for name in names]
+    found = [c for c in candidates if c.is_file()]
+    assert found, f"no urdfdyn console script among {candidates}"
+    return found[0]
+
+
 def test_console_script_runs():
-    """The installed `urdfdyn` command (pip install . puts it on PATH) and `python -m urdfdyn`."""
-    import shutil
-    script = shutil.which("urdfdyn")
-    assert script, "no urdfdyn on PATH: install the package first (pip install .)"
-    for argv in ([script, "--version"], [sys.executable, "-m", "urdfdyn", "--version"]):
-        result = subprocess.run(argv, capture_output=True, text=True, cwd=ROOT)
-        assert result.returncode == 0 and result.stdout.startswith("urdfdyn "), argv
+    """The installed `urdfdyn` command (pip install . writes it beside the interpreter) and
+    `python -m urdfdyn`, with a PATH that does not hold the venv's bin/."""
+    script = _console_script()
+    env = {**os.environ, "PATH": os.pathsep.join(["/usr/bin", "/bin"])}
+    for argv in ([str(script), "--version"], [sys.executable, "-m", "urdfdyn", "--version"]):
+        result = subprocess.run(argv, capture_output=True, text=True, cwd=ROOT, env=env)
+        assert result.returncode == 0 and result.stdout.startswith("urdfdyn "), (argv, result)
 
 
 def test_readme_example_engine(capsys):
