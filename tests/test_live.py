@@ -10,14 +10,16 @@ import signal
 import subprocess
 import sys
 import textwrap
+import threading
 import time
 import urllib.request
 
+import numpy as np
 import pytest
 
 import urdfdyn as ud
-from urdfdyn.viz import play
-from support.playback import gone, sine
+from urdfdyn.viz import Frames, play
+from support.playback import Traj, gone, sine
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 
@@ -104,22 +106,114 @@ def _collect(url: str, seconds: float) -> list:
     return IOLoop().run_sync(run)
 
 
-def test_frames_stream_in_real_time(robot):
-    with play(robot, sine(2, duration=5.0), fps=20) as viewer:
-        messages = _collect(viewer.url, 1.5)
-        path = viewer.frames.node_paths[1]
-    kinds = {m["type"] for _, m in messages}
-    assert {"set_object", "set_transform"} <= kinds  # the scene first, then the stream
-    stamps = [t for t, m in messages if m["type"] == "set_transform" and m["path"] == path]
-    rate = (len(stamps) - 1) / (stamps[-1] - stamps[0])
-    assert 14 < rate < 26, rate  # 20 fps (scheduling jitter allowed; no timing of our code)
+def ramp(nv: int, duration: float, rate: float = 100.0) -> Traj:
+    """Joint angles growing linearly (0.3 rad/s): every frame's pose is different, so a streamed
+    transform names the frame it came from."""
+    t = np.arange(int(round(duration * rate)) + 1) / rate
+    return Traj(t, 0.3 * t[:, None] * np.linspace(1.0, 0.4, nv))
+
+
+def frame_indices(messages, frames: Frames, node: int) -> list:
+    """The frame number of every ``set_transform`` of ``node`` received, in order."""
+    path = frames.node_paths[node]
+    flat = frames.transforms[:, node].reshape(len(frames.times), 16)
+    out = []
+    for _, m in messages:
+        if m["type"] == "set_transform" and m["path"] == path:
+            sent = np.reshape(m["matrix"], (4, 4)).T.reshape(16)  # meshcat sends column-major
+            # exact: the frame's float64s travel unchanged through msgpack
+            match = np.flatnonzero((flat == sent).all(axis=1))
+            assert len(match) == 1, (sent, match)
+            out.append(int(match[0]))
+    return out
+
+
+def test_frames_stream_in_playback_order(robot):
+    """A browser receives the scene, then the Frames' own transforms, in playback order."""
+    with play(robot, ramp(2, duration=5.0), fps=20) as viewer:
+        messages = _collect(viewer.url, 1.0)
+        frames = viewer.frames
+    kinds = [m["type"] for _, m in messages]
+    assert "set_object" in kinds and "set_transform" in kinds
+    assert kinds.index("set_object") < len(kinds) - kinds[::-1].index("set_transform") - 1
+    indices = frame_indices(messages, frames, 1)
+    assert len(indices) >= 2, indices
+    # each frame at most once and never backwards (a late frame may be skipped, never replayed)
+    assert np.all(np.diff(indices) % len(frames.times) >= 1), indices
+
+
+class _VirtualClock:
+    """The stream's clock, advanced only by its waits: the send schedule without wall time."""
+
+    def __init__(self):
+        self.now = 1000.0  # [s], an arbitrary origin, as monotonic() has
+        self.wakes = []    # the times the stream asked to be woken at [s]
+
+    def monotonic(self) -> float:
+        return self.now
+
+    def event(self):
+        clock = self
+
+        class Event(threading.Event):
+            def wait(self, timeout=None):
+                if timeout is not None:
+                    clock.wakes.append(clock.now + timeout)
+                    clock.now += max(timeout, 1e-9)  # never stand still on a rounding step
+                    timeout = 0.001                  # [s] of real time: close() still stops it
+                return super().wait(timeout)
+
+        return Event
+
+
+def test_stream_schedules_one_frame_every_1_over_fps(robot, monkeypatch):
+    """With the viewer's clock replaced by a virtual one, the stream asks to wake at k / fps and
+    sends frame k, then k + 1, every frame once: 20 fps from the schedule, not from a rate
+    measured on the machine."""
+    from types import SimpleNamespace
+
+    from urdfdyn.viz import live
+
+    clock = _VirtualClock()
+    monkeypatch.setattr(live, "time", SimpleNamespace(monotonic=clock.monotonic,
+                                                      sleep=time.sleep))
+    monkeypatch.setattr(live, "threading", SimpleNamespace(
+        Thread=threading.Thread, Lock=threading.Lock, Event=clock.event()))
+    with play(robot, ramp(2, duration=5.0), fps=20) as viewer:
+        messages = _collect(viewer.url, 1.0)
+        frames = viewer.frames
+    count = len(frames.times)
+    # the Frames' timestamps: frame k plays at k / fps (1e-12 s: rounding of k / 20 only)
+    np.testing.assert_allclose(frames.times, np.arange(count) / 20.0, rtol=0, atol=1e-12)
+    wakes = np.array(clock.wakes) - clock.wakes[0]
+    wakes = wakes[np.r_[True, np.diff(wakes) > 1e-6]]  # drop re-waits of a rounding step
+    assert len(wakes) > 10, wakes
+    # every wake-up is one frame period after the previous one (1e-9 s: float rounding of
+    # start + k / fps at a 1000 s origin is ~1e-13 s; the guard step above adds 1e-9 s at most)
+    np.testing.assert_allclose(np.diff(wakes), 1 / 20.0, rtol=0, atol=2e-9)
+    indices = frame_indices(messages, frames, 1)
+    assert len(indices) > 10, indices
+    # frame k, then k + 1 (looping): none skipped, none repeated, since virtual time never lags
+    assert np.all(np.diff(indices[1:]) % count == 1), indices
 
 
 def test_animation_mode_sends_one_meshcat_animation(robot):
-    with play(robot, sine(2), stream=False) as viewer:
+    with play(robot, ramp(2, duration=2.0), fps=20, stream=False) as viewer:
         messages = _collect(viewer.url, 0.5)
+        frames = viewer.frames
     animations = [m for _, m in messages if m["type"] == "set_animation"]
     assert len(animations) == 1 and animations[0]["options"]["play"] is True
+    # the animation's own timestamps: keyframe k of every track at k / fps, i.e. frames.times,
+    # carrying that frame's position (exact: the same float64s)
+    tracks = {a["path"]: a["clip"] for a in animations[0]["animations"]}
+    node = frames.node_paths[1]
+    assert node in tracks and tracks[node]["fps"] == 20.0
+    for track in tracks[node]["tracks"]:
+        times = np.array([key["time"] for key in track["keys"]]) / tracks[node]["fps"]
+        np.testing.assert_allclose(times, frames.times, rtol=0, atol=1e-12)
+        if track["name"] == ".position":
+            values = np.array([key["value"] for key in track["keys"]])
+            np.testing.assert_array_equal(values, frames.transforms[:, 1, :3, 3])
 
 
 def test_ctrl_c_stops_the_server(tmp_path):
