@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import json
+import re
 
+import numpy as np
 import pytest
 
 import urdfdyn as ud
-from urdfdyn.bench.results import ENGINES, QUANTITIES, TEXTBOOK, default_dofs, run_bench
+from urdfdyn.bench.results import (ENGINES, QUANTITIES, TEXTBOOK, Target, default_dofs,
+                                   run_bench)
 from urdfdyn.cli.main import main
 
 TINY = dict(batch=40, repeats=2, single_calls=3, memory_dof=3, memory_states=40)
@@ -33,13 +36,64 @@ def test_result_structure(tiny):
     names = [t.name for t in tiny.targets]
     assert "newton-euler batched ID / pinocchio RNEA" in names
     assert "crosscheck of both engines, 1000 states, wall [s]" in names
-    assert all((t.met is None) == (t.limit is None) for t in tiny.targets)
     assert {(m.engine, m.quantity) for m in tiny.memory} == {
         (e, q) for e in ("lagrangian", "newton-euler")
         for q in ("mass_matrix", "coriolis_matrix", "inverse_dynamics", "forward_dynamics")}
     assert all(m.peak_bytes >= m.output_bytes > 0 for m in tiny.memory)
     for key in ("cpu", "cores", "python", "numpy", "pinocchio", "urdfdyn"):
         assert key in tiny.machine
+
+
+# The issue's bars (ratio to Pinocchio, or seconds of wall time); every other target is reported.
+LIMITS = {"newton-euler batched ID / pinocchio RNEA": 1.0,
+          "lagrangian batched ID / pinocchio RNEA": 3.0,
+          "lagrangian batched M / pinocchio CRBA": 2.0,
+          "newton-euler batched M / pinocchio CRBA": 2.0,
+          "crosscheck of both engines, 1000 states, wall [s]": 1.0}
+
+
+def measured_ratio(target) -> tuple[float, float]:
+    """The target's ratio recomputed from the timings it reports, and that value's tolerance.
+
+    The per-state times are printed with 3 significant digits (relative rounding <= 0.5 % each,
+    so <= 1 % on their quotient); the crosscheck walls to 1 ms each (<= 1 ms on their sum).
+    """
+    pair = re.search(r"([0-9.]+(?:e[+-]?\d+)?) µs vs ([0-9.]+(?:e[+-]?\d+)?) µs", target.detail)
+    if pair:
+        engine, reference = map(float, pair.groups())
+        return engine / reference, 0.01 * engine / reference
+    walls = [float(x) for x in re.findall(r"([0-9.]+) s \((?:PASS|FAIL)\)", target.detail)]
+    assert len(walls) == 2, target.detail  # lagrangian and newton-euler
+    return sum(walls), 1e-3
+
+
+def test_targets_are_judged_from_their_measurements(tiny):
+    """Each target reports what it measured, and is met exactly when that measurement is within
+    its limit; the JSON and the text table say the same."""
+    assert {t.name for t in tiny.targets} >= set(LIMITS)
+    data = json.loads(tiny.to_json())["targets"]
+    text = tiny.to_text()
+    for t, row in zip(tiny.targets, data):
+        assert t.limit == LIMITS.get(t.name), t.name
+        assert np.isfinite(t.ratio) and t.ratio > 0, t  # a measured value, limit or not
+        ratio, tol = measured_ratio(t)
+        assert abs(t.ratio - ratio) <= tol, (t, ratio)
+        if t.limit is None:
+            assert t.met is None
+        elif abs(ratio - t.limit) > tol:  # the rounded timings decide the comparison
+            assert t.met is (ratio <= t.limit), (t, ratio)
+        else:                             # too close to the limit for 3 digits to decide
+            assert t.met is (t.ratio <= t.limit), t
+        assert row["name"] == t.name and row["met"] is t.met and row["ratio"] == t.ratio
+        status = {True: "met", False: "NOT MET", None: "(report)"}[t.met]
+        assert any(t.name in line and status in line for line in text.splitlines()), t.name
+
+
+def test_a_target_is_met_up_to_its_limit():
+    assert Target("x", 0.99, 1.0, "").met is True
+    assert Target("x", 1.0, 1.0, "").met is True    # the limit itself is within it
+    assert Target("x", 1.01, 1.0, "").met is False
+    assert Target("x", 1e9, None, "").met is None   # no limit: reported only
 
 
 def test_json_has_stable_keys(tiny):
