@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pathlib
+import sys
 
 import numpy as np
 import pytest
@@ -79,22 +80,55 @@ def test_divergence_exits_1_and_keeps_the_partial_run(tmp_path, capsys):
     assert np.isfinite(partial.q).all() and len(partial) > 1
 
 
-def test_progress_bar_appears_after_a_second(capsys):
-    from urdfdyn.cli.simulate import _Progress
+SLOW_ENGINE = """
+import time
+import urdfdyn as ud
 
-    import time
-    bar = _Progress(enabled=True)
-    bar.start = time.perf_counter() + 3600.0    # the clock, not the machine's speed, decides
-    bar(10, 100)
-    assert bar.bar is None                      # not within the first second
-    bar.start = time.perf_counter() - 2.0
-    bar(50, 100)
-    assert bar.bar is not None and bar.bar.n == 50
-    bar.close()
-    off = _Progress(enabled=False)
-    off.start -= 2.0
-    off(50, 100)
-    assert off.bar is None
+class SlowOnce(ud.NewtonEulerDynamics):
+    \"\"\"Newton-Euler whose first dynamics call sleeps {pause} s: a run longer than a second
+    on any machine (a sleep never ends early), fast after that.\"\"\"
+    def _pause(self):
+        if not getattr(self, "slow_once_done", False):  # per engine: one per run
+            self.slow_once_done = True
+            time.sleep({pause})
+
+    def forward_dynamics(self, *args, **kwargs):
+        self._pause()
+        return super().forward_dynamics(*args, **kwargs)
+
+    def mass_matrix(self, *args, **kwargs):
+        self._pause()
+        return super().mass_matrix(*args, **kwargs)
+"""
+
+
+def simulate_slowly(tmp_path, capsys, monkeypatch, *extra, tty=True):
+    """``urdfdyn simulate`` of 2000 steps whose first step takes 1.2 s, with stderr a terminal
+    (``tty``) or not; returns (exit code, stderr)."""
+    module = tmp_path / "slow_engine.py"
+    module.write_text(SLOW_ENGINE.format(pause=1.2))
+    capsys.readouterr()
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: tty)  # capsys's stream, seen as a terminal
+    code = main(["simulate", U2, "--engine", f"{module}:SlowOnce", "--duration", "2",
+                 "--dt", "1e-3", *extra])
+    return code, capsys.readouterr().err
+
+
+def test_progress_bar_on_a_terminal_for_a_run_over_a_second(tmp_path, capsys, monkeypatch):
+    code, err = simulate_slowly(tmp_path, capsys, monkeypatch)
+    assert code == 0, err
+    # the user sees tqdm's bar over the run's 2000 steps (later redraws depend on tqdm's own
+    # 0.1 s refresh, so only its first drawing is certain), and the bar is wiped at the end
+    assert "| 0/2000 [" in err and "step/s]" in err, err
+    assert err.endswith("\r"), err
+
+
+@pytest.mark.parametrize("extra, tty", [(("--quiet",), True), ((), False)],
+                         ids=["quiet", "not-a-terminal"])
+def test_no_progress_bar_when_quiet_or_not_a_terminal(tmp_path, capsys, monkeypatch, extra, tty):
+    code, err = simulate_slowly(tmp_path, capsys, monkeypatch, *extra, tty=tty)
+    assert code == 0, err
+    assert "/2000" not in err and "step/s" not in err and "\r" not in err, err
 
 
 def test_negative_vectors_are_values(tmp_path, capsys):
