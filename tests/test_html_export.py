@@ -235,13 +235,19 @@ def test_robot_without_visuals_is_a_clear_error(tmp_path):
         export_html(robot, (np.array([0.0]), np.zeros((1, 1))), tmp_path / "x.html")
 
 
-def test_camera_sphere_holds_every_geometry_not_just_origins(robot3):
-    """Every corner of every box of the arm, at every frame, lies inside the bounding sphere the
-    camera is fitted to (so meshes and long links are not clipped)."""
-    from urdfdyn.viz.scene import scene_centre
-
-    frames = build_frames(robot3, sine(3, duration=1.0, amplitude=1.0), fps=10)
-    centre, radius = scene_centre(frames, robot3)
+def test_camera_sees_every_geometry_not_just_origins(robot3, tmp_path):
+    """Every corner of every box of the arm, at every frame, lies inside the exported page's
+    camera cone (meshcat's 75° vertical field of view, looking at the scene's origin), so meshes
+    and long links are not clipped."""
+    traj = sine(3, duration=1.0, amplitude=1.0)
+    html = pathlib.Path(export_html(robot3, traj, tmp_path / "cam.html", fps=10)).read_text()
+    frames = build_frames(robot3, traj, fps=10)
+    cmds = commands(html)
+    shift = [c for c in cmds if c["type"] == "set_transform" and c["path"] == "/urdfdyn"]
+    assert len(shift) == 1
+    shift = np.reshape(shift[0]["matrix"], (4, 4)).T[:3, 3]  # meshcat sends column-major
+    x, y, z = [c for c in cmds if c["path"] == "/Cameras/default/rotated/<object>"][0]["value"]
+    camera = np.array([x, -z, y])    # the rotated camera frame: world (x, y, z) = local (x, -z, y)
     objects = list(robot3.visual_model.geometryObjects)
     signs = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])
     checked = 0
@@ -251,7 +257,10 @@ def test_camera_sphere_holds_every_geometry_not_just_origins(robot3):
             continue
         corners = signs * np.asarray(shape.halfSide)                  # (8, 3) local
         T = frames.transforms[:, node]                                 # (F, 4, 4)
-        world = np.einsum("fij,cj->fci", T[:, :3, :3], corners) + T[:, None, :3, 3]
-        assert np.all(np.linalg.norm(world - centre, axis=-1) <= radius * (1 + 1e-9))
+        world = np.einsum("fij,cj->fci", T[:, :3, :3], corners) + T[:, None, :3, 3] + shift
+        sight = world - camera
+        cos = sight @ -camera / (np.linalg.norm(sight, axis=-1) * np.linalg.norm(camera))
+        # half-angle 37.5°, plus 1e-9° for rounding in the arccos of float64 values
+        assert np.all(np.degrees(np.arccos(np.clip(cos, -1, 1))) <= 37.5 + 1e-9), node
         checked += 1
     assert checked >= 4   # the base and three link boxes
