@@ -290,13 +290,21 @@ def _zombie(pid: int) -> bool:
         return False
 
 
-def test_server_that_does_not_start_is_a_clear_error(robot, monkeypatch):
-    from urdfdyn.viz import live
-    monkeypatch.setattr(live, "_SERVER", "import sys; print('no port for you', file=sys.stderr); "
-                                         "sys.exit(3)")
-    with pytest.raises(live.ViewerError, match=r"did not start \(exit code 3\).*no port for you"):
+def test_server_that_does_not_start_is_a_clear_error(robot, monkeypatch, tmp_path):
+    """A meshcat whose server fails at start (here a stand-in package found first on the
+    server's PYTHONPATH) gives a ViewerError with the exit code and the server's own message."""
+    fake = tmp_path / "meshcat" / "servers"
+    fake.mkdir(parents=True)
+    (fake.parent / "__init__.py").write_text("")
+    (fake / "__init__.py").write_text("")
+    (fake / "zmqserver.py").write_text("import sys\nprint('no port for you', file=sys.stderr)\n"
+                                       "sys.exit(3)\n")
+    monkeypatch.setenv("PYTHONPATH",
+                       os.pathsep.join([str(tmp_path), os.environ.get("PYTHONPATH", "")]))
+    with pytest.raises(ud.UrdfDynError, match=r"did not start \(exit code 3\).*no port for you"
+                       ) as info:
         play(robot, sine(2))
-    assert isinstance(live.ViewerError("x"), ud.UrdfDynError)
+    assert type(info.value).__name__ == "ViewerError"  # wherever the class lives (errors.py)
 
 
 def test_no_server_log_is_left_in_tmp(robot, tmp_path, monkeypatch):
