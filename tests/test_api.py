@@ -20,6 +20,11 @@ def test_version_matches_pyproject():
 
 
 def test_errors_share_one_root():
-    for name in ("InvalidModel", "InvalidUrdf", "UnsupportedJoint", "InvalidInput",
-                 "EngineError"):
-        assert issubclass(getattr(ud, name), ud.UrdfDynError)
+    """Every exception the package exports derives from UrdfDynError (and the known ones are
+    exported), so ``except urdfdyn.UrdfDynError`` catches whatever urdfdyn raises on purpose."""
+    exported = {name: getattr(ud, name) for name in ud.__all__}
+    errors = {name for name, value in exported.items()
+              if isinstance(value, type) and issubclass(value, BaseException)}
+    assert {"UrdfDynError", "InvalidModel", "InvalidUrdf", "UnsupportedJoint", "InvalidInput",
+            "EngineError", "InvalidTrajectory", "SimulationDiverged"} <= errors
+    assert [name for name in errors if not issubclass(exported[name], ud.UrdfDynError)] == []
