@@ -107,13 +107,15 @@ def test_page_loads_offline_without_errors_with_one_webgl_canvas_and_plays(brows
                              "return !!gl && !gl.isContextLost() && "
                              "(gl instanceof WebGLRenderingContext || "
                              "gl instanceof WebGL2RenderingContext); })()")
-        page.wait_for_timeout(600)
+        # it plays on open: the animation clock moves (waited for, not timed: a busy machine
+        # renders fewer frames, and the test is about playing, not about speed)
+        page.wait_for_function("viewer.animator.actions[0].time > 0.1", timeout=10000)
         state = page.evaluate("({playing: viewer.animator.playing, "
                               "time: viewer.animator.actions[0].time, "
                               "duration: viewer.animator.duration, "
                               "loop: viewer.animator.actions[0].loop, "
                               "reps: viewer.animator.actions[0].repetitions})")
-        assert state["playing"] and state["time"] > 0.1       # plays on open, in real time
+        assert state["playing"] and state["time"] > 0.1
         assert state["duration"] == pytest.approx(3.0, rel=1e-6)  # the run's 3 s (float32 JS)
         assert state["reps"] is None or state["reps"] > 1e300  # Infinity: loops
         legend = page.inner_text("#urdfdyn-legend")
@@ -212,10 +214,13 @@ def test_live_viewer_in_chromium(browser, robot):
             page.wait_for_function(f"() => viewer.scene_tree.find({node!r}.slice(0, 1))"
                                    ".children['" + node[1] + "'] !== undefined", timeout=10000)
             first = page.evaluate(probe, node)
-            page.wait_for_timeout(500)
-            second = page.evaluate(probe, node)
+            # the arm moves: its node leaves the first pose by more than 1 mm (waited for, not
+            # timed, so a busy machine only makes it slower)
+            page.wait_for_function(
+                "([n, p]) => { const o = viewer.scene_tree.find(n).object; return Math.hypot("
+                "o.position.x - p[0], o.position.y - p[1], o.position.z - p[2]) > 1e-3; }",
+                arg=[node, first], timeout=10000)
             assert page.evaluate("document.querySelectorAll('canvas').length") == 1
-            assert np.linalg.norm(np.subtract(first, second)) > 1e-3
             # meshcat's server has no /favicon.ico (its page, not ours): the one 404 allowed
             assert [e for e in errors if not e[1].endswith("/favicon.ico")] == []
         finally:
