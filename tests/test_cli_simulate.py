@@ -84,32 +84,25 @@ SLOW_ENGINE = """
 import time
 import urdfdyn as ud
 
-class SlowOnce(ud.NewtonEulerDynamics):
-    \"\"\"Newton-Euler whose first dynamics call sleeps {pause} s: a run longer than a second
-    on any machine (a sleep never ends early), fast after that.\"\"\"
-    def _pause(self):
-        if not getattr(self, "slow_once_done", False):  # per engine: one per run
-            self.slow_once_done = True
-            time.sleep({pause})
+class Slow(ud.NewtonEulerDynamics):
+    \"\"\"Newton-Euler that sleeps {pause} s in every forward-dynamics call: at least one call
+    per step, so the first 1024 steps last more than a second on any machine (a sleep never
+    ends early).\"\"\"
 
     def forward_dynamics(self, *args, **kwargs):
-        self._pause()
+        time.sleep({pause})
         return super().forward_dynamics(*args, **kwargs)
-
-    def mass_matrix(self, *args, **kwargs):
-        self._pause()
-        return super().mass_matrix(*args, **kwargs)
 """
 
 
 def simulate_slowly(tmp_path, capsys, monkeypatch, *extra, tty=True):
-    """``urdfdyn simulate`` of 2000 steps whose first step takes 1.2 s, with stderr a terminal
-    (``tty``) or not; returns (exit code, stderr)."""
+    """``urdfdyn simulate`` of 1100 steps of at least 1 ms each (the bar is updated every 1024
+    steps), with stderr a terminal (``tty``) or not; returns (exit code, stderr)."""
     module = tmp_path / "slow_engine.py"
-    module.write_text(SLOW_ENGINE.format(pause=1.2))
+    module.write_text(SLOW_ENGINE.format(pause=1e-3))
     capsys.readouterr()
     monkeypatch.setattr(sys.stderr, "isatty", lambda: tty)  # capsys's stream, seen as a terminal
-    code = main(["simulate", U2, "--engine", f"{module}:SlowOnce", "--duration", "2",
+    code = main(["simulate", U2, "--engine", f"{module}:Slow", "--duration", "1.1",
                  "--dt", "1e-3", *extra])
     return code, capsys.readouterr().err
 
@@ -117,9 +110,9 @@ def simulate_slowly(tmp_path, capsys, monkeypatch, *extra, tty=True):
 def test_progress_bar_on_a_terminal_for_a_run_over_a_second(tmp_path, capsys, monkeypatch):
     code, err = simulate_slowly(tmp_path, capsys, monkeypatch)
     assert code == 0, err
-    # the user sees tqdm's bar over the run's 2000 steps (later redraws depend on tqdm's own
+    # the user sees tqdm's bar over the run's 1100 steps (later redraws depend on tqdm's own
     # 0.1 s refresh, so only its first drawing is certain), and the bar is wiped at the end
-    assert "| 0/2000 [" in err and "step/s]" in err, err
+    assert "| 0/1100 [" in err and "step/s]" in err, err
     assert err.endswith("\r"), err
 
 
@@ -128,7 +121,7 @@ def test_progress_bar_on_a_terminal_for_a_run_over_a_second(tmp_path, capsys, mo
 def test_no_progress_bar_when_quiet_or_not_a_terminal(tmp_path, capsys, monkeypatch, extra, tty):
     code, err = simulate_slowly(tmp_path, capsys, monkeypatch, *extra, tty=tty)
     assert code == 0, err
-    assert "/2000" not in err and "step/s" not in err and "\r" not in err, err
+    assert "/1100" not in err and "step/s" not in err and "\r" not in err, err
 
 
 def test_negative_vectors_are_values(tmp_path, capsys):
