@@ -17,9 +17,7 @@ import pytest
 import urdfdyn as ud
 from urdfdyn.viz import export_html
 from support.chromium import chromium_path, launch, open_playback, seek
-
-from test_frames import sine
-from test_html_export import ERD
+from support.playback import ERD, gone, sine
 
 pytestmark = pytest.mark.browser
 ROOT = pathlib.Path(__file__).resolve().parent.parent
@@ -109,13 +107,15 @@ def test_page_loads_offline_without_errors_with_one_webgl_canvas_and_plays(brows
                              "return !!gl && !gl.isContextLost() && "
                              "(gl instanceof WebGLRenderingContext || "
                              "gl instanceof WebGL2RenderingContext); })()")
-        page.wait_for_timeout(600)
+        # it plays on open: the animation clock moves (waited for, not timed: a busy machine
+        # renders fewer frames, and the test is about playing, not about speed)
+        page.wait_for_function("viewer.animator.actions[0].time > 0.1", timeout=10000)
         state = page.evaluate("({playing: viewer.animator.playing, "
                               "time: viewer.animator.actions[0].time, "
                               "duration: viewer.animator.duration, "
                               "loop: viewer.animator.actions[0].loop, "
                               "reps: viewer.animator.actions[0].repetitions})")
-        assert state["playing"] and state["time"] > 0.1       # plays on open, in real time
+        assert state["playing"] and state["time"] > 0.1
         assert state["duration"] == pytest.approx(3.0, rel=1e-6)  # the run's 3 s (float32 JS)
         assert state["reps"] is None or state["reps"] > 1e300  # Infinity: loops
         legend = page.inner_text("#urdfdyn-legend")
@@ -200,7 +200,6 @@ def test_animation_moves(browser, pages):
 def test_live_viewer_in_chromium(browser, robot):
     """A browser opened on the live URL gets the scene and the stream: the arm moves."""
     from urdfdyn.viz import play
-    from test_live import gone
 
     with play(robot, sine(3, duration=4.0, amplitude=1.2)) as viewer:
         page = browser.new_page(viewport={"width": 640, "height": 480})
@@ -215,10 +214,13 @@ def test_live_viewer_in_chromium(browser, robot):
             page.wait_for_function(f"() => viewer.scene_tree.find({node!r}.slice(0, 1))"
                                    ".children['" + node[1] + "'] !== undefined", timeout=10000)
             first = page.evaluate(probe, node)
-            page.wait_for_timeout(500)
-            second = page.evaluate(probe, node)
+            # the arm moves: its node leaves the first pose by more than 1 mm (waited for, not
+            # timed, so a busy machine only makes it slower)
+            page.wait_for_function(
+                "([n, p]) => { const o = viewer.scene_tree.find(n).object; return Math.hypot("
+                "o.position.x - p[0], o.position.y - p[1], o.position.z - p[2]) > 1e-3; }",
+                arg=[node, first], timeout=10000)
             assert page.evaluate("document.querySelectorAll('canvas').length") == 1
-            assert np.linalg.norm(np.subtract(first, second)) > 1e-3
             # meshcat's server has no /favicon.ico (its page, not ours): the one 404 allowed
             assert [e for e in errors if not e[1].endswith("/favicon.ico")] == []
         finally:

@@ -14,7 +14,7 @@ from urdfdyn.engines.user import UserEngine, wrap_engine
 from urdfdyn.errors import EngineError
 from urdfdyn.model.robot import from_text
 
-from conftest import EXACT, rel_err
+from support.numerics import EXACT, rel_err
 
 
 def test_every_builtin_engine_is_an_engine():
