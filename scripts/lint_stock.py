@@ -12,7 +12,7 @@ import sys
 def main(argv=None) -> int:
     from urdfdyn.errors import UrdfDynError
     from urdfdyn.lint.inspect import inspect_urdf
-    from urdfdyn.model.robot_data import robot_entries
+    from urdfdyn.model.robot_names import robot_entries
 
     verbose = "-v" in (argv if argv is not None else sys.argv[1:])
     for entry in robot_entries():

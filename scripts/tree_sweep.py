@@ -17,7 +17,7 @@ def sweep(samples: int = 200, seed: int = 0):
     import urdfdyn as ud
     from urdfdyn.engines.tree import TreeDynamics
     from urdfdyn.errors import UrdfDynError
-    from urdfdyn.model.robot_data import robot_entries
+    from urdfdyn.model.robot_names import robot_entries
 
     rows = []
     for entry in robot_entries():

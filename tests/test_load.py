@@ -10,7 +10,8 @@ import pytest
 import urdfdyn as ud
 from urdfdyn.errors import InvalidUrdf
 from urdfdyn.model.robot import from_text
-from urdfdyn.model.robot_data import check_meshes, is_robot_name, robot_entries, robot_entry
+from urdfdyn.model.meshes import check_meshes
+from urdfdyn.model.robot_names import is_robot_name, robot_entries, robot_entry
 from urdfdyn.model.urdf_text import read_urdf
 
 from _urdfgen import VALID_URDF

@@ -18,7 +18,7 @@ import urdfdyn as ud
 from urdfdyn.engines.tree import TreeDynamics
 from urdfdyn.errors import InvalidUrdf, UnsupportedJoint
 from urdfdyn.model.robot import from_text
-from urdfdyn.model.robot_data import robot_entries
+from urdfdyn.model.robot_names import robot_entries
 
 from conftest import rel_err
 from urdfdyn.model.urdf_text import parse_urdf_text

@@ -36,7 +36,7 @@ _LAZY = {
     "run_bench": "bench.results", "BenchResult": "bench.results",
     "TreeDynamics": "engines.tree", "RobotDescription": "engines.user",
     "inspect_urdf": "lint.inspect", "InspectReport": "lint.inspect", "Finding": "lint.inspect",
-    "check_meshes": "model.robot_data", "robot_entries": "model.robot_data",
+    "check_meshes": "model.meshes", "robot_entries": "model.robot_names",
 }
 
 __all__ = ["__version__", "UrdfDynError", "InvalidModel", "InvalidUrdf", "UnsupportedJoint",

@@ -49,7 +49,7 @@ def _robot_for(args, trajectories):
     from ..errors import InvalidInput
     from ..model.robot import load
 
-    from ..model.robot_data import is_robot_name
+    from ..model.robot_names import is_robot_name
 
     urdf = args.urdf
     first = args.trajectories[0]

@@ -1,4 +1,4 @@
-"""PlanarArm <-> URDF, through yourdfpy's data model.
+"""Planar arms <-> URDF, through yourdfpy's data model.
 
 Emitted structure (``N`` links)::
 
@@ -18,11 +18,15 @@ import os
 
 import numpy as np
 
-from .arm import Link, PlanarArm
-from ..errors import InvalidUrdf, UnsupportedJoint
-from .urdf_text import UrdfText, read_urdf
+from collections.abc import Sequence
+from typing import Protocol
 
-__all__ = ["arm_to_urdf", "arm_from_urdf", "AXIS", "CROSS_RATIO"]
+from ..errors import InvalidUrdf, UnsupportedJoint
+from .link import Link
+from .urdf_text import UrdfText, read_urdf
+from .urdf_tree import UrdfTree
+
+__all__ = ["arm_to_urdf", "arm_from_urdf_parts", "AXIS", "CROSS_RATIO"]
 
 AXIS = np.array([0.0, -1.0, 0.0])
 CROSS_RATIO = 0.1
@@ -45,8 +49,20 @@ def _material(yd, name: str, rgb) -> "object":
     return yd.Material(name=name, color=yd.Color(rgba=np.array([*rgb, 1.0])))
 
 
-def arm_to_urdf(arm: PlanarArm) -> str:
-    """URDF text of ``arm`` (deterministic: the same arm always gives the same bytes)."""
+class ArmLike(Protocol):
+    """What :func:`arm_to_urdf` reads of an arm (a :class:`~urdfdyn.model.arm.PlanarArm`)."""
+
+    name: str
+    links: Sequence[Link]
+    gravity: float
+
+
+def arm_to_urdf(arm: ArmLike) -> str:
+    """URDF text of ``arm`` (deterministic: the same arm always gives the same bytes).
+
+    Args:
+        arm: a validated arm (its ``name``, ``links`` and ``gravity`` [m/s²] are read).
+    """
     import yourdfpy as yd
     from lxml import etree
 
@@ -133,27 +149,35 @@ def _check_pose(urdf, pose, expected_x: float | None, what: str, joint: str | No
     return x
 
 
-def arm_from_urdf(source: str | os.PathLike | UrdfText, *, gravity: float = 9.81) -> PlanarArm:
-    """Recover a :class:`PlanarArm` from a planar-chain URDF (see the module doc)."""
+def arm_from_urdf_parts(source: str | os.PathLike | UrdfText) -> tuple[str, list[Link]]:
+    """Recover a planar arm's name and links from a planar-chain URDF (see the module doc).
+
+    :meth:`urdfdyn.model.arm.PlanarArm.from_urdf` builds the arm from them.
+
+    Returns:
+        ``(robot name, validated links from the base outwards)``.
+
+    Raises:
+        InvalidUrdf: unreadable, unsafe or malformed file, or not a planar chain.
+        UnsupportedJoint: a joint that is not revolute/continuous about (0, -1, 0).
+    """
     urdf = source if isinstance(source, UrdfText) else read_urdf(source)
     model = urdf.to_yourdfpy().robot
     link_map = {link.name: link for link in model.links}
-    children: dict[str, list] = {}
-    for joint in model.joints:
-        children.setdefault(joint.parent, []).append(joint)
-    child_names = {joint.child for joint in model.joints}
-    roots = [name for name in link_map if name not in child_names]
-    if len(roots) != 1:
-        _fail(urdf, f"expected one root link, found {len(roots)}: {', '.join(roots) or 'none'}")
-    current = roots[0]
+    joint_map = {joint.name: joint for joint in model.joints}
+    tree = UrdfTree.build(link_map, ((j.name, j.parent, j.child) for j in model.joints))
+    if len(tree.roots) != 1:
+        _fail(urdf, f"expected one root link, found {len(tree.roots)}: "
+                    f"{', '.join(tree.roots) or 'none'}")
+    current = tree.roots[0]
     chain = []
     while True:
-        out = children.get(current, [])
+        out = [joint_map[e.joint] for e in tree.children(current)]
         if len(out) > 1:
             _fail(urdf, f"link {current!r} has {len(out)} child joints "
                         f"({', '.join(j.name for j in out)}); a planar chain has one",
                   joint=out[1].name)
-        if not out:
+        if not out or out[0].child in {j.child for j in chain}:
             break
         chain.append(out[0])
         current = out[0].child
@@ -212,7 +236,7 @@ def arm_from_urdf(source: str | os.PathLike | UrdfText, *, gravity: float = 9.81
                 radius=_visual_radius(body)).validated(k))
         except Exception as exc:
             _fail(urdf, f"link {body.name!r} (joint {joint.name!r}): {exc}", joint=joint.name)
-    return PlanarArm(model.name, links, gravity=gravity)
+    return model.name, links
 
 
 def _visual_radius(body) -> float:

@@ -168,7 +168,7 @@ def _build(urdf: UrdfText, source: str, package_dirs=(), *, floating: bool = Fal
            geometry: bool = True) -> Robot:
     import pinocchio as pin
 
-    from .robot_data import check_meshes, package_dirs_for
+    from .meshes import check_meshes, package_dirs_for
 
     _check_structure(urdf)
     try:
@@ -274,7 +274,7 @@ def load(source, *, package_dirs=None, floating_base: bool | None = None,
     """
     if isinstance(source, Robot):
         return source
-    from .robot_data import is_robot_name, robot_entry
+    from .robot_names import is_robot_name, robot_entry
 
     if is_robot_name(source):
         entry = robot_entry(source)

@@ -1,0 +1,43 @@
+"""Lint rules on what the file refers to and how parsers read it: meshes, yourdfpy, Pinocchio."""
+
+from __future__ import annotations
+
+from ..model.meshes import mesh_references, package_dirs_for, resolve_mesh
+from .context import LintContext
+from .registry import rule
+
+
+@rule("missing-mesh", needs="meshes")
+def meshes(ctx: LintContext) -> None:
+    """Every ``<mesh>`` names a file that exists (``package://`` through the package folders)."""
+    urdf = ctx.urdf
+    dirs = package_dirs_for(urdf.path, ctx.package_dirs)
+    reported = set()
+    for link, kind, filename, line in mesh_references(urdf):
+        if not filename:
+            ctx.add("error", "missing-mesh", f"{kind} <mesh> has no filename", link=link,
+                    line=line)
+            continue
+        if filename in reported or resolve_mesh(filename, urdf.path, dirs):
+            continue
+        reported.add(filename)
+        ctx.add("error", "missing-mesh", f"{kind} mesh {filename!r} not found (give its "
+                "package folder with --package-dir)" if filename.startswith("package://")
+                else f"{kind} mesh {filename!r} not found", link=link, line=line)
+
+
+@rule("yourdfpy-rejects", "pinocchio-rejects", needs="parsers")
+def parsers(ctx: LintContext) -> None:
+    """What yourdfpy and Pinocchio make of the file: an error if either rejects it."""
+    try:
+        ctx.urdf.to_yourdfpy()
+    except Exception as exc:  # yourdfpy raises many kinds; each is a finding
+        ctx.add("error", "yourdfpy-rejects", str(exc))
+    try:
+        import pinocchio as pin
+        if ctx.floating:
+            pin.buildModelFromXML(ctx.urdf.text, pin.JointModelFreeFlyer())
+        else:
+            pin.buildModelFromXML(ctx.urdf.text)
+    except Exception as exc:  # Pinocchio raises ValueError/RuntimeError with urdfdom's message
+        ctx.add("error", "pinocchio-rejects", f"Pinocchio cannot build a model: {exc}")

@@ -1,0 +1,145 @@
+"""Lint rules on each ``<joint>``: its links, type, origin, axis, limits and mimic."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .context import LintContext
+from .registry import rule
+
+JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
+"""The URDF joint types."""
+_AXIS_TYPES = ("revolute", "continuous", "prismatic")
+
+
+@rule("missing-element", "dangling-joint", "bad-joint-type")
+def joint_links_and_type(ctx: LintContext) -> None:
+    """A ``<parent>``/``<child>`` naming a defined link, and a URDF joint type."""
+    for row in ctx.joints:
+        info, line = row.info, row.el.sourceline
+        for tag in ("parent", "child"):
+            value = info[tag]
+            if value is None:
+                ctx.add("error", "missing-element", f"joint has no <{tag} link=...>",
+                        line=line, joint=info["name"])
+            elif value not in ctx.link_names:
+                ctx.add("error", "dangling-joint", f"{tag} link {value!r} is not defined",
+                        line=line, joint=info["name"])
+        row.parsed["ok"] = info["type"] in JOINT_TYPES
+        if not row.parsed["ok"]:
+            ctx.add("error", "bad-joint-type", f"type {info['type']!r} is not a URDF joint type; "
+                    f"valid: {', '.join(JOINT_TYPES)}", line=line, joint=info["name"])
+
+
+@rule("bad-number", "non-finite")
+def joint_origin(ctx: LintContext) -> None:
+    """Read each joint's origin into the joint table (xyz [m], rpy [rad])."""
+    for row in _known(ctx):
+        origin, name = row.el.find("origin"), row.info["name"]
+        xyz = ctx.numbers(origin, "xyz", 3, [0, 0, 0], "origin", joint=name)
+        rpy = ctx.numbers(origin, "rpy", 3, [0, 0, 0], "origin", joint=name)
+        row.info["xyz"] = None if xyz is None else xyz.tolist()
+        row.info["rpy"] = None if rpy is None else rpy.tolist()
+
+
+@rule("unsupported-joint")
+def unsupported_joint(ctx: LintContext) -> None:
+    """Floating and planar joints: Pinocchio models them, the hand engines do not."""
+    for row in _known(ctx):
+        kind = row.info["type"]
+        if kind in ("floating", "planar"):
+            ctx.add("warning", "unsupported-joint", f"a {kind} joint: Pinocchio models it, "
+                    "urdfdyn's hand engines do not", line=row.el.sourceline,
+                    joint=row.info["name"])
+
+
+@rule("bad-number", "non-finite", "zero-axis", "non-unit-axis")
+def joint_axis(ctx: LintContext) -> None:
+    """The axis of a revolute, continuous or prismatic joint: not zero, of unit length."""
+    for row in _moving(ctx):
+        name, axis_el = row.info["name"], row.el.find("axis")
+        axis = ctx.numbers(axis_el, "xyz", 3, [1, 0, 0], "axis", joint=name)
+        if axis is None or row.info["type"] not in _AXIS_TYPES:
+            continue
+        row.info["axis"] = axis.tolist()
+        norm = float(np.linalg.norm(axis))
+        line = axis_el.sourceline if axis_el is not None else row.el.sourceline
+        if norm == 0:
+            ctx.add("error", "zero-axis", "axis is (0, 0, 0): the joint moves nothing "
+                    "(Pinocchio accepts it and M gets a zero row)", line=line, joint=name)
+        elif abs(norm - 1) > 1e-9:
+            ctx.add("warning", "non-unit-axis", f"axis {axis.tolist()} has length "
+                    f"{norm:.6g}; Pinocchio (urdfdom) normalises it", line=line, joint=name)
+
+
+@rule("missing-limit", "bad-limit", "bad-number", "non-finite", "continuous-joint")
+def joint_limits(ctx: LintContext) -> None:
+    """``<limit>``: required on revolute and prismatic joints, effort/velocity >= 0, lower <= upper."""
+    for row in _moving(ctx):
+        kind, name, line = row.info["type"], row.info["name"], row.el.sourceline
+        limit = row.el.find("limit")
+        if kind in ("revolute", "prismatic"):
+            if limit is None:
+                ctx.add("error", "missing-limit", f"a {kind} joint needs <limit> (urdfdom "
+                        "rejects it without one)", line=line, joint=name)
+            else:
+                _check_limit(ctx, limit, name)
+        if kind == "continuous":
+            ctx.add("info", "continuous-joint", "continuous: Pinocchio stores it as (cos, sin), "
+                    "nq = 2 for nv = 1; urdfdyn takes its angle", line=line, joint=name)
+        if limit is not None:
+            row.info["limit"] = {k: limit.get(k) for k in ("lower", "upper", "effort",
+                                                           "velocity")}
+
+
+def _check_limit(ctx: LintContext, limit, name: str) -> None:
+    values = {}
+    for key in ("lower", "upper", "effort", "velocity"):
+        v = ctx.numbers(limit, key, 1, [math.nan], "limit", joint=name)
+        values[key] = None if v is None else float(v[0])
+    line = limit.sourceline
+    for key in ("effort", "velocity"):
+        if limit.get(key) is None:
+            ctx.add("warning", "bad-limit", f"<limit> has no {key} (urdfdom requires it)",
+                    line=line, joint=name)
+        elif values[key] is not None and values[key] < 0:
+            ctx.add("error", "bad-limit", f"{key} limit {values[key]:g} is negative",
+                    line=line, joint=name)
+    lo, hi = values["lower"], values["upper"]
+    if lo is not None and hi is not None and not math.isnan(lo) and not math.isnan(hi) \
+            and lo > hi:
+        ctx.add("error", "bad-limit", f"lower limit {lo:g} > upper limit {hi:g}",
+                line=line, joint=name)
+
+
+@rule("mimic-joint", "bad-mimic", "bad-number", "non-finite")
+def joint_mimic(ctx: LintContext) -> None:
+    """A mimic joint (a warning: its constraint is not modelled) naming a defined joint."""
+    mimics = []
+    for row in _moving(ctx):
+        mimic, name = row.el.find("mimic"), row.info["name"]
+        if mimic is None:
+            continue
+        target = mimic.get("joint")
+        row.info["mimic"] = target
+        ctx.add("warning", "mimic-joint", f"mimics {target!r}: Pinocchio treats it as an "
+                "independent joint unless built with mimic=True, and urdfdyn's engines do "
+                "not model the constraint", line=mimic.sourceline, joint=name)
+        ctx.numbers(mimic, "multiplier", 1, [1], "mimic", joint=name)
+        ctx.numbers(mimic, "offset", 1, [0], "mimic", joint=name)
+        mimics.append((name, target, mimic.sourceline))
+    names = {row.info["name"] for row in ctx.joints}
+    for name, target, line in mimics:
+        if target not in names:
+            ctx.add("error", "bad-mimic", f"mimics joint {target!r}, which is not defined",
+                    joint=name, line=line)
+
+
+def _known(ctx: LintContext):
+    return [row for row in ctx.joints if row.parsed.get("ok")]
+
+
+def _moving(ctx: LintContext):
+    return [row for row in _known(ctx) if row.info["type"] != "fixed"]
