@@ -7,7 +7,7 @@ import json
 import pytest
 
 import urdfdyn as ud
-from urdfdyn.bench.results import ENGINES, QUANTITIES, TEXTBOOK, default_dofs, run_bench
+from urdfdyn.bench import ENGINES, QUANTITIES, TEXTBOOK, default_dofs, run_bench
 from urdfdyn.cli.main import main
 
 TINY = dict(batch=40, repeats=2, single_calls=3, memory_dof=3, memory_states=40)

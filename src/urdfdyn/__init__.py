@@ -33,7 +33,7 @@ _LAZY = {
     "compare_controllers": "sim.compare", "run_demo": "demo",
     "build_frames": "viz", "Frames": "viz", "export_html": "viz", "play": "viz",
     "LiveViewer": "viz",
-    "run_bench": "bench.results", "BenchResult": "bench.results",
+    "run_bench": "bench", "BenchResult": "bench",
     "TreeDynamics": "engines.tree", "RobotDescription": "engines.user",
     "inspect_urdf": "lint.inspect", "InspectReport": "lint.inspect", "Finding": "lint.inspect",
     "check_meshes": "model.meshes", "robot_entries": "model.robot_names",

@@ -1,4 +1,4 @@
-"""Measurement internals of :mod:`urdfdyn.bench.results`: the timed cases, the targets, memory.
+"""Measurement internals of :func:`urdfdyn.bench.run_bench`: the timed cases, the targets, memory.
 
 Each case is a zero-argument callable doing one unit of work (a batched call, or a loop of
 single-state calls) on prepared states; :func:`measure` times them interleaved.
@@ -13,7 +13,8 @@ from typing import Callable
 
 import numpy as np
 
-from .results import QUANTITIES, TEXTBOOK, Memory, Target, Timing
+from .results import Memory, Target, Timing
+from .spec import QUANTITIES, TEXTBOOK
 
 __all__ = ["Arm", "measure", "cases_for", "timings_from", "targets", "memory"]
 

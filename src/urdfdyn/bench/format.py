@@ -1,4 +1,4 @@
-"""Rendering of a :class:`~urdfdyn.bench.results.BenchResult`: text and Markdown tables, the plot.
+"""Rendering of a bench result (:class:`~urdfdyn.bench.results.BenchResult`): tables, the plot.
 
 Both table formats come from one list of ``(title, headers, rows)`` built by :func:`tables`.
 """
@@ -6,6 +6,9 @@ Both table formats come from one list of ``(title, headers, rows)`` built by :fu
 from __future__ import annotations
 
 import os
+
+from .._util.tables import markdown_table, text_table
+from .spec import MEMORY_BOUND_BYTES, MODES, QUANTITIES, SWEEP_ENGINES
 
 __all__ = ["tables", "to_text", "to_markdown", "plot"]
 
@@ -31,8 +34,6 @@ def _header(result) -> list[str]:
 
 def tables(result) -> list[tuple[str, list[str], list[list[str]]]]:
     """The result as tables: ``[(title, headers, rows), ...]``."""
-    from .results import MEMORY_BOUND_BYTES, MODES, QUANTITIES, SWEEP_ENGINES
-
     out = []
     dofs = sorted({t.n for t in result.timings})
     present = {t.engine for t in result.timings}
@@ -97,10 +98,7 @@ def to_text(result) -> str:
     """Plain-text report: header lines, then one aligned table per section."""
     lines = ["urdfdyn bench: Lagrangian vs Newton–Euler vs Pinocchio", *_header(result)]
     for title, headers, rows in tables(result):
-        widths = [max(len(str(x)) for x in col) for col in zip(headers, *rows)]
-        fmt = "  ".join(f"{{:<{w}}}" for w in widths)
-        lines += ["", title, fmt.format(*headers), fmt.format(*("-" * w for w in widths))]
-        lines += [fmt.format(*row).rstrip() for row in rows]
+        lines += ["", title, *text_table(headers, rows)]
     return "\n".join(lines)
 
 
@@ -108,9 +106,7 @@ def to_markdown(result) -> str:
     """Markdown report: the same tables as pipe tables."""
     lines = [f"- {x}" for x in _header(result)]
     for title, headers, rows in tables(result):
-        lines += ["", f"**{title}**", "", "| " + " | ".join(headers) + " |",
-                  "|" + "|".join("---" for _ in headers) + "|"]
-        lines += ["| " + " | ".join(row) + " |" for row in rows]
+        lines += ["", f"**{title}**", "", *markdown_table(headers, rows)]
     return "\n".join(lines)
 
 
@@ -120,11 +116,9 @@ def plot(result, path: str | os.PathLike) -> None:
 
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import NullFormatter, ScalarFormatter
 
     from .._util.files import atomic_open
-    from .results import QUANTITIES, SWEEP_ENGINES
-
-    from matplotlib.ticker import NullFormatter, ScalarFormatter
 
     colors = {"lagrangian": "tab:red", "lagrangian-textbook": "tab:orange",
               "newton-euler": "tab:blue", "pinocchio": "tab:gray"}

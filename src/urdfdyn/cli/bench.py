@@ -50,7 +50,7 @@ def register(sub) -> None:
 
 def run(args) -> int:
     from .._util.files import atomic_write_text
-    from ..bench.results import default_dofs, run_bench
+    from ..bench import default_dofs, run_bench
     from ..errors import InvalidInput
 
     from .._util.files import check_writable

@@ -32,6 +32,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..errors import InvalidModel, InvalidUrdf, UnsupportedJoint
+from ..model.urdf_tree import UrdfTree
 from ._spatial import (cross_force, cross_motion, motion_transform, rotation,
                        spatial_inertia)
 from .base import Engine, JointLimits, ModelIdentity
@@ -187,19 +188,14 @@ class TreeDynamics(Engine):
         joints = {j.name: j for j in robot.joints}
         self._joints = joints
         links = {link.name: link for link in robot.links}
-        children: dict[str, list] = {}
-        child_of = {}
-        for j in robot.joints:
-            if j.child in child_of:
-                raise InvalidUrdf(f"link {j.child!r} is the child of two joints "
-                                  f"({child_of[j.child]!r}, {j.name!r})")
-            child_of[j.child] = j.name
-            children.setdefault(j.parent, []).append(j)
-        roots = [n for n in links if n not in child_of]
-        if len(roots) != 1:
+        tree = UrdfTree.build(links, ((j.name, j.parent, j.child) for j in robot.joints))
+        for edge, first in tree.conflicts[:1]:
+            raise InvalidUrdf(f"link {edge.child!r} is the child of two joints "
+                              f"({first!r}, {edge.joint!r})")
+        if len(tree.roots) != 1:
             raise InvalidUrdf(f"the tree engine needs exactly one root link, found "
-                              f"{len(roots)}: {', '.join(roots) or 'none (a loop)'}")
-        self.root = roots[0]
+                              f"{len(tree.roots)}: {', '.join(tree.roots) or 'none (a loop)'}")
+        self.root = tree.roots[0]
         self.bodies: list[TreeBody] = []
         self.base_links: list[str] = []
         # depth first, children in joint-name order; an item is (link, body index, the link
@@ -228,7 +224,7 @@ class TreeDynamics(Engine):
             else:
                 self._add_inertia(self.bodies[body], link, R, t)
             pending = []
-            for j in sorted(children.get(link_name, []), key=lambda x: x.name):
+            for j in (robot.joints[e.index] for e in tree.children(link_name)):
                 Rj, tj = _frame(j.origin)
                 if not (np.all(np.isfinite(Rj)) and np.all(np.isfinite(tj))):
                     raise InvalidUrdf(f"joint {j.name!r} has a non-finite origin")
