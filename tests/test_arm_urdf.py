@@ -2,13 +2,20 @@
 
 from __future__ import annotations
 
+import dataclasses
+import io
+import os
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 import yourdfpy
+from conftest import arms
 from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import urdfdyn as ud
-from conftest import arms
 from urdfdyn.model.urdf_text import parse_urdf_text
 
 
@@ -64,8 +71,9 @@ def test_emitted_urdf_follows_the_planar_convention():
 
 def test_positive_q_raises_the_arm():
     """q = 0 along +x; positive q lifts the tip (+z), with gravity −z."""
-    from urdfdyn.model.robot import from_text
     import pinocchio as pin
+
+    from urdfdyn.model.robot import from_text
     arm = ud.PlanarArm.preset("planar_2dof")
     robot = from_text(arm.to_urdf())
     data = robot.model.createData()
@@ -120,7 +128,78 @@ def test_missing_inertial_is_rejected(tmp_path):
         ud.PlanarArm.from_urdf(path)
 
 
-def test_emission_is_deterministic():
+EMIT_RTOL = 1e-12
+"""Relative tolerance of emitted numbers read back by yourdfpy (the emitter prints repr floats,
+so they come back exactly; the slack only allows a different float printer)."""
+
+
+@st.composite
+def limited_arms(draw):
+    """Random arms with random position limits, effort/velocity limits, damping and friction."""
+    base = draw(arms(max_dof=5))
+    unit = st.floats(0.0, 1.0, allow_nan=False)
+    links = []
+    for link in base.links:
+        extra = {}
+        if draw(st.booleans()):
+            lower = -3.0 * draw(unit) - 0.01
+            extra.update(lower=lower, upper=lower + 0.02 + 6.0 * draw(unit))
+        if draw(st.booleans()):
+            extra.update(effort=0.5 + 50.0 * draw(unit), velocity=0.5 + 20.0 * draw(unit))
+        if draw(st.booleans()):
+            extra.update(damping=draw(unit), friction=draw(unit))
+        links.append(dataclasses.replace(link, **extra))
+    return base.with_links(links)
+
+
+def _close(a, b) -> bool:
+    return abs(a - b) <= EMIT_RTOL * max(abs(a), abs(b), 1e-300)
+
+
+@settings(max_examples=40, deadline=None)
+@given(arm=limited_arms())
+def test_emitted_urdf_carries_every_number(arm):
+    """Emit, parse with yourdfpy (not urdfdyn's reader), compare every mass, length, COM,
+    inertia tensor, limit, damping and friction within EMIT_RTOL."""
+    urdf = yourdfpy.URDF.load(io.BytesIO(arm.to_urdf().encode()), build_scene_graph=False,
+                              load_meshes=False)
+    joints = {j.name: j for j in urdf.robot.joints}
+    offsets = [0.0] + [link.length for link in arm.links]
+    for i, link in enumerate(arm.links, start=1):
+        joint, body = joints[f"joint{i}"], urdf.link_map[f"link{i}"]
+        assert _close(joint.origin[0, 3], offsets[i - 1])
+        nxt = joints[f"joint{i + 1}"] if i < arm.n_dof else joints["tip_joint"]
+        assert _close(nxt.origin[0, 3], link.length)                       # the link's length
+        assert _close(body.inertial.mass, link.mass)
+        assert _close(body.inertial.origin[0, 3], link.com_ratio * link.length)
+        expected = np.diag([0.1 * link.inertia, link.inertia, link.inertia])
+        assert np.all(np.abs(body.inertial.inertia - expected) <= EMIT_RTOL * link.inertia)
+        assert joint.type == ("continuous" if link.continuous else "revolute")
+        if link.continuous:
+            assert joint.limit is None or joint.limit.lower is None
+        else:
+            assert _close(joint.limit.lower, link.lower) and _close(joint.limit.upper, link.upper)
+        for name in ("effort", "velocity"):
+            value = getattr(link, name)
+            got = getattr(joint.limit, name) if joint.limit is not None else None
+            assert (got in (None, 0.0)) if value is None else _close(got, value)
+        if link.damping or link.friction:   # yourdfpy 0.0.5x keeps <dynamics> values as text
+            assert _close(float(joint.dynamics.damping), link.damping)
+            assert _close(float(joint.dynamics.friction), link.friction)
+        else:
+            assert joint.dynamics is None
+
+
+def test_emission_is_the_same_bytes_in_another_process():
+    """Another interpreter (other hash seed) emits the same bytes, and they pass the screen."""
     arm = ud.PlanarArm.preset("planar_4dof")
-    assert arm.to_urdf() == arm.to_urdf()
-    parse_urdf_text(arm.to_urdf())  # the emitted text passes urdfdyn's own strict screen
+    code = ("import sys, urdfdyn as ud; "
+            "sys.stdout.write(ud.PlanarArm.preset('planar_4dof').to_urdf())")
+    env = {**os.environ, "PYTHONHASHSEED": "12345",
+           "PYTHONPATH": os.pathsep.join(sys.path)}
+    other = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                           text=True, check=True).stdout
+    assert other == arm.to_urdf()
+    parse_urdf_text(other)  # the emitted text passes urdfdyn's own strict screen
+
+

@@ -8,8 +8,16 @@ from __future__ import annotations
 
 from .results import BenchResult, Fit, Memory, Target, Timing
 from .run import machine_info, run_bench
-from .spec import (DEFAULT_DOFS, ENGINES, MEMORY_BOUND_BYTES, MODES, QUANTITIES, SWEEP_ENGINES,
-                   TEXTBOOK, default_dofs)
+from .spec import (
+                   DEFAULT_DOFS,
+                   ENGINES,
+                   MEMORY_BOUND_BYTES,
+                   MODES,
+                   QUANTITIES,
+                   SWEEP_ENGINES,
+                   TEXTBOOK,
+                   default_dofs,
+)
 
 __all__ = ["run_bench", "machine_info", "BenchResult", "Timing", "Fit", "Target", "Memory",
            "DEFAULT_DOFS", "default_dofs", "ENGINES", "SWEEP_ENGINES", "TEXTBOOK", "QUANTITIES",

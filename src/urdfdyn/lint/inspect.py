@@ -20,13 +20,14 @@ from __future__ import annotations
 import os
 from collections.abc import Sequence
 
-# the rule families, imported in run order (each registers its rules in registry.RULES)
-from . import rules_names, rules_links, rules_joints, rules_tree, rules_files  # noqa: F401
 from ..model.robot_names import is_robot_name, robot_entry
 from ..model.urdf_text import UrdfText, read_urdf
+
+# the rule families: importing one registers its rules (registry.ordered() sets the run order)
+from . import rules_files, rules_joints, rules_links, rules_names, rules_tree  # noqa: F401
 from .context import LintContext
 from .findings import INERTIA_ATOL, INERTIA_RTOL, Finding, InspectReport
-from .registry import RULES
+from .registry import ordered
 
 __all__ = ["Finding", "InspectReport", "inspect_urdf", "lint_urdf", "INERTIA_RTOL",
            "INERTIA_ATOL"]
@@ -49,7 +50,7 @@ def lint_urdf(urdf: UrdfText, *, package_dirs: Sequence[str] = (), floating_base
     """
     ctx = LintContext.of(urdf, package_dirs or (), floating_base)
     skip = {"meshes"} if not meshes else set()
-    for rule in RULES:
+    for rule in ordered():
         if rule.needs in skip:
             continue
         if rule.needs == "parsers" and (not parsers or ctx.has_errors):

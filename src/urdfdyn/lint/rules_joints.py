@@ -76,7 +76,7 @@ def joint_axis(ctx: LintContext) -> None:
 
 @rule("missing-limit", "bad-limit", "bad-number", "non-finite", "continuous-joint")
 def joint_limits(ctx: LintContext) -> None:
-    """``<limit>``: required on revolute and prismatic joints, effort/velocity >= 0, lower <= upper."""
+    """``<limit>``: needed on revolute/prismatic joints, effort/velocity >= 0, lower <= upper."""
     for row in _moving(ctx):
         kind, name, line = row.info["type"], row.info["name"], row.el.sourceline
         limit = row.el.find("limit")

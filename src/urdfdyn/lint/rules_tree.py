@@ -46,10 +46,17 @@ def mass_below_joints(ctx: LintContext) -> None:
     links = {row.info["name"]: row.info for row in ctx.links}
     tree = ctx.tree if ctx.tree is not None else UrdfTree.build(ctx.link_names, ())
 
+    own = {name: bool(link["mass"] > 0 or np.any(np.asarray(link["inertia"]) != 0))
+           for name, link in links.items()}
+    below = dict(own)                      # the link or a link below it has mass
+    for edge in reversed(tree.order):      # children before their parents
+        if below.get(edge.child):
+            below[edge.parent] = True
+
     def massive(link_name: str) -> bool:
-        return any(name in links and (links[name]["mass"] > 0 or
-                                      np.any(np.asarray(links[name]["inertia"]) != 0))
-                   for name in tree.subtree(link_name))
+        if link_name in tree.reached:
+            return bool(below.get(link_name))
+        return any(own.get(name, False) for name in tree.subtree(link_name))  # in a loop
 
     moving = [row.info for row in ctx.joints if row.info["type"] in _MOVING]
     if not moving:

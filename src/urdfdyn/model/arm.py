@@ -1,7 +1,7 @@
-"""Planar N-DOF arms: :class:`Link`, :class:`PlanarArm` and presets.
+"""Planar N-DOF arms: :class:`PlanarArm` (of :class:`~urdfdyn.model.link.Link`) and presets.
 
-The planar convention (see the README): the arm moves in the vertical x–z plane, every joint axis is
-``(0, -1, 0)``, ``q = 0`` points the arm along +x, positive ``q`` raises it, gravity is −z.
+The planar convention (see the README): the arm moves in the vertical x–z plane, every joint
+axis is ``(0, -1, 0)``, ``q = 0`` points the arm along +x, positive ``q`` raises it, gravity is −z.
 Link ``i`` hangs from joint ``i``; its centre of mass sits ``com_ratio * length`` along the link and
 ``inertia`` is its moment of inertia about that centre of mass, about the joint axis [kg·m²].
 

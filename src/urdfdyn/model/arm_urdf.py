@@ -15,11 +15,10 @@ for any positive ``I`` (so the pseudo-inertia is positive definite).
 from __future__ import annotations
 
 import os
-
-import numpy as np
-
 from collections.abc import Sequence
 from typing import Protocol
+
+import numpy as np
 
 from ..errors import InvalidUrdf, UnsupportedJoint
 from .link import Link

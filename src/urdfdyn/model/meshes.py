@@ -11,6 +11,7 @@ from __future__ import annotations
 import os
 
 from ..errors import InvalidUrdf
+from .urdf_text import UrdfText
 
 __all__ = ["package_dirs_for", "resolve_mesh", "mesh_references", "check_meshes"]
 
@@ -61,8 +62,8 @@ def resolve_mesh(filename: str, urdf_path: str | None, dirs) -> str | None:
     return candidate if os.path.isfile(candidate) else None
 
 
-def mesh_references(urdf):
-    """Every ``<mesh>`` of a :class:`~urdfdyn.model.urdf_text.UrdfText`: (link, kind, filename, line)."""
+def mesh_references(urdf: UrdfText) -> list[tuple[str | None, str, str, int | None]]:
+    """Every ``<mesh>`` of a screened URDF: ``(link, "visual" or "collision", filename, line)``."""
     out = []
     for link in urdf.root.iterchildren("link"):
         for kind in ("visual", "collision"):
@@ -77,8 +78,9 @@ def check_meshes(urdf, package_dirs=(), *, kinds=("visual", "collision")) -> dic
     """Resolve every mesh of ``urdf``; raise naming the first one that does not exist.
 
     Args:
-        urdf: a :class:`~urdfdyn.model.urdf_text.UrdfText`, or a :class:`~urdfdyn.model.robot.Robot` (its
-            URDF and the package folders it was loaded with).
+        urdf: a :class:`~urdfdyn.model.urdf_text.UrdfText`, or a
+            :class:`~urdfdyn.model.robot.Robot` (its URDF and the package folders it was loaded
+            with).
         package_dirs: extra folders containing ``package://`` packages.
         kinds: which geometry to check.
 
