@@ -106,6 +106,8 @@ def test_not_a_planar_chain(tmp_path, old, new, error, message):
         ud.PlanarArm.from_urdf(path)
     import re
     assert re.search(re.escape(str(path)) + r":\d+: not a urdfdyn planar chain", str(info.value))
+    assert info.value.path == str(path) and info.value.line is not None
+    assert f":{info.value.line}: " in str(info.value)
 
 
 def test_branching_tree_is_rejected(tmp_path):

@@ -1,1 +1,11 @@
-"""lint"""
+"""Lint a URDF (``urdfdyn inspect``): rules as registered functions over one context.
+
+Modules, each importing only those above it:
+
+- ``findings``: :class:`Finding`, :class:`InspectReport` (renders itself), tolerances.
+- ``context``: :class:`LintContext`, what every rule reads and reports to.
+- ``registry``: the ``@rule`` decorator and the ordered rule list.
+- ``rules_names``, ``rules_links``, ``rules_joints``, ``rules_tree``, ``rules_files``: the rules,
+  one family per module.
+- ``inspect``: :func:`lint_urdf` and :func:`inspect_urdf`, which run the rules.
+"""

@@ -131,9 +131,10 @@ def _fail(urdf: UrdfText, message: str, *, joint: str | None = None,
     line = urdf.line_of("joint", joint) if joint else None
     where = f"{urdf.where}:{line}: " if line else f"{urdf.where}: "
     text = f"not a urdfdyn planar chain: {message}"
-    if unsupported:
-        raise UnsupportedJoint(where + text, joint=joint)
-    raise InvalidUrdf(where + text)
+    error = UnsupportedJoint(where + text, joint=joint) if unsupported else InvalidUrdf(
+        where + text)
+    error.path, error.line = urdf.path, line   # the message already says where
+    raise error
 
 
 def _check_pose(urdf, pose, expected_x: float | None, what: str, joint: str | None):
