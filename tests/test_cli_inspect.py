@@ -111,3 +111,14 @@ def test_robots_notes_the_upstream_ur3_mapping(capsys):
     code, out, _ = run(capsys, "robots")
     ur3 = next(line for line in out.splitlines() if line.startswith("ur3 "))
     assert "UR5Loader" in ur3
+
+
+def test_inspect_prints_the_reports_own_text(capsys, tmp_path):
+    """The command only prints: its output is the report's to_text (and --quiet's)."""
+    from urdfdyn.lint.inspect import inspect_urdf
+
+    path = tmp_path / "robot.urdf"
+    path.write_text(VALID_URDF)
+    report = inspect_urdf(str(path))
+    assert run(capsys, "inspect", str(path))[1] == report.to_text() + "\n"
+    assert run(capsys, "inspect", str(path), "--quiet")[1] == report.to_text(quiet=True) + "\n"
