@@ -77,9 +77,9 @@ def inspect_urdf(source: str | os.PathLike, *, package_dirs: Sequence[str] | Non
         InvalidUrdf: the file is missing, unsafe or malformed XML (with its line), or the name is
             unknown; everything else is a finding in the report.
     """
-    if is_robot_name(source):
-        entry = robot_entry(source)
-        report = lint_urdf(read_urdf(entry.urdf),
+    if isinstance(source, str) and is_robot_name(source):
+        entry = robot_entry(source)   # raises for a robot without a URDF
+        report = lint_urdf(read_urdf(entry.urdf or source),
                            package_dirs=list(package_dirs or []) + list(entry.package_dirs),
                            floating_base=entry.floating if floating_base is None
                            else bool(floating_base))

@@ -95,7 +95,7 @@ def joint_limits(ctx: LintContext) -> None:
 
 
 def _check_limit(ctx: LintContext, limit, name: str) -> None:
-    values = {}
+    values: dict[str, float | None] = {}
     for key in ("lower", "upper", "effort", "velocity"):
         v = ctx.numbers(limit, key, 1, [math.nan], "limit", joint=name)
         values[key] = None if v is None else float(v[0])
@@ -104,12 +104,11 @@ def _check_limit(ctx: LintContext, limit, name: str) -> None:
         if limit.get(key) is None:
             ctx.add("warning", "bad-limit", f"<limit> has no {key} (urdfdom requires it)",
                     line=line, joint=name)
-        elif values[key] is not None and values[key] < 0:
-            ctx.add("error", "bad-limit", f"{key} limit {values[key]:g} is negative",
+        elif (value := values[key]) is not None and value < 0:
+            ctx.add("error", "bad-limit", f"{key} limit {value:g} is negative",
                     line=line, joint=name)
     lo, hi = values["lower"], values["upper"]
-    if lo is not None and hi is not None and not math.isnan(lo) and not math.isnan(hi) \
-            and lo > hi:
+    if lo is not None and hi is not None and lo > hi:   # a NaN (absent) compares False
         ctx.add("error", "bad-limit", f"lower limit {lo:g} > upper limit {hi:g}",
                 line=line, joint=name)
 

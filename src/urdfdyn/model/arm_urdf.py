@@ -170,7 +170,7 @@ def arm_from_urdf_parts(source: str | os.PathLike | UrdfText) -> tuple[str, list
         _fail(urdf, f"expected one root link, found {len(tree.roots)}: "
                     f"{', '.join(tree.roots) or 'none'}")
     current = tree.roots[0]
-    chain = []
+    chain: list = []   # yourdfpy Joints, base to tip
     while True:
         out = [joint_map[e.joint] for e in tree.children(current)]
         if len(out) > 1:

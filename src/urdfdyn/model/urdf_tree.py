@@ -54,7 +54,7 @@ class UrdfTree:
     edges: list[Edge] = field(default_factory=list)
     conflicts: list[tuple[Edge, str]] = field(default_factory=list)
     roots: list[str] = field(default_factory=list)
-    depth: dict[str, int] = field(default_factory=dict)
+    depth: dict[str | None, int] = field(default_factory=dict)
     order: list[Edge] = field(default_factory=list)
     reached: set[str] = field(default_factory=set)
     _children: dict[str, list[Edge]] | None = field(default=None, repr=False)
