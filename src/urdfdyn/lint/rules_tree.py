@@ -48,15 +48,24 @@ def mass_below_joints(ctx: LintContext) -> None:
 
     own = {name: bool(link["mass"] > 0 or np.any(np.asarray(link["inertia"]) != 0))
            for name, link in links.items()}
-    below = dict(own)                      # the link or a link below it has mass
+    below = dict(own)                      # the link or a defined link below it has mass
     for edge in reversed(tree.order):      # children before their parents
-        if below.get(edge.child):
+        if below.get(edge.child) and edge.parent in links:   # an undefined link cuts the path
             below[edge.parent] = True
 
     def massive(link_name: str) -> bool:
         if link_name in tree.reached:
             return bool(below.get(link_name))
-        return any(own.get(name, False) for name in tree.subtree(link_name))  # in a loop
+        seen, stack = set(), [link_name]   # a link in a loop: walk it (each link once)
+        while stack:
+            name = stack.pop()
+            if name in seen or name not in links:
+                continue
+            if own[name]:
+                return True
+            seen.add(name)
+            stack.extend(e.child for e in tree.children(name))
+        return False
 
     moving = [row.info for row in ctx.joints if row.info["type"] in _MOVING]
     if not moving:
