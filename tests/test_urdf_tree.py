@@ -109,3 +109,17 @@ def test_a_new_rule_is_one_registered_function(tmp_path, monkeypatch):
 
     report = lint_urdf(parse_urdf_text(VALID_URDF), parsers=False)
     assert report.codes("warning") == ["long-robot-name"]
+
+
+def test_mass_behind_an_undefined_link_does_not_count():
+    """l1 -> (undefined l2) -> tip: Pinocchio cannot build that chain, so tip's mass is not
+    below j1, and j1 moving a link without <inertial> is an error, not a warning."""
+    inertial = ('<inertial><mass value="0.2"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" '
+                'iyz="0" izz="0.1"/></inertial>')
+    text = (f'<robot name="r"><link name="base"/><link name="l1"/><link name="tip">{inertial}'
+            '</link><joint name="j1" type="continuous"><parent link="base"/><child link="l1"/>'
+            '</joint><joint name="j2" type="fixed"><parent link="l1"/><child link="l2"/></joint>'
+            '<joint name="j3" type="fixed"><parent link="l2"/><child link="tip"/></joint></robot>')
+    report = lint_urdf(parse_urdf_text(text), parsers=False)
+    assert ("error", "no-inertial") in {(f.severity, f.code) for f in report.findings}
+    assert "dangling-joint" in report.codes("error")
