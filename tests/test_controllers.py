@@ -114,7 +114,7 @@ def test_the_registry_holds_the_cli_choices_and_the_default_gains(ref2, capsys):
     """The CLI's --controller choices and gain help are the registry's; pd_gravity and
     computed_torque without gains use the registry's defaults (the article's 50/10; 100/20)."""
     from urdfdyn.cli.main import main
-    from urdfdyn.sim.controllers import CONTROLLERS, make_controller
+    from urdfdyn.sim.controller_registry import CONTROLLERS, make_controller
 
     assert list(CONTROLLERS) == ["zero", "gravity", "pd", "computed-torque"]
     assert main(["simulate", "--help"]) == 0

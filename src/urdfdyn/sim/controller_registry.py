@@ -1,4 +1,4 @@
-"""The controller registry: name -> factory and default gains (the one place they are written).
+"""The controller registry: name -> factory, with the default gains of :mod:`.gains`.
 
 The CLI's ``--controller`` choices and help, and the demo, read :data:`CONTROLLERS`. A new
 controller is one function in :mod:`urdfdyn.sim.controllers` plus one entry here. This module
@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..errors import InvalidInput
+from .gains import DEFAULT_GAINS, default_gains
 
 __all__ = ["ControllerEntry", "CONTROLLERS", "default_gains", "make_controller"]
 
@@ -65,18 +66,12 @@ CONTROLLERS: dict[str, ControllerEntry] = {
     "zero": ControllerEntry(_zero, "no torque (free motion)"),
     "gravity": ControllerEntry(_gravity, "gravity compensation, tau = g(q)"),
     "pd": ControllerEntry(_pd, "PD + gravity to a target (kp [N·m/rad], kd [N·m·s/rad])",
-                          kp=50.0, kd=10.0, needs_target=True),
+                          *DEFAULT_GAINS["pd"], needs_target=True),
     "computed-torque": ControllerEntry(_computed_torque, "computed torque along a min-jerk path "
                                        "to a target (kp [1/s²], kd [1/s])",
-                                       kp=100.0, kd=20.0, needs_target=True),
+                                       *DEFAULT_GAINS["computed-torque"], needs_target=True),
 }
 """Controllers by name (the CLI's ``--controller`` choices), with their default gains."""
-
-
-def default_gains(name: str, kp: Any = None, kd: Any = None) -> tuple[Any, Any]:
-    """``(kp, kd)`` with ``None`` replaced by the defaults of the registered ``name``."""
-    entry = CONTROLLERS[name]
-    return (entry.kp if kp is None else kp), (entry.kd if kd is None else kd)
 
 
 def make_controller(name: str, engine: Any, *, q0: Any = None, target: Any = None,

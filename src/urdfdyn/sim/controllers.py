@@ -13,8 +13,8 @@ a ``description`` (stored in trajectory metadata). Any plain callable works as a
 ================================  ===========================================================
 
 :data:`~urdfdyn.sim.controller_registry.CONTROLLERS` is the registry the CLI (``--controller``) and
-the demo build from, with the default gains (written only there). A new controller is one function
-here plus one registry entry there.
+the demo build from; the default gains are written once, in :mod:`urdfdyn.sim.gains`. A new
+controller is one function here plus one registry entry there.
 """
 
 from __future__ import annotations
@@ -27,10 +27,10 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._util.validate import joint_vector
 from ..errors import InvalidInput
-from .controller_registry import CONTROLLERS, default_gains, make_controller
+from .gains import default_gains
 
 __all__ = ["Controller", "zero_torque", "gravity_compensation", "pd_gravity", "computed_torque",
-           "min_jerk", "CONTROLLERS", "make_controller"]
+           "min_jerk"]
 
 FloatArray = NDArray[np.float64]
 
