@@ -18,6 +18,7 @@ sys.path.insert(0, str(ROOT / "src"))
 sys.path.insert(0, str(ROOT / "tests"))  # the Chromium launcher lives with the browser tests
 
 import urdfdyn as ud  # noqa: E402
+from urdfdyn.demo import run_demo  # noqa: E402
 import shutil  # noqa: E402
 from support.chromium import launch, open_playback, seek  # noqa: E402
 
@@ -31,7 +32,7 @@ def main() -> int:
     from playwright.sync_api import sync_playwright
 
     with tempfile.TemporaryDirectory() as folder:
-        report = ud.run_demo(pathlib.Path(folder) / "demo")
+        report = run_demo(pathlib.Path(folder) / "demo")
         html = report.playback
         if args.keep_html:
             shutil.copyfile(html, args.keep_html)

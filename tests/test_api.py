@@ -1,11 +1,17 @@
-"""The public API: every name in __all__ resolves; the version matches pyproject.toml."""
+"""The public API: a small explicit list, every name resolves, type checkers see every name, and
+the version matches pyproject.toml."""
 
 from __future__ import annotations
 
+import ast
 import pathlib
+import subprocess
+import sys
 import tomllib
 
 import urdfdyn as ud
+
+INIT = pathlib.Path(ud.__file__)
 
 
 def test_every_public_name_resolves():
@@ -13,18 +19,50 @@ def test_every_public_name_resolves():
     assert missing == []
 
 
+def test_the_public_api_is_small_and_explicit():
+    # about 20 names a user needs; everything else lives in the subpackages
+    assert len(ud.__all__) <= 25
+    for name in ("load", "Robot", "PlanarArm", "Link", "PinocchioDynamics", "LagrangianDynamics",
+                 "NewtonEulerDynamics", "TreeDynamics", "Engine", "crosscheck", "simulate",
+                 "Trajectory", "export_html", "play", "inspect_urdf", "controllers", "errors"):
+        assert name in ud.__all__, name
+    assert ud.controllers.pd_gravity is not None and ud.errors.InvalidInput is not None
+
+
+def test_type_checkers_see_every_lazy_name():
+    """Each name imported on first use is also imported under TYPE_CHECKING, from the module the
+    lazy table names (so mypy, pyright and IDEs resolve ``ud.simulate`` and friends)."""
+    tree = ast.parse(INIT.read_text(encoding="utf-8"))
+    seen = {}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.If) and ast.unparse(node.test) == "TYPE_CHECKING":
+            for stmt in node.body:
+                assert isinstance(stmt, ast.ImportFrom)
+                for alias in stmt.names:
+                    seen[alias.asname or alias.name] = (stmt.module if alias.name != "controllers"
+                                                        else f"{stmt.module}.controllers")
+    lazy = ud._LAZY
+    assert set(seen) == set(lazy)
+    assert all(seen[name] == module for name, module in lazy.items())
+
+
+def test_unknown_names_list_the_public_ones():
+    try:
+        ud.InvalidInput  # noqa: B018 - an old name: it lives in ud.errors now
+    except AttributeError as exc:
+        assert "simulate" in str(exc) and "errors" in str(exc)
+    else:
+        raise AssertionError("urdfdyn.InvalidInput should not be a public name")
+
+
+def test_import_is_light():
+    """``import urdfdyn`` (and so ``urdfdyn --help``) loads neither numpy nor Pinocchio."""
+    code = "import sys, urdfdyn; print(sorted(m for m in ('numpy', 'pinocchio') if m in sys.modules))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert out.stdout.strip() == "[]", out.stderr
+
+
 def test_version_matches_pyproject():
-    root = pathlib.Path(__file__).resolve().parent.parent
+    root = INIT.resolve().parent.parent.parent
     project = tomllib.loads((root / "pyproject.toml").read_text())["project"]
     assert ud.__version__ == project["version"]
-
-
-def test_errors_share_one_root():
-    """Every exception the package exports derives from UrdfDynError (and the known ones are
-    exported), so ``except urdfdyn.UrdfDynError`` catches whatever urdfdyn raises on purpose."""
-    exported = {name: getattr(ud, name) for name in ud.__all__}
-    errors = {name for name, value in exported.items()
-              if isinstance(value, type) and issubclass(value, BaseException)}
-    assert {"UrdfDynError", "InvalidModel", "InvalidUrdf", "UnsupportedJoint", "InvalidInput",
-            "EngineError", "InvalidTrajectory", "SimulationDiverged"} <= errors
-    assert [name for name in errors if not issubclass(exported[name], ud.UrdfDynError)] == []

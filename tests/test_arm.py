@@ -43,26 +43,26 @@ def test_uniform_rods():
 def test_invalid_link_names_index_and_field(field, value, message):
     good = dict(mass=1.0, length=0.5, inertia=0.02)
     links = [ud.Link(**good), ud.Link(**{**good, field: value})]
-    with pytest.raises(ud.InvalidModel, match=message) as info:
+    with pytest.raises(ud.errors.InvalidModel, match=message) as info:
         ud.PlanarArm("a", links)
     assert info.value.link == 1 and info.value.field == field
 
 
 def test_other_invalid_arms():
     link = ud.Link(mass=1.0, length=0.5, inertia=0.02)
-    with pytest.raises(ud.InvalidModel, match="at least one link"):
+    with pytest.raises(ud.errors.InvalidModel, match="at least one link"):
         ud.PlanarArm("a", [])
-    with pytest.raises(ud.InvalidModel, match="gravity"):
+    with pytest.raises(ud.errors.InvalidModel, match="gravity"):
         ud.PlanarArm("a", [link], gravity=-9.81)
-    with pytest.raises(ud.InvalidModel, match="name"):
+    with pytest.raises(ud.errors.InvalidModel, match="name"):
         ud.PlanarArm("two words", [link])
-    with pytest.raises(ud.InvalidModel, match="both lower and upper"):
+    with pytest.raises(ud.errors.InvalidModel, match="both lower and upper"):
         ud.PlanarArm("a", [ud.Link(mass=1.0, length=0.5, inertia=0.02, lower=-1.0)])
-    with pytest.raises(ud.InvalidModel, match="lower limit 1.0 must be < upper limit -1.0"):
+    with pytest.raises(ud.errors.InvalidModel, match="lower limit 1.0 must be < upper limit -1.0"):
         ud.PlanarArm("a", [ud.Link(mass=1.0, length=0.5, inertia=0.02, lower=1.0, upper=-1.0)])
-    with pytest.raises(ud.InvalidModel, match="unknown preset 'nope'; choose one of"):
+    with pytest.raises(ud.errors.InvalidModel, match="unknown preset 'nope'; choose one of"):
         ud.PlanarArm.preset("nope")
-    with pytest.raises(ud.InvalidModel, match="n_dof"):
+    with pytest.raises(ud.errors.InvalidModel, match="n_dof"):
         ud.PlanarArm.uniform(0)
 
 

@@ -91,13 +91,13 @@ def _mutate(text, old, new):
 
 
 @pytest.mark.parametrize("old, new, error, message", [
-    ('type="continuous"', 'type="prismatic"', ud.UnsupportedJoint, "joint 'joint1' is 'prismatic'"),
-    ('<axis xyz="0.0 -1.0 0.0"/>', '<axis xyz="0.0 0.0 1.0"/>', ud.UnsupportedJoint,
+    ('type="continuous"', 'type="prismatic"', ud.errors.UnsupportedJoint, "joint 'joint1' is 'prismatic'"),
+    ('<axis xyz="0.0 -1.0 0.0"/>', '<axis xyz="0.0 0.0 1.0"/>', ud.errors.UnsupportedJoint,
      "joint 'joint1' axis"),
     ('<origin xyz="0.6 0.0 0.0" rpy="0.0 -0.0 0.0"/>', '<origin xyz="0.6 0.1 0.0"/>',
-     ud.InvalidUrdf, "joint 'joint2' origin is offset"),
+     ud.errors.InvalidUrdf, "joint 'joint2' origin is offset"),
     ('<origin xyz="0.6 0.0 0.0" rpy="0.0 -0.0 0.0"/>', '<origin xyz="0.6 0 0" rpy="0.2 0 0"/>',
-     ud.InvalidUrdf, "joint 'joint2' origin is rotated"),
+     ud.errors.InvalidUrdf, "joint 'joint2' origin is rotated"),
 ])
 def test_not_a_planar_chain(tmp_path, old, new, error, message):
     path = tmp_path / "bad.urdf"
@@ -116,7 +116,7 @@ def test_branching_tree_is_rejected(tmp_path):
              '<child link="extra"/></joint></robot>')
     path = tmp_path / "tree.urdf"
     path.write_text(text.replace("</robot>", extra))
-    with pytest.raises(ud.InvalidUrdf, match="link 'link1' has 2 child joints"):
+    with pytest.raises(ud.errors.InvalidUrdf, match="link 'link1' has 2 child joints"):
         ud.PlanarArm.from_urdf(path)
 
 
@@ -126,7 +126,7 @@ def test_missing_inertial_is_rejected(tmp_path):
     text = re.sub(r'(<link name="link2">)\s*<inertial>.*?</inertial>', r"\1", text, flags=re.S)
     path = tmp_path / "noinertial.urdf"
     path.write_text(text)
-    with pytest.raises(ud.InvalidUrdf, match="link 'link2' .* has no <inertial>"):
+    with pytest.raises(ud.errors.InvalidUrdf, match="link 'link2' .* has no <inertial>"):
         ud.PlanarArm.from_urdf(path)
 
 

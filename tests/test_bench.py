@@ -144,7 +144,7 @@ def test_cli_writes_every_output(capsys, tmp_path):
 def test_cli_bad_input(capsys):
     assert main(["bench", "--dofs", "2,x", "--no-progress"]) == 2
     assert "--dofs" in capsys.readouterr().err
-    with pytest.raises(ud.InvalidInput, match="batch must be >= 1"):
+    with pytest.raises(ud.errors.InvalidInput, match="batch must be >= 1"):
         run_bench([2], batch=0)
 
 

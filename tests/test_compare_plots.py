@@ -13,8 +13,8 @@ PNG = b"\x89PNG\r\n\x1a\n"
 
 @pytest.fixture(scope="module")
 def comparison(ref2):
-    controllers = {"gravity_only": ud.gravity_compensation(ref2),
-                   "pd_gravity": ud.pd_gravity(ref2, (1.0, 0.5), kp=50, kd=10),
+    controllers = {"gravity_only": ud.controllers.gravity_compensation(ref2),
+                   "pd_gravity": ud.controllers.pd_gravity(ref2, (1.0, 0.5), kp=50, kd=10),
                    "zero_torque": None,
                    "mine": lambda q, dq, t: np.zeros(2)}
     return ud.compare_controllers(ref2, (0.0, 0.0), (0.0, 0.0), controllers, duration=1.0,
@@ -42,9 +42,9 @@ def test_table_rows(comparison):
 def test_compare_without_a_target_and_bad_input(ref2):
     result = ud.compare_controllers(ref2, (0.0, 0.0), None, {"z": None}, duration=0.05)
     assert np.isnan(result.rows[0].final_error)
-    with pytest.raises(ud.InvalidInput):
+    with pytest.raises(ud.errors.InvalidInput):
         ud.compare_controllers(ref2, (0.0, 0.0), None, {}, duration=0.05)
-    with pytest.raises(ud.InvalidInput):
+    with pytest.raises(ud.errors.InvalidInput):
         ud.compare_controllers(ref2, (0.0, 0.0), None, {"z": None}, duration=0.05,
                                target=(1.0,))
 

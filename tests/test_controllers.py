@@ -13,8 +13,8 @@ TARGET = (1.0, 0.5)
 
 
 def test_zero_torque(ref2):
-    assert np.array_equal(ud.zero_torque(ref2)(np.ones(2), np.ones(2), 0.0), np.zeros(2))
-    assert np.array_equal(ud.zero_torque(3)(None, None, 0.0), np.zeros(3))
+    assert np.array_equal(ud.controllers.zero_torque(ref2)(np.ones(2), np.ones(2), 0.0), np.zeros(2))
+    assert np.array_equal(ud.controllers.zero_torque(3)(None, None, 0.0), np.zeros(3))
 
 
 @pytest.mark.parametrize("engine", ["ref2", "lagrangian", "newton_euler"])
@@ -23,14 +23,14 @@ def test_gravity_compensation_holds_a_pose(request, arm2, engine):
     (1e-9 rad over 1 s; measured ~1e-14)."""
     dyn = {"ref2": request.getfixturevalue("ref2"), "lagrangian": ud.LagrangianDynamics(arm2),
            "newton_euler": ud.NewtonEulerDynamics(arm2)}[engine]
-    traj = ud.simulate(dyn, (0.5, 0.8), None, 1.0, 1e-3, controller=ud.gravity_compensation(dyn))
+    traj = ud.simulate(dyn, (0.5, 0.8), None, 1.0, 1e-3, controller=ud.controllers.gravity_compensation(dyn))
     assert np.max(np.abs(traj.q - traj.q[0])) < 1e-9
 
 
 def test_pd_gravity_reaches_its_target(ref2):
     """The article's PD + gravity (kp 50, kd 10) from q = 0, limits off: after 3 s the error is
     below 1e-4 rad (measured 2e-8: the closed loop is well damped)."""
-    ctrl = ud.pd_gravity(ref2, target=TARGET, kp=50, kd=10)
+    ctrl = ud.controllers.pd_gravity(ref2, target=TARGET, kp=50, kd=10)
     traj = ud.simulate(ref2, (0.0, 0.0), None, 3.0, 1e-3, controller=ctrl, torque_limits=None,
                        integrator="rk4")
     assert np.max(np.abs(traj.q[-1] - TARGET)) < 1e-4
@@ -41,7 +41,7 @@ def test_pd_gravity_reaches_its_target(ref2):
 
 
 def test_gains_per_joint(ref2):
-    ctrl = ud.pd_gravity(ref2, target=(0.0, 0.0), kp=[10.0, 20.0], kd=[1.0, 2.0])
+    ctrl = ud.controllers.pd_gravity(ref2, target=(0.0, 0.0), kp=[10.0, 20.0], kd=[1.0, 2.0])
     q, dq = np.array([0.1, 0.1]), np.array([1.0, 1.0])
     tau = ctrl(q, dq, 0.0) - ref2.gravity_vector(q)
     assert np.allclose(tau, [-10 * 0.1 - 1.0, -20 * 0.1 - 2.0], rtol=0, atol=1e-12)
@@ -55,8 +55,8 @@ def test_gains_per_joint(ref2):
     (dict(target=TARGET, kp="a"), "kp must be"),
 ])
 def test_bad_controller_arguments(ref2, kwargs, match):
-    with pytest.raises(ud.InvalidInput, match=match):
-        ud.pd_gravity(ref2, **kwargs)
+    with pytest.raises(ud.errors.InvalidInput, match=match):
+        ud.controllers.pd_gravity(ref2, **kwargs)
 
 
 def test_computed_torque_tracks_a_min_jerk_reference(ref2, arm2):
@@ -64,10 +64,10 @@ def test_computed_torque_tracks_a_min_jerk_reference(ref2, arm2):
     zero-order hold (τ is sampled once per step): an O(dt) tracking error, 1.6e-4 rad at
     dt = 1 ms, halving with dt (measured ratio 0.50; accepted 0.4-0.6), the same with the
     Newton-Euler engine as the controller's model."""
-    path = ud.min_jerk((0.0, 0.0), TARGET, 1.5)
+    path = ud.controllers.min_jerk((0.0, 0.0), TARGET, 1.5)
 
     def worst(dyn, dt):
-        ctrl = ud.computed_torque(dyn, path, path.velocity, path.acceleration, kp=100, kd=20)
+        ctrl = ud.controllers.computed_torque(dyn, path, path.velocity, path.acceleration, kp=100, kd=20)
         traj = ud.simulate(ref2, (0.0, 0.0), None, 2.0, dt, controller=ctrl,
                            integrator="rk4", torque_limits=None)
         return np.max(np.abs(traj.q - np.array([path(t) for t in traj.t]))), ctrl
@@ -82,15 +82,15 @@ def test_computed_torque_tracks_a_min_jerk_reference(ref2, arm2):
 
 
 def test_computed_torque_to_a_constant_target(ref2):
-    ctrl = ud.computed_torque(ref2, TARGET, kp=25, kd=10)
+    ctrl = ud.controllers.computed_torque(ref2, TARGET, kp=25, kd=10)
     traj = ud.simulate(ref2, (0.0, 0.0), None, 3.0, 1e-3, controller=ctrl, torque_limits=None)
     assert np.max(np.abs(traj.q[-1] - TARGET)) < 1e-3   # e'' + 10 e' + 25 e = 0: e(3) ~ 1e-5
-    with pytest.raises(ud.InvalidInput):
-        ud.computed_torque(ref2, None)
+    with pytest.raises(ud.errors.InvalidInput):
+        ud.controllers.computed_torque(ref2, None)
 
 
 def test_min_jerk_boundary_values():
-    path = ud.min_jerk((0.0, 1.0), (1.0, -1.0), 2.0)
+    path = ud.controllers.min_jerk((0.0, 1.0), (1.0, -1.0), 2.0)
     close = lambda a, b: np.allclose(a, b, rtol=0, atol=1e-12)  # exact up to rounding
     assert close(path(0.0), [0.0, 1.0]) and close(path(2.0), [1.0, -1.0])
     assert close(path(5.0), [1.0, -1.0]) and close(path.velocity(0.0), 0.0)
@@ -123,17 +123,17 @@ def test_the_registry_holds_the_cli_choices_and_the_default_gains(ref2, capsys):
     assert "default 50 for pd, 100 for computed" in help_text
     assert "default 10 for pd, 20 for computed" in help_text   # argparse may wrap at "-"
     pd = make_controller("pd", ref2, target=TARGET)
-    assert pd.description == ud.pd_gravity(ref2, TARGET, kp=50.0, kd=10.0).description
-    assert pd.description == ud.pd_gravity(ref2, TARGET).description
+    assert pd.description == ud.controllers.pd_gravity(ref2, TARGET, kp=50.0, kd=10.0).description
+    assert pd.description == ud.controllers.pd_gravity(ref2, TARGET).description
     q, dq = np.array([0.2, 0.1]), np.array([0.3, -0.4])
-    assert np.array_equal(pd(q, dq, 0.0), ud.pd_gravity(ref2, TARGET, 50.0, 10.0)(q, dq, 0.0))
+    assert np.array_equal(pd(q, dq, 0.0), ud.controllers.pd_gravity(ref2, TARGET, 50.0, 10.0)(q, dq, 0.0))
     ct = make_controller("computed_torque", ref2, target=TARGET, ramp=1.0)
     assert "kp 100, kd 20" in ct.description
     assert make_controller("zero", ref2) is None
     assert "gravity" in make_controller("gravity", ref2).description
-    with pytest.raises(ud.InvalidInput, match="choose one of: zero, gravity, pd"):
+    with pytest.raises(ud.errors.InvalidInput, match="choose one of: zero, gravity, pd"):
         make_controller("lqr", ref2)
-    with pytest.raises(ud.InvalidInput, match="needs a target"):
+    with pytest.raises(ud.errors.InvalidInput, match="needs a target"):
         make_controller("pd", ref2)
 
 

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import urdfdyn as ud
+from urdfdyn.engines.base import PROTOCOL_METHODS
 
 
 class Wrapped:
@@ -126,7 +127,7 @@ def test_single_state_engines_and_plain_functions(arm2, ref2):
     report = ud.crosscheck(None, ref2, samples=30, seed=0, gravity_vector=gravity)
     assert report.passed and [r.quantity for r in report.rows] == ["g"]
     assert len(calls) >= 30
-    assert set(report.skipped) == set(ud.PROTOCOL_METHODS) - {"gravity_vector"}
+    assert set(report.skipped) == set(PROTOCOL_METHODS) - {"gravity_vector"}
 
 
 def test_joint_names_map_a_different_order(arm2, ref2):
@@ -143,7 +144,7 @@ def test_joint_names_map_a_different_order(arm2, ref2):
             return lag.mass_matrix(np.asarray(q)[..., ::-1])[..., ::-1, ::-1]
 
     assert ud.crosscheck(Reversed(), ref2, samples=20).passed
-    with pytest.raises(ud.InvalidInput, match="valid names: joint1, joint2"):
+    with pytest.raises(ud.errors.InvalidInput, match="valid names: joint1, joint2"):
         ud.crosscheck(Reversed(), ref2, joint_names=["a", "b"])
 
 
@@ -171,13 +172,13 @@ def test_report_formats(arm2, ref2):
 
 
 def test_bad_arguments(ref2):
-    with pytest.raises(ud.InvalidInput, match="samples"):
+    with pytest.raises(ud.errors.InvalidInput, match="samples"):
         ud.crosscheck(object(), ref2, samples=0)
-    with pytest.raises(ud.InvalidInput, match="unknown tolerance"):
+    with pytest.raises(ud.errors.InvalidInput, match="unknown tolerance"):
         ud.crosscheck(object(), ref2, tolerances={"X": 1.0})
-    with pytest.raises(ud.InvalidInput, match="unknown function"):
+    with pytest.raises(ud.errors.InvalidInput, match="unknown function"):
         ud.crosscheck(None, ref2, mass=lambda q: q)
-    with pytest.raises(ud.InvalidInput, match="3 DOF but the reference has 2"):
+    with pytest.raises(ud.errors.InvalidInput, match="3 DOF but the reference has 2"):
         ud.crosscheck(ud.LagrangianDynamics(ud.PlanarArm.preset("planar_3dof")), ref2)
 
 
@@ -198,5 +199,5 @@ def test_constant_mass_matrix_does_not_fake_a_skew_failure():
 
 
 def test_reference_must_be_an_engine_or_a_robot(arm2):
-    with pytest.raises(ud.InvalidInput, match="is not a urdfdyn Engine"):
+    with pytest.raises(ud.errors.InvalidInput, match="is not a urdfdyn Engine"):
         ud.crosscheck(ud.LagrangianDynamics(arm2), object())

@@ -7,6 +7,7 @@ import os
 import pytest
 
 import urdfdyn as ud
+from urdfdyn.demo import run_demo
 from urdfdyn.cli.main import main
 from support.playback import commands
 
@@ -14,7 +15,7 @@ from support.playback import commands
 @pytest.fixture(scope="module")
 def demo(tmp_path_factory):
     out = tmp_path_factory.mktemp("demo") / "out"
-    return out, ud.run_demo(out)
+    return out, run_demo(out)
 
 
 def test_demo_report(demo):

@@ -70,7 +70,7 @@ def test_every_engine_names_the_joint_that_moves_no_mass(batch):
     rng = np.random.default_rng(0)
     q, dq, tau = (rng.uniform(-1, 1, shape) for _ in range(3))
     for engine in engines:
-        with pytest.raises(ud.InvalidModel, match="wrist") as info:
+        with pytest.raises(ud.errors.InvalidModel, match="wrist") as info:
             engine.forward_dynamics(q, dq, tau)
         assert info.value.joint == "wrist", engine
 
@@ -78,7 +78,7 @@ def test_every_engine_names_the_joint_that_moves_no_mass(batch):
 def test_an_exactly_massless_joint_in_pinocchio_and_tree():
     robot = from_text(ZERO_TIP, geometry=False)
     for engine in (ud.PinocchioDynamics(robot), TreeDynamics(robot)):
-        with pytest.raises(ud.InvalidModel) as info:
+        with pytest.raises(ud.errors.InvalidModel) as info:
             engine.forward_dynamics([0.1, 0.2], [0.0, 0.0], [0.0, 0.0])
         assert info.value.joint == "wrist"
 
@@ -256,5 +256,5 @@ def test_an_object_with_its_own_size_and_names_needs_no_description():
 
     engine = wrap_engine(Own(), None)
     assert engine.joint_names == ("a", "b") and engine.limits().n == 2
-    with pytest.raises(ud.InvalidInput, match="give the model it is for"):
+    with pytest.raises(ud.errors.InvalidInput, match="give the model it is for"):
         wrap_engine(_Batched(lag), None)

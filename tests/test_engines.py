@@ -167,9 +167,9 @@ def test_batch_shapes(Engine, arm2, ref2):
     assert eng.coriolis_matrix(q, q).shape == (3, 4, 2, 2)
     assert eng.kinetic_energy(q, q).shape == (3, 4)
     assert eng.potential_energy(q[0, 0]).shape == ()
-    with pytest.raises(ud.InvalidInput, match=r"shape \(\.\.\., 2\)"):
+    with pytest.raises(ud.errors.InvalidInput, match=r"shape \(\.\.\., 2\)"):
         eng.mass_matrix(np.zeros(3))
-    with pytest.raises(ud.InvalidInput, match="batch shape"):
+    with pytest.raises(ud.errors.InvalidInput, match="batch shape"):
         eng.inverse_dynamics(np.zeros((2, 2)), np.zeros((3, 2)), np.zeros((2, 2)))
 
 

@@ -116,21 +116,21 @@ def test_single_sample_gives_one_frame(robot2):
     ({}, "empty"),
 ])
 def test_bad_trajectories_are_clear_errors(robot2, traj, message):
-    with pytest.raises(ud.InvalidInput, match=message):
+    with pytest.raises(ud.errors.InvalidInput, match=message):
         build_frames(robot2, traj, fps=30)
 
 
 @pytest.mark.parametrize("fps", [0, -1, float("nan"), "30"])
 def test_bad_fps(robot2, fps):
-    with pytest.raises(ud.InvalidInput, match="fps"):
+    with pytest.raises(ud.errors.InvalidInput, match="fps"):
         build_frames(robot2, sine(2), fps=fps)
 
 
 def test_unknown_ee_frame_lists_frames(robot2):
-    with pytest.raises(ud.InvalidInput, match="tip"):
+    with pytest.raises(ud.errors.InvalidInput, match="tip"):
         build_frames(robot2, sine(2), ee_frame="hand")
 
 
 def test_names_that_collide_as_nodes_are_refused(robot2):
-    with pytest.raises(ud.InvalidInput, match="distinct"):
+    with pytest.raises(ud.errors.InvalidInput, match="distinct"):
         build_frames(robot2, {"a b": sine(2), "a/b": sine(2)})

@@ -127,7 +127,7 @@ def test_hidden_robot_option(robot3, tmp_path):
 def test_write_is_atomic_and_keeps_old_file_on_error(robot3, tmp_path):
     path = tmp_path / "run.html"
     path.write_text("old")
-    with pytest.raises(ud.InvalidInput):
+    with pytest.raises(ud.errors.InvalidInput):
         export_html(robot3, (np.array([0.0, 0.0]), np.zeros((2, 3))), path)
     assert path.read_text() == "old"
     assert [p.name for p in tmp_path.iterdir()] == ["run.html"]
@@ -197,14 +197,14 @@ def test_stl_obj_package_urls_and_scale(meshbot, tmp_path):
 
 def test_mesh_missing_at_load_names_the_file(meshbot, tmp_path):
     (meshbot / "meshes" / "tet.obj").unlink()
-    with pytest.raises(ud.InvalidUrdf, match="tet.obj"):
+    with pytest.raises(ud.errors.InvalidUrdf, match="tet.obj"):
         ud.load(meshbot / "bot.urdf", package_dirs=[str(tmp_path)])
 
 
 def test_mesh_missing_at_export_names_the_file(meshbot, tmp_path):
     robot = ud.load(meshbot / "bot.urdf", package_dirs=[str(tmp_path)])
     (meshbot / "meshes" / "tet.stl").unlink()
-    with pytest.raises(ud.InvalidUrdf, match=r"mesh file not found: .*tet\.stl"):
+    with pytest.raises(ud.errors.InvalidUrdf, match=r"mesh file not found: .*tet\.stl"):
         export_html(robot, (np.array([0.0]), np.zeros((1, 1))), tmp_path / "m.html")
     assert not (tmp_path / "m.html").exists()
 
@@ -231,7 +231,7 @@ def test_robot_without_visuals_is_a_clear_error(tmp_path):
         text = text[:a] + text[text.find("</visual>", a) + len("</visual>"):]
     robot = from_text(text)
     assert robot.visual_model.ngeoms == 0
-    with pytest.raises(ud.InvalidInput, match="no <visual> geometry"):
+    with pytest.raises(ud.errors.InvalidInput, match="no <visual> geometry"):
         export_html(robot, (np.array([0.0]), np.zeros((1, 1))), tmp_path / "x.html")
 
 

@@ -84,10 +84,10 @@ def test_implicit_midpoint_has_no_secular_drift_where_semi_implicit_euler_does(r
 
 def test_implicit_midpoint_reports_its_tolerance_and_failure(ref2):
     integ = ImplicitMidpoint(tol=1e-12, max_iter=2)
-    with pytest.raises(ud.SimulationDiverged, match="did not converge"):
+    with pytest.raises(ud.errors.SimulationDiverged, match="did not converge"):
         ud.simulate(ref2, (0.5, 0.8), None, 0.1, 1e-2, integrator=integ)
     assert "1e-12" in ImplicitMidpoint().describe()
-    with pytest.raises(ud.InvalidInput):
+    with pytest.raises(ud.errors.InvalidInput):
         ImplicitMidpoint(tol=0)
 
 
@@ -97,5 +97,5 @@ def test_names_hyphens_and_unknown():
     assert isinstance(get_integrator("semi-implicit-euler"), INTEGRATORS["semi_implicit_euler"])
     assert isinstance(get_integrator(RK4), RK4)
     assert issubclass(RK4, ExplicitRungeKutta)
-    with pytest.raises(ud.InvalidInput, match="rk4"):
+    with pytest.raises(ud.errors.InvalidInput, match="rk4"):
         get_integrator("rk5")

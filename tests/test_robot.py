@@ -27,7 +27,7 @@ def test_angle_conversion_round_trip():
     assert q.shape == (5, 3, 4)
     assert np.allclose(q[..., 0], np.cos(angles[..., 0]), rtol=0, atol=1e-15)
     assert np.allclose(robot.angles_from_q(q), angles, rtol=0, atol=1e-14)
-    with pytest.raises(ud.InvalidInput, match=r"shape \(\.\.\., 2\)"):
+    with pytest.raises(ud.errors.InvalidInput, match=r"shape \(\.\.\., 2\)"):
         robot.q_from_angles(np.zeros(4))
 
 
@@ -44,5 +44,5 @@ def test_pinocchio_rejects_become_invalid_urdf(tmp_path):
     path = tmp_path / "nolink.urdf"
     path.write_text('<robot name="r"><joint name="j" type="revolute"><parent link="a"/>'
                     '<child link="b"/></joint></robot>')
-    with pytest.raises(ud.InvalidUrdf, match="nolink.urdf"):
+    with pytest.raises(ud.errors.InvalidUrdf, match="nolink.urdf"):
         ud.load(path)

@@ -95,7 +95,7 @@ def test_a_subclass_step_rule_is_always_honoured(ref2, base, with_controller):
     """A subclass overriding the step rule gets exactly one call per step, whether or not the
     run could take its base class's fast path (no controller, every step recorded)."""
     cls = _counting(base)
-    controller = ud.zero_torque(ref2) if with_controller else None
+    controller = ud.controllers.zero_torque(ref2) if with_controller else None
     traj = ud.simulate(ref2, ARTICLE_Q0, None, 0.1, 1e-3, integrator=cls(), controller=controller)
     assert cls.calls == 100 == traj.metadata["steps"]
     plain = ud.simulate(ref2, ARTICLE_Q0, None, 0.1, 1e-3, integrator=base(),
@@ -126,7 +126,7 @@ def test_a_new_tableau_keeps_the_shared_rule_and_its_fast_path(ref2):
 
     fast = ud.simulate(ref2, ARTICLE_Q0, None, 0.2, 1e-3, integrator=Heun())
     general = ud.simulate(ref2, ARTICLE_Q0, None, 0.2, 1e-3, integrator=Heun(),
-                          controller=ud.zero_torque(ref2))
+                          controller=ud.controllers.zero_torque(ref2))
     assert np.array_equal(fast.q, general.q) and np.array_equal(fast.dq, general.dq)
     rk4 = ud.simulate(ref2, ARTICLE_Q0, None, 0.2, 1e-3, integrator="rk4")
     # order 2 at h = 1e-3 over 0.2 s: ~1e-6 rad from RK4's (near exact) run; not RK4 itself

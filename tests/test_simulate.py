@@ -38,7 +38,7 @@ def test_fast_path_equals_general_loop(arm6, ref6, integrator, engine):
     q0 = rng.uniform(-1, 1, 6)
     lean = ud.simulate(dyn, q0, None, 0.3, 1e-3, integrator=integrator)
     general = ud.simulate(dyn, q0, None, 0.3, 1e-3, integrator=integrator,
-                          controller=ud.zero_torque(dyn))
+                          controller=ud.controllers.zero_torque(dyn))
     assert np.array_equal(lean.q, general.q) and np.array_equal(lean.dq, general.dq)
     assert np.array_equal(lean.ddq, general.ddq)
 
@@ -86,7 +86,7 @@ def test_energy_matches_the_engine(ref2):
 def test_work_energy_balance_of_a_driven_run(ref2):
     """PD + gravity with RK4: the torque is held over each step, so its work Σ τ·Δq is exact
     and E(t) − E(0) − W(t) is RK4's own error: < 1e-6 of E_scale (measured ~1e-11)."""
-    ctrl = ud.pd_gravity(ref2, target=(1.0, 0.5), kp=50, kd=10)
+    ctrl = ud.controllers.pd_gravity(ref2, target=(1.0, 0.5), kp=50, kd=10)
     traj = ud.simulate(ref2, (0.0, 0.0), None, 2.0, 1e-3, controller=ctrl, integrator="rk4",
                        torque_limits=None)
     audit = traj.energy_audit()
@@ -116,7 +116,7 @@ def test_damping_from_the_urdf_dissipates_and_balances():
 
 
 def test_torque_saturation_is_applied_and_recorded(ref2):
-    ctrl = ud.pd_gravity(ref2, target=(1.0, 0.5), kp=50, kd=10)
+    ctrl = ud.controllers.pd_gravity(ref2, target=(1.0, 0.5), kp=50, kd=10)
     traj = ud.simulate(ref2, (0.0, 0.0), None, 1.0, 1e-3, controller=ctrl)  # URDF: 20, 10 N·m
     assert np.array_equal(traj.torque_limits, [20.0, 10.0])
     assert np.all(np.abs(traj.tau) <= traj.torque_limits)
@@ -154,7 +154,7 @@ def test_divergence_on_nan_names_step_and_time_and_keeps_the_partial_run(ref2):
     def bad(q, dq, t):
         return np.array([np.nan, 0.0]) if t >= 0.1 else np.zeros(2)
 
-    with pytest.raises(ud.SimulationDiverged) as info:
+    with pytest.raises(ud.errors.SimulationDiverged) as info:
         ud.simulate(ref2, ARTICLE_Q0, None, 1.0, 1e-3, controller=bad, torque_limits=None)
     exc = info.value
     # the NaN torque is applied over step 100 (t = 0.1 s); state 101 is the first bad one
@@ -164,10 +164,10 @@ def test_divergence_on_nan_names_step_and_time_and_keeps_the_partial_run(ref2):
 
 
 def test_divergence_on_an_exploding_state(ref2):
-    with pytest.raises(ud.SimulationDiverged) as info:       # explicit Euler, far too coarse
+    with pytest.raises(ud.errors.SimulationDiverged) as info:       # explicit Euler, far too coarse
         ud.simulate(ref2, ARTICLE_Q0, None, 200.0, 0.2, integrator="explicit_euler")
     assert info.value.step > 0 and np.isfinite(info.value.trajectory.q).all()
-    with pytest.raises(ud.SimulationDiverged, match="step 1 "):   # lean loop, rk4
+    with pytest.raises(ud.errors.SimulationDiverged, match="step 1 "):   # lean loop, rk4
         ud.simulate(ref2, ARTICLE_Q0, (1e7, 0.0), 0.1, 1e-3, integrator="rk4", max_state=1e7)
 
 
@@ -186,12 +186,12 @@ def test_divergence_on_an_exploding_state(ref2):
 def test_bad_arguments(ref2, kwargs, match):
     args = dict(q0=ARTICLE_Q0, dq0=None, duration=0.1, dt=1e-3)
     args.update(kwargs)
-    with pytest.raises(ud.InvalidInput, match=match):
+    with pytest.raises(ud.errors.InvalidInput, match=match):
         ud.simulate(ref2, **args)
 
 
 def test_controller_returning_the_wrong_shape(ref2):
-    with pytest.raises(ud.InvalidInput, match="controller returned shape"):
+    with pytest.raises(ud.errors.InvalidInput, match="controller returned shape"):
         ud.simulate(ref2, ARTICLE_Q0, None, 0.1, 1e-3, controller=lambda q, dq, t: np.zeros(3))
 
 
@@ -235,7 +235,7 @@ def test_floating_base_robots_are_refused():
     model = pin.buildModelFromXML(text, pin.JointModelFreeFlyer())
     flyer = ud.Robot(name="flyer", model=model, visual_model=robot.visual_model,
                      collision_model=robot.collision_model, urdf=robot.urdf, source="<string>")
-    with pytest.raises(ud.InvalidInput, match="fixed-base"):
+    with pytest.raises(ud.errors.InvalidInput, match="fixed-base"):
         ud.simulate(ud.PinocchioDynamics(flyer), np.zeros(6), None, 0.01, 1e-3)
 
 

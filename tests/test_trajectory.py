@@ -12,7 +12,7 @@ import urdfdyn as ud
 
 @pytest.fixture(scope="module")
 def traj(ref2):
-    ctrl = ud.pd_gravity(ref2, target=(1.0, 0.5), kp=50, kd=10)
+    ctrl = ud.controllers.pd_gravity(ref2, target=(1.0, 0.5), kp=50, kd=10)
     return ud.simulate(ref2, (0.0, 0.0), None, 0.3, 1e-3, controller=ctrl)
 
 
@@ -62,10 +62,10 @@ def test_load_rejects_bad_files_naming_them(traj, tmp_path):
     np.savez(tmp_path / "missing.npz", format=np.array("urdfdyn.trajectory"),
              version=np.array(1), t=np.arange(3))
     for name in [*cases, "foreign.npz", "wrongmark.npz", "missing.npz", "nonexistent.npz"]:
-        with pytest.raises(ud.InvalidTrajectory) as info:
+        with pytest.raises(ud.errors.InvalidTrajectory) as info:
             ud.Trajectory.load(tmp_path / name)
         assert name in str(info.value), str(info.value)
-        assert isinstance(info.value, ud.InvalidInput)
+        assert isinstance(info.value, ud.errors.InvalidInput)
 
 
 def test_load_rejects_inconsistent_shapes_and_newer_versions(traj, tmp_path):
@@ -73,10 +73,10 @@ def test_load_rejects_inconsistent_shapes_and_newer_versions(traj, tmp_path):
     with np.load(path) as npz:
         arrays = {k: npz[k] for k in npz.files}
     np.savez(tmp_path / "shapes.npz", **{**arrays, "q": arrays["q"][:-1]})
-    with pytest.raises(ud.InvalidTrajectory, match="'q' has shape"):
+    with pytest.raises(ud.errors.InvalidTrajectory, match="'q' has shape"):
         ud.Trajectory.load(tmp_path / "shapes.npz")
     np.savez(tmp_path / "future.npz", **{**arrays, "version": np.array(99)})
-    with pytest.raises(ud.InvalidTrajectory, match="newer"):
+    with pytest.raises(ud.errors.InvalidTrajectory, match="newer"):
         ud.Trajectory.load(tmp_path / "future.npz")
 
 

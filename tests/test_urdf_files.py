@@ -8,12 +8,13 @@ import runpy
 import pytest
 
 import urdfdyn as ud
+from urdfdyn.model.arm import PRESETS
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 EMIT = runpy.run_path(str(ROOT / "scripts" / "emit_urdfs.py"))
 
 
-@pytest.mark.parametrize("name", sorted(ud.PRESETS))
+@pytest.mark.parametrize("name", sorted(PRESETS))
 def test_committed_urdf_is_fresh(name):
     path = ROOT / "urdf" / f"{name}.urdf"
     assert path.exists(), f"{path} missing: run python scripts/emit_urdfs.py"

@@ -4,53 +4,73 @@ Notation: ``M(q)`` joint-space inertia, ``C(q, dq)`` Coriolis/centrifugal matrix
 unique), ``g(q)`` generalized gravity, ``tau`` joint torques; ``nq``/``nv`` are Pinocchio's
 configuration/velocity sizes. Public functions take joint angles (nv numbers).
 
-Heavy submodules are imported on first use, so ``import urdfdyn`` and ``urdfdyn --help`` are fast.
+The public API is the names in ``__all__``; everything else lives in the subpackages
+(:mod:`urdfdyn.model`, :mod:`urdfdyn.lint`, :mod:`urdfdyn.engines`, :mod:`urdfdyn.check`,
+:mod:`urdfdyn.sim`, :mod:`urdfdyn.viz`). Names are imported on first use, so ``import urdfdyn``
+and ``urdfdyn --help`` stay fast; the ``TYPE_CHECKING`` block below lets type checkers and IDEs
+see them.
 """
 
 from __future__ import annotations
 
 import importlib
+from typing import TYPE_CHECKING, Any
 
+from . import errors
 from ._version import __version__
-from .errors import (EngineError, InvalidInput, InvalidModel, InvalidTrajectory, InvalidUrdf,
-                     SimulationDiverged, UnsupportedJoint, UrdfDynError)
+from .errors import UrdfDynError
+
+if TYPE_CHECKING:
+    from .check.crosscheck import crosscheck
+    from .check.report import CrosscheckReport
+    from .engines.base import Engine
+    from .engines.lagrangian import LagrangianDynamics
+    from .engines.newton_euler import NewtonEulerDynamics
+    from .engines.pinocchio import PinocchioDynamics
+    from .engines.registry import build_engine
+    from .engines.tree import TreeDynamics
+    from .engines.user import RobotDescription
+    from .lint.inspect import inspect_urdf
+    from .model.arm import Link, PlanarArm
+    from .model.robot import Robot, load
+    from .sim import controllers
+    from .sim.compare import compare_controllers
+    from .sim.simulator import simulate
+    from .sim.trajectory import Trajectory
+    from .viz.html_export import export_html
+    from .viz.live import play
 
 _LAZY = {
-    "Link": "model.arm", "PlanarArm": "model.arm", "PRESETS": "model.arm",
-    "Robot": "model.robot", "load": "model.robot",
-    "Dynamics": "engines.base", "PROTOCOL_METHODS": "engines.base",
-    "PinocchioDynamics": "engines.pinocchio",
-    "LagrangianDynamics": "engines.lagrangian",
-    "NewtonEulerDynamics": "engines.newton_euler",
-    "crosscheck": "check.crosscheck", "DEFAULT_TOLERANCES": "check.crosscheck",
-    "CrosscheckReport": "check.report", "Row": "check.report",
-    "read_urdf": "model.urdf_text",
+    "load": "model.robot", "Robot": "model.robot",
+    "Link": "model.arm", "PlanarArm": "model.arm",
+    "inspect_urdf": "lint.inspect",
+    "Engine": "engines.base", "build_engine": "engines.registry",
+    "PinocchioDynamics": "engines.pinocchio", "LagrangianDynamics": "engines.lagrangian",
+    "NewtonEulerDynamics": "engines.newton_euler", "TreeDynamics": "engines.tree",
+    "RobotDescription": "engines.user",
+    "crosscheck": "check.crosscheck", "CrosscheckReport": "check.report",
     "simulate": "sim.simulator", "Trajectory": "sim.trajectory",
-    "Integrator": "sim.integrators", "INTEGRATORS": "sim.integrators",
-    "zero_torque": "sim.controllers", "gravity_compensation": "sim.controllers",
-    "pd_gravity": "sim.controllers", "computed_torque": "sim.controllers", "min_jerk": "sim.controllers",
-    "energy_audit": "sim.audits", "torque_audit": "sim.audits",
-    "compare_controllers": "sim.compare", "run_demo": "demo",
-    "build_frames": "viz", "Frames": "viz", "export_html": "viz", "play": "viz",
-    "LiveViewer": "viz",
-    "run_bench": "bench", "BenchResult": "bench",
-    "TreeDynamics": "engines.tree", "RobotDescription": "engines.user",
-    "inspect_urdf": "lint.inspect", "InspectReport": "lint.inspect", "Finding": "lint.inspect",
-    "check_meshes": "model.meshes", "robot_entries": "model.robot_names",
+    "compare_controllers": "sim.compare", "controllers": "sim.controllers",
+    "export_html": "viz.html_export", "play": "viz.live",
 }
+"""Public name -> the module (relative to this package) that defines it."""
 
-__all__ = ["__version__", "UrdfDynError", "InvalidModel", "InvalidUrdf", "UnsupportedJoint",
-           "InvalidInput", "EngineError", "InvalidTrajectory", "SimulationDiverged", *_LAZY]
+_SUBMODULES = {"controllers"}
+"""Public names that are modules themselves (``ud.controllers.pd_gravity``)."""
+
+__all__ = ["__version__", "errors", "UrdfDynError", *_LAZY]
 
 
-def __getattr__(name: str):
+def __getattr__(name: str) -> Any:
     module = _LAZY.get(name)
     if module is None:
-        raise AttributeError(f"module 'urdfdyn' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
+        raise AttributeError(f"module 'urdfdyn' has no attribute {name!r}; the public names are: "
+                             f"{', '.join(__all__)}")
+    imported = importlib.import_module(f".{module}", __name__)
+    value = imported if name in _SUBMODULES else getattr(imported, name)
     globals()[name] = value
     return value
 
 
-def __dir__():
+def __dir__() -> list[str]:
     return sorted(set(globals()) | set(_LAZY))

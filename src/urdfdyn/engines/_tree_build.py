@@ -104,15 +104,17 @@ class TreeBuilder:
                 norm = float(np.linalg.norm(axis))
                 if not np.isfinite(norm) or norm == 0.0:
                     raise InvalidUrdf(f"joint {joint.name!r} has axis {axis.tolist()}, which "
-                                      "has no direction")
+                                      "has no direction", joint=joint.name)
                 self.bodies.append(TreeBody(joint.name, joint.type, body, R, t, axis / norm))
                 body, R, t = len(self.bodies) - 1, np.eye(3), np.zeros(3)
             if link_name in visited:
-                raise InvalidUrdf(f"link {link_name!r} is reached twice (a loop)")
+                raise InvalidUrdf(f"link {link_name!r} is reached twice (a loop)",
+                                  link=link_name)
             visited.add(link_name)
             link = links.get(link_name)
             if link is None:
-                raise InvalidUrdf(f"a joint refers to link {link_name!r}, which is not defined")
+                raise InvalidUrdf(f"a joint refers to link {link_name!r}, which is not defined",
+                                  link=link_name)
             if body < 0:
                 self.base_links.append(link_name)
             else:
@@ -121,7 +123,7 @@ class TreeBuilder:
             for j in (robot.joints[e.index] for e in tree.children(link_name)):
                 Rj, tj = _frame(j.origin)
                 if not (np.all(np.isfinite(Rj)) and np.all(np.isfinite(tj))):
-                    raise InvalidUrdf(f"joint {j.name!r} has a non-finite origin")
+                    raise InvalidUrdf(f"joint {j.name!r} has a non-finite origin", joint=j.name)
                 Rc, tc = R @ Rj, R @ tj + t
                 if j.type == "fixed":
                     pending.append((j.child, body, Rc, tc, None))
@@ -153,7 +155,7 @@ class TreeBuilder:
         Ri, ti = _frame(inertial.origin)
         if not all(np.all(np.isfinite(x)) for x in (mass, Ic, Ri, ti)):
             raise InvalidUrdf(f"link {link.name!r} has a non-finite number (NaN or inf) in its "
-                              "<inertial>")
+                              "<inertial>", link=link.name)
         Rb = R @ Ri                       # inertia axes in the body frame
         com = R @ ti + t                  # COM in the body frame
         body.inertia = body.inertia + spatial_inertia(mass, com, Rb @ Ic @ Rb.T)

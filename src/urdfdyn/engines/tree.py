@@ -88,9 +88,8 @@ class TreeDynamics(TreeBuilder, Engine):
         except InvalidUrdf as exc:  # name the file in every message
             if exc.path is not None or where == "<string>":
                 raise
-            if isinstance(exc, UnsupportedJoint):
-                raise UnsupportedJoint(str(exc), path=where, joint=exc.joint) from None
-            raise InvalidUrdf(str(exc), path=where) from None
+            raise type(exc)(str(exc), path=where, line=exc.line, link=exc.link,
+                            joint=exc.joint) from None
         self.n_dof = len(self.bodies)
         self.joint_names = tuple(b.joint for b in self.bodies)
         self._limits = self._read_limits()

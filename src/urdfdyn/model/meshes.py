@@ -104,6 +104,6 @@ def check_meshes(urdf, package_dirs=(), *, kinds=("visual", "collision")) -> dic
                     "package_dirs=" if filename.startswith("package://") else "")
             raise InvalidUrdf(f"{kind} mesh {filename!r} of link {link!r} not found{hint} "
                               f"(searched {len(dirs)} folders from {dirs[0] if dirs else '-'})",
-                              path=urdf.path, line=line)
+                              path=urdf.path, line=line, link=link)
         found[filename] = path
     return found

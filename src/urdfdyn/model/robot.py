@@ -230,7 +230,7 @@ def _check_finite(model, urdf: UrdfText) -> None:
             name = model.names[i]
             raise InvalidUrdf(f"joint {name!r} or a link it moves has a non-finite number (NaN "
                               "or inf) in its origin or inertia",
-                              path=urdf.path, line=urdf.line_of("joint", name))
+                              path=urdf.path, line=urdf.line_of("joint", name), joint=name)
     frames_ok = all(np.all(np.isfinite(f.placement.homogeneous)) for f in model.frames)
     if not frames_ok:
         bad = next(f.name for f in model.frames if not np.all(np.isfinite(f.placement.homogeneous)))
