@@ -13,8 +13,8 @@ import argparse
 import pathlib
 import sys
 
-from urdfdyn.model.arm import PRESETS, PlanarArm
 from urdfdyn._util.files import atomic_write_text
+from urdfdyn.model.arm import PRESETS, PlanarArm
 
 URDF_DIR = pathlib.Path(__file__).resolve().parent.parent / "urdf"
 

@@ -17,10 +17,10 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "src"))
 sys.path.insert(0, str(ROOT / "tests"))  # the Chromium launcher lives with the browser tests
 
-import urdfdyn as ud  # noqa: E402
-from urdfdyn.demo import run_demo  # noqa: E402
 import shutil  # noqa: E402
+
 from support.chromium import launch, open_playback, seek  # noqa: E402
+from urdfdyn.demo import run_demo  # noqa: E402
 
 
 def main() -> int:

@@ -7,6 +7,7 @@ import ast
 import pathlib
 import subprocess
 import sys
+
 import tomllib
 
 import urdfdyn as ud
@@ -43,6 +44,7 @@ def test_type_checkers_see_every_lazy_name():
                                                         else f"{stmt.module}.controllers")
     lazy = ud._LAZY
     assert set(seen) == set(lazy)
+    assert ud.__all__ == ["__version__", "errors", "UrdfDynError", *lazy]
     assert all(seen[name] == module for name, module in lazy.items())
 
 

@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 
 import urdfdyn as ud
-from urdfdyn.viz import export_html
 from support.chromium import chromium_path, launch, open_playback, seek
 from support.playback import ERD, gone, sine
+from urdfdyn.viz import export_html
 
 pytestmark = pytest.mark.browser
 ROOT = pathlib.Path(__file__).resolve().parent.parent

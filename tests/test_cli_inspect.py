@@ -4,9 +4,8 @@ from __future__ import annotations
 
 import json
 
-from urdfdyn.cli.main import main
-
 from support.urdfgen import VALID_URDF
+from urdfdyn.cli.main import main
 
 
 def run(capsys, *argv):

@@ -7,9 +7,9 @@ import os
 import pytest
 
 import urdfdyn as ud
-from urdfdyn.demo import run_demo
-from urdfdyn.cli.main import main
 from support.playback import commands
+from urdfdyn.cli.main import main
+from urdfdyn.demo import run_demo
 
 
 @pytest.fixture(scope="module")

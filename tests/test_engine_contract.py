@@ -7,14 +7,13 @@ import numpy as np
 import pytest
 
 import urdfdyn as ud
+from support.numerics import EXACT, rel_err
 from urdfdyn.engines.base import Engine
 from urdfdyn.engines.registry import build_engine, engine_names
 from urdfdyn.engines.tree import TreeDynamics
 from urdfdyn.engines.user import UserEngine, wrap_engine
 from urdfdyn.errors import EngineError
 from urdfdyn.model.robot import from_text
-
-from support.numerics import EXACT, rel_err
 
 
 def test_every_builtin_engine_is_an_engine():

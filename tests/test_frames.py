@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import pathlib
+
 import numpy as np
 import pinocchio as pin
 import pytest
 
 import urdfdyn as ud
-from urdfdyn.viz import build_frames
 from support.playback import sine
+from urdfdyn.viz import build_frames
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 EXACT = 1e-12  # the same Pinocchio calls on the same q: only rounding differs

@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 import urdfdyn as ud
-from urdfdyn.viz import build_frames, export_html
 from support.playback import ERD, commands, sine
+from urdfdyn.viz import build_frames, export_html
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 

@@ -6,8 +6,14 @@ import numpy as np
 import pytest
 
 import urdfdyn as ud
-from urdfdyn.sim.integrators import (INTEGRATORS, RK4, ExplicitEuler, ExplicitRungeKutta,
-                                 ImplicitMidpoint, get_integrator)
+from urdfdyn.sim.integrators import (
+    INTEGRATORS,
+    RK4,
+    ExplicitEuler,
+    ExplicitRungeKutta,
+    ImplicitMidpoint,
+    get_integrator,
+)
 
 SWING_Q0 = (-1.2, 0.3)  # 0.37 rad from hanging: a smooth swing, no near-singular motion
 SWING_T = 0.5

@@ -9,11 +9,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from support.urdfgen import VALID_URDF, random_tree_urdf
 from urdfdyn.engines.tree import TreeDynamics
 from urdfdyn.lint.inspect import INERTIA_RTOL, inspect_urdf, lint_urdf
 from urdfdyn.model.urdf_text import parse_urdf_text
-
-from support.urdfgen import VALID_URDF, random_tree_urdf
 
 L1_INERTIA = '<inertia ixx="0.01" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.025"/>'
 L1_INERTIAL = VALID_URDF[VALID_URDF.index("    <inertial>"):VALID_URDF.index("    </inertial>")

@@ -18,8 +18,8 @@ import numpy as np
 import pytest
 
 import urdfdyn as ud
-from urdfdyn.viz import Frames, play
 from support.playback import Traj, gone, sine
+from urdfdyn.viz import Frames, play
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 

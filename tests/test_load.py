@@ -8,13 +8,12 @@ import numpy as np
 import pytest
 
 import urdfdyn as ud
+from support.urdfgen import VALID_URDF
 from urdfdyn.errors import InvalidUrdf
-from urdfdyn.model.robot import from_text
 from urdfdyn.model.meshes import check_meshes
+from urdfdyn.model.robot import from_text
 from urdfdyn.model.robot_names import is_robot_name, robot_entries, robot_entry
 from urdfdyn.model.urdf_text import read_urdf
-
-from support.urdfgen import VALID_URDF
 
 STL = """solid t
 facet normal 0 0 1

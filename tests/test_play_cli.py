@@ -6,8 +6,8 @@ import pathlib
 
 import pytest
 
-from urdfdyn.cli.main import main
 from support.playback import commands, gone
+from urdfdyn.cli.main import main
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 URDF2 = str(ROOT / "urdf" / "planar_2dof.urdf")

@@ -15,16 +15,13 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import urdfdyn as ud
+from support.numerics import rel_err
+from support.urdfgen import VALID_URDF, random_tree_urdf
 from urdfdyn.engines.tree import TreeDynamics
 from urdfdyn.errors import InvalidUrdf, UnsupportedJoint
 from urdfdyn.model.robot import from_text
 from urdfdyn.model.robot_names import robot_entries
-
-from support.numerics import rel_err
 from urdfdyn.model.urdf_text import parse_urdf_text
-
-from support.urdfgen import VALID_URDF, random_tree_urdf
-
 
 TOL = 1e-9   # the bound, relative to the quantity's magnitude (see module docstring)
 

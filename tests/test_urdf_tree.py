@@ -7,8 +7,8 @@ import json
 import numpy as np
 import pytest
 import yourdfpy
-from support.urdfgen import VALID_URDF, random_tree_urdf
 
+from support.urdfgen import VALID_URDF, random_tree_urdf
 from urdfdyn.engines.tree import TreeDynamics
 from urdfdyn.lint import registry
 from urdfdyn.lint.inspect import inspect_urdf, lint_urdf

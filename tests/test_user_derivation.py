@@ -16,9 +16,9 @@ import pytest
 
 import urdfdyn as ud
 from urdfdyn.cli.main import main
-from urdfdyn.model.robot import from_text
 from urdfdyn.engines.registry import build_engine
 from urdfdyn.engines.user import RobotDescription, UserEngine, describe_robot
+from urdfdyn.model.robot import from_text
 
 M1, R1, L1, M2, R2 = 1.2, 0.2, 0.4, 0.7, 0.15
 

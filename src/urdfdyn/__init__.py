@@ -58,7 +58,15 @@ _LAZY = {
 _SUBMODULES = {"controllers"}
 """Public names that are modules themselves (``ud.controllers.pd_gravity``)."""
 
-__all__ = ["__version__", "errors", "UrdfDynError", *_LAZY]
+__all__ = [
+    "__version__", "errors", "UrdfDynError",
+    "load", "Robot", "Link", "PlanarArm", "inspect_urdf",
+    "Engine", "build_engine", "PinocchioDynamics", "LagrangianDynamics", "NewtonEulerDynamics",
+    "TreeDynamics", "RobotDescription",
+    "crosscheck", "CrosscheckReport",
+    "simulate", "Trajectory", "compare_controllers", "controllers",
+    "export_html", "play",
+]
 
 
 def __getattr__(name: str) -> Any:

@@ -101,14 +101,14 @@ class DemoReport:
 def run_demo(out_dir: str | os.PathLike = DEFAULT_OUT, *, samples: int = 1000,
              seed: int = 0) -> DemoReport:
     """Run the main job (see the module docstring) and write its files to ``out_dir``."""
+    from .check.crosscheck import crosscheck
+    from .engines import LagrangianDynamics, NewtonEulerDynamics, PinocchioDynamics
     from .model.arm import PlanarArm
     from .sim.compare import compare_controllers
     from .sim.controller_registry import make_controller
     from .sim.controllers import zero_torque
-    from .check.crosscheck import crosscheck
-    from .engines import LagrangianDynamics, NewtonEulerDynamics, PinocchioDynamics
-    from .viz.plots import plot_comparison, plot_energy, plot_trajectory
     from .sim.simulator import simulate
+    from .viz.plots import plot_comparison, plot_energy, plot_trajectory
 
     start = time.perf_counter()
     out_dir = os.fspath(out_dir)

@@ -80,7 +80,8 @@ class InvalidUrdf(UrdfDynError, ValueError):
 
 class UnsupportedJoint(InvalidUrdf):
     """The URDF is valid but uses a joint this part of urdfdyn cannot handle (``joint`` names
-    it)."""
+    it).
+    """
 
 
 class InvalidInput(UrdfDynError, ValueError):
@@ -128,4 +129,5 @@ class OutputError(UrdfDynError, OSError):
 
 class ViewerError(UrdfDynError, RuntimeError):
     """The meshcat server could not be started or stopped answering (the message includes the
-    server's own log)."""
+    server's own log).
+    """

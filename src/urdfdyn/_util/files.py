@@ -19,7 +19,8 @@ _CREATE = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)
 
 def _temporary(path: str, folder: str) -> tuple[int, str]:
     """A new file next to ``path``, created with mode 0o666 so that the process umask gives it
-    the usual permissions (``tempfile.mkstemp`` would make it 0600)."""
+    the usual permissions (``tempfile.mkstemp`` would make it 0600).
+    """
     for _ in range(100):
         tmp = os.path.join(folder, f".{os.path.basename(path)}.{secrets.token_hex(4)}.tmp")
         try:
@@ -31,7 +32,8 @@ def _temporary(path: str, folder: str) -> tuple[int, str]:
 
 def check_writable(path: str | os.PathLike | None) -> None:
     """Raise :class:`OutputError` now if ``path`` cannot be written later (a missing or read-only
-    folder, a directory in the way), so a long run is not lost at its end. ``None`` passes."""
+    folder, a directory in the way), so a long run is not lost at its end. ``None`` passes.
+    """
     if path is None:
         return
     path = os.fspath(path)

@@ -27,8 +27,8 @@ class Arm:
     def __init__(self, n: int, states: int, rng: np.random.Generator):
         import pinocchio as pin
 
-        from ..model.arm import PRESETS, PlanarArm
         from ..engines import LagrangianDynamics, NewtonEulerDynamics, PinocchioDynamics
+        from ..model.arm import PRESETS, PlanarArm
         from ..model.robot import from_text
 
         name = f"planar_{n}dof"

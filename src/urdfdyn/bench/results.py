@@ -64,7 +64,8 @@ class Fit:
 @dataclass
 class Target:
     """A speed target: ``ratio`` (engine / reference, or seconds for wall-clock targets) and
-    whether it meets ``limit`` (``None``: reported only)."""
+    whether it meets ``limit`` (``None``: reported only).
+    """
 
     name: str
     ratio: float
@@ -135,7 +136,8 @@ class BenchResult:
 
 def fits_of(timings: list[Timing]) -> list[Fit]:
     """Least-squares slope of log(time) vs log(n) per engine, quantity and mode, over all n
-    and over the larger half of them."""
+    and over the larger half of them.
+    """
     dofs = sorted({t.n for t in timings})
     large = [n for n in dofs if n >= dofs[len(dofs) // 2]]
     spans = [("all", dofs)] + ([("large", large)] if 3 <= len(large) < len(dofs) else [])

@@ -147,7 +147,8 @@ class CrosscheckReport:
 
     def to_dict(self) -> dict:
         """Plain data, JSON-compatible: non-finite numbers become ``"nan"``/``"inf"`` (the one
-        rule of :mod:`urdfdyn._util.jsonio`)."""
+        rule of :mod:`urdfdyn._util.jsonio`).
+        """
         rows = []
         for r in self.rows:
             d = asdict(r)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 
-
 def _dofs(text: str) -> list[int]:
     from ..errors import InvalidInput
 
@@ -48,11 +47,9 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from .._util.files import atomic_write_text
+    from .._util.files import atomic_write_text, check_writable
     from ..bench import default_dofs, run_bench
     from ..errors import InvalidInput
-
-    from .._util.files import check_writable
     from ._options import Progress
 
     if args.max_dof < 1:

@@ -31,14 +31,12 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from .._util.files import atomic_write_text
+    from .._util.files import atomic_write_text, check_writable
     from ..check.crosscheck import crosscheck
     from ..engines import PinocchioDynamics
+    from ..engines.registry import build_engine
     from ..errors import InvalidInput
     from ..model.robot import load
-    from ..engines.registry import build_engine
-
-    from .._util.files import check_writable
 
     if args.samples < 1:
         raise InvalidInput(f"--samples must be >= 1, got {args.samples}")

@@ -16,10 +16,9 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from ..demo import run_demo
-
     import os
 
+    from ..demo import run_demo
     from ..errors import OutputError
     if os.path.exists(args.out) and not os.path.isdir(args.out):
         raise OutputError(args.out, "it is a file; --out names a folder")

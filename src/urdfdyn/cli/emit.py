@@ -20,8 +20,8 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from ..model.arm import PRESETS, PlanarArm
     from ..errors import InvalidInput
+    from ..model.arm import PRESETS, PlanarArm
 
     if args.preset and (args.dof or args.mass or args.length):
         raise InvalidInput("give either --preset or --dof/--mass/--length, not both")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+
 def register(sub) -> None:
     p = sub.add_parser("inspect", help="show a URDF's tree, masses and inertias; lint it",
                        description="Print the link/joint tree (types, axes, limits), each link's "

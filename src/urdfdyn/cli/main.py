@@ -42,7 +42,6 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line with ``argv`` (default ``sys.argv[1:]``); return the exit code."""
     from ..errors import UrdfDynError
-
     from ._options import attach_negative_values
 
     parser = build_parser()

@@ -48,7 +48,6 @@ def _names(paths) -> list:
 def _robot_for(args, trajectories):
     from ..errors import InvalidInput
     from ..model.robot import load
-
     from ..model.robot_names import is_robot_name
 
     urdf = args.urdf

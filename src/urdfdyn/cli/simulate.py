@@ -66,6 +66,7 @@ def _number(text, what, kind=float):
 
 def _vector(text, n, what, *, allow_scalar=False):
     import numpy as np
+
     from ..errors import InvalidInput
     if text is None:
         return None
@@ -106,14 +107,13 @@ def run(args) -> int:
 
     import numpy as np
 
-    from ..errors import SimulationDiverged
-    from ..sim.integrators import get_integrator
-    from ..viz.plots import plot_energy, plot_trajectory
-    from ..model.robot import load
-    from ..sim.simulator import simulate
-    from ..engines.registry import build_engine
-
     from .._util.files import check_writable
+    from ..engines.registry import build_engine
+    from ..errors import SimulationDiverged
+    from ..model.robot import load
+    from ..sim.integrators import get_integrator
+    from ..sim.simulator import simulate
+    from ..viz.plots import plot_energy, plot_trajectory
 
     energy_png = None
     if args.plot:

@@ -23,7 +23,8 @@ def skew(v):
 
 def spatial_inertia(mass, com, inertia_com):
     """6×6 spatial inertia about the frame origin, from mass [kg], COM [m] and the 3×3 inertia
-    about the COM [kg·m²] (all in the body frame)."""
+    about the COM [kg·m²] (all in the body frame).
+    """
     cx = skew(np.asarray(com, float))
     out = np.zeros((6, 6))
     out[:3, :3] = inertia_com + mass * cx @ cx.T
@@ -36,7 +37,8 @@ def spatial_inertia(mass, com, inertia_com):
 def motion_transform(E, r):
     """Featherstone's motion transform, batched: ``[[E, 0], [−E r×, E]]`` for E (B, 3, 3), r
     (B, 3): coordinates of the parent (rotation E from parent to child, r the child origin in
-    parent coordinates) to the child's."""
+    parent coordinates) to the child's.
+    """
     X = np.zeros(E.shape[:-2] + (6, 6))
     X[..., :3, :3] = E
     X[..., 3:, 3:] = E

@@ -73,7 +73,8 @@ def _frame(matrix):
 
 class TreeBuilder:
     """The URDF-reading half of :class:`~urdfdyn.engines.tree.TreeDynamics` (sets ``root``,
-    ``bodies``, ``base_links`` and the joints by name)."""
+    ``bodies``, ``base_links`` and the joints by name).
+    """
 
     bodies: list[TreeBody]
     n_dof: int

@@ -74,7 +74,8 @@ class UserMethod:
 
     def _decide(self, args, B: int) -> np.ndarray | None:
         """First call on a batch: the batched result if the method takes batches, else
-        ``None``; one state is answered without deciding (a later batch decides)."""
+        ``None``; one state is answered without deciding (a later batch decides).
+        """
         first = self._single([a[0] for a in args])  # raises EngineError on a wrong shape
         if B < 2:
             return first[None]

@@ -96,7 +96,8 @@ class JointLimits:
 
     def as_dict(self) -> dict[str, FloatArray]:
         """The six arrays by name (``lower``, ``upper``, ``velocity``, ``effort``, ``damping``,
-        ``friction``)."""
+        ``friction``).
+        """
         return {name: getattr(self, name) for name in
                 ("lower", "upper", "velocity", "effort", "damping", "friction")}
 
@@ -142,7 +143,8 @@ diagonal entry (over the batch): M is then singular to working precision (κ(M) 
 
 def _massless(diag: FloatArray) -> NDArray[np.bool_]:
     """Per entry of ``|diag M|`` (B, n): numerically zero. Non-finite entries (from a non-finite
-    q) say nothing about mass and are not flagged."""
+    q) say nothing about mass and are not flagged.
+    """
     finite = np.isfinite(diag)
     scale = float(np.max(diag, where=finite, initial=0.0))
     return finite & (diag <= MASSLESS_RATIO * scale)
@@ -194,7 +196,8 @@ class Engine(abc.ABC):
     @abc.abstractmethod
     def coriolis_matrix(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
         """Coriolis/centrifugal matrix C(q, dq) [kg·m²/s], shape (..., n, n); only C·dq is
-        unique."""
+        unique.
+        """
 
     @abc.abstractmethod
     def gravity_vector(self, q: ArrayLike) -> FloatArray:

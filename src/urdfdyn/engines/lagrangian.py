@@ -27,8 +27,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .batching import as_states, restore, solve_spd
 from ._planar import PlanarEngine, blocks, real_jacobian
+from .batching import as_states, restore, solve_spd
 
 __all__ = ["LagrangianDynamics"]
 
@@ -179,7 +179,7 @@ class LagrangianDynamics(PlanarEngine):
         return restore(shape, self._blockwise(block, np.empty(Q.shape), Q, V, A))
 
     def forward_dynamics(self, q, dq, tau):
-        """ddq = M⁻¹ (τ − C dq − g) [rad/s²] by a Cholesky solve, shape (..., n).
+        """Ddq = M⁻¹ (τ − C dq − g) [rad/s²] by a Cholesky solve, shape (..., n).
 
         Raises:
             InvalidModel: a joint moves no mass (see :meth:`Engine.singular_error`).

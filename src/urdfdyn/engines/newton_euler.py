@@ -21,8 +21,8 @@ import math
 
 import numpy as np
 
-from .batching import as_states, restore, solve_spd
 from ._planar import PlanarEngine, blocks, cross
+from .batching import as_states, restore, solve_spd
 
 __all__ = ["NewtonEulerDynamics"]
 
@@ -203,7 +203,8 @@ class NewtonEulerDynamics(PlanarEngine):
 
     def _mass_small(self, Q) -> np.ndarray:
         """The same recursion as running sums over links, (n, n, B) arrays: fewest numpy calls,
-        for one state or a few (the column loop's per-link overhead dominates there)."""
+        for one state or a few (the column loop's per-link overhead dominates there).
+        """
         ch = self.chain
         u = np.exp(1j * np.cumsum(Q.T, axis=0))      # (n, B)
         du = 1j * u
@@ -253,7 +254,7 @@ class NewtonEulerDynamics(PlanarEngine):
         return restore(shape, C)
 
     def forward_dynamics(self, q, dq, tau):
-        """ddq = M⁻¹ (τ − RNEA(q, dq, 0)) [rad/s²] by a Cholesky solve, shape (..., n).
+        """Ddq = M⁻¹ (τ − RNEA(q, dq, 0)) [rad/s²] by a Cholesky solve, shape (..., n).
 
         Raises:
             InvalidModel: a joint moves no mass (see :meth:`Engine.singular_error`).

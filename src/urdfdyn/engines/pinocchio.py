@@ -68,7 +68,8 @@ class PinocchioDynamics(Engine):
 
     def limits(self) -> JointLimits:
         """Joint limits from Pinocchio's model (``effortLimit``, ``velocityLimit``, position
-        limits of 1-DOF joints, ``damping``, ``friction``); a URDF 0 or a missing limit is none."""
+        limits of 1-DOF joints, ``damping``, ``friction``); a URDF 0 or a missing limit is none.
+        """
         model = self.model
 
         def finite_positive(values) -> np.ndarray:
@@ -148,7 +149,7 @@ class PinocchioDynamics(Engine):
         return restore(shape, self._rnea(Q, V, np.zeros_like(V)))
 
     def forward_dynamics(self, q, dq, tau):
-        """ddq = ABA(q, dq, τ) [rad/s²], shape (..., n).
+        """Ddq = ABA(q, dq, τ) [rad/s²], shape (..., n).
 
         Raises:
             InvalidModel: M(q) is singular (ABA returned non-finite values for finite inputs).

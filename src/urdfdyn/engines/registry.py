@@ -142,7 +142,8 @@ def engine_names() -> tuple[str, ...]:
 
 def engine_help() -> str:
     """The choices for ``--engine`` help texts and messages: ``"auto, lagrangian, newton-euler,
-    tree, pinocchio, or MODULE:ATTR (a user's engine)"``."""
+    tree, pinocchio, or MODULE:ATTR (a user's engine)"``.
+    """
     return f"{', '.join(ENGINES)}, or {USER_SPEC} (a user's engine)"
 
 
@@ -202,7 +203,8 @@ def _user_engine(spec: str, robot) -> Engine:
 # ---------------------------------------------------------------------------- MODULE:ATTR
 def _load_file(path: str) -> ModuleType:
     """Execute a ``.py`` file as a fresh module; ``sys.modules`` holds it only while it runs
-    (dataclasses and pickling look the module up there)."""
+    (dataclasses and pickling look the module up there).
+    """
     name = f"urdfdyn_user_{os.path.splitext(os.path.basename(path))[0]}_{id(path):x}"
     spec = importlib.util.spec_from_file_location(name, path)
     if spec is None or spec.loader is None:

@@ -226,7 +226,7 @@ class TreeDynamics(TreeBuilder, Engine):
         return restore(shape, self._chunks(block, Q, V))
 
     def forward_dynamics(self, q, dq, tau):
-        """ddq = M⁻¹ (τ − RNEA(q, dq, 0)) by a linear solve, shape (..., n).
+        """Ddq = M⁻¹ (τ − RNEA(q, dq, 0)) by a linear solve, shape (..., n).
 
         Raises:
             InvalidModel: a joint moves no mass (see :meth:`Engine.singular_error`).
@@ -283,7 +283,8 @@ class TreeDynamics(TreeBuilder, Engine):
 
     def potential_energy(self, q):
         """Σ mᵢ g zᵢ over the moving bodies [J] (the static base is left out, like Pinocchio),
-        shape (...)."""
+        shape (...).
+        """
         shape, Q = as_states(self.n_dof, q)
         Rw, pw = self.body_poses(Q)
         masses = np.array([b.mass for b in self.bodies])

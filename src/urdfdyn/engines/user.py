@@ -74,7 +74,8 @@ class RobotDescription:
 
 def describe_robot(robot, gravity: float = 9.81):
     """The description a factory receives: the :class:`~urdfdyn.model.arm.PlanarArm` for a planar
-    chain, else a :class:`RobotDescription`."""
+    chain, else a :class:`RobotDescription`.
+    """
     if not robot.floating_base:
         try:
             return PlanarArm.from_urdf(robot.urdf, gravity=gravity)
@@ -96,7 +97,8 @@ class _ModelFacts:
 
 def _facts(description, obj) -> _ModelFacts:
     """Size, joint names, limits and identity of the model a description stands for (``None``:
-    the object's own ``n_dof`` and ``joint_names``, no limits)."""
+    the object's own ``n_dof`` and ``joint_names``, no limits).
+    """
     if description is None:
         n, names = getattr(obj, "n_dof", None), getattr(obj, "joint_names", None)
         if n is None or names is None or len(tuple(names)) != int(n):

@@ -99,7 +99,8 @@ class PlanarArm:
     @classmethod
     def from_model(cls, model) -> "PlanarArm":
         """Convert any object with ``.links`` (each with mass, length, inertia, optional com_ratio)
-        and optional ``.name`` / ``.gravity``, e.g. the article's ``RobotModel``."""
+        and optional ``.name`` / ``.gravity``, e.g. the article's ``RobotModel``.
+        """
         if isinstance(model, PlanarArm):
             return model
         if not hasattr(model, "links"):

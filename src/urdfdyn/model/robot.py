@@ -91,7 +91,8 @@ class Robot:
     @property
     def velocity_units(self) -> tuple[str, ...]:
         """Per velocity coordinate, the unit of the joint's position: ``"m"`` (prismatic axes, the
-        translations of free-flyer and planar joints) or ``"rad"``; shape (nv,)."""
+        translations of free-flyer and planar joints) or ``"rad"``; shape (nv,).
+        """
         units = []
         for joint in self.model.joints[1:]:
             kind = joint.shortname()

@@ -90,7 +90,8 @@ def robot_entries() -> list[RobotEntry]:
 
 def is_robot_name(source) -> bool:
     """True when ``source`` looks like a robot name (no path separator, no ``.urdf``, no such
-    file)."""
+    file).
+    """
     if not isinstance(source, str) or not source or os.path.exists(source):
         return False
     return os.sep not in source and "/" not in source and not source.lower().endswith(

@@ -97,7 +97,8 @@ class Integrator(abc.ABC):
 
     def _owns_rule(self, cls: type[Integrator]) -> bool:
         """Whether this instance steps by ``cls``'s rule (no subclass overrides ``_step`` or
-        ``step``): the condition for ``cls``'s fast path."""
+        ``step``): the condition for ``cls``'s fast path.
+        """
         kind = type(self)
         return kind._step is cls._step and kind.step is Integrator.step
 
@@ -112,7 +113,8 @@ class Integrator(abc.ABC):
     def _general_run(self, plant: Plant, recorder: Recorder,
                      controller: ControlLaw | None) -> None:
         """The loop for every run: controller sampled once per step and held, saturation,
-        passive torques, work, ``record_every``; one :meth:`step` call per step."""
+        passive torques, work, ``record_every``; one :meth:`step` call per step.
+        """
         s = recorder.settings
         n, dt, steps, every, max_state = len(recorder.q0), s.dt, s.steps, s.record_every, \
             s.max_state

@@ -33,7 +33,8 @@ FloatArray = NDArray[np.float64]
 class ExplicitRungeKutta(Integrator):
     """Explicit Runge–Kutta with Butcher tableau ``A`` (s×s, strictly lower), weights ``B`` (s,)
     and nodes ``C`` (s,); invariants: ``A.sum(1) == C``, ``B.sum() == 1`` (see the module
-    docstring for the matrix form of a step)."""
+    docstring for the matrix form of a step).
+    """
 
     A: ClassVar[FloatArray]
     B: ClassVar[FloatArray]
@@ -42,7 +43,8 @@ class ExplicitRungeKutta(Integrator):
     def matrices(self, h: float) -> tuple[list[FloatArray], FloatArray]:
         """Coefficients for step ``h`` [s]: ``(stages, final)``; ``stages[i]`` has shape
         (2, 2 + i) and maps ``S[:2 + i]`` to ``(q_i, dq_i)``; ``final`` (2, 2 + s) maps ``S`` to
-        the new state. A pure function of the tableau and ``h`` (cached, read-only)."""
+        the new state. A pure function of the tableau and ``h`` (cached, read-only).
+        """
         A, B, C = (np.asarray(x, dtype=float) for x in (self.A, self.B, self.C))
         return _matrices(A.tobytes(), A.shape, B.tobytes(), C.tobytes(), float(h))
 
@@ -83,7 +85,8 @@ class ExplicitRungeKutta(Integrator):
 
     def _fast_run(self, plant: Plant, recorder: Recorder) -> bool:
         """The step rule's arithmetic on preallocated buffers, straight into the recorder's rows
-        (no controller, no passive torques: the plant's forward dynamics at zero torque)."""
+        (no controller, no passive torques: the plant's forward dynamics at zero torque).
+        """
         if not self._owns_rule(ExplicitRungeKutta):
             return False
         settings = recorder.settings

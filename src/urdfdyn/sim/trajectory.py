@@ -238,7 +238,8 @@ class Trajectory:
 
     def to_csv(self, path: str | os.PathLike) -> str:
         """Write one row per sample (t, q_*, dq_*, ddq_*, tau_*, saturated_*, energies, work)
-        atomically; units in the header. Returns the path."""
+        atomically; units in the header. Returns the path.
+        """
         path = os.fspath(path)
         ke, pe = self._energies()
         cols, header = [self.t[:, None]], ["t[s]"]

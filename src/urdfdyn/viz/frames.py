@@ -90,7 +90,8 @@ class Frames:
 
     def moving_nodes(self) -> list[int]:
         """Indices of the nodes whose pose changes during the playback (by more than
-        :data:`MOTION_TOL` in any entry of the 4×4 transform); the others keep a static pose."""
+        :data:`MOTION_TOL` in any entry of the 4×4 transform); the others keep a static pose.
+        """
         flat = self.transforms.reshape(len(self.times), len(self.node_paths), -1)
         spread = np.ptp(flat, axis=0).max(axis=1) if len(self.times) else np.zeros(0)
         return [int(n) for n in np.flatnonzero(spread > MOTION_TOL)]

@@ -22,7 +22,6 @@ import tempfile
 import threading
 import time
 
-
 from ..errors import ViewerError
 from .frames import Frames, build_frames
 from .scene import send_animation, send_scene
@@ -80,7 +79,8 @@ def start_server(timeout: float = 20.0):
     """Start meshcat's server on 127.0.0.1 -> (process, zmq_url, web_url, None).
 
     The server's stderr goes to a temporary file that is read if the start fails and removed as
-    soon as it succeeds (the last item is kept for the callers' unpacking)."""
+    soon as it succeeds (the last item is kept for the callers' unpacking).
+    """
     log = tempfile.NamedTemporaryFile(prefix="urdfdyn-meshcat-", suffix=".log", delete=False)
     proc = subprocess.Popen([sys.executable, "-u", "-c", _SERVER], stdin=subprocess.DEVNULL,
                             stdout=subprocess.PIPE, stderr=log, start_new_session=True)
@@ -192,7 +192,8 @@ class LiveViewer:
 
     def wait(self, timeout: float | None = None) -> None:
         """Block until ``timeout`` seconds pass, the server or the stream stops, or Ctrl-C
-        (re-raised)."""
+        (re-raised).
+        """
         end = None if timeout is None else time.monotonic() + timeout
         while (self.is_running and self.error is None
                and (end is None or time.monotonic() < end)):
