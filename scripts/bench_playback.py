@@ -43,7 +43,8 @@ def main() -> int:
         for duration in (1.0, 10.0, 60.0):
             traj = motion(duration, robot.nv)
             path = os.path.join(folder, f"run{duration:g}.html")
-            times = [_timed(lambda: export_html(robot, traj, path, fps=args.fps))
+            times = [_timed(lambda traj=traj, path=path: export_html(robot, traj, path,
+                                                                   fps=args.fps))
                      for _ in range(args.repeat)]
             best = min(times)
             if duration == 1.0:

@@ -61,9 +61,10 @@ def measure(steps: int, repeat: int) -> dict:
     for integ, per_step in CASES:
         # interleaved, so that load from other processes hits both sides alike
         pairs = [(best(bare(per_step * steps), 1),
-                  best(lambda: ud.simulate(ref, q0, dq0, duration, 1e-3, integrator=integ), 1),
-                  best(lambda: ud.simulate(ref, q0, dq0, duration, 1e-3,
-                                           integrator=integ).energy, 1))
+                  best(lambda integ=integ: ud.simulate(ref, q0, dq0, duration, 1e-3,
+                                                       integrator=integ), 1),
+                  best(lambda integ=integ: ud.simulate(ref, q0, dq0, duration, 1e-3,
+                                                       integrator=integ).energy, 1))
                  for _ in range(repeat)]
         out[integ] = [min(p[i] for p in pairs) for i in range(3)]
     return out

@@ -1,6 +1,7 @@
-"""Take the README's screenshot: run `urdfdyn demo` (the main job) into a temporary folder, open
-its playback.html (the four controllers overlaid) in headless Chromium, pause at a chosen time and
-save docs/playback.png.
+"""Take the README's screenshot, docs/playback.png, of the demo's playback in headless Chromium.
+
+Runs `urdfdyn demo` (the main job) into a temporary folder, opens its playback.html (the four
+controllers overlaid) in headless Chromium, pauses at a chosen time and saves docs/playback.png.
 
 Usage: python scripts/screenshot.py [--out docs/playback.png] [--time 0.6] [--keep-html PATH]
 Needs Playwright's Python package and Debian's /usr/bin/chromium.

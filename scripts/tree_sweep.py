@@ -32,8 +32,9 @@ def sweep(samples: int = 200, seed: int = 0):
             robot = ud.load(entry.name, geometry=False)
             row["nv"] = robot.nv
             if robot.floating_base:
-                raise ud.errors.UnsupportedJoint("floating base: the tree engine is fixed-base only; "
-                                          "dynamics come from Pinocchio")
+                raise ud.errors.UnsupportedJoint(
+                    "floating base: the tree engine is fixed-base only; "
+                    "dynamics come from Pinocchio")
             engine = TreeDynamics(robot, mimic="independent")
             row["mimic"] = any(j.mimic is not None for j in robot.urdf.to_yourdfpy().robot.joints)
         except UrdfDynError as exc:

@@ -59,7 +59,8 @@ def test_unknown_names_list_the_public_ones():
 
 def test_import_is_light():
     """``import urdfdyn`` (and so ``urdfdyn --help``) loads neither numpy nor Pinocchio."""
-    code = "import sys, urdfdyn; print(sorted(m for m in ('numpy', 'pinocchio') if m in sys.modules))"
+    code = ("import sys, urdfdyn; "
+            "print(sorted(m for m in ('numpy', 'pinocchio') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert out.stdout.strip() == "[]", out.stderr
 

@@ -29,7 +29,7 @@ def test_round_trip_within_1e_12(arm, tmp_path_factory):
     path = arm.write_urdf(tmp_path_factory.mktemp("rt") / "arm.urdf")
     back = ud.PlanarArm.from_urdf(path, gravity=arm.gravity)
     assert back.n_dof == arm.n_dof and back.name == arm.name
-    for a, b in zip(arm.links, back.links):
+    for a, b in zip(arm.links, back.links, strict=True):
         assert np.max(np.abs(_fields(a) - _fields(b)) / np.abs(_fields(a)).clip(1e-300)) <= 1e-12
 
 
@@ -91,7 +91,8 @@ def _mutate(text, old, new):
 
 
 @pytest.mark.parametrize("old, new, error, message", [
-    ('type="continuous"', 'type="prismatic"', ud.errors.UnsupportedJoint, "joint 'joint1' is 'prismatic'"),
+    ('type="continuous"', 'type="prismatic"', ud.errors.UnsupportedJoint,
+     "joint 'joint1' is 'prismatic'"),
     ('<axis xyz="0.0 -1.0 0.0"/>', '<axis xyz="0.0 0.0 1.0"/>', ud.errors.UnsupportedJoint,
      "joint 'joint1' axis"),
     ('<origin xyz="0.6 0.0 0.0" rpy="0.0 -0.0 0.0"/>', '<origin xyz="0.6 0.1 0.0"/>',

@@ -72,7 +72,7 @@ def test_targets_are_judged_from_their_measurements(tiny):
     assert {t.name for t in tiny.targets} >= set(LIMITS)
     data = json.loads(tiny.to_json())["targets"]
     text = tiny.to_text()
-    for t, row in zip(tiny.targets, data):
+    for t, row in zip(tiny.targets, data, strict=True):
         assert t.limit == LIMITS.get(t.name), t.name
         assert np.isfinite(t.ratio) and t.ratio > 0, t  # a measured value, limit or not
         ratio, tol = measured_ratio(t)

@@ -13,7 +13,8 @@ TARGET = (1.0, 0.5)
 
 
 def test_zero_torque(ref2):
-    assert np.array_equal(ud.controllers.zero_torque(ref2)(np.ones(2), np.ones(2), 0.0), np.zeros(2))
+    assert np.array_equal(ud.controllers.zero_torque(ref2)(np.ones(2), np.ones(2), 0.0),
+                          np.zeros(2))
     assert np.array_equal(ud.controllers.zero_torque(3)(None, None, 0.0), np.zeros(3))
 
 
@@ -23,7 +24,8 @@ def test_gravity_compensation_holds_a_pose(request, arm2, engine):
     (1e-9 rad over 1 s; measured ~1e-14)."""
     dyn = {"ref2": request.getfixturevalue("ref2"), "lagrangian": ud.LagrangianDynamics(arm2),
            "newton_euler": ud.NewtonEulerDynamics(arm2)}[engine]
-    traj = ud.simulate(dyn, (0.5, 0.8), None, 1.0, 1e-3, controller=ud.controllers.gravity_compensation(dyn))
+    traj = ud.simulate(dyn, (0.5, 0.8), None, 1.0, 1e-3,
+                       controller=ud.controllers.gravity_compensation(dyn))
     assert np.max(np.abs(traj.q - traj.q[0])) < 1e-9
 
 
@@ -67,7 +69,8 @@ def test_computed_torque_tracks_a_min_jerk_reference(ref2, arm2):
     path = ud.controllers.min_jerk((0.0, 0.0), TARGET, 1.5)
 
     def worst(dyn, dt):
-        ctrl = ud.controllers.computed_torque(dyn, path, path.velocity, path.acceleration, kp=100, kd=20)
+        ctrl = ud.controllers.computed_torque(dyn, path, path.velocity, path.acceleration,
+                                              kp=100, kd=20)
         traj = ud.simulate(ref2, (0.0, 0.0), None, 2.0, dt, controller=ctrl,
                            integrator="rk4", torque_limits=None)
         return np.max(np.abs(traj.q - np.array([path(t) for t in traj.t]))), ctrl
@@ -91,7 +94,9 @@ def test_computed_torque_to_a_constant_target(ref2):
 
 def test_min_jerk_boundary_values():
     path = ud.controllers.min_jerk((0.0, 1.0), (1.0, -1.0), 2.0)
-    close = lambda a, b: np.allclose(a, b, rtol=0, atol=1e-12)  # exact up to rounding
+    def close(a, b):
+        return np.allclose(a, b, rtol=0, atol=1e-12)  # exact up to rounding
+
     assert close(path(0.0), [0.0, 1.0]) and close(path(2.0), [1.0, -1.0])
     assert close(path(5.0), [1.0, -1.0]) and close(path.velocity(0.0), 0.0)
     assert close(path.velocity(2.0), 0.0) and close(path.acceleration(2.0), 0.0)
@@ -126,7 +131,8 @@ def test_the_registry_holds_the_cli_choices_and_the_default_gains(ref2, capsys):
     assert pd.description == ud.controllers.pd_gravity(ref2, TARGET, kp=50.0, kd=10.0).description
     assert pd.description == ud.controllers.pd_gravity(ref2, TARGET).description
     q, dq = np.array([0.2, 0.1]), np.array([0.3, -0.4])
-    assert np.array_equal(pd(q, dq, 0.0), ud.controllers.pd_gravity(ref2, TARGET, 50.0, 10.0)(q, dq, 0.0))
+    assert np.array_equal(pd(q, dq, 0.0),
+                          ud.controllers.pd_gravity(ref2, TARGET, 50.0, 10.0)(q, dq, 0.0))
     ct = make_controller("computed_torque", ref2, target=TARGET, ramp=1.0)
     assert "kp 100, kd 20" in ct.description
     assert make_controller("zero", ref2) is None

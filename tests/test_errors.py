@@ -46,7 +46,8 @@ def _names_in_message(call: ast.Call) -> set[str]:
         return set()
     found = set()
     parts = call.args[0].values
-    for before, after in zip(parts, parts[1:]):
+    # consecutive pairs: the shorter parts[1:] ends the zip one early, as intended
+    for before, after in zip(parts, parts[1:], strict=False):
         if isinstance(before, ast.Constant) and isinstance(after, ast.FormattedValue):
             words = str(before.value).rstrip(" '\"(").split()
             if words and words[-1] in ("joint", "link"):

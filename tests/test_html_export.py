@@ -72,7 +72,7 @@ def test_objects_materials_and_camera(page3, robot3):
     box = objects[frames.node_paths[1] + "/shape"]["object"]
     assert box["geometries"][0]["type"] == "BoxGeometry"
     colour = robot3.visual_model.geometryObjects[1].meshColor
-    expected = sum(int(round(c * 255)) << s for c, s in zip(colour[:3], (16, 8, 0)))
+    expected = sum(int(round(c * 255)) << s for c, s in zip(colour[:3], (16, 8, 0), strict=True))
     assert box["materials"][0]["color"] == expected  # the URDF's colour
     assert "/urdfdyn/sine/trace" in objects
     camera = [c for c in cmds if c["path"] == "/Cameras/default/rotated/<object>"]
@@ -224,7 +224,7 @@ def test_ur5_with_dae_meshes(tmp_path):
 def test_robot_without_visuals_is_a_clear_error(tmp_path):
     from urdfdyn.model.robot import from_text
     text = MESH_URDF
-    for start in range(3):
+    for _start in range(3):
         a = text.find("<visual>")
         if a < 0:
             break

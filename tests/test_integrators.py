@@ -39,7 +39,10 @@ def test_rk4_stage_matrices_equal_the_textbook_step(ref2):
         return np.concatenate([y[2:], plant.ddq(y[:2], y[2:])])
 
     y = np.concatenate([q, dq])
-    k1 = f(y); k2 = f(y + h / 2 * k1); k3 = f(y + h / 2 * k2); k4 = f(y + h * k3)
+    k1 = f(y)
+    k2 = f(y + h / 2 * k1)
+    k3 = f(y + h / 2 * k2)
+    k4 = f(y + h * k3)
     expected = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
     q1, dq1 = np.empty(2), np.empty(2)
     RK4().step(plant, q, dq, h, q1, dq1)

@@ -30,7 +30,8 @@ endsolid t
 def _with_mesh(filename: str) -> str:
     return VALID_URDF.replace(
         '<link name="l1">',
-        f'<link name="l1">\n    <visual><geometry><mesh filename="{filename}"/></geometry></visual>')
+        '<link name="l1">\n'
+        f'    <visual><geometry><mesh filename="{filename}"/></geometry></visual>')
 
 
 def test_load_by_name_goes_through_the_screened_path():
@@ -78,7 +79,8 @@ def test_every_listed_robot_loads_or_says_why():
 
 
 def test_unknown_name_lists_the_choices():
-    with pytest.raises(InvalidUrdf, match="neither a URDF file nor an example-robot-data robot.*ur5"):
+    with pytest.raises(InvalidUrdf,
+                       match="neither a URDF file nor an example-robot-data robot.*ur5"):
         ud.load("no_such_robot")
     assert is_robot_name("ur5") and not is_robot_name("arm.urdf") and not is_robot_name("a/b")
     with pytest.raises(InvalidUrdf, match="missing.urdf: no such file"):

@@ -84,7 +84,8 @@ def test_one_entry_makes_a_new_engine_usable(monkeypatch, capsys):
 
 def test_planar_engines_refuse_a_non_planar_robot():
     robot = ud.load("ur5", geometry=False)
-    with pytest.raises(ud.errors.InvalidUrdf, match="engine 'lagrangian' handles planar chains only"):
+    with pytest.raises(ud.errors.InvalidUrdf,
+                       match="engine 'lagrangian' handles planar chains only"):
         build_engine("lagrangian", robot)
     assert build_engine("auto", robot).name == "tree"   # auto: tree for anything not planar
 

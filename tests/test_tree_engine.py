@@ -1,4 +1,4 @@
-"""urdfdyn's own tree engine against Pinocchio: random trees, the example-robot-data sweep, batching.
+"""urdfdyn's own tree engine against Pinocchio: random trees, example-robot-data sweep, batching.
 
 Tolerances: both sides are exact O(n) / O(n²) algorithms in float64, so M, τ, g, C·dq and the
 energies differ by rounding only (measured ≤ 2e-15 relative); the issue's bound is 1e-9 relative
@@ -154,7 +154,8 @@ def test_example_robot_data_sweep(name, fixed_robots):
     tau = ref.inverse_dynamics(q, dq, ddq)
     assert rel_err(tree.mass_matrix(Q)[:, perm][:, :, perm], ref.mass_matrix(q)) < TOL
     assert rel_err(tree.inverse_dynamics(Q, DQ, DDQ)[:, perm], tau) < TOL
-    assert rel_err(tree.gravity_vector(Q)[:, perm], ref.gravity_vector(q), np.max(np.abs(tau))) < TOL
+    assert rel_err(tree.gravity_vector(Q)[:, perm], ref.gravity_vector(q),
+                   np.max(np.abs(tau))) < TOL
     if name in _SINGULAR:
         assert np.linalg.matrix_rank(ref.mass_matrix(q[0])) < ref.n_dof
         return

@@ -82,7 +82,7 @@ def test_the_report_renders_its_tree_and_link_table(tmp_path):
     assert tree[0] == f"  {report.root}"
     assert [line.split(" (")[0].strip() for line in tree[1:]] == ["j1", "j2", "tip_joint"]
     assert all(line.startswith("    " + "  " * j["depth"] + j["name"])
-               for line, j in zip(tree[1:], report.joints))
+               for line, j in zip(tree[1:], report.joints, strict=True))
     table = lines[lines.index("links:") + 1:]
     assert table[0].split()[:3] == ["name", "mass", "[kg]"] and set(table[1]) <= {" ", "-"}
     assert text.endswith("PASS: no errors")

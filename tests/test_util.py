@@ -1,4 +1,7 @@
-"""The shared helpers of urdfdyn._util: one JSON rule, one table, one vector validator, atomic files."""
+"""The shared helpers of urdfdyn._util.
+
+One JSON rule, one table, one vector validator, atomic files.
+"""
 
 from __future__ import annotations
 
