@@ -14,8 +14,12 @@ from __future__ import annotations
 import os
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from .sim.compare import Comparison
 
 __all__ = ["run_demo", "DemoReport", "write_playback", "DEFAULT_OUT", "ARTICLE_Q0", "TARGET"]
 
@@ -53,7 +57,7 @@ class DemoReport:
     urdf_path: str
     crosschecks: dict
     article_energy: dict
-    comparison: object
+    comparison: Comparison
     torque_audits: dict
     files: list = field(default_factory=list)
     playback: str | None = None

@@ -112,7 +112,7 @@ def measure(cases: dict, repeats: int) -> dict:
     """
     for fn, _ in cases.values():
         fn()
-    times = {key: [] for key in cases}
+    times: dict[object, list[float]] = {key: [] for key in cases}
     for _ in range(repeats):
         for key, (fn, states) in cases.items():
             t0 = time.perf_counter()
@@ -175,7 +175,7 @@ def targets(batch: int, repeats: int, single_calls: int, rng) -> list[Target]:
         cases[("pinocchio-wrapper", quantity, "batch", "")] = (arm.wrapper_case(quantity, batch),
                                                                batch)
     m = measure(cases, repeats)
-    t = {k: v for k, v in ((key, timing(*key[:3], 6, s, cases[key][1], key[3]))
+    t = {k: v for k, v in ((key, timing(key[0], key[1], key[2], 6, s, cases[key][1], key[3]))
                            for key, s in m.items())}
 
     def best(engine, quantity, mode="batch"):
@@ -209,12 +209,12 @@ def targets(batch: int, repeats: int, single_calls: int, rng) -> list[Target]:
         out.append(ratio(f"urdfdyn PinocchioDynamics wrapper batched {_SHORT[q]} / raw pinocchio",
                          "pinocchio-wrapper", q, q, None))
     walls = {}
-    for name, engine in arm.engines.items():
-        crosscheck(engine, arm.wrapper, samples=20, seed=1)  # warm-up
+    for name, hand_engine in arm.engines.items():
+        crosscheck(hand_engine, arm.wrapper, samples=20, seed=1)  # warm-up
         w = []
         for _ in range(max(3, repeats // 2)):
             t0 = time.perf_counter()
-            report = crosscheck(engine, arm.wrapper, samples=1000, seed=0)
+            report = crosscheck(hand_engine, arm.wrapper, samples=1000, seed=0)
             w.append(time.perf_counter() - t0)
         walls[name] = (float(np.median(w)), report.passed)
     total = sum(v[0] for v in walls.values())

@@ -13,7 +13,8 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, fields, replace
-from typing import Iterable, Sequence
+from functools import partial
+from typing import Callable, Iterable, Sequence
 
 from ..errors import InvalidModel
 from .arm_urdf import arm_from_urdf_parts, arm_to_urdf
@@ -156,8 +157,8 @@ def _tapered(n: int) -> PlanarArm:
     return PlanarArm(f"planar_{n}dof", links)
 
 
-PRESETS = {
+PRESETS: dict[str, Callable[[], PlanarArm]] = {
     "planar_2dof": _article_2dof,
-    **{f"planar_{n}dof": (lambda n=n: _tapered(n)) for n in range(3, 7)},
+    **{f"planar_{n}dof": partial(_tapered, n) for n in range(3, 7)},
 }
 """Preset builders by name: ``planar_2dof`` (the article's arm) and tapered arms of 3 … 6 links."""

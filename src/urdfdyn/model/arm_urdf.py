@@ -51,9 +51,14 @@ def _material(yd, name: str, rgb) -> "object":
 class ArmLike(Protocol):
     """What :func:`arm_to_urdf` reads of an arm (a :class:`~urdfdyn.model.arm.PlanarArm`)."""
 
-    name: str
-    links: Sequence[Link]
-    gravity: float
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def links(self) -> Sequence[Link]: ...
+
+    @property
+    def gravity(self) -> float: ...
 
 
 def arm_to_urdf(arm: ArmLike) -> str:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import hashlib
 import os
 from dataclasses import dataclass, field
+from typing import Any, cast
 
 import numpy as np
 
@@ -41,9 +42,9 @@ class Robot:
     """
 
     name: str
-    model: object
-    visual_model: object
-    collision_model: object
+    model: Any
+    visual_model: Any
+    collision_model: Any
     urdf: UrdfText
     source: str
     package_dirs: tuple[str, ...] = ()
@@ -281,6 +282,8 @@ def load(source, *, package_dirs=None, floating_base: bool | None = None,
         entry = robot_entry(source)
         dirs = list(package_dirs or []) + list(entry.package_dirs)
         floating = entry.floating if floating_base is None else bool(floating_base)
-        return _build(read_urdf(entry.urdf), source, dirs, floating=floating, geometry=geometry)
+        # robot_entry raises when the robot has no URDF, so entry.urdf is a path here
+        return _build(read_urdf(cast(str, entry.urdf)), source, dirs, floating=floating,
+                      geometry=geometry)
     return _build(read_urdf(source), os.fspath(source), package_dirs,
                   floating=bool(floating_base), geometry=geometry)

@@ -92,10 +92,10 @@ def parse_urdf_text(data: bytes | str, *, path: str | None = None) -> UrdfText:
     try:
         root = etree.fromstring(data, parser=parser)
     except etree.XMLSyntaxError as exc:
-        line = exc.lineno if exc.lineno else None
+        err_line = exc.lineno if exc.lineno else None
         message = exc.msg if hasattr(exc, "msg") and exc.msg else str(exc)
         message = re.sub(r",? line \d+, column \d+$", "", message)
-        raise InvalidUrdf(f"malformed XML: {message}", path=path, line=line) from None
+        raise InvalidUrdf(f"malformed XML: {message}", path=path, line=err_line) from None
     if root is None or not isinstance(root.tag, str) or root.tag != "robot":
         tag = getattr(root, "tag", None)
         raise InvalidUrdf(f"the root element must be <robot>, got <{tag}>", path=path,

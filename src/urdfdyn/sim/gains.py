@@ -7,6 +7,11 @@ The controllers (:mod:`urdfdyn.sim.controllers`) use them when a gain is not giv
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
 __all__ = ["DEFAULT_GAINS", "default_gains"]
 
 DEFAULT_GAINS: dict[str, tuple[float, float]] = {
@@ -16,7 +21,8 @@ DEFAULT_GAINS: dict[str, tuple[float, float]] = {
 """``(kp, kd)`` by controller name."""
 
 
-def default_gains(name: str, kp: object = None, kd: object = None) -> tuple[object, object]:
+def default_gains(name: str, kp: ArrayLike | None = None,
+                  kd: ArrayLike | None = None) -> tuple[ArrayLike, ArrayLike]:
     """``(kp, kd)`` with ``None`` replaced by the defaults of controller ``name``."""
     default_kp, default_kd = DEFAULT_GAINS[name]
     return (default_kp if kp is None else kp), (default_kd if kd is None else kd)
