@@ -49,8 +49,9 @@ class UrdfDynError(Exception):
 
 
 class InvalidModel(UrdfDynError, ValueError):
-    """A model parameter is out of range (e.g. a link with non-positive mass), or the model is
-    physically unusable (a joint that moves no mass makes M(q) singular).
+    """A model parameter is out of range, or the model is physically unusable.
+
+    E.g. a link with non-positive mass, or a joint that moves no mass (M(q) is then singular).
 
     Attributes:
         field: name of the offending field, or ``None``.
@@ -79,8 +80,9 @@ class InvalidUrdf(UrdfDynError, ValueError):
 
 
 class UnsupportedJoint(InvalidUrdf):
-    """The URDF is valid but uses a joint this part of urdfdyn cannot handle (``joint`` names
-    it).
+    """The URDF is valid but uses a joint this part of urdfdyn cannot handle.
+
+    ``joint`` names it.
     """
 
 
@@ -128,6 +130,7 @@ class OutputError(UrdfDynError, OSError):
 
 
 class ViewerError(UrdfDynError, RuntimeError):
-    """The meshcat server could not be started or stopped answering (the message includes the
-    server's own log).
+    """The meshcat server could not be started or stopped answering.
+
+    The message includes the server's own log.
     """

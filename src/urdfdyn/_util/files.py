@@ -18,8 +18,10 @@ _CREATE = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)
 
 
 def _temporary(path: str, folder: str) -> tuple[int, str]:
-    """A new file next to ``path``, created with mode 0o666 so that the process umask gives it
-    the usual permissions (``tempfile.mkstemp`` would make it 0600).
+    """A new file next to ``path``, created with mode 0o666.
+
+    The process umask then gives it the usual permissions (``tempfile.mkstemp`` would make it
+    0600).
     """
     for _ in range(100):
         tmp = os.path.join(folder, f".{os.path.basename(path)}.{secrets.token_hex(4)}.tmp")
@@ -31,8 +33,10 @@ def _temporary(path: str, folder: str) -> tuple[int, str]:
 
 
 def check_writable(path: str | os.PathLike | None) -> None:
-    """Raise :class:`OutputError` now if ``path`` cannot be written later (a missing or read-only
-    folder, a directory in the way), so a long run is not lost at its end. ``None`` passes.
+    """Raise :class:`OutputError` now if ``path`` cannot be written later.
+
+    A missing or read-only folder, or a directory in the way, is found before a long run rather
+    than at its end. ``None`` passes.
     """
     if path is None:
         return

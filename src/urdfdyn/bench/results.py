@@ -1,5 +1,7 @@
-"""What a benchmark run measured: :class:`Timing`, :class:`Fit`, :class:`Target`, :class:`Memory`
-and the whole :class:`BenchResult`, which renders itself (text, Markdown, JSON, a plot).
+"""What a benchmark run measured.
+
+:class:`Timing`, :class:`Fit`, :class:`Target`, :class:`Memory` and the whole
+:class:`BenchResult`, which renders itself (text, Markdown, JSON, a plot).
 """
 
 from __future__ import annotations
@@ -63,8 +65,10 @@ class Fit:
 
 @dataclass
 class Target:
-    """A speed target: ``ratio`` (engine / reference, or seconds for wall-clock targets) and
-    whether it meets ``limit`` (``None``: reported only).
+    """A speed target: a ratio and whether it meets its limit.
+
+    ``ratio`` is engine / reference, or seconds for wall-clock targets; ``limit`` ``None`` means
+    reported only.
     """
 
     name: str
@@ -135,8 +139,9 @@ class BenchResult:
         _format.plot(self, path)
 
 def fits_of(timings: list[Timing]) -> list[Fit]:
-    """Least-squares slope of log(time) vs log(n) per engine, quantity and mode, over all n
-    and over the larger half of them.
+    """Least-squares slope of log(time) vs log(n) per engine, quantity and mode.
+
+    Fitted over all n and over the larger half of them.
     """
     dofs = sorted({t.n for t in timings})
     large = [n for n in dofs if n >= dofs[len(dofs) // 2]]

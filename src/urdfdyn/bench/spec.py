@@ -25,8 +25,9 @@ _LONG_DOFS = (32, 40, 50, 64, 80, 100)
 
 
 def default_dofs(max_dof: int = 24) -> tuple[int, ...]:
-    """The default sweep up to ``max_dof``: 2, 3, 4, 6, 8, 12, 16, 24, 32, 40, 50, … ≤ max_dof,
-    always ending at ``max_dof``.
+    """The default sweep up to ``max_dof``, always ending at ``max_dof``.
+
+    2, 3, 4, 6, 8, 12, 16, 24, 32, 40, 50, … ≤ max_dof.
     """
     dofs = [n for n in DEFAULT_DOFS + _LONG_DOFS if n <= max_dof]
     if not dofs or dofs[-1] != max_dof:

@@ -146,8 +146,10 @@ class CrosscheckReport:
         return "\n".join(out)
 
     def to_dict(self) -> dict:
-        """Plain data, JSON-compatible: non-finite numbers become ``"nan"``/``"inf"`` (the one
-        rule of :mod:`urdfdyn._util.jsonio`).
+        """Plain data, JSON-compatible.
+
+        Non-finite numbers become ``"nan"``/``"inf"`` (the one rule of
+        :mod:`urdfdyn._util.jsonio`).
         """
         rows = []
         for r in self.rows:

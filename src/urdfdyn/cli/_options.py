@@ -95,8 +95,10 @@ class Progress:
 
 
 def warn_lint_errors(robot: Robot, command: str) -> int:
-    """Print the lint errors of ``robot``'s URDF (``urdfdyn inspect`` finds them) as warnings on
-    stderr, so a physically impossible model is not simulated or checked without a word.
+    """Print the lint errors of ``robot``'s URDF as warnings on stderr.
+
+    ``urdfdyn inspect`` finds them; printing them means a physically impossible model is not
+    simulated or checked without a word.
 
     Returns:
         The number of errors found.

@@ -99,8 +99,10 @@ class PlanarArm:
 
     @classmethod
     def from_model(cls, model) -> "PlanarArm":
-        """Convert any object with ``.links`` (each with mass, length, inertia, optional com_ratio)
-        and optional ``.name`` / ``.gravity``, e.g. the article's ``RobotModel``.
+        """Convert any object with ``.links``, e.g. the article's ``RobotModel``.
+
+        Each link has mass, length, inertia and optional com_ratio; ``.name`` and ``.gravity``
+        are optional.
         """
         if isinstance(model, PlanarArm):
             return model

@@ -15,8 +15,9 @@ __all__ = ["Link", "finite_number"]
 
 
 def finite_number(value, what: str, link: int | None) -> float:
-    """``float(value)``, or :class:`InvalidModel` naming ``what`` and ``link`` (booleans, text and
-    non-finite numbers are refused).
+    """``float(value)``, or :class:`InvalidModel` naming ``what`` and ``link``.
+
+    Booleans, text and non-finite numbers are refused.
     """
     if isinstance(value, bool):  # float(True) is 1.0: almost certainly a mistake
         raise InvalidModel(f"{what} must be a number, got {value!r}", link=link,

@@ -17,8 +17,9 @@ __all__ = ["package_dirs_for", "resolve_mesh", "mesh_references", "check_meshes"
 
 
 def package_dirs_for(urdf_path: str | None, package_dirs=()) -> list[str]:
-    """The folders searched for ``package://`` packages: ``package_dirs``, then the parents of
-    ``urdf_path`` (nearest first).
+    """The folders searched for ``package://`` packages.
+
+    ``package_dirs``, then the parents of ``urdf_path`` (nearest first).
     """
     dirs = [os.path.abspath(os.fspath(d)) for d in (package_dirs or ())]
     if urdf_path is not None:

@@ -91,8 +91,9 @@ class Robot:
 
     @property
     def velocity_units(self) -> tuple[str, ...]:
-        """Per velocity coordinate, the unit of the joint's position: ``"m"`` (prismatic axes, the
-        translations of free-flyer and planar joints) or ``"rad"``; shape (nv,).
+        """Per velocity coordinate, the unit of the joint's position; shape (nv,).
+
+        ``"m"`` (prismatic axes, the translations of free-flyer and planar joints) or ``"rad"``.
         """
         units = []
         for joint in self.model.joints[1:]:
@@ -241,8 +242,9 @@ def _check_finite(model, urdf: UrdfText) -> None:
 
 def from_text(text: str | bytes, *, package_dirs=None, floating_base: bool = False,
               geometry: bool = True) -> Robot:
-    """Load a robot from URDF text (screened like a file; meshes found through ``package_dirs``,
-    relative mesh paths against the current folder).
+    """Load a robot from URDF text, screened like a file.
+
+    Meshes are found through ``package_dirs``, relative mesh paths against the current folder.
 
     Raises:
         InvalidUrdf: unsafe or malformed text, a missing mesh, or a model Pinocchio rejects.

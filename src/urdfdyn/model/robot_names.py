@@ -89,8 +89,9 @@ def robot_entries() -> list[RobotEntry]:
 
 
 def is_robot_name(source) -> bool:
-    """True when ``source`` looks like a robot name (no path separator, no ``.urdf``, no such
-    file).
+    """True when ``source`` looks like a robot name.
+
+    That is: no path separator, no ``.urdf``, and no such file.
     """
     if not isinstance(source, str) or not source or os.path.exists(source):
         return False

@@ -1,5 +1,6 @@
-"""Default controller gains: the one place they are written (no numerical imports, so that the
-CLI's help can show them without loading numpy).
+"""Default controller gains: the one place they are written.
+
+No numerical imports, so that the CLI's help can show them without loading numpy.
 
 The controllers (:mod:`urdfdyn.sim.controllers`) use them when a gain is not given; the registry
 (:mod:`urdfdyn.sim.controller_registry`) shows them in the CLI's help.

@@ -1,5 +1,7 @@
-"""The integrator base class: a public :meth:`~Integrator.step` over a private step rule, and
-:meth:`~Integrator.run`, the loop that steps a plant and records a run.
+"""The integrator base class.
+
+A public :meth:`~Integrator.step` over a private step rule, and :meth:`~Integrator.run`, the loop
+that steps a plant and records a run.
 
 A *plant* (:class:`~urdfdyn.sim.plants.Plant`) is what a step rule calls: ``plant.ddq(q, dq)``
 (forward dynamics with the held torque and passive joint torques), and for implicit schemes
@@ -96,8 +98,9 @@ class Integrator(abc.ABC):
         self._general_run(plant, recorder, controller)
 
     def _owns_rule(self, cls: type[Integrator]) -> bool:
-        """Whether this instance steps by ``cls``'s rule (no subclass overrides ``_step`` or
-        ``step``): the condition for ``cls``'s fast path.
+        """Whether this instance steps by ``cls``'s rule: the condition for ``cls``'s fast path.
+
+        True when no subclass overrides ``_step`` or ``step``.
         """
         kind = type(self)
         return kind._step is cls._step and kind.step is Integrator.step
@@ -112,8 +115,10 @@ class Integrator(abc.ABC):
 
     def _general_run(self, plant: Plant, recorder: Recorder,
                      controller: ControlLaw | None) -> None:
-        """The loop for every run: controller sampled once per step and held, saturation,
-        passive torques, work, ``record_every``; one :meth:`step` call per step.
+        """The loop for every run; one :meth:`step` call per step.
+
+        Controller sampled once per step and held, saturation, passive torques, work,
+        ``record_every``.
         """
         s = recorder.settings
         n, dt, steps, every, max_state = len(recorder.q0), s.dt, s.steps, s.record_every, \

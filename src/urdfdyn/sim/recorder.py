@@ -99,8 +99,10 @@ class Recorder:
 
     def record(self, r: int, q: FloatArray, dq: FloatArray, ddq: FloatArray | None,
                work: float, passive_work: float) -> None:
-        """Write sample ``r``: state [rad], [rad/s], acceleration [rad/s²] (``None``: leave it)
-        and the cumulative works [J].
+        """Write sample ``r``.
+
+        State [rad], [rad/s], acceleration [rad/s²] (``None``: leave it) and the cumulative
+        works [J].
         """
         self.q[r], self.dq[r] = q, dq
         if ddq is not None:

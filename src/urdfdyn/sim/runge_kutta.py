@@ -31,9 +31,10 @@ FloatArray = NDArray[np.float64]
 
 
 class ExplicitRungeKutta(Integrator):
-    """Explicit Runge–Kutta with Butcher tableau ``A`` (s×s, strictly lower), weights ``B`` (s,)
-    and nodes ``C`` (s,); invariants: ``A.sum(1) == C``, ``B.sum() == 1`` (see the module
-    docstring for the matrix form of a step).
+    """Explicit Runge–Kutta with Butcher tableau ``A``, weights ``B`` and nodes ``C``.
+
+    ``A`` is s×s, strictly lower; ``B`` and ``C`` have shape (s,); invariants: ``A.sum(1) == C``,
+    ``B.sum() == 1`` (see the module docstring for the matrix form of a step).
     """
 
     A: ClassVar[FloatArray]
@@ -41,9 +42,11 @@ class ExplicitRungeKutta(Integrator):
     C: ClassVar[FloatArray]
 
     def matrices(self, h: float) -> tuple[list[FloatArray], FloatArray]:
-        """Coefficients for step ``h`` [s]: ``(stages, final)``; ``stages[i]`` has shape
-        (2, 2 + i) and maps ``S[:2 + i]`` to ``(q_i, dq_i)``; ``final`` (2, 2 + s) maps ``S`` to
-        the new state. A pure function of the tableau and ``h`` (cached, read-only).
+        """Coefficients for step ``h`` [s]: ``(stages, final)``.
+
+        ``stages[i]`` has shape (2, 2 + i) and maps ``S[:2 + i]`` to ``(q_i, dq_i)``; ``final``
+        (2, 2 + s) maps ``S`` to the new state. A pure function of the tableau and ``h`` (cached,
+        read-only).
         """
         A, B, C = (np.asarray(x, dtype=float) for x in (self.A, self.B, self.C))
         return _matrices(A.tobytes(), A.shape, B.tobytes(), C.tobytes(), float(h))
@@ -84,8 +87,9 @@ class ExplicitRungeKutta(Integrator):
         return S[2].copy()
 
     def _fast_run(self, plant: Plant, recorder: Recorder) -> bool:
-        """The step rule's arithmetic on preallocated buffers, straight into the recorder's rows
-        (no controller, no passive torques: the plant's forward dynamics at zero torque).
+        """The step rule's arithmetic on preallocated buffers, straight into the recorder's rows.
+
+        No controller, no passive torques: the plant's forward dynamics at zero torque.
         """
         if not self._owns_rule(ExplicitRungeKutta):
             return False

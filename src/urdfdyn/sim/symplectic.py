@@ -57,8 +57,9 @@ class SemiImplicitEuler(Integrator):
         return a
 
     def _fast_run(self, plant: Plant, recorder: Recorder) -> bool:
-        """The step rule's product written straight into the recorder's rows: one forward
-        dynamics call and one ``F·z`` per step (no controller, no passive torques).
+        """The step rule's product written straight into the recorder's rows.
+
+        One forward dynamics call and one ``F·z`` per step (no controller, no passive torques).
         """
         if not self._owns_rule(SemiImplicitEuler):
             return False

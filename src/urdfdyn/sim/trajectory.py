@@ -237,8 +237,9 @@ class Trajectory:
         return cls(joint_names=names, metadata=metadata, **data)
 
     def to_csv(self, path: str | os.PathLike) -> str:
-        """Write one row per sample (t, q_*, dq_*, ddq_*, tau_*, saturated_*, energies, work)
-        atomically; units in the header. Returns the path.
+        """Write one row per sample atomically; units in the header. Returns the path.
+
+        Columns: t, q_*, dq_*, ddq_*, tau_*, saturated_*, energies, work.
         """
         path = os.fspath(path)
         ke, pe = self._energies()

@@ -89,8 +89,10 @@ class Frames:
         return float(self.times[-1])
 
     def moving_nodes(self) -> list[int]:
-        """Indices of the nodes whose pose changes during the playback (by more than
-        :data:`MOTION_TOL` in any entry of the 4×4 transform); the others keep a static pose.
+        """Indices of the nodes whose pose changes during the playback.
+
+        A change is more than :data:`MOTION_TOL` in any entry of the 4×4 transform; the other
+        nodes keep a static pose.
         """
         flat = self.transforms.reshape(len(self.times), len(self.node_paths), -1)
         spread = np.ptp(flat, axis=0).max(axis=1) if len(self.times) else np.zeros(0)
@@ -156,8 +158,10 @@ def as_runs(trajectories, nv: int) -> tuple:
 
 
 def end_effector_frame(model, ee_frame: str | None = None) -> int:
-    """Index of the traced frame: ``ee_frame`` if given, else ``tip`` if the model has one, else
-    the last frame attached to the deepest joint (the end of the kinematic chain).
+    """Index of the traced frame.
+
+    ``ee_frame`` if given, else ``tip`` if the model has one, else the last frame attached to the
+    deepest joint (the end of the kinematic chain).
 
     Raises:
         InvalidInput: ``ee_frame`` is not a frame of the model (the message lists them).

@@ -115,8 +115,9 @@ def _stop(proc, grace: float = 3.0) -> None:
 
 
 class LiveViewer:
-    """A running meshcat server streaming a playback. Use as a context manager or call
-    :meth:`close`.
+    """A running meshcat server streaming a playback.
+
+    Use as a context manager or call :meth:`close`.
 
     Attributes:
         url: the viewer's web address (``http://127.0.0.1:<port>/static/``).
@@ -191,8 +192,9 @@ class LiveViewer:
         return not self._closed and self._proc.poll() is None
 
     def wait(self, timeout: float | None = None) -> None:
-        """Block until ``timeout`` seconds pass, the server or the stream stops, or Ctrl-C
-        (re-raised).
+        """Block until ``timeout`` seconds pass, the server or the stream stops, or Ctrl-C.
+
+        Ctrl-C is re-raised.
         """
         end = None if timeout is None else time.monotonic() + timeout
         while (self.is_running and self.error is None

@@ -43,8 +43,9 @@ def _limits(ax, values, colors, label):
 
 
 def plot_trajectory(traj, path, title: str | None = None) -> str:
-    """Joint angles [rad], velocities [rad/s] and torques [N·m] against time [s], with the
-    torque and velocity limits (dashed) and finite position limits drawn.
+    """Joint angles [rad], velocities [rad/s] and torques [N·m] against time [s].
+
+    The torque and velocity limits (dashed) and finite position limits are drawn.
     """
     fig, (ax_q, ax_v, ax_t) = _figure(3)
     colors = [f"C{i % 10}" for i in range(traj.n_dof)]

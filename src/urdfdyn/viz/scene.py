@@ -127,8 +127,9 @@ def trace_colour(frames: Frames, run_index: int) -> str:
 
 
 def _geometry_bounds(robot, frames: Frames):
-    """Per node: its geometry's local bounding-box centre [m] (N, 3) and bounding radius [m] (N,),
-    mesh scale included (coal's local AABB of the shape or mesh).
+    """Per node: its geometry's local bounding-box centre [m] (N, 3) and radius [m] (N,).
+
+    Mesh scale included (coal's local AABB of the shape or mesh).
     """
     objects = list(robot.visual_model.geometryObjects)
     centres, radii = [], []
@@ -147,9 +148,10 @@ def _geometry_bounds(robot, frames: Frames):
 
 
 def scene_centre(frames: Frames, robot=None) -> tuple:
-    """(centre [m] (3,), radius [m]): a box around every node of every frame (with its geometry's
-    extent when ``robot`` is given, so meshes are not clipped), every trace point and the world
-    origin (where the base usually is), as a sphere.
+    """(centre [m] (3,), radius [m]): a sphere around everything the playback shows.
+
+    It bounds every node of every frame (with its geometry's extent when ``robot`` is given, so
+    meshes are not clipped), every trace point and the world origin (where the base usually is).
     """
     nodes = frames.transforms[:, :, :3, 3].reshape(-1, 3)
     pieces = [nodes, frames.traces.reshape(-1, 3), np.zeros((1, 3))]
