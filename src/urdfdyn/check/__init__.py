@@ -1,1 +1,1 @@
-"""check"""
+"""Cross-checks of a dynamics engine against a reference (Pinocchio), with diagnoses."""

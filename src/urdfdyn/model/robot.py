@@ -205,7 +205,8 @@ STRUCTURAL_CODES = ("bad-number", "non-finite", "missing-element", "missing-name
                     "missing-limit")
 """Lint errors that make :func:`load` fail: files that parsers reject or silently repair (urdfdom
 drops an ``<inertial>`` whose numbers it cannot read and makes the link massless, printing only
-to stderr). Physical problems (inconsistent inertias, massless links) load; `inspect` reports them."""
+to stderr). Physical problems (inconsistent inertias, massless links) load; `inspect` reports
+them."""
 
 
 def _check_structure(urdf: UrdfText) -> None:

@@ -1,1 +1,1 @@
-"""sim"""
+"""Simulation: integrators, controllers, trajectories and their energy and torque audits."""

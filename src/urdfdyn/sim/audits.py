@@ -1,4 +1,4 @@
-"""Energy and torque audits of a :class:`~urdfdyn.sim.trajectory.Trajectory`.
+r"""Energy and torque audits of a :class:`~urdfdyn.sim.trajectory.Trajectory`.
 
 Energy balance (work–energy theorem): with ``E = KE + V``, ``W`` the work of the applied torque and
 ``W_p`` that of joint damping/friction, an exact solution has ``E(t) − E(0) = W(t) + W_p(t)``. The
@@ -7,7 +7,7 @@ plain ``E(t) − E(0)``.
 
 Relative drift uses the scale
 
-.. math:: E_\\text{scale} = \\max_t KE(t) + (\\max_t V(t) - \\min_t V(t)),
+.. math:: E_\text{scale} = \max_t KE(t) + (\max_t V(t) - \min_t V(t)),
 
 the energy the run moves around, which does not depend on where the potential's zero is (dividing
 by E(0), as the article does, makes the figure depend on that arbitrary zero and blows up when
@@ -86,7 +86,7 @@ def energy_audit(traj: Trajectory) -> EnergyAudit:
 
 @dataclass(frozen=True)
 class TorqueAudit:
-    """Torques and limits per joint: "do torques stay within motor limits?"
+    """Torques and limits per joint: "do torques stay within motor limits?".
 
     Attributes:
         joint_names: (n,).

@@ -55,7 +55,8 @@ def _n(dynamics: Any) -> int:
     if n is None:
         if isinstance(dynamics, (int, np.integer)):
             return int(dynamics)
-        raise InvalidInput(f"expected a Dynamics engine (with n_dof), got {type(dynamics).__name__}")
+        raise InvalidInput(f"expected a Dynamics engine (with n_dof), got "
+                           f"{type(dynamics).__name__}")
     return int(n)
 
 
@@ -117,9 +118,9 @@ def _signal(value: Any, n: int, what: str) -> Callable[[float], FloatArray]:
 
 def computed_torque(dynamics: Any, q_d: Any, dq_d: Any = None, ddq_d: Any = None,
                     kp: ArrayLike | None = None, kd: ArrayLike | None = None) -> Controller:
-    """Computed torque (inverse dynamics) tracking a reference trajectory.
+    r"""Computed torque (inverse dynamics) tracking a reference trajectory.
 
-    :math:`\\tau = M(q)(\\ddot q_d + k_p e + k_d \\dot e) + C(q,\\dot q)\\dot q + g(q)`, with
+    :math:`\tau = M(q)(\ddot q_d + k_p e + k_d \dot e) + C(q,\dot q)\dot q + g(q)`, with
     ``e = q_d(t) − q``, evaluated as ``dynamics.inverse_dynamics(q, dq, ddq_ref)``.
 
     Args:

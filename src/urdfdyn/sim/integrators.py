@@ -1,4 +1,4 @@
-"""Fixed-step integrators for :math:`M(q)\\ddot q + C(q,\\dot q)\\dot q + g(q) = \\tau`: the registry.
+r"""Fixed-step integrators for :math:`M(q)\ddot q + C(q,\dot q)\dot q + g(q) = \tau`: the registry.
 
 A small family in the style of scipy's ``integrate/_ivp``: :class:`~urdfdyn.sim.integrator.
 Integrator` has a public ``step()`` over a private step rule and ``run()``, its own loop over a

@@ -133,7 +133,8 @@ class Recorder:
                             f"{s.max_state:g})")
         raise SimulationDiverged(
             f"simulation diverged at step {step} (t = {time:.6g} s): {reason}; {good} good "
-            f"samples kept on the exception", step=step, time=time, trajectory=self.trajectory(good))
+            f"samples kept on the exception", step=step, time=time,
+            trajectory=self.trajectory(good))
 
     def trajectory(self, count: int | None = None) -> Trajectory:
         """The first ``count`` samples (default all) as a :class:`Trajectory`."""

@@ -159,7 +159,8 @@ def scene_centre(frames: Frames, robot=None) -> tuple:
         local, radius = _geometry_bounds(robot, frames)
         R, t = frames.transforms[:, :, :3, :3], frames.transforms[:, :, :3, 3]
         world = np.einsum("fnij,nj->fni", R, local) + t            # (F, N, 3)
-        pieces += [(world - radius[:, None]).reshape(-1, 3), (world + radius[:, None]).reshape(-1, 3)]
+        pieces += [(world - radius[:, None]).reshape(-1, 3),
+                   (world + radius[:, None]).reshape(-1, 3)]
     points = np.concatenate(pieces)
     low, high = points.min(axis=0), points.max(axis=0)
     centre = (low + high) / 2
