@@ -26,7 +26,8 @@ def text_table(header: Sequence[str], rows: Iterable[Sequence[object]], *,
     widths = [max([len(c)] + [len(r[i]) for r in body]) for i, c in enumerate(cols)]
 
     def line(cells: Sequence[str]) -> str:
-        parts = [c.rjust(w) if a == ">" else c.ljust(w) for c, w, a in zip(cells, widths, align)]
+        parts = [c.rjust(w) if a == ">" else c.ljust(w)
+                 for c, w, a in zip(cells, widths, align, strict=True)]
         return (indent + "  ".join(parts)).rstrip()
 
     return [line(cols), line(["-" * w for w in widths]), *(line(r) for r in body)]

@@ -70,7 +70,7 @@ class Arm:
         args = {"mass_matrix": (self.q,), "inverse_dynamics": (self.q, self.dq, self.ddq),
                 "forward_dynamics": (self.q, self.dq, self.tau)}[quantity]
         if single:
-            rows = list(zip(*(a[:k] for a in args)))
+            rows = list(zip(*(a[:k] for a in args), strict=True))
             return lambda: [fn(*r) for r in rows]
         sliced = tuple(np.ascontiguousarray(a[:k]) for a in args)
         return lambda: fn(*sliced)
@@ -81,7 +81,8 @@ class Arm:
         if quantity == "mass_matrix":
             return lambda: [pin.crba(model, data, x) for x in qs]
         other = self.A if quantity == "inverse_dynamics" else self.T
-        rows = list(zip(qs, np.ascontiguousarray(self.V.T[:k]), np.ascontiguousarray(other.T[:k])))
+        rows = list(zip(qs, np.ascontiguousarray(self.V.T[:k]), np.ascontiguousarray(other.T[:k]),
+                        strict=True))
         f = pin.rnea if quantity == "inverse_dynamics" else pin.aba
         return lambda: [f(model, data, x, v, a) for x, v, a in rows]
 

@@ -125,13 +125,14 @@ def plot(result, path: str | os.PathLike) -> None:
     dofs = sorted({t.n for t in result.timings})
     fig, axes = plt.subplots(1, len(QUANTITIES), figsize=(13, 4.8), sharey=True)
     handles = {}
-    for ax, quantity in zip(axes, QUANTITIES):
+    for ax, quantity in zip(axes, QUANTITIES, strict=True):
         for engine in SWEEP_ENGINES:
             for mode, style in (("batch", "-o"), ("single", "--s")):
                 pts = sorted((t.n, t.per_state_s * 1e6) for t in result.timings
                              if (t.engine, t.quantity, t.mode) == (engine, quantity, mode))
                 if pts:
-                    (line,) = ax.plot(*zip(*pts), style, color=colors[engine], markersize=3.5,
+                    (line,) = ax.plot(*zip(*pts, strict=True), style, color=colors[engine],
+                                      markersize=3.5,
                                       linewidth=1.4 if mode == "batch" else 1.0)
                     handles[f"{engine}, {mode}"] = line
         ax.set_xscale("log")

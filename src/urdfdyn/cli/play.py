@@ -68,7 +68,7 @@ def _robot_for(args, trajectories):
                                "from here; pass --urdf PATH")
         package_dirs += [d for d in meta.get("package_dirs") or [] if os.path.isdir(d)]
     robot = load(urdf, package_dirs=package_dirs or None)
-    for path, traj in zip(args.trajectories, trajectories):
+    for path, traj in zip(args.trajectories, trajectories, strict=True):
         sha = (getattr(traj, "metadata", None) or {}).get("urdf_sha256")
         if sha and sha != robot.sha256:
             raise InvalidInput(f"{path} was simulated with a different URDF than {urdf} "
@@ -86,7 +86,7 @@ def run(args) -> int:
         raise InvalidInput(f"--fps must be > 0, got {args.fps}")
     trajectories = [load_trajectory(p) for p in args.trajectories]
     robot = _robot_for(args, trajectories)
-    runs = dict(zip(_names(args.trajectories), trajectories))
+    runs = dict(zip(_names(args.trajectories), trajectories, strict=True))
     if args.html:
         export_html(robot, runs, args.html, fps=args.fps, title=args.title,
                     ee_frame=args.ee_frame)

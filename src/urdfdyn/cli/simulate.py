@@ -138,7 +138,8 @@ def run(args) -> int:
     q0 = _vector(args.q0, n, "--q0")
     if q0 is None:  # zeros, moved inside the joint limits where zero is outside them
         q0 = np.clip(np.zeros(n), *engine.limits().position)
-        moved = [f"{name} = {x:g}" for name, x in zip(engine.joint_names, q0) if x != 0]
+        moved = [f"{name} = {x:g}"
+                 for name, x in zip(engine.joint_names, q0, strict=True) if x != 0]
         if moved:
             print("--q0 not given: zeros, except inside the joint limits " + ", ".join(moved)
                   + " rad")
@@ -177,7 +178,7 @@ def run(args) -> int:
           f"{traj.metadata['steps']} steps of {dt:g} s, {integrator.name}, {engine.name} engine, "
           f"{traj.metadata['controller']}")
     units = traj.metadata.get("joint_units") or ["rad"] * n
-    print("final q: " + ", ".join(f"{x:.6g} {u}" for x, u in zip(traj.q[-1], units)))
+    print("final q: " + ", ".join(f"{x:.6g} {u}" for x, u in zip(traj.q[-1], units, strict=True)))
     if target is not None:
         print(f"final tracking error |q* - q|: {np.linalg.norm(target - traj.q[-1]):.3e} rad")
     print(energy.to_text())

@@ -178,7 +178,7 @@ class LiveViewer:
                 k = int(elapsed * frames.fps) % count
                 if k != last:
                     with self._lock:
-                        for node, n in zip(nodes, moving):
+                        for node, n in zip(nodes, moving, strict=True):
                             node.set_transform(frames.transforms[k, n])
                     last = k
                 next_time = start + (int(elapsed * frames.fps) + 1) / frames.fps

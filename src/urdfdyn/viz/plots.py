@@ -34,7 +34,7 @@ def _save(fig, path) -> str:
 
 def _limits(ax, values, colors, label):
     drawn = False
-    for value, color in zip(values, colors):
+    for value, color in zip(values, colors, strict=True):
         if np.isfinite(value):
             for sign in (1, -1):
                 ax.axhline(sign * value, color=color, ls="--", lw=0.8, alpha=0.7,
