@@ -70,6 +70,7 @@ class DemoReport:
         return all(r.passed for r in self.crosschecks.values())
 
     def to_text(self) -> str:
+        """The summary the CLI prints: cross-checks, energy audits, controllers, torques."""
         lines = [f"urdfdyn demo: the article's 2-DOF arm -> {self.urdf_path}", ""]
         samples = next(iter(self.crosschecks.values())).samples
         lines.append(f"cross-check against Pinocchio (CRBA/RNEA/ABA), {samples} random states:")

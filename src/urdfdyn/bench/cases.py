@@ -52,6 +52,7 @@ class Arm:
         self._pools: dict[int, object] = {}
 
     def pool(self, threads: int):
+        """The Pinocchio ``ModelPool`` for ``threads`` threads (built once, then reused)."""
         if threads not in self._pools:
             self._pools[threads] = self.pin.ModelPool(self.model, threads)
         return self._pools[threads]
@@ -65,6 +66,10 @@ class Arm:
             + lag.gravity_vector(q)
 
     def hand(self, engine: str, quantity: str, k: int, single: bool) -> Callable:
+        """Case: a hand engine's (or the textbook's) ``quantity`` on the first ``k`` states.
+
+        Batched in one call, or one call per state when ``single``.
+        """
         fn = (self.textbook_inverse_dynamics if engine == TEXTBOOK
               else getattr(self.engines[engine], quantity))
         args = {"mass_matrix": (self.q,), "inverse_dynamics": (self.q, self.dq, self.ddq),
@@ -76,6 +81,7 @@ class Arm:
         return lambda: fn(*sliced)
 
     def pin_loop(self, quantity: str, k: int) -> Callable:
+        """Case: one raw Pinocchio call (CRBA, RNEA or ABA) per state, over the first ``k``."""
         pin, model, data = self.pin, self.model, self.data
         qs = self.rows[:k]
         if quantity == "mass_matrix":
@@ -87,6 +93,10 @@ class Arm:
         return lambda: [f(model, data, x, v, a) for x, v, a in rows]
 
     def pin_parallel(self, quantity: str, k: int, threads: int = 1) -> Callable | None:
+        """Case: Pinocchio's ``rnea/abaInParallel`` on the first ``k`` states.
+
+        ``None`` for the mass matrix (Pinocchio has no batched CRBA).
+        """
         if quantity == "mass_matrix":
             return None  # Pinocchio has no batch CRBA
         pin, pool = self.pin, self.pool(threads)
@@ -98,6 +108,7 @@ class Arm:
         return lambda: f(threads, pool, Q, V, other, out)
 
     def wrapper_case(self, quantity: str, k: int) -> Callable:
+        """Case: urdfdyn's PinocchioDynamics wrapper, batched, on the first ``k`` states."""
         fn = getattr(self.wrapper, quantity)
         args = {"mass_matrix": (self.q[:k],),
                 "inverse_dynamics": (self.q[:k], self.dq[:k], self.ddq[:k]),
@@ -131,6 +142,11 @@ def timing(engine, quantity, mode, n, samples, states, path="") -> Timing:
 
 def cases_for(arm: Arm, batch: int, single_calls: int, threads: int = 1,
                textbook: bool = True) -> dict:
+    """The timed cases of one arm: ``{(engine, quantity, mode, path): (callable, states)}``.
+
+    Hand engines batched and single-state, the textbook ID (when ``textbook``), and Pinocchio's
+    loop, ``InParallel(threads)`` and single calls.
+    """
     cases = {}
     for quantity in QUANTITIES:
         for engine in ("lagrangian", "newton-euler"):

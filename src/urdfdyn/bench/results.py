@@ -78,6 +78,7 @@ class Target:
 
     @property
     def met(self) -> bool | None:
+        """Whether ``ratio <= limit``; ``None`` when there is no limit."""
         return None if self.limit is None else bool(self.ratio <= self.limit)
 
 
@@ -110,6 +111,7 @@ class BenchResult:
     memory: list[Memory] = field(default_factory=list)
 
     def timing(self, engine: str, quantity: str, mode: str, n: int) -> Timing | None:
+        """The timing of ``(engine, quantity, mode, n)``, or ``None`` if it was not measured."""
         return next((t for t in self.timings if (t.engine, t.quantity, t.mode, t.n)
                      == (engine, quantity, mode, n)), None)
 

@@ -27,7 +27,8 @@ def pattern(e: np.ndarray, r: np.ndarray, tol: float, *, offsets: bool = False) 
     """Name how ``e`` differs from ``r`` (1-D arrays over states); ``None`` if they agree.
 
     Args:
-        e, r: engine and reference values, same shape.
+        e: engine values.
+        r: reference values, same shape as ``e``.
         tol: relative tolerance for agreement (relative to ``max |r|``).
         offsets: also recognise a constant offset (meaningful for energies).
     """

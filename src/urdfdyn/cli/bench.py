@@ -16,6 +16,7 @@ def _dofs(text: str) -> list[int]:
 
 
 def register(sub) -> None:
+    """Add the ``bench`` subcommand to the CLI's subparsers ``sub``."""
     p = sub.add_parser(
         "bench", help="time Lagrangian vs Newton-Euler vs Pinocchio as the DOF grows",
         description="Time the mass matrix, inverse and forward dynamics of planar arms for "
@@ -47,6 +48,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    """Run ``urdfdyn bench``; returns the exit code."""
     from .._util.files import atomic_write_text, check_writable
     from ..bench import default_dofs, run_bench
     from ..errors import InvalidInput

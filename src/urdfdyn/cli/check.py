@@ -6,6 +6,7 @@ from ..engines.registry import engine_help
 
 
 def register(sub) -> None:
+    """Add the ``check`` subcommand to the CLI's subparsers ``sub``."""
     p = sub.add_parser("check", help="cross-check an engine against Pinocchio",
                        description="Compare an engine with Pinocchio (CRBA/RNEA/ABA) on random "
                                    "states, term by term. Exit 0 when every row passes, 1 on a "
@@ -31,6 +32,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    """Run ``urdfdyn check``; returns the exit code (0 pass, 1 mismatch)."""
     from .._util.files import atomic_write_text, check_writable
     from ..check.crosscheck import crosscheck
     from ..engines import PinocchioDynamics

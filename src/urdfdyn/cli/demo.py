@@ -4,6 +4,7 @@ from __future__ import annotations
 
 
 def register(sub) -> None:
+    """Add the ``demo`` subcommand to the CLI's subparsers ``sub``."""
     p = sub.add_parser(
         "demo", help="the main job on the built-in arm: cross-check, simulate, audit, plot",
         description="Emit the article's 2-DOF arm as URDF, load it into Pinocchio, cross-check "
@@ -16,6 +17,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    """Run ``urdfdyn demo``; returns the exit code (0 when the cross-checks pass)."""
     import os
 
     from ..demo import run_demo

@@ -6,6 +6,7 @@ import sys
 
 
 def register(sub) -> None:
+    """Add the ``emit`` subcommand to the CLI's subparsers ``sub``."""
     p = sub.add_parser("emit", help="write a planar N-DOF arm as URDF",
                        description="Write a planar arm (x-z plane, axes (0,-1,0), gravity -z) as "
                                    "URDF. --dof 2..6 gives the preset planar_<N>dof; other sizes, "
@@ -20,6 +21,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    """Run ``urdfdyn emit``; returns the exit code."""
     from ..errors import InvalidInput
     from ..model.arm import PRESETS, PlanarArm
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 
 def register(sub) -> None:
+    """Add the ``inspect`` subcommand to the CLI's subparsers ``sub``."""
     p = sub.add_parser("inspect", help="show a URDF's tree, masses and inertias; lint it",
                        description="Print the link/joint tree (types, axes, limits), each link's "
                                    "mass, centre of mass and inertia, the total mass, and every "
@@ -24,6 +25,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    """Run ``urdfdyn inspect``; returns the exit code (1 when an error is found)."""
     from .._util.files import atomic_write_text, check_writable
     from ..lint.inspect import inspect_urdf
 

@@ -7,6 +7,7 @@ import sys
 
 
 def register(sub) -> None:
+    """Add the ``play`` subcommand to the CLI's subparsers ``sub``."""
     p = sub.add_parser("play", help="play saved trajectories in the browser (meshcat)",
                        description="Play one or more trajectories saved by `urdfdyn simulate -o "
                                    "run.npz`: --html writes one self-contained HTML file (opens "
@@ -77,6 +78,7 @@ def _robot_for(args, trajectories):
 
 
 def run(args) -> int:
+    """Run ``urdfdyn play``; returns the exit code."""
     from ..errors import InvalidInput
     from ..viz import export_html, play
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 
 def register(sub) -> None:
+    """Add the ``robots`` subcommand to the CLI's subparsers ``sub``."""
     p = sub.add_parser("robots", help="list the example-robot-data robots loadable by name",
                        description="List every example-robot-data robot with its base (fixed or "
                                    "floating) and size (nq, nv), read through urdfdyn's own "
@@ -15,6 +16,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    """Run ``urdfdyn robots``; returns the exit code."""
     from .._util.files import atomic_write_text
     from ..model.robot_list import list_robots
 

@@ -14,6 +14,7 @@ def _gain_help(which: str) -> str:
 
 
 def register(sub) -> None:
+    """Add the ``simulate`` subcommand to the CLI's subparsers ``sub``."""
     p = sub.add_parser(
         "simulate", help="simulate a URDF with a controller",
         description="Simulate a robot from (q0, dq0) and print energy and torque audits. "
@@ -103,6 +104,7 @@ def _controller(args, engine, q0, n, duration):
 
 
 def run(args) -> int:
+    """Run ``urdfdyn simulate``; returns the exit code (1 when the run diverged)."""
     import os
 
     import numpy as np

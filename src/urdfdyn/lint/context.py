@@ -105,7 +105,8 @@ class LintContext:
             count: how many numbers it must hold.
             default: the value when the element or attribute is absent.
             what: how findings name it (``"inertial origin"``).
-            link, joint: where findings point.
+            link: the link findings point to.
+            joint: the joint findings point to.
 
         Returns:
             The numbers, shape (count,); ``None`` (after reporting ``bad-number`` or

@@ -64,6 +64,7 @@ class EnergyAudit:
     max_drift_rel: float
 
     def to_text(self) -> str:
+        """One line: initial and final energy [J], work in, and the maximum drift."""
         return (f"energy: E0 {self.initial:.6g} J, final {self.final:.6g} J, work in "
                 f"{self.work:.6g} J, passive {self.passive_work:.6g} J; max drift "
                 f"{self.max_drift:.3e} J = {self.max_drift_rel:.3e} of E_scale "
@@ -118,6 +119,7 @@ class TorqueAudit:
         return int(self.saturated_samples.sum())
 
     def to_text(self) -> str:
+        """A table: per joint, torques asked and applied, limits and limit violations."""
         header = ("joint", "max|tau| asked", "max|tau| applied", "limit", "within", "saturated",
                   "q-limit", "dq-limit")
         rows = []

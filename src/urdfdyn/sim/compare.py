@@ -43,6 +43,7 @@ class ComparisonRow:
 
     @property
     def within_limits(self) -> bool:
+        """Whether every joint's max |τ| stayed within its torque limit."""
         return bool(np.all(self.max_tau <= self.limit))
 
 
@@ -55,12 +56,18 @@ class Comparison:
     target_description: str = ""
 
     def row(self, name: str) -> ComparisonRow:
+        """The row of controller ``name``.
+
+        Raises:
+            KeyError: no controller of that name.
+        """
         for r in self.rows:
             if r.name == name:
                 return r
         raise KeyError(name)
 
     def to_text(self) -> str:
+        """A table: one row per controller (torques, limits, errors, drift, saturations)."""
         header = ("controller", "max|tau| per joint [N·m]", "limits ok", "final err [rad]",
                   "RMS err [rad]", "energy drift", "saturations")
         rows = [(r.name, ", ".join(f"{x:.3g}" for x in r.max_tau),
@@ -78,9 +85,11 @@ def compare_controllers(dynamics: Any, q0: ArrayLike, dq0: ArrayLike | None,
 
     Args:
         dynamics: the engine simulated.
-        q0, dq0: start state [rad], [rad/s], (n,).
+        q0: start angles [rad], (n,).
+        dq0: start velocities [rad/s], (n,).
         controllers: ``{name: controller}``; a controller is ``(q, dq, t) -> tau`` or ``None``.
-        duration, dt: [s].
+        duration: simulated time [s].
+        dt: step [s].
         target: the reference for the tracking error: (n,) angles [rad] or a callable q_d(t);
             ``None`` leaves the errors as nan.
         **simulate_kwargs: passed to :func:`~urdfdyn.sim.simulator.simulate` (integrator,

@@ -83,7 +83,8 @@ def make_controller(name: str, engine: Any, *, q0: Any = None, target: Any = Non
         engine: the engine the law uses (g, M, C).
         q0: start angles [rad], (n,): the start of a min-jerk path (default zeros).
         target: target angles [rad], (n,), for the laws that need one.
-        kp, kd: gains, scalars or (n,); ``None``: the entry's defaults.
+        kp: proportional gain, scalar or (n,); ``None``: the entry's default.
+        kd: derivative gain, scalar or (n,); ``None``: the entry's default.
         ramp: seconds of the min-jerk path (computed torque).
 
     Returns:

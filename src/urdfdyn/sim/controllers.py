@@ -44,6 +44,7 @@ class Controller:
         self.description = description
 
     def __call__(self, q: FloatArray, dq: FloatArray, t: float) -> ArrayLike:
+        """The torque [N·m] at state ``q`` [rad], ``dq`` [rad/s], time ``t`` [s]; shape (n,)."""
         return self._fn(q, dq, t)
 
     def __repr__(self) -> str:
@@ -91,8 +92,9 @@ def pd_gravity(dynamics: Any, target: ArrayLike, kp: ArrayLike | None = None,
     Args:
         dynamics: engine used for g(q).
         target: joint angles to hold [rad], shape (n,).
-        kp: [N·m/rad], kd: [N·m·s/rad], scalars or (n,); ``None``: the registry's defaults
-            (``CONTROLLERS["pd"]``, the article's 50 and 10).
+        kp: [N·m/rad], scalar or (n,); ``None``: the registry's default (``CONTROLLERS["pd"]``,
+            the article's 50).
+        kd: [N·m·s/rad], scalar or (n,); ``None``: the registry's default (the article's 10).
     """
     n = _n(dynamics)
     target = _target(target, n, "target")
@@ -125,11 +127,14 @@ def computed_torque(dynamics: Any, q_d: Any, dq_d: Any = None, ddq_d: Any = None
 
     Args:
         dynamics: engine used for the inverse dynamics.
-        q_d, dq_d, ddq_d: reference angles [rad], velocities [rad/s], accelerations [rad/s²]:
-            callables of t returning (n,), or constant (n,) arrays; ``None`` means zero (for q_d,
-            ``None`` is not allowed). See :func:`min_jerk` for a smooth reference.
-        kp: [1/s²], kd: [1/s], scalars or (n,) (gains of the linearised error dynamics);
-            ``None``: the registry's defaults (``CONTROLLERS["computed-torque"]``, 100 and 20).
+        q_d: reference angles [rad]: a callable of t returning (n,), or constant (n,) angles;
+            ``None`` is not allowed. See :func:`min_jerk` for a smooth reference.
+        dq_d: reference velocities [rad/s], callable of t or constant (n,); ``None`` means zero.
+        ddq_d: reference accelerations [rad/s²], callable of t or constant (n,); ``None`` means
+            zero.
+        kp: [1/s²], scalar or (n,) (gain of the linearised error dynamics); ``None``: the
+            registry's default (``CONTROLLERS["computed-torque"]``, 100).
+        kd: [1/s], scalar or (n,); ``None``: the registry's default (20).
     """
     n = _n(dynamics)
     if q_d is None:
@@ -169,13 +174,16 @@ class min_jerk:  # noqa: N801 - used like a function
         return min(max(float(t) / self.duration, 0.0), 1.0)
 
     def __call__(self, t: float) -> FloatArray:
+        """The reference angles q_d(t) [rad], shape (n,)."""
         x = self._tau(t)
         return self.start + (self.goal - self.start) * (10 * x**3 - 15 * x**4 + 6 * x**5)
 
     def velocity(self, t: float) -> FloatArray:
+        """The reference velocities dq_d(t) [rad/s], shape (n,)."""
         x = self._tau(t)
         return (self.goal - self.start) * (30 * x**2 - 60 * x**3 + 30 * x**4) / self.duration
 
     def acceleration(self, t: float) -> FloatArray:
+        """The reference accelerations ddq_d(t) [rad/s²], shape (n,)."""
         x = self._tau(t)
         return (self.goal - self.start) * (60 * x - 180 * x**2 + 120 * x**3) / self.duration**2

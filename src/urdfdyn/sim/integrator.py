@@ -57,9 +57,11 @@ class Integrator(abc.ABC):
 
         Args:
             plant: see the module docstring.
-            q, dq: state at the start of the step [rad], [rad/s], shape (n,).
+            q: angles at the start of the step [rad], shape (n,).
+            dq: velocities at the start of the step [rad/s], shape (n,).
             h: step size [s], > 0.
-            q_out, dq_out: arrays to receive the new state (may not alias ``q``/``dq``).
+            q_out: array to receive the new angles (may not alias ``q``/``dq``).
+            dq_out: array to receive the new velocities (may not alias ``q``/``dq``).
 
         Returns:
             ddq at the start state [rad/s²], shape (n,) (recorded with the sample).

@@ -114,8 +114,10 @@ def simulate(dynamics: Engine, q0: ArrayLike, dq0: ArrayLike | None = None,
     Args:
         dynamics: an engine (Pinocchio, Lagrangian, Newton–Euler, tree, a user's). Engines with a
             fast single-state path (Pinocchio: one ``pin.aba`` per stage) use it.
-        q0, dq0: initial joint angles [rad] and velocities [rad/s], shape (n,); dq0 default 0.
-        duration: simulated time [s], > 0. dt: step [s], > 0.
+        q0: initial joint angles [rad], shape (n,).
+        dq0: initial joint velocities [rad/s], shape (n,); default 0.
+        duration: simulated time [s], > 0.
+        dt: step [s], > 0.
         controller: callable ``(q, dq, t) -> tau`` [N·m] (see :mod:`urdfdyn.sim.controllers`), or
             ``None`` for zero torque.
         integrator: a name (``explicit_euler``, ``semi_implicit_euler`` (default, the article's),
@@ -127,7 +129,8 @@ def simulate(dynamics: Engine, q0: ArrayLike, dq0: ArrayLike | None = None,
             friction), an (n,) array or number of viscous coefficients [N·m·s/rad], or a dict
             ``{"damping": ..., "friction": ...}``. Friction is Coulomb with a regularised sign,
             ``−f·tanh(dq / 1e-3 rad/s)``.
-        t0: initial time [s]. max_state: |q| or |dq| above this counts as exploding.
+        t0: initial time [s].
+        max_state: |q| or |dq| above this counts as exploding.
         progress: optional callable ``(steps_done, steps_total)``, called every 1024 steps.
         metadata: extra entries merged into the trajectory's metadata.
 

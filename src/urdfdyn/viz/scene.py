@@ -49,11 +49,13 @@ class RecordingWindow:
         self.commands: list[bytes] = []
 
     def send(self, command) -> None:
+        """Record a meshcat command, packed as meshcat's server would send it."""
         import umsgpack
         # float32 is what three.js uses anyway; halves the animation's size.
         self.commands.append(umsgpack.packb(command.lower(), force_float_precision="single"))
 
     def get_scene(self) -> str:
+        """The recorded commands as a self-contained HTML page."""
         return static_page(self.commands)
 
     def __repr__(self) -> str:
