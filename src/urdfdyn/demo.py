@@ -14,8 +14,12 @@ from __future__ import annotations
 import os
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from .sim.compare import Comparison
 
 __all__ = ["run_demo", "DemoReport", "write_playback", "DEFAULT_OUT", "ARTICLE_Q0", "TARGET"]
 
@@ -53,7 +57,7 @@ class DemoReport:
     urdf_path: str
     crosschecks: dict
     article_energy: dict
-    comparison: object
+    comparison: Comparison
     torque_audits: dict
     files: list = field(default_factory=list)
     playback: str | None = None
@@ -66,6 +70,7 @@ class DemoReport:
         return all(r.passed for r in self.crosschecks.values())
 
     def to_text(self) -> str:
+        """The summary the CLI prints: cross-checks, energy audits, controllers, torques."""
         lines = [f"urdfdyn demo: the article's 2-DOF arm -> {self.urdf_path}", ""]
         samples = next(iter(self.crosschecks.values())).samples
         lines.append(f"cross-check against Pinocchio (CRBA/RNEA/ABA), {samples} random states:")

@@ -52,6 +52,7 @@ class Arm:
         self._pools: dict[int, object] = {}
 
     def pool(self, threads: int):
+        """The Pinocchio ``ModelPool`` for ``threads`` threads (built once, then reused)."""
         if threads not in self._pools:
             self._pools[threads] = self.pin.ModelPool(self.model, threads)
         return self._pools[threads]
@@ -65,27 +66,37 @@ class Arm:
             + lag.gravity_vector(q)
 
     def hand(self, engine: str, quantity: str, k: int, single: bool) -> Callable:
+        """Case: a hand engine's (or the textbook's) ``quantity`` on the first ``k`` states.
+
+        Batched in one call, or one call per state when ``single``.
+        """
         fn = (self.textbook_inverse_dynamics if engine == TEXTBOOK
               else getattr(self.engines[engine], quantity))
         args = {"mass_matrix": (self.q,), "inverse_dynamics": (self.q, self.dq, self.ddq),
                 "forward_dynamics": (self.q, self.dq, self.tau)}[quantity]
         if single:
-            rows = list(zip(*(a[:k] for a in args)))
+            rows = list(zip(*(a[:k] for a in args), strict=True))
             return lambda: [fn(*r) for r in rows]
         sliced = tuple(np.ascontiguousarray(a[:k]) for a in args)
         return lambda: fn(*sliced)
 
     def pin_loop(self, quantity: str, k: int) -> Callable:
+        """Case: one raw Pinocchio call (CRBA, RNEA or ABA) per state, over the first ``k``."""
         pin, model, data = self.pin, self.model, self.data
         qs = self.rows[:k]
         if quantity == "mass_matrix":
             return lambda: [pin.crba(model, data, x) for x in qs]
         other = self.A if quantity == "inverse_dynamics" else self.T
-        rows = list(zip(qs, np.ascontiguousarray(self.V.T[:k]), np.ascontiguousarray(other.T[:k])))
+        rows = list(zip(qs, np.ascontiguousarray(self.V.T[:k]), np.ascontiguousarray(other.T[:k]),
+                        strict=True))
         f = pin.rnea if quantity == "inverse_dynamics" else pin.aba
         return lambda: [f(model, data, x, v, a) for x, v, a in rows]
 
     def pin_parallel(self, quantity: str, k: int, threads: int = 1) -> Callable | None:
+        """Case: Pinocchio's ``rnea/abaInParallel`` on the first ``k`` states.
+
+        ``None`` for the mass matrix (Pinocchio has no batched CRBA).
+        """
         if quantity == "mass_matrix":
             return None  # Pinocchio has no batch CRBA
         pin, pool = self.pin, self.pool(threads)
@@ -97,6 +108,7 @@ class Arm:
         return lambda: f(threads, pool, Q, V, other, out)
 
     def wrapper_case(self, quantity: str, k: int) -> Callable:
+        """Case: urdfdyn's PinocchioDynamics wrapper, batched, on the first ``k`` states."""
         fn = getattr(self.wrapper, quantity)
         args = {"mass_matrix": (self.q[:k],),
                 "inverse_dynamics": (self.q[:k], self.dq[:k], self.ddq[:k]),
@@ -112,7 +124,7 @@ def measure(cases: dict, repeats: int) -> dict:
     """
     for fn, _ in cases.values():
         fn()
-    times = {key: [] for key in cases}
+    times: dict[object, list[float]] = {key: [] for key in cases}
     for _ in range(repeats):
         for key, (fn, states) in cases.items():
             t0 = time.perf_counter()
@@ -130,6 +142,11 @@ def timing(engine, quantity, mode, n, samples, states, path="") -> Timing:
 
 def cases_for(arm: Arm, batch: int, single_calls: int, threads: int = 1,
                textbook: bool = True) -> dict:
+    """The timed cases of one arm: ``{(engine, quantity, mode, path): (callable, states)}``.
+
+    Hand engines batched and single-state, the textbook ID (when ``textbook``), and Pinocchio's
+    loop, ``InParallel(threads)`` and single calls.
+    """
     cases = {}
     for quantity in QUANTITIES:
         for engine in ("lagrangian", "newton-euler"):
@@ -175,7 +192,7 @@ def targets(batch: int, repeats: int, single_calls: int, rng) -> list[Target]:
         cases[("pinocchio-wrapper", quantity, "batch", "")] = (arm.wrapper_case(quantity, batch),
                                                                batch)
     m = measure(cases, repeats)
-    t = {k: v for k, v in ((key, timing(*key[:3], 6, s, cases[key][1], key[3]))
+    t = {k: v for k, v in ((key, timing(key[0], key[1], key[2], 6, s, cases[key][1], key[3]))
                            for key, s in m.items())}
 
     def best(engine, quantity, mode="batch"):
@@ -209,12 +226,12 @@ def targets(batch: int, repeats: int, single_calls: int, rng) -> list[Target]:
         out.append(ratio(f"urdfdyn PinocchioDynamics wrapper batched {_SHORT[q]} / raw pinocchio",
                          "pinocchio-wrapper", q, q, None))
     walls = {}
-    for name, engine in arm.engines.items():
-        crosscheck(engine, arm.wrapper, samples=20, seed=1)  # warm-up
+    for name, hand_engine in arm.engines.items():
+        crosscheck(hand_engine, arm.wrapper, samples=20, seed=1)  # warm-up
         w = []
         for _ in range(max(3, repeats // 2)):
             t0 = time.perf_counter()
-            report = crosscheck(engine, arm.wrapper, samples=1000, seed=0)
+            report = crosscheck(hand_engine, arm.wrapper, samples=1000, seed=0)
             w.append(time.perf_counter() - t0)
         walls[name] = (float(np.median(w)), report.passed)
     total = sum(v[0] for v in walls.values())

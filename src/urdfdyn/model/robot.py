@@ -10,6 +10,7 @@ from __future__ import annotations
 import hashlib
 import os
 from dataclasses import dataclass, field
+from typing import Any, cast
 
 import numpy as np
 
@@ -41,9 +42,9 @@ class Robot:
     """
 
     name: str
-    model: object
-    visual_model: object
-    collision_model: object
+    model: Any
+    visual_model: Any
+    collision_model: Any
     urdf: UrdfText
     source: str
     package_dirs: tuple[str, ...] = ()
@@ -90,8 +91,9 @@ class Robot:
 
     @property
     def velocity_units(self) -> tuple[str, ...]:
-        """Per velocity coordinate, the unit of the joint's position: ``"m"`` (prismatic axes, the
-        translations of free-flyer and planar joints) or ``"rad"``; shape (nv,).
+        """Per velocity coordinate, the unit of the joint's position; shape (nv,).
+
+        ``"m"`` (prismatic axes, the translations of free-flyer and planar joints) or ``"rad"``.
         """
         units = []
         for joint in self.model.joints[1:]:
@@ -203,7 +205,8 @@ STRUCTURAL_CODES = ("bad-number", "non-finite", "missing-element", "missing-name
                     "missing-limit")
 """Lint errors that make :func:`load` fail: files that parsers reject or silently repair (urdfdom
 drops an ``<inertial>`` whose numbers it cannot read and makes the link massless, printing only
-to stderr). Physical problems (inconsistent inertias, massless links) load; `inspect` reports them."""
+to stderr). Physical problems (inconsistent inertias, massless links) load; `inspect` reports
+them."""
 
 
 def _check_structure(urdf: UrdfText) -> None:
@@ -240,8 +243,9 @@ def _check_finite(model, urdf: UrdfText) -> None:
 
 def from_text(text: str | bytes, *, package_dirs=None, floating_base: bool = False,
               geometry: bool = True) -> Robot:
-    """Load a robot from URDF text (screened like a file; meshes found through ``package_dirs``,
-    relative mesh paths against the current folder).
+    """Load a robot from URDF text, screened like a file.
+
+    Meshes are found through ``package_dirs``, relative mesh paths against the current folder.
 
     Raises:
         InvalidUrdf: unsafe or malformed text, a missing mesh, or a model Pinocchio rejects.
@@ -281,6 +285,8 @@ def load(source, *, package_dirs=None, floating_base: bool | None = None,
         entry = robot_entry(source)
         dirs = list(package_dirs or []) + list(entry.package_dirs)
         floating = entry.floating if floating_base is None else bool(floating_base)
-        return _build(read_urdf(entry.urdf), source, dirs, floating=floating, geometry=geometry)
+        # robot_entry raises when the robot has no URDF, so entry.urdf is a path here
+        return _build(read_urdf(cast(str, entry.urdf)), source, dirs, floating=floating,
+                      geometry=geometry)
     return _build(read_urdf(source), os.fspath(source), package_dirs,
                   floating=bool(floating_base), geometry=geometry)

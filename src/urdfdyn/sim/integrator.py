@@ -1,5 +1,7 @@
-"""The integrator base class: a public :meth:`~Integrator.step` over a private step rule, and
-:meth:`~Integrator.run`, the loop that steps a plant and records a run.
+"""The integrator base class.
+
+A public :meth:`~Integrator.step` over a private step rule, and :meth:`~Integrator.run`, the loop
+that steps a plant and records a run.
 
 A *plant* (:class:`~urdfdyn.sim.plants.Plant`) is what a step rule calls: ``plant.ddq(q, dq)``
 (forward dynamics with the held torque and passive joint torques), and for implicit schemes
@@ -55,9 +57,11 @@ class Integrator(abc.ABC):
 
         Args:
             plant: see the module docstring.
-            q, dq: state at the start of the step [rad], [rad/s], shape (n,).
+            q: angles at the start of the step [rad], shape (n,).
+            dq: velocities at the start of the step [rad/s], shape (n,).
             h: step size [s], > 0.
-            q_out, dq_out: arrays to receive the new state (may not alias ``q``/``dq``).
+            q_out: array to receive the new angles (may not alias ``q``/``dq``).
+            dq_out: array to receive the new velocities (may not alias ``q``/``dq``).
 
         Returns:
             ddq at the start state [rad/s²], shape (n,) (recorded with the sample).
@@ -96,8 +100,9 @@ class Integrator(abc.ABC):
         self._general_run(plant, recorder, controller)
 
     def _owns_rule(self, cls: type[Integrator]) -> bool:
-        """Whether this instance steps by ``cls``'s rule (no subclass overrides ``_step`` or
-        ``step``): the condition for ``cls``'s fast path.
+        """Whether this instance steps by ``cls``'s rule: the condition for ``cls``'s fast path.
+
+        True when no subclass overrides ``_step`` or ``step``.
         """
         kind = type(self)
         return kind._step is cls._step and kind.step is Integrator.step
@@ -112,8 +117,10 @@ class Integrator(abc.ABC):
 
     def _general_run(self, plant: Plant, recorder: Recorder,
                      controller: ControlLaw | None) -> None:
-        """The loop for every run: controller sampled once per step and held, saturation,
-        passive torques, work, ``record_every``; one :meth:`step` call per step.
+        """The loop for every run; one :meth:`step` call per step.
+
+        Controller sampled once per step and held, saturation, passive torques, work,
+        ``record_every``.
         """
         s = recorder.settings
         n, dt, steps, every, max_state = len(recorder.q0), s.dt, s.steps, s.record_every, \

@@ -99,8 +99,10 @@ class Recorder:
 
     def record(self, r: int, q: FloatArray, dq: FloatArray, ddq: FloatArray | None,
                work: float, passive_work: float) -> None:
-        """Write sample ``r``: state [rad], [rad/s], acceleration [rad/s²] (``None``: leave it)
-        and the cumulative works [J].
+        """Write sample ``r``.
+
+        State [rad], [rad/s], acceleration [rad/s²] (``None``: leave it) and the cumulative
+        works [J].
         """
         self.q[r], self.dq[r] = q, dq
         if ddq is not None:
@@ -131,7 +133,8 @@ class Recorder:
                             f"{s.max_state:g})")
         raise SimulationDiverged(
             f"simulation diverged at step {step} (t = {time:.6g} s): {reason}; {good} good "
-            f"samples kept on the exception", step=step, time=time, trajectory=self.trajectory(good))
+            f"samples kept on the exception", step=step, time=time,
+            trajectory=self.trajectory(good))
 
     def trajectory(self, count: int | None = None) -> Trajectory:
         """The first ``count`` samples (default all) as a :class:`Trajectory`."""

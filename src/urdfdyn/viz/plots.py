@@ -34,7 +34,7 @@ def _save(fig, path) -> str:
 
 def _limits(ax, values, colors, label):
     drawn = False
-    for value, color in zip(values, colors):
+    for value, color in zip(values, colors, strict=True):
         if np.isfinite(value):
             for sign in (1, -1):
                 ax.axhline(sign * value, color=color, ls="--", lw=0.8, alpha=0.7,
@@ -43,8 +43,9 @@ def _limits(ax, values, colors, label):
 
 
 def plot_trajectory(traj, path, title: str | None = None) -> str:
-    """Joint angles [rad], velocities [rad/s] and torques [N·m] against time [s], with the
-    torque and velocity limits (dashed) and finite position limits drawn.
+    """Joint angles [rad], velocities [rad/s] and torques [N·m] against time [s].
+
+    The torque and velocity limits (dashed) and finite position limits are drawn.
     """
     fig, (ax_q, ax_v, ax_t) = _figure(3)
     colors = [f"C{i % 10}" for i in range(traj.n_dof)]

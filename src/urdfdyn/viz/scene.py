@@ -49,11 +49,13 @@ class RecordingWindow:
         self.commands: list[bytes] = []
 
     def send(self, command) -> None:
+        """Record a meshcat command, packed as meshcat's server would send it."""
         import umsgpack
         # float32 is what three.js uses anyway; halves the animation's size.
         self.commands.append(umsgpack.packb(command.lower(), force_float_precision="single"))
 
     def get_scene(self) -> str:
+        """The recorded commands as a self-contained HTML page."""
         return static_page(self.commands)
 
     def __repr__(self) -> str:
@@ -127,8 +129,9 @@ def trace_colour(frames: Frames, run_index: int) -> str:
 
 
 def _geometry_bounds(robot, frames: Frames):
-    """Per node: its geometry's local bounding-box centre [m] (N, 3) and bounding radius [m] (N,),
-    mesh scale included (coal's local AABB of the shape or mesh).
+    """Per node: its geometry's local bounding-box centre [m] (N, 3) and radius [m] (N,).
+
+    Mesh scale included (coal's local AABB of the shape or mesh).
     """
     objects = list(robot.visual_model.geometryObjects)
     centres, radii = [], []
@@ -147,9 +150,10 @@ def _geometry_bounds(robot, frames: Frames):
 
 
 def scene_centre(frames: Frames, robot=None) -> tuple:
-    """(centre [m] (3,), radius [m]): a box around every node of every frame (with its geometry's
-    extent when ``robot`` is given, so meshes are not clipped), every trace point and the world
-    origin (where the base usually is), as a sphere.
+    """(centre [m] (3,), radius [m]): a sphere around everything the playback shows.
+
+    It bounds every node of every frame (with its geometry's extent when ``robot`` is given, so
+    meshes are not clipped), every trace point and the world origin (where the base usually is).
     """
     nodes = frames.transforms[:, :, :3, 3].reshape(-1, 3)
     pieces = [nodes, frames.traces.reshape(-1, 3), np.zeros((1, 3))]
@@ -157,7 +161,8 @@ def scene_centre(frames: Frames, robot=None) -> tuple:
         local, radius = _geometry_bounds(robot, frames)
         R, t = frames.transforms[:, :, :3, :3], frames.transforms[:, :, :3, 3]
         world = np.einsum("fnij,nj->fni", R, local) + t            # (F, N, 3)
-        pieces += [(world - radius[:, None]).reshape(-1, 3), (world + radius[:, None]).reshape(-1, 3)]
+        pieces += [(world - radius[:, None]).reshape(-1, 3),
+                   (world + radius[:, None]).reshape(-1, 3)]
     points = np.concatenate(pieces)
     low, high = points.min(axis=0), points.max(axis=0)
     centre = (low + high) / 2
