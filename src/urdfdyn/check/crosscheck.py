@@ -24,8 +24,11 @@ from ..engines.base import PROTOCOL_METHODS, Engine
 from ..engines.user import wrap_engine
 from ..errors import InvalidInput
 from .adapter import safe_call
+from .context import CheckContext
 from .diagnosis import angle_hints, describe, matrix_diagnosis, probe_parts
-from .report import CrosscheckReport, Row
+from .report import CrosscheckReport
+from .rows import compare, error_row
+from .structure import structure_rows
 
 __all__ = ["crosscheck", "DEFAULT_TOLERANCES", "sample_states"]
 
@@ -43,9 +46,6 @@ the states) when that is larger."""
 MAX_SAMPLES = 1_000_000
 """Most random states one cross-check draws (memory grows as samples · n²)."""
 
-_FD_STEP = 1e-5
-
-
 def sample_states(n: int, samples: int, rng: np.random.Generator, limits=None):
     """Random states: q ~ U(−π, π) (within joint limits), dq ~ U(−2, 2), ddq ~ U(−5, 5).
 
@@ -61,25 +61,6 @@ def sample_states(n: int, samples: int, rng: np.random.Generator, limits=None):
     dq = rng.uniform(-2.0, 2.0, size=(samples, n))
     ddq = rng.uniform(-5.0, 5.0, size=(samples, n))
     return q, dq, ddq
-
-
-def _compare(quantity, detail, unit, e, r, tol, states, *, kind="reference",
-             floor: float = 0.0) -> Row:
-    err = np.abs(e - r).reshape(len(e), -1).max(axis=1)
-    if not np.all(np.isfinite(e)):
-        err = np.where(np.isfinite(e).reshape(len(e), -1).all(axis=1), err, np.inf)
-    scale = max(float(np.max(np.abs(r))) if r.size else 0.0, floor)
-    worst = int(np.argmax(err))
-    max_abs = float(err[worst])
-    max_rel = max_abs / scale if scale > 0 else (0.0 if max_abs == 0 else math.inf)
-    return Row(quantity=quantity, kind=kind, max_abs=max_abs, max_rel=max_rel, tolerance=tol,
-               passed=bool(max_rel <= tol), unit=unit, worst=worst,
-               worst_state={k: v[worst].tolist() for k, v in states.items()}, detail=detail)
-
-
-def _error_row(quantity, detail, message, tol, kind="reference") -> Row:
-    return Row(quantity=quantity, kind=kind, max_abs=math.nan, max_rel=math.nan, tolerance=tol,
-               passed=False, detail=detail, diagnosis=[message])
 
 
 def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | None = 0,
@@ -139,7 +120,6 @@ def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | Non
     q, dq, ddq = sample_states(n, int(samples), rng, reference.limits().position)
     states = {"q": q, "dq": dq, "ddq": ddq}
     names = tuple(reference.joint_names) or tuple(f"joint {j}" for j in range(n))
-    zero = np.zeros_like(q)
 
     ref = {"M": reference.mass_matrix(q), "g": reference.gravity_vector(q)}
     ref["C·dq"] = np.einsum("bij,bj->bi", reference.coriolis_matrix(q, dq), dq)
@@ -147,8 +127,9 @@ def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | Non
     ref["ddq"] = reference.forward_dynamics(q, dq, ref["tau"])  # = ddq up to rounding
     ref["KE"] = reference.kinetic_energy(q, dq)
     ref["PE"] = reference.potential_energy(q)
-    rows: list[Row] = []
-    found: dict[str, np.ndarray] = {}
+    ctx = CheckContext(engine=eng, reference=reference, q=q, dq=dq, ddq=ddq, tol=tol,
+                       names=names, ref=ref)
+    rows, found = ctx.rows, ctx.found
     # C·dq and g are parts of tau, PE and KE of the total energy; either can vanish identically
     # (an arm whose last COM sits on its joint has C = 0; no gravity gives g = 0), so their
     # relative error is taken against at least the size of the whole they belong to.
@@ -166,10 +147,10 @@ def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | Non
             return
         value, error = safe_call(compute)
         if error:
-            rows.append(_error_row(quantity, detail, f"{method} {error}", tol[quantity]))
+            rows.append(error_row(quantity, detail, f"{method} {error}", tol[quantity]))
             return
         found[quantity] = value
-        row = _compare(quantity, detail, unit, value, ref[quantity], tol[quantity], states,
+        row = compare(quantity, detail, unit, value, ref[quantity], tol[quantity], states,
                        floor=floors.get(quantity, 0.0))
         if not row.passed:
             row.diagnosis = describe(value, ref[quantity], tol[quantity], names, offsets=offsets)
@@ -187,84 +168,14 @@ def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | Non
         offsets=True)
     add("PE", "potential_energy(q)", "J", "potential_energy", lambda: eng.potential_energy(q),
         offsets=True)
-    matrix_diagnosis(rows, found, ref, tol, names)
-    probe_parts(rows, eng, reference, q, dq, ddq, zero, tol, names, found)
+    matrix_diagnosis(ctx)
+    probe_parts(ctx)
     for quantity, method, mine, ref_method in (
             ("g", "gravity_vector", eng.gravity_vector, reference.gravity_vector),
             ("M", "mass_matrix", eng.mass_matrix, reference.mass_matrix)):
-        angle_hints(rows, quantity, mine if eng.provides(method) else None, ref_method, q, tol,
-                    names)
-    _structure_rows(rows, eng, found, reference.mass_matrix, q, dq, ddq, tol, states,
-                    size_M=float(np.max(np.abs(ref["M"]))))
+        angle_hints(ctx, quantity, mine if eng.provides(method) else None, ref_method)
+    structure_rows(ctx)
     skipped = {m: "not provided" for m in PROTOCOL_METHODS if not eng.provides(m)}
     return CrosscheckReport(engine=eng.name, reference=reference.name, n_dof=n,
                             samples=int(samples), seed=seed if given_rng is None else None,
                             rows=rows, skipped=skipped, joint_names=tuple(names))
-
-
-def _structure_rows(rows, eng, found, ref_mass, q, dq, ddq, tol, states, size_M):
-    """The engine's own identities: M SPD, FD(ID(ddq)) = ddq, Ṁ − 2C skew-symmetric."""
-    if "M" in found:
-        M = found["M"]
-        asym = np.abs(M - np.swapaxes(M, 1, 2)).reshape(len(M), -1).max(axis=1)
-        scale = float(np.max(np.abs(M))) or 1.0
-        eig = np.linalg.eigvalsh(0.5 * (M + np.swapaxes(M, 1, 2)))[:, 0]
-        worst = int(np.argmax(asym))
-        row = Row(quantity="M SPD", kind="structure", max_abs=float(asym[worst]),
-                  max_rel=float(asym[worst]) / scale, tolerance=tol["M SPD"],
-                  passed=bool(asym[worst] / scale <= tol["M SPD"] and np.all(eig > 0)),
-                  unit="kg·m²", worst=worst, detail="M = Mᵀ and positive definite")
-        if not np.all(eig > 0):
-            bad = int(np.argmin(eig))
-            row.worst = bad
-            row.diagnosis.append(f"M is not positive definite at state {bad} (smallest "
-                                 f"eigenvalue {eig[bad]:.3g}) in {int(np.sum(eig <= 0))} states")
-        if asym[worst] / scale > tol["M SPD"]:
-            row.diagnosis.append(f"M is not symmetric (max |M − Mᵀ| = {asym[worst]:.3g})")
-        row.worst_state = {k: v[row.worst].tolist() for k, v in states.items()}
-        rows.append(row)
-    if eng.provides("inverse_dynamics", "forward_dynamics"):
-        value, error = safe_call(lambda: eng.forward_dynamics(q, dq, eng.inverse_dynamics(q, dq,
-                                                                                       ddq)))
-        if error:
-            rows.append(_error_row("FD(ID)", "forward_dynamics(inverse_dynamics(ddq)) = ddq",
-                                   error, tol["FD(ID)"], "structure"))
-        else:
-            row = _compare("FD(ID)", "forward_dynamics(inverse_dynamics(ddq)) = ddq", "rad/s²",
-                           value, ddq, tol["FD(ID)"], states, kind="structure")
-            if not row.passed:
-                row.diagnosis = ["the engine's forward and inverse dynamics are not inverse of "
-                                 "each other (different M, C or g inside?)"]
-            rows.append(row)
-    if eng.provides("coriolis_matrix"):
-        mass = eng.mass_matrix if eng.provides("mass_matrix") else ref_mass
-        value, error = safe_call(_skew_error, mass, eng.coriolis_matrix, q, dq, size_M)
-        detail = "Ṁ − 2C skew-symmetric (Ṁ by central differences)"
-        if error:
-            rows.append(_error_row("Mdot-2C skew", detail, error, tol["Mdot-2C skew"],
-                                   "property"))
-        elif value is not None:
-            err, scale = value
-            worst = int(np.argmax(err))
-            rel = float(err[worst]) / scale
-            row = Row(quantity="Mdot-2C skew", kind="property", max_abs=float(err[worst]),
-                      max_rel=rel, tolerance=tol["Mdot-2C skew"],
-                      passed=bool(rel <= tol["Mdot-2C skew"]), unit="kg·m²/s", worst=worst,
-                      worst_state={k: v[worst].tolist() for k, v in states.items()},
-                      detail=detail)
-            if not row.passed:
-                row.diagnosis = ["this C is not the Christoffel choice: Ṁ − 2C is not skew. "
-                                 "C·dq can still be right (see the C·dq row); passivity-based "
-                                 "controllers and proofs need the skew property"]
-            rows.append(row)
-
-
-def _skew_error(mass, coriolis, q, dq, size_M):
-    h = _FD_STEP
-    Mdot = (mass(q + h * dq) - mass(q - h * dq)) / (2 * h)
-    S = Mdot - 2 * coriolis(q, dq)
-    err = np.abs(S + np.swapaxes(S, 1, 2)).reshape(len(S), -1).max(axis=1)
-    # Ṁ vanishes when M is constant (e.g. a 2-link arm whose last COM sits on its joint): the
-    # natural size of Ṁ is then |M|·|dq|, which also sizes the finite-difference noise
-    natural = size_M * float(np.max(np.abs(dq)))
-    return err, max(float(np.max(np.abs(Mdot))), natural, 1e-300)

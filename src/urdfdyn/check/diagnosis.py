@@ -12,10 +12,15 @@ pattern.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .adapter import safe_call
+
+if TYPE_CHECKING:
+    from .context import CheckContext
 
 __all__ = ["pattern", "describe", "PATTERN_TOL", "matrix_diagnosis", "angle_hints", "probe_parts"]
 
@@ -88,12 +93,12 @@ def describe(e, r, tol: float, joint_names=(), *, offsets: bool = False) -> list
     return lines
 
 
-def matrix_diagnosis(rows, found, ref, tol, names):
+def matrix_diagnosis(ctx: CheckContext) -> None:
     """For a failed M row: which entries and patterns."""
-    row = next((r for r in rows if r.quantity == "M" and not r.passed and "M" in found), None)
-    if row is None:
+    row = ctx.failed("M")
+    if row is None or "M" not in ctx.found:
         return
-    e, r = found["M"], ref["M"]
+    e, r, tol, names = ctx.found["M"], ctx.ref["M"], ctx.tol, ctx.names
     n = e.shape[-1]
     lines = []
     for j in range(n):
@@ -106,15 +111,23 @@ def matrix_diagnosis(rows, found, ref, tol, names):
                                   if len(lines) > 12 else [])
 
 
-def angle_hints(rows, quantity, engine_fn, ref_fn, q, tol, names):
+def angle_hints(ctx: CheckContext, quantity: str, engine_fn: Callable[..., Any] | None,
+                ref_fn: Callable[..., Any]) -> None:
     """For a failed q-only row: does the error vanish whenever one joint angle is zero?
 
     That is the signature of an angle entering wrongly, e.g. ``cos(q2)`` written for
     ``cos(q1 + q2)`` vanishes in error when q1 = 0.
+
+    Args:
+        ctx: the cross-check.
+        quantity: the row (``"g"`` or ``"M"``).
+        engine_fn: the engine's method for it (``None``: the user did not write it).
+        ref_fn: the reference's method.
     """
-    row = next((r for r in rows if r.quantity == quantity and not r.passed), None)
+    row = ctx.failed(quantity)
     if row is None or engine_fn is None or math.isnan(row.max_abs):
         return
+    q, tol, names = ctx.q, ctx.tol, ctx.names
     for j in range(q.shape[1]):
         qj = q.copy()
         qj[:, j] = 0.0
@@ -129,12 +142,14 @@ def angle_hints(rows, quantity, engine_fn, ref_fn, q, tol, names):
                                  "cos(q1 + q2), an absolute link angle, belongs)")
 
 
-def probe_parts(rows, eng, reference, q, dq, ddq, zero, tol, names, found):
+def probe_parts(ctx: CheckContext) -> None:
     """For a failed tau row: separate gravity, inertial and velocity parts with dq/ddq = 0."""
-    row = next((r for r in rows if r.quantity == "tau" and not r.passed), None)
-    if row is None or "tau" not in found:
+    row = ctx.failed("tau")
+    if row is None or "tau" not in ctx.found:
         return
-    t = tol["tau"]
+    eng, reference, names = ctx.engine, ctx.reference, ctx.names
+    q, dq, ddq, zero = ctx.q, ctx.dq, ctx.ddq, ctx.zero
+    t = ctx.tol["tau"]
     g_e, err = safe_call(eng.inverse_dynamics, q, zero, zero)
     if err:
         row.diagnosis.append(f"probe inverse_dynamics(q, 0, 0) {err}")

@@ -26,6 +26,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._util.validate import joint_vector
+from ..engines.base import Engine
+from ..engines.user import wrap_engine
 from ..errors import InvalidInput
 from .gains import default_gains
 
@@ -51,14 +53,12 @@ class Controller:
         return f"Controller({self.description!r})"
 
 
-def _n(dynamics: Any) -> int:
-    n = getattr(dynamics, "n_dof", None)
-    if n is None:
-        if isinstance(dynamics, (int, np.integer)):
-            return int(dynamics)
-        raise InvalidInput(f"expected a Dynamics engine (with n_dof), got "
-                           f"{type(dynamics).__name__}")
-    return int(n)
+def _engine(dynamics: Any) -> Engine:
+    """``dynamics`` as an :class:`~urdfdyn.engines.base.Engine`.
+
+    A user's duck-typed engine is wrapped once, here, as everywhere else.
+    """
+    return dynamics if isinstance(dynamics, Engine) else wrap_engine(dynamics, None)
 
 
 def _gain(value: ArrayLike, n: int, what: str) -> FloatArray:
@@ -75,12 +75,14 @@ def _fmt(x: np.ndarray) -> str:
 
 def zero_torque(dynamics: Any) -> Controller:
     """τ = 0 (free motion). ``dynamics`` may also be the number of joints."""
-    zero = np.zeros(_n(dynamics))
+    n = int(dynamics) if isinstance(dynamics, (int, np.integer)) else _engine(dynamics).n_dof
+    zero = np.zeros(n)
     return Controller(lambda q, dq, t: zero.copy(), "zero torque")
 
 
 def gravity_compensation(dynamics: Any) -> Controller:
     """τ = g(q) from ``dynamics.gravity_vector``: the arm floats where it is (drifts with dq0)."""
+    dynamics = _engine(dynamics)
     return Controller(lambda q, dq, t: np.asarray(dynamics.gravity_vector(q), float),
                       "gravity compensation, tau = g(q)")
 
@@ -96,7 +98,8 @@ def pd_gravity(dynamics: Any, target: ArrayLike, kp: ArrayLike | None = None,
             the article's 50).
         kd: [N·m·s/rad], scalar or (n,); ``None``: the registry's default (the article's 10).
     """
-    n = _n(dynamics)
+    dynamics = _engine(dynamics)
+    n = dynamics.n_dof
     target = _target(target, n, "target")
     kp, kd = default_gains("pd", kp, kd)
     kp, kd = _gain(kp, n, "kp"), _gain(kd, n, "kd")
@@ -136,7 +139,8 @@ def computed_torque(dynamics: Any, q_d: Any, dq_d: Any = None, ddq_d: Any = None
             registry's default (``CONTROLLERS["computed-torque"]``, 100).
         kd: [1/s], scalar or (n,); ``None``: the registry's default (20).
     """
-    n = _n(dynamics)
+    dynamics = _engine(dynamics)
+    n = dynamics.n_dof
     if q_d is None:
         raise InvalidInput("computed_torque needs a reference q_d (a callable of t or angles)")
     qd, dqd, ddqd = _signal(q_d, n, "q_d"), _signal(dq_d, n, "dq_d"), _signal(ddq_d, n, "ddq_d")

@@ -31,7 +31,7 @@ from numpy.typing import ArrayLike, NDArray
 from .._util.validate import joint_vector
 from ..engines.base import Engine
 from ..engines.user import wrap_engine
-from ..errors import InvalidInput
+from ..errors import EngineError, InvalidInput, SimulationDiverged
 from .integrators import get_integrator
 from .plants import Plant
 from .recorder import Recorder, RunSettings
@@ -100,6 +100,19 @@ def _metadata(engine: Engine, integrator: Integrator, dt: float, controller: Any
         meta["controller"] = str(getattr(controller, "description", None)
                                  or getattr(controller, "__name__", None) or repr(controller))
     return meta
+
+
+def _refuse_singular(engine: Engine, q: FloatArray) -> None:
+    """Raise the engine's singular-M error when M is singular at the states ``q`` (B, n).
+
+    The error is an InvalidModel naming the joints that move no mass; engines whose M cannot be
+    had (a user's engine without one) are skipped.
+    """
+    try:
+        M = np.asarray(engine.mass_matrix(q), dtype=float)
+    except EngineError:   # a user engine without mass_matrix (and nothing to derive it from)
+        return
+    engine.check_mass(M)
 
 
 def simulate(dynamics: Engine, q0: ArrayLike, dq0: ArrayLike | None = None,
@@ -183,8 +196,14 @@ def simulate(dynamics: Engine, q0: ArrayLike, dq0: ArrayLike | None = None,
         energy_source=plant.energies))
 
     recorder.check(1)
-    integ.run(plant, recorder, controller)
-    recorder.check(recorder.count)
+    _refuse_singular(engine, q0[None])
+    try:
+        integ.run(plant, recorder, controller)
+        recorder.check(recorder.count)
+    except SimulationDiverged as exc:   # NaN from a singular M is a model error, not a dt one
+        last = exc.trajectory.q[-1:] if exc.trajectory is not None else q0[None]
+        _refuse_singular(engine, last)
+        raise
     # the last sample: the torque the controller would apply there, and the acceleration
     last = recorder.count - 1
     q_last, dq_last = recorder.q[last], recorder.dq[last]
