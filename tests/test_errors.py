@@ -79,3 +79,17 @@ def test_urdf_errors_prefix_the_location(cls):
     err = cls("bad axis", path="robot.urdf", line=12, joint="elbow")
     assert str(err) == "robot.urdf:12: bad axis"
     assert (err.path, err.line, err.joint, err.link) == ("robot.urdf", 12, "elbow", None)
+
+
+def test_errors_raised_through_helpers_keep_their_attributes(tmp_path):
+    """Errors built by helpers (not a literal ``raise X(f"...")``) fill the attributes too."""
+    text = ud.PlanarArm.preset("planar_2dof").to_urdf()
+    start = text.index("<inertial>", text.index('<link name="link2"'))
+    end = text.index("</inertial>", start) + len("</inertial>")
+    path = tmp_path / "no_inertial.urdf"
+    path.write_text(text[:start] + text[end:])
+    with pytest.raises(errors.InvalidUrdf) as info:
+        ud.PlanarArm.from_urdf(path)
+    err = info.value
+    assert (err.link, err.joint) == ("link2", "joint2") and err.path == str(path)
+    assert err.line is not None and str(err).startswith(f"{path}:{err.line}: ")

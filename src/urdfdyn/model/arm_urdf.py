@@ -132,14 +132,13 @@ def arm_to_urdf(arm: ArmLike) -> str:
 
 
 def _fail(urdf: UrdfText, message: str, *, joint: str | None = None,
-          unsupported: bool = False) -> None:
-    line = urdf.line_of("joint", joint) if joint else None
-    where = f"{urdf.where}:{line}: " if line else f"{urdf.where}: "
-    text = f"not a urdfdyn planar chain: {message}"
-    error = UnsupportedJoint(where + text, joint=joint) if unsupported else InvalidUrdf(
-        where + text)
-    error.path, error.line = urdf.path, line   # the message already says where
-    raise error
+          link: str | None = None, unsupported: bool = False) -> None:
+    """Raise "not a urdfdyn planar chain: message" at the joint's (or link's) line."""
+    line = (urdf.line_of("joint", joint) if joint else
+            urdf.line_of("link", link) if link else None)
+    cls = UnsupportedJoint if unsupported else InvalidUrdf
+    raise cls(f"not a urdfdyn planar chain: {message}", path=urdf.where, line=line, joint=joint,
+              link=link)
 
 
 def _check_pose(urdf, pose, expected_x: float | None, what: str, joint: str | None):
@@ -181,7 +180,7 @@ def arm_from_urdf_parts(source: str | os.PathLike | UrdfText) -> tuple[str, list
         if len(out) > 1:
             _fail(urdf, f"link {current!r} has {len(out)} child joints "
                         f"({', '.join(j.name for j in out)}); a planar chain has one",
-                  joint=out[1].name)
+                  joint=out[1].name, link=current)
         if not out or out[0].child in {j.child for j in chain}:
             break
         chain.append(out[0])
@@ -218,7 +217,7 @@ def arm_from_urdf_parts(source: str | os.PathLike | UrdfText) -> tuple[str, list
         body = link_map[joint.child]
         if body.inertial is None or body.inertial.mass is None:
             _fail(urdf, f"link {body.name!r} (child of {joint.name!r}) has no <inertial>",
-                  joint=joint.name)
+                  joint=joint.name, link=body.name)
         com_x = _check_pose(urdf, body.inertial.origin, None,
                             f"link {body.name!r} inertial origin", joint.name)
         tensor = np.asarray(body.inertial.inertia, dtype=float)
@@ -240,7 +239,8 @@ def arm_from_urdf_parts(source: str | os.PathLike | UrdfText) -> tuple[str, list
                 friction=(dyn.friction or 0.0) if dyn is not None else 0.0,
                 radius=_visual_radius(body)).validated(k))
         except Exception as exc:
-            _fail(urdf, f"link {body.name!r} (joint {joint.name!r}): {exc}", joint=joint.name)
+            _fail(urdf, f"link {body.name!r} (joint {joint.name!r}): {exc}", joint=joint.name,
+                  link=body.name)
     return model.name, links
 
 
