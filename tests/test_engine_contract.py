@@ -99,23 +99,32 @@ def _arm(robot):
 
 
 class _Batched:
-    """A user's engine that takes batches (M, C, g only)."""
+    """A user's engine that takes batches (M, C, g only).
+
+    ``calls[method]`` lists ``np.ndim(q)`` of every call the method answered (1: one state,
+    2: a batch).
+    """
 
     def __init__(self, engine):
         self.e = engine
+        self.calls = {"mass_matrix": [], "coriolis_matrix": [], "gravity_vector": []}
 
     def mass_matrix(self, q):
+        self.calls["mass_matrix"].append(np.ndim(q))
         return self.e.mass_matrix(q)
 
     def coriolis_matrix(self, q, dq):
+        self.calls["coriolis_matrix"].append(np.ndim(q))
         return self.e.coriolis_matrix(q, dq)
 
     def gravity_vector(self, q):
+        self.calls["gravity_vector"].append(np.ndim(q))
         return self.e.gravity_vector(q)
 
 
 class _SingleState(_Batched):
-    """The same methods, refusing anything but one state (like the article's classes)."""
+    """The same methods, refusing anything but one state (like the article's classes); a
+    refused call is not counted in ``calls``."""
 
     def mass_matrix(self, q):
         if np.ndim(q) != 1:
@@ -136,7 +145,8 @@ class _SingleState(_Batched):
 def test_single_state_and_batched_user_engines_agree():
     arm = ud.PlanarArm.preset("planar_3dof")
     lag = ud.LagrangianDynamics(arm)
-    batched, single = wrap_engine(_Batched(lag), arm), wrap_engine(_SingleState(lag), arm)
+    batched_user, single_user = _Batched(lag), _SingleState(lag)
+    batched, single = wrap_engine(batched_user, arm), wrap_engine(single_user, arm)
     assert batched.provided == single.provided == {"mass_matrix", "coriolis_matrix",
                                                    "gravity_vector"}
     rng = np.random.default_rng(7)
@@ -149,8 +159,15 @@ def test_single_state_and_batched_user_engines_agree():
                          ("potential_energy", (q,)), ("bias_forces", (q, dq))):
         a, b = getattr(batched, method)(*args), getattr(single, method)(*args)
         assert a.shape == b.shape and rel_err(a, b) < 1e-12, method
-    assert single._methods["mass_matrix"].batched is False
-    assert batched._methods["mass_matrix"].batched is True
+    # decided once per method: from now on a batch is one call to the batched engine and one
+    # call per state to the single-state one
+    for user in (batched_user, single_user):
+        for log in user.calls.values():
+            log.clear()
+    batched.mass_matrix(q)
+    single.mass_matrix(q)
+    assert batched_user.calls["mass_matrix"] == [2]
+    assert single_user.calls["mass_matrix"] == [1] * len(q)
 
 
 def test_derived_methods_match_the_reference():

@@ -3,7 +3,8 @@
 - Lagrangian ``coriolis_matrix`` (``Σ mᵢ Jᵢᵀ J̇ᵢ``, O(n³)) equals the explicit contraction of the
   analytic Christoffel tensor ``Σ_p Γ_jkp dq_p`` (O(n⁴)) entry by entry, not only in C·dq.
 - ``solve_spd`` (Cholesky over the batch axis) equals ``np.linalg.solve``.
-- Batches split into blocks give the same numbers as one block.
+- Batches split into blocks give the same numbers as one-block pieces and single states.
+- Newton–Euler's size-dependent paths (one state / few / many) agree with each other.
 Tolerances: EXACT (1e-10 relative) as in conftest; these are exact rewritings, differing by
 rounding only.
 """
@@ -18,7 +19,7 @@ from hypothesis import strategies as st
 import urdfdyn as ud
 from support.numerics import EXACT, rel_err, states
 from support.strategies import arms, reference_for
-from urdfdyn.engines import _planar
+from urdfdyn.engines._planar import block_states
 from urdfdyn.engines.batching import solve_spd
 
 PROPERTY = settings(max_examples=60, deadline=None,
@@ -76,20 +77,39 @@ def test_batched_forward_dynamics_matches_aba(Engine, arm6, ref6):
                    ref6.forward_dynamics(q, dq, tau)) < EXACT
 
 
+# block_states(n) is documented as clamped to [64, 8192] states: a batch of 8192 + 50 states is
+# split into blocks for every n (here a full block and a short last one of 50 states).
+MULTI_BLOCK = 8192 + 50
+PIECE = 50     # a batch this small is one block for every n
+
+
 @pytest.mark.parametrize("Engine", [ud.LagrangianDynamics, ud.NewtonEulerDynamics],
                          ids=lambda E: E.name)
-def test_blocks_give_the_same_numbers(Engine, arm6, monkeypatch):
+def test_blocks_give_the_same_numbers(Engine, arm6):
+    """A batch larger than one block equals the same states in one-block pieces and one by one.
+
+    EXACT (1e-10 relative): pieces and single states may take other (exact) formulations than a
+    full block (e.g. Newton–Euler's mass matrix by another recursion, LU for one state's
+    forward dynamics instead of the batched Cholesky), so they agree to rounding, not bitwise.
+    """
+    assert MULTI_BLOCK > block_states(arm6.n_dof)      # the batch really spans blocks
     rng = np.random.default_rng(2)
-    q, dq, ddq = states(rng, 6, batch=50)
+    q, dq, ddq = states(rng, 6, batch=MULTI_BLOCK)
     eng = Engine(arm6)
     methods = {"mass_matrix": (q,), "coriolis_matrix": (q, dq), "gravity_vector": (q,),
                "inverse_dynamics": (q, dq, ddq), "forward_dynamics": (q, dq, ddq),
                "kinetic_energy": (q, dq)}
-    whole = {name: getattr(eng, name)(*args) for name, args in methods.items()}
-    monkeypatch.setattr(_planar, "block_states", lambda n: 7)
+    edge = block_states(arm6.n_dof)
+    singles = [0, edge - 1, edge, MULTI_BLOCK - 1]     # either side of the block boundary
     for name, args in methods.items():
-        assert np.array_equal(getattr(eng, name)(*args), whole[name]) or \
-            rel_err(getattr(eng, name)(*args), whole[name]) < EXACT, name
+        fn = getattr(eng, name)
+        whole = fn(*args)
+        pieces = np.concatenate([fn(*(a[s:s + PIECE] for a in args))
+                                 for s in range(0, MULTI_BLOCK, PIECE)])
+        assert whole.shape == pieces.shape == (MULTI_BLOCK, *whole.shape[1:]), name
+        assert np.array_equal(whole, pieces) or rel_err(whole, pieces) < EXACT, name
+        one = np.array([fn(*(a[i] for a in args)) for i in singles])
+        assert rel_err(whole[singles], one) < EXACT, name
 
 
 def test_large_arm_against_pinocchio():
@@ -108,33 +128,56 @@ def test_large_arm_against_pinocchio():
         assert rel_err(cdq, ref_cdq, np.max(np.abs(tau))) < EXACT
 
 
+# Newton–Euler evaluates M(q) three ways, chosen by the call's size (newton_euler.py): one state
+# of an arm with n <= 10 links in plain floats; B·n < 1024 by running sums over links; larger
+# batches by a loop over links with the columns as an axis. arms() has n <= 8.
+FEW_STATES = 5          # 5·n <= 40 < 1024
+MANY_STATES = 1024      # 1024·n >= 1024 for every n >= 1
+
+
 @PROPERTY
 @given(arm=arms(), seed=st.integers(0, 2**32 - 1))
 def test_newton_euler_mass_paths_agree(arm, seed):
-    """The three evaluations of the unit-acceleration RNEA (one state / a few / many)."""
+    """The three evaluations of the unit-acceleration RNEA (one state / a few / many) agree
+    with each other and with Pinocchio's CRBA to EXACT (1e-10 relative to max|M|: all are exact
+    algorithms, differing by rounding only), and each is exactly symmetric."""
     rng = np.random.default_rng(seed)
     ne = ud.NewtonEulerDynamics(arm)
-    q, _, _ = states(rng, arm.n_dof, batch=5)
-    small, columns = ne._mass_small(q), ne._mass_columns(q)
-    one = np.array([ne._mass_one(x) for x in q])
+    q, _, _ = states(rng, arm.n_dof, batch=FEW_STATES)
+    many = np.resize(q, (MANY_STATES, arm.n_dof))      # the same states, repeated
+    small = ne.mass_matrix(q)
+    columns = ne.mass_matrix(many)[:FEW_STATES]
+    one = np.array([ne.mass_matrix(x) for x in q])
+    assert small.shape == columns.shape == one.shape == (FEW_STATES, arm.n_dof, arm.n_dof)
     assert rel_err(small, columns) < EXACT
     assert rel_err(one, columns) < EXACT
     assert np.array_equal(one, np.swapaxes(one, 1, 2))
     assert np.array_equal(small, np.swapaxes(small, 1, 2))
+    assert np.array_equal(columns, np.swapaxes(columns, 1, 2))
     assert rel_err(columns, reference_for(arm).mass_matrix(q)) < EXACT
 
 
 @PROPERTY
 @given(arm=arms(), seed=st.integers(0, 2**32 - 1), gravity=st.booleans())
 def test_newton_euler_single_state_recursion_matches_the_batched_one(arm, seed, gravity):
-    """One state takes the scalar (plain-Python) recursion; it equals the batched row."""
+    """One state (n <= 24) takes the scalar (plain-Python) recursion; it equals the batched row.
+
+    ``gravity=False`` runs the same arm without gravity. EXACT (1e-10) relative to the largest
+    entry of the batch's τ = RNEA(q, dq, ddq): bias forces and g are parts of it and can vanish
+    identically (a gravity-free arm; one link, whose C·dq is 0), leaving only rounding.
+    """
+    if not gravity:
+        arm = ud.PlanarArm(arm.name, arm.links, gravity=0.0)
     rng = np.random.default_rng(seed)
     ne = ud.NewtonEulerDynamics(arm)
     q, dq, ddq = states(rng, arm.n_dof, batch=3)
-    batched = ne._rnea(q, dq, ddq, gravity=gravity)
-    one = np.array([ne._rnea(q[i:i + 1], dq[i:i + 1], ddq[i:i + 1], gravity=gravity)[0]
-                    for i in range(3)])
-    assert rel_err(one, batched, np.max(np.abs(batched)) + 1e-300) < EXACT
+    scale = np.max(np.abs(ne.inverse_dynamics(q, dq, ddq))) + 1e-300
+    for name, args in {"inverse_dynamics": (q, dq, ddq), "bias_forces": (q, dq),
+                       "gravity_vector": (q,)}.items():
+        fn = getattr(ne, name)
+        batched = fn(*args)
+        one = np.array([fn(*(a[i] for a in args)) for i in range(3)])
+        assert rel_err(one, batched, scale) < EXACT, name
     assert rel_err(ne.inverse_dynamics(q[0], dq[0], ddq[0]),
                    reference_for(arm).inverse_dynamics(q[0], dq[0], ddq[0])) < EXACT
 

@@ -14,6 +14,7 @@ from urdfdyn.sim.integrators import (
     ImplicitMidpoint,
     get_integrator,
 )
+from urdfdyn.sim.plants import Plant
 
 SWING_Q0 = (-1.2, 0.3)  # 0.37 rad from hanging: a smooth swing, no near-singular motion
 SWING_T = 0.5
@@ -29,14 +30,16 @@ def test_butcher_tableau_invariants(cls):
 
 
 def test_rk4_stage_matrices_equal_the_textbook_step(ref2):
-    """The (q, dq, a)-matrix form of the tableau is the classical RK4 on y = (q, dq)."""
-    from urdfdyn.sim.plants import Plant
-    plant = Plant(ref2)
+    """The (q, dq, a)-matrix form of the tableau is the classical RK4 on y = (q, dq): one step
+    of ``simulate`` (its fast loop without a controller, its general loop with a zero-torque
+    one) and of the public ``RK4().step`` equal the textbook step on the engine's forward
+    dynamics."""
     rng = np.random.default_rng(1)
     q, dq, h = rng.uniform(-1, 1, 2), rng.uniform(-1, 1, 2), 0.01
+    tau = np.zeros(2)
 
     def f(y):
-        return np.concatenate([y[2:], plant.ddq(y[:2], y[2:])])
+        return np.concatenate([y[2:], ref2.forward_dynamics(y[:2], y[2:], tau)])
 
     y = np.concatenate([q, dq])
     k1 = f(y)
@@ -44,9 +47,17 @@ def test_rk4_stage_matrices_equal_the_textbook_step(ref2):
     k3 = f(y + h / 2 * k2)
     k4 = f(y + h * k3)
     expected = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    fast = ud.simulate(ref2, q, dq, h, h, integrator="rk4")
+    general = ud.simulate(ref2, q, dq, h, h, integrator="rk4",
+                          controller=ud.controllers.zero_torque(ref2))
     q1, dq1 = np.empty(2), np.empty(2)
-    RK4().step(plant, q, dq, h, q1, dq1)
+    RK4().step(Plant(ref2), q, dq, h, q1, dq1)
     # same arithmetic regrouped: rounding only (1e-14 relative to O(1) states)
+    for traj in (fast, general):
+        assert len(traj) == 2 and traj.t[-1] == pytest.approx(h, abs=1e-15)
+        assert np.allclose(np.concatenate([traj.q[-1], traj.dq[-1]]), expected, rtol=0,
+                           atol=1e-13)
+        assert np.allclose(traj.ddq[0], k1[2:], rtol=0, atol=1e-13)
     assert np.allclose(np.concatenate([q1, dq1]), expected, rtol=0, atol=1e-13)
 
 
