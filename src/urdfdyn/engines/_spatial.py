@@ -7,12 +7,15 @@ from parent to child coordinates. Every function works on ``(B, ...)`` arrays.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
+
+from .base import FloatArray
 
 __all__ = ["skew", "spatial_inertia", "motion_transform", "rotation", "cross_motion",
            "cross_force"]
 
 
-def skew(v):
+def skew(v: FloatArray) -> FloatArray:
     """``v×`` as a matrix, for v of shape (..., 3)."""
     out = np.zeros(v.shape[:-1] + (3, 3))
     out[..., 0, 1], out[..., 0, 2] = -v[..., 2], v[..., 1]
@@ -21,9 +24,10 @@ def skew(v):
     return out
 
 
-def spatial_inertia(mass, com, inertia_com):
-    """6×6 spatial inertia about the frame origin, from mass [kg], COM [m] and the 3×3 inertia
-    about the COM [kg·m²] (all in the body frame).
+def spatial_inertia(mass: float, com: ArrayLike, inertia_com: FloatArray) -> FloatArray:
+    """6×6 spatial inertia about the frame origin.
+
+    From mass [kg], COM [m] and the 3×3 inertia about the COM [kg·m²], all in the body frame.
     """
     cx = skew(np.asarray(com, float))
     out = np.zeros((6, 6))
@@ -34,10 +38,11 @@ def spatial_inertia(mass, com, inertia_com):
     return out
 
 
-def motion_transform(E, r):
-    """Featherstone's motion transform, batched: ``[[E, 0], [−E r×, E]]`` for E (B, 3, 3), r
-    (B, 3): coordinates of the parent (rotation E from parent to child, r the child origin in
-    parent coordinates) to the child's.
+def motion_transform(E: FloatArray, r: FloatArray) -> FloatArray:
+    """Featherstone's motion transform, batched: ``[[E, 0], [−E r×, E]]``.
+
+    For E (B, 3, 3) and r (B, 3): coordinates of the parent (rotation E from parent to child, r
+    the child origin in parent coordinates) to the child's.
     """
     X = np.zeros(E.shape[:-2] + (6, 6))
     X[..., :3, :3] = E
@@ -46,28 +51,28 @@ def motion_transform(E, r):
     return X
 
 
-def rotation(axis, angle):
+def rotation(axis: FloatArray, angle: FloatArray) -> FloatArray:
     """Rotation matrices about unit ``axis`` by ``angle`` (B,) [rad] (Rodrigues), (B, 3, 3)."""
     K = skew(axis)
     s, c = np.sin(angle)[:, None, None], np.cos(angle)[:, None, None]
     return np.eye(3) + s * K + (1.0 - c) * (K @ K)
 
 
-def _cross(a, b):
+def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
     """Row-wise cross product of (B, 3) arrays (``np.cross`` is slow on small arrays)."""
     a0, a1, a2 = a[:, 0], a[:, 1], a[:, 2]
     b0, b1, b2 = b[:, 0], b[:, 1], b[:, 2]
     return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=1)
 
 
-def cross_motion(v, m):
+def cross_motion(v: FloatArray, m: FloatArray) -> FloatArray:
     """``v ×ₘ m`` for spatial motion vectors (B, 6)."""
     w, u = v[:, :3], v[:, 3:]
     return np.concatenate([_cross(w, m[:, :3]), _cross(w, m[:, 3:]) + _cross(u, m[:, :3])],
                           axis=1)
 
 
-def cross_force(v, f):
+def cross_force(v: FloatArray, f: FloatArray) -> FloatArray:
     """``v ×* f`` for a motion vector v and a force vector f (B, 6)."""
     w, u = v[:, :3], v[:, 3:]
     return np.concatenate([_cross(w, f[:, :3]) + _cross(u, f[:, 3:]), _cross(w, f[:, 3:])],

@@ -7,12 +7,18 @@ static base.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
 from ..errors import InvalidUrdf, UnsupportedJoint
 from ..model.urdf_tree import UrdfTree
 from ._spatial import spatial_inertia
-from .base import JointLimits
+from .base import FloatArray, JointLimits
+
+if TYPE_CHECKING:
+    from ..model.robot import Robot
+    from ..model.urdf_text import UrdfText
 
 __all__ = ["TreeBody", "TreeBuilder", "urdf_model", "MOVING"]
 
@@ -34,7 +40,8 @@ class TreeBody:
         links: the URDF links merged into this body.
     """
 
-    def __init__(self, joint, kind, parent, rotation, translation, axis):
+    def __init__(self, joint: str, kind: str, parent: int, rotation: FloatArray,
+                 translation: FloatArray, axis: FloatArray):
         self.joint, self.kind, self.parent = joint, kind, parent
         self.rotation, self.translation, self.axis = rotation, translation, axis
         self.inertia = np.zeros((6, 6))
@@ -47,7 +54,7 @@ class TreeBody:
         return float(self.inertia[5, 5])
 
     @property
-    def com(self) -> np.ndarray:
+    def com(self) -> FloatArray:
         m = self.mass
         if m <= 0:
             return np.zeros(3)
@@ -55,7 +62,7 @@ class TreeBody:
         return np.array([cx[2, 1], cx[0, 2], cx[1, 0]])
 
 
-def urdf_model(source):
+def urdf_model(source: Any) -> tuple[Any, UrdfText, Robot | None]:
     """(yourdfpy URDF, where-string, Robot-or-None) from a Robot, path, name or UrdfText."""
     from ..model.robot import Robot, load
     from ..model.urdf_text import UrdfText
@@ -66,20 +73,21 @@ def urdf_model(source):
     return robot.urdf.to_yourdfpy(), robot.urdf, robot
 
 
-def _frame(matrix):
+def _frame(matrix: Any) -> tuple[FloatArray, FloatArray]:
     T = np.eye(4) if matrix is None else np.asarray(matrix, dtype=float)
     return T[:3, :3].copy(), T[:3, 3].copy()
 
 
 class TreeBuilder:
-    """The URDF-reading half of :class:`~urdfdyn.engines.tree.TreeDynamics` (sets ``root``,
-    ``bodies``, ``base_links`` and the joints by name).
+    """The URDF-reading half of :class:`~urdfdyn.engines.tree.TreeDynamics`.
+
+    Sets ``root``, ``bodies``, ``base_links`` and the joints by name.
     """
 
     bodies: list[TreeBody]
     n_dof: int
 
-    def _build(self, robot, mimic):
+    def _build(self, robot: Any, mimic: str) -> None:
         joints = {j.name: j for j in robot.joints}
         self._joints = joints
         links = {link.name: link for link in robot.links}
@@ -145,7 +153,7 @@ class TreeBuilder:
             b.inertia = 0.5 * (b.inertia + b.inertia.T)
 
     @staticmethod
-    def _add_inertia(body, link, R, t):
+    def _add_inertia(body: TreeBody, link: Any, R: FloatArray, t: FloatArray) -> None:
         """Add ``link``'s inertia (its frame at (R, t) in the body frame) to ``body``."""
         body.links.append(link.name)
         inertial = link.inertial

@@ -6,15 +6,34 @@ Shapes: a single state is ``(n,)``; a batch is ``(..., n)`` and results keep the
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+from typing import Any, cast, overload
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InvalidInput
+from .base import FloatArray
 
 __all__ = ["as_states", "restore", "solve_spd"]
 
 
-def as_states(n: int, *arrays, names=("q", "dq", "ddq")):
+_NAMES = ("q", "dq", "ddq")
+
+
+@overload
+def as_states(n: int, q: ArrayLike, /, *,
+              names: Sequence[str] = ...) -> tuple[tuple[int, ...], FloatArray]: ...
+@overload
+def as_states(n: int, q: ArrayLike, dq: ArrayLike, /, *,
+              names: Sequence[str] = ...) -> tuple[tuple[int, ...], FloatArray, FloatArray]: ...
+@overload
+def as_states(n: int, q: ArrayLike, dq: ArrayLike, x: ArrayLike, /, *,
+              names: Sequence[str] = ...
+              ) -> tuple[tuple[int, ...], FloatArray, FloatArray, FloatArray]: ...
+@overload
+def as_states(n: int, *arrays: ArrayLike, names: Sequence[str] = ...) -> tuple[Any, ...]: ...
+def as_states(n: int, *arrays: ArrayLike, names: Sequence[str] = _NAMES) -> tuple[Any, ...]:
     """Validate state arrays of last dimension ``n`` and flatten them to ``(B, n)``.
 
     Args:
@@ -28,9 +47,9 @@ def as_states(n: int, *arrays, names=("q", "dq", "ddq")):
     Raises:
         InvalidInput: wrong last dimension, mismatched batch shapes, or non-numeric values.
     """
-    out = []
-    shape = None
-    for name, value in zip(names, arrays):
+    out: list[FloatArray] = []
+    shape: tuple[int, ...] | None = None
+    for name, value in zip(names, arrays, strict=False):  # names may outnumber the arrays
         try:
             arr = np.asarray(value, dtype=float)
         except (TypeError, ValueError):
@@ -49,7 +68,7 @@ def as_states(n: int, *arrays, names=("q", "dq", "ddq")):
     return (shape, *out)
 
 
-def restore(batch_shape: tuple, flat: np.ndarray) -> np.ndarray:
+def restore(batch_shape: tuple[int, ...], flat: NDArray[Any]) -> FloatArray:
     """Reshape a ``(B, ...)`` result back to ``batch_shape + (...)``."""
     return flat.reshape(batch_shape + flat.shape[1:])
 
@@ -58,7 +77,7 @@ _SMALL_BATCH = 32  # below this, LAPACK's per-matrix solve beats the Python loop
 _MAX_BATCHED_N = 12  # above this, LAPACK's O(n³) kernels beat n² elementwise passes
 
 
-def solve_spd(M: np.ndarray, b: np.ndarray) -> np.ndarray:
+def solve_spd(M: FloatArray, b: FloatArray) -> FloatArray:
     """Solve ``M x = b`` for a batch of symmetric positive-definite matrices.
 
     For many small systems: a Cholesky factorization ``M = L Lᵀ`` and two triangular solves
@@ -76,7 +95,7 @@ def solve_spd(M: np.ndarray, b: np.ndarray) -> np.ndarray:
     """
     B, n = b.shape
     if B < _SMALL_BATCH or n == 1 or n > _MAX_BATCHED_N:
-        return np.linalg.solve(M, b[..., None])[..., 0]
+        return cast(FloatArray, np.linalg.solve(M, b[..., None])[..., 0])
     with np.errstate(invalid="ignore", divide="ignore"):  # non-SPD states: re-solved below
         y = _cholesky_solve(M, b)
     x = y.T
@@ -87,7 +106,7 @@ def solve_spd(M: np.ndarray, b: np.ndarray) -> np.ndarray:
     return x
 
 
-def _cholesky_solve(M, b):
+def _cholesky_solve(M: FloatArray, b: FloatArray) -> FloatArray:
     """Cholesky solve over the batch axis; returns x transposed, shape (n, B)."""
     n = b.shape[1]
     A = np.ascontiguousarray(M.transpose(1, 2, 0))       # (n, n, B), overwritten by L

@@ -1,4 +1,4 @@
-"""urdfdyn's own rigid-body-tree dynamics: numpy RNEA and CRBA from the URDF as yourdfpy reads it.
+r"""urdfdyn's own rigid-body-tree dynamics: numpy RNEA and CRBA from the URDF as yourdfpy reads it.
 
 A second parser (yourdfpy, not urdfdom) and a second implementation (this module, not
 Pinocchio), so that a disagreement with :class:`~urdfdyn.PinocchioDynamics` points at a URDF
@@ -27,15 +27,23 @@ run over bodies only.
 from __future__ import annotations
 
 import hashlib
+import os
+from collections.abc import Callable
 from dataclasses import replace
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import InvalidUrdf, UnsupportedJoint
 from ._spatial import cross_force, cross_motion, motion_transform, rotation
 from ._tree_build import TreeBody, TreeBuilder, urdf_model
-from .base import Engine, JointLimits, ModelIdentity
+from .base import Engine, FloatArray, JointLimits, ModelIdentity
 from .batching import as_states, restore
+
+if TYPE_CHECKING:
+    from ..model.robot import Robot
+    from ..model.urdf_text import UrdfText
 
 __all__ = ["TreeDynamics", "TreeBody"]
 
@@ -43,8 +51,10 @@ _CHUNK = 512  # states per block where (B, bodies, 6, 6) arrays are kept (bounds
 
 
 class TreeDynamics(TreeBuilder, Engine):
-    """Dynamics of a fixed-base kinematic tree of revolute, continuous, prismatic and fixed
-    joints, computed by urdfdyn (RNEA, CRBA) from the URDF as parsed by yourdfpy.
+    """Dynamics of a fixed-base kinematic tree, computed by urdfdyn (RNEA, CRBA).
+
+    The tree's joints are revolute, continuous, prismatic and fixed; the URDF is parsed by
+    yourdfpy.
 
     Args:
         source: a URDF path, an example-robot-data name, a :class:`~urdfdyn.model.robot.Robot` or a
@@ -68,7 +78,8 @@ class TreeDynamics(TreeBuilder, Engine):
 
     name = "tree"
 
-    def __init__(self, source, *, gravity: float = 9.81, mimic: str = "error"):
+    def __init__(self, source: str | os.PathLike[str] | Robot | UrdfText, *,
+                 gravity: float = 9.81, mimic: str = "error"):
         if mimic not in ("error", "independent"):
             raise InvalidUrdf(f"mimic must be 'error' or 'independent', got {mimic!r}")
         urdf, text, robot = urdf_model(source)
@@ -88,14 +99,15 @@ class TreeDynamics(TreeBuilder, Engine):
         except InvalidUrdf as exc:  # name the file in every message
             if exc.path is not None or where == "<string>":
                 raise
-            raise type(exc)(str(exc), path=where, line=exc.line, link=exc.link,
-                            joint=exc.joint) from None
+            # an InvalidUrdf's link is a name (the base class also allows a link index)
+            raise type(exc)(str(exc), path=where, line=exc.line,
+                            link=cast("str | None", exc.link), joint=exc.joint) from None
         self.n_dof = len(self.bodies)
         self.joint_names = tuple(b.joint for b in self.bodies)
         self._limits = self._read_limits()
 
     @property
-    def position_limits(self) -> tuple[np.ndarray, np.ndarray]:
+    def position_limits(self) -> tuple[FloatArray, FloatArray]:
         """(lower, upper) joint limits [rad or m], ±inf for continuous joints or none given."""
         return self._limits.position
 
@@ -113,7 +125,7 @@ class TreeDynamics(TreeBuilder, Engine):
         return f"TreeDynamics({self.where!r}, n_dof={self.n_dof})"
 
     # ------------------------------------------------------------------ kinematics
-    def _transforms(self, Q):
+    def _transforms(self, Q: FloatArray) -> list[FloatArray]:
         """X_i (B, 6, 6) for every body, parent coordinates to body coordinates."""
         out = []
         B = len(Q)
@@ -127,23 +139,28 @@ class TreeDynamics(TreeBuilder, Engine):
             out.append(motion_transform(np.swapaxes(R, -1, -2), r))
         return out
 
-    def _rnea(self, Q, V, A, gravity: bool = True, X=None):
+    def _rnea(self, Q: FloatArray, V: FloatArray, A: FloatArray, gravity: bool = True,
+              X: list[FloatArray] | None = None) -> FloatArray:
         """τ for (B, n) arrays; ``gravity=False`` drops the base acceleration."""
         B, n = Q.shape
         X = self._transforms(Q) if X is None else X
         a0 = np.zeros((B, 6))
         if gravity:
             a0[:, 5] = self.gravity           # a_0 = −g: the base accelerates upward
-        v, acc, f = [None] * n, [None] * n, [None] * n
+        # filled in body order (parents come first): entry i is body i's
+        v: list[FloatArray] = []
+        acc: list[FloatArray] = []
+        f: list[FloatArray] = []
         for i, b in enumerate(self.bodies):
             vp = np.zeros((B, 6)) if b.parent < 0 else v[b.parent]
             ap = a0 if b.parent < 0 else acc[b.parent]
             Sqd = V[:, i, None] * b.S
-            v[i] = np.einsum("bij,bj->bi", X[i], vp) + Sqd
-            a = np.einsum("bij,bj->bi", X[i], ap) + A[:, i, None] * b.S + cross_motion(v[i], Sqd)
-            acc[i] = a
-            Iv = v[i] @ b.inertia.T
-            f[i] = a @ b.inertia.T + cross_force(v[i], Iv)
+            vi = np.einsum("bij,bj->bi", X[i], vp) + Sqd
+            v.append(vi)
+            a = np.einsum("bij,bj->bi", X[i], ap) + A[:, i, None] * b.S + cross_motion(vi, Sqd)
+            acc.append(a)
+            Iv = vi @ b.inertia.T
+            f.append(a @ b.inertia.T + cross_force(vi, Iv))
         tau = np.empty((B, n))
         for i in range(n - 1, -1, -1):
             b = self.bodies[i]
@@ -152,7 +169,7 @@ class TreeDynamics(TreeBuilder, Engine):
                 f[b.parent] = f[b.parent] + np.einsum("bji,bj->bi", X[i], f[i])
         return tau
 
-    def _crba(self, Q):
+    def _crba(self, Q: FloatArray) -> FloatArray:
         """M(q) by the composite-rigid-body algorithm, (B, n, n)."""
         B, n = Q.shape
         X = self._transforms(Q)
@@ -171,7 +188,7 @@ class TreeDynamics(TreeBuilder, Engine):
                 M[:, i, j] = M[:, j, i] = F @ self.bodies[j].S
         return M
 
-    def _chunks(self, fn, *arrays):
+    def _chunks(self, fn: Callable[..., FloatArray], *arrays: FloatArray) -> FloatArray:
         B = len(arrays[0])
         if B <= _CHUNK:
             return fn(*arrays)
@@ -179,28 +196,28 @@ class TreeDynamics(TreeBuilder, Engine):
                                for s in range(0, B, _CHUNK)])
 
     # ------------------------------------------------------------------ the protocol
-    def mass_matrix(self, q):
+    def mass_matrix(self, q: ArrayLike) -> FloatArray:
         """M(q) by CRBA [kg·m², kg·m, kg], shape (..., n, n)."""
         shape, Q = as_states(self.n_dof, q)
         return restore(shape, self._chunks(self._crba, Q))
 
-    def inverse_dynamics(self, q, dq, ddq):
+    def inverse_dynamics(self, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike) -> FloatArray:
         """τ = RNEA(q, dq, ddq) [N·m or N], shape (..., n)."""
         shape, Q, V, A = as_states(self.n_dof, q, dq, ddq)
         return restore(shape, self._chunks(self._rnea, Q, V, A))
 
-    def gravity_vector(self, q):
+    def gravity_vector(self, q: ArrayLike) -> FloatArray:
         """g(q) = RNEA(q, 0, 0), shape (..., n)."""
         shape, Q = as_states(self.n_dof, q)
         zero = np.zeros_like(Q)
         return restore(shape, self._chunks(self._rnea, Q, zero, zero))
 
-    def bias_forces(self, q, dq):
+    def bias_forces(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
         """C(q, dq)·dq + g(q) = RNEA(q, dq, 0), shape (..., n)."""
         shape, Q, V = as_states(self.n_dof, q, dq)
         return restore(shape, self._chunks(self._rnea, Q, V, np.zeros_like(V)))
 
-    def coriolis_matrix(self, q, dq):
+    def coriolis_matrix(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
         """The Christoffel C(q, dq) by polarization of RNEA, shape (..., n, n).
 
         ``h(u) = RNEA(q, u, 0)`` without gravity is the quadratic form ``Γ(u, u)``, Γ symmetric
@@ -209,13 +226,13 @@ class TreeDynamics(TreeBuilder, Engine):
         """
         shape, Q, V = as_states(self.n_dof, q, dq)
 
-        def block(Qb, Vb):
+        def block(Qb: FloatArray, Vb: FloatArray) -> FloatArray:
             B, n = Qb.shape
             X = self._transforms(Qb)
             zero = np.zeros((B, n))
             eye = np.eye(n)
 
-            def h(vel):
+            def h(vel: FloatArray) -> FloatArray:
                 return self._rnea(Qb, vel, zero, gravity=False, X=X)
 
             hv = h(Vb)
@@ -225,7 +242,7 @@ class TreeDynamics(TreeBuilder, Engine):
 
         return restore(shape, self._chunks(block, Q, V))
 
-    def forward_dynamics(self, q, dq, tau):
+    def forward_dynamics(self, q: ArrayLike, dq: ArrayLike, tau: ArrayLike) -> FloatArray:
         """Ddq = M⁻¹ (τ − RNEA(q, dq, 0)) by a linear solve, shape (..., n).
 
         Raises:
@@ -233,34 +250,35 @@ class TreeDynamics(TreeBuilder, Engine):
         """
         shape, Q, V, T = as_states(self.n_dof, q, dq, tau, names=("q", "dq", "tau"))
 
-        def block(Qb, Vb, Tb):
+        def block(Qb: FloatArray, Vb: FloatArray, Tb: FloatArray) -> FloatArray:
             rhs = Tb - self._rnea(Qb, Vb, np.zeros_like(Vb))
             M = self._crba(Qb)
             self.check_mass(M)
             try:
-                return np.linalg.solve(M, rhs[..., None])[..., 0]
+                return cast(FloatArray, np.linalg.solve(M, rhs[..., None])[..., 0])
             except np.linalg.LinAlgError:
                 raise self.singular_error(M) from None
 
         return restore(shape, self._chunks(block, Q, V, T))
 
-    def kinetic_energy(self, q, dq):
+    def kinetic_energy(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
         """Σ ½ vᵢᵀ Iᵢ vᵢ over the moving bodies [J], shape (...)."""
         shape, Q, V = as_states(self.n_dof, q, dq)
 
-        def block(Qb, Vb):
+        def block(Qb: FloatArray, Vb: FloatArray) -> FloatArray:
             X = self._transforms(Qb)
-            v = [None] * self.n_dof
+            v: list[FloatArray] = []   # body order: parents come first
             energy = np.zeros(len(Qb))
             for i, b in enumerate(self.bodies):
                 vp = np.zeros((len(Qb), 6)) if b.parent < 0 else v[b.parent]
-                v[i] = np.einsum("bij,bj->bi", X[i], vp) + Vb[:, i, None] * b.S
-                energy += 0.5 * np.einsum("bi,ij,bj->b", v[i], b.inertia, v[i])
+                vi = np.einsum("bij,bj->bi", X[i], vp) + Vb[:, i, None] * b.S
+                v.append(vi)
+                energy += 0.5 * np.einsum("bi,ij,bj->b", vi, b.inertia, vi)
             return energy
 
         return restore(shape, self._chunks(block, Q, V))
 
-    def body_poses(self, q):
+    def body_poses(self, q: ArrayLike) -> tuple[FloatArray, FloatArray]:
         """World rotation (..., n, 3, 3) and origin (..., n, 3) [m] of every body frame."""
         shape, Q = as_states(self.n_dof, q)
         B = len(Q)
@@ -281,9 +299,10 @@ class TreeDynamics(TreeBuilder, Engine):
                 pw[:, i] = pp + np.einsum("bij,bj->bi", Rp, t)
         return restore(shape, Rw), restore(shape, pw)
 
-    def potential_energy(self, q):
-        """Σ mᵢ g zᵢ over the moving bodies [J] (the static base is left out, like Pinocchio),
-        shape (...).
+    def potential_energy(self, q: ArrayLike) -> FloatArray:
+        """Σ mᵢ g zᵢ over the moving bodies [J], shape (...).
+
+        The static base is left out, like Pinocchio.
         """
         shape, Q = as_states(self.n_dof, q)
         Rw, pw = self.body_poses(Q)
