@@ -11,16 +11,20 @@ import hashlib
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from functools import lru_cache
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InvalidInput
 from ..model.arm import PlanarArm
-from .base import Engine, JointLimits, ModelIdentity
+from .base import Engine, FloatArray, JointLimits, ModelIdentity
 
 __all__ = ["PlanarChain", "PlanarEngine", "planar_limits", "planar_identity",
            "planar_joint_names", "cross", "BLOCK_BYTES", "block_states", "blocks",
-           "real_jacobian"]
+           "real_jacobian", "ComplexArray"]
+
+ComplexArray = NDArray[np.complex128]
 
 BLOCK_BYTES = 8 << 20
 """Target size [bytes] of one (B, 2n, n) float64 temporary: batches are processed in blocks of
@@ -32,7 +36,7 @@ def block_states(n: int) -> int:
     return int(min(8192, max(64, BLOCK_BYTES // (16 * n * n))))
 
 
-def blocks(total: int, n: int):
+def blocks(total: int, n: int) -> tuple[slice, ...]:
     """Slices covering ``range(total)`` in blocks of :func:`block_states` ``(n)`` states."""
     size = block_states(n)
     if total <= size:
@@ -40,7 +44,8 @@ def blocks(total: int, n: int):
     return tuple(slice(s, min(s + size, total)) for s in range(0, total, size))
 
 
-def real_jacobian(c, p, weight_mask, out=None):
+def real_jacobian(c: ComplexArray, p: ComplexArray, weight_mask: FloatArray,
+                  out: FloatArray | None = None) -> FloatArray:
     """Weighted real form of the planar point Jacobians, shape (B, 2n, n).
 
     With ``J[b, i, j] = i (c_i − p_j)`` for j ≤ i (the velocity of point ``c_i`` per unit rate of
@@ -64,7 +69,7 @@ def real_jacobian(c, p, weight_mask, out=None):
     return out
 
 
-def cross(a, b):
+def cross(a: ComplexArray, b: ComplexArray) -> FloatArray:
     """Planar cross product about the joint axis: ``a_x b_z − a_z b_x`` for complex a, b."""
     return (a.conjugate() * b).imag
 
@@ -73,7 +78,7 @@ def planar_limits(arm: PlanarArm) -> JointLimits:
     """Joint limits, damping and friction of a planar arm's links (``None``/0 means none)."""
     links = arm.links
 
-    def column(values) -> np.ndarray:
+    def column(values: ArrayLike) -> FloatArray:
         return np.array(values, dtype=float)
 
     return JointLimits(
@@ -116,7 +121,7 @@ class PlanarChain:
         g: gravity magnitude along −z [m/s²].
     """
 
-    def __init__(self, arm):
+    def __init__(self, arm: Any):
         if not isinstance(arm, PlanarArm):
             arm = PlanarArm.from_model(arm)
         self.arm = arm
@@ -132,7 +137,7 @@ class PlanarChain:
         self.L_minus_r = self.L - self.r
         self.L_minus_r_col = self.L_minus_r[:, None]
 
-    def positions(self, q):
+    def positions(self, q: FloatArray) -> tuple[ComplexArray, ComplexArray, ComplexArray]:
         """Kinematics of a batch ``q`` of shape (B, n).
 
         Returns:
@@ -146,7 +151,8 @@ class PlanarChain:
         c = p + z * self.r
         return z, p, c
 
-    def velocities(self, z, dq):
+    def velocities(self, z: ComplexArray,
+                   dq: FloatArray) -> tuple[FloatArray, ComplexArray, ComplexArray]:
         """Joint and COM velocities [m/s], complex (B, n) each, from ``z`` of :meth:`positions`.
 
         Returns:
@@ -176,7 +182,7 @@ class PlanarEngine(Engine):
         chain: its precomputed :class:`PlanarChain`.
     """
 
-    def __init__(self, arm, *, joint_names: Sequence[str] | None = None,
+    def __init__(self, arm: Any, *, joint_names: Sequence[str] | None = None,
                  identity: ModelIdentity | None = None):
         self.chain = PlanarChain(arm)
         self.arm = self.chain.arm

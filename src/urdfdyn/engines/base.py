@@ -1,9 +1,9 @@
-"""The engine contract: :class:`Engine`, the abstract base every urdfdyn engine inherits.
+r"""The engine contract: :class:`Engine`, the abstract base every urdfdyn engine inherits.
 
 An engine computes the rigid-body dynamics
 
 .. math::
-    M(q)\\,\\ddot q + C(q, \\dot q)\\,\\dot q + g(q) = \\tau
+    M(q)\,\ddot q + C(q, \dot q)\,\dot q + g(q) = \tau
 
 of one model. Every method takes array-likes and returns float arrays: a single state has shape
 ``(n,)``, a batch ``(..., n)``, and results keep the leading axes (``mass_matrix`` returns

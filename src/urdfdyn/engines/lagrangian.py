@@ -1,12 +1,12 @@
-"""Hand-written Lagrangian dynamics of a planar N-link arm, from the link Jacobians.
+r"""Hand-written Lagrangian dynamics of a planar N-link arm, from the link Jacobians.
 
 With ``J_i`` the Jacobian of link i's centre of mass and ``Jω_i`` that of its angle,
 
 .. math::
-    M = \\sum_i m_i J_i^T J_i + I_i J_{\\omega i}^T J_{\\omega i}, \\qquad
-    g = \\partial V / \\partial q, \\qquad
-    C_{jk} = \\sum_p \\Gamma_{jkp} \\dot q_p,\\;
-    \\Gamma_{jkp} = \\tfrac12 (\\partial_p M_{jk} + \\partial_k M_{jp} - \\partial_j M_{kp}).
+    M = \sum_i m_i J_i^T J_i + I_i J_{\omega i}^T J_{\omega i}, \qquad
+    g = \partial V / \partial q, \qquad
+    C_{jk} = \sum_p \Gamma_{jkp} \dot q_p,\;
+    \Gamma_{jkp} = \tfrac12 (\partial_p M_{jk} + \partial_k M_{jp} - \partial_j M_{kp}).
 
 Column j of ``J_i`` is ``axis × (c_i − p_j)`` for j ≤ i, i.e. ``i·(c_i − p_j)`` with points of the
 plane as complex numbers; its derivative is analytic: ``∂J_i[:, j]/∂q_p = i·J_i[:, max(j, p)]``.
@@ -25,9 +25,14 @@ processed in blocks (:func:`~urdfdyn.engines._planar.block_states`) to bound mem
 
 from __future__ import annotations
 
-import numpy as np
+from collections.abc import Callable, Sequence
+from typing import Any
 
-from ._planar import PlanarEngine, blocks, real_jacobian
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ._planar import ComplexArray, PlanarEngine, blocks, real_jacobian
+from .base import FloatArray, ModelIdentity
 from .batching import as_states, restore, solve_spd
 
 __all__ = ["LagrangianDynamics"]
@@ -36,7 +41,9 @@ _CHUNK = 256  # states per block for the (B, n, n, n) Christoffel tensors (bound
 
 
 class LagrangianDynamics(PlanarEngine):
-    """Closed-form Lagrangian dynamics of a :class:`~urdfdyn.model.arm.PlanarArm`, any number of links.
+    """Closed-form Lagrangian dynamics of a planar arm with any number of links.
+
+    The arm is a :class:`~urdfdyn.model.arm.PlanarArm` (or an object that converts to one).
 
     Args:
         arm: a PlanarArm, or any object with ``.links`` (mass, length, inertia, com_ratio) and
@@ -45,7 +52,8 @@ class LagrangianDynamics(PlanarEngine):
 
     name = "lagrangian"
 
-    def __init__(self, arm, *, joint_names=None, identity=None):
+    def __init__(self, arm: Any, *, joint_names: Sequence[str] | None = None,
+                 identity: ModelIdentity | None = None):
         super().__init__(arm, joint_names=joint_names, identity=identity)
         chain = self.chain
         n = self.n_dof
@@ -59,18 +67,18 @@ class LagrangianDynamics(PlanarEngine):
         self._g_w = 1j * chain.g * self._sqrt_m                      # √m_i g ẑ, complex (n,)
 
     # ------------------------------------------------------------------ kinematics
-    def _jacobians(self, Q):
+    def _jacobians(self, Q: FloatArray) -> tuple[ComplexArray, ComplexArray, ComplexArray]:
         """COM Jacobians, complex (B, n_links, n_joints): ``J[b, i, j] = i (c_i − p_j)``, j ≤ i."""
         z, p, c = self.chain.positions(Q)
         J = 1j * (c[:, :, None] - p[:, None, :]) * self._lower
         return z, c, J
 
-    def _G(self, Q):
+    def _G(self, Q: FloatArray) -> tuple[ComplexArray, FloatArray]:
         """``(z, G)``: unit link directions (B, n) and ``G = √m [Re J; Im J]``, (B, 2n, n)."""
         z, p, c = self.chain.positions(Q)
         return z, real_jacobian(c, p, self._wmask)
 
-    def _jdot_dq(self, z, dq):
+    def _jdot_dq(self, z: ComplexArray, dq: FloatArray) -> ComplexArray:
         """``J̇_i q̇``: centripetal acceleration of each COM, complex (B, n).
 
         ``−Σ_{k<i} ω_k² L_k u_k − ω_i² r_i u_i``, written as one running sum.
@@ -83,49 +91,50 @@ class LagrangianDynamics(PlanarEngine):
         return np.negative(acc, out=acc)
 
     @staticmethod
-    def _stack(w):
+    def _stack(w: ComplexArray) -> FloatArray:
         """Complex (B, n) -> real (B, 2n, 1) ``[Re w; Im w]``, the row layout of ``G``."""
         return np.concatenate([w.real, w.imag], axis=1)[..., None]
 
-    def _mass(self, G):
+    def _mass(self, G: FloatArray) -> FloatArray:
         return np.matmul(np.swapaxes(G, 1, 2), G) + self._I_rot
 
-    def _bias(self, z, G, dq):
+    def _bias(self, z: ComplexArray, G: FloatArray, dq: FloatArray) -> FloatArray:
         """C·dq + g = Σ J_iᵀ m_i (J̇_i q̇ + g ẑ), both from the Jacobians, (B, n)."""
         f = self._stack(self._sqrt_m * self._jdot_dq(z, dq) + self._g_w)
         return np.matmul(np.swapaxes(G, 1, 2), f)[..., 0]
 
-    def _blockwise(self, fn, out, *arrays):
+    def _blockwise(self, fn: Callable[..., NDArray[Any]], out: FloatArray,
+                   *arrays: FloatArray) -> FloatArray:
         """``out[s] = fn(*(a[s] for a in arrays))`` over blocks of states; returns ``out``."""
         for s in blocks(len(out), self.n_dof):
             out[s] = fn(*(a[s] for a in arrays))
         return out
 
     # ------------------------------------------------------------------ the protocol
-    def mass_matrix(self, q):
+    def mass_matrix(self, q: ArrayLike) -> FloatArray:
         """M(q) = Σ mᵢ Jᵢᵀ Jᵢ + Iᵢ Jωᵢᵀ Jωᵢ [kg·m²], shape (..., n, n)."""
         shape, Q = as_states(self.n_dof, q)
         n = self.n_dof
         return restore(shape, self._blockwise(lambda x: self._mass(self._G(x)[1]),
                                               np.empty((len(Q), n, n)), Q))
 
-    def mass_matrix_derivative(self, q):
+    def mass_matrix_derivative(self, q: ArrayLike) -> FloatArray:
         """Analytic ∂M/∂q [kg·m²/rad], shape (..., n, n, n); entry [j, k, p] is ∂M_jk/∂q_p."""
         shape, Q = as_states(self.n_dof, q)
         return restore(shape, np.concatenate(
             [self._dM(self._jacobians(Q[s:s + _CHUNK])[2]) for s in range(0, len(Q), _CHUNK)]))
 
-    def _dM(self, J):
+    def _dM(self, J: ComplexArray) -> FloatArray:
         dJ = 1j * J[:, :, self._max]                                  # [b, i, j, p]
         X = np.einsum("bijp,bik,i->bjkp", dJ.conj(), J, self.chain.m).real
         return X + np.swapaxes(X, 1, 2)
 
-    def christoffel_symbols(self, q):
+    def christoffel_symbols(self, q: ArrayLike) -> FloatArray:
         """Γ_jkp = ½(∂_p M_jk + ∂_k M_jp − ∂_j M_kp) [kg·m²], shape (..., n, n, n)."""
         dM = self.mass_matrix_derivative(q)
         return 0.5 * (dM + np.swapaxes(dM, -1, -2) - np.moveaxis(dM, -1, -3))
 
-    def coriolis_matrix(self, q, dq):
+    def coriolis_matrix(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
         """Christoffel C(q, dq)_jk = Σ_p Γ_jkp dq_p [kg·m²/s], shape (..., n, n).
 
         Evaluated as ``Σ_i m_i J_iᵀ J̇_i`` (equal entry by entry for a planar chain, whose
@@ -136,7 +145,7 @@ class LagrangianDynamics(PlanarEngine):
         n = self.n_dof
         ch, wmask = self.chain, self._wmask
 
-        def block(x, v):
+        def block(x: FloatArray, v: FloatArray) -> FloatArray:
             z, p, c = ch.positions(x)
             _, dp, dc = ch.velocities(z, v)
             G, Gdot = real_jacobian(c, p, wmask), real_jacobian(dc, dp, wmask)
@@ -144,32 +153,32 @@ class LagrangianDynamics(PlanarEngine):
 
         return restore(shape, self._blockwise(block, np.empty((len(Q), n, n)), Q, V))
 
-    def gravity_vector(self, q):
+    def gravity_vector(self, q: ArrayLike) -> FloatArray:
         """g(q) = ∂V/∂q = Σ mᵢ g ∂zᵢ/∂q [N·m], shape (..., n)."""
         shape, Q = as_states(self.n_dof, q)
         f = self._stack(np.broadcast_to(self._g_w, Q.shape))[0]
 
-        def block(x):
+        def block(x: FloatArray) -> FloatArray:
             G = self._G(x)[1]
             return np.matmul(np.swapaxes(G, 1, 2), f)[..., 0]
 
         return restore(shape, self._blockwise(block, np.empty(Q.shape), Q))
 
-    def bias_forces(self, q, dq):
+    def bias_forces(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
         """C(q, dq)·dq + g(q) [N·m], shape (..., n)."""
         shape, Q, V = as_states(self.n_dof, q, dq)
 
-        def block(x, v):
+        def block(x: FloatArray, v: FloatArray) -> FloatArray:
             z, G = self._G(x)
             return self._bias(z, G, v)
 
         return restore(shape, self._blockwise(block, np.empty(Q.shape), Q, V))
 
-    def inverse_dynamics(self, q, dq, ddq):
+    def inverse_dynamics(self, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike) -> FloatArray:
         """τ = Σ Jᵢᵀ mᵢ (Jᵢ ddq + J̇ᵢ dq + g ẑ) + Iᵢ Jωᵢᵀ Jωᵢ ddq [N·m], shape (..., n)."""
         shape, Q, V, A = as_states(self.n_dof, q, dq, ddq)
 
-        def block(x, v, a):
+        def block(x: FloatArray, v: FloatArray, a: FloatArray) -> FloatArray:
             z, G = self._G(x)
             # √m_i (J_i ddq + J̇_i dq + g ẑ) in G's real row layout, (B, 2n, 1)
             acc = np.matmul(G, a[..., None])
@@ -178,7 +187,7 @@ class LagrangianDynamics(PlanarEngine):
 
         return restore(shape, self._blockwise(block, np.empty(Q.shape), Q, V, A))
 
-    def forward_dynamics(self, q, dq, tau):
+    def forward_dynamics(self, q: ArrayLike, dq: ArrayLike, tau: ArrayLike) -> FloatArray:
         """Ddq = M⁻¹ (τ − C dq − g) [rad/s²] by a Cholesky solve, shape (..., n).
 
         Raises:
@@ -186,7 +195,7 @@ class LagrangianDynamics(PlanarEngine):
         """
         shape, Q, V, T = as_states(self.n_dof, q, dq, tau, names=("q", "dq", "tau"))
 
-        def block(x, v, t):
+        def block(x: FloatArray, v: FloatArray, t: FloatArray) -> FloatArray:
             z, G = self._G(x)
             M = self._mass(G)
             self.check_mass(M)
@@ -197,18 +206,18 @@ class LagrangianDynamics(PlanarEngine):
 
         return restore(shape, self._blockwise(block, np.empty(Q.shape), Q, V, T))
 
-    def kinetic_energy(self, q, dq):
+    def kinetic_energy(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
         """½ Σ mᵢ |vᵢ|² + Iᵢ ωᵢ² [J], shape (...)."""
         shape, Q, V = as_states(self.n_dof, q, dq)
         I = self.chain.I
 
-        def block(x, v):
+        def block(x: FloatArray, v: FloatArray) -> FloatArray:
             Gv = np.matmul(self._G(x)[1], v[..., None])[..., 0]    # √m_i v_i, (B, 2n)
             return 0.5 * (np.einsum("bi,bi->b", Gv, Gv) + np.cumsum(v, axis=1) ** 2 @ I)
 
         return restore(shape, self._blockwise(block, np.empty(len(Q)), Q, V))
 
-    def potential_energy(self, q):
+    def potential_energy(self, q: ArrayLike) -> FloatArray:
         """V = Σ mᵢ g zᵢ [J], shape (...); zero when every COM is at the base height."""
         shape, Q = as_states(self.n_dof, q)
         c = self.chain.positions(Q)[2]

@@ -18,10 +18,14 @@ columns j ≤ i are needed at link i): O(n²) per state, no repeated kinematics.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._planar import PlanarEngine, blocks, cross
+from .base import FloatArray, ModelIdentity
 from .batching import as_states, restore, solve_spd
 
 __all__ = ["NewtonEulerDynamics"]
@@ -40,7 +44,8 @@ class NewtonEulerDynamics(PlanarEngine):
 
     name = "newton-euler"
 
-    def __init__(self, arm, *, joint_names=None, identity=None):
+    def __init__(self, arm: Any, *, joint_names: Sequence[str] | None = None,
+                 identity: ModelIdentity | None = None):
         super().__init__(arm, joint_names=joint_names, identity=identity)
         chain = self.chain
         self._eye = np.eye(chain.n)
@@ -48,11 +53,16 @@ class NewtonEulerDynamics(PlanarEngine):
         self._lower_m = lower * chain.m[:, None, None]
         self._lower_I = lower * chain.I[:, None, None]
         self._tril = lower[:, :, 0].astype(bool)
-        self._links = tuple(zip(*(x.tolist() for x in (chain.m, chain.L, chain.r, chain.I))))
+        m, L, r, I = (x.tolist() for x in (chain.m, chain.L, chain.r, chain.I))
+        self._links: tuple[tuple[float, float, float, float], ...] = tuple(
+            zip(m, L, r, I, strict=True))
 
-    def _rnea(self, Q, V, A, gravity: bool = True, scalar: bool = True) -> np.ndarray:
-        """τ for (B, n) arrays; ``gravity=False`` drops the base acceleration; ``scalar=False``
-        keeps one state on the vectorized path (bitwise the same as a row of a batch).
+    def _rnea(self, Q: FloatArray, V: FloatArray, A: FloatArray, gravity: bool = True,
+              scalar: bool = True) -> FloatArray:
+        """τ for (B, n) arrays, by running sums over the links.
+
+        ``gravity=False`` drops the base acceleration; ``scalar=False`` keeps one state on the
+        vectorized path (bitwise the same as a row of a batch).
 
         Planar rotations commute, so each recursion is a running sum along the link axis:
         ``a_{i+1} = a_i + spin_i L_i`` outward and ``f_i = f_{i+1} + F_i``,
@@ -81,7 +91,8 @@ class NewtonEulerDynamics(PlanarEngine):
         np.cumsum(moment[::-1], axis=0, out=tau[::-1])
         return tau.T
 
-    def _rnea_one(self, q, dq, ddq, gravity: bool = True) -> np.ndarray:
+    def _rnea_one(self, q: FloatArray, dq: FloatArray, ddq: FloatArray,
+                  gravity: bool = True) -> FloatArray:
         """The same recursion for one state in plain Python floats, (n,) -> (n,).
 
         For a single state numpy's per-call overhead (~1 µs per operation on tiny arrays)
@@ -89,8 +100,9 @@ class NewtonEulerDynamics(PlanarEngine):
         """
         phi = omega = alpha = 0.0
         a = 1j * self.chain.g if gravity else 0j
-        outward = []
-        for (m, L, r, _), qi, vi, ai in zip(self._links, q.tolist(), dq.tolist(), ddq.tolist()):
+        outward: list[tuple[complex, float, complex]] = []
+        for (m, L, r, _), qi, vi, ai in zip(self._links, q.tolist(), dq.tolist(), ddq.tolist(),
+                                            strict=True):
             phi += qi
             omega += vi
             alpha += ai
@@ -110,32 +122,32 @@ class NewtonEulerDynamics(PlanarEngine):
         return tau
 
     # ------------------------------------------------------------------ the protocol
-    def inverse_dynamics(self, q, dq, ddq):
+    def inverse_dynamics(self, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike) -> FloatArray:
         """τ = RNEA(q, dq, ddq) [N·m], shape (..., n)."""
         shape, Q, V, A = as_states(self.n_dof, q, dq, ddq)
         return restore(shape, self._rnea(Q, V, A))
 
     compute_torques = inverse_dynamics  # the article's name
 
-    def gravity_vector(self, q):
+    def gravity_vector(self, q: ArrayLike) -> FloatArray:
         """g(q) = RNEA(q, 0, 0) [N·m], shape (..., n)."""
         shape, Q = as_states(self.n_dof, q)
         zero = np.zeros_like(Q)
         return restore(shape, self._rnea(Q, zero, zero))
 
-    def bias_forces(self, q, dq):
+    def bias_forces(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
         """C(q, dq)·dq + g(q) = RNEA(q, dq, 0) [N·m], shape (..., n)."""
         shape, Q, V = as_states(self.n_dof, q, dq)
         return restore(shape, self._rnea(Q, V, np.zeros_like(V)))
 
-    def _mass(self, Q) -> np.ndarray:
+    def _mass(self, Q: FloatArray) -> FloatArray:
         """M for (B, n) angles: RNEA(q, 0, e_j) without gravity for every column j at once."""
         B, n = Q.shape
         if B == 1 and n <= _SCALAR_MASS:
             return self._mass_one(Q[0])[None]
         return self._mass_small(Q) if B * n < _SMALL_MASS else self._mass_columns(Q)
 
-    def _mass_columns(self, Q) -> np.ndarray:
+    def _mass_columns(self, Q: FloatArray) -> FloatArray:
         """The unit-acceleration RNEA with the n columns as a (B, n) axis, a loop over links.
 
         For unit acceleration of joint j every link i ≥ j has α_i = 1 and ω_i = 0, so the COM
@@ -166,7 +178,7 @@ class NewtonEulerDynamics(PlanarEngine):
             M[:, :i, i] = moment_i[:, :i]
         return M
 
-    def _mass_one(self, q) -> np.ndarray:
+    def _mass_one(self, q: FloatArray) -> FloatArray:
         """M for one state in plain Python floats, (n,) -> (n, n).
 
         The inward pass of the unit-acceleration RNEA collapses into composite-body sums: for
@@ -176,8 +188,10 @@ class NewtonEulerDynamics(PlanarEngine):
         joint i by the shift ``d = L_i u_i`` (O(n²) per state, no numpy per-call overhead).
         """
         n = len(q)
-        phi, p, joint, u = 0.0, [], 0j, []
-        for (_, L, _, _), qi in zip(self._links, q.tolist()):
+        phi, joint = 0.0, 0j
+        p: list[complex] = []
+        u: list[complex] = []
+        for (_, L, _, _), qi in zip(self._links, q.tolist(), strict=True):
             phi += qi
             u.append(complex(math.cos(phi), math.sin(phi)))
             p.append(joint)
@@ -201,9 +215,11 @@ class NewtonEulerDynamics(PlanarEngine):
                 rows[i][j] = rows[j][i] = D + x.real * H.real + x.imag * H.imag
         return np.array(rows)
 
-    def _mass_small(self, Q) -> np.ndarray:
-        """The same recursion as running sums over links, (n, n, B) arrays: fewest numpy calls,
-        for one state or a few (the column loop's per-link overhead dominates there).
+    def _mass_small(self, Q: FloatArray) -> FloatArray:
+        """The same recursion as running sums over links, on (n, n, B) arrays.
+
+        The fewest numpy calls, for one state or a few (the column loop's per-link overhead
+        dominates there).
         """
         ch = self.chain
         u = np.exp(1j * np.cumsum(Q.T, axis=0))      # (n, B)
@@ -222,7 +238,7 @@ class NewtonEulerDynamics(PlanarEngine):
         M = M.transpose(2, 0, 1)
         return np.where(self._tril, M, np.swapaxes(M, 1, 2))  # exactly symmetric
 
-    def mass_matrix(self, q):
+    def mass_matrix(self, q: ArrayLike) -> FloatArray:
         """M(q) column by column from unit accelerations [kg·m²], shape (..., n, n)."""
         shape, Q = as_states(self.n_dof, q)
         n = self.n_dof
@@ -231,7 +247,7 @@ class NewtonEulerDynamics(PlanarEngine):
             out[s] = self._mass(Q[s])
         return restore(shape, out)
 
-    def coriolis_matrix(self, q, dq):
+    def coriolis_matrix(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
         """The Christoffel C(q, dq) [kg·m²/s] by polarization of RNEA, shape (..., n, n).
 
         ``h(u) = RNEA(q, u, 0) − g(q)`` is the quadratic form ``Γ(u, u)`` with Γ symmetric in its
@@ -242,8 +258,9 @@ class NewtonEulerDynamics(PlanarEngine):
         B, n = Q.shape
         zero = np.zeros((B, n))
 
-        def h(vel):  # vectorized even for one state: C has exact zeros up to cancellation, and
-            # a single state must give bitwise the batch's numbers (crosscheck compares them)
+        # vectorized even for one state: C has exact zeros up to cancellation, and a single
+        # state must give bitwise the batch's numbers (crosscheck compares them)
+        def h(vel: FloatArray) -> FloatArray:
             return self._rnea(Q, vel, zero, gravity=False, scalar=False)
 
         hv = h(V)
@@ -253,7 +270,7 @@ class NewtonEulerDynamics(PlanarEngine):
                                 - hv)
         return restore(shape, C)
 
-    def forward_dynamics(self, q, dq, tau):
+    def forward_dynamics(self, q: ArrayLike, dq: ArrayLike, tau: ArrayLike) -> FloatArray:
         """Ddq = M⁻¹ (τ − RNEA(q, dq, 0)) [rad/s²] by a Cholesky solve, shape (..., n).
 
         Raises:
@@ -271,7 +288,7 @@ class NewtonEulerDynamics(PlanarEngine):
                 raise self.singular_error(M) from None
         return restore(shape, out)
 
-    def kinetic_energy(self, q, dq):
+    def kinetic_energy(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
         """Σ ½ mᵢ |v_ci|² + ½ Iᵢ ωᵢ² from the outward velocity recursion [J], shape (...)."""
         shape, Q, V = as_states(self.n_dof, q, dq)
         ch = self.chain
@@ -286,7 +303,7 @@ class NewtonEulerDynamics(PlanarEngine):
             v = v + turn[:, i] * ch.L[i]
         return restore(shape, energy)
 
-    def potential_energy(self, q):
+    def potential_energy(self, q: ArrayLike) -> FloatArray:
         """V = Σ mᵢ g zᵢ [J], shape (...)."""
         shape, Q = as_states(self.n_dof, q)
         c = self.chain.positions(Q)[2]

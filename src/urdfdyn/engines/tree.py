@@ -14,10 +14,10 @@ coordinates): with ``X_i`` the transform from the parent body to body i and ``S_
 motion subspace (``[a; 0]`` revolute, ``[0; a]`` prismatic),
 
 .. math::
-    v_i = X_i v_{λ(i)} + S_i \\dot q_i,\\quad
-    a_i = X_i a_{λ(i)} + S_i \\ddot q_i + v_i \\times S_i \\dot q_i,\\quad
-    f_i = I_i a_i + v_i \\times^* I_i v_i,\\quad
-    \\tau_i = S_i^T f_i,\\; f_{λ(i)} \\mathrel{+}= X_i^T f_i,
+    v_i = X_i v_{λ(i)} + S_i \dot q_i,\quad
+    a_i = X_i a_{λ(i)} + S_i \ddot q_i + v_i \times S_i \dot q_i,\quad
+    f_i = I_i a_i + v_i \times^* I_i v_i,\quad
+    \tau_i = S_i^T f_i,\; f_{λ(i)} \mathrel{+}= X_i^T f_i,
 
 starting from ``a_0 = −g`` (gravity −z, 9.81 m/s² like Pinocchio's default). CRBA accumulates
 composite inertias ``I^c_{λ(i)} += X_i^T I^c_i X_i``. Every step works on the whole batch; loops
