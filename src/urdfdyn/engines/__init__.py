@@ -1,5 +1,7 @@
-"""Dynamics engines: the contract (:mod:`.base`), the registry (:mod:`.registry`), the Pinocchio
-reference, urdfdyn's hand-written ones and the wrapper for a user's engine (:mod:`.user`).
+"""Dynamics engines: the contract, the registry, the reference and urdfdyn's own engines.
+
+The contract is :mod:`.base`, the registry :mod:`.registry`; then the Pinocchio reference,
+urdfdyn's hand-written engines and the wrapper for a user's engine (:mod:`.user`).
 
 The names are imported on first use (``urdfdyn --help`` reads the registry without numpy).
 """

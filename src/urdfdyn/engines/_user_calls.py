@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import EngineError, InvalidInput
-from .base import PROTOCOL_METHODS
+from .base import PROTOCOL_METHODS, FloatArray
 
 __all__ = ["ALIASES", "UserMethod", "user_functions"]
 
@@ -16,7 +18,8 @@ ALIASES = {method: (method, *{"inverse_dynamics": ("compute_torques",)}.get(meth
 """Protocol method -> the attribute names that provide it (``compute_torques`` is the article's)."""
 
 
-def user_functions(obj, functions: Mapping[str, Callable]) -> dict[str, Callable]:
+def user_functions(obj: object, functions: Mapping[str, Callable[..., Any]]
+                   ) -> dict[str, Callable[..., Any]]:
     """The protocol methods ``obj`` and ``functions`` provide, by protocol name.
 
     Raises:
@@ -29,7 +32,7 @@ def user_functions(obj, functions: Mapping[str, Callable]) -> dict[str, Callable
     given = dict(functions)
     if "compute_torques" in given:
         given.setdefault("inverse_dynamics", given.pop("compute_torques"))
-    out = {}
+    out: dict[str, Callable[..., Any]] = {}
     for method, aliases in ALIASES.items():
         fn = given.get(method)
         if fn is None and obj is not None and not isinstance(obj, type):
@@ -54,27 +57,28 @@ class UserMethod:
         out_tail: the shape of one state's result: ``(n, n)``, ``(n,)`` or ``()``.
     """
 
-    def __init__(self, fn: Callable, name: str, out_tail: tuple[int, ...]):
+    def __init__(self, fn: Callable[..., Any], name: str, out_tail: tuple[int, ...]):
         self.fn, self.name, self.out_tail = fn, name, out_tail
         self.batched: bool | None = None
 
-    def _single(self, args) -> np.ndarray:
+    def _single(self, args: Sequence[ArrayLike]) -> FloatArray:
         out = np.asarray(self.fn(*args), dtype=float)
         if out.shape != self.out_tail:
             raise EngineError(f"{self.name} returned shape {out.shape} for one state, expected "
                               f"{self.out_tail}")
         return out
 
-    def _batch(self, args, B: int) -> np.ndarray:
+    def _batch(self, args: Sequence[FloatArray], B: int) -> FloatArray:
         out = np.asarray(self.fn(*args), dtype=float)
         if out.shape != (B, *self.out_tail):
             raise EngineError(f"{self.name} returned shape {out.shape} for {B} states, "
                               f"expected {(B, *self.out_tail)}")
         return out
 
-    def _decide(self, args, B: int) -> np.ndarray | None:
-        """First call on a batch: the batched result if the method takes batches, else
-        ``None``; one state is answered without deciding (a later batch decides).
+    def _decide(self, args: Sequence[FloatArray], B: int) -> FloatArray | None:
+        """First call on a batch: the batched result if the method takes batches, else ``None``.
+
+        One state is answered without deciding (a later batch decides).
         """
         first = self._single([a[0] for a in args])  # raises EngineError on a wrong shape
         if B < 2:
@@ -92,7 +96,7 @@ class UserMethod:
             out[:len(probe)], probe, rtol=1e-12, atol=1e-12 * scale + 1e-300, equal_nan=True))
         return out if self.batched else None
 
-    def __call__(self, *args: np.ndarray) -> np.ndarray:
+    def __call__(self, *args: FloatArray) -> FloatArray:
         """Results for ``(B, n)`` arguments, shape ``(B, *out_tail)``.
 
         Raises:

@@ -95,8 +95,9 @@ class JointLimits:
         return self.lower, self.upper
 
     def as_dict(self) -> dict[str, FloatArray]:
-        """The six arrays by name (``lower``, ``upper``, ``velocity``, ``effort``, ``damping``,
-        ``friction``).
+        """The six arrays by name.
+
+        The keys are ``lower``, ``upper``, ``velocity``, ``effort``, ``damping`` and ``friction``.
         """
         return {name: getattr(self, name) for name in
                 ("lower", "upper", "velocity", "effort", "damping", "friction")}
@@ -142,8 +143,9 @@ diagonal entry (over the batch): M is then singular to working precision (κ(M) 
 
 
 def _massless(diag: FloatArray) -> NDArray[np.bool_]:
-    """Per entry of ``|diag M|`` (B, n): numerically zero. Non-finite entries (from a non-finite
-    q) say nothing about mass and are not flagged.
+    """Per entry of ``|diag M|`` (B, n): numerically zero.
+
+    Non-finite entries (from a non-finite q) say nothing about mass and are not flagged.
     """
     finite = np.isfinite(diag)
     scale = float(np.max(diag, where=finite, initial=0.0))
@@ -195,8 +197,9 @@ class Engine(abc.ABC):
 
     @abc.abstractmethod
     def coriolis_matrix(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
-        """Coriolis/centrifugal matrix C(q, dq) [kg·m²/s], shape (..., n, n); only C·dq is
-        unique.
+        """Coriolis/centrifugal matrix C(q, dq) [kg·m²/s], shape (..., n, n).
+
+        Only C·dq is unique.
         """
 
     @abc.abstractmethod
@@ -296,8 +299,10 @@ class Engine(abc.ABC):
             raise self.singular_error(M)
 
     def check_solution(self, ddq: FloatArray, q: FloatArray, *inputs: FloatArray) -> FloatArray:
-        """Return ``ddq`` (B, n), or raise when it is non-finite for finite inputs and M is
-        singular there (for engines that do not form M, e.g. Pinocchio's ABA).
+        """Return ``ddq`` (B, n), or raise when it is non-finite where M is singular.
+
+        Raises for states with finite inputs whose ``ddq`` is non-finite and whose M is singular
+        (for engines that do not form M, e.g. Pinocchio's ABA).
 
         A finite ``ddq`` costs one ``np.isfinite`` pass; M is computed only for bad states.
         Non-finite inputs (a diverging simulation) pass through unchanged.

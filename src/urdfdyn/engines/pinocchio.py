@@ -9,11 +9,14 @@ function, and through one loop (:meth:`PinocchioDynamics._each`) otherwise.
 from __future__ import annotations
 
 import os
+from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..model.robot import Robot, load
-from .base import Engine, JointLimits, ModelIdentity, SingleState
+from .base import Engine, FloatArray, JointLimits, ModelIdentity, SingleState
 from .batching import as_states, restore
 
 __all__ = ["PinocchioDynamics"]
@@ -33,19 +36,20 @@ class PinocchioDynamics(Engine):
     def __init__(self, robot: Robot, *, gravity: float | None = None, threads: int = 1):
         import pinocchio as pin
 
-        self._pin = pin
+        self._pin: Any = pin
         self.robot = robot
-        self.model = robot.model.copy()  # never change the caller's model (gravity below)
+        source: Any = robot.model   # a pinocchio.Model (Robot declares it as object)
+        self.model: Any = source.copy()  # never change the caller's model (gravity below)
         if gravity is not None:
             self.model.gravity.linear = np.array([0.0, 0.0, -float(gravity)])
         self.data = self.model.createData()
         self.threads = int(threads)
-        self._pool = None
+        self._pool: Any = None
         self.n_dof = self.model.nv
         self.joint_names = robot.dof_names  # one per velocity (= joint_names for 1-DOF joints)
 
     @classmethod
-    def from_urdf(cls, path: str | os.PathLike, **kwargs) -> "PinocchioDynamics":
+    def from_urdf(cls, path: str | os.PathLike[str], **kwargs: Any) -> PinocchioDynamics:
         """Load ``path`` (see :func:`urdfdyn.load`) and build the engine."""
         return cls(load(path), **kwargs)
 
@@ -55,7 +59,7 @@ class PinocchioDynamics(Engine):
         return float(-self.model.gravity.linear[2])
 
     @property
-    def position_limits(self) -> tuple[np.ndarray, np.ndarray]:
+    def position_limits(self) -> tuple[FloatArray, FloatArray]:
         """Joint position limits (lower, upper) [rad or m], shape (n,) each; ±inf where none."""
         lower, upper = np.full(self.n_dof, -np.inf), np.full(self.n_dof, np.inf)
         for joint in self.model.joints[1:]:
@@ -67,12 +71,14 @@ class PinocchioDynamics(Engine):
         return lower, upper
 
     def limits(self) -> JointLimits:
-        """Joint limits from Pinocchio's model (``effortLimit``, ``velocityLimit``, position
-        limits of 1-DOF joints, ``damping``, ``friction``); a URDF 0 or a missing limit is none.
+        """Joint limits, damping and friction from Pinocchio's model; a URDF 0 or no limit is none.
+
+        Read from ``effortLimit``, ``velocityLimit``, the position limits of 1-DOF joints,
+        ``damping`` and ``friction``.
         """
         model = self.model
 
-        def finite_positive(values) -> np.ndarray:
+        def finite_positive(values: ArrayLike) -> FloatArray:
             value = np.array(values, float)
             return np.where((value > 0) & np.isfinite(value), value, np.inf)
 
@@ -94,20 +100,21 @@ class PinocchioDynamics(Engine):
         return f"PinocchioDynamics({self.robot.name!r}, nv={self.n_dof})"
 
     # ------------------------------------------------------------------ plumbing
-    def _states(self, *arrays, names=("q", "dq", "ddq")):
+    def _states(self, *arrays: ArrayLike, names: Sequence[str] = ("q", "dq", "ddq")
+                ) -> tuple[tuple[int, ...], FloatArray, list[FloatArray]]:
         shape, q, *rest = as_states(self.n_dof, *arrays, names=names)
         return shape, self.robot.q_from_angles(q), rest
 
-    def _each(self, fn, *arrays) -> np.ndarray:
+    def _each(self, fn: Callable[..., Any], *arrays: FloatArray) -> FloatArray:
         """Apply ``fn(*row)`` to every row of the ``(B, k)`` arrays; stack the results."""
-        return np.array([fn(*row) for row in zip(*arrays)])
+        return np.array([fn(*row) for row in zip(*arrays, strict=True)])
 
-    def _pool_for(self):
+    def _pool_for(self) -> Any:
         if self._pool is None:
             self._pool = self._pin.ModelPool(self.model, max(self.threads, 1))
         return self._pool
 
-    def _rnea(self, Q, V, A) -> np.ndarray:
+    def _rnea(self, Q: FloatArray, V: FloatArray, A: FloatArray) -> FloatArray:
         if len(Q) == 1:
             return self._pin.rnea(self.model, self.data, Q[0], V[0], A[0]).copy()[None]
         tau = np.empty((self.n_dof, len(Q)), order="F")
@@ -116,7 +123,7 @@ class PinocchioDynamics(Engine):
         return tau.T
 
     # ------------------------------------------------------------------ the protocol
-    def mass_matrix(self, q):
+    def mass_matrix(self, q: ArrayLike) -> FloatArray:
         """M(q) by CRBA [kg·m²], shape (..., n, n), both triangles filled."""
         shape, Q, _ = self._states(q)
         pin, model, data = self._pin, self.model, self.data
@@ -125,30 +132,30 @@ class PinocchioDynamics(Engine):
         # mirror it once for the whole batch
         return restore(shape, np.triu(M) + np.swapaxes(np.triu(M, 1), -1, -2))
 
-    def coriolis_matrix(self, q, dq):
+    def coriolis_matrix(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
         """C(q, dq) by ``computeCoriolisMatrix`` [kg·m²/s], shape (..., n, n); Ṁ − 2C is skew."""
         shape, Q, (V,) = self._states(q, dq)
         pin, model, data = self._pin, self.model, self.data
         return restore(shape, self._each(
             lambda x, v: pin.computeCoriolisMatrix(model, data, x, v).copy(), Q, V))
 
-    def gravity_vector(self, q):
+    def gravity_vector(self, q: ArrayLike) -> FloatArray:
         """g(q) = RNEA(q, 0, 0) [N·m], shape (..., n)."""
         shape, Q, _ = self._states(q)
         zero = np.zeros((len(Q), self.n_dof))
         return restore(shape, self._rnea(Q, zero, zero))
 
-    def inverse_dynamics(self, q, dq, ddq):
+    def inverse_dynamics(self, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike) -> FloatArray:
         """τ = RNEA(q, dq, ddq) [N·m], shape (..., n)."""
         shape, Q, (V, A) = self._states(q, dq, ddq)
         return restore(shape, self._rnea(Q, V, A))
 
-    def bias_forces(self, q, dq):
+    def bias_forces(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
         """C(q, dq)·dq + g(q) = RNEA(q, dq, 0) [N·m], shape (..., n)."""
         shape, Q, (V,) = self._states(q, dq)
         return restore(shape, self._rnea(Q, V, np.zeros_like(V)))
 
-    def forward_dynamics(self, q, dq, tau):
+    def forward_dynamics(self, q: ArrayLike, dq: ArrayLike, tau: ArrayLike) -> FloatArray:
         """Ddq = ABA(q, dq, τ) [rad/s²], shape (..., n).
 
         Raises:
@@ -165,14 +172,14 @@ class PinocchioDynamics(Engine):
             ddq = out.T
         return restore(shape, self.check_solution(ddq, angles, V, T))
 
-    def kinetic_energy(self, q, dq):
+    def kinetic_energy(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
         """½ dqᵀ M dq [J], shape (...)."""
         shape, Q, (V,) = self._states(q, dq)
         pin, model, data = self._pin, self.model, self.data
         return restore(shape, self._each(
             lambda x, v: pin.computeKineticEnergy(model, data, x, v), Q, V))
 
-    def potential_energy(self, q):
+    def potential_energy(self, q: ArrayLike) -> FloatArray:
         """Σ mᵢ g zᵢ [J] (zero at z = 0 of the base frame), shape (...)."""
         shape, Q, _ = self._states(q)
         pin, model, data = self._pin, self.model, self.data
@@ -206,16 +213,16 @@ class PinocchioDynamics(Engine):
         gravity = pin.computeGeneralizedGravity
         kinetic, potential = pin.computeKineticEnergy, pin.computePotentialEnergy
 
-        def mass(q):
+        def mass(q: FloatArray) -> FloatArray:
             M = crba(twin, data, q)
             return np.triu(M) + np.triu(M, 1).T
 
-        def momentum_rate(q, dq, tau):
+        def momentum_rate(q: FloatArray, dq: FloatArray, tau: FloatArray) -> FloatArray:
             C = coriolis(twin, data, q, dq)
             return tau - gravity(twin, data, q) + C.T @ dq
 
-        def energies(Q, V):
-            ke = np.array([kinetic(twin, data, q, v) for q, v in zip(Q, V)])
+        def energies(Q: FloatArray, V: FloatArray) -> tuple[FloatArray, FloatArray]:
+            ke = np.array([kinetic(twin, data, q, v) for q, v in zip(Q, V, strict=True)])
             pe = np.array([potential(twin, data, q) for q in Q])
             return ke, pe
 

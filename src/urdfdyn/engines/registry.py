@@ -32,6 +32,7 @@ from typing import TYPE_CHECKING, Any
 from ..errors import EngineError, UnsupportedJoint, UrdfDynError
 
 if TYPE_CHECKING:
+    from ..model.arm import PlanarArm
     from .base import Engine
 
 __all__ = ["EngineEntry", "ENGINES", "build_engine", "engine_names", "engine_help", "register",
@@ -56,12 +57,12 @@ class EngineEntry:
 
 
 # ---------------------------------------------------------------------------- the built-ins
-def _pinocchio(robot, **options) -> Engine:
+def _pinocchio(robot: Any, **options: Any) -> Engine:
     from .pinocchio import PinocchioDynamics
     return PinocchioDynamics(robot, **options)
 
 
-def _tree(robot, **options) -> Engine:
+def _tree(robot: Any, **options: Any) -> Engine:
     from .tree import TreeDynamics
     # the reference (Pinocchio built without mimic support) moves mimic joints freely; the tree
     # engine does the same so both read the URDF alike (`urdfdyn inspect` warns)
@@ -69,7 +70,7 @@ def _tree(robot, **options) -> Engine:
     return TreeDynamics(robot, **options)
 
 
-def _planar_arm(robot, spec: str):
+def _planar_arm(robot: Any, spec: str) -> PlanarArm:
     """The PlanarArm of ``robot``, or the reason it has none."""
     from ..model.arm import PlanarArm
 
@@ -86,7 +87,7 @@ def _planar_arm(robot, spec: str):
         raise type(exc)(f"engine {spec!r} handles planar chains only: {exc}") from None
 
 
-def _is_planar(robot) -> bool:
+def _is_planar(robot: Any) -> bool:
     try:
         _planar_arm(robot, "auto")
     except UrdfDynError:
@@ -95,10 +96,11 @@ def _is_planar(robot) -> bool:
 
 
 def _planar_factory(spec: str, module: str, cls: str) -> Callable[..., Engine]:
-    def factory(robot, **options) -> Engine:
+    def factory(robot: Any, **options: Any) -> Engine:
         from .base import ModelIdentity
         arm = _planar_arm(robot, spec)
-        engine_cls = getattr(importlib.import_module(module, __package__), cls)
+        engine_cls: Callable[..., Engine] = getattr(importlib.import_module(module, __package__),
+                                                    cls)
         identity = ModelIdentity(name=robot.name, source=str(robot.source),
                                  urdf_sha256=robot.sha256,
                                  joint_units=tuple(robot.velocity_units))
@@ -106,7 +108,7 @@ def _planar_factory(spec: str, module: str, cls: str) -> Callable[..., Engine]:
     return factory
 
 
-def _auto(robot, **options) -> Engine:
+def _auto(robot: Any, **options: Any) -> Engine:
     """The hand-written Lagrangian for a planar chain, the tree engine otherwise."""
     if _is_planar(robot):
         return ENGINES["lagrangian"].factory(robot, **options)
@@ -141,13 +143,15 @@ def engine_names() -> tuple[str, ...]:
 
 
 def engine_help() -> str:
-    """The choices for ``--engine`` help texts and messages: ``"auto, lagrangian, newton-euler,
-    tree, pinocchio, or MODULE:ATTR (a user's engine)"``.
+    """The choices for ``--engine`` help texts and messages.
+
+    For example ``"auto, lagrangian, newton-euler, tree, pinocchio, or MODULE:ATTR (a user's
+    engine)"``.
     """
     return f"{', '.join(ENGINES)}, or {USER_SPEC} (a user's engine)"
 
 
-def build_engine(spec: str, robot, **options) -> Engine:
+def build_engine(spec: str, robot: Any, **options: Any) -> Engine:
     """The engine named by ``spec`` for ``robot`` (a :class:`~urdfdyn.model.robot.Robot`).
 
     Args:
@@ -168,13 +172,13 @@ def build_engine(spec: str, robot, **options) -> Engine:
     return _user_engine(spec, robot)
 
 
-def _has_protocol(obj) -> bool:
+def _has_protocol(obj: object) -> bool:
     from .base import PROTOCOL_METHODS
     names = PROTOCOL_METHODS + ("compute_torques",)
     return not isinstance(obj, type) and any(callable(getattr(obj, n, None)) for n in names)
 
 
-def _user_engine(spec: str, robot) -> Engine:
+def _user_engine(spec: str, robot: Any) -> Engine:
     from ..model.arm import PlanarArm
     from .base import PROTOCOL_METHODS, Engine
     from .user import describe_robot, wrap_engine
@@ -202,8 +206,10 @@ def _user_engine(spec: str, robot) -> Engine:
 
 # ---------------------------------------------------------------------------- MODULE:ATTR
 def _load_file(path: str) -> ModuleType:
-    """Execute a ``.py`` file as a fresh module; ``sys.modules`` holds it only while it runs
-    (dataclasses and pickling look the module up there).
+    """Execute a ``.py`` file as a fresh module.
+
+    ``sys.modules`` holds it only while it runs (dataclasses and pickling look the module up
+    there).
     """
     name = f"urdfdyn_user_{os.path.splitext(os.path.basename(path))[0]}_{id(path):x}"
     spec = importlib.util.spec_from_file_location(name, path)
@@ -237,7 +243,7 @@ def _load_dotted(name: str) -> ModuleType:
         raise
 
 
-def import_attribute(spec: str):
+def import_attribute(spec: str) -> Any:
     """Import ``MODULE:ATTR`` and return the attribute (see the module docstring).
 
     Raises:

@@ -17,12 +17,12 @@ the article's ``compute_torques`` for ``inverse_dynamics``), or plain functions,
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from ..errors import EngineError, InvalidInput, UrdfDynError
 from ..model.arm import PlanarArm
@@ -72,13 +72,16 @@ class RobotDescription:
                 f"floating_base={self.floating_base})")
 
 
-def describe_robot(robot, gravity: float = 9.81):
-    """The description a factory receives: the :class:`~urdfdyn.model.arm.PlanarArm` for a planar
-    chain, else a :class:`RobotDescription`.
+def describe_robot(robot: Robot, gravity: float = 9.81) -> PlanarArm | RobotDescription:
+    """The description a factory receives for ``robot``.
+
+    The :class:`~urdfdyn.model.arm.PlanarArm` for a planar chain, else a
+    :class:`RobotDescription`.
     """
     if not robot.floating_base:
         try:
-            return PlanarArm.from_urdf(robot.urdf, gravity=gravity)
+            # from_urdf reads a UrdfText too (its annotation names paths only)
+            return PlanarArm.from_urdf(cast(Any, robot.urdf), gravity=gravity)
         except UrdfDynError:
             pass
     return RobotDescription(robot=robot, urdf=robot.urdf.to_yourdfpy(),
@@ -95,9 +98,10 @@ class _ModelFacts:
     identity: ModelIdentity
 
 
-def _facts(description, obj) -> _ModelFacts:
-    """Size, joint names, limits and identity of the model a description stands for (``None``:
-    the object's own ``n_dof`` and ``joint_names``, no limits).
+def _facts(description: object, obj: object) -> _ModelFacts:
+    """Size, joint names, limits and identity of the model a description stands for.
+
+    A description of ``None`` means the object's own ``n_dof`` and ``joint_names``, no limits.
     """
     if description is None:
         n, names = getattr(obj, "n_dof", None), getattr(obj, "joint_names", None)
@@ -120,7 +124,8 @@ def _facts(description, obj) -> _ModelFacts:
                        f"or a reference Engine, got {type(description).__name__}")
 
 
-def _permutation(user_names, model_names: tuple[str, ...], explicit: bool) -> np.ndarray | None:
+def _permutation(user_names: Iterable[object], model_names: tuple[str, ...],
+                 explicit: bool) -> NDArray[np.intp] | None:
     """Indices into the model's order of the user's joints, or ``None`` for the same order."""
     n = len(model_names)
     names = tuple(str(x) for x in user_names)
@@ -148,8 +153,8 @@ class UserEngine(Engine):
         user_joint_names: the user's joint order when it differs from ``joint_names``.
     """
 
-    def __init__(self, wrapped, methods: Mapping[str, Callable], facts: _ModelFacts,
-                 perm: np.ndarray | None, name: str):
+    def __init__(self, wrapped: object, methods: Mapping[str, Callable[..., Any]],
+                 facts: _ModelFacts, perm: NDArray[np.intp] | None, name: str):
         self.wrapped = wrapped
         self.name = name  # type: ignore[misc]  # per instance: the user's engine name
         self.n_dof = n = facts.n_dof
@@ -201,19 +206,19 @@ class UserEngine(Engine):
                            f"{ways}; the engine provides {have}")
 
     # ------------------------------------------------------------------ the protocol
-    def mass_matrix(self, q):
+    def mass_matrix(self, q: ArrayLike) -> FloatArray:
         """The user's M(q) [kg·m²], shape (..., n, n)."""
         if not self.provides("mass_matrix"):
             raise self._missing("mass_matrix", ("mass_matrix",))
         return self._call("mass_matrix", q)
 
-    def coriolis_matrix(self, q, dq):
+    def coriolis_matrix(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
         """The user's C(q, dq) [kg·m²/s], shape (..., n, n)."""
         if not self.provides("coriolis_matrix"):
             raise self._missing("coriolis_matrix", ("coriolis_matrix",))
         return self._call("coriolis_matrix", q, dq)
 
-    def gravity_vector(self, q):
+    def gravity_vector(self, q: ArrayLike) -> FloatArray:
         """The user's g(q) [N·m], shape (..., n); else inverse_dynamics(q, 0, 0)."""
         if self.provides("gravity_vector"):
             return self._call("gravity_vector", q)
@@ -222,7 +227,7 @@ class UserEngine(Engine):
             return self._call("inverse_dynamics", q, zero, zero)
         raise self._missing("gravity_vector", ("gravity_vector",), ("inverse_dynamics",))
 
-    def bias_forces(self, q, dq):
+    def bias_forces(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
         """C(q, dq)·dq + g(q) [N·m], shape (..., n): inverse_dynamics(q, dq, 0) or C·dq + g."""
         if self.provides("inverse_dynamics"):
             return self._call("inverse_dynamics", q, dq, np.zeros(np.shape(dq)))
@@ -231,7 +236,7 @@ class UserEngine(Engine):
         raise self._missing("bias_forces", ("inverse_dynamics",),
                             ("coriolis_matrix", "gravity_vector"))
 
-    def inverse_dynamics(self, q, dq, ddq):
+    def inverse_dynamics(self, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike) -> FloatArray:
         """The user's τ [N·m], shape (..., n); else M ddq + C dq + g."""
         if self.provides("inverse_dynamics"):
             return self._call("inverse_dynamics", q, dq, ddq)
@@ -240,7 +245,7 @@ class UserEngine(Engine):
         raise self._missing("inverse_dynamics", ("inverse_dynamics",),
                             ("mass_matrix", "coriolis_matrix", "gravity_vector"))
 
-    def forward_dynamics(self, q, dq, tau):
+    def forward_dynamics(self, q: ArrayLike, dq: ArrayLike, tau: ArrayLike) -> FloatArray:
         """The user's ddq [rad/s²], shape (..., n); else M⁻¹(τ − C dq − g) by a solve.
 
         Raises:
@@ -263,7 +268,7 @@ class UserEngine(Engine):
             raise self.singular_error(M) from None
         return restore(shape, ddq)
 
-    def kinetic_energy(self, q, dq):
+    def kinetic_energy(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
         """The user's kinetic energy [J], shape (...); else ½ dqᵀ M dq."""
         if self.provides("kinetic_energy"):
             return self._call("kinetic_energy", q, dq)
@@ -272,7 +277,7 @@ class UserEngine(Engine):
             return 0.5 * np.einsum("...i,...ij,...j->...", dq, self.mass_matrix(q), dq)
         raise self._missing("kinetic_energy", ("kinetic_energy",), ("mass_matrix",))
 
-    def potential_energy(self, q):
+    def potential_energy(self, q: ArrayLike) -> FloatArray:
         """The user's potential energy [J], shape (...); else ``V(q) = ∫₀¹ g(s q)·q ds``.
 
         The derived V is zero at q = 0 (energy audits use differences of V only); the integral
@@ -304,15 +309,15 @@ def _tail(method: str, n: int) -> tuple[int, ...]:
     return () if method.endswith("energy") else (n,)
 
 
-def _name_of(obj) -> str:
+def _name_of(obj: object) -> str:
     if obj is None:
         return "functions"
     name = getattr(obj, "name", None)
     return name if isinstance(name, str) and name else type(obj).__name__
 
 
-def wrap_engine(obj, description, *, joint_names: Sequence[str] | None = None,
-                functions: Mapping[str, Callable] | None = None) -> UserEngine:
+def wrap_engine(obj: object, description: object, *, joint_names: Sequence[str] | None = None,
+                functions: Mapping[str, Callable[..., Any]] | None = None) -> UserEngine:
     """Wrap a user's engine into the :class:`Engine` contract, once.
 
     Args:
