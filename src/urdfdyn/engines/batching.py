@@ -49,7 +49,8 @@ def as_states(n: int, *arrays: ArrayLike, names: Sequence[str] = _NAMES) -> tupl
     """
     out: list[FloatArray] = []
     shape: tuple[int, ...] | None = None
-    for name, value in zip(names, arrays, strict=False):  # names may outnumber the arrays
+    for i, value in enumerate(arrays):  # names may outnumber the arrays
+        name = names[i]
         try:
             arr = np.asarray(value, dtype=float)
         except (TypeError, ValueError):
