@@ -27,16 +27,21 @@ class Arm:
     def __init__(self, n: int, states: int, rng: np.random.Generator):
         import pinocchio as pin
 
-        from ..engines import LagrangianDynamics, NewtonEulerDynamics, PinocchioDynamics
+        from ..engines.pinocchio import PinocchioDynamics
+        from ..engines.registry import build_engine
         from ..model.arm import PRESETS, PlanarArm
         from ..model.robot import from_text
+        from .spec import HAND_ENGINES
 
         name = f"planar_{n}dof"
         self.arm = PlanarArm.preset(name) if name in PRESETS else PlanarArm.uniform(n)
-        self.robot = from_text(self.arm.to_urdf())
-        self.wrapper = PinocchioDynamics(self.robot, gravity=self.arm.gravity)
-        self.engines = {"lagrangian": LagrangianDynamics(self.arm),
-                        "newton-euler": NewtonEulerDynamics(self.arm)}
+        self.robot = from_text(self.arm.to_urdf(), geometry=False)
+        # every engine through the registry, as `check` and `simulate` build them
+        wrapper = build_engine("pinocchio", self.robot, gravity=self.arm.gravity)
+        if not isinstance(wrapper, PinocchioDynamics):   # the registry's "pinocchio" entry
+            raise TypeError(f"the registry's pinocchio engine is {type(wrapper).__name__}")
+        self.wrapper = wrapper
+        self.engines = {engine: build_engine(engine, self.robot) for engine in HAND_ENGINES}
         self.pin, self.model = pin, self.wrapper.model
         self.data = self.model.createData()
         self.q = rng.uniform(-math.pi, math.pi, (states, n))

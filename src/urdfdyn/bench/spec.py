@@ -5,14 +5,18 @@ Constants only; every other bench module reads them from here.
 
 from __future__ import annotations
 
-__all__ = ["SCHEMA", "MEMORY_BOUND_BYTES", "ENGINES", "TEXTBOOK", "SWEEP_ENGINES", "QUANTITIES",
-           "MODES", "DEFAULT_DOFS", "default_dofs"]
+__all__ = ["SCHEMA", "MEMORY_BOUND_BYTES", "HAND_ENGINES", "ENGINES", "TEXTBOOK",
+           "SWEEP_ENGINES", "QUANTITIES", "MODES", "DEFAULT_DOFS", "default_dofs"]
 
 SCHEMA = "urdfdyn.bench/1"
 MEMORY_BOUND_BYTES = 64 << 20
 """The stated bound on peak memory above a batched call's output (temporaries are processed in
 blocks of O(block · n²) bytes, independent of the batch size)."""
-ENGINES = ("lagrangian", "newton-euler", "pinocchio")
+HAND_ENGINES = ("lagrangian", "newton-euler")
+"""urdfdyn's hand-written planar engines the bench times: names of the engine registry
+(:mod:`urdfdyn.engines.registry`), built through it."""
+ENGINES = (*HAND_ENGINES, "pinocchio")
+"""Every engine the bench times (registry names): the hand engines and the reference."""
 TEXTBOOK = "lagrangian-textbook"
 """The textbook Lagrangian inverse dynamics ``M(q) q̈ + C(q, q̇) q̇ + g(q)`` with the full
 Christoffel C (urdfdyn's ``coriolis_matrix``, O(n³)), timed for inverse dynamics only: the

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+import traceback
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
@@ -43,6 +45,17 @@ def user_functions(obj: object, functions: Mapping[str, Callable[..., Any]]
     return out
 
 
+def user_location(exc: BaseException) -> str:
+    """`` (at FILE:LINE)``: where in the user's code ``exc`` was raised.
+
+    That is the innermost frame outside urdfdyn, or ``""`` when the traceback has none.
+    """
+    frames = traceback.extract_tb(exc.__traceback__)
+    package = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    mine = [f for f in frames if not os.path.abspath(f.filename).startswith(package)]
+    return f" (at {mine[-1].filename}:{mine[-1].lineno})" if mine else ""
+
+
 class UserMethod:
     """One protocol method of a user engine, called on ``(B, ...)`` float batches.
 
@@ -61,15 +74,27 @@ class UserMethod:
         self.fn, self.name, self.out_tail = fn, name, out_tail
         self.batched: bool | None = None
 
+    def _call(self, args: Sequence[ArrayLike]) -> Any:
+        """The user's function on ``args``.
+
+        What it raises becomes an :class:`EngineError` naming the method and the user's file and
+        line (the original exception is its ``__cause__``).
+        """
+        try:
+            return self.fn(*args)
+        except Exception as exc:
+            raise EngineError(f"{self.name} raised {type(exc).__name__}: {exc}"
+                              f"{user_location(exc)}") from exc
+
     def _single(self, args: Sequence[ArrayLike]) -> FloatArray:
-        out = np.asarray(self.fn(*args), dtype=float)
+        out = np.asarray(self._call(args), dtype=float)
         if out.shape != self.out_tail:
             raise EngineError(f"{self.name} returned shape {out.shape} for one state, expected "
                               f"{self.out_tail}")
         return out
 
     def _batch(self, args: Sequence[FloatArray], B: int) -> FloatArray:
-        out = np.asarray(self.fn(*args), dtype=float)
+        out = np.asarray(self._call(args), dtype=float)
         if out.shape != (B, *self.out_tail):
             raise EngineError(f"{self.name} returned shape {out.shape} for {B} states, "
                               f"expected {(B, *self.out_tail)}")

@@ -80,11 +80,10 @@ def _planar_arm(robot: Any, spec: str) -> PlanarArm:
                                joint="root_joint", path=robot.urdf.path)
     try:
         return PlanarArm.from_urdf(robot.urdf)
-    except UnsupportedJoint as exc:
-        raise UnsupportedJoint(f"engine {spec!r} handles planar chains only: {exc}",
-                               joint=exc.joint) from None
-    except UrdfDynError as exc:
-        raise type(exc)(f"engine {spec!r} handles planar chains only: {exc}") from None
+    except UrdfDynError as exc:   # the message has the place; the attributes keep it too
+        error = type(exc)(f"engine {spec!r} handles planar chains only: {exc}")
+        error.path, error.line, error.link, error.joint = exc.path, exc.line, exc.link, exc.joint
+        raise error from None
 
 
 def _is_planar(robot: Any) -> bool:
@@ -112,6 +111,12 @@ def _auto(robot: Any, **options: Any) -> Engine:
     """The hand-written Lagrangian for a planar chain, the tree engine otherwise."""
     if _is_planar(robot):
         return ENGINES["lagrangian"].factory(robot, **options)
+    if robot.floating_base:
+        raise UnsupportedJoint(f"engine 'auto': {robot.name} has a floating base (free-flyer "
+                               "root joint) and urdfdyn's own engines (lagrangian, newton-euler, "
+                               "tree) are fixed-base; give --engine MODULE:ATTR (your own "
+                               "floating-base engine) or --engine pinocchio",
+                               joint="root_joint", path=robot.urdf.path)
     return ENGINES["tree"].factory(robot, **options)
 
 

@@ -24,12 +24,12 @@ from typing import Any, cast
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..errors import EngineError, InvalidInput, UrdfDynError
+from ..errors import EngineError, InvalidInput, InvalidModel, UrdfDynError
 from ..model.arm import PlanarArm
 from ..model.robot import Robot
 from ._planar import planar_identity, planar_joint_names, planar_limits
 from ._user_calls import ALIASES, UserMethod, user_functions
-from .base import PROTOCOL_METHODS, Engine, FloatArray, JointLimits, ModelIdentity
+from .base import PROTOCOL_METHODS, Engine, FloatArray, JointLimits, ModelIdentity, massless_joints
 from .batching import as_states, restore, solve_spd
 from .pinocchio import PinocchioDynamics
 
@@ -267,6 +267,14 @@ class UserEngine(Engine):
         except np.linalg.LinAlgError:
             raise self.singular_error(M) from None
         return restore(shape, ddq)
+
+    def singular_error(self, mass_matrix: FloatArray | None = None) -> InvalidModel:
+        """The singular-M error, worded for the user's M (the URDF may well be fine)."""
+        names = massless_joints(mass_matrix, self.joint_names) if mass_matrix is not None else []
+        which = f" (zero diagonal at {', '.join(names)})" if names else ""
+        return InvalidModel(f"{self.name}: the M(q) of your engine is singular{which}; check "
+                            "your mass_matrix against the reference with `urdfdyn check`",
+                            joint=names[0] if names else None)
 
     def kinetic_energy(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
         """The user's kinetic energy [J], shape (...); else ½ dqᵀ M dq."""

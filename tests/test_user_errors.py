@@ -1,0 +1,57 @@
+"""What a user's engine raises is the user's error, reported where it happened: an EngineError
+(exit 2) naming the method and the user's file and line, never an internal error (exit 3)."""
+
+from __future__ import annotations
+
+import pytest
+
+import urdfdyn as ud
+from urdfdyn.cli.main import main
+from urdfdyn.engines.registry import build_engine
+
+U2 = "urdf/planar_2dof.urdf"
+RAISES = '''class Raises:
+    def __init__(self, arm):
+        self.arm = arm
+
+    def forward_dynamics(self, q, dq, tau):
+        raise RuntimeError("boom")
+
+    def gravity_vector(self, q):
+        raise ValueError("no gravity today")
+'''
+
+
+@pytest.fixture()
+def raises(tmp_path):
+    path = tmp_path / "raises.py"
+    path.write_text(RAISES)
+    return path
+
+
+def test_simulate_reports_the_users_exception_with_its_place(raises, capsys):
+    code = main(["simulate", U2, "--engine", f"{raises}:Raises", "--duration", "0.01"])
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert code == 2 and "internal error" not in err
+    assert f"forward_dynamics raised RuntimeError: boom (at {raises}:6)" in err
+
+
+def test_check_turns_it_into_a_failed_row_with_its_place(raises, capsys):
+    code = main(["check", U2, "--engine", f"{raises}:Raises", "--samples", "5"])
+    out = capsys.readouterr().out
+    assert code == 1
+    assert f"gravity_vector raised ValueError: no gravity today (at {raises}:9)" in out
+
+
+def test_auto_explains_a_floating_base():
+    robot = ud.load("solo12", geometry=False)
+    with pytest.raises(ud.errors.UnsupportedJoint, match="engine 'auto'.*floating base") as info:
+        build_engine("auto", robot)
+    assert info.value.joint == "root_joint"
+
+
+def test_a_planar_engine_on_a_non_planar_robot_keeps_the_place():
+    with pytest.raises(ud.errors.InvalidUrdf, match="handles planar chains only") as info:
+        build_engine("lagrangian", ud.load("ur5", geometry=False))
+    assert info.value.path is not None and info.value.line is not None
+    assert info.value.joint is not None
