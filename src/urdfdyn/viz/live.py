@@ -7,6 +7,15 @@ A port in use is skipped by meshcat (7000, 7001, ...); the URL reported is the o
 actually bound. The subprocess exits on :meth:`LiveViewer.close`, on interpreter exit (atexit), and
 by itself when its parent process dies (a watchdog thread), so no server outlives the viewer.
 
+Only loopback requests are served: in the subprocess, before meshcat builds its app, meshcat's
+page handler (``StaticFileHandlerNoCache``) and WebSocket handler (``WebSocketHandler``) get a
+``prepare`` that refuses, with
+403, any request whose ``Host`` is not ``127.0.0.1:PORT``, ``localhost:PORT`` or ``[::1]:PORT``
+(PORT: the port the server bound) or whose ``Origin`` (when present) is not ``http://`` one of
+those; the WebSocket handler's ``check_origin`` applies the same rule. A page on another origin,
+or one reached by DNS rebinding (``Host: evil.example`` resolving to 127.0.0.1), so never gets the
+scene. The rule is :func:`loopback_refusal`, whose source is the one the server runs.
+
 Nothing here waits for a browser: frames are streamed whether or not a page is open (a page
 opened later gets the scene, then the stream).
 """
@@ -14,6 +23,7 @@ opened later gets the scene, then the stream).
 from __future__ import annotations
 
 import atexit
+import inspect
 import os
 import selectors
 import subprocess
@@ -26,16 +36,55 @@ from ..errors import ViewerError
 from .frames import Frames, build_frames
 from .scene import send_animation, send_scene
 
-__all__ = ["LiveViewer", "ViewerError", "play", "start_server", "HOST"]
+__all__ = ["LiveViewer", "ViewerError", "play", "start_server", "HOST", "loopback_refusal"]
 
 HOST = "127.0.0.1"
+
+LOOPBACK_NAMES = ("127.0.0.1", "localhost", "[::1]")
+"""Host names a request may carry (with the server's port) in ``Host`` and ``Origin``."""
+
+
+def loopback_refusal(hosts: list, origins: list, port: int) -> str | None:
+    """Why a request to the live server on ``port`` must be refused; ``None`` to serve it.
+
+    A request is served only with exactly one ``Host`` header equal (case-insensitively) to
+    ``127.0.0.1:PORT``, ``localhost:PORT`` or ``[::1]:PORT``, and every ``Origin`` header it
+    carries (none for a plain page load) equal to ``http://`` followed by one of those. Anything
+    else (another name, a missing or other port, ``Origin: null``, https, userinfo, a trailing
+    dot or path) is refused: that is what DNS rebinding and cross-site pages send.
+
+    This function is also the server's own check: its source is copied into the server
+    subprocess, so it uses nothing but its arguments and builtins.
+
+    Args:
+        hosts: the request's ``Host`` header values (a list: a repeated header is refused).
+        origins: its ``Origin`` / ``Sec-WebSocket-Origin`` header values, possibly empty.
+        port: the port the server listens on.
+
+    Returns:
+        A short reason, or ``None`` when the request may be served.
+    """
+    allowed = [f"{name}:{port}" for name in ("127.0.0.1", "localhost", "[::1]")]
+    if len(hosts) != 1:
+        return f"{len(hosts)} Host headers (exactly one is required)"
+    if hosts[0].lower() not in allowed:
+        return f"Host {hosts[0]!r:.80} is not one of {', '.join(allowed)}"
+    for origin in origins:
+        if origin.lower() not in [f"http://{a}" for a in allowed]:
+            return (f"Origin {origin!r:.80} is not one of "
+                    f"{', '.join('http://' + a for a in allowed)}")
+    return None
+
 
 _SERVER = r"""
 import os, sys, threading, time
 import tornado.web
+_PORT = []
 _listen = tornado.web.Application.listen
 def _local_listen(self, port, address="", **kwargs):
-    return _listen(self, port, address="127.0.0.1", **kwargs)
+    server = _listen(self, port, address="127.0.0.1", **kwargs)
+    _PORT.append(port)  # reached only once the bind succeeded
+    return server
 tornado.web.Application.listen = _local_listen
 _parent = os.getppid()
 def _watchdog():
@@ -44,8 +93,24 @@ def _watchdog():
     os._exit(0)
 threading.Thread(target=_watchdog, daemon=True).start()
 sys.argv = ["meshcat-server"]
-from meshcat.servers.zmqserver import main
-main()
+import meshcat.servers.zmqserver as _zs
+""" + inspect.getsource(loopback_refusal) + r"""
+def _request_refusal(handler):
+    headers = handler.request.headers
+    origins = headers.get_list("Origin") + headers.get_list("Sec-Websocket-Origin")
+    return loopback_refusal(headers.get_list("Host"), origins, _PORT[-1])
+def _prepare(self):
+    why = _request_refusal(self)
+    if why is not None:
+        raise tornado.web.HTTPError(403, "refused a non-loopback request: %s", why)
+def _check_origin(self, origin):
+    return _request_refusal(self) is None
+# patched on meshcat's own classes (its WebSocketHandler's super() call names the module global,
+# so a subclass bound to that name would recurse)
+_zs.StaticFileHandlerNoCache.prepare = _prepare
+_zs.WebSocketHandler.prepare = _prepare
+_zs.WebSocketHandler.check_origin = _check_origin
+_zs.main()
 """
 
 
