@@ -3,8 +3,9 @@
 Steps: emit the arm's URDF, load it into Pinocchio, cross-check the Lagrangian and Newton–Euler
 engines against it, audit the article's energy example (zero torque from q0 = (0.5, 0.8) rad,
 dt = 1 ms, 5 s) with semi-implicit Euler and RK4, run the article's three controllers (gravity only,
-PD + gravity, zero torque) plus computed torque from rest at q = 0, audit energy and torque
-limits, and write plots (PNG) and trajectories (``.npz``) to the output folder.
+PD + gravity, zero torque) plus computed torque from rest at q = 0, audit energy, torque,
+velocity and position limits (and the runs' sanity warnings), and write plots (PNG) and
+trajectories (``.npz``) to the output folder.
 
 Playback: :func:`write_playback` writes ``playback.html``, the runs overlaid in one offline page.
 """
@@ -65,6 +66,11 @@ class DemoReport:
     seconds: float = 0.0
 
     @property
+    def limits_ok(self) -> bool:
+        """True when every controller's run kept its torque, velocity and position limits."""
+        return all(a.limits_ok for a in self.torque_audits.values())
+
+    @property
     def passed(self) -> bool:
         """True when both hand engines agree with Pinocchio."""
         return all(r.passed for r in self.crosschecks.values())
@@ -94,10 +100,16 @@ class DemoReport:
         lines += ["", f"controllers from rest at q = 0, 3 s, RK4, dt = 1 ms, target "
                       f"{TARGET} rad, torque limits from the URDF:",
                   self.comparison.to_text(), ""]
-        asked = [n for n, a in self.torque_audits.items() if not a.within_limits]
-        lines.append("do torques stay within motor limits? " +
-                     ("yes, for every controller" if not asked else
-                      "no: " + ", ".join(asked) + " asked for more (clipped, counted above)"))
+        lines.append("do runs stay within motor limits (torque) and joint limits (velocity, "
+                     "position)? " +
+                     ("yes, for every controller" if self.limits_ok else "no:"))
+        for name, audit in self.torque_audits.items():
+            if audit.failed_limits:
+                lines.append(f"  {name}: {', '.join(audit.failed_limits)} limit"
+                             f"{'s' if len(audit.failed_limits) > 1 else ''} broken")
+                lines += [f"    {line}" for line in audit.limit_report().splitlines()]
+        for name, audit in self.article_energy.items():
+            lines += [f"warning ({name} energy check): {w.message}" for w in audit.warnings]
         lines.append(f"playback: {self.playback} (open it in a browser; it works offline)")
         lines.append(f"wrote {len(self.files)} files to {self.out_dir}/ in {self.seconds:.1f} s")
         return "\n".join(lines)

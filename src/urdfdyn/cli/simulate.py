@@ -103,6 +103,17 @@ def _controller(args, engine, q0, n, duration):
     return make_controller(kind, engine, q0=q0, target=target, kp=kp, kd=kd, ramp=ramp), target
 
 
+def _print_warnings(warnings) -> None:
+    """The run's sanity warnings: in the summary (stdout), and each on stderr."""
+    if not warnings:
+        print("sanity: no warnings (energy, step, position and velocity limits)")
+        return
+    print(f"sanity warnings ({len(warnings)}):")
+    for warning in warnings:
+        print(f"  {warning.kind}: {warning.message}")
+        print(f"urdfdyn simulate: warning: {warning.message}", file=sys.stderr)
+
+
 def run(args) -> int:
     """Run ``urdfdyn simulate``; returns the exit code (1 when the run diverged)."""
     import os
@@ -114,6 +125,7 @@ def run(args) -> int:
     from ..errors import SimulationDiverged
     from ..model.robot import load
     from ..sim.integrators import get_integrator
+    from ..sim.sanity import run_warnings
     from ..sim.simulator import simulate
     from ..viz.plots import plot_energy, plot_trajectory
 
@@ -185,6 +197,7 @@ def run(args) -> int:
         print(f"final tracking error |q* - q|: {np.linalg.norm(target - traj.q[-1]):.3e} rad")
     print(energy.to_text())
     print(torques.to_text())
+    _print_warnings(run_warnings(traj, duration))
     for path, write in ((args.output, traj.save), (args.csv, traj.to_csv)):
         if path:
             write(path)

@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .._util.tables import text_table
+from .sanity import RunWarning, drift_warning, limit_warning
 
 if TYPE_CHECKING:
     from .trajectory import Trajectory
@@ -51,6 +52,10 @@ class EnergyAudit:
         max_drift: max |drift| [J]. final_drift: drift at the end [J].
         scale: E_scale [J]. max_drift_rel: max_drift / scale (scale floored at
             1e-8·max|E| for runs that move no energy).
+        undriven: no torque was applied and damping/friction did no work (energy must then be
+            conserved up to the integrator's error).
+        warnings: the ``energy_drift`` :class:`~urdfdyn.sim.sanity.RunWarning` when an undriven
+            run drifts more than 1 % of E_scale; empty otherwise.
     """
 
     initial: float
@@ -62,6 +67,8 @@ class EnergyAudit:
     final_drift: float
     scale: float
     max_drift_rel: float
+    undriven: bool = False
+    warnings: tuple[RunWarning, ...] = ()
 
     def to_text(self) -> str:
         """One line: initial and final energy [J], work in, and the maximum drift."""
@@ -80,9 +87,12 @@ def energy_audit(traj: Trajectory) -> EnergyAudit:
     worst = float(np.max(np.abs(drift)))
     denominator = max(scale, 1e-8 * float(np.max(np.abs(E))))  # see the module docstring
     rel = worst / denominator if denominator > 0 else (0.0 if worst == 0 else float("inf"))
+    undriven = not (np.any(traj.tau) or np.any(traj.passive_work))
+    warning = drift_warning(rel, worst, scale, undriven)
     return EnergyAudit(initial=float(E[0]), final=float(E[-1]), work=float(traj.work[-1]),
                        passive_work=float(traj.passive_work[-1]), drift=drift, max_drift=worst,
-                       final_drift=float(drift[-1]), scale=scale, max_drift_rel=rel)
+                       final_drift=float(drift[-1]), scale=scale, max_drift_rel=rel,
+                       undriven=undriven, warnings=() if warning is None else (warning,))
 
 
 @dataclass(frozen=True)
@@ -96,6 +106,10 @@ class TorqueAudit:
         limit: torque limit [N·m], (n,), inf where none.
         saturated_samples: samples in which each joint was clipped, (n,).
         position_violations, velocity_violations: samples outside the limits, (n,).
+        max_position_excess, max_velocity_excess: worst excursion past the position limits
+            [rad or m] and the velocity limit [rad/s or m/s] per joint, 0 where none, (n,).
+        warnings: the ``position_limit`` / ``velocity_limit``
+            :class:`~urdfdyn.sim.sanity.RunWarning` (which joints, how many samples, how far).
     """
 
     joint_names: tuple
@@ -107,11 +121,44 @@ class TorqueAudit:
     velocity_violations: np.ndarray
     joint_units: tuple = ()
     """Per joint "rad" (torque in N·m) or "m" (a prismatic joint: force in N); empty: all rad."""
+    max_position_excess: np.ndarray | None = None
+    max_velocity_excess: np.ndarray | None = None
+    warnings: tuple[RunWarning, ...] = ()
 
     @property
     def within_limits(self) -> bool:
-        """True when the controller never asked for more than a limit."""
+        """True when the controller never asked for more than a torque limit."""
         return bool(np.all(self.max_commanded <= self.limit))
+
+    @property
+    def failed_limits(self) -> tuple[str, ...]:
+        """Which limits the run broke: a subset of ``("torque", "velocity", "position")``."""
+        failed = []
+        if not self.within_limits:
+            failed.append("torque")
+        if np.any(self.velocity_violations):
+            failed.append("velocity")
+        if np.any(self.position_violations):
+            failed.append("position")
+        return tuple(failed)
+
+    @property
+    def limits_ok(self) -> bool:
+        """True when torque, velocity and position limits all held."""
+        return not self.failed_limits
+
+    def limit_report(self) -> str:
+        """One line per broken limit: which joints and by how much ("" when all held)."""
+        lines = []
+        if not self.within_limits:
+            units = ["N" if i < len(self.joint_units) and self.joint_units[i] == "m" else "N·m"
+                     for i in range(len(self.joint_names))]
+            over = [f"{name} asked {self.max_commanded[i]:.3g} {units[i]} (limit "
+                    f"{self.limit[i]:.3g} {units[i]})" for i, name in enumerate(self.joint_names)
+                    if self.max_commanded[i] > self.limit[i]]
+            lines.append("torque limit exceeded: " + ", ".join(over))
+        lines += [w.message for w in self.warnings]
+        return "\n".join(lines)
 
     @property
     def saturations(self) -> int:
@@ -137,12 +184,38 @@ class TorqueAudit:
         return "\n".join(lines)
 
 
+def _limit_warnings(traj: Trajectory, units: tuple) -> tuple[tuple[RunWarning, ...],
+                                                            np.ndarray, np.ndarray]:
+    """Position and velocity warnings of ``traj``, and the worst excess per joint of each."""
+    n = traj.n_dof
+    unit = [units[i] if i < len(units) else "rad" for i in range(n)]
+    position = traj.position_violation
+    with np.errstate(invalid="ignore"):   # inf - inf where a joint has no limit
+        past_q = np.nan_to_num(np.maximum(traj.lower - traj.q, traj.q - traj.upper), nan=0.0,
+                               neginf=0.0)
+        past_dq = np.nan_to_num(np.abs(traj.dq) - traj.velocity_limits, nan=0.0, neginf=0.0)
+    velocity = traj.velocity_violation
+    found = [
+        limit_warning("position_limit", traj.joint_names, position, past_q,
+                      [f"[{lo:.4g}, {hi:.4g}] {u}"
+                       for lo, hi, u in zip(traj.lower, traj.upper, unit, strict=True)], unit),
+        limit_warning("velocity_limit", traj.joint_names, velocity, past_dq,
+                      [f"{v:.4g} {u}/s" for v, u in zip(traj.velocity_limits, unit, strict=True)],
+                      [f"{u}/s" for u in unit])]
+    worst_q = np.where(position, past_q, 0.0).max(axis=0, initial=0.0)
+    worst_dq = np.where(velocity, past_dq, 0.0).max(axis=0, initial=0.0)
+    return tuple(w for w in found if w is not None), worst_q, worst_dq
+
+
 def torque_audit(traj: Trajectory) -> TorqueAudit:
-    """The :class:`TorqueAudit` of ``traj``."""
+    """The :class:`TorqueAudit` of ``traj`` (torques, and position and velocity limits)."""
+    units = tuple((traj.metadata or {}).get("joint_units") or ())
+    warnings, worst_q, worst_dq = _limit_warnings(traj, units)
     return TorqueAudit(joint_names=tuple(traj.joint_names),
                        max_commanded=np.abs(traj.tau_cmd).max(axis=0),
                        max_applied=np.abs(traj.tau).max(axis=0), limit=traj.torque_limits,
                        saturated_samples=traj.saturated.sum(axis=0),
                        position_violations=traj.position_violation.sum(axis=0),
                        velocity_violations=traj.velocity_violation.sum(axis=0),
-                       joint_units=tuple((traj.metadata or {}).get("joint_units") or ()))
+                       joint_units=units, max_position_excess=worst_q,
+                       max_velocity_excess=worst_dq, warnings=warnings)

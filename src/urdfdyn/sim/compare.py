@@ -30,6 +30,8 @@ class ComparisonRow:
         rms_error: RMS over samples of |q_d(t) − q(t)| [rad]; nan without a target.
         max_drift: max |energy-balance residual| [J]; drift_rel: relative to E_scale.
         saturations: clipped (sample, joint) pairs.
+        velocity_violations, position_violations: recorded (sample, joint) pairs above a
+            velocity limit / outside position limits.
     """
 
     name: str
@@ -40,11 +42,26 @@ class ComparisonRow:
     max_drift: float
     drift_rel: float
     saturations: int
+    velocity_violations: int = 0
+    position_violations: int = 0
 
     @property
     def within_limits(self) -> bool:
         """Whether every joint's max |τ| stayed within its torque limit."""
         return bool(np.all(self.max_tau <= self.limit))
+
+    @property
+    def failed_limits(self) -> tuple[str, ...]:
+        """The limits broken: a subset of ``("torque", "velocity", "position")``."""
+        return tuple(name for name, broken in (("torque", not self.within_limits),
+                                               ("velocity", self.velocity_violations > 0),
+                                               ("position", self.position_violations > 0))
+                     if broken)
+
+    @property
+    def limits_ok(self) -> bool:
+        """Whether torque, velocity and position limits all held (the "limits ok" column)."""
+        return not self.failed_limits
 
 
 @dataclass
@@ -67,11 +84,15 @@ class Comparison:
         raise KeyError(name)
 
     def to_text(self) -> str:
-        """A table: one row per controller (torques, limits, errors, drift, saturations)."""
+        """A table: one row per controller (torques, limits, errors, drift, saturations).
+
+        "limits ok" covers torque, velocity and position limits; a "NO" names the broken ones.
+        """
         header = ("controller", "max|tau| per joint [N·m]", "limits ok", "final err [rad]",
                   "RMS err [rad]", "energy drift", "saturations")
         rows = [(r.name, ", ".join(f"{x:.3g}" for x in r.max_tau),
-                 "yes" if r.within_limits else "NO", f"{r.final_error:.3g}",
+                 "yes" if r.limits_ok else "NO: " + ", ".join(r.failed_limits),
+                 f"{r.final_error:.3g}",
                  f"{r.rms_error:.3g}", f"{r.max_drift:.2e} J ({r.drift_rel:.1e})",
                  str(r.saturations)) for r in self.rows]
         lines = text_table(header, rows)
@@ -120,7 +141,9 @@ def compare_controllers(dynamics: Any, q0: ArrayLike, dq0: ArrayLike | None,
         rows.append(ComparisonRow(name=name, max_tau=np.abs(traj.tau_cmd).max(axis=0),
                                   limit=traj.torque_limits, final_error=final, rms_error=rms,
                                   max_drift=audit.max_drift, drift_rel=audit.max_drift_rel,
-                                  saturations=int(traj.saturated.sum())))
+                                  saturations=int(traj.saturated.sum()),
+                                  velocity_violations=int(traj.velocity_violation.sum()),
+                                  position_violations=int(traj.position_violation.sum())))
         trajs[name] = traj
     desc = "" if target is None else str(getattr(target, "description", target))
     return Comparison(rows=rows, trajectories=trajs, target_description=desc)

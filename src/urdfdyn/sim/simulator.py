@@ -189,6 +189,7 @@ def simulate(dynamics: Engine, q0: ArrayLike, dq0: ArrayLike | None = None,
     meta = _metadata(engine, integ, dt, controller, steps, record_every, limits_desc,
                      "none" if damp is None else {"damping": damp.tolist(), "friction":
                                                   None if fric is None else fric.tolist()})
+    meta["duration"] = duration   # as asked (steps * dt may differ): the sanity warnings read it
     meta.update(metadata or {})
     recorder = Recorder(settings, q0, dq0, stats=plant.stats, fields=dict(
         torque_limits=tau_lim, lower=limits.lower, upper=limits.upper,

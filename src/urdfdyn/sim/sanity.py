@@ -1,0 +1,157 @@
+"""Sanity warnings on a run: :class:`RunWarning` (data), built from a run's audits.
+
+A run can finish (exit 0, a trajectory) and still be untrustworthy. These warnings say so:
+
+* ``energy_drift``: an *undriven* run (no torque applied, no damping or friction work: energy
+  must be conserved up to the integrator's error) whose energy drifts by more than
+  :data:`DRIFT_WARNING` (1 %) of E_scale (see :mod:`urdfdyn.sim.audits`): the step is too large
+  for this integrator, or the engine is wrong.
+* ``step_too_large``: the step ``dt`` is larger than the duration asked for (the run is then one
+  step of ``dt``, not the duration).
+* ``position_limit`` / ``velocity_limit``: recorded samples outside a joint's position limits or
+  above its velocity limit: how many samples, which joints, and by how much at worst.
+
+Warnings are data (the CLI prints them; tests and the demo read them): :func:`run_warnings` on a
+trajectory, or the ``warnings`` of :class:`~urdfdyn.sim.audits.EnergyAudit` and
+:class:`~urdfdyn.sim.audits.TorqueAudit`. This module imports nothing of urdfdyn at run time.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from .trajectory import Trajectory
+
+__all__ = ["RunWarning", "DRIFT_WARNING", "run_warnings", "drift_warning", "limit_warning",
+           "step_warning"]
+
+DRIFT_WARNING = 0.01
+"""Largest energy drift of an undriven run, relative to E_scale, that is not warned about."""
+
+
+@dataclass(frozen=True)
+class RunWarning:
+    """One sanity warning on a run.
+
+    Attributes:
+        kind: ``"energy_drift"``, ``"step_too_large"``, ``"position_limit"`` or
+            ``"velocity_limit"``.
+        message: one line saying what, where and by how much (also ``str(warning)``).
+        joints: the joints concerned (limit warnings), in joint order; empty otherwise.
+        samples: per joint in ``joints``, the recorded samples outside the limit.
+        excess: per joint in ``joints``, the worst excursion past the limit [rad or m for
+            positions, rad/s or m/s for velocities]; for ``energy_drift`` the relative drift.
+    """
+
+    kind: str
+    message: str
+    joints: tuple[str, ...] = ()
+    samples: tuple[int, ...] = ()
+    excess: tuple[float, ...] = ()
+
+    def __str__(self) -> str:
+        return self.message
+
+
+def drift_warning(max_drift_rel: float, max_drift: float, scale: float,
+                  undriven: bool) -> RunWarning | None:
+    """The ``energy_drift`` warning of an undriven run drifting more than 1 % of E_scale.
+
+    Args:
+        max_drift_rel: max |E(t) − E(0)| / E_scale.
+        max_drift: max |E(t) − E(0)| [J].
+        scale: E_scale [J].
+        undriven: no torque applied and no damping/friction work during the run.
+
+    Returns:
+        The warning, or ``None`` (a driven run, or drift within 1 %).
+    """
+    if not undriven:
+        return None
+    if np.isnan(max_drift_rel):
+        return RunWarning("energy_drift", "energy drift is NaN on an undriven run (no torque, "
+                          "no damping): the energies are not finite", excess=(max_drift_rel,))
+    if max_drift_rel <= DRIFT_WARNING:
+        return None
+    return RunWarning(
+        "energy_drift",
+        f"energy drift {100 * max_drift_rel:.3g}% of E_scale ({max_drift:.3g} J of "
+        f"{scale:.3g} J) on an undriven run (no torque, no damping), more than "
+        f"{100 * DRIFT_WARNING:g}%: energy should be conserved; use a smaller dt or another "
+        "integrator (rk4, implicit-midpoint), or check the engine",
+        excess=(float(max_drift_rel),))
+
+
+def limit_warning(kind: str, joint_names: Sequence[str], outside: NDArray[np.bool_],
+                  excess: NDArray[np.float64], bounds: Sequence[str],
+                  units: Sequence[str]) -> RunWarning | None:
+    """A ``position_limit`` or ``velocity_limit`` warning from per-sample violations.
+
+    Args:
+        kind: ``"position_limit"`` or ``"velocity_limit"``.
+        joint_names: (n,) names.
+        outside: True where a sample is outside the limit, (N, n).
+        excess: how far past the limit each sample is (≤ 0 inside) [rad, m, rad/s or m/s],
+            (N, n).
+        bounds: per joint, the limit as text with its unit (``"[-1, 1] rad"``, ``"10 rad/s"``).
+        units: per joint, the unit of ``excess`` (``"rad"``, ``"m"``, ``"rad/s"``, ``"m/s"``).
+
+    Returns:
+        The warning, or ``None`` when no sample is outside.
+    """
+    counts = outside.sum(axis=0)
+    hit = [i for i in range(len(joint_names)) if counts[i] > 0]
+    if not hit:
+        return None
+    worst = [float(np.max(np.where(outside[:, i], excess[:, i], 0.0))) for i in hit]
+    parts = [f"{joint_names[i]} ({int(counts[i])} samples, up to {w:.3g} {units[i]} past "
+             f"{bounds[i]})" for i, w in zip(hit, worst, strict=True)]
+    what = "velocity" if kind == "velocity_limit" else "position"
+    total = int(outside.any(axis=1).sum())
+    return RunWarning(kind, f"{what} limit exceeded in {total} of {len(outside)} samples: "
+                            + "; ".join(parts),
+                      joints=tuple(joint_names[i] for i in hit),
+                      samples=tuple(int(counts[i]) for i in hit), excess=tuple(worst))
+
+
+def step_warning(dt: float, duration: Any) -> RunWarning | None:
+    """The ``step_too_large`` warning when ``dt`` [s] exceeds the ``duration`` [s] asked for."""
+    try:
+        duration = float(duration)
+    except (TypeError, ValueError):
+        return None
+    if not dt > duration:
+        return None
+    return RunWarning("step_too_large",
+                      f"the step dt = {dt:g} s is larger than the duration {duration:g} s: the "
+                      f"run is a single step of {dt:g} s; use dt < duration")
+
+
+def run_warnings(traj: Trajectory, duration: float | None = None) -> list[RunWarning]:
+    """Every sanity warning on ``traj``: energy drift, step size, position and velocity limits.
+
+    Args:
+        traj: a simulated trajectory.
+        duration: the duration asked for [s]; default the trajectory's metadata ``duration``
+            (written by :func:`~urdfdyn.sim.simulator.simulate`), else no step warning.
+
+    Returns:
+        The warnings, in the order step, energy, position, velocity (empty: nothing to say).
+    """
+    found: list[RunWarning] = []
+    dt = (traj.metadata or {}).get("dt")
+    if duration is None:
+        duration = (traj.metadata or {}).get("duration")
+    if dt is not None and duration is not None:
+        step = step_warning(float(dt), duration)
+        if step is not None:
+            found.append(step)
+    found += list(traj.energy_audit().warnings)
+    found += list(traj.torque_audit().warnings)
+    return found
