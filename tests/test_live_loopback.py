@@ -8,6 +8,7 @@ import base64
 import pathlib
 import socket
 
+import numpy as np
 import pytest
 
 import urdfdyn as ud
@@ -140,3 +141,41 @@ def test_the_rule_names_what_was_wrong():
         assert loopback_refusal([host], [], port) is not None, host
     for origin in evil_origins(port):
         assert loopback_refusal([f"127.0.0.1:{port}"], [origin], port) is not None, origin
+    # Unicode look-alikes that lower() or IDNA would fold onto loopback names
+    for host in (f"\uff11\uff12\uff17.0.0.1:{port}", f"loca\u0130host:{port}"):
+        assert loopback_refusal([host], [], port) is not None, host
+
+
+def test_the_rule_accepts_exactly_the_loopback_names_under_random_edits():
+    """Seeded random edits of the accepted Host/Origin values (a character inserted, deleted or
+    replaced, a prefix or suffix): an edit is accepted only when it is again an accepted value
+    (up to letter case), so a new spelling trick is refused unless it *is* loopback."""
+    rng = np.random.default_rng(10)
+    port = 7003
+    hosts = [f"{name}:{port}" for name in ("127.0.0.1", "localhost", "[::1]")]
+    alphabet = list("abcdefghijklmnopqrstuvwxyz0123456789.:[]@/%-_ ")
+    alphabet += ["\t", "\u0131", "\uff0e", "\u212a"]   # dotless i, fullwidth dot, Kelvin sign
+
+    def edit(text: str) -> str:
+        i = int(rng.integers(0, len(text) + 1))
+        c = str(rng.choice(alphabet))
+        kind = int(rng.integers(0, 5))
+        if kind == 0:
+            return text[:i] + c + text[i:]
+        if kind == 1 and i < len(text):
+            return text[:i] + text[i + 1:]
+        if kind == 2 and i < len(text):
+            return text[:i] + c + text[i + 1:]
+        return c + text if kind == 3 else text + c
+
+    tried = 0
+    for _ in range(3000):
+        base = hosts[int(rng.integers(0, 3))]
+        host = edit(base)
+        ok_host = host.isascii() and host.lower() in hosts
+        assert (loopback_refusal([host], [], port) is None) == ok_host, repr(host)
+        origin = edit("http://" + base)
+        ok_origin = origin.isascii() and origin.lower() in ["http://" + h for h in hosts]
+        assert (loopback_refusal([base], [origin], port) is None) == ok_origin, repr(origin)
+        tried += 1
+    assert tried == 3000

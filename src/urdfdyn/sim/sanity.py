@@ -9,7 +9,8 @@ A run can finish (exit 0, a trajectory) and still be untrustworthy. These warnin
 * ``step_too_large``: the step ``dt`` is larger than the duration asked for (the run is then one
   step of ``dt``, not the duration).
 * ``position_limit`` / ``velocity_limit``: recorded samples outside a joint's position limits or
-  above its velocity limit: how many samples, which joints, and by how much at worst.
+  above its velocity limit: how many samples, which joints, and by how much at worst (only the
+  recorded samples are seen: with ``record_every > 1`` an excursion between them is not).
 
 Warnings are data (the CLI prints them; tests and the demo read them): :func:`run_warnings` on a
 trajectory, or the ``warnings`` of :class:`~urdfdyn.sim.audits.EnergyAudit` and

@@ -67,10 +67,10 @@ def loopback_refusal(hosts: list, origins: list, port: int) -> str | None:
     allowed = [f"{name}:{port}" for name in ("127.0.0.1", "localhost", "[::1]")]
     if len(hosts) != 1:
         return f"{len(hosts)} Host headers (exactly one is required)"
-    if hosts[0].lower() not in allowed:
+    if not hosts[0].isascii() or hosts[0].lower() not in allowed:   # no Unicode look-alikes
         return f"Host {hosts[0]!r:.80} is not one of {', '.join(allowed)}"
     for origin in origins:
-        if origin.lower() not in [f"http://{a}" for a in allowed]:
+        if not origin.isascii() or origin.lower() not in [f"http://{a}" for a in allowed]:
             return (f"Origin {origin!r:.80} is not one of "
                     f"{', '.join('http://' + a for a in allowed)}")
     return None
