@@ -142,7 +142,7 @@ def test_the_rule_names_what_was_wrong():
     for origin in evil_origins(port):
         assert loopback_refusal([f"127.0.0.1:{port}"], [origin], port) is not None, origin
     # Unicode look-alikes that lower() or IDNA would fold onto loopback names
-    for host in (f"\uff11\uff12\uff17.0.0.1:{port}", f"loca\u0130host:{port}"):
+    for host in (f"\uff11\uff12\uff17.0.0.1:{port}", f"localhost\uff1a{port}"):
         assert loopback_refusal([host], [], port) is not None, host
 
 

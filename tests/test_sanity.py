@@ -178,3 +178,48 @@ def test_cli_says_when_there_is_nothing_to_warn_about(capsys):
     captured = capsys.readouterr()
     assert code == 0 and "sanity: no warnings" in captured.out
     assert "warning" not in captured.err
+
+
+# ------------------------------------------------------------------ the classes, not examples
+@pytest.mark.parametrize("dt", [1e-3, 2e-2])
+def test_every_integrator_warns_exactly_when_an_undriven_run_drifts(dt):
+    """For each registered integrator (a new one included), the warning is there iff the
+    undriven run's drift exceeds 1 % of E_scale, and a warning always carries that number."""
+    from urdfdyn.sim.integrators import INTEGRATORS
+
+    engine = ud.PinocchioDynamics.from_urdf(str(URDF / "planar_3dof.urdf"))
+    seen = set()
+    for name in INTEGRATORS:
+        try:
+            traj = ud.simulate(engine, (0.5, 0.8, -0.3), None, 2.0, dt, integrator=name)
+        except ud.errors.SimulationDiverged:
+            continue
+        audit = traj.energy_audit()
+        warned = [w for w in run_warnings(traj) if w.kind == "energy_drift"]
+        assert bool(warned) == (audit.max_drift_rel > DRIFT_WARNING), (name, dt)
+        if warned:
+            assert warned[0].excess == (audit.max_drift_rel,)
+        seen.add(bool(warned))
+    if dt == 2e-2:
+        assert True in seen   # at 20 ms at least one integrator drifts past 1 %
+
+
+def test_limit_warnings_match_the_recorded_violations_from_random_starts(limited):
+    """Seeded random starts: the warned joints and counts are exactly the trajectory's flags."""
+    rng = np.random.default_rng(9)
+    names = list(limited.joint_names)
+    for _ in range(12):
+        q0 = rng.uniform(-0.25, 0.25, 3)
+        dq0 = rng.uniform(-1.0, 1.0, 3)
+        traj = ud.simulate(limited, q0, dq0, float(rng.uniform(0.01, 0.3)), 1e-3,
+                           integrator="rk4", torque_limits=None)
+        warnings = {w.kind: w for w in run_warnings(traj)}
+        for kind, flags in (("position_limit", traj.position_violation),
+                            ("velocity_limit", traj.velocity_violation)):
+            counts = flags.sum(axis=0)
+            expected = tuple(j for j, c in zip(names, counts, strict=True) if c)
+            got = warnings.get(kind)
+            assert (got.joints if got else ()) == expected
+            if got:
+                assert got.samples == tuple(int(c) for c in counts if c)
+                assert all(e > 0 for e in got.excess)   # a violation is past the limit
