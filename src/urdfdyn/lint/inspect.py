@@ -24,7 +24,7 @@ from ..model.robot_names import is_robot_name, robot_entry
 from ..model.urdf_text import UrdfText, read_urdf
 
 # the rule families: importing one registers its rules (registry.ordered() sets the run order)
-from . import rules_files, rules_joints, rules_links, rules_names, rules_tree  # noqa: F401
+from . import rules_files, rules_joints, rules_links, rules_names, rules_schema, rules_tree  # noqa: F401
 from .context import LintContext
 from .findings import INERTIA_ATOL, INERTIA_RTOL, Finding, InspectReport
 from .registry import ordered
