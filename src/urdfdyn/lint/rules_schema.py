@@ -35,6 +35,7 @@ real problem):
 from __future__ import annotations
 
 import difflib
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -129,11 +130,23 @@ def valid_attributes(kind: str) -> tuple[str, ...]:
     return SCHEMA[kind].attributes
 
 
-def suggestions(word: str, choices: tuple[str, ...] | list[str]) -> list[str]:
-    """The valid names closest to ``word`` (case-insensitive), best first (at most 3)."""
+def suggestions(word: str, choices: tuple[str, ...] | list[str],
+                present: Callable[[str], bool] = lambda name: False) -> list[str]:
+    """The valid names close to ``word`` (case-insensitive; at most 3).
+
+    Args:
+        word: the unknown name.
+        choices: the valid names.
+        present: whether a name is already used in the element (those come last: a typo
+            usually stands for a name that is missing).
+
+    Returns:
+        Names, the missing ones first, then by closeness (:func:`difflib.get_close_matches`).
+    """
     lowered = {c.lower(): c for c in choices}
-    return [lowered[m] for m in difflib.get_close_matches(word.lower(), list(lowered), n=3,
-                                                          cutoff=0.6)]
+    close = [lowered[m] for m in difflib.get_close_matches(word.lower(), list(lowered),
+                                                           n=len(lowered), cutoff=0.6)]
+    return sorted(close, key=present)[:3]
 
 
 @dataclass
@@ -193,8 +206,7 @@ def _attributes(ctx: LintContext, el: Any, kind: str, where: _Where,
         if name.startswith("{") or name in extra:
             continue
         if name not in valid:
-            # the names missing from the element first: the likely meant ones
-            close = sorted(suggestions(name, valid), key=lambda c: el.get(c) is not None)
+            close = suggestions(name, valid, lambda c: el.get(c) is not None)
             hint = _did_you_mean(close, "{}=")
             instead = _attribute_instead(kind, close[0], el, where) if (
                 close and el.get(close[0]) is None) else ""
@@ -224,8 +236,8 @@ def _unknown_element(ctx: LintContext, child: Any, parent: Any, kind: str,
                 link=where.link, line=line)
         return
     valid = SCHEMA[kind].children
-    close = sorted(suggestions(tag, list(valid) + list(EXTENSIONS.get(kind, ((), ()))[0])),
-                   key=lambda c: parent.find(c) is not None)
+    close = suggestions(tag, list(valid) + list(EXTENSIONS.get(kind, ((), ()))[0]),
+                        lambda c: parent.find(c) is not None)
     message = f"unknown element <{tag}> in <{parent.tag}>{_did_you_mean(close, '<{}>')}"
     elsewhere = sorted({k for k, spec in SCHEMA.items() if tag in spec.children} - {kind})
     if elsewhere and not close:
