@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:
     from ..model.robot import Robot
 
-__all__ = ["attach_negative_values", "Progress", "warn_lint_errors"]
+__all__ = ["attach_negative_values", "Progress", "warn_lint_errors", "report_auto_choice"]
 
 _NUMERIC = re.compile(r"^-(\d|\.\d|inf\b)[\w.+\-,\s]*$", re.IGNORECASE)
 """A value that starts like a negative number: ``-1.2``, ``-1.2,0.3``, ``-1e-3``, ``-inf``."""
@@ -94,24 +94,61 @@ class Progress:
         self.close()
 
 
-def warn_lint_errors(robot: Robot, command: str) -> int:
-    """Print the lint errors of ``robot``'s URDF as warnings on stderr.
+LINT_LINES = 8
+"""At most this many lint findings are printed before a run (then a count of the others)."""
 
-    ``urdfdyn inspect`` finds them; printing them means a physically impossible model is not
-    simulated or checked without a word.
+
+def warn_lint_errors(robot: Robot, command: str, *, limit: int = LINT_LINES) -> int:
+    """Print the lint errors and warnings of ``robot``'s URDF on stderr, one line each.
+
+    ``urdfdyn inspect`` finds them; printing them before ``check`` or ``simulate`` runs means a
+    model that is not what the file says (an unknown ``<orgin>`` element, a typo in an
+    attribute) or that is physically impossible is not run without a word. Errors come first;
+    after ``limit`` lines one more line counts the rest.
+
+    Args:
+        robot: the loaded robot.
+        command: the command name, for the line's prefix.
+        limit: the most findings printed.
 
     Returns:
-        The number of errors found.
+        The number of errors and warnings found.
     """
     from ..lint.inspect import lint_urdf
 
     report = lint_urdf(robot.urdf, floating_base=robot.floating_base, parsers=False,
                        meshes=False)
-    errors = report.errors
-    if errors:
-        shown = "; ".join(f"{f.code} ({f.where()}): {f.message}" for f in errors[:3])
-        more = f"; and {len(errors) - 3} more" if len(errors) > 3 else ""
-        print(f"urdfdyn {command}: warning: this model has {len(errors)} physical/structural "
-              f"error(s), results may be meaningless: {shown}{more} (details: urdfdyn inspect)",
+    found = report.errors + report.warnings
+    for f in found[:limit]:
+        where = f.where()
+        kind = "model error" if f.severity == "error" else "lint warning"
+        print(f"urdfdyn {command}: warning: {kind} {f.code}{' (' + where + ')' if where else ''}"
+              f": {f.message}", file=sys.stderr)
+    if len(found) > limit:
+        print(f"urdfdyn {command}: warning: and {len(found) - limit} more lint finding(s) "
+              f"({len(report.errors)} error(s), {len(report.warnings)} warning(s) in all; "
+              f"details: urdfdyn inspect {robot.source})", file=sys.stderr)
+    elif report.errors:
+        print(f"urdfdyn {command}: warning: this model has {len(report.errors)} error(s), "
+              f"results may be meaningless (details: urdfdyn inspect {robot.source})",
               file=sys.stderr)
-    return len(errors)
+    return len(found)
+
+
+def report_auto_choice(spec: str, robot: Robot, command: str) -> str | None:
+    """For ``--engine auto``: say on stderr which engine it builds and why.
+
+    ``auto`` is the Lagrangian for a planar chain and the tree engine otherwise; saying so
+    means a file whose chain stopped being planar (a typo left the default axis) does not
+    switch engines silently.
+
+    Returns:
+        The engine name ``auto`` chose, or ``None`` for any other ``spec``.
+    """
+    if spec != "auto":
+        return None
+    from ..engines.registry import auto_choice
+
+    name, reason = auto_choice(robot)
+    print(f"urdfdyn {command}: auto: {reason}: using the {name} engine", file=sys.stderr)
+    return name

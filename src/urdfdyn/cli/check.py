@@ -46,9 +46,10 @@ def run(args) -> int:
         check_writable(path)
     robot = load(args.urdf, package_dirs=args.package_dir, geometry=False,
                  floating_base=True if args.floating_base else None)
-    from ._options import warn_lint_errors
+    from ._options import report_auto_choice, warn_lint_errors
     warn_lint_errors(robot, "check")
     reference = PinocchioDynamics(robot)
+    report_auto_choice(args.engine, robot, "check")
     engine = build_engine(args.engine, robot)
     names = None
     if args.joint_names:

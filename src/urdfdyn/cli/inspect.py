@@ -11,8 +11,10 @@ def register(sub) -> None:
                                    "problem found (inconsistent inertias, links without "
                                    "<inertial>, zero or non-unit axes, mimic and continuous "
                                    "joints, missing meshes, duplicate names, several roots, "
-                                   "dangling joints). Exit 0 without errors (warnings allowed), "
-                                   "1 when any error is found, 2 on bad input.")
+                                   "dangling joints, unknown elements and attributes with the "
+                                   "valid name meant). Exit 0 without errors (warnings "
+                                   "allowed unless --strict), 1 when any error is found, 2 on "
+                                   "bad input.")
     p.add_argument("source", metavar="SOURCE",
                    help="URDF file or example-robot-data robot name (see `urdfdyn robots`)")
     p.add_argument("--package-dir", action="append", default=[], metavar="DIR",
@@ -21,17 +23,27 @@ def register(sub) -> None:
                    help="lint a URDF file as a floating-base robot (names know their base)")
     p.add_argument("--json", metavar="PATH", help="also write the report as JSON")
     p.add_argument("--quiet", action="store_true", help="print only the findings")
+    p.add_argument("--strict", action="store_true",
+                   help="warnings are errors (exit 1 when any warning is found)")
     p.set_defaults(run=run)
 
 
 def run(args) -> int:
-    """Run ``urdfdyn inspect``; returns the exit code (1 when an error is found)."""
+    """Run ``urdfdyn inspect``; returns the exit code (1 when an error is found).
+
+    With ``--strict`` every warning is reported as an error (and so exits 1).
+    """
+    from dataclasses import replace
+
     from .._util.files import atomic_write_text, check_writable
     from ..lint.inspect import inspect_urdf
 
     check_writable(args.json)
     report = inspect_urdf(args.source, package_dirs=args.package_dir,
                           floating_base=True if args.floating_base else None)
+    if args.strict:   # the report itself says so: its text, JSON and exit code agree
+        report.findings = [replace(f, severity="error") if f.severity == "warning" else f
+                           for f in report.findings]
     print(report.to_text(quiet=args.quiet))
     if args.json:
         atomic_write_text(args.json, report.to_json() + "\n")

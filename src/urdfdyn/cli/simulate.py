@@ -133,8 +133,9 @@ def run(args) -> int:
     integrator = get_integrator(args.integrator)   # unknown name -> InvalidInput (exit 2)
     # meshes are loaded only for the playback page
     robot = load(args.urdf, package_dirs=args.package_dir, geometry=bool(args.html))
-    from ._options import Progress, warn_lint_errors
+    from ._options import Progress, report_auto_choice, warn_lint_errors
     warn_lint_errors(robot, "simulate")
+    report_auto_choice(args.engine, robot, "simulate")
     engine = build_engine(args.engine, robot)
     n = engine.n_dof
     q0 = _vector(args.q0, n, "--q0")

@@ -35,7 +35,7 @@ if TYPE_CHECKING:
     from .base import Engine
 
 __all__ = ["EngineEntry", "ENGINES", "build_engine", "engine_names", "engine_help", "register",
-           "import_attribute"]
+           "import_attribute", "auto_choice"]
 
 
 @dataclass(frozen=True)
@@ -106,11 +106,33 @@ def _planar_factory(spec: str, module: str, cls: str) -> Callable[..., Engine]:
     return factory
 
 
+def auto_choice(robot: Any) -> tuple[str, str]:
+    """The engine ``auto`` builds for ``robot``, and why.
+
+    Returns:
+        ``(name, reason)``: ``("lagrangian", "a planar chain")`` or ``("tree", "not a planar
+        chain (joint 'elbow' axis is (1, 0, 0); planar arms use (0, -1, 0))")``; the CLI prints
+        it, so a model that stops being a planar chain (an unknown ``<axsi>`` element leaves the
+        default axis) never switches engine silently.
+    """
+    from ..model.arm import PlanarArm
+
+    if robot.floating_base:
+        return "tree", "a floating base (the tree engine refuses it too)"
+    try:
+        PlanarArm.from_urdf(robot.urdf)
+    except UrdfDynError as exc:
+        text = str(exc)
+        for prefix in (f"{exc.path}:{exc.line}: ", f"{exc.path}: ", f"line {exc.line}: ",
+                       "not a urdfdyn planar chain: "):
+            text = text.removeprefix(prefix)
+        return "tree", f"not a planar chain ({text})"
+    return "lagrangian", "a planar chain"
+
+
 def _auto(robot, **options) -> Engine:
     """The hand-written Lagrangian for a planar chain, the tree engine otherwise."""
-    if _is_planar(robot):
-        return ENGINES["lagrangian"].factory(robot, **options)
-    return ENGINES["tree"].factory(robot, **options)
+    return ENGINES[auto_choice(robot)[0]].factory(robot, **options)
 
 
 ENGINES: dict[str, EngineEntry] = {entry.name: entry for entry in (
