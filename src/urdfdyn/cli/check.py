@@ -49,13 +49,14 @@ def run(args) -> int:
     from ._options import report_auto_choice, warn_lint_errors
     warn_lint_errors(robot, "check")
     reference = PinocchioDynamics(robot)
-    report_auto_choice(args.engine, robot, "check")
     engine = build_engine(args.engine, robot)
     names = None
     if args.joint_names:
         names = [x.strip() for x in args.joint_names.split(",") if x.strip()]
     report = crosscheck(engine, reference, samples=args.samples, seed=args.seed,
                         joint_names=names)
+    # said once the run stands (a bad option stays a one-line error), before the verdict
+    report_auto_choice(args.engine, robot, "check")
     print(report.to_text())
     if args.json:
         atomic_write_text(args.json, report.to_json() + "\n")

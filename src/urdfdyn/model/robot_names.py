@@ -8,30 +8,65 @@ screened path like any user URDF. Nothing is cached.
 
 from __future__ import annotations
 
+import difflib
 import os
 from dataclasses import dataclass
 
 from ..errors import InvalidUrdf
 
-__all__ = ["RobotEntry", "robot_entries", "robot_entry", "is_robot_name"]
+__all__ = ["RobotEntry", "robot_entries", "robot_entry", "is_robot_name", "did_you_mean"]
 
-_LOADER_BUILT = {
-    "talos_legs": "the loader cuts the legs out of talos's Pinocchio model in Python; there is "
-                  "no URDF of that model (load 'talos' for the full robot)",
+_CHANGED_IN_PYTHON = {
     "human": "the loader rescales the model in Python and forces its free-flyer orientation; "
              "urdfdyn loads the stock human.urdf as is",
     "panda_collision": "the loader turns collision cylinders into capsules in Python; urdfdyn "
                        "loads panda_collision.urdf as is",
 }
+"""Loaders that change the model read from their own URDF in Python (what urdfdyn loads differs;
+noted). Any other loader with its own ``__init__`` gets a generic note."""
 
 
-def _upstream_note(name: str, cls) -> str:
-    """Mappings in example-robot-data-loaders that look wrong (reported, not changed)."""
-    if name == "ur3" and getattr(cls, "urdf_filename", "") == "ur5_robot.urdf":
-        return ("example-robot-data-loaders maps 'ur3' to UR5Loader: this is the UR5 "
-                "(ur5_robot.urdf); ur3_limited and ur3_gripper are UR3s")
-    return ""
-"""Loaders that change the model after reading the URDF: what urdfdyn loads differs (noted)."""
+def _key(name: str) -> str:
+    """``"UR3Loader"`` and ``"ur3"`` -> ``"ur3"``: a loader class's name as a robot name."""
+    key = name.lower().replace("_", "")
+    return key[:-len("loader")] if key.endswith("loader") else key
+
+
+def _resolve(name: str, cls, robots_loader) -> tuple[object | None, str]:
+    """The loader class whose URDF is robot ``name``'s own, and a note (or why there is none).
+
+    example-robot-data's ``ROBOTS`` table may map a name to another robot's class (``ur3`` ->
+    ``UR5Loader``, the UR5) or to a class that builds the model in Python from another robot's
+    URDF (``talos_legs``: ``TalosLegsLoader`` cuts the legs out of Talos). urdfdyn never loads
+    another robot's file under a name: it takes the class named after the robot when there is
+    one, else refuses with the reason (``None``).
+    """
+    sharing = sorted(n for n, c in robots_loader.ROBOTS.items() if c is cls and n != name)
+    if sharing and _key(cls.__name__) != _key(name):
+        own = next((c for c in vars(robots_loader).values() if isinstance(c, type)
+                    and _key(c.__name__) == _key(name) and getattr(c, "urdf_filename", "")),
+                   None)
+        upstream = (f"example-robot-data-loaders maps {name!r} to {cls.__name__}, the robot "
+                    f"of {', '.join(map(repr, sharing))} ({getattr(cls, 'urdf_filename', '')})")
+        if own is None:
+            return None, f"{upstream}; urdfdyn does not load another robot's file under a name"
+        return own, f"{upstream}; urdfdyn loads {own.__name__}'s {own.urdf_filename}"
+    base = getattr(robots_loader, "RobotLoader", object)
+    builds = "__init__" in vars(cls) and cls.__init__ is not getattr(base, "__init__", None)
+    inherited = "urdf_filename" not in vars(cls) and any(
+        c is not cls and getattr(c, "urdf_filename", None) == getattr(cls, "urdf_filename", "")
+        for c in robots_loader.ROBOTS.values())
+    if builds and inherited:
+        owner = next(n for n, c in sorted(robots_loader.ROBOTS.items())
+                     if c is not cls and c.urdf_filename == cls.urdf_filename)
+        return None, (f"the loader ({cls.__name__}) builds this model in Python from the URDF "
+                      f"of {owner!r} ({cls.urdf_filename}); there is no URDF of it (load "
+                      f"{owner!r} for the full robot)")
+    if builds:
+        return cls, _CHANGED_IN_PYTHON.get(name, f"the loader ({cls.__name__}) changes the model "
+                                                 f"in Python; urdfdyn loads {cls.urdf_filename} "
+                                                 "as is")
+    return cls, ""
 
 
 @dataclass(frozen=True)
@@ -66,6 +101,13 @@ def _robots():
 
 def _entry(name: str, cls, robots_loader) -> RobotEntry:
     floating = bool(getattr(cls, "free_flyer", False))
+    if getattr(cls, "urdf_filename", ""):
+        own, note = _resolve(name, cls, robots_loader)
+        if own is None:
+            return RobotEntry(name, cls.__name__, None, floating, (), note)
+        cls, floating = own, bool(getattr(own, "free_flyer", False))
+    else:
+        note = ""
     if not getattr(cls, "urdf_filename", ""):
         sdf = getattr(cls, "sdf_filename", "") or "no URDF"
         return RobotEntry(name, cls.__name__, None, floating, (),
@@ -78,7 +120,6 @@ def _entry(name: str, cls, robots_loader) -> RobotEntry:
                           f"its URDF {sub} is not installed")
     urdf = os.path.normpath(os.path.join(model_path, sub))
     dirs = (os.path.normpath(os.path.join(model_path, "..", "..")),)
-    note = _LOADER_BUILT.get(name, "") or _upstream_note(name, cls)
     return RobotEntry(name, cls.__name__, urdf, floating, dirs, note)
 
 
@@ -86,6 +127,22 @@ def robot_entries() -> list[RobotEntry]:
     """Every robot example-robot-data knows, sorted by name (no model is built)."""
     robots_loader = _robots()
     return [_entry(n, c, robots_loader) for n, c in sorted(robots_loader.ROBOTS.items())]
+
+
+def did_you_mean(name: str, names) -> str:
+    """The end of an unknown-name message: the close names, or a few examples.
+
+    ``"; did you mean 'panda'? ..."`` for a mistyped robot name (case-insensitive: ``UR5``
+    suggests ``ur5``); when none is close, a few example names (``urdfdyn robots`` lists all).
+    """
+    by_lower = {n.lower(): n for n in names}
+    close = difflib.get_close_matches(name.lower(), list(by_lower), n=3, cutoff=0.6)
+    if close:
+        return ("; did you mean " + " or ".join(repr(by_lower[c]) for c in close)
+                + "? (`urdfdyn robots` lists them)")
+    examples = [n for n in ("ur5", "panda", "solo12", "talos") if n in names]
+    return (f"; no robot has a similar name (e.g. {', '.join(examples)}; `urdfdyn robots` "
+            f"lists all {len(by_lower)})")
 
 
 def is_robot_name(source) -> bool:
@@ -108,8 +165,8 @@ def robot_entry(name: str) -> RobotEntry:
     robots_loader = _robots()
     cls = robots_loader.ROBOTS.get(name)
     if cls is None:
-        raise InvalidUrdf(f"{name!r} is neither a URDF file nor an example-robot-data robot; "
-                          f"robots: {', '.join(sorted(robots_loader.ROBOTS))}")
+        raise InvalidUrdf(f"{name!r} is neither a URDF file nor an example-robot-data robot"
+                          f"{did_you_mean(name, robots_loader.ROBOTS)}")
     entry = _entry(name, cls, robots_loader)
     if entry.urdf is None:
         raise InvalidUrdf(f"example-robot-data robot {name!r} cannot be loaded: {entry.note}")
