@@ -7,11 +7,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..engines.base import MASSLESS_RATIO
 from ..model.urdf_tree import UrdfTree
 from .context import LintContext
 from .registry import rule
+from .rules_links import _rpy
 
 _MOVING = ("revolute", "continuous", "prismatic", "floating", "planar")
+_AXIS = ("revolute", "continuous", "prismatic")
 
 
 @rule("multiple-parents", "no-root", "multiple-roots", "unreachable-link")
@@ -42,7 +45,13 @@ def tree_shape(ctx: LintContext) -> None:
 
 @rule("no-moving-joints", "no-inertial", "massless-subtree")
 def mass_below_joints(ctx: LintContext) -> None:
-    """Mass below each moving joint: a massless subtree gives a zero row in M (ABA gives NaN)."""
+    """Mass moved by each moving joint: none gives a zero row in M (singular; ABA gives NaN).
+
+    A revolute or continuous joint moves mass when its subtree has inertia about the joint axis
+    (point masses on the axis, with no inertia about it, move nothing); a prismatic joint when
+    the subtree has mass (:func:`axis_inertias`). The engines refuse such a model with the same
+    joint named (:func:`urdfdyn.engines.base.singular_mass_error`, same threshold).
+    """
     links = {row.info["name"]: row.info for row in ctx.links}
     tree = ctx.tree if ctx.tree is not None else UrdfTree.build(ctx.link_names, ())
 
@@ -70,21 +79,144 @@ def mass_below_joints(ctx: LintContext) -> None:
     moving = [row.info for row in ctx.joints if row.info["type"] in _MOVING]
     if not moving:
         ctx.add("warning", "no-moving-joints", "the robot has no moving joint")
+    moved = axis_inertias(ctx, tree)
     for j in moving:
         child = links.get(j["child"])
         if child is None:
             continue
         has_mass = massive(j["child"])
+        value = moved.get(j["name"])
+        moves = has_mass if value is None else value[0]
         if not child["has_inertial"]:
-            ctx.add("error" if not has_mass else "warning", "no-inertial",
+            ctx.add("error" if not moves else "warning", "no-inertial",
                     f"link moved by joint {j['name']!r} has no <inertial>: Pinocchio makes it "
-                    "massless silently" + ("" if has_mass else " and nothing below it has mass, "
+                    "massless silently" + ("" if moves else " and nothing below it has mass, "
                                            "so M is singular and ABA gives NaN"),
                     link=child["name"], joint=j["name"], line=child["line"])
-        elif not has_mass:
-            ctx.add("error", "massless-subtree", f"joint {j['name']!r} moves no mass: M is "
+        elif moves and value is not None and not value[2]:
+            ctx.add("warning", "massless-subtree", f"joint {j['name']!r} moves no mass at q = 0 "
+                    "(the mass below it lies on its axis there): M is singular at q = 0, "
+                    "though not at every configuration", link=child["name"], joint=j["name"],
+                    line=j["line"])
+        elif not moves:
+            why = ""
+            if has_mass and value is not None:
+                why = (f": the mass below it ({value[1]:.6g} kg) lies on its axis with no "
+                       "inertia about the axis (at every configuration tried)"
+                       if j["type"] != "prismatic" else ": the links below it have no mass")
+            ctx.add("error", "massless-subtree", f"joint {j['name']!r} moves no mass{why}: M is "
                     "singular (a zero row) and ABA gives NaN", link=child["name"],
                     joint=j["name"], line=j["line"])
+
+
+_SAMPLES = 3
+"""Configurations :func:`axis_inertias` tries: q = 0 and random ones (seeded)."""
+
+
+def axis_inertias(ctx: LintContext, tree: UrdfTree) -> dict[str, tuple[bool, float, bool]]:
+    """Per revolute, continuous and prismatic joint: does it move mass, and the mass below it.
+
+    A joint moves no mass when its diagonal entry of M (:func:`diagonal_of_m`) is at most
+    :data:`~urdfdyn.engines.base.MASSLESS_RATIO` times the largest entry of any joint in every
+    configuration tried, the test the engines apply to M.
+
+    Returns:
+        ``{joint: (moves mass, mass below it [kg], moves mass at q = 0)}``; empty when a
+        number needed is unreadable (a ``bad-number`` was reported) or nothing is reached from
+        a root.
+    """
+    values, below = diagonal_of_m(ctx, tree)
+    scale = max((float(np.max(np.abs(v))) for v in values.values()), default=0.0)
+    return {name: (bool(np.any(np.abs(v) > MASSLESS_RATIO * scale)), below[name],
+                   bool(abs(v[0]) > MASSLESS_RATIO * scale)) for name, v in values.items()}
+
+
+def diagonal_of_m(ctx: LintContext, tree: UrdfTree
+                  ) -> tuple[dict[str, np.ndarray], dict[str, float]]:
+    """The diagonal of M from the URDF numbers, per revolute, continuous or prismatic joint.
+
+    The entry is the inertia of the joint's subtree about the joint axis [kg·m²] (revolute,
+    continuous) or the subtree's mass [kg] (prismatic), with every joint at q = 0 (sample 0)
+    and at :data:`_SAMPLES` − 1 random configurations (a seeded generator): angles in
+    [−π, π] rad, prismatic offsets in [−0.2π, 0.2π] m.
+
+    Returns:
+        ``({joint: entries, shape (samples,)}, {joint: mass below it [kg]})``; both empty when
+        a number needed is unreadable or no joint is reached from a root.
+    """
+    links = {row.info["name"]: row.info for row in ctx.links}
+    joints = {row.info["name"]: row.info for row in ctx.joints}
+    edges = [e for e in tree.order if e.joint in joints]
+    for e in edges:
+        j = joints[e.joint]
+        if j["xyz"] is None or j["rpy"] is None or (j["type"] in _AXIS and j["axis"] is None):
+            return {}, {}
+    if not edges:
+        return {}, {}
+    rng = np.random.default_rng(0)
+    S = _SAMPLES
+    eye = np.broadcast_to(np.eye(3), (S, 3, 3))
+    R = {name: eye for name in tree.roots}
+    p = {name: np.zeros((S, 3)) for name in tree.roots}
+    mass = {n: float(links[n]["mass"]) if n in links else 0.0 for n in tree.reached}
+    h: dict[str, np.ndarray] = {}
+    J: dict[str, np.ndarray] = {}
+    frames: dict[str, tuple[np.ndarray, np.ndarray, str]] = {}
+    for e in edges:
+        j = joints[e.joint]
+        Rp, pp = R[e.parent], p[e.parent]
+        Ro = Rp @ _rpy(j["rpy"])
+        origin = pp + Rp @ np.asarray(j["xyz"], float)
+        kind, Rc, pc = j["type"], Ro, origin
+        if kind in _AXIS:
+            axis = np.asarray(j["axis"], float)
+            norm = float(np.linalg.norm(axis))
+            axis = axis / norm if norm > 0 else axis
+            a_w = Ro @ axis
+            move = rng.uniform(-np.pi, np.pi, S) * (np.arange(S) > 0)
+            if kind == "prismatic":
+                pc = origin + move[:, None] * 0.2 * a_w
+            else:
+                Rc = Ro @ _about(axis, move)
+            frames[str(e.joint)] = (origin, a_w, kind)
+        R[e.child], p[e.child] = Rc, pc
+    for name in tree.reached:
+        info = links.get(name)
+        if info is None or name not in R:
+            h[name], J[name] = np.zeros((S, 3)), np.zeros((S, 3, 3))
+            continue
+        c = p[name] + R[name] @ np.asarray(info["com"], float)
+        inertia = R[name] @ np.asarray(info["inertia"], float) @ np.swapaxes(R[name], -1, -2)
+        m = mass[name]
+        h[name] = m * c
+        J[name] = inertia + m * (np.einsum("si,si->s", c, c)[:, None, None] * np.eye(3)
+                                 - np.einsum("si,sj->sij", c, c))
+    for e in reversed(edges):            # subtree sums, children before parents
+        mass[e.parent] += mass[e.child]
+        h[e.parent] = h[e.parent] + h[e.child]
+        J[e.parent] = J[e.parent] + J[e.child]
+    values: dict[str, np.ndarray] = {}
+    for e in edges:
+        if str(e.joint) not in frames:
+            continue
+        origin, a, kind = frames[str(e.joint)]
+        m, hs, Js = mass[e.child], h[e.child], J[e.child]
+        if kind == "prismatic":
+            values[str(e.joint)] = np.full(S, m)
+            continue
+        ap, ah = np.einsum("si,si->s", a, origin), np.einsum("si,si->s", a, hs)
+        values[str(e.joint)] = (np.einsum("si,sij,sj->s", a, Js, a)
+                           - 2 * np.einsum("si,si->s", hs, origin)
+                           + m * np.einsum("si,si->s", origin, origin) + 2 * ah * ap - m * ap**2)
+    child = {str(e.joint): e.child for e in edges}
+    return values, {name: mass[child[name]] for name in values}
+
+
+def _about(axis: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    """Rotations by ``angles`` (S,) [rad] about the unit ``axis`` (3,): (S, 3, 3) (Rodrigues)."""
+    K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    s, c = np.sin(angles)[:, None, None], np.cos(angles)[:, None, None]
+    return np.eye(3) + s * K + (1 - c) * (K @ K)
 
 
 @rule("root-inertia")
