@@ -12,7 +12,8 @@ Codes: ``duplicate-link``, ``duplicate-joint``, ``missing-name``, ``missing-elem
 ``no-inertial``, ``massless-subtree``, ``zero-axis``, ``non-unit-axis``, ``missing-limit``,
 ``bad-limit``, ``continuous-joint``, ``mimic-joint``, ``bad-mimic``, ``unsupported-joint``,
 ``missing-mesh``, ``no-moving-joints``, ``root-inertia``, ``pinocchio-rejects``,
-``yourdfpy-rejects``.
+``yourdfpy-rejects``, and the schema's ``unknown-element``, ``unknown-attribute``,
+``extra-shape``, ``version-feature`` (:mod:`urdfdyn.lint.rules_schema`).
 """
 
 from __future__ import annotations
