@@ -3,7 +3,8 @@
 :func:`inspect_urdf` reads the screened XML itself (lxml, with line numbers), so it can report
 broken files that a parser would reject or quietly repair. The rules are functions registered in
 :mod:`urdfdyn.lint.registry` by their family modules (names, links, joints, tree, files); the
-result is an :class:`~urdfdyn.lint.findings.InspectReport`.
+result is an :class:`~urdfdyn.lint.findings.InspectReport`. The schema codes (unknown elements
+and attributes) are explained in :mod:`urdfdyn.lint.rules_schema`.
 
 Codes: ``duplicate-link``, ``duplicate-joint``, ``missing-name``, ``missing-element``,
 ``dangling-joint``, ``multiple-parents``, ``multiple-roots``, ``no-root``, ``unreachable-link``,
@@ -12,8 +13,8 @@ Codes: ``duplicate-link``, ``duplicate-joint``, ``missing-name``, ``missing-elem
 ``no-inertial``, ``massless-subtree``, ``zero-axis``, ``non-unit-axis``, ``missing-limit``,
 ``bad-limit``, ``continuous-joint``, ``mimic-joint``, ``bad-mimic``, ``unsupported-joint``,
 ``missing-mesh``, ``no-moving-joints``, ``root-inertia``, ``pinocchio-rejects``,
-``yourdfpy-rejects``, and the schema's ``unknown-element``, ``unknown-attribute``,
-``extra-shape``, ``version-feature`` (:mod:`urdfdyn.lint.rules_schema`).
+``yourdfpy-rejects``, ``unknown-element``, ``unknown-attribute``, ``extra-shape``,
+``version-feature``.
 """
 
 from __future__ import annotations

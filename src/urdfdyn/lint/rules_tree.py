@@ -192,6 +192,8 @@ def diagonal_of_m(ctx: LintContext, tree: UrdfTree
         J[name] = inertia + m * (np.einsum("si,si->s", c, c)[:, None, None] * np.eye(3)
                                  - np.einsum("si,sj->sij", c, c))
     for e in reversed(edges):            # subtree sums, children before parents
+        if e.parent not in links or e.child not in links:
+            continue                     # an undefined link cuts the path (Pinocchio fails)
         mass[e.parent] += mass[e.child]
         h[e.parent] = h[e.parent] + h[e.child]
         J[e.parent] = J[e.parent] + J[e.child]
