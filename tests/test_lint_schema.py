@@ -281,3 +281,11 @@ def test_committed_urdfs_and_every_stock_robot_have_no_schema_warning():
         found = [(f.code, f.where(), f.message) for f in schema_findings(report)
                  if f.severity != "info"]
         assert found == [], path
+
+
+def test_pinocchio_reads_the_full_urdf_as_the_schema_says():
+    """urdfdom accepts every element and attribute of the schema (version 1.2 features too)."""
+    import pinocchio as pin
+    model = pin.buildModelFromXML(FULL_URDF)
+    assert list(model.names)[1:] == ["shoulder", "elbow"]
+    assert model.inertias[1].mass == pytest.approx(1.0, abs=0)   # exact: "1" is read as 1.0

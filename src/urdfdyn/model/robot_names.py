@@ -11,6 +11,7 @@ from __future__ import annotations
 import difflib
 import os
 from dataclasses import dataclass
+from typing import Any
 
 from ..errors import InvalidUrdf
 
@@ -43,9 +44,9 @@ def _resolve(name: str, cls, robots_loader) -> tuple[object | None, str]:
     """
     sharing = sorted(n for n, c in robots_loader.ROBOTS.items() if c is cls and n != name)
     if sharing and _key(cls.__name__) != _key(name):
-        own = next((c for c in vars(robots_loader).values() if isinstance(c, type)
-                    and _key(c.__name__) == _key(name) and getattr(c, "urdf_filename", "")),
-                   None)
+        own: Any = next((c for c in vars(robots_loader).values() if isinstance(c, type)
+                         and _key(c.__name__) == _key(name)
+                         and bool(getattr(c, "urdf_filename", ""))), None)
         upstream = (f"example-robot-data-loaders maps {name!r} to {cls.__name__}, the robot "
                     f"of {', '.join(map(repr, sharing))} ({getattr(cls, 'urdf_filename', '')})")
         if own is None:
