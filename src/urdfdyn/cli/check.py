@@ -46,7 +46,7 @@ def run(args) -> int:
         check_writable(path)
     robot = load(args.urdf, package_dirs=args.package_dir, geometry=False,
                  floating_base=True if args.floating_base else None)
-    from ._options import warn_lint_errors
+    from ._options import report_auto_choice, warn_lint_errors
     warn_lint_errors(robot, "check")
     reference = PinocchioDynamics(robot)
     engine = build_engine(args.engine, robot)
@@ -55,6 +55,8 @@ def run(args) -> int:
         names = [x.strip() for x in args.joint_names.split(",") if x.strip()]
     report = crosscheck(engine, reference, samples=args.samples, seed=args.seed,
                         joint_names=names)
+    # said once the run stands (a bad option stays a one-line error), before the verdict
+    report_auto_choice(args.engine, robot, "check")
     print(report.to_text())
     if args.json:
         atomic_write_text(args.json, report.to_json() + "\n")

@@ -3,7 +3,8 @@
 :func:`inspect_urdf` reads the screened XML itself (lxml, with line numbers), so it can report
 broken files that a parser would reject or quietly repair. The rules are functions registered in
 :mod:`urdfdyn.lint.registry` by their family modules (names, links, joints, tree, files); the
-result is an :class:`~urdfdyn.lint.findings.InspectReport`.
+result is an :class:`~urdfdyn.lint.findings.InspectReport`. The schema codes (unknown elements
+and attributes) are explained in :mod:`urdfdyn.lint.rules_schema`.
 
 Codes: ``duplicate-link``, ``duplicate-joint``, ``missing-name``, ``missing-element``,
 ``dangling-joint``, ``multiple-parents``, ``multiple-roots``, ``no-root``, ``unreachable-link``,
@@ -12,7 +13,8 @@ Codes: ``duplicate-link``, ``duplicate-joint``, ``missing-name``, ``missing-elem
 ``no-inertial``, ``massless-subtree``, ``zero-axis``, ``non-unit-axis``, ``missing-limit``,
 ``bad-limit``, ``continuous-joint``, ``mimic-joint``, ``bad-mimic``, ``unsupported-joint``,
 ``missing-mesh``, ``no-moving-joints``, ``root-inertia``, ``pinocchio-rejects``,
-``yourdfpy-rejects``.
+``yourdfpy-rejects``, ``unknown-element``, ``unknown-attribute``, ``extra-shape``,
+``version-feature``.
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ from ..model.robot_names import is_robot_name, robot_entry
 from ..model.urdf_text import UrdfText, read_urdf
 
 # the rule families: importing one registers its rules (registry.ordered() sets the run order)
-from . import rules_files, rules_joints, rules_links, rules_names, rules_tree  # noqa: F401
+from . import rules_files, rules_joints, rules_links, rules_names, rules_schema, rules_tree  # noqa: F401
 from .context import LintContext
 from .findings import INERTIA_ATOL, INERTIA_RTOL, Finding, InspectReport
 from .registry import ordered
