@@ -92,6 +92,7 @@ def test_package_found_from_the_files_location(tmp_path):
     (pkg / "meshes").mkdir(parents=True)
     (pkg / "urdf").mkdir()
     (pkg / "meshes" / "part.stl").write_text(STL)
+    (pkg / "package.xml").write_text("<package/>")  # the URDF's own ROS package: meshes allowed
     urdf = pkg / "urdf" / "robot.urdf"
     urdf.write_text(_with_mesh("package://my_pkg/meshes/part.stl"))
     robot = ud.load(urdf)

@@ -49,15 +49,15 @@ def register(sub) -> None:
 
 def run(args) -> int:
     """Run ``urdfdyn bench``; returns the exit code."""
-    from .._util.files import atomic_write_text, check_writable
+    from .._util.files import atomic_write_text, check_outputs
     from ..bench import default_dofs, run_bench
     from ..errors import InvalidInput
     from ._options import Progress
 
     if args.max_dof < 1:
         raise InvalidInput(f"--max-dof must be >= 1, got {args.max_dof}")
-    for path in (args.json, args.markdown, args.plot):   # before the sweep, not after it
-        check_writable(path)
+    # before the sweep, not after it
+    check_outputs([("--json", args.json), ("--markdown", args.markdown), ("--plot", args.plot)])
     dofs = _dofs(args.dofs) if args.dofs else list(default_dofs(args.max_dof))
     memory_dof = args.memory_dof if args.memory_dof > 0 else None
     steps = len(dofs) + (not args.no_targets) + (memory_dof is not None)
@@ -73,12 +73,12 @@ def run(args) -> int:
                            single_calls=args.single_calls, targets=not args.no_targets,
                            memory_dof=memory_dof, textbook=not args.no_textbook,
                            seed=args.seed, progress=progress)
-    print(result.to_text())
-    if args.json:
+    if args.json:      # the files first, then the words (a reader may stop early)
         atomic_write_text(args.json, result.to_json() + "\n")
     if args.markdown:
         atomic_write_text(args.markdown, result.to_markdown() + "\n")
     if args.plot:
         result.plot(args.plot)
+    print(result.to_text())
     missed = [t for t in result.targets if t.met is False]
     return 1 if (args.strict and missed) else 0

@@ -33,7 +33,9 @@ def register(sub) -> None:
 
 def run(args) -> int:
     """Run ``urdfdyn check``; returns the exit code (0 pass, 1 mismatch)."""
-    from .._util.files import atomic_write_text, check_writable
+    import os
+
+    from .._util.files import atomic_write_text, check_outputs
     from ..check.crosscheck import crosscheck
     from ..engines import PinocchioDynamics
     from ..engines.registry import build_engine
@@ -42,8 +44,11 @@ def run(args) -> int:
 
     if args.samples < 1:
         raise InvalidInput(f"--samples must be >= 1, got {args.samples}")
-    for path in (args.json, args.markdown):
-        check_writable(path)
+    module = args.engine.partition(":")[0] if ":" in args.engine else None
+    inputs = [("the URDF", args.urdf if os.path.exists(args.urdf) else None),
+              ("the engine module", module if module and os.path.exists(module) else None)]
+    outputs = [("--json", args.json), ("--markdown", args.markdown)]
+    check_outputs(outputs, inputs)   # before any work
     robot = load(args.urdf, package_dirs=args.package_dir, geometry=False,
                  floating_base=True if args.floating_base else None)
     from ._options import warn_lint_errors
@@ -55,9 +60,9 @@ def run(args) -> int:
         names = [x.strip() for x in args.joint_names.split(",") if x.strip()]
     report = crosscheck(engine, reference, samples=args.samples, seed=args.seed,
                         joint_names=names)
-    print(report.to_text())
-    if args.json:
+    if args.json:      # the files first, then the words (a reader may stop early)
         atomic_write_text(args.json, report.to_json() + "\n")
     if args.markdown:
         atomic_write_text(args.markdown, report.to_markdown() + "\n")
+    print(report.to_text())
     return 0 if report.passed else 1

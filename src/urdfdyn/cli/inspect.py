@@ -26,13 +26,16 @@ def register(sub) -> None:
 
 def run(args) -> int:
     """Run ``urdfdyn inspect``; returns the exit code (1 when an error is found)."""
-    from .._util.files import atomic_write_text, check_writable
+    import os
+
+    from .._util.files import atomic_write_text, check_outputs
     from ..lint.inspect import inspect_urdf
 
-    check_writable(args.json)
+    source = args.source if os.path.exists(args.source) else None
+    check_outputs([("--json", args.json)], [("the URDF", source)])
     report = inspect_urdf(args.source, package_dirs=args.package_dir,
                           floating_base=True if args.floating_base else None)
-    print(report.to_text(quiet=args.quiet))
-    if args.json:
+    if args.json:      # the file first, then the words (a reader may stop early)
         atomic_write_text(args.json, report.to_json() + "\n")
+    print(report.to_text(quiet=args.quiet))
     return 0 if report.passed else 1

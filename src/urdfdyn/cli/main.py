@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
-from typing import Sequence
+from typing import Sequence, TextIO, cast
 
 __all__ = ["build_parser", "main", "entry_point", "COMMANDS"]
 
@@ -39,8 +39,69 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 
+class _StdoutGuard:
+    """``sys.stdout`` while a command runs: a closed pipe drops output instead of raising.
+
+    Once the reader has gone (``urdfdyn simulate ... | head -1``), the command still finishes
+    its work (every output file is written) and returns its own exit code: a broken pipe never
+    turns an error into 0, nor a success into an error. File descriptor 1 is then pointed at
+    ``os.devnull`` so the interpreter's final flush stays quiet.
+    """
+
+    def __init__(self, stream: TextIO):
+        self.stream = stream
+        self.broken = False
+
+    def write(self, text: str) -> int:
+        if not self.broken:
+            try:
+                return self.stream.write(text)
+            except BrokenPipeError:
+                self._broke()
+        return len(text)
+
+    def flush(self) -> None:
+        if not self.broken:
+            try:
+                self.stream.flush()
+            except BrokenPipeError:
+                self._broke()
+
+    def _broke(self) -> None:
+        import os
+
+        self.broken = True
+        try:
+            fd = self.stream.fileno()
+        except (OSError, ValueError, AttributeError):   # not a real file (a test's capture)
+            return
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        try:
+            os.dup2(devnull, fd)
+        finally:
+            os.close(devnull)
+
+    def __getattr__(self, name: str):
+        return getattr(self.stream, name)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line with ``argv`` (default ``sys.argv[1:]``); return the exit code."""
+    """Run the command line with ``argv`` (default ``sys.argv[1:]``); return the exit code.
+
+    Standard output goes through a guard (see :class:`_StdoutGuard`): a reader that closes the
+    pipe early loses only the printed text, never an output file or the exit code.
+    """
+    guard = _StdoutGuard(sys.stdout)
+    sys.stdout = cast(TextIO, guard)
+    try:
+        return _main(argv)
+    finally:
+        guard.flush()
+        if sys.stdout is guard:
+            sys.stdout = guard.stream
+
+
+def _main(argv: Sequence[str] | None) -> int:
     from ..errors import UrdfDynError
     from ._options import attach_negative_values
 
@@ -60,12 +121,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"urdfdyn {args.command}: interrupted", file=sys.stderr)
         return 130
-    except BrokenPipeError:  # e.g. `urdfdyn check ... | head`: the reader left; not an error
-        import os
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())  # so the interpreter's final flush stays quiet
-        return 0
-    except OSError as exc:  # the environment (disk full, permissions), not a bug
+    except OSError as exc:  # the environment (disk full, permissions, a closed socket), not a bug
         where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
         print(f"urdfdyn {args.command}: error: {where}{exc.strerror or exc}", file=sys.stderr)
         return 2

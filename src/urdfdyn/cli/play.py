@@ -24,6 +24,9 @@ def register(sub) -> None:
     p.add_argument("--open", action="store_true", help="with --live, open the default browser")
     p.add_argument("--fps", type=float, default=30.0, help="frames per second (default 30)")
     p.add_argument("--title", help="legend title")
+    p.add_argument("--allow-outside-meshes", action="store_true",
+                   help="read mesh files outside the URDF's folder and the --package-dir "
+                        "folders (refused by default)")
     p.add_argument("--ee-frame", help="frame whose path is traced (default: tip, or the end "
                                       "of the kinematic chain)")
     p.set_defaults(run=run)
@@ -68,7 +71,8 @@ def _robot_for(args, trajectories):
             raise InvalidInput(f"{first} was simulated with {recorded}, which is not found "
                                "from here; pass --urdf PATH")
         package_dirs += [d for d in meta.get("package_dirs") or [] if os.path.isdir(d)]
-    robot = load(urdf, package_dirs=package_dirs or None)
+    robot = load(urdf, package_dirs=package_dirs or None,
+                 allow_outside_meshes=args.allow_outside_meshes)
     for path, traj in zip(args.trajectories, trajectories, strict=True):
         sha = (getattr(traj, "metadata", None) or {}).get("urdf_sha256")
         if sha and sha != robot.sha256:
@@ -79,6 +83,7 @@ def _robot_for(args, trajectories):
 
 def run(args) -> int:
     """Run ``urdfdyn play``; returns the exit code."""
+    from .._util.files import check_outputs
     from ..errors import InvalidInput
     from ..viz import export_html, play
 
@@ -86,8 +91,15 @@ def run(args) -> int:
         raise InvalidInput("give --html PATH, --live, or both")
     if not (args.fps > 0):
         raise InvalidInput(f"--fps must be > 0, got {args.fps}")
+    outputs = [("--html", args.html)]
+    inputs = [("a trajectory", p) for p in args.trajectories] + [("the URDF", args.urdf)]
+    check_outputs(outputs, inputs)     # before any work
     trajectories = [load_trajectory(p) for p in args.trajectories]
     robot = _robot_for(args, trajectories)
+    meshes = [(f"the mesh {g.name!r}", g.meshPath) for g in
+              (robot.visual_model.geometryObjects if robot.visual_model is not None else [])
+              if g.meshPath and os.path.isfile(g.meshPath)]
+    check_outputs(outputs, [("the URDF", robot.urdf.path)] + meshes)
     runs = dict(zip(_names(args.trajectories), trajectories, strict=True))
     if args.html:
         export_html(robot, runs, args.html, fps=args.fps, title=args.title,

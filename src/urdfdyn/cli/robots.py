@@ -21,7 +21,7 @@ def run(args) -> int:
     from ..model.robot_list import list_robots
 
     robots = list_robots()
-    print(robots.to_text())
-    if args.json:
+    if args.json:      # the file first, then the words (a reader may stop early)
         atomic_write_text(args.json, robots.to_json() + "\n")
+    print(robots.to_text())
     return 0

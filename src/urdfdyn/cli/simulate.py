@@ -53,6 +53,9 @@ def register(sub) -> None:
     p.add_argument("--html", metavar="HTML", help="write a self-contained playback page "
                                                   "(meshcat, opens offline)")
     p.add_argument("--fps", default="30", help="playback frame rate for --html (default 30)")
+    p.add_argument("--allow-outside-meshes", action="store_true",
+                   help="with --html, read mesh files outside the URDF's folder and the "
+                        "--package-dir folders (refused by default)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(run=run)
 
@@ -109,7 +112,7 @@ def run(args) -> int:
 
     import numpy as np
 
-    from .._util.files import check_writable
+    from .._util.files import check_outputs
     from ..engines.registry import build_engine
     from ..errors import SimulationDiverged
     from ..model.robot import load
@@ -121,8 +124,10 @@ def run(args) -> int:
     if args.plot:
         root, ext = os.path.splitext(args.plot)
         energy_png = f"{root}_energy{ext or '.png'}"
-    for path in (args.output, args.plot, energy_png, args.csv, args.html):
-        check_writable(path)   # now, not after a long run
+    outputs = [("-o", args.output), ("--plot", args.plot),
+               ("--plot's energy plot", energy_png), ("--csv", args.csv), ("--html", args.html)]
+    source = args.urdf if os.path.exists(args.urdf) else None
+    check_outputs(outputs, [("the URDF", source)])   # now, not after a long run
     duration = _number(args.duration, "--duration")
     fps = _number(args.fps, "--fps")
     if not fps > 0:
@@ -132,19 +137,25 @@ def run(args) -> int:
     record_every = _number(args.record_every, "--record-every", int)
     integrator = get_integrator(args.integrator)   # unknown name -> InvalidInput (exit 2)
     # meshes are loaded only for the playback page
-    robot = load(args.urdf, package_dirs=args.package_dir, geometry=bool(args.html))
+    robot = load(args.urdf, package_dirs=args.package_dir, geometry=bool(args.html),
+                 allow_outside_meshes=args.allow_outside_meshes)
+    meshes = [(f"the mesh {g.name!r}", g.meshPath) for g in
+              (robot.visual_model.geometryObjects if robot.visual_model is not None else [])
+              if g.meshPath and os.path.isfile(g.meshPath)]
+    check_outputs(outputs, [("the URDF", robot.urdf.path)] + meshes)   # a robot name's file
     from ._options import Progress, warn_lint_errors
     warn_lint_errors(robot, "simulate")
     engine = build_engine(args.engine, robot)
     n = engine.n_dof
     q0 = _vector(args.q0, n, "--q0")
+    lines: list[str] = []   # printed once every output file is written
     if q0 is None:  # zeros, moved inside the joint limits where zero is outside them
         q0 = np.clip(np.zeros(n), *engine.limits().position)
         moved = [f"{name} = {x:g}"
                  for name, x in zip(engine.joint_names, q0, strict=True) if x != 0]
         if moved:
-            print("--q0 not given: zeros, except inside the joint limits " + ", ".join(moved)
-                  + " rad")
+            lines.append("--q0 not given: zeros, except inside the joint limits "
+                         + ", ".join(moved) + " rad")
     dq0 = _vector(args.dq0, n, "--dq0")
     controller, target = _controller(args, engine, q0, n, duration)
     lim = args.torque_limits.strip().lower()
@@ -163,38 +174,46 @@ def run(args) -> int:
                         progress=progress, metadata=meta)
     except SimulationDiverged as exc:
         progress.close()
+        partial = bool(args.output and exc.trajectory is not None)
+        if partial:
+            exc.trajectory.save(args.output)   # the file first, then the words
         print(f"urdfdyn simulate: {exc} (smaller --dt, or check the model: urdfdyn inspect "
               f"{args.urdf})", file=sys.stderr)
-        if args.output and exc.trajectory is not None:
-            exc.trajectory.save(args.output)
+        if partial:
             print(f"urdfdyn simulate: partial trajectory written to {args.output}",
                   file=sys.stderr)
+        if lines:
+            print("\n".join(lines))
         return 1
     progress.close()
     simulated = traj.metadata["steps"] * dt
     if abs(simulated - duration) > 1e-9 * duration:
-        print(f"note: --duration {duration:g} s is not a whole number of --dt {dt:g} s steps; "
-              f"ran {traj.metadata['steps']} steps = {simulated:g} s")
+        lines.append(f"note: --duration {duration:g} s is not a whole number of --dt {dt:g} s "
+                     f"steps; ran {traj.metadata['steps']} steps = {simulated:g} s")
     energy, torques = traj.energy_audit(), traj.torque_audit()
-    print(f"simulated {robot.name} ({n} joints) for {traj.t[-1] - traj.t[0]:g} s: "
-          f"{traj.metadata['steps']} steps of {dt:g} s, {integrator.name}, {engine.name} engine, "
-          f"{traj.metadata['controller']}")
+    lines.append(f"simulated {robot.name} ({n} joints) for {traj.t[-1] - traj.t[0]:g} s: "
+                 f"{traj.metadata['steps']} steps of {dt:g} s, {integrator.name}, "
+                 f"{engine.name} engine, {traj.metadata['controller']}")
     units = traj.metadata.get("joint_units") or ["rad"] * n
-    print("final q: " + ", ".join(f"{x:.6g} {u}" for x, u in zip(traj.q[-1], units, strict=True)))
+    lines.append("final q: " + ", ".join(f"{x:.6g} {u}"
+                                         for x, u in zip(traj.q[-1], units, strict=True)))
     if target is not None:
-        print(f"final tracking error |q* - q|: {np.linalg.norm(target - traj.q[-1]):.3e} rad")
-    print(energy.to_text())
-    print(torques.to_text())
+        lines.append(f"final tracking error |q* - q|: {np.linalg.norm(target - traj.q[-1]):.3e}"
+                     " rad")
+    lines += [energy.to_text(), torques.to_text()]
+    # every output file is written before anything is printed: a reader that stops early
+    # (`| head -1`) never costs a file
     for path, write in ((args.output, traj.save), (args.csv, traj.to_csv)):
         if path:
             write(path)
-            print(f"wrote {path}")
+            lines.append(f"wrote {path}")
     if args.plot:
         plot_trajectory(traj, args.plot)
         plot_energy(traj, energy_png)
-        print(f"wrote {args.plot}, {energy_png}")
+        lines.append(f"wrote {args.plot}, {energy_png}")
     if args.html:
         from ..viz import export_html
         export_html(robot, traj, args.html, fps=fps)
-        print(f"wrote {args.html}")
+        lines.append(f"wrote {args.html}")
+    print("\n".join(lines))
     return 0

@@ -249,8 +249,12 @@ def import_attribute(spec: str):
                           "mycode:MyDynamics)")
     try:
         if module_name.endswith(".py") or os.sep in module_name:
-            if not os.path.isfile(module_name):
-                raise EngineError(f"engine module file {module_name!r} does not exist")
+            from .._util.inputs import require_regular
+            # a FIFO or device would block the import: refused before it is opened
+            def error(message: str, *, path: str) -> EngineError:
+                return EngineError(f"engine module file {path!r}: {message}", path=path)
+
+            require_regular(module_name, what="a Python (.py) engine module file", error=error)
             module = _load_file(module_name)
         else:
             module = _load_dotted(module_name)

@@ -2,25 +2,43 @@
 
 from __future__ import annotations
 
-from ..model.meshes import mesh_references, package_dirs_for, resolve_mesh
+from ..model.meshes import locate_mesh, mesh_references, mesh_roots, package_dirs_for
 from .context import LintContext
 from .registry import rule
 
 
-@rule("missing-mesh", needs="meshes")
+@rule("missing-mesh", "mesh-outside", needs="meshes")
 def meshes(ctx: LintContext) -> None:
-    """Every ``<mesh>`` names a file that exists (``package://`` through the package folders)."""
+    """Every ``<mesh>`` names an existing regular file, inside the allowed folders.
+
+    ``package://`` is found through the package folders; a file outside the URDF's folder and the
+    package folders is a warning (loading its geometry needs an opt-in).
+    """
     urdf = ctx.urdf
     dirs = package_dirs_for(urdf.path, ctx.package_dirs)
+    roots = mesh_roots(urdf.path, ctx.package_dirs)
     reported = set()
     for link, kind, filename, line in mesh_references(urdf):
         if not filename:
             ctx.add("error", "missing-mesh", f"{kind} <mesh> has no filename", link=link,
                     line=line)
             continue
-        if filename in reported or resolve_mesh(filename, urdf.path, dirs):
+        if filename in reported:
+            continue
+        spot = locate_mesh(filename, urdf.path, dirs, roots)
+        if spot.path is not None and spot.kind is None:
+            if spot.outside:
+                reported.add(filename)
+                ctx.add("warning", "mesh-outside", f"{kind} mesh {filename!r} resolves to "
+                        f"{spot.real}, outside the URDF's folder and the package folders given: "
+                        "loading its geometry needs --package-dir with the folder holding it, "
+                        "or --allow-outside-meshes", link=link, line=line)
             continue
         reported.add(filename)
+        if spot.kind is not None:
+            ctx.add("error", "missing-mesh", f"{kind} mesh {filename!r} is {spot.kind}, not a "
+                    "regular file", link=link, line=line)
+            continue
         ctx.add("error", "missing-mesh", f"{kind} mesh {filename!r} not found (give its "
                 "package folder with --package-dir)" if filename.startswith("package://")
                 else f"{kind} mesh {filename!r} not found", link=link, line=line)

@@ -168,10 +168,10 @@ class Robot:
 
 
 def _build(urdf: UrdfText, source: str, package_dirs=(), *, floating: bool = False,
-           geometry: bool = True) -> Robot:
+           geometry: bool = True, allow_outside_meshes: bool = False) -> Robot:
     import pinocchio as pin
 
-    from .meshes import check_meshes, package_dirs_for
+    from .meshes import check_meshes, package_dirs_for, pinned_mesh_text
 
     _check_structure(urdf)
     try:
@@ -185,10 +185,13 @@ def _build(urdf: UrdfText, source: str, package_dirs=(), *, floating: bool = Fal
     dirs = package_dirs_for(urdf.path, package_dirs)
     geometry_models = [None, None]
     if geometry:
-        check_meshes(urdf, package_dirs)  # a missing mesh: InvalidUrdf naming file, link, line
+        # a missing, special or outside mesh: InvalidUrdf naming file, link, line; Pinocchio then
+        # reads exactly the files checked (their resolved paths pinned into the text it gets)
+        found = check_meshes(urdf, package_dirs, allow_outside=allow_outside_meshes)
+        text = pinned_mesh_text(urdf, found)
         for i, kind in enumerate((pin.GeometryType.VISUAL, pin.GeometryType.COLLISION)):
             try:
-                geometry_models[i] = pin.buildGeomFromUrdfString(model, urdf.text, kind,
+                geometry_models[i] = pin.buildGeomFromUrdfString(model, text, kind,
                                                                  package_dirs=dirs)
             except Exception as exc:
                 raise InvalidUrdf(f"cannot load {kind.name.lower()} geometry: {exc}",
@@ -242,21 +245,22 @@ def _check_finite(model, urdf: UrdfText) -> None:
 
 
 def from_text(text: str | bytes, *, package_dirs=None, floating_base: bool = False,
-              geometry: bool = True) -> Robot:
+              geometry: bool = True, allow_outside_meshes: bool = False) -> Robot:
     """Load a robot from URDF text, screened like a file.
 
-    Meshes are found through ``package_dirs``, relative mesh paths against the current folder.
+    Meshes are found through ``package_dirs``, relative mesh paths against the current folder
+    (and must lie inside one of them unless ``allow_outside_meshes``).
 
     Raises:
         InvalidUrdf: unsafe or malformed text, a missing mesh, or a model Pinocchio rejects.
     """
     from .urdf_text import parse_urdf_text
     return _build(parse_urdf_text(text), "<string>", package_dirs, floating=floating_base,
-                  geometry=geometry)
+                  geometry=geometry, allow_outside_meshes=allow_outside_meshes)
 
 
 def load(source, *, package_dirs=None, floating_base: bool | None = None,
-         geometry: bool = True) -> Robot:
+         geometry: bool = True, allow_outside_meshes: bool = False) -> Robot:
     """Load a robot: a URDF file path, an example-robot-data name, or a :class:`Robot`.
 
     Every robot goes through the same safe path: the URDF is screened and parsed strictly
@@ -272,10 +276,14 @@ def load(source, *, package_dirs=None, floating_base: bool | None = None,
             says" for names and no for files.
         geometry: also build the visual and collision geometry (loads every mesh file); with
             ``False`` ``visual_model`` and ``collision_model`` are ``None`` (dynamics only, fast).
+        allow_outside_meshes: accept mesh files outside the URDF's folder and the package folders
+            (after symlinks are resolved); by default such a mesh is an error, so a URDF cannot
+            make urdfdyn read (and inline into an HTML page) any file of the machine.
 
     Raises:
         InvalidUrdf: missing, unsafe or malformed file (with its line), an unknown robot name
-            (with the valid names), a missing mesh (naming it), or a model Pinocchio rejects.
+            (with the valid names), a missing or outside mesh (naming it), or a model Pinocchio
+            rejects.
     """
     if isinstance(source, Robot):
         return source
@@ -287,6 +295,7 @@ def load(source, *, package_dirs=None, floating_base: bool | None = None,
         floating = entry.floating if floating_base is None else bool(floating_base)
         # robot_entry raises when the robot has no URDF, so entry.urdf is a path here
         return _build(read_urdf(cast(str, entry.urdf)), source, dirs, floating=floating,
-                      geometry=geometry)
+                      geometry=geometry, allow_outside_meshes=allow_outside_meshes)
     return _build(read_urdf(source), os.fspath(source), package_dirs,
-                  floating=bool(floating_base), geometry=geometry)
+                  floating=bool(floating_base), geometry=geometry,
+                  allow_outside_meshes=allow_outside_meshes)

@@ -111,22 +111,15 @@ def read_urdf(source: str | os.PathLike) -> UrdfText:
     """Read, screen and strictly parse the URDF file ``source``.
 
     Raises:
-        InvalidUrdf: missing or unreadable file, or any problem of :func:`parse_urdf_text`.
+        InvalidUrdf: missing or unreadable file, not a regular file (a FIFO, device, directory
+            or socket), or any problem of :func:`parse_urdf_text`.
     """
+    from .._util.inputs import read_regular
+
     path = os.path.abspath(os.fspath(source))
     shown = os.fspath(source)
-    if not os.path.exists(path):
-        raise InvalidUrdf("no such file", path=shown)
-    if os.path.isdir(path):
-        raise InvalidUrdf("is a directory, expected a URDF file", path=shown)
-    try:
-        size = os.path.getsize(path)
-        if size > MAX_URDF_BYTES:
-            raise InvalidUrdf(f"file is {size} bytes, more than the {MAX_URDF_BYTES} accepted",
-                              path=shown)
-        with open(path, "rb") as handle:
-            data = handle.read(MAX_URDF_BYTES + 1)
-    except OSError as exc:
-        raise InvalidUrdf(f"cannot read: {exc.strerror}", path=shown) from None
+    # a FIFO, device, directory or socket is refused before it is opened (never blocks)
+    data = read_regular(path, limit=MAX_URDF_BYTES, what="a URDF file", error=InvalidUrdf,
+                        shown=shown)
     result = parse_urdf_text(data, path=shown)
     return result

@@ -193,19 +193,26 @@ class Trajectory:
             InvalidTrajectory: missing, corrupt, truncated or foreign file (the message names it).
         """
         path = os.fspath(path)
-        try:
-            with open(path, "rb") as handle:
-                magic = handle.read(4)
-        except FileNotFoundError:
-            raise InvalidTrajectory("no such file", path=path) from None
-        except OSError as exc:
-            raise InvalidTrajectory(f"cannot read: {exc.strerror}", path=path) from None
+        from .._util.inputs import open_regular
+        # a FIFO, device or directory is refused before it is opened (never blocks); the one
+        # descriptor checked is the one read
+        with open_regular(path, what="a trajectory (.npz) file", error=InvalidTrajectory) as fh:
+            try:
+                magic = fh.read(4)
+                fh.seek(0)
+            except OSError as exc:
+                raise InvalidTrajectory(f"cannot read: {exc.strerror}", path=path) from None
+            return cls._load_open(fh, path, magic)
+
+    @classmethod
+    def _load_open(cls, handle: Any, path: str, magic: bytes) -> "Trajectory":
+        """:meth:`load` of the opened regular file ``handle`` whose first bytes are ``magic``."""
         if magic != b"PK\x03\x04":   # every .npz is a zip archive
             what = "a URDF (XML) file" if magic.lstrip().startswith(b"<") else "not a .npz file"
             raise InvalidTrajectory(f"{what}; urdfdyn trajectories are the .npz files written by "
                                     "Trajectory.save / urdfdyn simulate -o", path=path)
         try:
-            with np.load(path, allow_pickle=False) as npz:
+            with np.load(handle, allow_pickle=False) as npz:
                 keys = set(npz.files)
                 if "format" not in keys or str(npz["format"]) != FORMAT:
                     raise InvalidTrajectory("not a urdfdyn trajectory (no 'format' marker "

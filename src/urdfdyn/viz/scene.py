@@ -71,6 +71,27 @@ def _rgb_int(rgba) -> int:
     return (r << 16) + (g << 8) + b
 
 
+def _mesh_geometry(path: str, ext: str, name: str):
+    """The meshcat geometry of the mesh file ``path`` (``ext`` one of :data:`MESH_FORMATS`).
+
+    The file is read once, as a regular file (a FIFO or device swapped in since the robot was
+    loaded is refused, never blocks); text formats keep undecodable bytes as U+FFFD.
+    """
+    import meshcat.geometry as mg
+    import umsgpack
+
+    from .._util.inputs import read_regular
+
+    if not os.path.exists(path):
+        raise InvalidUrdf(f"mesh file not found: {path} (visual {name!r}); check the "
+                          "filename or the package:// folders (package_dirs)")
+    data = read_regular(path, what=f"a mesh file (visual {name!r})", error=InvalidUrdf)
+    if ext == ".stl":   # as meshcat's StlMeshGeometry.from_file: raw bytes as a uint8 array
+        _, extcode = mg.threejs_type(np.uint8)
+        return mg.MeshGeometry(umsgpack.Ext(extcode, data), "stl")
+    return mg.MeshGeometry(data.decode("utf-8", errors="replace"), ext[1:])
+
+
 def geometry_object(geom):
     """A Pinocchio ``GeometryObject`` -> (meshcat geometry, static 4×4 intrinsic transform).
 
@@ -84,12 +105,7 @@ def geometry_object(geom):
     ext = os.path.splitext(path)[1].lower()
     scale = np.diag([*np.asarray(geom.meshScale, float).ravel()[:3], 1.0])
     if ext in MESH_FORMATS:
-        if not os.path.isfile(path):
-            raise InvalidUrdf(f"mesh file not found: {path} (visual {geom.name!r}); check the "
-                              "filename or the package:// folders (package_dirs)")
-        loader = {".stl": mg.StlMeshGeometry, ".dae": mg.DaeMeshGeometry,
-                  ".obj": mg.ObjMeshGeometry}[ext]
-        return loader.from_file(path), scale
+        return _mesh_geometry(path, ext, geom.name), scale
     if ext and "/" in path.replace("\\", "/"):
         raise InvalidUrdf(f"mesh format {ext!r} not supported by the viewer: {path} "
                           f"(visual {geom.name!r}); use one of {', '.join(MESH_FORMATS)}")
