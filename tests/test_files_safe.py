@@ -325,3 +325,23 @@ def test_regular_inputs_still_read_and_size_limits_hold(tmp_path, run_npz):
     assert read_regular(link, limit=1024) == path.read_bytes()   # a symlink to a file is fine
     traj = ud.Trajectory.load(run_npz)           # read through the one checked descriptor
     assert traj.q.shape == (3, 2) and np.all(np.isfinite(traj.q))
+
+
+@pytest.mark.parametrize("how", ["dotted", "path"])
+def test_a_fifo_engine_module_is_refused_not_imported(tmp_path, urdf, monkeypatch, how):
+    monkeypatch.chdir(tmp_path)
+    make_fifo(tmp_path / "fifomod.py")
+    spec = "fifomod:Engine" if how == "dotted" else f"{tmp_path / 'fifomod.py'}:Engine"
+    code, _, err = run_main("check", urdf, "--engine", spec)
+    if how == "path":
+        assert code == 2 and "fifomod.py" in err and "FIFO" in err, err
+    else:     # Python's own finder looks at regular files only: no such module, never a hang
+        assert code == 2 and "fifomod" in err, err
+
+
+def test_demo_out_onto_a_special_file_is_refused(tmp_path):
+    fifo = make_fifo(tmp_path / "out")
+    for path, word in ((fifo, "FIFO"), (os.devnull, "character device")):
+        code, _, err = run_main("demo", "--out", path)
+        assert code == 2 and word in _one_error_line(err), err
+    assert kind_of(fifo) == "fifo" and stat.S_ISCHR(os.stat(os.devnull).st_mode)

@@ -20,10 +20,12 @@ def run(args) -> int:
     """Run ``urdfdyn demo``; returns the exit code (0 when the cross-checks pass)."""
     import os
 
+    from .._util.inputs import file_kind
     from ..demo import run_demo
     from ..errors import OutputError
     if os.path.exists(args.out) and not os.path.isdir(args.out):
-        raise OutputError(args.out, "it is a file; --out names a folder")
-    report = run_demo(args.out)
+        kind = file_kind(os.stat(args.out).st_mode)
+        raise OutputError(args.out, f"it is {kind}; --out names a folder")
+    report = run_demo(args.out)      # writes every file into the folder (atomically) first
     print(report.to_text())
     return 0 if report.passed else 1

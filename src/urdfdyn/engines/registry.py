@@ -218,6 +218,10 @@ def _load_file(path: str) -> ModuleType:
     return module
 
 
+def _module_file_error(message: str, *, path: str) -> EngineError:
+    return EngineError(f"engine module file {path!r}: {message}", path=path)
+
+
 def _load_dotted(name: str) -> ModuleType:
     """Import ``name`` as installed, or else from the current folder (``sys.path`` untouched)."""
     top = name.partition(".")[0]
@@ -251,10 +255,8 @@ def import_attribute(spec: str):
         if module_name.endswith(".py") or os.sep in module_name:
             from .._util.inputs import require_regular
             # a FIFO or device would block the import: refused before it is opened
-            def error(message: str, *, path: str) -> EngineError:
-                return EngineError(f"engine module file {path!r}: {message}", path=path)
-
-            require_regular(module_name, what="a Python (.py) engine module file", error=error)
+            require_regular(module_name, what="a Python (.py) engine module file",
+                            error=_module_file_error)
             module = _load_file(module_name)
         else:
             module = _load_dotted(module_name)
