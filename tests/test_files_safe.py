@@ -107,8 +107,7 @@ def test_atomic_writes_refuse_every_special_file_kind(tmp_path):
                 call_with_timeout(atomic_write_text, path, "x")
             assert info.value.path == path
     assert kind_of(fifo) == "fifo" and stat.S_ISCHR(os.stat(os.devnull).st_mode)
-    assert sorted(os.listdir(tmp_path)) == ["fifo", "sock"] or not any(
-        name.endswith(".tmp") for name in os.listdir(tmp_path))     # no temporary left behind
+    assert sorted(os.listdir(tmp_path)) == ["fifo", "sock"]     # no temporary left behind
 
 
 def test_a_symlink_is_written_through_to_its_target(tmp_path):
@@ -172,8 +171,9 @@ def test_an_output_onto_the_runs_input_is_refused_before_any_work(tmp_path, urdf
         assert out == ""
     assert urdf.read_bytes() == urdf_before and run_npz.read_bytes() == npz_before
     assert module.read_text() == WRONG_ENGINE
-    assert not any(p.name[0] in "abcr" and p.suffix in (".npz", ".png", "")
-                   and p.is_file() for p in tmp_path.iterdir() if p.name != "run.npz")
+    # nothing was written: only the files made above are there
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["alias.urdf", "arm.urdf", "hard.urdf",
+                                                          "run.npz", "wrong.py"]
 
 
 def test_a_robot_names_urdf_and_meshes_are_inputs_too(tmp_path):
