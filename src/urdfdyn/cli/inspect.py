@@ -33,18 +33,20 @@ def run(args) -> int:
 
     With ``--strict`` every warning is reported as an error (and so exits 1).
     """
+    import os
     from dataclasses import replace
 
-    from .._util.files import atomic_write_text, check_writable
+    from .._util.files import atomic_write_text, check_outputs
     from ..lint.inspect import inspect_urdf
 
-    check_writable(args.json)
+    source = args.source if os.path.exists(args.source) else None
+    check_outputs([("--json", args.json)], [("the URDF", source)])
     report = inspect_urdf(args.source, package_dirs=args.package_dir,
                           floating_base=True if args.floating_base else None)
     if args.strict:   # the report itself says so: its text, JSON and exit code agree
         report.findings = [replace(f, severity="error") if f.severity == "warning" else f
                            for f in report.findings]
-    print(report.to_text(quiet=args.quiet))
-    if args.json:
+    if args.json:      # the file first, then the words (a reader may stop early)
         atomic_write_text(args.json, report.to_json() + "\n")
+    print(report.to_text(quiet=args.quiet))
     return 0 if report.passed else 1

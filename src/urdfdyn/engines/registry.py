@@ -252,6 +252,10 @@ def _load_file(path: str) -> ModuleType:
     return module
 
 
+def _module_file_error(message: str, *, path: str) -> EngineError:
+    return EngineError(f"engine module file {path!r}: {message}", path=path)
+
+
 def _load_dotted(name: str) -> ModuleType:
     """Import ``name`` as installed, or else from the current folder (``sys.path`` untouched)."""
     top = name.partition(".")[0]
@@ -283,8 +287,10 @@ def import_attribute(spec: str) -> Any:
                           "mycode:MyDynamics)")
     try:
         if module_name.endswith(".py") or os.sep in module_name:
-            if not os.path.isfile(module_name):
-                raise EngineError(f"engine module file {module_name!r} does not exist")
+            from .._util.inputs import require_regular
+            # a FIFO or device would block the import: refused before it is opened
+            require_regular(module_name, what="a Python (.py) engine module file",
+                            error=_module_file_error)
             module = _load_file(module_name)
         else:
             module = _load_dotted(module_name)

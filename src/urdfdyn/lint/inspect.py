@@ -12,9 +12,9 @@ Codes: ``duplicate-link``, ``duplicate-joint``, ``missing-name``, ``missing-elem
 ``inertia-not-positive-definite``, ``triangle-inequality``, ``singular-inertia``,
 ``no-inertial``, ``massless-subtree``, ``zero-axis``, ``non-unit-axis``, ``missing-limit``,
 ``bad-limit``, ``continuous-joint``, ``mimic-joint``, ``bad-mimic``, ``unsupported-joint``,
-``missing-mesh``, ``no-moving-joints``, ``root-inertia``, ``pinocchio-rejects``,
-``yourdfpy-rejects``, ``unknown-element``, ``unknown-attribute``, ``extra-shape``,
-``version-feature``.
+``missing-mesh``, ``mesh-outside``, ``no-moving-joints``, ``root-inertia``,
+``pinocchio-rejects``, ``yourdfpy-rejects``, ``unknown-element``, ``unknown-attribute``,
+``extra-shape``, ``version-feature``.
 """
 
 from __future__ import annotations
