@@ -15,18 +15,18 @@ __all__ = ["safe_call"]
 
 
 def safe_call(fn: Callable[..., Any], *args: Any) -> tuple[Any, str | None]:
-    """``(fn(*args), None)``, or ``(None, "raised Type: message")`` when the call raises.
+    """``(fn(*args), None)``, or ``(None, message)`` when the call raises.
 
-    An exception of the user's code arrives wrapped by the engine wrapper (an
-    :class:`~urdfdyn.errors.EngineError` whose message names the method and the user's file and
-    line); the row then says what the user's code raised, where.
+    An exception of the user's code, or an output that is not a real array of the right shape,
+    arrives as an :class:`~urdfdyn.errors.EngineError` from the engine wrapper whose message names
+    the method (and the user's file and line): that message is returned. Anything else gives
+    ``"raised Type: message"``.
     """
     try:
         return fn(*args), None
     except EngineError as exc:
-        cause = exc.__cause__
-        if cause is not None:   # the user's own exception: "raised RuntimeError: boom (at f:l)"
-            return None, str(exc).split(" ", 1)[1]
+        # "mass_matrix raised RuntimeError: boom (at f:l)", "mass_matrix returned shape ...":
+        # the message names the method
         return None, str(exc)
     except Exception as exc:  # a user engine's bug becomes a failed row, not a crash
         return None, f"raised {type(exc).__name__}: {exc}"

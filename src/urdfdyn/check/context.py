@@ -35,6 +35,8 @@ class CheckContext:
         tol: relative tolerance per row name.
         names: the joint names, in reference order (n,).
         ref: the reference's values per row name (``"M"``, ``"g"``, ``"C·dq"``, ``"tau"``, ...).
+        kappa: κ(M) of the reference's M per state, shape (B,) (rows through a solve with M
+            are split by it: :mod:`~urdfdyn.check.conditioning`).
         found: the engine's values per row name, filled as rows are compared.
         rows: the report's rows, in order.
     """
@@ -47,6 +49,7 @@ class CheckContext:
     tol: dict[str, float]
     names: tuple[str, ...]
     ref: dict[str, FloatArray]
+    kappa: FloatArray
     found: dict[str, FloatArray] = field(default_factory=dict)
     rows: list[Row] = field(default_factory=list)
 

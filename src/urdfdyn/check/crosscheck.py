@@ -24,6 +24,7 @@ from ..engines.base import PROTOCOL_METHODS, Engine
 from ..engines.user import wrap_engine
 from ..errors import InvalidInput
 from .adapter import safe_call
+from .conditioning import all_ill_warning, solve_rows
 from .context import CheckContext
 from .diagnosis import angle_hints, describe, matrix_diagnosis, probe_parts
 from .report import CrosscheckReport
@@ -36,12 +37,19 @@ DEFAULT_TOLERANCES = {
     "M": 1e-9, "C·dq": 1e-9, "g": 1e-9, "tau": 1e-9, "ddq": 1e-8, "KE": 1e-9, "PE": 1e-9,
     "M SPD": 1e-9, "FD(ID)": 1e-8, "Mdot-2C skew": 1e-6,
 }
-"""Relative tolerances. Exact engines agree to ~1e-15; 1e-9 leaves room for rounding in long
-arms and catches any modelling error. ``ddq`` and ``FD(ID)`` go through a solve with M, whose
-condition number amplifies rounding, hence 1e-8. The skew row differentiates M by central finite
-differences (step 1e-5 along dq: truncation ~1e-10, rounding ~1e-11), hence 1e-6.
-``ddq`` and ``FD(ID)`` are raised to 1e-14·κ(M) (largest condition number of the reference M over
-the states) when that is larger."""
+"""Relative tolerances, each in (0, 1) (a user's too: a relative error of 1 never passes).
+
+Exact engines agree to ~1e-15; 1e-9 leaves room for rounding in long arms and catches any
+modelling error. ``ddq`` and ``FD(ID)`` go through a solve with M, whose condition number
+amplifies rounding, hence 1e-8. The skew row differentiates M by central finite differences (step
+1e-5 along dq: truncation ~1e-10, rounding ~1e-11), hence 1e-6.
+
+Ill-conditioned states are judged apart, never by widening every state's tolerance
+(:mod:`urdfdyn.check.conditioning`): states with κ(M) <= ``KAPPA_ILL`` = 1e8 (where κ·eps ≈ 2e-8
+reaches the 1e-8 above) are held to these tolerances; states with κ(M) > 1e8 get their own rows
+(``"ddq (ill-conditioned)"``, ``"FD(ID) (ill-conditioned)"``, with their κ), held to
+``min(max(tol, 1e-14·κ_max), 1e-3)``. A report whose every state is ill-conditioned says so in a
+warning under its header."""
 
 MAX_SAMPLES = 1_000_000
 """Most random states one cross-check draws (memory grows as samples · n²)."""
@@ -90,14 +98,21 @@ def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | Non
     if reference is None:
         raise InvalidInput("crosscheck needs a reference engine, e.g. "
                            "PinocchioDynamics.from_urdf(path)")
+    if engine is None and not functions:
+        raise InvalidInput("crosscheck has nothing to compare: give an engine (an object with "
+                           f"some of {', '.join(PROTOCOL_METHODS)}) or functions by keyword, "
+                           "e.g. crosscheck(None, ref, gravity_vector=g)")
     if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 1:
         raise InvalidInput(f"samples must be an integer >= 1, got {samples!r}")
     tol = dict(DEFAULT_TOLERANCES)
     for key, value in (tolerances or {}).items():
         if key not in tol:
             raise InvalidInput(f"unknown tolerance {key!r}; valid: {', '.join(tol)}")
-        if not (isinstance(value, (int, float)) and value > 0):
-            raise InvalidInput(f"tolerance {key!r} must be a positive number, got {value!r}")
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.floating,
+                                                             np.integer)) or not 0 < value < 1:
+            raise InvalidInput(f"tolerance {key!r} must be a number in (0, 1), got {value!r}: it "
+                               "is relative, and a relative error of 1 means the engine is as "
+                               "far from the reference as the reference is from zero")
         tol[key] = float(value)
     from ..model.robot import Robot
     if isinstance(reference, Robot):   # a loaded robot: its Pinocchio dynamics are the reference
@@ -107,6 +122,9 @@ def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | Non
         raise InvalidInput(f"the reference {type(reference).__name__} is not a urdfdyn Engine; "
                            "give a full engine such as PinocchioDynamics(robot) (or a Robot)")
     n = int(reference.n_dof)
+    if n < 1:
+        raise InvalidInput(f"the reference {reference.name} has no joint velocities (n_dof "
+                           f"{n}): there is nothing to compare")
     eng = wrap_engine(engine, reference, joint_names=joint_names, functions=functions)
     if rng is None and seed is not None and (isinstance(seed, bool) or not isinstance(
             seed, (int, np.integer)) or seed < 0):
@@ -127,8 +145,9 @@ def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | Non
     ref["ddq"] = reference.forward_dynamics(q, dq, ref["tau"])  # = ddq up to rounding
     ref["KE"] = reference.kinetic_energy(q, dq)
     ref["PE"] = reference.potential_energy(q)
+    kappa = np.linalg.cond(ref["M"])   # per state: rows through a solve are split by it
     ctx = CheckContext(engine=eng, reference=reference, q=q, dq=dq, ddq=ddq, tol=tol,
-                       names=names, ref=ref)
+                       names=names, ref=ref, kappa=kappa)
     rows, found = ctx.rows, ctx.found
     # C·dq and g are parts of tau, PE and KE of the total energy; either can vanish identically
     # (an arm whose last COM sits on its joint has C = 0; no gravity gives g = 0), so their
@@ -136,22 +155,25 @@ def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | Non
     size_tau = float(np.max(np.abs(ref["tau"])))
     size_energy = float(max(np.max(np.abs(ref["KE"])), np.max(np.abs(ref["PE"]))))
     floors = {"C·dq": size_tau, "g": size_tau, "KE": size_energy, "PE": size_energy}
-    # A solve with M loses up to κ(M)·(a few eps) in any algorithm, the reference's too: the
-    # accelerations' tolerance is at least 1e-14·κ(M) (so ill-conditioned robots do not fail).
-    kappa = float(np.max(np.linalg.cond(ref["M"])))
-    for key in ("ddq", "FD(ID)"):
-        tol[key] = max(tol[key], 1e-14 * kappa)
 
     def add(quantity, detail, unit, method, compute, *, offsets=False):
         if not eng.provides(method):
             return
         value, error = safe_call(compute)
         if error:
-            rows.append(error_row(quantity, detail, f"{method} {error}", tol[quantity]))
+            message = error if error.startswith(method) else f"{method} {error}"
+            rows.append(error_row(quantity, detail, message, tol[quantity]))
             return
         found[quantity] = value
+        if quantity == "ddq":   # through a solve with M: ill-conditioned states apart
+            for row in solve_rows(quantity, detail, unit, value, ref[quantity], tol[quantity],
+                                  states, kappa):
+                if not row.passed:
+                    row.diagnosis += describe(value, ref[quantity], row.tolerance, names)
+                rows.append(row)
+            return
         row = compare(quantity, detail, unit, value, ref[quantity], tol[quantity], states,
-                       floor=floors.get(quantity, 0.0))
+                      floor=floors.get(quantity, 0.0))
         if not row.passed:
             row.diagnosis = describe(value, ref[quantity], tol[quantity], names, offsets=offsets)
         rows.append(row)
@@ -176,6 +198,8 @@ def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | Non
         angle_hints(ctx, quantity, mine if eng.provides(method) else None, ref_method)
     structure_rows(ctx)
     skipped = {m: "not provided" for m in PROTOCOL_METHODS if not eng.provides(m)}
+    ill = all_ill_warning(kappa)
     return CrosscheckReport(engine=eng.name, reference=reference.name, n_dof=n,
                             samples=int(samples), seed=seed if given_rng is None else None,
-                            rows=rows, skipped=skipped, joint_names=tuple(names))
+                            rows=rows, skipped=skipped, joint_names=tuple(names),
+                            warnings=[ill] if ill else [])

@@ -150,12 +150,15 @@ def probe_parts(ctx: CheckContext) -> None:
     eng, reference, names = ctx.engine, ctx.reference, ctx.names
     q, dq, ddq, zero = ctx.q, ctx.dq, ctx.ddq, ctx.zero
     t = ctx.tol["tau"]
-    g_e, err = safe_call(eng.inverse_dynamics, q, zero, zero)
-    if err:
-        row.diagnosis.append(f"probe inverse_dynamics(q, 0, 0) {err}")
-        return
-    inertial_e = eng.inverse_dynamics(q, zero, ddq) - g_e
-    velocity_e = eng.inverse_dynamics(q, dq, zero) - g_e
+    found = []
+    for args in ((q, zero, zero), (q, zero, ddq), (q, dq, zero)):
+        value, err = safe_call(eng.inverse_dynamics, *args)
+        if err:
+            row.diagnosis.append(f"probe inverse_dynamics{_probe_name(args, zero)} failed: {err}")
+            return
+        found.append(value)
+    g_e = found[0]
+    inertial_e, velocity_e = found[1] - g_e, found[2] - g_e
     g_r = reference.gravity_vector(q)
     parts = [("gravity part g(q) = tau(q, 0, 0)", g_e, g_r),
              ("inertial part M(q)·ddq = tau(q, 0, ddq) − tau(q, 0, 0)", inertial_e,
@@ -172,3 +175,9 @@ def probe_parts(ctx: CheckContext) -> None:
         lines.append(f"{label}: WRONG")
         lines += [f"    {x}" for x in describe(e, r, t, names)]
     row.diagnosis = lines
+
+
+def _probe_name(args: tuple[Any, ...], zero: Any) -> str:
+    """``"(q, 0, ddq)"`` for a probe's arguments (``0`` where the argument is ``zero``)."""
+    names = ("q", "dq", "ddq")
+    return "(" + ", ".join("0" if a is zero else names[i] for i, a in enumerate(args)) + ")"

@@ -25,12 +25,16 @@ class Row:
             sampled states (for C·dq and g at least the largest |tau|, for KE and PE at least the
             largest energy, since those parts can vanish identically).
         tolerance: the relative tolerance the row is held to.
-        passed: ``max_rel <= tolerance`` (and, for "M SPD", every M positive definite).
+        passed: ``max_rel <= tolerance`` and ``max_rel < 1`` (and, for "M SPD", every M
+            positive definite).
         unit: unit of ``max_abs``.
         worst: index of the sampled state with the largest error, or ``None``.
         worst_state: that state (``q``, ``dq``, ``ddq`` lists), to reproduce it.
         detail: what was compared, in words.
-        diagnosis: findings when the row fails (which part, which joint, which pattern).
+        diagnosis: findings when the row fails (which part, which joint, which pattern), and
+            for a row of ill-conditioned states their count and κ.
+        kappa: for rows through a solve with M (``ddq``, ``FD(ID)``): the largest κ(M) of the
+            states the row judges, else ``None``.
     """
 
     quantity: str
@@ -44,6 +48,7 @@ class Row:
     worst_state: dict | None = None
     detail: str = ""
     diagnosis: list[str] = field(default_factory=list)
+    kappa: float | None = None
 
     @property
     def required(self) -> bool:
@@ -80,6 +85,8 @@ class CrosscheckReport:
         rows: the compared quantities.
         skipped: protocol methods the engine does not provide, with the reason.
         joint_names: joint names in reference order (diagnoses use them).
+        warnings: what the reader must know before trusting the verdict (e.g. every sampled
+            state is ill-conditioned); printed under the header.
     """
 
     engine: str
@@ -90,10 +97,14 @@ class CrosscheckReport:
     rows: list[Row]
     skipped: dict[str, str] = field(default_factory=dict)
     joint_names: tuple[str, ...] = ()
+    warnings: list[str] = field(default_factory=list)
 
     @property
     def passed(self) -> bool:
-        """True when every required row passed and at least one quantity was compared."""
+        """True when every required row passed and at least one required row exists.
+
+        A report without required rows (nothing compared, or properties only) never passes.
+        """
         required = [row for row in self.rows if row.required]
         return bool(required) and all(row.passed for row in required)
 
@@ -119,7 +130,8 @@ class CrosscheckReport:
         body = [(r.quantity, r.status, _num(r.max_abs) + (f" {r.unit}" if r.unit else ""),
                  _num(r.max_rel), _num(r.tolerance), "-" if r.worst is None else str(r.worst))
                 for r in self.rows]
-        out = [self._header(), "", *text_table(cols, body)]
+        out = [self._header(), *(f"WARNING: {w}" for w in self.warnings), "",
+               *text_table(cols, body)]
         for r in self.rows:
             if r.diagnosis:
                 out += ["", f"{r.quantity} ({r.detail}):"] + [_bullet(d) for d in r.diagnosis]
@@ -134,7 +146,8 @@ class CrosscheckReport:
     def to_markdown(self) -> str:
         """A Markdown table with diagnoses and skipped methods."""
         header = ("quantity", "status", "max abs err", "max rel err", "tolerance", "worst state")
-        out = [f"**{self._header()}**", "", *markdown_table(header, (
+        out = [f"**{self._header()}**", *(f"\n> **Warning:** {w}" for w in self.warnings), "",
+               *markdown_table(header, (
             (r.quantity, r.status, _num(r.max_abs) + (f" {r.unit}" if r.unit else ""),
              _num(r.max_rel), _num(r.tolerance), "-" if r.worst is None else r.worst)
             for r in self.rows))]
@@ -159,7 +172,7 @@ class CrosscheckReport:
         return to_jsonable({"engine": self.engine, "reference": self.reference, "n_dof": self.n_dof,
                       "samples": self.samples, "seed": self.seed, "passed": self.passed,
                       "joint_names": list(self.joint_names), "rows": rows,
-                      "skipped": dict(self.skipped)})
+                      "skipped": dict(self.skipped), "warnings": list(self.warnings)})
 
     def to_json(self, indent: int = 2) -> str:
         """:meth:`to_dict` as JSON text."""

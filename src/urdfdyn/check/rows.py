@@ -1,4 +1,4 @@
-"""Building report rows: :func:`compare` (engine vs reference values) and :func:`error_row`."""
+"""Building report rows: :func:`compare`, :func:`error_row` and the pass rule :func:`within`."""
 
 from __future__ import annotations
 
@@ -9,7 +9,16 @@ import numpy as np
 
 from .report import Row
 
-__all__ = ["compare", "error_row"]
+__all__ = ["compare", "error_row", "within"]
+
+
+def within(rel: float, tol: float) -> bool:
+    """The pass rule of every row: ``rel <= tol`` and ``rel < 1``.
+
+    A relative error of 1 or more (e.g. an engine returning zeros) never passes, whatever the
+    tolerance; NaN never passes.
+    """
+    return bool(rel <= tol and rel < 1.0)
 
 
 def compare(quantity: str, detail: str, unit: str, e: Any, r: Any, tol: float,
@@ -27,7 +36,7 @@ def compare(quantity: str, detail: str, unit: str, e: Any, r: Any, tol: float,
     max_abs = float(err[worst])
     max_rel = max_abs / scale if scale > 0 else (0.0 if max_abs == 0 else math.inf)
     return Row(quantity=quantity, kind=kind, max_abs=max_abs, max_rel=max_rel, tolerance=tol,
-               passed=bool(max_rel <= tol), unit=unit, worst=worst,
+               passed=within(max_rel, tol), unit=unit, worst=worst,
                worst_state={k: v[worst].tolist() for k, v in states.items()}, detail=detail)
 
 

@@ -14,8 +14,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .adapter import safe_call
+from .conditioning import solve_rows
 from .report import Row
-from .rows import compare, error_row
+from .rows import error_row, within
 
 if TYPE_CHECKING:
     from .context import CheckContext
@@ -44,7 +45,7 @@ def structure_rows(ctx: CheckContext) -> None:
         worst = int(np.argmax(asym))
         row = Row(quantity="M SPD", kind="structure", max_abs=float(asym[worst]),
                   max_rel=float(asym[worst]) / scale, tolerance=tol["M SPD"],
-                  passed=bool(asym[worst] / scale <= tol["M SPD"] and np.all(eig > 0)),
+                  passed=within(float(asym[worst]) / scale, tol["M SPD"]) and bool(np.all(eig > 0)),
                   unit="kg·m²", worst=worst, detail="M = Mᵀ and positive definite")
         if not np.all(eig > 0):
             bad = int(np.argmin(eig))
@@ -62,12 +63,13 @@ def structure_rows(ctx: CheckContext) -> None:
             rows.append(error_row("FD(ID)", "forward_dynamics(inverse_dynamics(ddq)) = ddq",
                                    error, tol["FD(ID)"], "structure"))
         else:
-            row = compare("FD(ID)", "forward_dynamics(inverse_dynamics(ddq)) = ddq", "rad/s²",
-                           value, ddq, tol["FD(ID)"], states, kind="structure")
-            if not row.passed:
-                row.diagnosis = ["the engine's forward and inverse dynamics are not inverse of "
-                                 "each other (different M, C or g inside?)"]
-            rows.append(row)
+            for row in solve_rows("FD(ID)", "forward_dynamics(inverse_dynamics(ddq)) = ddq",
+                                  "rad/s²", value, ddq, tol["FD(ID)"], states, ctx.kappa,
+                                  kind="structure"):
+                if not row.passed:
+                    row.diagnosis.append("the engine's forward and inverse dynamics are not "
+                                         "inverse of each other (different M, C or g inside?)")
+                rows.append(row)
     if eng.provides("coriolis_matrix"):
         mass = eng.mass_matrix if eng.provides("mass_matrix") else ctx.reference.mass_matrix
         value, error = safe_call(_skew_error, mass, eng.coriolis_matrix, q, dq, size_M)
@@ -81,7 +83,7 @@ def structure_rows(ctx: CheckContext) -> None:
             rel = float(err[worst]) / scale
             row = Row(quantity="Mdot-2C skew", kind="property", max_abs=float(err[worst]),
                       max_rel=rel, tolerance=tol["Mdot-2C skew"],
-                      passed=bool(rel <= tol["Mdot-2C skew"]), unit="kg·m²/s", worst=worst,
+                      passed=within(rel, tol["Mdot-2C skew"]), unit="kg·m²/s", worst=worst,
                       worst_state={k: v[worst].tolist() for k, v in states.items()},
                       detail=detail)
             if not row.passed:

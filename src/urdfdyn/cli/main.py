@@ -30,7 +30,8 @@ def build_parser() -> argparse.ArgumentParser:
                "error (a bug: please report it with the --debug traceback).")
     parser.add_argument("--version", action="version", version=f"urdfdyn {__version__}")
     parser.add_argument("--debug", action="store_true",
-                        help="show a traceback for unexpected errors")
+                        help="show a traceback for unexpected errors and for exceptions "
+                             "raised inside a user's engine")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in COMMANDS:
         importlib.import_module(f".{name}", __package__).register(sub)
@@ -55,6 +56,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return int(args.run(args))
     except UrdfDynError as exc:
+        if args.debug and exc.__cause__ is not None:   # e.g. the user's engine raised it
+            _print_cause(exc.__cause__)
         print(f"urdfdyn {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
@@ -75,6 +78,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"urdfdyn {args.command}: internal error: {type(exc).__name__}: {exc} "
               "(rerun with --debug for the traceback)", file=sys.stderr)
         return 3
+
+
+def _print_cause(cause: BaseException) -> None:
+    """With ``--debug``: the traceback of the exception behind a urdfdyn error (on stderr).
+
+    For an error of a user's engine that is the user's own exception, with the user's frames
+    (file, line, code) down to where it was raised.
+    """
+    import traceback
+
+    print("Traceback of the cause (--debug):", file=sys.stderr)
+    traceback.print_exception(type(cause), cause, cause.__traceback__, file=sys.stderr)
 
 
 def entry_point() -> None:

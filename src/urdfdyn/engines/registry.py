@@ -196,11 +196,8 @@ def _user_engine(spec: str, robot: Any) -> Engine:
                               "to call")
         description = describe_robot(robot)
         what = "arm" if isinstance(description, PlanarArm) else "description"
-        try:
-            obj = obj(description)
-        except Exception as exc:  # the user's code: report it as an engine error
-            raise EngineError(f"calling {spec}({what}) raised {type(exc).__name__}: "
-                              f"{exc}") from None
+        from ._user_calls import call_user
+        obj = call_user(obj, f"calling {spec}({what})", description)
         if not _has_protocol(obj):
             raise EngineError(f"{spec}({what}) returned {type(obj).__name__}, which has none of "
                               f"the protocol methods ({', '.join(PROTOCOL_METHODS)})")
@@ -265,11 +262,17 @@ def import_attribute(spec: str) -> Any:
             module = _load_file(module_name)
         else:
             module = _load_dotted(module_name)
-    except EngineError:
+    except (EngineError, KeyboardInterrupt):
         raise
-    except Exception as exc:  # ImportError, SyntaxError, anything the user's module raises
-        raise EngineError(f"cannot import module {module_name!r}: {type(exc).__name__}: "
-                          f"{exc}") from None
+    except BaseException as exc:  # ImportError, SyntaxError, sys.exit(), anything it raises
+        from ._user_calls import user_location
+        what = f"{type(exc).__name__}: {exc}"
+        if isinstance(exc, SystemExit):
+            what = (f"it called sys.exit({exc.code!r}) (SystemExit) while being imported; an "
+                    "engine module must not exit the program")
+        files = (os.path.abspath(module_name),) if module_name.endswith(".py") else ()
+        raise EngineError(f"cannot import module {module_name!r}: {what}"
+                          f"{user_location(exc, files)}") from exc
     obj: Any = module
     for part in attr.split("."):
         if not hasattr(obj, part):

@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
+from ..engines._user_calls import real_output
 from ..errors import InvalidInput, SimulationDiverged
 from .recorder import CHECK_EVERY, PROGRESS_EVERY
 
@@ -30,11 +31,30 @@ if TYPE_CHECKING:
     from .plants import Plant
     from .recorder import Recorder
 
-__all__ = ["Integrator", "ControlLaw"]
+__all__ = ["Integrator", "ControlLaw", "control_torque"]
 
 FloatArray = NDArray[np.float64]
 ControlLaw = Callable[[FloatArray, FloatArray, float], Any]
 """``(q, dq, t) -> tau``: joint angles [rad], velocities [rad/s], time [s] -> torque [N·m]."""
+
+
+
+def control_torque(controller: ControlLaw, q: FloatArray, dq: FloatArray, t: float,
+                   n: int) -> FloatArray:
+    """The controller's torque [N·m] at ``(q, dq, t)``, checked: a real float array of shape (n,).
+
+    Called at every step (a shape and dtype test on the hot path): a scalar is not broadcast to
+    every joint, and complex or object values are refused.
+
+    Raises:
+        InvalidInput: the controller returned another shape or non-real values (the message
+            names the time of the step).
+    """
+    cmd = controller(q, dq, t)
+    if type(cmd) is np.ndarray and cmd.dtype == np.float64 and cmd.shape == (n,):
+        return cmd
+    return real_output(cmd, "the controller", (n,), f" at t = {t:.6g} s", InvalidInput)
+
 
 _CHECK_MASK = CHECK_EVERY - 1
 _PROGRESS_MASK = PROGRESS_EVERY - 1
@@ -91,7 +111,8 @@ class Integrator(abc.ABC):
 
         Raises:
             SimulationDiverged: a non-finite or exploding state, or a failed implicit solve.
-            InvalidInput: the controller returned the wrong shape.
+            InvalidInput: the controller returned the wrong shape or non-real values (at any
+                step).
         """
         s = recorder.settings
         if controller is None and s.record_every == 1 and not plant.passive_active:
@@ -137,10 +158,7 @@ class Integrator(abc.ABC):
         t0 = float(recorder.t[0])
         for k in range(steps):
             if controller is not None:
-                cmd = np.asarray(controller(q, dq, t0 + k * dt), float)
-                if k == 0 and cmd.shape != (n,):
-                    raise InvalidInput(f"the controller returned shape {cmd.shape}, "
-                                       f"expected ({n},)")
+                cmd = control_torque(controller, q, dq, t0 + k * dt, n)
                 if limited:
                     applied = np.clip(cmd, -tau_lim, tau_lim)
                     sat = np.abs(cmd) > tau_lim

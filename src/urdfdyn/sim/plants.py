@@ -7,6 +7,12 @@ friction), evaluated at every stage. The functions come from the engine's
 single-state path (Pinocchio: one ``pin.aba`` on a twin model); the plant does not know which
 engine it runs.
 
+An engine whose class is not urdfdyn's own (a user's :class:`~urdfdyn.engines.base.Engine`
+subclass) has every output checked at every call (:func:`checked_functions`: shape and real dtype,
+no broadcasting of a scalar) and what it raises becomes an :class:`~urdfdyn.errors.EngineError`
+naming the method and the user's file and line; a duck-typed user engine is checked by its
+wrapper (:class:`~urdfdyn.engines.user.UserEngine`) already.
+
 A plant belongs to one run: ``stats`` is where a step rule keeps statistics of that run (for
 example ``implicit_midpoint``'s largest iteration count); the run copies them into the trajectory's
 metadata (``integrator_stats``), so nothing carries over to the next run.
@@ -19,15 +25,61 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-if TYPE_CHECKING:
-    from ..engines.base import Engine, SingleState
+from ..engines._user_calls import call_user, real_output
+from ..engines.base import SingleState
 
-__all__ = ["FRICTION_VELOCITY", "Plant"]
+if TYPE_CHECKING:
+    from ..engines.base import Engine
+
+__all__ = ["FRICTION_VELOCITY", "Plant", "checked_functions"]
 
 FloatArray = NDArray[np.float64]
 
 FRICTION_VELOCITY = 1e-3
 """Velocity scale of the regularised Coulomb friction sign, tanh(dq / 1e-3 rad/s)."""
+
+
+def _is_urdfdyns(engine: Engine) -> bool:
+    """Whether ``engine``'s class (and so its single-state path) is urdfdyn's own, tested code."""
+    return type(engine).__module__.startswith("urdfdyn.")
+
+
+def checked_functions(functions: SingleState, n: int, name: str) -> SingleState:
+    """``functions`` with every output checked at every call (see the module docstring).
+
+    The returned functions raise :class:`~urdfdyn.errors.EngineError` for an output of another
+    shape or not real (complex, object) and for an exception of the engine's code.
+
+    Args:
+        functions: an engine's single-state functions.
+        n: the number of joint velocities.
+        name: the engine's name, for messages.
+    """
+    fd, mm, mr, en = (functions.forward_dynamics, functions.mass_matrix,
+                      functions.momentum_rate, functions.energies)
+    vec, mat = (n,), (n, n)
+
+    def forward(q: FloatArray, dq: FloatArray, tau: FloatArray) -> FloatArray:
+        out = call_user(fd, f"{name}.forward_dynamics", q, dq, tau)
+        return real_output(out, f"{name}.forward_dynamics", vec, " for one state")
+
+    def mass(q: FloatArray) -> FloatArray:
+        return real_output(call_user(mm, f"{name}.mass_matrix", q), f"{name}.mass_matrix", mat,
+                           " for one state")
+
+    def momentum_rate(q: FloatArray, dq: FloatArray, tau: FloatArray) -> FloatArray:
+        out = call_user(mr, f"{name}.momentum_rate", q, dq, tau)
+        return real_output(out, f"{name} (tau − g + Cᵀ dq)", vec, " for one state")
+
+    def energies(Q: FloatArray, V: FloatArray) -> tuple[FloatArray, FloatArray]:
+        ke, pe = call_user(en, f"{name} energies", Q, V)
+        shape = (len(Q),)
+        where = f" for {len(Q)} states"
+        return (real_output(ke, f"{name}.kinetic_energy", shape, where),
+                real_output(pe, f"{name}.potential_energy", shape, where))
+
+    return SingleState(forward_dynamics=forward, mass_matrix=mass,
+                       momentum_rate=momentum_rate, energies=energies)
 
 
 class Plant:
@@ -56,6 +108,8 @@ class Plant:
         self.engine = engine
         if functions is None:
             functions = engine.single_state()
+        if not _is_urdfdyns(engine):
+            functions = checked_functions(functions, n, str(getattr(engine, "name", "engine")))
         self.forward = functions.forward_dynamics
         self._mass = functions.mass_matrix
         self._momentum_rate = functions.momentum_rate

@@ -32,6 +32,7 @@ from .._util.validate import joint_vector
 from ..engines.base import Engine
 from ..engines.user import wrap_engine
 from ..errors import EngineError, InvalidInput, SimulationDiverged
+from .integrator import control_torque
 from .integrators import get_integrator
 from .plants import Plant
 from .recorder import Recorder, RunSettings
@@ -208,7 +209,7 @@ def simulate(dynamics: Engine, q0: ArrayLike, dq0: ArrayLike | None = None,
     last = recorder.count - 1
     q_last, dq_last = recorder.q[last], recorder.dq[last]
     if controller is not None:
-        cmd = np.asarray(controller(q_last, dq_last, float(recorder.t[last])), float)
+        cmd = control_torque(controller, q_last, dq_last, float(recorder.t[last]), n)
         recorder.record_torque(last, np.clip(cmd, -tau_lim, tau_lim), cmd,
                                np.abs(cmd) > tau_lim)
     plant.tau = recorder.tau[last].copy()
