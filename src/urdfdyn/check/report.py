@@ -35,6 +35,8 @@ class Row:
             for a row of ill-conditioned states their count and κ.
         kappa: for rows through a solve with M (``ddq``, ``FD(ID)``): the largest κ(M) of the
             states the row judges, else ``None``.
+        error: the engine raised or returned something unusable (no values to compare); such a
+            row is required even for a property.
     """
 
     quantity: str
@@ -49,15 +51,22 @@ class Row:
     detail: str = ""
     diagnosis: list[str] = field(default_factory=list)
     kappa: float | None = None
+    error: bool = False
 
     @property
     def required(self) -> bool:
-        """Whether the row counts towards :attr:`CrosscheckReport.passed`."""
-        return self.kind != "property"
+        """Whether the row counts towards :attr:`CrosscheckReport.passed`.
+
+        Every row but a property, and a property whose computation failed (an engine that raises
+        or returns complex values at a later call fails the check wherever that call is).
+        """
+        return self.kind != "property" or self.error
 
     @property
     def status(self) -> str:
-        """``PASS``, ``FAIL``, or ``yes``/``no`` for a property row."""
+        """``PASS``/``FAIL``; for a property ``yes``/``no``, or ``ERROR`` when not computed."""
+        if self.kind == "property" and self.error:
+            return "ERROR"
         if self.kind == "property":
             return "yes" if self.passed else "no"
         return "PASS" if self.passed else "FAIL"

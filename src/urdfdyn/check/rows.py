@@ -42,6 +42,6 @@ def compare(quantity: str, detail: str, unit: str, e: Any, r: Any, tol: float,
 
 def error_row(quantity: str, detail: str, message: str, tol: float,
               kind: str = "reference") -> Row:
-    """A failed row for a method that raised or returned something unusable."""
+    """A failed row for a method that raised or returned something unusable (always required)."""
     return Row(quantity=quantity, kind=kind, max_abs=math.nan, max_rel=math.nan, tolerance=tol,
-               passed=False, detail=detail, diagnosis=[message])
+               passed=False, detail=detail, diagnosis=[message], error=True)

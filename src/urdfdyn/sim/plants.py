@@ -8,10 +8,10 @@ single-state path (Pinocchio: one ``pin.aba`` on a twin model); the plant does n
 engine it runs.
 
 An engine whose class is not urdfdyn's own (a user's :class:`~urdfdyn.engines.base.Engine`
-subclass) has every output checked at every call (:func:`checked_functions`: shape and real dtype,
-no broadcasting of a scalar) and what it raises becomes an :class:`~urdfdyn.errors.EngineError`
-naming the method and the user's file and line; a duck-typed user engine is checked by its
-wrapper (:class:`~urdfdyn.engines.user.UserEngine`) already.
+subclass) runs through its own protocol methods with every output checked at every call
+(:func:`checked_functions`: shape and real dtype, no broadcasting of a scalar), and what it raises
+becomes an :class:`~urdfdyn.errors.EngineError` naming the method and the user's file and line; a
+duck-typed user engine is checked by its wrapper (:class:`~urdfdyn.engines.user.UserEngine`).
 
 A plant belongs to one run: ``stats`` is where a step rule keeps statistics of that run (for
 example ``implicit_midpoint``'s largest iteration count); the run copies them into the trajectory's
@@ -20,6 +20,7 @@ metadata (``integrator_stats``), so nothing carries over to the next run.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -44,37 +45,57 @@ def _is_urdfdyns(engine: Engine) -> bool:
     return type(engine).__module__.startswith("urdfdyn.")
 
 
-def checked_functions(functions: SingleState, n: int, name: str) -> SingleState:
-    """``functions`` with every output checked at every call (see the module docstring).
+def checked_functions(engine: Engine, functions: SingleState) -> SingleState:
+    """Single-state functions of a user's Engine subclass with every output checked at every call.
 
-    The returned functions raise :class:`~urdfdyn.errors.EngineError` for an output of another
+    When the class keeps urdfdyn's ``single_state`` (inherited, which may convert outputs or even
+    bypass an overridden method, e.g. Pinocchio's twin-model fast path), the functions call the
+    engine's own protocol methods; a ``single_state`` the user wrote is called as it is. Either
+    way the returned functions raise :class:`~urdfdyn.errors.EngineError` for an output of another
     shape or not real (complex, object) and for an exception of the engine's code.
 
     Args:
-        functions: an engine's single-state functions.
-        n: the number of joint velocities.
-        name: the engine's name, for messages.
+        engine: the user's engine.
+        functions: what its ``single_state()`` returned.
     """
-    fd, mm, mr, en = (functions.forward_dynamics, functions.mass_matrix,
-                      functions.momentum_rate, functions.energies)
-    vec, mat = (n,), (n, n)
+    n, name = int(engine.n_dof), str(getattr(engine, "name", "") or type(engine).__name__)
+    vec, mat, one = (n,), (n, n), " for one state"
+    fd: Callable[..., Any]
+    mm: Callable[..., Any]
+    mr: Callable[..., Any]
+    en: Callable[..., Any]
+    if type(engine).single_state.__module__.startswith("urdfdyn."):
+        fd, mm = engine.forward_dynamics, engine.mass_matrix
+
+        def momentum(q: FloatArray, dq: FloatArray, tau: FloatArray) -> FloatArray:
+            C = real_output(call_user(engine.coriolis_matrix, f"{name}.coriolis_matrix", q, dq),
+                            f"{name}.coriolis_matrix", mat, one)
+            g = real_output(call_user(engine.gravity_vector, f"{name}.gravity_vector", q),
+                            f"{name}.gravity_vector", vec, one)
+            return tau - g + C.T @ dq
+
+        def both(Q: FloatArray, V: FloatArray) -> tuple[Any, Any]:
+            return engine.kinetic_energy(Q, V), engine.potential_energy(Q)
+        mr, en = momentum, both
+    else:
+        fd, mm, mr, en = (functions.forward_dynamics, functions.mass_matrix,
+                          functions.momentum_rate, functions.energies)
 
     def forward(q: FloatArray, dq: FloatArray, tau: FloatArray) -> FloatArray:
         out = call_user(fd, f"{name}.forward_dynamics", q, dq, tau)
-        return real_output(out, f"{name}.forward_dynamics", vec, " for one state")
+        return real_output(out, f"{name}.forward_dynamics", vec, one)
 
     def mass(q: FloatArray) -> FloatArray:
         return real_output(call_user(mm, f"{name}.mass_matrix", q), f"{name}.mass_matrix", mat,
-                           " for one state")
+                           one)
 
     def momentum_rate(q: FloatArray, dq: FloatArray, tau: FloatArray) -> FloatArray:
-        out = call_user(mr, f"{name}.momentum_rate", q, dq, tau)
-        return real_output(out, f"{name} (tau − g + Cᵀ dq)", vec, " for one state")
+        out = call_user(mr, f"{name} momentum rate (tau − g + Cᵀ dq)", q, dq, tau)
+        return real_output(out, f"{name} momentum rate (tau − g + Cᵀ dq)", vec, one)
 
     def energies(Q: FloatArray, V: FloatArray) -> tuple[FloatArray, FloatArray]:
         ke, pe = call_user(en, f"{name} energies", Q, V)
-        shape = (len(Q),)
-        where = f" for {len(Q)} states"
+        shape, where = (len(Q),), f" for {len(Q)} states"
         return (real_output(ke, f"{name}.kinetic_energy", shape, where),
                 real_output(pe, f"{name}.potential_energy", shape, where))
 
@@ -109,7 +130,7 @@ class Plant:
         if functions is None:
             functions = engine.single_state()
         if not _is_urdfdyns(engine):
-            functions = checked_functions(functions, n, str(getattr(engine, "name", "engine")))
+            functions = checked_functions(engine, functions)
         self.forward = functions.forward_dynamics
         self._mass = functions.mass_matrix
         self._momentum_rate = functions.momentum_rate
