@@ -15,10 +15,9 @@ import numpy as np
 import pytest
 
 import urdfdyn as ud
-from urdfdyn.check.conditioning import ILL_SUFFIX, ILL_TOLERANCE_CAP, KAPPA_ILL
 from urdfdyn.check.crosscheck import DEFAULT_TOLERANCES
 from urdfdyn.check.report import CrosscheckReport, Row
-from urdfdyn.check.rows import compare, within
+from urdfdyn.check.rows import ILL_SUFFIX, ILL_TOLERANCE_CAP, KAPPA_ILL, compare, within
 from urdfdyn.model.robot import from_text
 
 

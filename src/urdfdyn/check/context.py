@@ -36,7 +36,7 @@ class CheckContext:
         names: the joint names, in reference order (n,).
         ref: the reference's values per row name (``"M"``, ``"g"``, ``"C·dq"``, ``"tau"``, ...).
         kappa: κ(M) of the reference's M per state, shape (B,) (rows through a solve with M
-            are split by it: :mod:`~urdfdyn.check.conditioning`).
+            are split by it: :func:`~urdfdyn.check.rows.solve_rows`).
         found: the engine's values per row name, filled as rows are compared.
         rows: the report's rows, in order.
     """

@@ -24,11 +24,10 @@ from ..engines.base import PROTOCOL_METHODS, Engine
 from ..engines.user import wrap_engine
 from ..errors import InvalidInput
 from .adapter import safe_call
-from .conditioning import all_ill_warning, solve_rows
 from .context import CheckContext
 from .diagnosis import angle_hints, describe, matrix_diagnosis, probe_parts
 from .report import CrosscheckReport
-from .rows import compare, error_row
+from .rows import all_ill_warning, compare, error_row, solve_rows
 from .structure import structure_rows
 
 __all__ = ["crosscheck", "DEFAULT_TOLERANCES", "sample_states"]
@@ -45,7 +44,7 @@ amplifies rounding, hence 1e-8. The skew row differentiates M by central finite 
 1e-5 along dq: truncation ~1e-10, rounding ~1e-11), hence 1e-6.
 
 Ill-conditioned states are judged apart, never by widening every state's tolerance
-(:mod:`urdfdyn.check.conditioning`): states with κ(M) <= ``KAPPA_ILL`` = 1e8 (where κ·eps ≈ 2e-8
+(:mod:`urdfdyn.check.rows`): states with κ(M) <= ``KAPPA_ILL`` = 1e8 (where κ·eps ≈ 2e-8
 reaches the 1e-8 above) are held to these tolerances; states with κ(M) > 1e8 get their own rows
 (``"ddq (ill-conditioned)"``, ``"FD(ID) (ill-conditioned)"``, with their κ), held to
 ``min(max(tol, 1e-14·κ_max), 1e-3)``. A report whose every state is ill-conditioned says so in a

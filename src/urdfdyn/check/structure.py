@@ -14,9 +14,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .adapter import safe_call
-from .conditioning import solve_rows
 from .report import Row
-from .rows import error_row, within
+from .rows import error_row, solve_rows, within
 
 if TYPE_CHECKING:
     from .context import CheckContext
