@@ -167,3 +167,21 @@ def test_an_error_in_a_property_row_fails_the_check():
     assert row.status == "ERROR" and row.required and not report.passed
     assert "mass_matrix returned complex values" in row.diagnosis[0]
     assert report.row("M").passed
+
+
+@pytest.mark.parametrize("bad, words", [
+    (lambda M: M + 1j, "returned complex values"),
+    (lambda M: np.where(M > 0, np.nan, M), "non-finite values"),
+    (lambda M: M[..., :1], r"returned shape \(20, 3, 1\)"),
+])
+def test_a_reference_that_cannot_judge_is_an_error(bad, words):
+    """A reference is checked like an engine: complex, non-finite or misshapen values are an
+    EngineError before any row is judged against them."""
+    arm = ud.PlanarArm.preset("planar_3dof")
+
+    class BadReference(ud.LagrangianDynamics):
+        def mass_matrix(self, q):
+            return bad(super().mass_matrix(q))
+
+    with pytest.raises(ud.errors.EngineError, match=f"the reference .*mass_matrix.*{words}"):
+        ud.crosscheck(ud.LagrangianDynamics(arm), BadReference(arm), samples=20)

@@ -20,9 +20,10 @@ from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
+from ..engines._user_calls import real_output
 from ..engines.base import PROTOCOL_METHODS, Engine
 from ..engines.user import wrap_engine
-from ..errors import InvalidInput
+from ..errors import EngineError, InvalidInput
 from .adapter import safe_call
 from .context import CheckContext
 from .diagnosis import angle_hints, describe, matrix_diagnosis, probe_parts
@@ -70,6 +71,39 @@ def sample_states(n: int, samples: int, rng: np.random.Generator, limits=None):
     return q, dq, ddq
 
 
+def _reference_values(reference: Engine, q: np.ndarray, dq: np.ndarray,
+                      ddq: np.ndarray) -> dict[str, np.ndarray]:
+    """The reference's values per row name, each checked: real, finite, of the right shape.
+
+    Raises:
+        EngineError: a value of the reference is not (a reference that is wrong cannot judge).
+    """
+    B, n = q.shape
+    ref: dict[str, np.ndarray] = {}
+
+    def value(key: str, method: str, shape: tuple[int, ...], *args: np.ndarray) -> np.ndarray:
+        what = f"the reference {reference.name}'s {method}"
+        out = real_output(getattr(reference, method)(*args), what, shape, f" for {B} states")
+        bad = ~np.isfinite(out).reshape(B, -1).all(axis=1)
+        if bad.any():
+            raise EngineError(f"{what} gave non-finite values at {int(bad.sum())} of {B} "
+                              f"sampled states (first: q = {q[int(np.argmax(bad))].tolist()}); a "
+                              "reference must be finite wherever it judges")
+        ref[key] = out
+        return out
+
+    value("M", "mass_matrix", (B, n, n), q)
+    value("g", "gravity_vector", (B, n), q)
+    C = value("C", "coriolis_matrix", (B, n, n), q, dq)
+    ref["C·dq"] = np.einsum("bij,bj->bi", C, dq)
+    del ref["C"]
+    value("tau", "inverse_dynamics", (B, n), q, dq, ddq)
+    value("ddq", "forward_dynamics", (B, n), q, dq, ref["tau"])   # = ddq up to rounding
+    value("KE", "kinetic_energy", (B,), q, dq)
+    value("PE", "potential_energy", (B,), q)
+    return ref
+
+
 def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | None = 0,
                tolerances: Mapping[str, float] | None = None, *,
                joint_names: Sequence[str] | None = None, rng: np.random.Generator | None = None,
@@ -91,8 +125,11 @@ def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | Non
         A :class:`~urdfdyn.check.report.CrosscheckReport`.
 
     Raises:
-        InvalidInput: no reference, bad ``samples`` or tolerances, unknown function names or
-            joint names.
+        InvalidInput: no reference, nothing to compare (no engine and no functions), a reference
+            without joints, bad ``samples``, a tolerance outside (0, 1), unknown function names
+            or joint names.
+        EngineError: the engine has none of the protocol methods, or the reference's values are
+            not real, finite arrays of the right shape.
     """
     if reference is None:
         raise InvalidInput("crosscheck needs a reference engine, e.g. "
@@ -138,12 +175,7 @@ def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | Non
     states = {"q": q, "dq": dq, "ddq": ddq}
     names = tuple(reference.joint_names) or tuple(f"joint {j}" for j in range(n))
 
-    ref = {"M": reference.mass_matrix(q), "g": reference.gravity_vector(q)}
-    ref["C·dq"] = np.einsum("bij,bj->bi", reference.coriolis_matrix(q, dq), dq)
-    ref["tau"] = reference.inverse_dynamics(q, dq, ddq)
-    ref["ddq"] = reference.forward_dynamics(q, dq, ref["tau"])  # = ddq up to rounding
-    ref["KE"] = reference.kinetic_energy(q, dq)
-    ref["PE"] = reference.potential_energy(q)
+    ref = _reference_values(reference, q, dq, ddq)
     kappa = np.linalg.cond(ref["M"])   # per state: rows through a solve are split by it
     ctx = CheckContext(engine=eng, reference=reference, q=q, dq=dq, ddq=ddq, tol=tol,
                        names=names, ref=ref, kappa=kappa)
