@@ -38,7 +38,6 @@ ControlLaw = Callable[[FloatArray, FloatArray, float], Any]
 """``(q, dq, t) -> tau``: joint angles [rad], velocities [rad/s], time [s] -> torque [N·m]."""
 
 
-
 def control_torque(controller: ControlLaw, q: FloatArray, dq: FloatArray, t: float,
                    n: int) -> FloatArray:
     """The controller's torque [N·m] at ``(q, dq, t)``, checked: a real float array of shape (n,).
