@@ -2,8 +2,9 @@
 
 A rule is a function ``rule(ctx) -> None`` (see :mod:`urdfdyn.lint.registry`); it reads the
 screened URDF and the link/joint tables from the context and reports with :meth:`LintContext.add`.
-Numbers are parsed here (:meth:`LintContext.numbers`), not by a URDF parser, so unreadable or
-non-finite values are reported with their line instead of being dropped.
+Numbers are parsed here (:meth:`LintContext.numbers`) with urdfdom's own grammar
+(:func:`urdfdyn.model.urdfdom_numbers.read_numbers`), not Python's ``float``, so a number urdfdom
+would not read (and would silently drop its element for) is reported with its line.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import numpy as np
 
 from ..model.urdf_text import UrdfText
 from ..model.urdf_tree import UrdfTree
+from ..model.urdfdom_numbers import consequence, read_numbers
 from .findings import Finding
 
 __all__ = ["LintContext", "Row"]
@@ -109,25 +111,21 @@ class LintContext:
             joint: the joint findings point to.
 
         Returns:
-            The numbers, shape (count,); ``None`` (after reporting ``bad-number`` or
-            ``non-finite``) when they are unreadable.
+            The numbers, shape (count,); ``None`` (after reporting ``bad-number``, or
+            ``non-finite`` for NaN/inf spellings) when urdfdom would not read them.
         """
         if element is None or element.get(attr) is None:
             return np.array(default, float)
-        text = element.get(attr)
+        text = self.urdf.raw_value(attr, element.get(attr))
         line = element.sourceline
+        values, reason = read_numbers(text, count)
+        if values is not None:
+            return np.array(values, float)
         try:
-            values = np.array([float(x) for x in text.split()], float)
+            lenient = [float(x) for x in text.split()]
         except ValueError:
-            self.add("error", "bad-number", f"{what} {attr}={text!r} is not {count} number(s)",
-                     link=link, joint=joint, line=line)
-            return None
-        if len(values) != count:
-            self.add("error", "bad-number", f"{what} {attr}={text!r} has {len(values)} numbers, "
-                     f"expected {count}", link=link, joint=joint, line=line)
-            return None
-        if not np.all(np.isfinite(values)):
-            self.add("error", "non-finite", f"{what} {attr}={text!r} is not finite (NaN or "
-                     "inf)", link=link, joint=joint, line=line)
-            return None
-        return values
+            lenient = []
+        code = "non-finite" if lenient and not np.all(np.isfinite(lenient)) else "bad-number"
+        self.add("error", code, f"{what}: <{element.tag} {attr}={text!r}>: {reason}; "
+                 f"{consequence(element)}", link=link, joint=joint, line=line)
+        return None

@@ -39,6 +39,9 @@ class Robot:
         nq, nv: sizes of Pinocchio's configuration and velocity vectors.
         package_dirs: the extra package folders given to :func:`load`.
         floating_base: whether the model has a free-flyer root joint (named ``root_joint``).
+        parser_messages: what urdfdom, assimp or coal printed on stderr while the model and its
+            geometry were built (one message a line; empty when they said nothing). The model
+            passed the fidelity check, so these are warnings (e.g. an unreadable ``<visual>``).
     """
 
     name: str
@@ -49,6 +52,7 @@ class Robot:
     source: str
     package_dirs: tuple[str, ...] = ()
     floating_base: bool = False
+    parser_messages: tuple[str, ...] = ()
     joint_names: tuple[str, ...] = field(init=False)
     dof_names: tuple[str, ...] = field(init=False)
     nq: int = field(init=False)
@@ -171,32 +175,55 @@ def _build(urdf: UrdfText, source: str, package_dirs=(), *, floating: bool = Fal
            geometry: bool = True) -> Robot:
     import pinocchio as pin
 
+    from .._util.capture import capture_stderr
+    from .fidelity import check_fidelity
     from .meshes import check_meshes, package_dirs_for
 
-    _check_structure(urdf)
-    try:
-        if floating:
-            model = pin.buildModelFromXML(urdf.text, pin.JointModelFreeFlyer())
-        else:
-            model = pin.buildModelFromXML(urdf.text)
-    except Exception as exc:  # Pinocchio raises ValueError/RuntimeError with urdfdom's message
-        raise InvalidUrdf(f"Pinocchio cannot build a model: {exc}", path=urdf.path) from None
+    report = _check_structure(urdf)
+    # (resource bounds: a DOF / memory check on ``report`` goes here, before Pinocchio builds)
+    error: Exception | None = None
+    with capture_stderr() as said:
+        try:
+            if floating:
+                model = pin.buildModelFromXML(urdf.text, pin.JointModelFreeFlyer())
+            else:
+                model = pin.buildModelFromXML(urdf.text)
+        except Exception as exc:  # Pinocchio raises ValueError/RuntimeError; urdfdom's says why
+            model, error = None, exc
+    if model is None:
+        detail = said.one_line()
+        raise InvalidUrdf(f"Pinocchio cannot build a model: {_one_line(error)}"
+                          + (f" [urdfdom: {detail}]" if detail else ""), path=urdf.path) from None
+    messages = list(said.messages)
+    check_fidelity(model, urdf, report, said.one_line())
     _check_finite(model, urdf)
     dirs = package_dirs_for(urdf.path, package_dirs)
     geometry_models = [None, None]
     if geometry:
         check_meshes(urdf, package_dirs)  # a missing mesh: InvalidUrdf naming file, link, line
         for i, kind in enumerate((pin.GeometryType.VISUAL, pin.GeometryType.COLLISION)):
-            try:
-                geometry_models[i] = pin.buildGeomFromUrdfString(model, urdf.text, kind,
-                                                                 package_dirs=dirs)
-            except Exception as exc:
-                raise InvalidUrdf(f"cannot load {kind.name.lower()} geometry: {exc}",
+            with capture_stderr() as said:
+                try:
+                    geometry_models[i] = pin.buildGeomFromUrdfString(model, urdf.text, kind,
+                                                                     package_dirs=dirs)
+                    error = None
+                except Exception as exc:
+                    error = exc
+            if error is not None:
+                detail = said.one_line()
+                raise InvalidUrdf(f"cannot load {kind.name.lower()} geometry: "
+                                  f"{_one_line(error)}"
+                                  + (f" [assimp/coal: {detail}]" if detail else ""),
                                   path=urdf.path) from None
+            messages += [m for m in said.messages if m not in messages]
     return Robot(name=model.name, model=model, visual_model=geometry_models[0],
                  collision_model=geometry_models[1], urdf=urdf, source=source,
                  package_dirs=tuple(os.path.abspath(os.fspath(d)) for d in package_dirs or ()),
-                 floating_base=floating)
+                 floating_base=floating, parser_messages=tuple(messages))
+
+
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split())
 
 
 STRUCTURAL_CODES = ("bad-number", "non-finite", "missing-element", "missing-name",
@@ -209,7 +236,8 @@ to stderr). Physical problems (inconsistent inertias, massless links) load; `ins
 them."""
 
 
-def _check_structure(urdf: UrdfText) -> None:
+def _check_structure(urdf: UrdfText) -> Any:
+    """Lint ``urdf``; raise on a structural error, else return the report (what was read)."""
     from ..lint.inspect import lint_urdf
 
     report = lint_urdf(urdf, parsers=False, meshes=False)
@@ -220,7 +248,8 @@ def _check_structure(urdf: UrdfText) -> None:
                                                                ("joint", first.joint)) if name)
         more = f" (and {len(bad) - 1} more; run `urdfdyn inspect`)" if len(bad) > 1 else ""
         raise InvalidUrdf(f"{first.code}: {where + ': ' if where else ''}{first.message}{more}",
-                          path=urdf.path, line=first.line)
+                          path=urdf.path, line=first.line, link=first.link, joint=first.joint)
+    return report
 
 
 def _check_finite(model, urdf: UrdfText) -> None:
