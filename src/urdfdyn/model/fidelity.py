@@ -18,6 +18,7 @@ Both sides read the same decimal text, so they agree to rounding: the tolerance 
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -28,7 +29,7 @@ from .urdfdom_numbers import read_numbers
 if TYPE_CHECKING:
     from .urdf_text import UrdfText
 
-__all__ = ["check_fidelity", "RTOL"]
+__all__ = ["check_fidelity", "find_difference", "Difference", "RTOL"]
 
 RTOL = 1e-9
 """Relative tolerance of every comparison (both sides parse the same decimal text: they agree
@@ -39,14 +40,6 @@ _MIN_MASS = 1e-15
 ``max(m, eps)`` when it merges inertias, so its stored COM of a near-massless body is not m·c/m."""
 
 _VECTORS = {"xyz": 3, "rpy": 3, "size": 3, "scale": 3}
-
-
-def _rpy(rpy) -> np.ndarray:
-    r, p, y = rpy
-    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
-    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-                     [-sp, cp * sr, cp * cr]])
 
 
 def _cause(urdf: UrdfText, element: Any) -> str:
@@ -65,20 +58,48 @@ def _cause(urdf: UrdfText, element: Any) -> str:
     return ""
 
 
+@dataclass(frozen=True)
+class Difference:
+    """Where the built model differs from the file.
+
+    Attributes:
+        message: what differs and why (one line, urdfdom's own message folded in).
+        line: the line of the link or joint in the file.
+        link: the link's name (or ``None``).
+        joint: the joint's name (or ``None``).
+    """
+
+    message: str
+    line: int | None = None
+    link: str | None = None
+    joint: str | None = None
+
+
 def _fail(urdf: UrdfText, message: str, cause: str, stderr: str, *, line: int | None,
-          link: str | None = None, joint: str | None = None) -> None:
+          link: str | None = None, joint: str | None = None) -> Difference:
     text = message + (f": {cause}" if cause else "")
     if stderr:
         text += f" [urdfdom: {stderr}]"
-    raise InvalidUrdf(text, path=urdf.path, line=line, link=link, joint=joint)
-
-
-def _close(a, b, scale: float) -> bool:
-    return bool(np.all(np.abs(np.asarray(a, float) - np.asarray(b, float)) <= RTOL * scale))
+    return Difference(text, line, link, joint)
 
 
 def check_fidelity(model: Any, urdf: UrdfText, report: Any, stderr: str = "") -> None:
     """Raise when ``model`` differs from what ``report`` read from ``urdf``.
+
+    Args and the comparisons: see :func:`find_difference`.
+
+    Raises:
+        InvalidUrdf: the first difference, naming the link or joint, its line and the cause.
+    """
+    found = find_difference(model, urdf, report, stderr)
+    if found is not None:
+        raise InvalidUrdf(found.message, path=urdf.path, line=found.line, link=found.link,
+                          joint=found.joint)
+
+
+def find_difference(model: Any, urdf: UrdfText, report: Any,
+                    stderr: str = "") -> Difference | None:
+    """The first place where ``model`` differs from what ``report`` read from ``urdf``.
 
     Args:
         model: the ``pinocchio.Model`` built from ``urdf.text``.
@@ -87,147 +108,214 @@ def check_fidelity(model: Any, urdf: UrdfText, report: Any, stderr: str = "") ->
             joint tables: what urdfdyn read, with urdfdom's number grammar).
         stderr: what urdfdom printed during the build (folded into the message).
 
-    Raises:
-        InvalidUrdf: the first difference, naming the link or joint, its line and the cause.
+    Returns:
+        The first difference, or ``None`` when the model is the file's.
     """
     import pinocchio as pin
 
-    _check_inertias(pin, model, urdf, report, stderr)
-    _check_joints(pin, model, urdf, report, stderr)
+    look = _Lookup(pin, model, urdf)
+    return (_check_inertias(look, model, urdf, report, stderr)
+            or _check_joints(pin, look, model, urdf, report, stderr))
 
 
-def _check_inertias(pin, model, urdf: UrdfText, report, stderr: str) -> None:
-    bodies: dict[int, dict[str, Any]] = {}
-    for info in report.links:
-        name = info["name"]
-        if not model.existFrame(name, pin.BODY):
-            continue
-        frame = model.frames[model.getFrameId(name, pin.BODY)]
-        rot, trans = frame.placement.rotation, frame.placement.translation
-        m = float(info["mass"])
-        c = rot @ np.asarray(info["com"], float) + trans
-        inertia = rot @ np.asarray(info["inertia"], float) @ rot.T
-        about_origin = inertia + m * (c @ c * np.eye(3) - np.outer(c, c))
-        body = bodies.setdefault(frame.parentJoint, {"m": 0.0, "h": np.zeros(3),
-                                                     "I": np.zeros((3, 3)), "links": [],
-                                                     "scale_m": 0.0, "scale_h": 0.0,
-                                                     "scale_I": 0.0, "negative": False})
-        body["m"] += m
-        body["h"] += m * c
-        body["I"] += about_origin
-        body["links"].append(info)
-        body["scale_m"] += abs(m)
-        body["scale_h"] += abs(m) * (1.0 + float(np.linalg.norm(c)))
-        body["scale_I"] += float(np.abs(inertia).max()) + abs(m) * (1.0 + float(c @ c))
-        body["negative"] |= m < 0
-    for jid, body in bodies.items():
-        Y = model.inertias[jid]
-        m_p = float(Y.mass)
-        c_p = np.asarray(Y.lever, float)
-        h_p = m_p * c_p
-        I_p = np.asarray(Y.inertia, float) + m_p * (c_p @ c_p * np.eye(3) - np.outer(c_p, c_p))
-        quantity = None
-        if not _close(m_p, body["m"], max(body["scale_m"], 1e-300)):
-            quantity = f"mass {m_p:.9g} kg where the file says {body['m']:.9g} kg"
-        elif body["negative"] or abs(body["m"]) < _MIN_MASS:
-            continue
-        elif not _close(h_p, body["h"], body["scale_h"]):
-            quantity = (f"first moment of mass {np.round(h_p, 9).tolist()} kg·m where the file "
-                        f"says {np.round(body['h'], 9).tolist()} kg·m")
-        elif not _close(I_p, body["I"], body["scale_I"]):
-            quantity = "a rotational inertia different from the file's"
-        if quantity is None:
-            continue
-        blamed, cause = body["links"][0], ""
-        for info in body["links"]:
-            el = next((e for e in urdf.root.iterchildren("link")
-                       if e.get("name") == info["name"]), None)
-            cause = _cause(urdf, el.find("inertial") if el is not None else None)
-            if cause:
-                blamed = info
-                break
-        names = ", ".join(i["name"] for i in body["links"])
-        merged = f" (the body of links {names}, merged by fixed joints)" if len(
-            body["links"]) > 1 else ""
-        _fail(urdf, f"urdfdom ignored (part of) the <inertial> of link {blamed['name']}"
-              f"{merged}: Pinocchio has {quantity}", cause, stderr,
-              line=blamed.get("line"), link=blamed["name"])
+class _Lookup:
+    """Name -> frame / joint / element tables, built once (Pinocchio's own lookups are linear)."""
+
+    def __init__(self, pin, model, urdf: UrdfText):
+        self.body: dict[str, Any] = {}
+        self.fixed: dict[str, Any] = {}
+        for frame in model.frames:
+            if frame.type == pin.BODY:
+                self.body.setdefault(frame.name, frame)
+            elif frame.type == pin.FIXED_JOINT:
+                self.fixed.setdefault(frame.name, frame)
+        self.joint = {name: i for i, name in enumerate(model.names) if i > 0}
+        self.link_el: dict[str, Any] = {}
+        self.joint_el: dict[str, Any] = {}
+        for tag, table in (("link", self.link_el), ("joint", self.joint_el)):
+            for el in urdf.root.iterchildren(tag):
+                table.setdefault(el.get("name"), el)
+
+
+def _about_origin(m, c, inertia_com):
+    """Rotational inertia about the frame origin [kg·m²], (B, 3, 3).
+
+    Args:
+        m: masses [kg], shape (B,).
+        c: centres of mass [m], shape (B, 3).
+        inertia_com: rotational inertias about the COM [kg·m²], shape (B, 3, 3).
+    """
+    cc = np.einsum("bi,bi->b", c, c)
+    return inertia_com + m[:, None, None] * (cc[:, None, None] * np.eye(3)
+                                              - np.einsum("bi,bj->bij", c, c))
+
+
+def _check_inertias(look: _Lookup, model, urdf: UrdfText, report,
+                    stderr: str) -> Difference | None:
+    rows = [(info, look.body[info["name"]]) for info in report.links
+            if info["name"] in look.body]
+    if not rows:
+        return None
+    infos = [info for info, _ in rows]
+    body_of = np.array([frame.parentJoint for _, frame in rows], int)
+    placements = [frame.placement for _, frame in rows]
+    rot = np.array([p.rotation for p in placements])
+    trans = np.array([p.translation for p in placements])
+    m = np.array([float(info["mass"]) for info in infos])
+    c = np.einsum("bij,bj->bi", rot, np.array([info["com"] for info in infos], float)) + trans
+    inertia = rot @ np.array([info["inertia"] for info in infos], float) @ rot.transpose(0, 2, 1)
+    n = model.njoints
+    file_m, file_h, file_I = np.zeros(n), np.zeros((n, 3)), np.zeros((n, 3, 3))
+    np.add.at(file_m, body_of, m)
+    np.add.at(file_h, body_of, m[:, None] * c)
+    np.add.at(file_I, body_of, _about_origin(m, c, inertia))
+    scale_m, scale_h, scale_I = np.zeros(n), np.zeros(n), np.zeros(n)
+    np.add.at(scale_m, body_of, np.abs(m))
+    np.add.at(scale_h, body_of, np.abs(m) * (1.0 + np.linalg.norm(c, axis=1)))
+    np.add.at(scale_I, body_of, np.abs(inertia).max(axis=(1, 2))
+              + np.abs(m) * (1.0 + np.einsum("bi,bi->b", c, c)))
+    negative = np.zeros(n, bool)
+    np.logical_or.at(negative, body_of, m < 0)
+    inertias = list(model.inertias)
+    pin_m = np.array([Y.mass for Y in inertias])
+    lever = np.array([Y.lever for Y in inertias])
+    pin_I = _about_origin(pin_m, lever, np.array([Y.inertia for Y in inertias]))
+    bad_m = np.abs(pin_m - file_m) > RTOL * np.maximum(scale_m, 1e-300)
+    compare = ~negative & (np.abs(file_m) >= _MIN_MASS)
+    bad_h = compare & np.any(np.abs(pin_m[:, None] * lever - file_h)
+                             > RTOL * scale_h[:, None], axis=1)
+    bad_I = compare & np.any(np.abs(pin_I - file_I) > RTOL * scale_I[:, None, None],
+                             axis=(1, 2))
+    used = np.zeros(n, bool)
+    used[body_of] = True
+    bad = np.flatnonzero(used & (bad_m | bad_h | bad_I))
+    if not len(bad):
+        return None
+    jid = int(bad[0])
+    if bad_m[jid]:
+        quantity = f"mass {pin_m[jid]:.9g} kg where the file says {file_m[jid]:.9g} kg"
+    elif bad_h[jid]:
+        quantity = (f"first moment of mass {np.round(pin_m[jid] * lever[jid], 9).tolist()} "
+                    f"kg·m where the file says {np.round(file_h[jid], 9).tolist()} kg·m")
+    else:
+        quantity = "a rotational inertia different from the file's"
+    links = [info for info, b in zip(infos, body_of, strict=True) if b == jid]
+    blamed, cause = links[0], ""
+    for info in links:
+        el = look.link_el.get(info["name"])
+        cause = _cause(urdf, el.find("inertial") if el is not None else None)
+        if cause:
+            blamed = info
+            break
+    names = ", ".join(i["name"] for i in links)
+    merged = f" (the body of links {names}, merged by fixed joints)" if len(links) > 1 else ""
+    head = (f"urdfdom ignored the <inertial> of link {blamed['name']}" if cause else
+            f"Pinocchio's body of link {blamed['name']} differs from the file")
+    return _fail(urdf, f"{head}{merged}: Pinocchio has {quantity}", cause, stderr,
+                 line=blamed.get("line"), link=blamed["name"])
 
 
 _KINDS = {"revolute": (1, 1, "angular"), "continuous": (2, 1, "angular"),
           "prismatic": (1, 1, "linear"), "floating": (7, 6, None), "planar": (4, 3, None)}
 
 
-def _origin(info) -> np.ndarray:
-    out = np.eye(4)
-    out[:3, :3] = _rpy(info["rpy"])
-    out[:3, 3] = info["xyz"]
+def _origins(xyz, rpy) -> np.ndarray:
+    """Homogeneous transforms (B, 4, 4) of URDF origins: xyz [m] (B, 3), rpy [rad] (B, 3)."""
+    r, p, y = rpy.T
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    out = np.zeros((len(xyz), 4, 4))
+    out[:, 0] = np.stack([cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr, xyz[:, 0]], 1)
+    out[:, 1] = np.stack([sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr, xyz[:, 1]], 1)
+    out[:, 2] = np.stack([-sp, cp * sr, cp * cr, xyz[:, 2]], 1)
+    out[:, 3, 3] = 1.0
     return out
 
 
-def _check_joints(pin, model, urdf: UrdfText, report, stderr: str) -> None:
+def _check_joints(pin, look: _Lookup, model, urdf: UrdfText, report,
+                  stderr: str) -> Difference | None:
+    placed: list[tuple[dict, Any, Any]] = []   # (info, parent body frame, actual placement)
+    axes: list[tuple[dict, np.ndarray, np.ndarray]] = []   # (info, Pinocchio's, the file's)
+    neutral = None
+    vectors: dict[str, np.ndarray] | None = None   # Pinocchio's limits (copied once)
     for info in report.joints:
         name, kind = info["name"], info["type"]
-        el = next((e for e in urdf.root.iterchildren("joint") if e.get("name") == name), None)
-        line = info.get("line")
-
-        def fail(what: str, name=name, el=el, line=line) -> None:
-            _fail(urdf, f"urdfdom read joint {name} differently: {what}", _cause(urdf, el),
-                  stderr, line=line, joint=name)
-
-        if info["xyz"] is None or info["rpy"] is None or not model.existFrame(
-                info["parent"] or "", pin.BODY):
+        parent = look.body.get(info["parent"] or "")
+        if info["xyz"] is None or info["rpy"] is None or parent is None:
             continue
-        parent = model.frames[model.getFrameId(info["parent"], pin.BODY)]
-        expected = parent.placement.homogeneous @ _origin(info)
         if kind == "fixed":
-            if not model.existFrame(name, pin.FIXED_JOINT):
-                continue
-            actual = model.frames[model.getFrameId(name, pin.FIXED_JOINT)].placement.homogeneous
-        elif kind in _KINDS:
-            if not model.existJointName(name):
-                fail("Pinocchio has no such joint")
-            jid = model.getJointId(name)
-            joint = model.joints[jid]
-            nq, nv, part = _KINDS[kind]
-            if (joint.nq, joint.nv) != (nq, nv):
-                fail(f"Pinocchio built a {joint.shortname()} for a {kind} joint")
-            actual = model.jointPlacements[jid].homogeneous
-            if part is not None and info.get("axis") is not None:
-                _check_axis(pin, model, joint, info, part, fail)
-            if info.get("limit") and el is not None:
-                _check_limits(model, joint, kind, el.find("limit"), urdf, fail)
-        else:
+            if name in look.fixed:
+                placed.append((info, parent, look.fixed[name].placement))
             continue
-        scale = max(1.0, float(np.abs(expected[:3, 3]).max()))
-        if not _close(actual, expected, scale):
-            fail(f"Pinocchio places it at xyz {np.round(actual[:3, 3], 9).tolist()} where the "
-                 f"file says {np.round(expected[:3, 3], 9).tolist()} (or a different rotation)")
+        if kind not in _KINDS:
+            continue
+        if name not in look.joint:
+            return _joint_fail(urdf, look, info, "Pinocchio has no such joint", stderr)
+        jid = look.joint[name]
+        joint = model.joints[jid]
+        nq, nv, part = _KINDS[kind]
+        if (joint.nq, joint.nv) != (nq, nv):
+            return _joint_fail(urdf, look, info, f"Pinocchio built a {joint.shortname()} for a "
+                               f"{kind} joint", stderr)
+        placed.append((info, parent, model.jointPlacements[jid]))
+        axis = info.get("axis")
+        if part is not None and axis is not None and any(axis):
+            if neutral is None:
+                neutral = pin.neutral(model)
+            data = joint.createData()
+            joint.calc(data, neutral)
+            motion = np.asarray(data.S, float).ravel()
+            axes.append((info, motion[3:6] if part == "angular" else motion[0:3],
+                         np.asarray(axis, float) / np.linalg.norm(axis)))
+        el = look.joint_el.get(name)
+        limit = el.find("limit") if el is not None else None
+        if limit is not None and vectors is None:
+            vectors = {"effort": np.asarray(model.effortLimit),
+                       "velocity": np.asarray(model.velocityLimit),
+                       "lower": np.asarray(model.lowerPositionLimit),
+                       "upper": np.asarray(model.upperPositionLimit)}
+        problem = (_check_limits(vectors, joint, kind, limit, urdf)
+                   if limit is not None and vectors is not None else None)
+        if problem is not None:
+            return _joint_fail(urdf, look, info, problem, stderr)
+    if axes:
+        actual = np.array([a for _, a, _ in axes])
+        wanted = np.array([w for _, _, w in axes])
+        bad = np.flatnonzero(np.any(np.abs(actual - wanted) > RTOL, axis=1))
+        if len(bad):
+            info, a, w = axes[int(bad[0])]
+            return _joint_fail(urdf, look, info, f"Pinocchio's axis is {np.round(a, 9).tolist()} "
+                               f"where the file says {w.round(9).tolist()}", stderr)
+    if placed:
+        parents = np.array([frame.placement.homogeneous for _, frame, _ in placed])
+        actual = np.array([p.homogeneous for _, _, p in placed])
+        expected = parents @ _origins(np.array([i["xyz"] for i, _, _ in placed], float),
+                                      np.array([i["rpy"] for i, _, _ in placed], float))
+        scale = np.maximum(1.0, np.abs(expected[:, :3, 3]).max(axis=1))
+        bad = np.flatnonzero(np.any(np.abs(actual - expected) > RTOL * scale[:, None, None],
+                                    axis=(1, 2)))
+        if len(bad):
+            k = int(bad[0])
+            return _joint_fail(urdf, look, placed[k][0], "Pinocchio places it at xyz "
+                               f"{np.round(actual[k, :3, 3], 9).tolist()} where the file says "
+                               f"{np.round(expected[k, :3, 3], 9).tolist()} (or a different "
+                               "rotation)", stderr)
+    return None
 
 
-def _check_axis(pin, model, joint, info, part: str, fail) -> None:
-    axis = np.asarray(info["axis"], float)
-    norm = float(np.linalg.norm(axis))
-    if norm == 0:
-        return
-    data = joint.createData()
-    joint.calc(data, pin.neutral(model))
-    motion = np.asarray(data.S, float).ravel()
-    actual = motion[3:6] if part == "angular" else motion[0:3]
-    if not _close(actual, axis / norm, 1.0):
-        fail(f"Pinocchio's axis is {np.round(actual, 9).tolist()} where the file says "
-             f"{(axis / norm).round(9).tolist()}")
+def _joint_fail(urdf: UrdfText, look: _Lookup, info: dict, what: str,
+                stderr: str) -> Difference:
+    name = info["name"]
+    return _fail(urdf, f"urdfdom read joint {name} differently: {what}",
+                 _cause(urdf, look.joint_el.get(name)), stderr, line=info.get("line"),
+                 joint=name)
 
 
-def _check_limits(model, joint, kind: str, limit, urdf: UrdfText, fail) -> None:
-    if limit is None:
-        return
-    slots = {"effort": (model.effortLimit, joint.idx_v),
-             "velocity": (model.velocityLimit, joint.idx_v)}
-    if kind in ("revolute", "prismatic"):
-        slots.update(lower=(model.lowerPositionLimit, joint.idx_q),
-                     upper=(model.upperPositionLimit, joint.idx_q))
-    for key, (vector, index) in slots.items():
+def _check_limits(vectors: dict[str, np.ndarray], joint, kind: str, limit,
+                  urdf: UrdfText) -> str | None:
+    """The first ``<limit>`` value Pinocchio holds differently, as a phrase (``None``: none)."""
+    keys = ("effort", "velocity", "lower", "upper") if kind in ("revolute", "prismatic") else (
+        "effort", "velocity")
+    for key in keys:
         text = limit.get(key)
         if text is None:
             continue
@@ -235,6 +323,7 @@ def _check_limits(model, joint, kind: str, limit, urdf: UrdfText, fail) -> None:
         if values is None:
             continue  # lint reports it (and load refuses it) before this check
         value = values[0]
-        actual = float(vector[index])
-        if not _close(actual, value, max(1.0, abs(value))):
-            fail(f"Pinocchio's {key} limit is {actual:.9g} where the file says {value:.9g}")
+        actual = float(vectors[key][joint.idx_v if key in ("effort", "velocity") else joint.idx_q])
+        if abs(actual - value) > RTOL * max(1.0, abs(value)):
+            return f"Pinocchio's {key} limit is {actual:.9g} where the file says {value:.9g}"
+    return None

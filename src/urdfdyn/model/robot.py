@@ -189,8 +189,8 @@ def _build(urdf: UrdfText, source: str, package_dirs=(), *, floating: bool = Fal
             else:
                 model = pin.buildModelFromXML(urdf.text)
         except Exception as exc:  # Pinocchio raises ValueError/RuntimeError; urdfdom's says why
-            model, error = None, exc
-    if model is None:
+            error = exc
+    if error is not None:
         detail = said.one_line()
         raise InvalidUrdf(f"Pinocchio cannot build a model: {_one_line(error)}"
                           + (f" [urdfdom: {detail}]" if detail else ""), path=urdf.path) from None
