@@ -27,6 +27,7 @@ __all__ = ["Captured", "capture_stderr"]
 _LOCK = threading.RLock()
 _LIMIT = 64 * 1024  # bytes of captured text kept [bytes]
 _LOCATION = re.compile(r"^\s*at line \d+ in \S+\s*$")
+_ERROR = re.compile(r"^\s*Error:\s*")
 
 
 @dataclass
@@ -41,12 +42,15 @@ class Captured:
 
     @property
     def messages(self) -> tuple[str, ...]:
-        """The messages, one per line, without console_bridge's ``at line N in file`` lines."""
+        """The messages, one per line, whitespace runs made single spaces.
+
+        console_bridge's ``at line N in file`` lines and its ``Error:`` prefix are left out.
+        """
         out = []
         for line in self.text.splitlines():
             if not line.strip() or _LOCATION.match(line):
                 continue
-            out.append(" ".join(line.split()))
+            out.append(" ".join(_ERROR.sub("", line).split()))
         return tuple(out)
 
     def one_line(self) -> str:

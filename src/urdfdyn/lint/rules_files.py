@@ -33,11 +33,18 @@ def parsers(ctx: LintContext) -> None:
         ctx.urdf.to_yourdfpy()
     except Exception as exc:  # yourdfpy raises many kinds; each is a finding
         ctx.add("error", "yourdfpy-rejects", str(exc))
-    try:
-        import pinocchio as pin
-        if ctx.floating:
-            pin.buildModelFromXML(ctx.urdf.text, pin.JointModelFreeFlyer())
-        else:
-            pin.buildModelFromXML(ctx.urdf.text)
-    except Exception as exc:  # Pinocchio raises ValueError/RuntimeError with urdfdom's message
-        ctx.add("error", "pinocchio-rejects", f"Pinocchio cannot build a model: {exc}")
+    from .._util.capture import capture_stderr
+    with capture_stderr() as said:   # urdfdom prints its own errors on fd 2: fold them in
+        try:
+            import pinocchio as pin
+            if ctx.floating:
+                pin.buildModelFromXML(ctx.urdf.text, pin.JointModelFreeFlyer())
+            else:
+                pin.buildModelFromXML(ctx.urdf.text)
+            error = None
+        except Exception as exc:  # Pinocchio raises ValueError/RuntimeError
+            error = exc
+    if error is not None:
+        detail = f" [urdfdom: {said.one_line()}]" if said.one_line() else ""
+        ctx.add("error", "pinocchio-rejects",
+                f"Pinocchio cannot build a model: {' '.join(str(error).split())}{detail}")
