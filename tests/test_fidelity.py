@@ -151,7 +151,7 @@ def test_a_foreign_namespace_element_is_refused_with_its_line():
         '<inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>\n', 1)
     with pytest.raises(InvalidUrdf, match="namespace 'urn:x'") as info:
         from_text(text, geometry=False)
-    assert info.value.line == 5
+    assert info.value.line == 5 and info.value.link == "l1"
 
 
 def test_prefixed_extensions_and_a_xacro_declaration_are_fine():

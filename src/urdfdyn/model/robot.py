@@ -253,7 +253,7 @@ def _check_structure(urdf: UrdfText) -> Any:
 
 
 def _check_finite(model, urdf: UrdfText) -> None:
-    """Refuse NaN/inf in the model: urdfdom parses "nan" and "inf" as numbers without a word."""
+    """Refuse NaN/inf in the model (a safety net: lint refuses the spellings urdfdom reads)."""
     for i in range(1, model.njoints):
         inertia = model.inertias[i]
         placement = model.jointPlacements[i]

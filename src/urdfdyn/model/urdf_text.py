@@ -28,6 +28,7 @@ _FORBIDDEN = re.compile(rb"<!\s*(DOCTYPE|ENTITY)", re.IGNORECASE)
 _UNPARSED = re.compile(r"<!--.*?-->|<!\[CDATA\[.*?\]\]>|<\?.*?\?>", re.DOTALL)
 _TAG = re.compile(r"<[A-Za-z_][^<>]*>")
 _ATTR = re.compile(r"""([\w:.-]+)\s*=\s*(?:"([^"]*)"|'([^']*)')""")
+_SPACED_VALUE = re.compile(r"""=\s*(?:"[^"<]*[\t\n\r][^"<]*"|'[^'<]*[\t\n\r][^'<]*')""")
 _REF = re.compile(r"&(#[0-9]+|#x[0-9a-fA-F]+|lt|gt|amp|quot|apos);")
 _NAMED = {"lt": "<", "gt": ">", "amp": "&", "quot": '"', "apos": "'"}
 _ENCODING = re.compile(rb"""^(?:\xef\xbb\xbf)?\s*<\?xml[^>]*?\bencoding\s*=\s*["']([^"']*)["']""")
@@ -60,7 +61,7 @@ def raw_whitespace_values(text: str) -> dict[tuple[str, str], str]:
         values where the two differ (lxml normalises each such character to a space).
     """
     out: dict[tuple[str, str], str] = {}
-    if not any(c in text for c in "\t\n\r"):
+    if not _SPACED_VALUE.search(text):   # fast path: no quoted value holds such a character
         return out
     for tag in _TAG.finditer(_UNPARSED.sub("", text)):
         for match in _ATTR.finditer(tag.group(0)):
@@ -115,10 +116,16 @@ def _check_namespaces(root: etree._Element, path: str | None) -> None:
                               f"{etree.QName(el).localname}> is a xacro element: "
                               + XACRO_MESSAGE, path=path, line=el.sourceline)
         if el.prefix is None:
-            raise InvalidUrdf(f"<{etree.QName(el).localname}> is in the XML namespace {ns!r}; "
-                              "URDF elements must be in no namespace (urdfdom ignores "
+            owner = {"link": None, "joint": None}
+            for up in el.iterancestors():
+                if up.tag in owner and owner[up.tag] is None:
+                    owner[up.tag] = up.get("name")
+            inside = "".join(f" in {k} {v!r}" for k, v in owner.items() if v)
+            raise InvalidUrdf(f"<{etree.QName(el).localname}>{inside} is in the XML namespace "
+                              f"{ns!r}; URDF elements must be in no namespace (urdfdom ignores "
                               "namespaces and would read it as a URDF element, lint would not)",
-                              path=path, line=el.sourceline)
+                              path=path, line=el.sourceline, link=owner["link"],
+                              joint=owner["joint"])
 
 
 @dataclass(frozen=True)
