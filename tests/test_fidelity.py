@@ -258,3 +258,22 @@ def test_inspect_folds_urdfdoms_stderr_into_its_finding(tmp_path):
     assert done.returncode == 1
     assert "Error:" not in done.stderr and "at line" not in done.stderr
     assert "limit has no effort" in done.stdout
+
+
+def test_inspect_reports_a_model_that_differs_from_its_reading():
+    import urdfdyn.lint.inspect  # noqa: F401 - registers every rule
+    from urdfdyn.lint.context import LintContext
+    from urdfdyn.lint.registry import ordered
+    from urdfdyn.lint.rules_files import parsers
+
+    ctx = LintContext.of(parse_urdf_text(VALID_URDF))
+    for rule in ordered():
+        if rule.needs is None:
+            rule.check(ctx)
+    assert not ctx.has_errors
+    # lint read the good file; Pinocchio now builds one whose l1 mass urdfdom drops
+    ctx.urdf = parse_urdf_text(_respell('<mass value="1.5"/>', "1.5", "{}_0"))
+    parsers(ctx)
+    (finding,) = [f for f in ctx.findings if f.code == "pinocchio-differs"]
+    assert finding.link == "l1" and "ignored the <inertial> of link l1" in finding.message
+    assert "Inertial: mass [1.5_0] is not a float" in finding.message

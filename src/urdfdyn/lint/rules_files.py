@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 from ..model.meshes import mesh_references, package_dirs_for, resolve_mesh
 from .context import LintContext
 from .registry import rule
@@ -26,9 +28,13 @@ def meshes(ctx: LintContext) -> None:
                 else f"{kind} mesh {filename!r} not found", link=link, line=line)
 
 
-@rule("yourdfpy-rejects", "pinocchio-rejects", needs="parsers")
+@rule("yourdfpy-rejects", "pinocchio-rejects", "pinocchio-differs", needs="parsers")
 def parsers(ctx: LintContext) -> None:
-    """What yourdfpy and Pinocchio make of the file: an error if either rejects it."""
+    """What yourdfpy and Pinocchio make of the file: an error if either rejects it.
+
+    Also an error when the model Pinocchio builds differs from what lint read
+    (:mod:`urdfdyn.model.fidelity`).
+    """
     try:
         ctx.urdf.to_yourdfpy()
     except Exception as exc:  # yourdfpy raises many kinds; each is a finding
@@ -38,9 +44,9 @@ def parsers(ctx: LintContext) -> None:
         try:
             import pinocchio as pin
             if ctx.floating:
-                pin.buildModelFromXML(ctx.urdf.text, pin.JointModelFreeFlyer())
+                model = pin.buildModelFromXML(ctx.urdf.text, pin.JointModelFreeFlyer())
             else:
-                pin.buildModelFromXML(ctx.urdf.text)
+                model = pin.buildModelFromXML(ctx.urdf.text)
             error = None
         except Exception as exc:  # Pinocchio raises ValueError/RuntimeError
             error = exc
@@ -48,3 +54,11 @@ def parsers(ctx: LintContext) -> None:
         detail = f" [urdfdom: {said.one_line()}]" if said.one_line() else ""
         ctx.add("error", "pinocchio-rejects",
                 f"Pinocchio cannot build a model: {' '.join(str(error).split())}{detail}")
+        return
+    from ..model.fidelity import find_difference
+    reading = SimpleNamespace(links=[r.info for r in ctx.links],
+                              joints=[r.info for r in ctx.joints])
+    found = find_difference(model, ctx.urdf, reading, said.one_line())
+    if found is not None:
+        ctx.add("error", "pinocchio-differs", found.message, link=found.link, joint=found.joint,
+                line=found.line)
