@@ -12,7 +12,7 @@ Codes: ``duplicate-link``, ``duplicate-joint``, ``missing-name``, ``missing-elem
 ``no-inertial``, ``massless-subtree``, ``zero-axis``, ``non-unit-axis``, ``missing-limit``,
 ``bad-limit``, ``continuous-joint``, ``mimic-joint``, ``bad-mimic``, ``unsupported-joint``,
 ``missing-mesh``, ``no-moving-joints``, ``root-inertia``, ``pinocchio-rejects``,
-``yourdfpy-rejects``.
+``yourdfpy-rejects``, ``pinocchio-differs``.
 """
 
 from __future__ import annotations
