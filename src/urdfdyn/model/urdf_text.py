@@ -196,8 +196,10 @@ def parse_urdf_text(data: bytes | str, *, path: str | None = None) -> UrdfText:
     """Screen and strictly parse URDF ``data``.
 
     Raises:
-        InvalidUrdf: oversized, a DOCTYPE or entity declaration, malformed XML (with its line), or a
-            root element other than ``<robot>``.
+        InvalidUrdf: oversized, not UTF-8 or ASCII (a byte-order mark, an ``encoding=`` other
+            than UTF-8/ASCII, NUL bytes, invalid UTF-8), a DOCTYPE or entity declaration,
+            malformed XML (with its line), an element in a foreign default namespace, a xacro
+            file (to be expanded first), or a root element other than ``<robot>``.
     """
     if isinstance(data, str):
         data = data.encode("utf-8")
@@ -222,11 +224,12 @@ def parse_urdf_text(data: bytes | str, *, path: str | None = None) -> UrdfText:
         if "xacro" in message or (path or "").endswith(".xacro"):
             raise InvalidUrdf(XACRO_MESSAGE, path=path, line=err_line) from None
         raise InvalidUrdf(f"malformed XML: {message}", path=path, line=err_line) from None
+    if root is not None and isinstance(root.tag, str):
+        _check_namespaces(root, path)
     if root is None or not isinstance(root.tag, str) or root.tag != "robot":
         tag = getattr(root, "tag", None)
         raise InvalidUrdf(f"the root element must be <robot>, got <{tag}>", path=path,
                           line=getattr(root, "sourceline", None))
-    _check_namespaces(root, path)
     if (path or "").endswith(".xacro") and "${" in text:
         raise InvalidUrdf(XACRO_MESSAGE, path=path)
     return UrdfText(text=text, root=root, path=path)
