@@ -13,8 +13,8 @@ Codes: ``duplicate-link``, ``duplicate-joint``, ``missing-name``, ``missing-elem
 ``no-inertial``, ``massless-subtree``, ``zero-axis``, ``non-unit-axis``, ``missing-limit``,
 ``bad-limit``, ``continuous-joint``, ``mimic-joint``, ``bad-mimic``, ``unsupported-joint``,
 ``missing-mesh``, ``mesh-outside``, ``no-moving-joints``, ``root-inertia``,
-``pinocchio-rejects``, ``yourdfpy-rejects``, ``unknown-element``, ``unknown-attribute``,
-``extra-shape``, ``version-feature``.
+``pinocchio-rejects``, ``pinocchio-differs``, ``yourdfpy-rejects``, ``unknown-element``,
+``unknown-attribute``, ``extra-shape``, ``version-feature``.
 """
 
 from __future__ import annotations
