@@ -107,6 +107,9 @@ def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | Non
         raise InvalidInput(f"the reference {type(reference).__name__} is not a urdfdyn Engine; "
                            "give a full engine such as PinocchioDynamics(robot) (or a Robot)")
     n = int(reference.n_dof)
+    from ..model.limits import check_crosscheck_memory, require_movable
+    require_movable(n, reference.identity.name, "check")
+    check_crosscheck_memory(n, int(samples))   # before the samples x n x n arrays exist
     eng = wrap_engine(engine, reference, joint_names=joint_names, functions=functions)
     if rng is None and seed is not None and (isinstance(seed, bool) or not isinstance(
             seed, (int, np.integer)) or seed < 0):

@@ -11,7 +11,7 @@ Codes: ``duplicate-link``, ``duplicate-joint``, ``missing-name``, ``missing-elem
 ``inertia-not-positive-definite``, ``triangle-inequality``, ``singular-inertia``,
 ``no-inertial``, ``massless-subtree``, ``zero-axis``, ``non-unit-axis``, ``missing-limit``,
 ``bad-limit``, ``continuous-joint``, ``mimic-joint``, ``bad-mimic``, ``unsupported-joint``,
-``missing-mesh``, ``no-moving-joints``, ``root-inertia``, ``pinocchio-rejects``,
+``missing-mesh``, ``no-moving-joints``, ``root-inertia``, ``size-limit``, ``pinocchio-rejects``,
 ``yourdfpy-rejects``.
 """
 

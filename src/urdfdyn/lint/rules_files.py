@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from ..model.limits import MAX_DOF, count_dof, pinocchio_depth_problem, tree_depth
 from ..model.meshes import mesh_references, package_dirs_for, resolve_mesh
 from .context import LintContext
 from .registry import rule
@@ -26,6 +27,22 @@ def meshes(ctx: LintContext) -> None:
                 else f"{kind} mesh {filename!r} not found", link=link, line=line)
 
 
+@rule("size-limit")
+def size_limits(ctx: LintContext) -> None:
+    """A tree deeper or with more DOF than urdfdyn loads (:mod:`urdfdyn.model.limits`): a warning
+    (the file may be right; ``check``, ``simulate`` and ``play`` refuse it, Pinocchio is not
+    asked about a tree deeper than its recursive parser handles)."""
+    problem = pinocchio_depth_problem(tree_depth(ctx.urdf))
+    if problem:
+        ctx.add("warning", "size-limit", f"{problem}: Pinocchio was not asked whether it "
+                "accepts the file; check, simulate and play refuse it")
+    nv = count_dof(ctx.urdf, floating=ctx.floating)
+    if nv > MAX_DOF:
+        ctx.add("warning", "size-limit", f"{nv} degrees of freedom, more than the {MAX_DOF} "
+                "urdfdyn loads (Pinocchio's Data grows as nv³): check, simulate and play "
+                "refuse it")
+
+
 @rule("yourdfpy-rejects", "pinocchio-rejects", needs="parsers")
 def parsers(ctx: LintContext) -> None:
     """What yourdfpy and Pinocchio make of the file: an error if either rejects it."""
@@ -33,6 +50,8 @@ def parsers(ctx: LintContext) -> None:
         ctx.urdf.to_yourdfpy()
     except Exception as exc:  # yourdfpy raises many kinds; each is a finding
         ctx.add("error", "yourdfpy-rejects", str(exc))
+    if pinocchio_depth_problem(tree_depth(ctx.urdf)):
+        return   # its C++ parser would overflow the stack; size_limits said so
     try:
         import pinocchio as pin
         if ctx.floating:

@@ -171,8 +171,10 @@ def _build(urdf: UrdfText, source: str, package_dirs=(), *, floating: bool = Fal
            geometry: bool = True) -> Robot:
     import pinocchio as pin
 
+    from .limits import check_model_size
     from .meshes import check_meshes, package_dirs_for
 
+    check_model_size(urdf, floating=floating)  # too deep or too many DOF: refused before Pinocchio
     _check_structure(urdf)
     try:
         if floating:

@@ -18,10 +18,11 @@ from typing import Any, NoReturn
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import SimulationDiverged
+from ..errors import InvalidInput, SimulationDiverged
 from .trajectory import Trajectory
 
-__all__ = ["RunSettings", "Recorder", "CHECK_EVERY", "PROGRESS_EVERY"]
+__all__ = ["RunSettings", "Recorder", "CHECK_EVERY", "PROGRESS_EVERY", "MAX_STEPS",
+           "step_count"]
 
 FloatArray = NDArray[np.float64]
 
@@ -29,6 +30,28 @@ CHECK_EVERY = 64
 """Steps between divergence checks inside the loops (a power of two: checked as ``k & 63``)."""
 PROGRESS_EVERY = 1024
 """Steps between calls of the progress callback (a power of two)."""
+MAX_STEPS = 10**8
+"""Most steps of one run, whatever is recorded: at a few microseconds per step (the fastest
+engines and integrators) already several minutes, usually hours. A run that needs more is a
+``dt`` far smaller than its dynamics need, or a duration typed with a wrong exponent."""
+
+
+def step_count(duration: float, dt: float) -> int:
+    """``round(duration / dt)`` steps (at least 1), bounded by :data:`MAX_STEPS`.
+
+    Args:
+        duration: simulated time [s], finite and > 0.
+        dt: step [s], finite and > 0.
+
+    Raises:
+        InvalidInput: more than :data:`MAX_STEPS` steps (also when ``duration / dt`` overflows).
+    """
+    ratio = duration / dt
+    if not ratio <= MAX_STEPS:   # also inf (1e300 / 1e-300) and NaN
+        raise InvalidInput(f"duration {duration:g} s at dt {dt:g} s is {ratio:.3g} steps, more "
+                           f"than the {MAX_STEPS:.0e} allowed in one run (whatever "
+                           "record_every is); use a larger dt or a shorter duration")
+    return max(1, int(round(ratio)))
 
 
 @dataclass(frozen=True)
@@ -53,6 +76,11 @@ class RunSettings:
     max_state: float = 1e6
     t0: float = 0.0
     progress: Callable[[int, int], Any] | None = None
+
+    def __post_init__(self) -> None:
+        if isinstance(self.steps, bool) or not 1 <= int(self.steps) <= MAX_STEPS:
+            raise InvalidInput(f"steps must be an integer in [1, {MAX_STEPS:.0e}], got "
+                               f"{self.steps!r}; use a larger dt or a shorter duration")
 
     @property
     def samples(self) -> int:

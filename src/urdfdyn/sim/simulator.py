@@ -3,9 +3,11 @@
 (The module is ``simulator``, not ``simulate``, so that ``urdfdyn.simulate`` stays the function:
 importing a submodule named like a package attribute would replace that attribute.)
 
-Timing: ``steps = round(duration / dt)`` fixed steps. The controller is sampled once per step at
-the step's start state and its torque is held over the step (a digital controller running at
-1/dt); joint damping and friction are physical and evaluated at every integrator stage.
+Timing: ``steps = round(duration / dt)`` fixed steps (at most
+:data:`~urdfdyn.sim.recorder.MAX_STEPS`, whatever ``record_every`` is). The controller is sampled
+once per step at the step's start state and its torque is held over the step (a digital
+controller running at 1/dt); joint damping and friction are physical and evaluated at every
+integrator stage.
 
 Limits: the commanded torque is clipped to the torque limits and every clip is recorded
 (``Trajectory.saturated``); position- and velocity-limit violations are derived from the recorded
@@ -32,9 +34,10 @@ from .._util.validate import joint_vector
 from ..engines.base import Engine
 from ..engines.user import wrap_engine
 from ..errors import EngineError, InvalidInput, SimulationDiverged
+from ..model.limits import require_movable
 from .integrators import get_integrator
 from .plants import Plant
-from .recorder import Recorder, RunSettings
+from .recorder import Recorder, RunSettings, step_count
 from .trajectory import Trajectory
 
 if TYPE_CHECKING:
@@ -158,6 +161,7 @@ def simulate(dynamics: Engine, q0: ArrayLike, dq0: ArrayLike | None = None,
     """
     engine = dynamics if isinstance(dynamics, Engine) else wrap_engine(dynamics, None)
     n = int(engine.n_dof)
+    require_movable(n, engine.identity.name, "simulate")
     plant_functions = engine.single_state()   # refuses models that angles do not describe
     q0 = joint_vector(q0, n, "q0", scalar=False)
     dq0 = np.zeros(n) if dq0 is None else joint_vector(dq0, n, "dq0", scalar=False)
@@ -172,7 +176,7 @@ def simulate(dynamics: Engine, q0: ArrayLike, dq0: ArrayLike | None = None,
     if isinstance(record_every, bool) or int(record_every) != record_every or record_every < 1:
         raise InvalidInput(f"record_every must be an integer >= 1, got {record_every!r}")
     record_every = int(record_every)
-    steps = max(1, int(round(duration / dt)))
+    steps = step_count(duration, dt)   # bounded by MAX_STEPS, whatever record_every is
     integ = get_integrator(integrator)
     limits = engine.limits()
     tau_lim, limits_desc = _torque_limits(torque_limits, limits, n)
