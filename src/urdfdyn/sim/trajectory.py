@@ -17,6 +17,7 @@ from numpy.typing import ArrayLike
 
 from .._util.files import atomic_open, atomic_write_text
 from ..errors import InvalidTrajectory
+from .npz_screen import MAX_TEXT_BYTES, check_metadata, screen_npz
 
 if TYPE_CHECKING:
     from .audits import EnergyAudit, TorqueAudit
@@ -181,6 +182,10 @@ class Trajectory:
         payload["version"] = np.array(FORMAT_VERSION)
         payload["joint_names"] = np.array(self.joint_names, dtype=str)
         payload["metadata"] = np.array(json.dumps(self.metadata, default=str))
+        if payload["metadata"].nbytes > MAX_TEXT_BYTES:   # load() would refuse the file
+            raise InvalidTrajectory(f"metadata takes {payload['metadata'].nbytes} bytes, more "
+                                    f"than the {MAX_TEXT_BYTES} a trajectory file may hold",
+                                    path=path)
         with atomic_open(path, "wb") as handle:
             np.savez_compressed(handle, **payload)
         return path
@@ -204,6 +209,7 @@ class Trajectory:
             what = "a URDF (XML) file" if magic.lstrip().startswith(b"<") else "not a .npz file"
             raise InvalidTrajectory(f"{what}; urdfdyn trajectories are the .npz files written by "
                                     "Trajectory.save / urdfdyn simulate -o", path=path)
+        screen_npz(path, _ARRAYS)   # zip directory and .npy headers, before anything inflates
         try:
             with np.load(path, allow_pickle=False) as npz:
                 keys = set(npz.files)
@@ -225,7 +231,7 @@ class Trajectory:
         except FileNotFoundError:
             raise InvalidTrajectory("no such file", path=path) from None
         except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile,
-                json.JSONDecodeError) as exc:
+                json.JSONDecodeError, RecursionError) as exc:   # RecursionError: [[[[...]]]]
             raise InvalidTrajectory(f"corrupt or truncated trajectory file "
                                     f"({type(exc).__name__}: {exc})", path=path) from None
         N, n = len(data["t"]), len(names)
@@ -234,7 +240,7 @@ class Trajectory:
             if data[key].shape != shape:
                 raise InvalidTrajectory(f"array {key!r} has shape {data[key].shape}, expected "
                                         f"{shape}", path=path)
-        return cls(joint_names=names, metadata=metadata, **data)
+        return cls(joint_names=names, metadata=check_metadata(metadata, path), **data)
 
     def to_csv(self, path: str | os.PathLike) -> str:
         """Write one row per sample atomically; units in the header. Returns the path.
