@@ -23,6 +23,9 @@ def register(sub) -> None:
     p.add_argument("--live", action="store_true", help="serve a live viewer on 127.0.0.1")
     p.add_argument("--open", action="store_true", help="with --live, open the default browser")
     p.add_argument("--fps", type=float, default=30.0, help="frames per second (default 30)")
+    p.add_argument("--max-frames", type=int, default=None, metavar="N",
+                   help="most frames of the playback (default 100000: 55 min at 30 fps; the "
+                        "animation is also bounded to 128 MiB); lower --fps for long runs")
     p.add_argument("--title", help="legend title")
     p.add_argument("--ee-frame", help="frame whose path is traced (default: tip, or the end "
                                       "of the kinematic chain)")
@@ -86,16 +89,20 @@ def run(args) -> int:
         raise InvalidInput("give --html PATH, --live, or both")
     if not (args.fps > 0):
         raise InvalidInput(f"--fps must be > 0, got {args.fps}")
+    from ..viz.frames import MAX_FRAMES
+    max_frames = MAX_FRAMES if args.max_frames is None else args.max_frames
+    if max_frames < 1:
+        raise InvalidInput(f"--max-frames must be >= 1, got {max_frames}")
     trajectories = [load_trajectory(p) for p in args.trajectories]
     robot = _robot_for(args, trajectories)
     runs = dict(zip(_names(args.trajectories), trajectories, strict=True))
     if args.html:
         export_html(robot, runs, args.html, fps=args.fps, title=args.title,
-                    ee_frame=args.ee_frame)
+                    ee_frame=args.ee_frame, max_frames=max_frames)
         print(f"wrote {args.html}: {len(runs)} run(s) of {robot.name}, open it in a browser")
     if args.live:
         viewer = play(robot, runs, fps=args.fps, open_browser=args.open,
-                      ee_frame=args.ee_frame)
+                      ee_frame=args.ee_frame, max_frames=max_frames)
         with viewer:
             print(f"meshcat viewer: {viewer.url}  (Ctrl-C to stop)", flush=True)
             try:

@@ -29,9 +29,11 @@ def meshes(ctx: LintContext) -> None:
 
 @rule("size-limit")
 def size_limits(ctx: LintContext) -> None:
-    """A tree deeper or with more DOF than urdfdyn loads (:mod:`urdfdyn.model.limits`): a warning
-    (the file may be right; ``check``, ``simulate`` and ``play`` refuse it, Pinocchio is not
-    asked about a tree deeper than its recursive parser handles)."""
+    """A tree deeper or with more DOF than urdfdyn loads (:mod:`urdfdyn.model.limits`).
+
+    A warning: the file may be right, but ``check``, ``simulate`` and ``play`` refuse it, and
+    Pinocchio is not asked about a tree deeper than its recursive parser handles.
+    """
     problem = pinocchio_depth_problem(tree_depth(ctx.urdf))
     if problem:
         ctx.add("warning", "size-limit", f"{problem}: Pinocchio was not asked whether it "

@@ -59,7 +59,7 @@ upper bound). Unknown types count as one: lint reports them."""
 
 
 def count_dof(urdf: UrdfText, *, floating: bool = False) -> int:
-    """nv of the model Pinocchio would build, read from the XML without building it.
+    """The nv of the model Pinocchio would build, read from the XML without building it.
 
     Args:
         urdf: the screened URDF.

@@ -21,7 +21,8 @@ import numpy as np
 
 from ..errors import InvalidInput
 
-__all__ = ["Frames", "Run", "build_frames", "as_runs", "ROOT", "end_effector_frame", "MAX_FPS"]
+__all__ = ["Frames", "Run", "build_frames", "as_runs", "ROOT", "end_effector_frame", "MAX_FPS",
+           "MAX_FRAMES", "MAX_PAGE_BYTES", "page_bytes", "check_float32", "FLOAT32_MAX"]
 
 ROOT = "urdfdyn"
 """Top meshcat node: every run lives under ``/urdfdyn/<run>/``."""
@@ -182,7 +183,47 @@ MAX_FPS = 240.0
 """Highest playback frame rate [1/s]; beyond what screens show, it only inflates the page."""
 
 
-def build_frames(robot, trajectories, fps: float = 30.0, *, ee_frame: str | None = None) -> Frames:
+MAX_FRAMES = 100_000
+"""Default most frames of one playback: 55 minutes at 30 fps. Every frame is computed, kept and
+sent; a trajectory spanning 1e6 s at 30 fps would be 3e7 frames (and gigabytes)."""
+
+MAX_PAGE_BYTES = 128 * 2**20
+"""Most bytes the animation of one playback may take (:func:`page_bytes`), in an HTML page or
+sent to the live viewer; browsers struggle well before, and building it takes ~8× this in
+Python objects."""
+
+PAGE_BYTES_PER_POSE = 16 * 5 * 4 // 3 + 8
+"""Bytes of one node's pose in one frame: 16 float32 numbers packed by msgpack (5 bytes each),
+base64 in the page (4/3), and the track's time."""
+
+
+def page_bytes(count: int, nodes: int) -> int:
+    """Estimated bytes of the animation of ``count`` frames of ``nodes`` nodes (all moving)."""
+    return int(count) * int(nodes) * PAGE_BYTES_PER_POSE
+
+
+def _check_bounds(duration: float, fps: float, nodes: int, max_frames: int) -> int:
+    """The frame count ``floor(duration·fps) + 1``, refused above the frame and page bounds."""
+    estimate = duration * fps + 1
+    if not estimate <= max_frames:
+        raise InvalidInput(f"a playback of {duration:g} s at {fps:g} fps is {estimate:.3g} "
+                           f"frames, more than the {max_frames} allowed (--max-frames); use "
+                           f"--fps {0.999 * (max_frames - 1) / duration:.3g} or lower, or a "
+                           "shorter trajectory")
+    count = int(math.floor(duration * fps + 1e-9)) + 1
+    need = page_bytes(count, nodes)
+    if need > MAX_PAGE_BYTES:
+        fits = MAX_PAGE_BYTES / (PAGE_BYTES_PER_POSE * max(nodes, 1))
+        raise InvalidInput(f"{count} frames of {nodes} visual geometries would make a "
+                           f"{need / 2**20:.0f} MiB animation, more than the "
+                           f"{MAX_PAGE_BYTES / 2**20:g} MiB allowed; use --fps "
+                           f"{0.999 * max(fits - 1, 1) / max(duration, 1e-300):.3g} or lower, "
+                           "fewer runs, or a shorter trajectory")
+    return count
+
+
+def build_frames(robot, trajectories, fps: float = 30.0, *, ee_frame: str | None = None,
+                 max_frames: int = MAX_FRAMES) -> Frames:
     """Resample trajectories to ``fps`` and compute every visual geometry's pose per frame.
 
     Frame ``k`` is at playback time ``k / fps`` [s]; there are ``floor(D·fps) + 1`` frames for the
@@ -195,26 +236,32 @@ def build_frames(robot, trajectories, fps: float = 30.0, *, ee_frame: str | None
         trajectories: one trajectory, a ``(t, q)`` tuple, or a ``{name: trajectory}`` dict.
         fps: frames per second, > 0.
         ee_frame: frame to trace (default: ``tip`` or the end of the chain).
+        max_frames: most frames (default :data:`MAX_FRAMES`); the animation is also bounded by
+            :data:`MAX_PAGE_BYTES`. Both are checked before anything is computed.
 
     Returns:
         :class:`Frames`.
 
     Raises:
-        InvalidInput: bad shapes, non-increasing times, non-finite values, bad fps or frame.
+        InvalidInput: bad shapes, non-increasing times, non-finite values, bad fps or frame, more
+            frames than ``max_frames`` or an animation over :data:`MAX_PAGE_BYTES` (the message
+            gives the ``fps`` that fits).
     """
     import pinocchio as pin
 
     if not (isinstance(fps, (int, float)) and math.isfinite(fps) and 0 < fps <= MAX_FPS):
         raise InvalidInput(f"fps must be a number in (0, {MAX_FPS:g}] frames per second, got "
                            f"{fps!r} (a page stores every frame: its size grows with fps)")
+    if isinstance(max_frames, bool) or not isinstance(max_frames, int) or max_frames < 1:
+        raise InvalidInput(f"max_frames must be an integer >= 1, got {max_frames!r}")
     fps = float(fps)
     runs = as_runs(trajectories, robot.nv)
     ee = end_effector_frame(robot.model, ee_frame)
     duration = max(r.duration for r in runs)
-    count = int(math.floor(duration * fps + 1e-9)) + 1
+    model, vmodel = robot.model, robot.visual_model
+    count = _check_bounds(duration, fps, len(runs) * vmodel.ngeoms, max_frames)
     times = np.arange(count) / fps
 
-    model, vmodel = robot.model, robot.visual_model
     data, vdata = model.createData(), pin.GeometryData(vmodel)
     n_geom = vmodel.ngeoms
     geom_names = _unique([_node_name(g.name) for g in vmodel.geometryObjects])
@@ -242,3 +289,36 @@ def build_frames(robot, trajectories, fps: float = 30.0, *, ee_frame: str | None
     return Frames(times=times, fps=fps, runs=runs, node_paths=paths,
                   node_run=np.array(node_run, int), node_geometry=np.array(node_geom, int),
                   transforms=transforms, traces=traces, ee_frame=model.frames[ee].name)
+
+
+FLOAT32_MAX = float(np.finfo(np.float32).max)
+"""Largest magnitude meshcat can carry (~3.4e38): its messages pack numbers as float32."""
+
+
+def check_float32(robot, frames: Frames) -> None:
+    """Refuse a playback whose poses or traces do not fit meshcat's float32 numbers.
+
+    Chosen over clipping: a link ~1e39 m away is a broken model, and a clipped pose would show
+    a wrong scene without a word.
+
+    Raises:
+        InvalidInput: naming the run, the geometry, its link (Pinocchio frame) and the value.
+    """
+    for r, run in enumerate(frames.runs):
+        trace = frames.traces[r]
+        if trace.size and not np.max(np.abs(trace)) <= FLOAT32_MAX:
+            raise InvalidInput(f"run {run.name!r}: the traced frame {frames.ee_frame!r} reaches "
+                               f"{np.max(np.abs(trace)):.3g} m, beyond the {FLOAT32_MAX:.3g} "
+                               "the viewer's float32 numbers hold; fix the model's origins")
+    if not frames.transforms.size:
+        return
+    size = np.abs(frames.transforms).reshape(len(frames.times), len(frames.node_paths), -1)
+    worst = size.max(axis=(0, 2))
+    bad = np.flatnonzero(~(worst <= FLOAT32_MAX))
+    if bad.size:
+        node = int(bad[0])
+        geom = robot.visual_model.geometryObjects[int(frames.node_geometry[node])]
+        link = robot.model.frames[geom.parentFrame].name
+        raise InvalidInput(f"visual {geom.name!r} of link {link!r} is placed {worst[node]:.3g} m "
+                           f"away, beyond the {FLOAT32_MAX:.3g} the viewer's float32 numbers "
+                           "hold; fix the model's origins")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 
-from .frames import Frames, build_frames
+from .frames import MAX_FRAMES, Frames, build_frames
 from .scene import RecordingWindow, legend_html, send_animation, send_scene
 
 __all__ = ["export_html", "build_html"]
@@ -28,7 +28,8 @@ def build_html(robot, frames: Frames, *, title: str | None = None, play: bool = 
 
 def export_html(robot, trajectories, path, fps: float = 30.0, title: str | None = None, *,
                 ee_frame: str | None = None, play: bool = True, loop: bool = True,
-                robot_visible: bool = True, traces: bool = True, legend: bool = True) -> str:
+                robot_visible: bool = True, traces: bool = True, legend: bool = True,
+                max_frames: int = MAX_FRAMES) -> str:
     """Write a playback as one HTML file that needs no network to view.
 
     The page is meshcat's viewer with its JavaScript inlined; the animation plays on open, in real
@@ -50,16 +51,21 @@ def export_html(robot, trajectories, path, fps: float = 30.0, title: str | None 
             image for tests).
         traces: draw the end-effector paths.
         legend: draw the legend overlay.
+        max_frames: most frames (default :data:`~urdfdyn.viz.frames.MAX_FRAMES`); the page's
+            animation is also bounded by :data:`~urdfdyn.viz.frames.MAX_PAGE_BYTES`. Both are
+            checked before any frame is computed.
 
     Returns:
         ``path`` as a string.
 
     Raises:
-        InvalidInput: bad trajectories or options. InvalidUrdf: a mesh file is missing.
+        InvalidInput: bad trajectories or options, too many frames or too large a page (with the
+            ``fps`` that fits), a pose or size beyond the float32 numbers meshcat carries (naming
+            the geometry and link). InvalidUrdf: a mesh file is missing.
     """
     from .._util.files import atomic_write_text
 
-    frames = build_frames(robot, trajectories, fps, ee_frame=ee_frame)
+    frames = build_frames(robot, trajectories, fps, ee_frame=ee_frame, max_frames=max_frames)
     text = build_html(robot, frames, title=title, play=play, loop=loop,
                       robot_visible=robot_visible, traces=traces, legend=legend)
     path = os.fspath(path)

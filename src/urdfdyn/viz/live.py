@@ -23,7 +23,7 @@ import threading
 import time
 
 from ..errors import ViewerError
-from .frames import Frames, build_frames
+from .frames import MAX_FRAMES, Frames, build_frames
 from .scene import send_animation, send_scene
 
 __all__ = ["LiveViewer", "ViewerError", "play", "start_server", "HOST"]
@@ -227,7 +227,8 @@ class LiveViewer:
 
 
 def play(robot, trajectories, fps: float = 30.0, open_browser: bool = False, *,
-         ee_frame: str | None = None, stream: bool = True) -> LiveViewer:
+         ee_frame: str | None = None, stream: bool = True,
+         max_frames: int = MAX_FRAMES) -> LiveViewer:
     """Play trajectories in a live meshcat viewer on 127.0.0.1; returns at once.
 
     The URL is ``viewer.url`` (also in its repr); ``urdfdyn play --live`` prints it.
@@ -240,11 +241,12 @@ def play(robot, trajectories, fps: float = 30.0, open_browser: bool = False, *,
         ee_frame: frame whose path is traced.
         stream: send the frames in real time from a background thread (looping); ``False``
             sends one meshcat animation that the browser plays (with its controls).
+        max_frames: most frames (see :func:`~urdfdyn.viz.frames.build_frames`).
 
     Returns:
         :class:`LiveViewer` (``.url``, ``.close()``, a context manager).
     """
-    frames = build_frames(robot, trajectories, fps, ee_frame=ee_frame)
+    frames = build_frames(robot, trajectories, fps, ee_frame=ee_frame, max_frames=max_frames)
     viewer = LiveViewer(robot, frames, stream=stream)
     if open_browser:
         import webbrowser

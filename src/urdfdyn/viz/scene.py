@@ -24,7 +24,7 @@ import os
 import numpy as np
 
 from ..errors import InvalidInput, InvalidUrdf
-from .frames import ROOT, Frames, _node_name
+from .frames import FLOAT32_MAX, ROOT, Frames, _node_name, check_float32
 
 __all__ = ["RecordingWindow", "geometry_object", "RUN_COLOURS", "send_scene", "send_animation",
            "camera_pose", "legend_html", "static_page"]
@@ -49,10 +49,21 @@ class RecordingWindow:
         self.commands: list[bytes] = []
 
     def send(self, command) -> None:
-        """Record a meshcat command, packed as meshcat's server would send it."""
+        """Record a meshcat command, packed as meshcat's server would send it.
+
+        Raises:
+            InvalidInput: a number beyond float32's range (naming the meshcat path: the run and
+                geometry); poses are checked earlier by :func:`check_float32`.
+        """
         import umsgpack
         # float32 is what three.js uses anyway; halves the animation's size.
-        self.commands.append(umsgpack.packb(command.lower(), force_float_precision="single"))
+        try:
+            self.commands.append(umsgpack.packb(command.lower(), force_float_precision="single"))
+        except OverflowError:   # struct.pack("f", 1e39)
+            raise InvalidInput(f"{getattr(command, 'path', 'the scene')}: a size or position "
+                               f"beyond the {FLOAT32_MAX:.3g} the viewer's float32 numbers "
+                               "hold (a mesh scale, a primitive's size or the camera distance); "
+                               "fix the URDF's numbers") from None
 
     def get_scene(self) -> str:
         """The recorded commands as a self-contained HTML page."""
@@ -87,9 +98,7 @@ def geometry_object(geom):
         if not os.path.isfile(path):
             raise InvalidUrdf(f"mesh file not found: {path} (visual {geom.name!r}); check the "
                               "filename or the package:// folders (package_dirs)")
-        loader = {".stl": mg.StlMeshGeometry, ".dae": mg.DaeMeshGeometry,
-                  ".obj": mg.ObjMeshGeometry}[ext]
-        return loader.from_file(path), scale
+        return _read_mesh(path, ext), scale
     if ext and "/" in path.replace("\\", "/"):
         raise InvalidUrdf(f"mesh format {ext!r} not supported by the viewer: {path} "
                           f"(visual {geom.name!r}); use one of {', '.join(MESH_FORMATS)}")
@@ -109,6 +118,22 @@ def geometry_object(geom):
     raise InvalidInput(f"visual {geom.name!r}: geometry type {kind} cannot be drawn "
                        "(supported: box, sphere, cylinder, capsule, cone, ellipsoid, "
                        "STL/DAE/OBJ meshes)")
+
+
+def _read_mesh(path: str, ext: str):
+    """A mesh file as a meshcat geometry.
+
+    OBJ and DAE are text: decoded as UTF-8 with undecodable bytes replaced (a Latin-1 comment must
+    not stop the export; meshcat's own loaders decode with the locale's codec and raise
+    ``UnicodeDecodeError``).
+    """
+    import meshcat.geometry as mg
+
+    if ext == ".stl":
+        return mg.StlMeshGeometry.from_file(path)
+    with open(path, "rb") as handle:
+        text = handle.read().decode("utf-8", errors="replace")
+    return mg.MeshGeometry(text, ext[1:])
 
 
 def run_style(frames: Frames, run_index: int) -> tuple:
@@ -197,6 +222,7 @@ def send_scene(vis, robot, frames: Frames, *, robot_visible: bool = True,
     if robot.visual_model.ngeoms == 0:
         raise InvalidInput(f"{robot.name} has no <visual> geometry: nothing to draw (add "
                            "<visual> elements to the URDF's links)")
+    check_float32(robot, frames)
     shift, camera = camera_pose(frames, robot=robot)
     shifted = tf.translation_matrix(shift)
     vis[f"/{ROOT}"].set_transform(shifted)
