@@ -202,7 +202,8 @@ def test_readme_example_engine(capsys):
     (["emit", "--dof", "2", "-o", "/"], "cannot write /: it is a directory"),
     (["simulate", URDF2, "--duration", "1", "-o", "/nonexistent-dir/a.npz"],
      "cannot write /nonexistent-dir/a.npz"),
-    (["simulate", URDF2, "--duration", "1e9", "--dt", "1e-9"], "GiB allowed"),
+    (["simulate", URDF2, "--duration", "1e9", "--dt", "1e-9"], "allowed in one run"),
+    (["simulate", URDF2, "--duration", "1e5", "--dt", "1e-3"], "GiB allowed"),
 ])
 def test_unwritable_outputs_and_bad_sizes_exit_2_before_any_work(capsys, argv, message):
     code, _, err = run(capsys, *argv)
