@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 import zipfile
+import zlib
 from collections.abc import Mapping
 from typing import Any
 
@@ -124,9 +125,10 @@ def screen_npz(path: str, arrays: Mapping[str, tuple[str, Any]]) -> None:
                                             f"{info.file_size} bytes, more than the "
                                             f"{MAX_TEXT_BYTES} accepted", path=path)
             headers = {k: _header(zf, infos[k], path) for k in (*_TEXT, *arrays) if k in infos}
-    except zipfile.BadZipFile as exc:
-        raise InvalidTrajectory(f"corrupt or truncated trajectory file ({exc})",
-                                path=path) from None
+    except (zipfile.BadZipFile, zlib.error, EOFError, NotImplementedError, OSError) as exc:
+        # NotImplementedError: a compression method zipfile does not know
+        raise InvalidTrajectory(f"corrupt or truncated trajectory file ({type(exc).__name__}: "
+                                f"{exc})", path=path) from None
     for key, (shape, dtype, room) in headers.items():
         name = f"{key}.npy"
         kinds = _TEXT.get(key) or ("b" if arrays[key][1] is bool else "fiu")

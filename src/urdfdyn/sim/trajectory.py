@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import os
 import zipfile
+import zlib
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any, Callable
 
@@ -230,8 +231,9 @@ class Trajectory:
             raise
         except FileNotFoundError:
             raise InvalidTrajectory("no such file", path=path) from None
-        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile,
-                json.JSONDecodeError, RecursionError) as exc:   # RecursionError: [[[[...]]]]
+        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile, zlib.error,
+                NotImplementedError, json.JSONDecodeError, RecursionError) as exc:
+            # zlib.error: a damaged deflate stream; RecursionError: metadata [[[[...]]]]
             raise InvalidTrajectory(f"corrupt or truncated trajectory file "
                                     f"({type(exc).__name__}: {exc})", path=path) from None
         N, n = len(data["t"]), len(names)

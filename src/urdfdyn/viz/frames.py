@@ -22,7 +22,8 @@ import numpy as np
 from ..errors import InvalidInput
 
 __all__ = ["Frames", "Run", "build_frames", "as_runs", "ROOT", "end_effector_frame", "MAX_FPS",
-           "MAX_FRAMES", "MAX_PAGE_BYTES", "page_bytes", "check_float32", "FLOAT32_MAX"]
+           "MAX_FRAMES", "MAX_PAGE_BYTES", "page_bytes", "check_float32", "FLOAT32_MAX",
+           "SCENE_MAX"]
 
 ROOT = "urdfdyn"
 """Top meshcat node: every run lives under ``/urdfdyn/<run>/``."""
@@ -294,31 +295,48 @@ def build_frames(robot, trajectories, fps: float = 30.0, *, ee_frame: str | None
 FLOAT32_MAX = float(np.finfo(np.float32).max)
 """Largest magnitude meshcat can carry (~3.4e38): its messages pack numbers as float32."""
 
+SCENE_MAX = FLOAT32_MAX / 8
+"""Largest distance [m] or size a playback may hold: an eighth of float32's range, so the camera
+(placed ~1.5 scene radii away) and the bounds derived from it also fit."""
+
+
+def _extent(geom) -> float:
+    """A visual geometry's size [m]: its local bounding radius times its largest mesh scale."""
+    scale = float(np.max(np.abs(np.asarray(getattr(geom, "meshScale", np.ones(3)), float))))
+    try:
+        geom.geometry.computeLocalAABB()
+        radius = float(geom.geometry.aabb_radius)
+    except (AttributeError, RuntimeError):   # a shape coal cannot bound: its scale only
+        radius = 1.0
+    return max(radius * scale, scale)
+
 
 def check_float32(robot, frames: Frames) -> None:
-    """Refuse a playback whose poses or traces do not fit meshcat's float32 numbers.
+    """Refuse a playback whose poses, sizes or traces do not fit meshcat's float32 numbers.
 
-    Chosen over clipping: a link ~1e39 m away is a broken model, and a clipped pose would show
-    a wrong scene without a word.
+    Everything must stay within :data:`SCENE_MAX`. Refusing is chosen over clipping: a link
+    ~1e39 m away or that large is a broken model, and a clipped pose would show a wrong scene
+    without a word.
 
     Raises:
         InvalidInput: naming the run, the geometry, its link (Pinocchio frame) and the value.
     """
+    limit = f"beyond the {SCENE_MAX:.3g} m the viewer's float32 numbers hold"
     for r, run in enumerate(frames.runs):
         trace = frames.traces[r]
-        if trace.size and not np.max(np.abs(trace)) <= FLOAT32_MAX:
+        if trace.size and not np.max(np.abs(trace)) <= SCENE_MAX:
             raise InvalidInput(f"run {run.name!r}: the traced frame {frames.ee_frame!r} reaches "
-                               f"{np.max(np.abs(trace)):.3g} m, beyond the {FLOAT32_MAX:.3g} "
-                               "the viewer's float32 numbers hold; fix the model's origins")
-    if not frames.transforms.size:
-        return
+                               f"{np.max(np.abs(trace)):.3g} m, {limit}; fix the model's origins")
+    objects = robot.visual_model.geometryObjects
     size = np.abs(frames.transforms).reshape(len(frames.times), len(frames.node_paths), -1)
-    worst = size.max(axis=(0, 2))
-    bad = np.flatnonzero(~(worst <= FLOAT32_MAX))
-    if bad.size:
-        node = int(bad[0])
-        geom = robot.visual_model.geometryObjects[int(frames.node_geometry[node])]
+    worst = size.max(axis=(0, 2)) if size.size else np.zeros(len(frames.node_paths))
+    for node, g in enumerate(frames.node_geometry):
+        geom = objects[int(g)]
         link = robot.model.frames[geom.parentFrame].name
-        raise InvalidInput(f"visual {geom.name!r} of link {link!r} is placed {worst[node]:.3g} m "
-                           f"away, beyond the {FLOAT32_MAX:.3g} the viewer's float32 numbers "
-                           "hold; fix the model's origins")
+        if not worst[node] <= SCENE_MAX:
+            raise InvalidInput(f"visual {geom.name!r} of link {link!r} is placed "
+                               f"{worst[node]:.3g} m away, {limit}; fix the model's origins")
+        extent = _extent(geom)
+        if not extent <= SCENE_MAX:
+            raise InvalidInput(f"visual {geom.name!r} of link {link!r} is {extent:.3g} m in "
+                               f"size, {limit}; fix its size or mesh scale")

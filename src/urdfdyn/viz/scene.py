@@ -60,7 +60,9 @@ class RecordingWindow:
         try:
             self.commands.append(umsgpack.packb(command.lower(), force_float_precision="single"))
         except OverflowError:   # struct.pack("f", 1e39)
-            raise InvalidInput(f"{getattr(command, 'path', 'the scene')}: a size or position "
+            path = getattr(command, "path", None)
+            where = path.lower() if hasattr(path, "lower") else "the scene"
+            raise InvalidInput(f"meshcat node {where}: a size or position "
                                f"beyond the {FLOAT32_MAX:.3g} the viewer's float32 numbers "
                                "hold (a mesh scale, a primitive's size or the camera distance); "
                                "fix the URDF's numbers") from None
