@@ -239,5 +239,5 @@ def test_values_beyond_float32_are_refused_naming_the_geometry(tmp_path, where):
              else _mesh_robot(tmp_path, box="1e39 1 1"))
     with pytest.raises(ud.errors.InvalidInput, match="float32") as info:
         export_html(robot, sine(1, duration=0.5), tmp_path / "p.html")
-    assert "arm" in str(info.value)   # the link (or its geometry, arm_0) is named
+    assert "link 'arm'" in str(info.value) and info.value.link == "arm"
     assert not (tmp_path / "p.html").exists()

@@ -208,7 +208,8 @@ def _check_bounds(duration: float, fps: float, nodes: int, max_frames: int) -> i
     estimate = duration * fps + 1
     if not estimate <= max_frames:
         raise InvalidInput(f"a playback of {duration:g} s at {fps:g} fps is {estimate:.3g} "
-                           f"frames, more than the {max_frames} allowed (--max-frames); use "
+                           f"frames, more than the {max_frames} allowed (max_frames; `play "
+                           f"--max-frames`); use "
                            f"--fps {0.999 * (max_frames - 1) / duration:.3g} or lower, or a "
                            "shorter trajectory")
     count = int(math.floor(duration * fps + 1e-9)) + 1
@@ -322,21 +323,23 @@ def check_float32(robot, frames: Frames) -> None:
         InvalidInput: naming the run, the geometry, its link (Pinocchio frame) and the value.
     """
     limit = f"beyond the {SCENE_MAX:.3g} m the viewer's float32 numbers hold"
-    for r, run in enumerate(frames.runs):
-        trace = frames.traces[r]
-        if trace.size and not np.max(np.abs(trace)) <= SCENE_MAX:
-            raise InvalidInput(f"run {run.name!r}: the traced frame {frames.ee_frame!r} reaches "
-                               f"{np.max(np.abs(trace)):.3g} m, {limit}; fix the model's origins")
     objects = robot.visual_model.geometryObjects
-    size = np.abs(frames.transforms).reshape(len(frames.times), len(frames.node_paths), -1)
+    size = np.abs(frames.transforms).reshape(len(frames.times), len(frames.node_paths), 16)
     worst = size.max(axis=(0, 2)) if size.size else np.zeros(len(frames.node_paths))
+    extents: dict[int, float] = {}
     for node, g in enumerate(frames.node_geometry):
         geom = objects[int(g)]
         link = robot.model.frames[geom.parentFrame].name
         if not worst[node] <= SCENE_MAX:
             raise InvalidInput(f"visual {geom.name!r} of link {link!r} is placed "
-                               f"{worst[node]:.3g} m away, {limit}; fix the model's origins")
-        extent = _extent(geom)
+                               f"{worst[node]:.3g} m away, {limit}; fix the model's origins",
+                               link=link)
+        extent = extents.setdefault(int(g), _extent(geom))
         if not extent <= SCENE_MAX:
             raise InvalidInput(f"visual {geom.name!r} of link {link!r} is {extent:.3g} m in "
-                               f"size, {limit}; fix its size or mesh scale")
+                               f"size, {limit}; fix its size or mesh scale", link=link)
+    for r, run in enumerate(frames.runs):
+        trace = frames.traces[r]
+        if trace.size and not np.max(np.abs(trace)) <= SCENE_MAX:
+            raise InvalidInput(f"run {run.name!r}: the traced frame {frames.ee_frame!r} reaches "
+                               f"{np.max(np.abs(trace)):.3g} m, {limit}; fix the model's origins")

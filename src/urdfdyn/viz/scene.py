@@ -61,7 +61,7 @@ class RecordingWindow:
             self.commands.append(umsgpack.packb(command.lower(), force_float_precision="single"))
         except OverflowError:   # struct.pack("f", 1e39)
             path = getattr(command, "path", None)
-            where = path.lower() if hasattr(path, "lower") else "the scene"
+            where = path.lower() if path is not None else "the scene"   # meshcat Path
             raise InvalidInput(f"meshcat node {where}: a size or position "
                                f"beyond the {FLOAT32_MAX:.3g} the viewer's float32 numbers "
                                "hold (a mesh scale, a primitive's size or the camera distance); "
