@@ -334,7 +334,9 @@ def check_float32(robot, frames: Frames) -> None:
             raise InvalidInput(f"visual {geom.name!r} of link {link!r} is placed "
                                f"{worst[node]:.3g} m away, {limit}; fix the model's origins",
                                link=link)
-        extent = extents.setdefault(int(g), _extent(geom))
+        if int(g) not in extents:
+            extents[int(g)] = _extent(geom)
+        extent = extents[int(g)]
         if not extent <= SCENE_MAX:
             raise InvalidInput(f"visual {geom.name!r} of link {link!r} is {extent:.3g} m in "
                                f"size, {limit}; fix its size or mesh scale", link=link)
