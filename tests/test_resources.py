@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import ast
 import pathlib
+import sys
 
 import numpy as np
 import pytest
@@ -102,10 +103,33 @@ def test_dof_count_matches_pinocchio_and_counts_the_floating_base(tmp_path):
         from_text(chain_urdf(limits.MAX_DOF - 5), geometry=False, floating_base=True)
 
 
+_MEASURE = """
+import resource
+import sys
+import pinocchio as pin
+sys.path.insert(0, sys.argv[1])
+from support.bigtrees import chain_urdf
+model = pin.buildModelFromXML(chain_urdf(int(sys.argv[2])))
+before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+data = model.createData()
+print((resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before) * 1024)
+"""
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="ru_maxrss is in kB on Linux")
 def test_the_data_estimate_bounds_what_pinocchio_allocates():
-    """The documented estimate is an upper bound of the measured size (resident memory growth of
-    createData, measured 66-86 B·nv³ for nv = 50..300), so a refusal is never premature by more
-    than that margin and an accepted model fits its estimate."""
+    """The estimate behind MAX_DOF matches Pinocchio: the peak memory createData adds (in a fresh
+    process; the binding returns Data by copy, so the peak is ~2× the ~35 B·nv³ it keeps) lies
+    between half the estimate and the estimate (measured 66-86 B·nv³ for nv = 50..300; the
+    estimate is 72 B·nv³ plus lower terms). A Pinocchio whose Data shrinks or grows fails this
+    test, and MAX_DOF should then follow."""
+    import subprocess
+    nv = 120
+    out = subprocess.run([sys.executable, "-c", _MEASURE, str(pathlib.Path(__file__).parent),
+                          str(nv)], capture_output=True, text=True, check=True).stdout
+    measured = int(out.split()[-1])
+    estimate = limits.pinocchio_data_bytes(nv)
+    assert estimate / 2 <= measured <= estimate, (measured, estimate)
     assert limits.pinocchio_data_bytes(limits.MAX_DOF) <= 1.2 * 2**30
     assert limits.pinocchio_data_bytes(600) > 13e9
 

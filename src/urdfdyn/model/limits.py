@@ -5,9 +5,10 @@ error (exit 2 on the command line) that names the limit, the size asked for and 
 before the allocation or the call that would fail. What was measured (Pinocchio 4.1, numpy 2):
 
 * **Pinocchio's ``Data``** (built by every dynamics command: ``check``, ``simulate``, ``play``)
-  holds third-order derivative tensors: about ``64·nv³`` bytes (measured 66-72 B·nv³ for nv = 100
-  to 300). A 600-DOF chain asks for 13.8 GB (``MemoryError``), a 10,000-DOF star for 64 TB (the
-  kernel kills the process). Hence :data:`MAX_DOF`.
+  holds third-order derivative tensors: ``createData`` peaks at about ``70·nv³`` bytes (measured
+  66-86 B·nv³ for nv = 50 to 300; about half of it stays). A 600-DOF chain asks for ~15 GB
+  (``MemoryError``), a 10,000-DOF star for ~70 TB (the kernel kills the process). Hence
+  :data:`MAX_DOF`.
 * **Pinocchio's URDF parser** walks the tree recursively in C++, about 2.2 KiB of C stack per link:
   a chain of ~3,800 links overflows the usual 8 MiB stack (a segmentation fault, no Python error).
   Hence :data:`MAX_TREE_DEPTH`, well inside that stack (and inside a thread's). urdfdyn's own tree
@@ -33,8 +34,8 @@ __all__ = ["MAX_DOF", "MAX_TREE_DEPTH", "CHECK_MEMORY_BUDGET", "DATA_BYTES_PER_D
            "check_crosscheck_memory", "require_movable"]
 
 MAX_DOF = 256
-"""Most degrees of freedom (nv, velocity coordinates) a robot may have to be loaded: one
-``pinocchio.Data`` is then ~1 GiB (``64·nv³`` bytes). Real robots have tens; humanoids with hands
+"""Most degrees of freedom (nv, velocity coordinates) a robot may have to be loaded: building one
+``pinocchio.Data`` then peaks at ~1.2 GB (:func:`pinocchio_data_bytes`). Real robots have tens; humanoids with hands
 about 70. ``urdfdyn inspect`` reads larger files (it builds no ``Data``)."""
 
 MAX_TREE_DEPTH = 1000
@@ -42,8 +43,8 @@ MAX_TREE_DEPTH = 1000
 ~2.2 MiB of C stack, a quarter of the usual 8 MiB (it overflows near 3,800 links)."""
 
 DATA_BYTES_PER_DOF3 = 72
-"""Bytes of one ``pinocchio.Data`` per nv³ (measured 66-86 for nv = 50..300; the nv² and nv terms
-are added in :func:`pinocchio_data_bytes`)."""
+"""Peak bytes of building one ``pinocchio.Data`` per nv³ (measured 66-86 for nv = 50..300; the nv²
+and nv terms are added in :func:`pinocchio_data_bytes`)."""
 
 CHECK_MEMORY_BUDGET = 4 * 2**30
 """Most memory [bytes] the arrays of one cross-check may take (see :func:`crosscheck_bytes`)."""
@@ -95,7 +96,7 @@ def tree_depth(urdf: UrdfText) -> int:
 
 
 def pinocchio_data_bytes(nv: int) -> int:
-    """Estimated size of one ``pinocchio.Data`` for ``nv`` velocity coordinates [bytes]."""
+    """Estimated peak memory of building one ``pinocchio.Data`` for ``nv`` velocities [bytes]."""
     return DATA_BYTES_PER_DOF3 * nv**3 + 400 * nv**2 + 20_000 * nv + 100_000
 
 
