@@ -35,8 +35,8 @@ __all__ = ["MAX_DOF", "MAX_TREE_DEPTH", "CHECK_MEMORY_BUDGET", "DATA_BYTES_PER_D
 
 MAX_DOF = 256
 """Most degrees of freedom (nv, velocity coordinates) a robot may have to be loaded: building one
-``pinocchio.Data`` then peaks at ~1.2 GB (:func:`pinocchio_data_bytes`). Real robots have tens; humanoids with hands
-about 70. ``urdfdyn inspect`` reads larger files (it builds no ``Data``)."""
+``pinocchio.Data`` then peaks at ~1.2 GB (:func:`pinocchio_data_bytes`). Real robots have tens;
+humanoids with hands about 70. ``urdfdyn inspect`` reads larger files (it builds no ``Data``)."""
 
 MAX_TREE_DEPTH = 1000
 """Most links on one root-to-leaf path (fixed joints count) for Pinocchio's recursive URDF parser:
