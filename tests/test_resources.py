@@ -104,19 +104,21 @@ def test_dof_count_matches_pinocchio_and_counts_the_floating_base(tmp_path):
 
 
 _MEASURE = """
-import resource
 import sys
 import pinocchio as pin
 sys.path.insert(0, sys.argv[1])
 from support.bigtrees import chain_urdf
+def peak():   # VmHWM: this process image's resident high-water mark (ru_maxrss is inherited)
+    with open("/proc/self/status") as f:
+        return next(int(x.split()[1]) * 1024 for x in f if x.startswith("VmHWM:"))
 model = pin.buildModelFromXML(chain_urdf(int(sys.argv[2])))
-before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+before = peak()
 data = model.createData()
-print((resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before) * 1024)
+print(peak() - before)
 """
 
 
-@pytest.mark.skipif(sys.platform != "linux", reason="ru_maxrss is in kB on Linux")
+@pytest.mark.skipif(not pathlib.Path("/proc/self/status").exists(), reason="needs Linux /proc")
 def test_the_data_estimate_bounds_what_pinocchio_allocates():
     """The estimate behind MAX_DOF matches Pinocchio: the peak memory createData adds (in a fresh
     process; the binding returns Data by copy, so the peak is ~2× the ~35 B·nv³ it keeps) lies
