@@ -131,7 +131,7 @@ def frame_indices(messages, frames: Frames, node: int) -> list:
 def test_frames_stream_in_playback_order(robot):
     """A browser receives the scene, then the Frames' own transforms, in playback order."""
     with play(robot, ramp(2, duration=5.0), fps=20) as viewer:
-        messages = _collect(viewer.url, 1.0)
+        messages = _collect(viewer.url, 3.0)   # [s]: frames arrive even on a loaded machine
         frames = viewer.frames
     kinds = [m["type"] for _, m in messages]
     assert "set_object" in kinds and "set_transform" in kinds

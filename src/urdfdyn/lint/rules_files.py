@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from types import SimpleNamespace
 
+from ..model.limits import MAX_DOF, count_dof, pinocchio_depth_problem, tree_depth
 from ..model.meshes import locate_mesh, mesh_references, mesh_roots, package_dirs_for
 from .context import LintContext
 from .registry import rule
@@ -46,6 +47,24 @@ def meshes(ctx: LintContext) -> None:
                 else f"{kind} mesh {filename!r} not found", link=link, line=line)
 
 
+@rule("size-limit")
+def size_limits(ctx: LintContext) -> None:
+    """A tree deeper or with more DOF than urdfdyn loads (:mod:`urdfdyn.model.limits`).
+
+    A warning: the file may be right, but ``check``, ``simulate`` and ``play`` refuse it, and
+    Pinocchio is not asked about a tree deeper than its recursive parser handles.
+    """
+    problem = pinocchio_depth_problem(tree_depth(ctx.urdf))
+    if problem:
+        ctx.add("warning", "size-limit", f"{problem}: Pinocchio was not asked whether it "
+                "accepts the file; check, simulate and play refuse it")
+    nv = count_dof(ctx.urdf, floating=ctx.floating)
+    if nv > MAX_DOF:
+        ctx.add("warning", "size-limit", f"{nv} degrees of freedom, more than the {MAX_DOF} "
+                "urdfdyn loads (Pinocchio's Data grows as nv³): check, simulate and play "
+                "refuse it")
+
+
 @rule("yourdfpy-rejects", "pinocchio-rejects", "pinocchio-differs", needs="parsers")
 def parsers(ctx: LintContext) -> None:
     """What yourdfpy and Pinocchio make of the file: an error if either rejects it.
@@ -57,6 +76,8 @@ def parsers(ctx: LintContext) -> None:
         ctx.urdf.to_yourdfpy()
     except Exception as exc:  # yourdfpy raises many kinds; each is a finding
         ctx.add("error", "yourdfpy-rejects", str(exc))
+    if pinocchio_depth_problem(tree_depth(ctx.urdf)):
+        return   # its C++ parser would overflow the stack; size_limits said so
     from .._util.capture import capture_stderr
     with capture_stderr() as said:   # urdfdom prints its own errors on fd 2: fold them in
         try:

@@ -177,10 +177,11 @@ def _build(urdf: UrdfText, source: str, package_dirs=(), *, floating: bool = Fal
 
     from .._util.capture import capture_stderr
     from .fidelity import check_fidelity
+    from .limits import check_model_size
     from .meshes import check_meshes, package_dirs_for, pinned_mesh_text
 
+    check_model_size(urdf, floating=floating)  # too deep or too many DOF: refused before Pinocchio
     report = _check_structure(urdf)
-    # (resource bounds: a DOF / memory check on ``report`` goes here, before Pinocchio builds)
     error: Exception | None = None
     with capture_stderr() as said:
         try:

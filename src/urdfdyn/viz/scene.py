@@ -24,7 +24,7 @@ import os
 import numpy as np
 
 from ..errors import InvalidInput, InvalidUrdf
-from .frames import ROOT, Frames, _node_name
+from .frames import FLOAT32_MAX, ROOT, Frames, _node_name, check_float32
 
 __all__ = ["RecordingWindow", "geometry_object", "RUN_COLOURS", "send_scene", "send_animation",
            "camera_pose", "legend_html", "static_page"]
@@ -49,10 +49,23 @@ class RecordingWindow:
         self.commands: list[bytes] = []
 
     def send(self, command) -> None:
-        """Record a meshcat command, packed as meshcat's server would send it."""
+        """Record a meshcat command, packed as meshcat's server would send it.
+
+        Raises:
+            InvalidInput: a number beyond float32's range (naming the meshcat path: the run and
+                geometry); poses are checked earlier by :func:`check_float32`.
+        """
         import umsgpack
         # float32 is what three.js uses anyway; halves the animation's size.
-        self.commands.append(umsgpack.packb(command.lower(), force_float_precision="single"))
+        try:
+            self.commands.append(umsgpack.packb(command.lower(), force_float_precision="single"))
+        except OverflowError:   # struct.pack("f", 1e39)
+            path = getattr(command, "path", None)
+            where = path.lower() if path is not None else "the scene"   # meshcat Path
+            raise InvalidInput(f"meshcat node {where}: a size or position "
+                               f"beyond the {FLOAT32_MAX:.3g} the viewer's float32 numbers "
+                               "hold (a mesh scale, a primitive's size or the camera distance); "
+                               "fix the URDF's numbers") from None
 
     def get_scene(self) -> str:
         """The recorded commands as a self-contained HTML page."""
@@ -213,6 +226,7 @@ def send_scene(vis, robot, frames: Frames, *, robot_visible: bool = True,
     if robot.visual_model.ngeoms == 0:
         raise InvalidInput(f"{robot.name} has no <visual> geometry: nothing to draw (add "
                            "<visual> elements to the URDF's links)")
+    check_float32(robot, frames)
     shift, camera = camera_pose(frames, robot=robot)
     shifted = tf.translation_matrix(shift)
     vis[f"/{ROOT}"].set_transform(shifted)
