@@ -34,9 +34,12 @@ def _write(tmp_path, name, text):
 
 
 def _one_line_error(capsys, code=2):
+    """The one error line on stderr (urdfdyn's own lint warnings may come before it)."""
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "error:" in err[0] and "internal error" not in err[0], err
-    return err[0]
+    errors = [line for line in err if ": error:" in line]
+    assert len(errors) == 1 and err[-1] == errors[0] and "internal error" not in errors[0], err
+    assert all(line.startswith("urdfdyn ") and ": warning:" in line for line in err[:-1]), err
+    return errors[0]
 
 
 # ---------------------------------------------------------------- DOF and depth limits
