@@ -114,3 +114,61 @@ VALID_URDF = """<?xml version="1.0"?>
 </robot>
 """
 """A small valid URDF with no lint warning: revolute, prismatic and fixed joints."""
+
+
+RICH_URDF = """<?xml version="1.0"?>
+<robot name="rich">
+  <material name="grey"><color rgba="0.5 0.5 0.5 1"/></material>
+  <link name="base">
+    <visual><origin xyz="0 0 0.05" rpy="0 0 0"/><geometry><box size="0.2 0.2 0.1"/></geometry>
+      <material name="grey"/></visual>
+    <collision><geometry><cylinder radius="0.1" length="0.1"/></geometry></collision>
+  </link>
+  <link name="l1">
+    <inertial>
+      <origin xyz="0.1 0 0" rpy="0 0.3 0"/>
+      <mass value="1.5"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.025"/>
+    </inertial>
+    <visual><geometry><sphere radius="0.05"/></geometry></visual>
+  </link>
+  <link name="l2">
+    <inertial>
+      <origin xyz="0.2 0 0.05" rpy="0.1 0 0"/>
+      <mass value="0.8"/>
+      <inertia ixx="0.004" ixy="0.0001" ixz="0" iyy="0.006" iyz="0" izz="0.007"/>
+    </inertial>
+  </link>
+  <link name="tip">
+    <inertial>
+      <mass value="0.2"/>
+      <inertia ixx="0.0001" ixy="0" ixz="0" iyy="0.0001" iyz="0" izz="0.0001"/>
+    </inertial>
+  </link>
+  <joint name="j1" type="revolute">
+    <parent link="base"/>
+    <child link="l1"/>
+    <origin xyz="0 0 0.1" rpy="0 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-2" upper="2" effort="10" velocity="3"/>
+    <dynamics damping="0.1" friction="0.05"/>
+    <safety_controller soft_lower_limit="-1.9" soft_upper_limit="1.9" k_position="10"
+                       k_velocity="1"/>
+    <calibration rising="0.0" falling="0.0"/>
+  </joint>
+  <joint name="j2" type="prismatic">
+    <parent link="l1"/>
+    <child link="l2"/>
+    <origin xyz="0.3 0 0" rpy="0.2 0 0.1"/>
+    <axis xyz="1 0 0"/>
+    <limit lower="-0.5" upper="0.5" effort="10" velocity="3"/>
+  </joint>
+  <joint name="tip_joint" type="fixed">
+    <parent link="l2"/>
+    <child link="tip"/>
+    <origin xyz="0.4 0 0"/>
+  </joint>
+</robot>
+"""
+"""VALID_URDF with visuals, collisions, a material, ``<dynamics>``, ``<safety_controller>`` and
+``<calibration>``: an instance of every numeric attribute the fuzzers re-spell (but mimic)."""
