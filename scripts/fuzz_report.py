@@ -21,7 +21,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT / "tests"), str(ROOT / "src")]
 
-FUZZERS = ("numbers", "namespaces", "encodings", "typos", "trees", "npz", "special", "cli")
+FUZZERS = ("numbers", "namespaces", "encodings", "typos", "trees", "npz", "special", "cli",
+           "stderr")
 
 
 def _numbers(folder, budget):
@@ -84,22 +85,21 @@ def _trees(folder, budget):
 
 def _npz(folder, budget):
     from support.fuzz_files import npz_cases, valid_trajectory, write_bomb, write_npz
-    from support.fuzz_oracle import cli, cli_subprocess
+    from support.fuzz_oracle import cli_subprocess
     urdf, npz = valid_trajectory(folder)
     cases = list(npz_cases(npz))
     for i, (label, members) in enumerate(cases):
         path = write_npz(folder / f"case{i}.npz", members)
-        for extra in ([], ["--urdf", str(urdf)]):
-            argv = ["play", str(path), "--html", str(folder / "out.html"), *extra]
-            if "claims" in label:   # a memory bomb: in a child with 3 GB of address space
-                code, last = cli_subprocess(argv, timeout=120, memory_bytes=3 << 30)
-            else:
-                code, last = cli(argv)
-            name = "play --urdf" if extra else "play"
-            record = {"label": label, "outcome": "-", "exits": {name: code}, "violations": {}}
-            if code not in (0, 1, 2):
-                record["violations"][f"exit {name}"] = f"{code}: {last}"
-            yield record
+        # the metadata names the URDF; other cases give it (so the array checks are reached)
+        extra = [] if label.startswith("metadata") else ["--urdf", str(urdf)]
+        argv = ["play", str(path), "--html", str(folder / "out.html"), *extra]
+        # every play in a child with 3 GB of address space: some cases are memory bombs
+        code, last = cli_subprocess(argv, timeout=90, memory_bytes=3 << 30)
+        name = "play --urdf" if extra else "play"
+        record = {"label": label, "outcome": "-", "exits": {name: code}, "violations": {}}
+        if code not in (0, 1, 2):
+            record["violations"][f"exit {name}"] = f"{code}: {last}"
+        yield record
     bomb = write_bomb(folder / "bomb.npz", npz, 4 << 30)
     code, last = cli_subprocess(["play", str(bomb), "--html", str(folder / "out.html")],
                                 timeout=300, memory_bytes=2 << 30)
@@ -169,6 +169,26 @@ def _cli(folder, budget):
             except Exception:
                 break
         yield urdf_record(f"mutation #{i} {'+'.join(kinds)}", text, folder)
+
+
+def _stderr(folder, budget):
+    """Issue 10 point 7: an error is one line on stderr (urdfdom's raw messages folded in)."""
+    from support.fuzz_inputs import FOREIGN_STYLES, number_cases
+    from support.fuzz_oracle import child_run
+    cases = list(number_cases(styles=tuple(FOREIGN_STYLES)))
+    step = max(1, len(cases) // max(1, budget // 10))
+    for label, text in cases[::step]:
+        path = folder / "case.urdf"
+        path.write_text(text)
+        for command in ("inspect", "simulate"):
+            code, lines = child_run([command, str(path), "--duration", "0.01", "--quiet"]
+                                    if command == "simulate" else [command, str(path)])
+            record = {"label": label, "outcome": "-", "exits": {command: code},
+                      "violations": {}}
+            if len(lines) > 1:
+                record["violations"][f"one line {command}"] = \
+                    f"{len(lines)} stderr lines, first: {lines[0][:120]!r}"
+            yield record
 
 
 def main(argv=None) -> int:

@@ -58,3 +58,17 @@ def test_respell_changes_only_the_spelling():
             a = [float(x) for x in list(root.iter())[site[0]].get(site[2]).split()]
             b = [float(x) for x in list(old.iter())[site[0]].get(site[2]).split()]
             assert a == b, (site, style)   # exact: a re-spelling, not a new value
+
+
+@settings(max_examples=15)
+@given(seed=st.integers(0, 2**32 - 1), style=st.sampled_from(sorted(PLAIN_STYLES)),
+       pick=st.integers(0, 10**6))
+def test_plain_spellings_on_random_trees_give_the_file_s_model(seed, style, pick):
+    import numpy as np
+
+    from support.urdfgen import random_tree_urdf
+    rng = np.random.default_rng(seed)
+    text = random_tree_urdf(rng, int(rng.integers(1, 6)), int(rng.integers(0, 3)))
+    sites = numeric_sites(text)
+    record = urdf_record(f"tree {seed} {style}", respell(text, sites[pick % len(sites)], style))
+    assert record["outcome"] == "ok" and not record["violations"], record

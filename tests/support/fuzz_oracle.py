@@ -175,8 +175,8 @@ _CHILD = textwrap.dedent("""
 """)
 
 
-def cli_subprocess(argv: list[str], timeout: float = 60.0,
-                   memory_bytes: int | None = None) -> tuple[int | str, str]:
+def child_run(argv: list[str], timeout: float = 60.0,
+              memory_bytes: int | None = None) -> tuple[int | str, list[str]]:
     """``urdfdyn.cli.main(argv)`` in a child interpreter (special files, memory bombs).
 
     Args:
@@ -186,7 +186,7 @@ def cli_subprocess(argv: list[str], timeout: float = 60.0,
             in the child instead of swapping the machine.
 
     Returns:
-        (exit code, ``"hang"``, or ``"signal N"``; the last line of stderr).
+        (exit code, ``"hang"``, or ``"signal N"``; every line the child wrote on stderr).
     """
     def limit() -> None:
         if memory_bytes is not None:
@@ -199,11 +199,17 @@ def cli_subprocess(argv: list[str], timeout: float = 60.0,
                               capture_output=True, text=True, timeout=timeout, env=env,
                               stdin=subprocess.DEVNULL, preexec_fn=limit)
     except subprocess.TimeoutExpired:
-        return "hang", ""
-    lines = [x for x in proc.stderr.splitlines() if x.strip() and not x.startswith(" ")]
-    last = lines[-1][:300] if lines else ""
+        return "hang", []
     code: int | str = proc.returncode if proc.returncode >= 0 else f"signal {-proc.returncode}"
-    return code, last
+    return code, [x for x in proc.stderr.splitlines() if x.strip()]
+
+
+def cli_subprocess(argv: list[str], timeout: float = 60.0,
+                   memory_bytes: int | None = None) -> tuple[int | str, str]:
+    """:func:`child_run`, returning the last unindented stderr line instead of all lines."""
+    code, lines = child_run(argv, timeout, memory_bytes)
+    lines = [x for x in lines if not x.startswith(" ")]
+    return code, (lines[-1][:300] if lines else "")
 
 
 def summary(records: list[dict]) -> str:
