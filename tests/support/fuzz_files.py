@@ -119,14 +119,14 @@ def write_bomb(path: Path, npz: Path, inflated: int) -> Path:
         for name, data in base.items():
             if name != "metadata.npy":
                 z.writestr(name, data)
-        chars = inflated // 4
+        rows = inflated // 256          # '<U64': 256 bytes per row
         header = io.BytesIO()
-        npy.write_array_header_1_0(header, {"descr": f"<U{chars}", "fortran_order": False,
-                                            "shape": ()})
+        npy.write_array_header_1_0(header, {"descr": "<U64", "fortran_order": False,
+                                            "shape": (rows,)})
         with z.open("metadata.npy", "w", force_zip64=True) as member:
             member.write(header.getvalue())
             chunk = b"\0" * (1 << 22)
-            for _ in range(chars * 4 // len(chunk)):
+            for _ in range(rows * 256 // len(chunk)):
                 member.write(chunk)
     return path
 
