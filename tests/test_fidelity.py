@@ -77,11 +77,14 @@ def test_the_example_robots_pass_the_fidelity_check():
         assert load(name, geometry=False).nv > 0
 
 
-@pytest.mark.parametrize("spelling", BAD_SPELLINGS)
-@pytest.mark.parametrize(("site", "number", "where"), SITES)
+# in a vector a space after a number separates numbers (urdfdom reads it): not a bad spelling
+BAD_CASES = [(site, number, where, spelling) for site, number, where in SITES
+             for spelling in BAD_SPELLINGS
+             if not (spelling == "{} " and ("xyz=" in site or "rpy=" in site))]
+
+
+@pytest.mark.parametrize(("site", "number", "where", "spelling"), BAD_CASES)
 def test_a_number_urdfdom_cannot_read_makes_load_fail_naming_it(site, number, where, spelling):
-    if spelling == "{} " and ("xyz=" in site or "rpy=" in site):
-        pytest.skip("in a vector a space after a number separates numbers: urdfdom reads it")
     text = _respell(site, number, spelling)
     with pytest.raises(InvalidUrdf) as info:
         from_text(text, geometry=False)
