@@ -83,3 +83,23 @@ def test_model_errors_come_first_and_are_said_to_be_errors(tmp_path, capsys, com
     assert "model error triangle-inequality" in lines[0]
     assert "lint warning unknown-attribute" in lines[1] and "foo=" in lines[1]
     assert "results may be meaningless" in lines[-1]
+
+
+def test_what_the_parser_said_on_a_good_build_is_shown(monkeypatch, capsys):
+    """urdfdom/assimp messages captured while the model built (robot.parser_messages) reach the
+    user as warnings before the run, one line each, never as raw C++ output."""
+    import dataclasses
+
+    import urdfdyn.model.robot as robot_module
+
+    real = robot_module.load
+
+    def load(*args, **kwargs):
+        robot = real(*args, **kwargs)
+        return dataclasses.replace(robot, parser_messages=("Error: made-up parser message",))
+
+    monkeypatch.setattr(robot_module, "load", load)
+    code = main(["simulate", "urdf/planar_2dof.urdf", "--duration", "0.01"])
+    err = capsys.readouterr().err.splitlines()
+    assert code == 0
+    assert "urdfdyn simulate: warning: the parser said: Error: made-up parser message" in err

@@ -111,8 +111,11 @@ def warn_lint_errors(robot: Robot, command: str, *, limit: int = LINT_LINES) -> 
         command: the command name, for the line's prefix.
         limit: the most findings printed.
 
+    What the C++ parsers printed while building the model (``robot.parser_messages``, captured
+    from file descriptor 2) follows, one line each.
+
     Returns:
-        The number of errors and warnings found.
+        The number of errors, warnings and parser messages printed.
     """
     from ..lint.inspect import lint_urdf
 
@@ -132,7 +135,9 @@ def warn_lint_errors(robot: Robot, command: str, *, limit: int = LINT_LINES) -> 
         print(f"urdfdyn {command}: warning: this model has {len(report.errors)} error(s), "
               f"results may be meaningless (details: urdfdyn inspect {robot.source})",
               file=sys.stderr)
-    return len(found)
+    for message in robot.parser_messages:   # what urdfdom/assimp/coal said on a good build
+        print(f"urdfdyn {command}: warning: the parser said: {message}", file=sys.stderr)
+    return len(found) + len(robot.parser_messages)
 
 
 def report_auto_choice(spec: str, robot: Robot, command: str) -> str | None:
