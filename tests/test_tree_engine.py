@@ -197,3 +197,15 @@ def test_the_comparison_sees_each_interpretation_aspect(aspect, old, new):
     error = max(rel_err(tree.mass_matrix(q), ref.mass_matrix(q)),
                 rel_err(tree.inverse_dynamics(q, dq, ddq), ref.inverse_dynamics(q, dq, ddq)))
     assert error > 1e-6, aspect
+
+
+@pytest.mark.parametrize("limit", ['upper="2"', 'lower="-1"', '', 'lower="-1" upper="2"'])
+def test_limits_follow_the_urdf_defaults_like_pinocchio(limit):
+    """A missing ``lower`` or ``upper`` is 0 (the URDF spec, urdfdom): both readers agree."""
+    text = ('<robot name="r"><link name="b"/><link name="a"><inertial><mass value="1"/>'
+            '<inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial></link>'
+            '<joint name="j" type="revolute"><parent link="b"/><child link="a"/>'
+            f'<axis xyz="0 0 1"/><limit {limit} effort="1" velocity="1"/></joint></robot>')
+    robot = from_text(text, geometry=False)
+    tree, pin = TreeDynamics(robot).limits(), ud.PinocchioDynamics(robot).limits()
+    assert np.array_equal(tree.lower, pin.lower) and np.array_equal(tree.upper, pin.upper)

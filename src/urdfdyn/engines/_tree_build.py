@@ -177,10 +177,12 @@ class TreeBuilder:
             joint = self._joints[b.joint]
             limit, dynamics = joint.limit, joint.dynamics
             if limit is not None:
-                low, up = getattr(limit, "lower", None), getattr(limit, "upper", None)
-                if (b.kind != "continuous" and low is not None and up is not None
-                        and float(low) < float(up)):
-                    out["lower"][i], out["upper"][i] = float(low), float(up)
+                # the URDF spec's defaults (urdfdom's too): a missing lower or upper is 0
+                low = getattr(limit, "lower", None)
+                up = getattr(limit, "upper", None)
+                low, up = float(low or 0.0), float(up or 0.0)
+                if b.kind != "continuous" and low < up:
+                    out["lower"][i], out["upper"][i] = low, up
                 for key in ("velocity", "effort"):
                     value = getattr(limit, key, None)
                     if value is not None and np.isfinite(float(value)) and float(value) > 0:
