@@ -52,7 +52,7 @@ def massless(report, severity="error"):
 def test_point_masses_on_the_axis_move_nothing_and_every_engine_names_the_same_joint():
     text = arm()
     (f,) = massless(lint(text))
-    assert f.joint == "elbow" and "lies on its axis" in f.message and "0.5 kg" in f.message
+    assert f.joint == "elbow" and "a point mass on the axis" in f.message and "0.5 kg" in f.message
     robot = from_text(text, geometry=False)
     for name in ("pinocchio", "tree"):
         engine = build_engine(name, robot)

@@ -48,9 +48,20 @@ class ScaledForward:
         return (1 + self.eps) * self.ref.forward_dynamics(q, dq, tau)
 
 
-@pytest.mark.parametrize("mass", [1e-14, 1e-10, 1e-6])
+def test_a_tip_link_of_1e_14_kg_moves_no_mass_for_every_engine():
+    """The old rule raised the tolerance to 1e-14·max κ (≥ 1 at a 1e-14 kg tip): zeros passed.
+    Now such a joint (its diagonal of M below MASSLESS_RATIO of the largest) is the one
+    singular-M model error, whatever the engine checked: nothing passes."""
+    _, ref = tiny_tip(1e-14)
+    for engine in (ZeroForward(), ref):
+        with pytest.raises(ud.errors.InvalidModel, match="move no mass") as info:
+            ud.crosscheck(engine, ref, samples=200, seed=1)
+        assert info.value.joint == ref.joint_names[-1]
+
+
+@pytest.mark.parametrize("mass", [1e-10, 1e-6])
 def test_a_forward_dynamics_returning_zeros_fails_on_a_tiny_tip_arm(mass):
-    """Today's rule raised the tolerance to 1e-14·max κ (≥ 1 at a 1e-14 kg tip): zeros passed."""
+    """Ill-conditioned but not singular (κ up to ~1e11): zeros fail, never pass."""
     _, ref = tiny_tip(mass)
     report = ud.crosscheck(ZeroForward(), ref, samples=200, seed=1)
     assert not report.passed

@@ -93,6 +93,9 @@ def _reference_values(reference: Engine, q: np.ndarray, dq: np.ndarray,
         return out
 
     value("M", "mass_matrix", (B, n, n), q)
+    # the one singular-M policy, as in simulate and inspect: a joint that moves (numerically) no
+    # mass is a model error for every engine, not a row some engines fail and others pass
+    reference.check_mass(ref["M"])
     value("g", "gravity_vector", (B, n), q)
     C = value("C", "coriolis_matrix", (B, n, n), q, dq)
     ref["C·dq"] = np.einsum("bij,bj->bi", C, dq)

@@ -169,9 +169,10 @@ def singular_mass_error(joint_names: Sequence[str], mass_matrix: FloatArray | No
     subject = f"{where}: " if where else ""
     if names:
         which = ", ".join(names)
-        message = (f"{subject}M(q) is singular: joint(s) {which} move no mass (their subtree "
-                   "has no mass or inertia about the joint axis); give the links an <inertial> "
-                   "or fix the joint (see `urdfdyn inspect`)")
+        message = (f"{subject}M(q) is singular: joint(s) {which} move no mass (their diagonal "
+                   f"of M is at most {MASSLESS_RATIO:g} of the largest: their subtree has no, or "
+                   "a negligible, mass or inertia about the joint axis); give the links an "
+                   "<inertial> or fix the joint (see `urdfdyn inspect`)")
     else:
         message = (f"{subject}M(q) is singular: the joints move no mass in some combination; "
                    "check the links' <inertial> (see `urdfdyn inspect`)")

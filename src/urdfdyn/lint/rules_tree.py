@@ -101,8 +101,10 @@ def mass_below_joints(ctx: LintContext) -> None:
         elif not moves:
             why = ""
             if has_mass and value is not None:
-                why = (f": the mass below it ({value[1]:.6g} kg) lies on its axis with no "
-                       "inertia about the axis (at every configuration tried)"
+                why = (f": the mass below it ({value[1]:.6g} kg) has no inertia about the axis "
+                       "worth the name (its diagonal of M is at most "
+                       f"{MASSLESS_RATIO:g} of the largest at every configuration tried: a point "
+                       "mass on the axis, or a negligible one)"
                        if j["type"] != "prismatic" else ": the links below it have no mass")
             ctx.add("error", "massless-subtree", f"joint {j['name']!r} moves no mass{why}: M is "
                     "singular (a zero row) and ABA gives NaN", link=child["name"],
