@@ -55,3 +55,14 @@ def test_a_planar_engine_on_a_non_planar_robot_keeps_the_place():
         build_engine("lagrangian", ud.load("ur5", geometry=False))
     assert info.value.path is not None and info.value.line is not None
     assert info.value.joint is not None
+
+
+def test_debug_shows_the_users_traceback_behind_a_failed_row(raises, capsys):
+    code = main(["--debug", "check", U2, "--engine", f"{raises}:Raises", "--samples", "5"])
+    captured = capsys.readouterr()
+    assert code == 1 and "FAIL" in captured.out
+    # two distinct errors (gravity_vector's, forward_dynamics'), each once however often raised
+    assert captured.err.count("Traceback of the cause (--debug):") == 2
+    assert f'File "{raises}", line 9, in gravity_vector' in captured.err
+    assert "ValueError: no gravity today" in captured.err
+    assert f'File "{raises}", line 6, in forward_dynamics' in captured.err

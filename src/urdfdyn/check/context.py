@@ -39,6 +39,7 @@ class CheckContext:
             are split by it: :func:`~urdfdyn.check.rows.solve_rows`).
         found: the engine's values per row name, filled as rows are compared.
         rows: the report's rows, in order.
+        causes: the exceptions behind failed calls of the user's code (for ``--debug``).
     """
 
     engine: UserEngine
@@ -52,6 +53,7 @@ class CheckContext:
     kappa: FloatArray
     found: dict[str, FloatArray] = field(default_factory=dict)
     rows: list[Row] = field(default_factory=list)
+    causes: list[BaseException] = field(default_factory=list)
 
     @property
     def zero(self) -> FloatArray:

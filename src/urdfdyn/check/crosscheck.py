@@ -193,7 +193,7 @@ def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | Non
     def add(quantity, detail, unit, method, compute, *, offsets=False):
         if not eng.provides(method):
             return
-        value, error = safe_call(compute)
+        value, error = safe_call(compute, causes=ctx.causes)
         if error:
             message = error if error.startswith(method) else f"{method} {error}"
             rows.append(error_row(quantity, detail, message, tol[quantity]))
@@ -236,4 +236,4 @@ def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | Non
     return CrosscheckReport(engine=eng.name, reference=reference.name, n_dof=n,
                             samples=int(samples), seed=seed if given_rng is None else None,
                             rows=rows, skipped=skipped, joint_names=tuple(names),
-                            warnings=[ill] if ill else [])
+                            warnings=[ill] if ill else [], causes=ctx.causes)

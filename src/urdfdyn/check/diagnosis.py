@@ -131,7 +131,7 @@ def angle_hints(ctx: CheckContext, quantity: str, engine_fn: Callable[..., Any] 
     for j in range(q.shape[1]):
         qj = q.copy()
         qj[:, j] = 0.0
-        value, error = safe_call(engine_fn, qj)
+        value, error = safe_call(engine_fn, qj, causes=ctx.causes)
         if error:
             return
         reference = ref_fn(qj)
@@ -152,7 +152,7 @@ def probe_parts(ctx: CheckContext) -> None:
     t = ctx.tol["tau"]
     found = []
     for args in ((q, zero, zero), (q, zero, ddq), (q, dq, zero)):
-        value, err = safe_call(eng.inverse_dynamics, *args)
+        value, err = safe_call(eng.inverse_dynamics, *args, causes=ctx.causes)
         if err:
             row.diagnosis.append(f"probe inverse_dynamics{_probe_name(args, zero)} failed: {err}")
             return

@@ -96,6 +96,8 @@ class CrosscheckReport:
         joint_names: joint names in reference order (diagnoses use them).
         warnings: what the reader must know before trusting the verdict (e.g. every sampled
             state is ill-conditioned); printed under the header.
+        causes: the exceptions the user's code raised behind failed rows (with their
+            tracebacks; ``urdfdyn --debug check`` prints them); not part of the text or JSON.
     """
 
     engine: str
@@ -107,6 +109,7 @@ class CrosscheckReport:
     skipped: dict[str, str] = field(default_factory=dict)
     joint_names: tuple[str, ...] = ()
     warnings: list[str] = field(default_factory=list)
+    causes: list[BaseException] = field(default_factory=list, repr=False, compare=False)
 
     @property
     def passed(self) -> bool:

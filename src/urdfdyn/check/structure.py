@@ -57,7 +57,8 @@ def structure_rows(ctx: CheckContext) -> None:
         rows.append(row)
     if eng.provides("inverse_dynamics", "forward_dynamics"):
         value, error = safe_call(lambda: eng.forward_dynamics(q, dq, eng.inverse_dynamics(q, dq,
-                                                                                       ddq)))
+                                                                                       ddq)),
+                                 causes=ctx.causes)
         if error:
             rows.append(error_row("FD(ID)", "forward_dynamics(inverse_dynamics(ddq)) = ddq",
                                    error, tol["FD(ID)"], "structure"))
@@ -71,7 +72,8 @@ def structure_rows(ctx: CheckContext) -> None:
                 rows.append(row)
     if eng.provides("coriolis_matrix"):
         mass = eng.mass_matrix if eng.provides("mass_matrix") else ctx.reference.mass_matrix
-        value, error = safe_call(_skew_error, mass, eng.coriolis_matrix, q, dq, size_M)
+        value, error = safe_call(_skew_error, mass, eng.coriolis_matrix, q, dq, size_M,
+                                 causes=ctx.causes)
         detail = "Ṁ − 2C skew-symmetric (Ṁ by central differences)"
         if error:
             rows.append(error_row("Mdot-2C skew", detail, error, tol["Mdot-2C skew"],

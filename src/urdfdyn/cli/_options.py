@@ -11,7 +11,8 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:
     from ..model.robot import Robot
 
-__all__ = ["attach_negative_values", "Progress", "warn_lint_errors", "report_auto_choice"]
+__all__ = ["attach_negative_values", "Progress", "warn_lint_errors", "report_auto_choice",
+           "print_cause"]
 
 _NUMERIC = re.compile(r"^-(\d|\.\d|inf\b)[\w.+\-,\s]*$", re.IGNORECASE)
 """A value that starts like a negative number: ``-1.2``, ``-1.2,0.3``, ``-1e-3``, ``-inf``."""
@@ -158,3 +159,15 @@ def report_auto_choice(spec: str, robot: Robot, command: str) -> str | None:
     if name != "pinocchio":   # a floating base: building the engine explains the refusal
         print(f"urdfdyn {command}: auto: {reason}: using the {name} engine", file=sys.stderr)
     return name
+
+
+def print_cause(cause: BaseException) -> None:
+    """With ``--debug``: the traceback of the exception behind a urdfdyn error (on stderr).
+
+    For an error of a user's engine that is the user's own exception, with the user's frames
+    (file, line, code) down to where it was raised.
+    """
+    import traceback
+
+    print("Traceback of the cause (--debug):", file=sys.stderr)
+    traceback.print_exception(type(cause), cause, cause.__traceback__, file=sys.stderr)

@@ -51,7 +51,7 @@ def run(args) -> int:
     check_outputs(outputs, inputs)   # before any work
     robot = load(args.urdf, package_dirs=args.package_dir, geometry=False,
                  floating_base=True if args.floating_base else None)
-    from ._options import report_auto_choice, warn_lint_errors
+    from ._options import print_cause, report_auto_choice, warn_lint_errors
     warn_lint_errors(robot, "check")
     reference = PinocchioDynamics(robot)
     engine = build_engine(args.engine, robot)
@@ -66,5 +66,12 @@ def run(args) -> int:
         atomic_write_text(args.markdown, report.to_markdown() + "\n")
     # said once the run stands (a bad option stays a one-line error), before the verdict
     report_auto_choice(args.engine, robot, "check")
+    if args.debug:   # the top-level --debug: where the user's code raised (each error once)
+        seen: set[tuple[str, str]] = set()
+        for cause in report.causes:
+            key = (type(cause).__name__, str(cause))
+            if key not in seen:
+                seen.add(key)
+                print_cause(cause)
     print(report.to_text())
     return 0 if report.passed else 1

@@ -104,7 +104,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def _main(argv: Sequence[str] | None) -> int:
     from ..errors import UrdfDynError
-    from ._options import attach_negative_values
+    from ._options import attach_negative_values, print_cause
 
     parser = build_parser()
     try:
@@ -118,7 +118,7 @@ def _main(argv: Sequence[str] | None) -> int:
         return int(args.run(args))
     except UrdfDynError as exc:
         if args.debug and exc.__cause__ is not None:   # e.g. the user's engine raised it
-            _print_cause(exc.__cause__)
+            print_cause(exc.__cause__)
         print(f"urdfdyn {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
@@ -134,18 +134,6 @@ def _main(argv: Sequence[str] | None) -> int:
         print(f"urdfdyn {args.command}: internal error: {type(exc).__name__}: {exc} "
               "(rerun with --debug for the traceback)", file=sys.stderr)
         return 3
-
-
-def _print_cause(cause: BaseException) -> None:
-    """With ``--debug``: the traceback of the exception behind a urdfdyn error (on stderr).
-
-    For an error of a user's engine that is the user's own exception, with the user's frames
-    (file, line, code) down to where it was raised.
-    """
-    import traceback
-
-    print("Traceback of the cause (--debug):", file=sys.stderr)
-    traceback.print_exception(type(cause), cause, cause.__traceback__, file=sys.stderr)
 
 
 def entry_point() -> None:
