@@ -88,7 +88,14 @@ def energy_audit(traj: Trajectory) -> EnergyAudit:
     denominator = max(scale, 1e-8 * float(np.max(np.abs(E))))  # see the module docstring
     rel = worst / denominator if denominator > 0 else (0.0 if worst == 0 else float("inf"))
     undriven = not (np.any(traj.tau) or np.any(traj.passive_work))
-    warning = drift_warning(rel, worst, scale, undriven)
+    # judged from the samples only when every step was recorded, or enough of them were
+    every = (traj.metadata or {}).get("record_every")
+    samples = interval = None
+    if isinstance(every, int) and not isinstance(every, bool) and every > 1:
+        span = float(traj.t[-1] - traj.t[0]) if len(traj.t) > 1 else 0.0
+        samples = len(traj.t)
+        interval = float(np.max(np.diff(traj.t))) / span if span > 0 else 1.0
+    warning = drift_warning(rel, worst, scale, undriven, samples=samples, interval=interval)
     return EnergyAudit(initial=float(E[0]), final=float(E[-1]), work=float(traj.work[-1]),
                        passive_work=float(traj.passive_work[-1]), drift=drift, max_drift=worst,
                        final_drift=float(drift[-1]), scale=scale, max_drift_rel=rel,
@@ -105,7 +112,9 @@ class TorqueAudit:
         max_applied: max |τ| applied after saturation [N·m], (n,).
         limit: torque limit [N·m], (n,), inf where none.
         saturated_samples: samples in which each joint was clipped, (n,).
-        position_violations, velocity_violations: samples outside the limits, (n,).
+        position_violations, velocity_violations: recorded samples outside the limits, (n,);
+            at least 1 where the run left a limit between recorded samples (every step is
+            checked: metadata ``step_extremes``).
         max_position_excess, max_velocity_excess: worst excursion past the position limits
             [rad or m] and the velocity limit [rad/s or m/s] per joint, 0 where none, (n,).
         warnings: the ``position_limit`` / ``velocity_limit``
@@ -195,27 +204,66 @@ def _limit_warnings(traj: Trajectory, units: tuple) -> tuple[tuple[RunWarning, .
                                neginf=0.0)
         past_dq = np.nan_to_num(np.abs(traj.dq) - traj.velocity_limits, nan=0.0, neginf=0.0)
     velocity = traj.velocity_violation
+    step_q, step_dq = _step_excess(traj)
     found = [
         limit_warning("position_limit", traj.joint_names, position, past_q,
                       [f"[{lo:.4g}, {hi:.4g}] {u}"
-                       for lo, hi, u in zip(traj.lower, traj.upper, unit, strict=True)], unit),
+                       for lo, hi, u in zip(traj.lower, traj.upper, unit, strict=True)], unit,
+                      step_q),
         limit_warning("velocity_limit", traj.joint_names, velocity, past_dq,
                       [f"{v:.4g} {u}/s" for v, u in zip(traj.velocity_limits, unit, strict=True)],
-                      [f"{u}/s" for u in unit])]
+                      [f"{u}/s" for u in unit], step_dq)]
     worst_q = np.where(position, past_q, 0.0).max(axis=0, initial=0.0)
     worst_dq = np.where(velocity, past_dq, 0.0).max(axis=0, initial=0.0)
+    if step_q is not None and step_dq is not None:
+        worst_q = np.maximum(worst_q, np.where(step_q > 0, step_q, 0.0))
+        worst_dq = np.maximum(worst_dq, np.where(step_dq > 0, step_dq, 0.0))
     return tuple(w for w in found if w is not None), worst_q, worst_dq
+
+
+def _step_excess(traj: Trajectory) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """Worst excess past the position and velocity limits over every step, (n,) each.
+
+    From the metadata ``step_extremes`` the simulator's general loop writes (min q, max q,
+    max |dq| over every step); > 0 only where a limit was exceeded by more than
+    :attr:`~urdfdyn.sim.trajectory.Trajectory.LIMIT_SLACK`, 0 elsewhere. ``(None, None)`` when
+    the trajectory has none (every step recorded, or not from :func:`~urdfdyn.simulate`).
+    """
+    ext = (traj.metadata or {}).get("step_extremes")
+    n = traj.n_dof
+    if not isinstance(ext, dict):
+        return None, None
+    try:
+        q_min, q_max, dq_abs = (np.asarray(ext[k], float) for k in ("q_min", "q_max",
+                                                                    "dq_abs_max"))
+    except (TypeError, KeyError, ValueError):
+        return None, None
+    if not q_min.shape == q_max.shape == dq_abs.shape == (n,):
+        return None, None
+    slack = traj.LIMIT_SLACK
+    with np.errstate(invalid="ignore"):
+        past_q = np.nan_to_num(np.maximum(traj.lower - q_min, q_max - traj.upper), nan=0.0,
+                               neginf=0.0)
+        past_dq = np.nan_to_num(dq_abs - traj.velocity_limits, nan=0.0, neginf=0.0)
+    return (np.where(past_q > slack, past_q, 0.0), np.where(past_dq > slack, past_dq, 0.0))
+
+
+def _violations(outside: np.ndarray, step: np.ndarray | None) -> np.ndarray:
+    """Recorded samples outside a limit per joint, at least 1 where a step between them was."""
+    counts = outside.sum(axis=0)
+    return counts if step is None else np.maximum(counts, (step > 0).astype(counts.dtype))
 
 
 def torque_audit(traj: Trajectory) -> TorqueAudit:
     """The :class:`TorqueAudit` of ``traj`` (torques, and position and velocity limits)."""
     units = tuple((traj.metadata or {}).get("joint_units") or ())
     warnings, worst_q, worst_dq = _limit_warnings(traj, units)
+    step_q, step_dq = _step_excess(traj)
     return TorqueAudit(joint_names=tuple(traj.joint_names),
                        max_commanded=np.abs(traj.tau_cmd).max(axis=0),
                        max_applied=np.abs(traj.tau).max(axis=0), limit=traj.torque_limits,
                        saturated_samples=traj.saturated.sum(axis=0),
-                       position_violations=traj.position_violation.sum(axis=0),
-                       velocity_violations=traj.velocity_violation.sum(axis=0),
+                       position_violations=_violations(traj.position_violation, step_q),
+                       velocity_violations=_violations(traj.velocity_violation, step_dq),
                        joint_units=units, max_position_excess=worst_q,
                        max_velocity_excess=worst_dq, warnings=warnings)

@@ -148,6 +148,9 @@ class Integrator(abc.ABC):
         tau_lim, progress = s.torque_limits, s.progress
         q, dq = recorder.q[0].copy(), recorder.dq[0].copy()
         qn, dqn = np.empty(n), np.empty(n)
+        # extremes of q and |dq| over every step (limit checks see what is not recorded)
+        q_min, q_max, dq_abs = q.copy(), q.copy(), np.abs(dq)
+        recorder.extremes = (q_min, q_max, dq_abs)
         limited = bool(np.isfinite(tau_lim).any())
         passive = plant.passive_active
         work = pwork = 0.0
@@ -177,6 +180,9 @@ class Integrator(abc.ABC):
                 r += 1
             if controller is not None:
                 work += float(applied @ (qn - q))
+            np.minimum(q_min, qn, out=q_min)
+            np.maximum(q_max, qn, out=q_max)
+            np.maximum(dq_abs, np.abs(dqn), out=dq_abs)
             if passive:
                 pwork += 0.5 * dt * float(plant.passive(dq) @ dq + plant.passive(dqn) @ dqn)
             q, qn = qn, q

@@ -124,6 +124,9 @@ class Recorder:
         self.saturated = np.zeros((N, n), bool)
         self.work, self.passive_work = np.zeros(N), np.zeros(N)
         self.q[0], self.dq[0] = self.q0, self.dq0
+        self.extremes: tuple[FloatArray, FloatArray, FloatArray] | None = None
+        """(min q, max q, max |dq|) over every step, (n,) each, when the loop tracked them
+        (the general loop; the fast paths record every step, so the samples hold them)."""
 
     def record(self, r: int, q: FloatArray, dq: FloatArray, ddq: FloatArray | None,
                work: float, passive_work: float) -> None:
@@ -170,6 +173,10 @@ class Recorder:
         fields = dict(self.fields)
         metadata = dict(fields.pop("metadata", None) or {})
         metadata["integrator_stats"] = dict(self.stats)
+        if self.extremes is not None:
+            q_min, q_max, dq_abs = self.extremes
+            metadata["step_extremes"] = {"q_min": q_min.tolist(), "q_max": q_max.tolist(),
+                                         "dq_abs_max": dq_abs.tolist()}
         return Trajectory(t=self.t[:c], q=self.q[:c], dq=self.dq[:c], ddq=self.ddq[:c],
                           tau=self.tau[:c], tau_cmd=self.tau_cmd[:c],
                           saturated=self.saturated[:c], work=self.work[:c],

@@ -8,9 +8,16 @@ A run can finish (exit 0, a trajectory) and still be untrustworthy. These warnin
   for this integrator, or the engine is wrong.
 * ``step_too_large``: the step ``dt`` is larger than the duration asked for (the run is then one
   step of ``dt``, not the duration).
-* ``position_limit`` / ``velocity_limit``: recorded samples outside a joint's position limits or
-  above its velocity limit: how many samples, which joints, and by how much at worst (only the
-  recorded samples are seen: with ``record_every > 1`` an excursion between them is not).
+* ``position_limit`` / ``velocity_limit``: a joint outside its position limits or above its
+  velocity limit at any step of the run: which joints, how many recorded samples, and by how
+  much at worst. Every step is seen, whatever ``record_every`` is: the simulator's general loop
+  tracks per joint the extremes of q and |dq| over every step (metadata ``step_extremes``);
+  the fast paths record every step.
+* ``drift_not_judged``: an undriven run recorded with ``record_every > 1`` and fewer than
+  :data:`MIN_DRIFT_SAMPLES` samples, or a record interval longer than
+  1/:data:`MIN_DRIFT_SAMPLES` of the run (a run recording every step is always judged): too few
+  samples to judge the energy drift (E_scale and the drift are taken over the samples), so it
+  is neither warned about nor passed.
 
 Warnings are data (the CLI prints them; tests and the demo read them): :func:`run_warnings` on a
 trajectory, or the ``warnings`` of :class:`~urdfdyn.sim.audits.EnergyAudit` and
@@ -29,11 +36,14 @@ from numpy.typing import NDArray
 if TYPE_CHECKING:
     from .trajectory import Trajectory
 
-__all__ = ["RunWarning", "DRIFT_WARNING", "run_warnings", "drift_warning", "limit_warning",
-           "step_warning"]
+__all__ = ["RunWarning", "DRIFT_WARNING", "MIN_DRIFT_SAMPLES", "run_warnings", "drift_warning",
+           "limit_warning", "step_warning"]
 
 DRIFT_WARNING = 0.01
 """Largest energy drift of an undriven run, relative to E_scale, that is not warned about."""
+MIN_DRIFT_SAMPLES = 20
+"""Fewest recorded samples (and largest record interval, as 1/this of the run) with which the
+energy drift is judged."""
 
 
 @dataclass(frozen=True)
@@ -41,8 +51,8 @@ class RunWarning:
     """One sanity warning on a run.
 
     Attributes:
-        kind: ``"energy_drift"``, ``"step_too_large"``, ``"position_limit"`` or
-            ``"velocity_limit"``.
+        kind: ``"energy_drift"``, ``"drift_not_judged"``, ``"step_too_large"``,
+            ``"position_limit"`` or ``"velocity_limit"``.
         message: one line saying what, where and by how much (also ``str(warning)``).
         joints: the joints concerned (limit warnings), in joint order; empty otherwise.
         samples: per joint in ``joints``, the recorded samples outside the limit.
@@ -61,7 +71,8 @@ class RunWarning:
 
 
 def drift_warning(max_drift_rel: float, max_drift: float, scale: float,
-                  undriven: bool) -> RunWarning | None:
+                  undriven: bool, samples: int | None = None,
+                  interval: float | None = None) -> RunWarning | None:
     """The ``energy_drift`` warning of an undriven run drifting more than 1 % of E_scale.
 
     Args:
@@ -69,12 +80,25 @@ def drift_warning(max_drift_rel: float, max_drift: float, scale: float,
         max_drift: max |E(t) − E(0)| [J].
         scale: E_scale [J].
         undriven: no torque applied and no damping/friction work during the run.
+        samples: recorded samples of a run that skipped steps (``None``: every step was
+            recorded, or not known: judged).
+        interval: the largest time between recorded samples relative to the run's duration
+            (``None``: not known).
 
     Returns:
-        The warning, or ``None`` (a driven run, or drift within 1 %).
+        The warning, a ``drift_not_judged`` warning when fewer than
+        :data:`MIN_DRIFT_SAMPLES` samples were recorded or ``interval`` exceeds
+        1/:data:`MIN_DRIFT_SAMPLES`, or ``None`` (a driven run, or drift within 1 %).
     """
     if not undriven:
         return None
+    few = samples is not None and samples < MIN_DRIFT_SAMPLES
+    if few or (interval is not None and interval > (1 + 1e-9) / MIN_DRIFT_SAMPLES):
+        return RunWarning(
+            "drift_not_judged",
+            f"energy drift not judged: only {samples} samples recorded (at least "
+            f"{MIN_DRIFT_SAMPLES}, at most 1/{MIN_DRIFT_SAMPLES} of the run apart, are needed); "
+            "use a smaller --record-every (record_every)")
     if np.isnan(max_drift_rel):
         return RunWarning("energy_drift", "energy drift is NaN on an undriven run (no torque, "
                           "no damping): the energies are not finite", excess=(max_drift_rel,))
@@ -91,8 +115,9 @@ def drift_warning(max_drift_rel: float, max_drift: float, scale: float,
 
 def limit_warning(kind: str, joint_names: Sequence[str], outside: NDArray[np.bool_],
                   excess: NDArray[np.float64], bounds: Sequence[str],
-                  units: Sequence[str]) -> RunWarning | None:
-    """A ``position_limit`` or ``velocity_limit`` warning from per-sample violations.
+                  units: Sequence[str],
+                  step_excess: NDArray[np.float64] | None = None) -> RunWarning | None:
+    """A ``position_limit`` or ``velocity_limit`` warning from per-sample and per-step violations.
 
     Args:
         kind: ``"position_limit"`` or ``"velocity_limit"``.
@@ -102,21 +127,33 @@ def limit_warning(kind: str, joint_names: Sequence[str], outside: NDArray[np.boo
             (N, n).
         bounds: per joint, the limit as text with its unit (``"[-1, 1] rad"``, ``"10 rad/s"``).
         units: per joint, the unit of ``excess`` (``"rad"``, ``"m"``, ``"rad/s"``, ``"m/s"``).
+        step_excess: per joint, the worst excess over *every step* of the run (from the
+            trajectory's ``step_extremes`` metadata), NaN or ≤ 0 where none, (n,); ``None``
+            when the run recorded every step (the samples are then every step).
 
     Returns:
-        The warning, or ``None`` when no sample is outside.
+        The warning, or ``None`` when no sample and no step is outside.
     """
     counts = outside.sum(axis=0)
-    hit = [i for i in range(len(joint_names)) if counts[i] > 0]
+    n = len(joint_names)
+    stepped = (np.zeros(n, bool) if step_excess is None
+               else np.nan_to_num(np.asarray(step_excess, float), nan=0.0) > 0)
+    hit = [i for i in range(n) if counts[i] > 0 or stepped[i]]
     if not hit:
         return None
-    worst = [float(np.max(np.where(outside[:, i], excess[:, i], 0.0))) for i in hit]
-    parts = [f"{joint_names[i]} ({int(counts[i])} samples, up to {w:.3g} {units[i]} past "
-             f"{bounds[i]})" for i, w in zip(hit, worst, strict=True)]
+    worst = [max(float(np.max(np.where(outside[:, i], excess[:, i], 0.0))),
+                 float(step_excess[i]) if stepped[i] and step_excess is not None else 0.0)
+             for i in hit]
+    parts = [f"{joint_names[i]} ("
+             + (f"{int(counts[i])} samples" if counts[i] else "between recorded samples")
+             + f", up to {w:.3g} {units[i]} past {bounds[i]})"
+             for i, w in zip(hit, worst, strict=True)]
     what = "velocity" if kind == "velocity_limit" else "position"
     total = int(outside.any(axis=1).sum())
-    return RunWarning(kind, f"{what} limit exceeded in {total} of {len(outside)} samples: "
-                            + "; ".join(parts),
+    where = (f"in {total} of {len(outside)} samples" if step_excess is None else
+             f"during the run (checked at every step; {total} of {len(outside)} recorded "
+             "samples outside)")
+    return RunWarning(kind, f"{what} limit exceeded {where}: " + "; ".join(parts),
                       joints=tuple(joint_names[i] for i in hit),
                       samples=tuple(int(counts[i]) for i in hit), excess=tuple(worst))
 

@@ -11,8 +11,9 @@ integrator stage.
 
 Limits: the commanded torque is clipped to the torque limits and every clip is recorded
 (``Trajectory.saturated``); position- and velocity-limit violations are derived from the recorded
-samples (``Trajectory.position_violation`` / ``velocity_violation``; with ``record_every > 1`` a
-violation between samples is not seen).
+samples (``Trajectory.position_violation`` / ``velocity_violation``) and, with ``record_every > 1``
+or a controller, from the extremes of q and |dq| over every step (metadata ``step_extremes``), so
+a violation between samples is seen by the audits and sanity warnings.
 
 Divergence: see :mod:`urdfdyn.sim.recorder`; ``exc.trajectory`` holds the samples up to the last
 good one.
