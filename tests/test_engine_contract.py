@@ -8,6 +8,7 @@ import pytest
 
 import urdfdyn as ud
 from support.numerics import EXACT, rel_err
+from support.urdfgen import ZERO_TIP
 from urdfdyn.engines.base import Engine
 from urdfdyn.engines.registry import build_engine, engine_names
 from urdfdyn.engines.tree import TreeDynamics
@@ -47,17 +48,6 @@ def _massless_tip_robot():
     return from_text(text, geometry=False)
 
 
-ZERO_TIP = """<robot name="zero_tip">
-  <link name="base"/>
-  <link name="a"><inertial><origin xyz="0.2 0 0"/><mass value="1"/>
-    <inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <link name="b"><inertial><mass value="0"/>
-    <inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <joint name="shoulder" type="continuous"><parent link="base"/><child link="a"/>
-    <axis xyz="0 1 0"/></joint>
-  <joint name="wrist" type="continuous"><parent link="a"/><child link="b"/>
-    <origin xyz="0.4 0 0"/><axis xyz="0 1 0"/></joint>
-</robot>"""
 
 
 @pytest.mark.parametrize("batch", [None, 1, 50])

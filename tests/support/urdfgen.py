@@ -172,3 +172,17 @@ RICH_URDF = """<?xml version="1.0"?>
 """
 """VALID_URDF with visuals, collisions, a material, ``<dynamics>``, ``<safety_controller>`` and
 ``<calibration>``: an instance of every numeric attribute the fuzzers re-spell (but mimic)."""
+
+
+# A 2-link chain whose tip link has exactly no mass and no inertia: joint "wrist" moves no mass.
+ZERO_TIP = """<robot name="zero_tip">
+  <link name="base"/>
+  <link name="a"><inertial><origin xyz="0.2 0 0"/><mass value="1"/>
+    <inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="b"><inertial><mass value="0"/>
+    <inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="shoulder" type="continuous"><parent link="base"/><child link="a"/>
+    <axis xyz="0 1 0"/></joint>
+  <joint name="wrist" type="continuous"><parent link="a"/><child link="b"/>
+    <origin xyz="0.4 0 0"/><axis xyz="0 1 0"/></joint>
+</robot>"""
