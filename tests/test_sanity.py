@@ -201,7 +201,7 @@ def test_every_integrator_warns_exactly_when_an_undriven_run_drifts(dt):
             assert warned[0].excess == (audit.max_drift_rel,)
         seen.add(bool(warned))
     if dt == 2e-2:
-        assert True in seen   # at 20 ms at least one integrator drifts past 1 %
+        assert any(seen)   # at 20 ms at least one integrator drifts past 1 % (a warning seen)
 
 
 def test_limit_warnings_match_the_recorded_violations_from_random_starts(limited):
