@@ -11,14 +11,8 @@ the COM positive definite with principal moments satisfying the triangle inequal
 :data:`INERTIA_ATOL` (absolute) are errors; a point mass or thin
 rod (a zero principal moment, or equality in the triangle inequality) is a warning.
 
-Codes: ``duplicate-link``, ``duplicate-joint``, ``missing-name``, ``missing-element``,
-``dangling-joint``, ``multiple-parents``, ``multiple-roots``, ``no-root``, ``unreachable-link``,
-``bad-joint-type``, ``bad-number``, ``non-finite``, ``negative-mass``, ``zero-mass``,
-``inertia-not-positive-definite``, ``triangle-inequality``, ``singular-inertia``,
-``no-inertial``, ``massless-subtree``, ``zero-axis``, ``non-unit-axis``, ``missing-limit``,
-``bad-limit``, ``continuous-joint``, ``mimic-joint``, ``bad-mimic``, ``unsupported-joint``,
-``missing-mesh``, ``no-moving-joints``, ``root-inertia``, ``pinocchio-rejects``,
-``yourdfpy-rejects``.
+The codes and what each means are listed in :mod:`urdfdyn.lint.inspect` (and the schema codes
+in :mod:`urdfdyn.lint.rules_schema`): one list, not two.
 """
 
 from __future__ import annotations

@@ -147,6 +147,20 @@ class Recorder:
         if saturated is not None:
             self.saturated[r] = saturated
 
+    def checkpoint(self, k: int, state: FloatArray) -> None:
+        """The fast loops' periodic check after step ``k`` (every :data:`CHECK_EVERY` steps).
+
+        Args:
+            k: the step just taken (0-based); sample ``k + 1`` holds its result.
+            state: that result, ``(q, dq)`` of shape (2, n): a value beyond ``max_state`` (or
+                NaN) makes :meth:`check` raise over the samples so far.
+        """
+        if not (abs(state).max() <= self.settings.max_state):
+            self.check(k + 2)
+        progress = self.settings.progress
+        if progress is not None and not k % PROGRESS_EVERY:
+            progress(k, self.settings.steps)
+
     def check(self, upto: int) -> None:
         """Raise :class:`SimulationDiverged` if any of the first ``upto`` samples is bad."""
         limit = self.settings.max_state

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
-from .integrator import _CHECK_MASK, _PROGRESS_MASK, Integrator
+from .integrator import _CHECK_MASK, Integrator
 
 if TYPE_CHECKING:
     from .plants import Plant
@@ -94,7 +94,7 @@ class ExplicitRungeKutta(Integrator):
         if not self._owns_rule(ExplicitRungeKutta):
             return False
         settings = recorder.settings
-        steps, max_state, progress = settings.steps, settings.max_state, settings.progress
+        steps = settings.steps
         Z = recorder.states
         stages, final = self.matrices(settings.dt)
         s, n = len(stages), Z.shape[2]
@@ -117,10 +117,7 @@ class ExplicitRungeKutta(Integrator):
             xn = Z[k + 1, :2]
             dot(final, S, out=xn)
             if not k & _CHECK_MASK:
-                if not (abs(xn).max() <= max_state):
-                    recorder.check(k + 2)
-                if progress is not None and not k & _PROGRESS_MASK:
-                    progress(k, steps)
+                recorder.checkpoint(k, xn)
         return True
 
 

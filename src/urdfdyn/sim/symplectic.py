@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InvalidInput, SimulationDiverged
-from .integrator import _CHECK_MASK, _PROGRESS_MASK, Integrator
+from .integrator import _CHECK_MASK, Integrator
 
 if TYPE_CHECKING:
     from .plants import Plant
@@ -64,7 +64,7 @@ class SemiImplicitEuler(Integrator):
         if not self._owns_rule(SemiImplicitEuler):
             return False
         settings = recorder.settings
-        steps, max_state, progress = settings.steps, settings.max_state, settings.progress
+        steps = settings.steps
         Z = recorder.states
         forward, tau = plant.forward, np.zeros(Z.shape[2])
         F = self.matrix(settings.dt)
@@ -75,10 +75,7 @@ class SemiImplicitEuler(Integrator):
             xn = Z[k + 1, :2]
             dot(F, z, out=xn)
             if not k & _CHECK_MASK:
-                if not (abs(xn).max() <= max_state):
-                    recorder.check(k + 2)
-                if progress is not None and not k & _PROGRESS_MASK:
-                    progress(k, steps)
+                recorder.checkpoint(k, xn)
         return True
 
 
