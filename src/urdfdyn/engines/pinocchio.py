@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..errors import InvalidInput
 from ..model.robot import Robot, load
 from .base import Engine, FloatArray, JointLimits, ModelIdentity, SingleState
 from .batching import as_states, restore
@@ -102,8 +103,18 @@ class PinocchioDynamics(Engine):
     # ------------------------------------------------------------------ plumbing
     def _states(self, *arrays: ArrayLike, names: Sequence[str] = ("q", "dq", "ddq")
                 ) -> tuple[tuple[int, ...], FloatArray, list[FloatArray]]:
-        shape, q, *rest = as_states(self.n_dof, *arrays, names=names)
-        return shape, self.robot.q_from_angles(q), rest
+        """(batch shape, Pinocchio configurations (B, nq), the other arrays (B, nv) each).
+
+        ``q`` may be joint angles (nv) or Pinocchio's configuration (nq, see
+        :mod:`urdfdyn.model.configuration`).
+        """
+        Q = self.robot.configuration(arrays[0])
+        shape, *rest = as_states(self.n_dof, *arrays[1:], names=names[1:])
+        batch = Q.shape[:-1]
+        if arrays[1:] and shape != batch:
+            raise InvalidInput(f"{names[1]} has batch shape {shape} but {names[0]} has {batch}; "
+                               "give states with the same leading shape")
+        return batch, np.ascontiguousarray(Q.reshape(-1, self.robot.nq)), rest
 
     def _each(self, fn: Callable[..., Any], *arrays: FloatArray) -> FloatArray:
         """Apply ``fn(*row)`` to every row of the ``(B, k)`` arrays; stack the results."""
@@ -161,8 +172,7 @@ class PinocchioDynamics(Engine):
         Raises:
             InvalidModel: M(q) is singular (ABA returned non-finite values for finite inputs).
         """
-        shape, angles, V, T = as_states(self.n_dof, q, dq, tau, names=("q", "dq", "tau"))
-        Q = self.robot.q_from_angles(angles)
+        shape, Q, (V, T) = self._states(q, dq, tau, names=("q", "dq", "tau"))
         if len(Q) == 1:
             ddq = self._pin.aba(self.model, self.data, Q[0], V[0], T[0]).copy()[None]
         else:
@@ -170,7 +180,7 @@ class PinocchioDynamics(Engine):
             self._pin.abaInParallel(self.threads, self._pool_for(), np.asfortranarray(Q.T),
                                     np.asfortranarray(V.T), np.asfortranarray(T.T), out)
             ddq = out.T
-        return restore(shape, self.check_solution(ddq, angles, V, T))
+        return restore(shape, self.check_solution(ddq, Q, V, T))
 
     def kinetic_energy(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
         """½ dqᵀ M dq [J], shape (...)."""
@@ -203,7 +213,6 @@ class PinocchioDynamics(Engine):
 
         twin = twin_model(self.model)
         if twin is None:
-            from ..errors import InvalidInput
             raise InvalidInput(f"single-state dynamics (simulate) integrate joint angles: they "
                                f"support fixed-base robots with 1-DOF (revolute, continuous, "
                                f"prismatic) joints; {self.robot.name} has a free-flyer, "

@@ -150,6 +150,15 @@ class Robot:
         q[..., iq + 1] = np.sin(theta)
         return q
 
+    def configuration(self, q) -> np.ndarray:
+        """Joint angles (..., nv) or Pinocchio's configuration (..., nq) -> configuration (..., nq).
+
+        See :func:`urdfdyn.model.configuration.as_configuration` (unit quaternions and
+        (cos, sin) pairs are checked, never normalised).
+        """
+        from .configuration import as_configuration
+        return as_configuration(self, q)
+
     def angles_from_q(self, q) -> np.ndarray:
         """Pinocchio configuration (nq) -> joint angles (nv); continuous angles in (−π, π]."""
         q = np.asarray(q, dtype=float)
