@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from ..engines.registry import engine_help
+from ._model_options import add_model_options, model_options
 
 
 def register(sub) -> None:
@@ -18,10 +19,7 @@ def register(sub) -> None:
                         "a class or factory called with the PlanarArm recovered from a planar "
                         "URDF, else a urdfdyn.RobotDescription; MODULE may be a path to a .py "
                         "file.")
-    p.add_argument("--package-dir", action="append", default=[], metavar="DIR",
-                   help="folder containing the packages of package:// meshes (repeatable)")
-    p.add_argument("--floating-base", action="store_true",
-                   help="give a URDF file a free-flyer root joint (names know their base)")
+    add_model_options(p)
     p.add_argument("--samples", type=int, default=1000, help="random states (default 1000)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--joint-names", help="the engine's joint order, comma separated, when it "
@@ -49,8 +47,7 @@ def run(args) -> int:
               ("the engine module", module if module and os.path.exists(module) else None)]
     outputs = [("--json", args.json), ("--markdown", args.markdown)]
     check_outputs(outputs, inputs)   # before any work
-    robot = load(args.urdf, package_dirs=args.package_dir, geometry=False,
-                 floating_base=True if args.floating_base else None)
+    robot = load(args.urdf, geometry=False, **model_options(args))
     from ._options import print_cause, report_auto_choice, warn_lint_errors
     warn_lint_errors(robot, "check")
     reference = PinocchioDynamics(robot)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from ._model_options import add_model_options, model_options
+
 
 def register(sub) -> None:
     """Add the ``inspect`` subcommand to the CLI's subparsers ``sub``."""
@@ -17,10 +19,7 @@ def register(sub) -> None:
                                    "bad input.")
     p.add_argument("source", metavar="SOURCE",
                    help="URDF file or example-robot-data robot name (see `urdfdyn robots`)")
-    p.add_argument("--package-dir", action="append", default=[], metavar="DIR",
-                   help="folder containing the packages of package:// meshes (repeatable)")
-    p.add_argument("--floating-base", action="store_true",
-                   help="lint a URDF file as a floating-base robot (names know their base)")
+    add_model_options(p)
     p.add_argument("--json", metavar="PATH", help="also write the report as JSON")
     p.add_argument("--quiet", action="store_true", help="print only the findings")
     p.add_argument("--strict", action="store_true",
@@ -41,8 +40,7 @@ def run(args) -> int:
 
     source = args.source if os.path.exists(args.source) else None
     check_outputs([("--json", args.json)], [("the URDF", source)])
-    report = inspect_urdf(args.source, package_dirs=args.package_dir,
-                          floating_base=True if args.floating_base else None)
+    report = inspect_urdf(args.source, **model_options(args))
     if args.strict:   # the report itself says so: its text, JSON and exit code agree
         report.findings = [replace(f, severity="error") if f.severity == "warning" else f
                            for f in report.findings]

@@ -5,6 +5,8 @@ from __future__ import annotations
 import os
 import sys
 
+from ._model_options import add_model_options, model_options
+
 
 def register(sub) -> None:
     """Add the ``play`` subcommand to the CLI's subparsers ``sub``."""
@@ -17,8 +19,7 @@ def register(sub) -> None:
     p.add_argument("trajectories", nargs="+", metavar="RUN.npz", help="saved trajectories")
     p.add_argument("--urdf", help="robot URDF (default: the one recorded in the first "
                                   "trajectory's metadata)")
-    p.add_argument("--package-dir", action="append", default=[], metavar="DIR",
-                   help="folder searched for package:// meshes (repeatable)")
+    add_model_options(p)
     p.add_argument("--html", metavar="PATH", help="write a self-contained HTML playback")
     p.add_argument("--live", action="store_true", help="serve a live viewer on 127.0.0.1")
     p.add_argument("--open", action="store_true", help="with --live, open the default browser")
@@ -59,7 +60,8 @@ def _robot_for(args, trajectories):
 
     urdf = args.urdf
     first = args.trajectories[0]
-    package_dirs = list(args.package_dir or [])
+    options = model_options(args)
+    package_dirs = options.pop("package_dirs")
     if urdf is None:
         meta = getattr(trajectories[0], "metadata", None) or {}
         recorded = meta.get("urdf")
@@ -75,7 +77,7 @@ def _robot_for(args, trajectories):
                                "from here; pass --urdf PATH")
         package_dirs += [d for d in meta.get("package_dirs") or [] if os.path.isdir(d)]
     robot = load(urdf, package_dirs=package_dirs or None,
-                 allow_outside_meshes=args.allow_outside_meshes)
+                 allow_outside_meshes=args.allow_outside_meshes, **options)
     for path, traj in zip(args.trajectories, trajectories, strict=True):
         sha = (getattr(traj, "metadata", None) or {}).get("urdf_sha256")
         if sha and sha != robot.sha256:

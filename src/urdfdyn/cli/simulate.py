@@ -5,6 +5,7 @@ from __future__ import annotations
 import sys
 
 from ..engines.registry import engine_help
+from ._model_options import add_model_options, model_options
 
 
 def _gain_help(which: str) -> str:
@@ -22,8 +23,7 @@ def register(sub) -> None:
                     "diverged, 2 bad input.")
     p.add_argument("urdf", metavar="URDF", help="URDF file or example-robot-data name "
                                                "(urdfdyn robots lists them)")
-    p.add_argument("--package-dir", action="append", metavar="DIR",
-                   help="folder holding the packages of package:// meshes (repeatable)")
+    add_model_options(p)
     p.add_argument("--q0", help="initial joint angles [rad] (default: zeros, moved inside the "
                                 "joint limits where zero is outside them)")
     p.add_argument("--dq0", help="initial joint velocities [rad/s] (default: zeros)")
@@ -147,8 +147,8 @@ def run(args) -> int:
     record_every = _number(args.record_every, "--record-every", int)
     integrator = get_integrator(args.integrator)   # unknown name -> InvalidInput (exit 2)
     # meshes are loaded only for the playback page
-    robot = load(args.urdf, package_dirs=args.package_dir, geometry=bool(args.html),
-                 allow_outside_meshes=args.allow_outside_meshes)
+    robot = load(args.urdf, geometry=bool(args.html),
+                 allow_outside_meshes=args.allow_outside_meshes, **model_options(args))
     meshes = [(f"the mesh {g.name!r}", g.meshPath) for g in
               (robot.visual_model.geometryObjects if robot.visual_model is not None else [])
               if g.meshPath and os.path.isfile(g.meshPath)]

@@ -299,7 +299,8 @@ def from_text(text: str | bytes, *, package_dirs=None, floating_base: bool = Fal
 
 
 def load(source, *, package_dirs=None, floating_base: bool | None = None,
-         geometry: bool = True, allow_outside_meshes: bool = False) -> Robot:
+         geometry: bool = True, allow_outside_meshes: bool = False, mimic: str = "coupled",
+         xacro: bool | None = None, xacro_args=None) -> Robot:
     """Load a robot: a URDF file path, an example-robot-data name, or a :class:`Robot`.
 
     Every robot goes through the same safe path: the URDF is screened and parsed strictly
@@ -318,6 +319,10 @@ def load(source, *, package_dirs=None, floating_base: bool | None = None,
         allow_outside_meshes: accept mesh files outside the URDF's folder and the package folders
             (after symlinks are resolved); by default such a mesh is an error, so a URDF cannot
             make urdfdyn read (and inline into an HTML page) any file of the machine.
+        mimic: ``"coupled"`` (each mimic joint follows its joint, Pinocchio's mimic model) or
+            ``"independent"`` (each mimic joint moves freely).
+        xacro: read ``source`` as a xacro file (``None``: when its name ends in ``.xacro``).
+        xacro_args: xacro arguments, ``{"prefix": "left_"}`` or ``["prefix:=left_"]``.
 
     Raises:
         InvalidUrdf: missing, unsafe or malformed file (with its line), an unknown robot name
@@ -326,6 +331,7 @@ def load(source, *, package_dirs=None, floating_base: bool | None = None,
     """
     if isinstance(source, Robot):
         return source
+    _check_pending(mimic, xacro, xacro_args)
     from .robot_names import is_robot_name, robot_entry
 
     if is_robot_name(source):
@@ -338,3 +344,11 @@ def load(source, *, package_dirs=None, floating_base: bool | None = None,
     return _build(read_urdf(source), os.fspath(source), package_dirs,
                   floating=bool(floating_base), geometry=geometry,
                   allow_outside_meshes=allow_outside_meshes)
+
+
+def _check_pending(mimic: str, xacro: bool | None, xacro_args) -> None:
+    """TEMPORARY (issue 11 in progress): the mimic and xacro options, not yet wired."""
+    if mimic not in ("coupled", "independent"):
+        raise InvalidInput(f"mimic must be 'coupled' or 'independent', got {mimic!r}")
+    if xacro or xacro_args:
+        raise InvalidInput("xacro input is not supported yet")
