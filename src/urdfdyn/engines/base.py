@@ -188,6 +188,11 @@ class Engine(abc.ABC):
     """
 
     name: ClassVar[str] = "engine"
+    accepts_configuration: ClassVar[bool] = False
+    """Whether ``q`` may also be Pinocchio's configuration (nq numbers: a free flyer's position
+    and unit quaternion, continuous joints as (cos, sin); see :mod:`urdfdyn.model.configuration`)
+    besides joint angles (nv). Simulations of floating-base robots keep that configuration as
+    their state and hand it to such engines directly; other engines get joint angles."""
     n_dof: int
     joint_names: tuple[str, ...]
 

@@ -33,6 +33,7 @@ class PinocchioDynamics(Engine):
     """
 
     name = "pinocchio"
+    accepts_configuration = True
 
     def __init__(self, robot: Robot, *, gravity: float | None = None, threads: int = 1):
         import pinocchio as pin
