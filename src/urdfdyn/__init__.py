@@ -29,7 +29,8 @@ if TYPE_CHECKING:
     from .engines.pinocchio import PinocchioDynamics
     from .engines.registry import build_engine
     from .engines.tree import TreeDynamics
-    from .engines.user import RobotDescription
+    from .engines.base_conventions import in_base_convention
+    from .engines.description import RobotDescription
     from .lint.inspect import inspect_urdf
     from .model.arm import Link, PlanarArm
     from .model.robot import Robot, load
@@ -47,7 +48,7 @@ _LAZY = {
     "Engine": "engines.base", "build_engine": "engines.registry",
     "PinocchioDynamics": "engines.pinocchio", "LagrangianDynamics": "engines.lagrangian",
     "NewtonEulerDynamics": "engines.newton_euler", "TreeDynamics": "engines.tree",
-    "RobotDescription": "engines.user",
+    "RobotDescription": "engines.description", "in_base_convention": "engines.base_conventions",
     "crosscheck": "check.crosscheck", "CrosscheckReport": "check.report",
     "simulate": "sim.simulator", "Trajectory": "sim.trajectory",
     "compare_controllers": "sim.compare", "controllers": "sim.controllers",
@@ -62,7 +63,7 @@ __all__ = [
     "__version__", "errors", "UrdfDynError",
     "load", "Robot", "Link", "PlanarArm", "inspect_urdf",
     "Engine", "build_engine", "PinocchioDynamics", "LagrangianDynamics", "NewtonEulerDynamics",
-    "TreeDynamics", "RobotDescription",
+    "TreeDynamics", "RobotDescription", "in_base_convention",
     "crosscheck", "CrosscheckReport",
     "simulate", "Trajectory", "compare_controllers", "controllers",
     "export_html", "play",

@@ -26,6 +26,7 @@ from ..engines.user import wrap_engine
 from ..errors import EngineError, InvalidInput
 from .adapter import safe_call
 from .context import CheckContext
+from .convention_hint import base_convention_hint
 from .diagnosis import angle_hints, describe, matrix_diagnosis, probe_parts
 from .report import CrosscheckReport
 from .rows import all_ill_warning, compare, error_row, solve_rows
@@ -230,6 +231,7 @@ def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | Non
             ("g", "gravity_vector", eng.gravity_vector, reference.gravity_vector),
             ("M", "mass_matrix", eng.mass_matrix, reference.mass_matrix)):
         angle_hints(ctx, quantity, mine if eng.provides(method) else None, ref_method)
+    base_convention_hint(ctx)   # a floating base read in another convention?
     structure_rows(ctx)
     skipped = {m: "not provided" for m in PROTOCOL_METHODS if not eng.provides(m)}
     ill = all_ill_warning(kappa)

@@ -30,64 +30,16 @@ from ..model.robot import Robot
 from ._planar import planar_identity, planar_joint_names, planar_limits
 from ._user_calls import ALIASES, UserMethod, user_functions
 from .base import PROTOCOL_METHODS, Engine, FloatArray, JointLimits, ModelIdentity, massless_joints
+from .base_conventions import configuration_states
 from .batching import as_states, restore, solve_spd
+from .description import RobotDescription, describe_robot
 from .pinocchio import PinocchioDynamics
 
 __all__ = ["UserEngine", "wrap_engine", "RobotDescription", "describe_robot", "ALIASES"]
+# RobotDescription and describe_robot live in .description; imported here for existing callers
 
 _GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(8)
 _MAX_SEGMENTS = 256  # bounds the cost for far-wound states (|q|₁ > 128 rad loses accuracy)
-
-
-@dataclass(eq=False)
-class RobotDescription:
-    """What a user's engine factory receives for a URDF that is not a urdfdyn planar arm.
-
-    ``urdfdyn check SOURCE --engine MODULE:ATTR`` calls ``ATTR(description)``; a planar-chain URDF
-    gives a :class:`~urdfdyn.model.arm.PlanarArm` instead (``links[i].mass``, ``.length``, ...).
-
-    Attributes:
-        robot: the loaded :class:`~urdfdyn.model.robot.Robot` (``robot.model``: Pinocchio's).
-        urdf: the URDF as yourdfpy's data model (``urdf.robot.links``, ``urdf.robot.joints``:
-            each joint's ``type``, ``parent``, ``child``, ``origin`` (4×4), ``axis``; each link's
-            ``inertial.mass``, ``.inertia`` (3×3 about the COM), ``.origin`` (4×4)).
-        joint_names: one name per velocity, in the reference's order (the joint names; a free
-            flyer's six are ``root_joint.vx`` ... ``root_joint.wz``); the engine's arrays use this
-            order, or the engine sets its own ``joint_names``, mapped by name.
-        n_dof: number of joint velocities (nv).
-        gravity: magnitude of gravity along −z [m/s²].
-        floating_base: whether the robot has a free-flyer root joint (its first 6 velocities).
-    """
-
-    robot: Any
-    urdf: Any
-    joint_names: tuple[str, ...]
-    n_dof: int
-    gravity: float = 9.81
-    floating_base: bool = False
-    source: str = field(default="")
-
-    def __repr__(self) -> str:
-        return (f"RobotDescription({self.robot.name!r}, n_dof={self.n_dof}, "
-                f"floating_base={self.floating_base})")
-
-
-def describe_robot(robot: Robot, gravity: float = 9.81) -> PlanarArm | RobotDescription:
-    """The description a factory receives for ``robot``.
-
-    The :class:`~urdfdyn.model.arm.PlanarArm` for a planar chain, else a
-    :class:`RobotDescription`.
-    """
-    if not robot.floating_base:
-        try:
-            # from_urdf reads a UrdfText too (its annotation names paths only)
-            return PlanarArm.from_urdf(cast(Any, robot.urdf), gravity=gravity)
-        except UrdfDynError:
-            pass
-    return RobotDescription(robot=robot, urdf=robot.urdf.to_yourdfpy(),
-                            joint_names=tuple(robot.dof_names), n_dof=int(robot.nv),
-                            gravity=float(gravity), floating_base=bool(robot.floating_base),
-                            source=str(robot.source))
 
 
 @dataclass(frozen=True)
@@ -96,6 +48,7 @@ class _ModelFacts:
     joint_names: tuple[str, ...]
     limits: JointLimits
     identity: ModelIdentity
+    robot: Robot | None = None
 
 
 def _facts(description: object, obj: object) -> _ModelFacts:
@@ -118,8 +71,10 @@ def _facts(description: object, obj: object) -> _ModelFacts:
         return _ModelFacts(description.n_dof, planar_joint_names(description),
                            planar_limits(description), planar_identity(description))
     if isinstance(description, Engine):
+        robot = getattr(description, "robot", None)
         return _ModelFacts(int(description.n_dof), tuple(description.joint_names),
-                           description.limits(), description.identity)
+                           description.limits(), description.identity,
+                           robot if isinstance(robot, Robot) else None)
     raise InvalidInput(f"a user engine is described by a Robot, a RobotDescription, a PlanarArm "
                        f"or a reference Engine, got {type(description).__name__}")
 
@@ -151,11 +106,18 @@ class UserEngine(Engine):
         provided: the protocol methods the user wrote (``compute_torques`` counts as
             ``inverse_dynamics``); the others are derived or raise :class:`EngineError`.
         user_joint_names: the user's joint order when it differs from ``joint_names``.
+        accepts_configuration: the user's engine takes Pinocchio configurations (its
+            ``accepts_configuration``, for a robot whose nq differs from nv): every method then
+            takes ``q`` as nv angles or nq configuration and hands the user the configuration.
     """
 
     def __init__(self, wrapped: object, methods: Mapping[str, Callable[..., Any]],
-                 facts: _ModelFacts, perm: NDArray[np.intp] | None, name: str):
+                 facts: _ModelFacts, perm: NDArray[np.intp] | None, name: str,
+                 configuration: bool = False):
         self.wrapped = wrapped
+        # the user's methods take Pinocchio configurations (nq): q is converted before each call
+        self._robot = facts.robot if configuration and facts.robot is not None else None
+        self.accepts_configuration = self._robot is not None  # type: ignore[misc]
         self.name = name  # type: ignore[misc]  # per instance: the user's engine name
         self.n_dof = n = facts.n_dof
         self.joint_names = facts.joint_names
@@ -189,7 +151,10 @@ class UserEngine(Engine):
     def _call(self, method: str, *arrays: ArrayLike) -> FloatArray:
         """The user's ``method`` on states in the model's order; result in the model's order."""
         names = ("q", "dq", "tau" if method == "forward_dynamics" else "ddq")
-        shape, *flat = as_states(self.n_dof, *arrays, names=names)
+        if self._robot is not None:   # the user takes Pinocchio's configuration
+            shape, *flat = configuration_states(self._robot, *arrays, names=names)
+        else:
+            shape, *flat = as_states(self.n_dof, *arrays, names=names)
         if self._perm is not None:
             flat = [a[:, self._perm] for a in flat]
         out = self._methods[method](*flat)
@@ -223,7 +188,7 @@ class UserEngine(Engine):
         if self.provides("gravity_vector"):
             return self._call("gravity_vector", q)
         if self.provides("inverse_dynamics"):
-            zero = np.zeros(np.shape(q))
+            zero = np.zeros(np.shape(q)[:-1] + (self.n_dof,))
             return self._call("inverse_dynamics", q, zero, zero)
         raise self._missing("gravity_vector", ("gravity_vector",), ("inverse_dynamics",))
 
@@ -259,7 +224,11 @@ class UserEngine(Engine):
             raise self._missing("forward_dynamics", ("forward_dynamics",),
                                 ("mass_matrix", "inverse_dynamics"),
                                 ("mass_matrix", "coriolis_matrix", "gravity_vector"))
-        shape, Q, V, T = as_states(self.n_dof, q, dq, tau, names=("q", "dq", "tau"))
+        if self._robot is not None:
+            shape, Q, V, T = configuration_states(self._robot, q, dq, tau,
+                                                  names=("q", "dq", "tau"))
+        else:
+            shape, Q, V, T = as_states(self.n_dof, q, dq, tau, names=("q", "dq", "tau"))
         M = self.mass_matrix(Q)
         self.check_mass(M)
         try:
@@ -298,6 +267,8 @@ class UserEngine(Engine):
         if not (self.provides("gravity_vector") or self.provides("inverse_dynamics")):
             raise self._missing("potential_energy", ("potential_energy",), ("gravity_vector",),
                                 ("inverse_dynamics",))
+        if self._robot is not None:   # the line integral runs in urdfdyn's angles
+            q = self._robot.angles_from_q(self._robot.configuration(q))
         shape, Q = as_states(self.n_dof, q)
         span = np.abs(Q).sum(axis=1)
         span = float(np.max(span, where=np.isfinite(span), initial=0.0))
@@ -369,7 +340,13 @@ def wrap_engine(obj: object, description: object, *, joint_names: Sequence[str] 
     perm = None
     if names is not None and facts.joint_names:
         perm = _permutation(names, facts.joint_names, explicit=joint_names is not None)
-    engine = UserEngine(obj, methods, facts, perm, name)
+    configuration = bool(getattr(obj, "accepts_configuration", False)) and \
+        facts.robot is not None and facts.robot.nq != facts.n_dof
+    if configuration and perm is not None:
+        raise InvalidInput(f"{name} takes Pinocchio configurations (accepts_configuration), "
+                           "whose order is the model's: give its arrays in the model's joint "
+                           f"order ({', '.join(facts.joint_names[:8])}, ...), not joint_names")
+    engine = UserEngine(obj, methods, facts, perm, name, configuration)
     if isinstance(obj, Engine):   # the contract: every method takes batches
         for method in engine._methods.values():
             method.batched = True
