@@ -24,13 +24,13 @@ if TYPE_CHECKING:
     from .check.crosscheck import crosscheck
     from .check.report import CrosscheckReport
     from .engines.base import Engine
+    from .engines.base_conventions import in_base_convention
+    from .engines.description import RobotDescription
     from .engines.lagrangian import LagrangianDynamics
     from .engines.newton_euler import NewtonEulerDynamics
     from .engines.pinocchio import PinocchioDynamics
     from .engines.registry import build_engine
     from .engines.tree import TreeDynamics
-    from .engines.base_conventions import in_base_convention
-    from .engines.description import RobotDescription
     from .lint.inspect import inspect_urdf
     from .model.arm import Link, PlanarArm
     from .model.robot import Robot, load

@@ -15,8 +15,12 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..engines.base_conventions import (CONFIGURATION_LAYOUTS, CONVENTIONS, BaseConvention,
-                                        BaseConventionEngine)
+from ..engines.base_conventions import (
+    CONFIGURATION_LAYOUTS,
+    CONVENTIONS,
+    BaseConvention,
+    BaseConventionEngine,
+)
 from .adapter import safe_call
 
 if TYPE_CHECKING:
@@ -56,8 +60,11 @@ def convention_call(engine: BaseConventionEngine, row: str, q: Any, dq: Any, ddq
 
 
 def _candidates(current: str) -> Iterator[BaseConvention]:
-    """Every other reading: the engine's own q layout first, then each convention's own, then
-    the rest."""
+    """Every other reading of the base, most likely first.
+
+    The engine's own q layout with each velocity convention, then each convention's own
+    layout, then the rest.
+    """
     seen = {("pinocchio", current)}
     for layouts in (lambda c: [current], lambda c: [c.configuration],
                     lambda c: list(CONFIGURATION_LAYOUTS)):

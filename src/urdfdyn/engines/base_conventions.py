@@ -207,8 +207,7 @@ def _user_configuration(robot: Robot, layout: str, Q: FloatArray) -> FloatArray:
 
 
 class BaseConventionEngine:
-    """A user's engine of convention X seen in Pinocchio's (build it with
-    :func:`in_base_convention`).
+    """A user's engine of convention X seen in Pinocchio's (see :func:`in_base_convention`).
 
     Its methods take urdfdyn's states (q as nv angles or Pinocchio's nq configuration, dq, ddq,
     tau in Pinocchio's base convention; single or batched) and give Pinocchio-convention
@@ -243,8 +242,8 @@ class BaseConventionEngine:
                  "potential_energy": ()}
         self._inner = {m: UserMethod(fn, m, tails.get(m, (n,))) for m, fn in found.items()}
         if isinstance(inner, Engine):
-            for method in self._inner.values():
-                method.batched = True
+            for user_method in self._inner.values():
+                user_method.batched = True
         moving = convention.linear == "world" or convention.angular == "world"
         needs = {"mass_matrix": ("mass_matrix",), "gravity_vector": ("gravity_vector",),
                  "inverse_dynamics": ("inverse_dynamics",),

@@ -18,13 +18,13 @@ the article's ``compute_torques`` for ``inverse_dynamics``), or plain functions,
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from dataclasses import dataclass, field
-from typing import Any, cast
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..errors import EngineError, InvalidInput, InvalidModel, UrdfDynError
+from ..errors import EngineError, InvalidInput, InvalidModel
 from ..model.arm import PlanarArm
 from ..model.robot import Robot
 from ._planar import planar_identity, planar_joint_names, planar_limits
