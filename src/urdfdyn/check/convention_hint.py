@@ -105,7 +105,8 @@ def _matches(ctx: CheckContext, candidate: BaseConventionEngine, rows: list[str]
 def base_convention_hint(ctx: CheckContext) -> None:
     """Add the base-convention finding to the failed rows, when one reading explains them."""
     robot = getattr(ctx.reference, "robot", None)
-    failed = [r for r in ctx.rows if r.quantity in _ROWS and not r.passed and not r.error]
+    # rows that raised count too: an engine that takes another q layout may fail on urdfdyn's
+    failed = [r for r in ctx.rows if r.quantity in _ROWS and not r.passed]
     if robot is None or not getattr(robot, "floating_base", False) or not failed:
         return
     eng = ctx.engine

@@ -77,6 +77,17 @@ def _bullet(line: str) -> str:
     return f"      {line.strip()}" if line.startswith(" ") else f"  - {line}"
 
 
+def _base_note(joint_names: tuple[str, ...]) -> str | None:
+    """The note under a floating-base report: what its six base rows are."""
+    base = next((n[:-3] for n in joint_names if n.endswith(".vx")), None)
+    if base is None:
+        return None
+    return (f"{base}.vx ... {base}.wz are the floating base's velocities in Pinocchio's "
+            "convention: the root link's spatial velocity in its own frame, linear first (forces "
+            "alike); an engine derived in another convention is wrapped with "
+            "ud.in_base_convention.")
+
+
 def _num(x: float) -> str:
     return "nan" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.2e}"
 
@@ -153,6 +164,9 @@ class CrosscheckReport:
         if notes:
             out += ["", "rows marked yes/no are properties, reported but not required "
                         "(C is not unique; only C·dq is)."]
+        base = _base_note(self.joint_names)
+        if base:
+            out += ["", base]
         return "\n".join(out)
 
     def to_markdown(self) -> str:
@@ -168,6 +182,9 @@ class CrosscheckReport:
                 out += ["", f"*{r.quantity}* ({r.detail}):"] + [f"- {d}" for d in r.diagnosis]
         if self.skipped:
             out += ["", "Skipped: " + "; ".join(f"`{k}` ({v})" for k, v in self.skipped.items())]
+        base = _base_note(self.joint_names)
+        if base:
+            out += ["", base]
         return "\n".join(out)
 
     def to_dict(self) -> dict:
