@@ -1,20 +1,18 @@
 """Floating-base derivations checked by urdfdyn: a free-floating box, and a humanoid.
 
-    urdfdyn check examples/floating_box.urdf --floating-base \\
-        --engine examples/floating_base_engine.py:FloatingBody            # PASS
-    urdfdyn check examples/floating_box.urdf --floating-base \\
-        --engine examples/floating_base_engine.py:FloatingBodyWorldFrame  # FAIL: world-aligned
-    urdfdyn check examples/floating_box.urdf --floating-base \\
-        --engine examples/floating_base_engine.py:FloatingBodyWrapped     # PASS, once wrapped
-    urdfdyn check examples/floating_box.urdf --floating-base \\
-        --engine examples/floating_base_engine.py:FloatingBodySignError   # FAIL: root_joint.v*
-    urdfdyn check talos --engine examples/floating_base_engine.py:TalosFromDrake   # PASS
+With BOX="examples/floating_box.urdf --floating-base" and E=examples/floating_base_engine.py:
 
-``FloatingBody`` is the textbook Newton–Euler dynamics of one rigid body in urdfdyn's (Pinocchio's)
-base convention: the velocity ``dq = (v, ω)`` is the body frame's spatial velocity in the body frame,
-linear first; with ``accepts_configuration = True`` every ``q`` it gets is Pinocchio's
-configuration ``(x, y, z, qx, qy, qz, qw)``, and ``description.base_pose(q)`` turns it into the
-position and the rotation matrix.
+    urdfdyn check $BOX --engine $E:FloatingBody              # PASS
+    urdfdyn check $BOX --engine $E:FloatingBodyWorldFrame    # FAIL: 'world-aligned' convention
+    urdfdyn check $BOX --engine $E:FloatingBodyWrapped       # PASS, once wrapped
+    urdfdyn check $BOX --engine $E:FloatingBodySignError     # FAIL: root_joint.vx ... vz
+    urdfdyn check talos --engine $E:TalosFromDrake           # PASS
+
+``FloatingBody`` is the textbook Newton–Euler dynamics of one rigid body in urdfdyn's
+(Pinocchio's) base convention: the velocity ``dq = (v, ω)`` is the body frame's spatial velocity
+in the body frame, linear first; with ``accepts_configuration = True`` every ``q`` it gets is
+Pinocchio's configuration ``(x, y, z, qx, qy, qz, qw)``, and ``description.base_pose(q)`` turns
+it into the position and the rotation matrix.
 
 ``FloatingBodyWorldFrame`` is a correct derivation in another convention: ``dq = (ṗ, ω)`` both in
 the world frame (Pinocchio's LOCAL_WORLD_ALIGNED). ``urdfdyn check`` fails it and says so
@@ -34,7 +32,7 @@ import urdfdyn as ud
 
 
 def skew(w):
-    """[w]×: skew(w) @ x == np.cross(w, x)."""
+    """The cross-product matrix [w]×: ``skew(w) @ x == np.cross(w, x)``."""
     return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
 
 

@@ -164,3 +164,36 @@ def test_wrong_base_entry_is_named_by_velocity(solo, reference):
     assert "M[root_joint.vx, root_joint.wy]" in report.to_markdown()
     assert "M[root_joint.vx, root_joint.wy]" in report.to_json()
     assert not _hint(report)   # no convention explains a wrong entry
+
+
+def test_derived_methods_take_configurations_too(solo, reference):
+    """A partial engine that takes configurations (M and τ only): the derived forward dynamics,
+    gravity, kinetic and potential energy accept angles and configurations alike (a simulation
+    hands such an engine its configuration state)."""
+    class Partial:
+        accepts_configuration = True
+
+        def mass_matrix(self, q):
+            return reference.mass_matrix(q)
+
+        def inverse_dynamics(self, q, dq, ddq):
+            return reference.inverse_dynamics(q, dq, ddq)
+
+    engine = wrap_engine(Partial(), solo)
+    rng = np.random.default_rng(5)
+    angles = rng.uniform(-1, 1, (4, solo.nv))
+    dq, tau = rng.uniform(-2, 2, (4, solo.nv)), rng.uniform(-5, 5, (4, solo.nv))
+    configurations = solo.q_from_angles(angles)
+    zero = np.zeros(solo.nv)
+    for q in (angles, configurations):
+        # exact engines agree to rounding; ddq goes through a solve with M (κ ~ 1e3)
+        np.testing.assert_allclose(engine.forward_dynamics(q, dq, tau),
+                                   reference.forward_dynamics(q, dq, tau), rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(engine.gravity_vector(q), reference.gravity_vector(q),
+                                   rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(engine.kinetic_energy(q, dq),
+                                   reference.kinetic_energy(q, dq), rtol=1e-12)
+        # the derived V is zero at the neutral pose (Gauss-Legendre along the path exp(sξ),
+        # exact to rounding: the body twist along it is ξ)
+        expected = reference.potential_energy(q) - reference.potential_energy(zero)
+        np.testing.assert_allclose(engine.potential_energy(q), expected, rtol=1e-9, atol=1e-9)
