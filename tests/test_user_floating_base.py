@@ -12,6 +12,7 @@ import pytest
 import urdfdyn as ud
 from support.conventions import DEFINITIONS, PinocchioIn
 from urdfdyn.engines.base_conventions import CONVENTIONS, base_pose
+from urdfdyn.engines.description import describe_robot
 from urdfdyn.engines.user import wrap_engine
 from urdfdyn.errors import InvalidInput, UnsupportedJoint
 
@@ -134,7 +135,7 @@ def test_base_pose_is_pinocchios_root_placement(solo):
         pin.forwardKinematics(solo.model, data, q)
         np.testing.assert_allclose(p[i], data.oMi[1].translation, atol=1e-14)   # copied
         np.testing.assert_allclose(R[i], data.oMi[1].rotation, atol=1e-14)  # same formula
-    description = ud.engines.description.describe_robot(solo)
+    description = describe_robot(solo)
     assert description.nq == solo.nq and description.base_pose(angles)[0].shape == (3, 3)
 
 
@@ -164,6 +165,9 @@ def test_wrong_base_entry_is_named_by_velocity(solo, reference):
     assert "M[root_joint.vx, root_joint.wy]" in report.to_markdown()
     assert "M[root_joint.vx, root_joint.wy]" in report.to_json()
     assert not _hint(report)   # no convention explains a wrong entry
+    worst = report.row("M").worst_state   # reproducible in either form
+    np.testing.assert_array_equal(worst["q_configuration"],
+                                  solo.q_from_angles(np.array(worst["q"])))
 
 
 def test_derived_methods_take_configurations_too(solo, reference):

@@ -37,6 +37,8 @@ class CheckContext:
         ref: the reference's values per row name (``"M"``, ``"g"``, ``"C·dq"``, ``"tau"``, ...).
         kappa: κ(M) of the reference's M per state, shape (B,) (rows through a solve with M
             are split by it: :func:`~urdfdyn.check.rows.solve_rows`).
+        q_configuration: for a floating-base reference, the states' Pinocchio configurations
+            (B, nq) (``worst_state["q_configuration"]``), else ``None``.
         found: the engine's values per row name, filled as rows are compared.
         rows: the report's rows, in order.
         causes: the exceptions behind failed calls of the user's code (for ``--debug``).
@@ -51,6 +53,7 @@ class CheckContext:
     names: tuple[str, ...]
     ref: dict[str, FloatArray]
     kappa: FloatArray
+    q_configuration: FloatArray | None = None
     found: dict[str, FloatArray] = field(default_factory=dict)
     rows: list[Row] = field(default_factory=list)
     causes: list[BaseException] = field(default_factory=list)
@@ -63,7 +66,10 @@ class CheckContext:
     @property
     def states(self) -> dict[str, FloatArray]:
         """The states by name, for a row's ``worst_state``."""
-        return {"q": self.q, "dq": self.dq, "ddq": self.ddq}
+        states = {"q": self.q, "dq": self.dq, "ddq": self.ddq}
+        if self.q_configuration is not None:
+            states["q_configuration"] = self.q_configuration
+        return states
 
     def failed(self, quantity: str) -> Row | None:
         """The failed row named ``quantity``, or ``None`` when it passed or is absent."""

@@ -177,12 +177,16 @@ def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | Non
     rng = rng if rng is not None else np.random.default_rng(seed)
     q, dq, ddq = sample_states(n, int(samples), rng, reference.limits().position)
     states = {"q": q, "dq": dq, "ddq": ddq}
+    robot = getattr(reference, "robot", None)
+    configuration = None
+    if isinstance(robot, Robot) and robot.floating_base:   # the worst states also as q_pin
+        configuration = states["q_configuration"] = robot.q_from_angles(q)
     names = tuple(reference.joint_names) or tuple(f"joint {j}" for j in range(n))
 
     ref = _reference_values(reference, q, dq, ddq)
     kappa = np.linalg.cond(ref["M"])   # per state: rows through a solve are split by it
     ctx = CheckContext(engine=eng, reference=reference, q=q, dq=dq, ddq=ddq, tol=tol,
-                       names=names, ref=ref, kappa=kappa)
+                       names=names, ref=ref, kappa=kappa, q_configuration=configuration)
     rows, found = ctx.rows, ctx.found
     # C·dq and g are parts of tau, PE and KE of the total energy; either can vanish identically
     # (an arm whose last COM sits on its joint has C = 0; no gravity gives g = 0), so their

@@ -29,7 +29,8 @@ class Row:
             positive definite).
         unit: unit of ``max_abs``.
         worst: index of the sampled state with the largest error, or ``None``.
-        worst_state: that state (``q``, ``dq``, ``ddq`` lists), to reproduce it.
+        worst_state: that state (``q``, ``dq``, ``ddq`` lists), to reproduce it; for a
+            floating-base robot also ``q_configuration``, Pinocchio's configuration of ``q``.
         detail: what was compared, in words.
         diagnosis: findings when the row fails (which part, which joint, which pattern), and
             for a row of ill-conditioned states their count and κ.
