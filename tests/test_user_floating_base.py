@@ -11,10 +11,10 @@ import pytest
 
 import urdfdyn as ud
 from support.conventions import DEFINITIONS, PinocchioIn
-from urdfdyn.engines.base_conventions import CONVENTIONS, base_pose
+from urdfdyn.engines.base_conventions import CONVENTIONS, BaseConvention, base_pose
 from urdfdyn.engines.description import describe_robot
 from urdfdyn.engines.user import wrap_engine
-from urdfdyn.errors import InvalidInput, UnsupportedJoint
+from urdfdyn.errors import EngineError, InvalidInput, UnsupportedJoint
 
 SAMPLES = 20   # a wrong convention fails on any state; 20 keep these checks fast
 
@@ -65,7 +65,7 @@ def test_support_definitions_match_pinocchios_frames(solo):
         np.testing.assert_allclose((T @ v)[:6], expected, atol=1e-12, err_msg=name)  # rounding
 
 
-@pytest.mark.parametrize("name", sorted(DEFINITIONS))
+@pytest.mark.parametrize("name", sorted(CONVENTIONS))
 def test_each_convention_wrapped_passes_and_unwrapped_is_diagnosed(name, solo, reference):
     """Pinocchio re-expressed in convention X: wrapped by in_base_convention it passes to ~1e-10
     (every row: M, C·dq, g, tau, ddq, KE, PE); unwrapped it fails and the report names X."""
@@ -144,9 +144,11 @@ def test_bad_conventions_are_refused(solo):
         ud.in_base_convention(object(), "ros", solo)
     with pytest.raises(InvalidInput, match="configuration must be one of"):
         ud.in_base_convention(object(), "drake", solo, configuration="zyx")
+    with pytest.raises(EngineError, match="none of the protocol methods"):
+        ud.in_base_convention(object(), "drake", solo)
     with pytest.raises(UnsupportedJoint, match="no free-flyer root joint"):
         ud.in_base_convention(object(), "drake", ud.load("ur5", geometry=False))
-    assert set(CONVENTIONS) == set(DEFINITIONS)
+    assert set(CONVENTIONS) <= set(DEFINITIONS)
 
 
 def test_wrong_base_entry_is_named_by_velocity(solo, reference):
@@ -201,3 +203,19 @@ def test_derived_methods_take_configurations_too(solo, reference):
         # exact to rounding: the body twist along it is ξ)
         expected = reference.potential_energy(q) - reference.potential_energy(zero)
         np.testing.assert_allclose(engine.potential_energy(q), expected, rtol=1e-9, atol=1e-9)
+
+
+def test_a_convention_of_its_own_is_recognised(solo, reference):
+    """Angular velocity in the world frame, linear in the body frame (no tool's convention): the
+    hint names the frames and the BaseConvention that wraps it, and that wrapping passes."""
+    engine = PinocchioIn(solo, "angular-in-world")
+    plain = ud.crosscheck(engine, reference, samples=SAMPLES, seed=6)
+    hint = _hint(plain)
+    assert not plain.passed and len(hint) == 1
+    assert "a convention of its own" in hint[0]
+    assert "linear in the body frame, angular in the world frame" in hint[0]
+    assert "BaseConvention('mine', linear='local', angular='world', angular_first=False" in hint[0]
+    mine = BaseConvention("mine", linear="local", angular="world")
+    report = ud.crosscheck(ud.in_base_convention(engine, mine, solo), reference,
+                           samples=SAMPLES, seed=6)
+    assert report.passed and _worst(report) < EXACT

@@ -18,6 +18,8 @@ DEFINITIONS = {
     "world-aligned": ("world", "world", False, "xyzw"),
     "drake": ("world", "world", True, "wxyz-first"),
     "mujoco": ("world", "local", False, "wxyz"),
+    # not a named convention: the body-frame linear velocity with a world-frame angular one
+    "angular-in-world": ("local", "world", False, "xyzw"),
 }
 
 

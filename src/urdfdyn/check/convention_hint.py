@@ -11,6 +11,7 @@ that convention, and the failed rows say so, with the one line that wraps it
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator
+from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -59,6 +60,16 @@ def convention_call(engine: BaseConventionEngine, row: str, q: Any, dq: Any, ddq
     return call if callable(getattr(engine, method, None)) else None
 
 
+def _velocity_conventions() -> list[BaseConvention]:
+    """The named conventions, then the other combinations of frames and order (``custom``)."""
+    named = list(CONVENTIONS.values())
+    have = {(c.linear, c.angular, c.angular_first) for c in named}
+    others = [BaseConvention("custom", lin, ang, first, "xyzw", "")
+              for lin in ("local", "world") for ang in ("local", "world")
+              for first in (False, True) if (lin, ang, first) not in have]
+    return named + others
+
+
 def _candidates(current: str) -> Iterator[BaseConvention]:
     """Every other reading of the base, most likely first.
 
@@ -66,15 +77,16 @@ def _candidates(current: str) -> Iterator[BaseConvention]:
     layout, then the rest.
     """
     seen = {("pinocchio", current)}
+    conventions = _velocity_conventions()
     for layouts in (lambda c: [current], lambda c: [c.configuration],
                     lambda c: list(CONFIGURATION_LAYOUTS)):
-        for convention in CONVENTIONS.values():
+        for convention in conventions:
             for layout in layouts(convention):
-                if (convention.name, layout) not in seen:
-                    seen.add((convention.name, layout))
-                    yield BaseConvention(convention.name, convention.linear, convention.angular,
-                                         convention.angular_first, layout,
-                                         convention.description)
+                key = (convention.name, convention.linear, convention.angular,
+                       convention.angular_first, layout)
+                if (convention.name, layout) not in seen and key not in seen:
+                    seen.add(key)
+                    yield replace(convention, configuration=layout)
 
 
 def _matches(ctx: CheckContext, candidate: BaseConventionEngine, rows: list[str]) -> float | None:
@@ -131,16 +143,28 @@ def base_convention_hint(ctx: CheckContext) -> None:
         return
 
 
+def _wrapping(convention: BaseConvention) -> str:
+    """The call that wraps an engine of ``convention``."""
+    name, layout = convention.name, convention.configuration
+    if name in CONVENTIONS:
+        extra = f", configuration={layout!r}" if layout != CONVENTIONS[name].configuration else ""
+        return f"ud.in_base_convention(engine, {name!r}, description{extra})"
+    return (f"ud.in_base_convention(engine, BaseConvention('mine', linear={convention.linear!r}, "
+            f"angular={convention.angular!r}, angular_first={convention.angular_first}, "
+            f"configuration={layout!r}), description) (BaseConvention from "
+            "urdfdyn.engines.base_conventions)")
+
+
 def _report(ctx: CheckContext, convention: BaseConvention, current: str, error: float,
             failed: list[Any]) -> None:
-    name, layout = convention.name, convention.configuration
-    extra = f", configuration={layout!r}" if layout != CONVENTIONS[name].configuration else ""
+    layout = convention.configuration
     q_words = f"; q = {_LAYOUT_WORDS[layout]}" if layout != current else ""
+    which = (f"the {convention.name!r} convention" if convention.name in CONVENTIONS
+             else "a convention of its own")
     line = (f"base convention: the engine matches the reference (to {error:.1e} relative) read "
-            f"in the {name!r} convention ({convention.velocity_words}{q_words}), not urdfdyn's "
+            f"in {which} ({convention.velocity_words}{q_words}), not urdfdyn's "
             "(Pinocchio's: root_joint.vx ... wz = the root link's velocity in its own frame, "
-            f"linear first). Wrap it: ud.in_base_convention(engine, {name!r}, "
-            f"description{extra}), e.g. returned by your factory")
+            f"linear first). Wrap it: {_wrapping(convention)}, e.g. returned by your factory")
     failed[0].diagnosis.insert(0, line)
     for row in failed[1:]:
         row.diagnosis.insert(0, f"explained by the base convention (see the {failed[0].quantity} "

@@ -20,7 +20,8 @@ engine derived in convention X gives Pinocchio's quantities as
     M = T^T M_X T,\quad g = T^T g_X,\quad \tau = T^T \tau_X(q, T v, T a + \dot T v),\quad
     C = T^T (M_X \dot T + C_X T),\quad a = T^T (a_X(q, T v, T\tau) - \dot T v)
 
-(the energies are the same numbers), with ``Ṫ = T`` where R is replaced by ``R [ω_B]×``.
+(the energies are the same numbers), where Ṫ is T with each R block replaced by
+``Ṙ = R [ω_B]×`` and every other block by 0.
 :func:`in_base_convention` wraps an engine that way.
 """
 
@@ -33,7 +34,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..errors import InvalidInput, UnsupportedJoint
+from ..errors import EngineError, InvalidInput, UnsupportedJoint
 from ._user_calls import UserMethod, user_functions
 from .base import Engine
 from .batching import as_states, restore
@@ -238,6 +239,10 @@ class BaseConventionEngine:
         base = own if isinstance(own, str) and own else type(inner).__name__
         self.name = f"{base} (in the {convention.name} base convention)"
         found = user_functions(inner, functions or {})
+        if not found:
+            raise EngineError(f"{base} has none of the protocol methods (mass_matrix, "
+                              "gravity_vector, inverse_dynamics, ...) to read in the "
+                              f"{convention.name} convention")
         tails = {"mass_matrix": (n, n), "coriolis_matrix": (n, n), "kinetic_energy": (),
                  "potential_energy": ()}
         self._inner = {m: UserMethod(fn, m, tails.get(m, (n,))) for m, fn in found.items()}
@@ -362,6 +367,7 @@ def in_base_convention(engine: object, convention: str | BaseConvention, robot: 
     Raises:
         InvalidInput: an unknown convention or layout, or no robot.
         UnsupportedJoint: the robot has no free-flyer root joint.
+        EngineError: the engine has none of the protocol methods.
     """
     from ..model.robot import Robot
     described = getattr(robot, "robot", robot)
