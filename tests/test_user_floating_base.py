@@ -219,3 +219,13 @@ def test_a_convention_of_its_own_is_recognised(solo, reference):
     report = ud.crosscheck(ud.in_base_convention(engine, mine, solo), reference,
                            samples=SAMPLES, seed=6)
     assert report.passed and _worst(report) < EXACT
+
+
+def test_a_wrapped_engine_keeps_taking_both(solo, reference):
+    """An Engine that takes configurations (Pinocchio's) keeps taking angles unchanged and
+    configurations too once wrapped (no conversion its contract does not need)."""
+    engine = wrap_engine(ud.PinocchioDynamics(solo), solo)
+    assert engine.accepts_configuration
+    angles = np.random.default_rng(7).uniform(-1, 1, (2, solo.nv))
+    for q in (angles, solo.q_from_angles(angles)):
+        np.testing.assert_array_equal(engine.gravity_vector(q), reference.gravity_vector(q))

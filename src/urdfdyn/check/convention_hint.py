@@ -76,7 +76,7 @@ def _candidates(current: str) -> Iterator[BaseConvention]:
     The engine's own q layout with each velocity convention, then each convention's own
     layout, then the rest.
     """
-    seen = {("pinocchio", current)}
+    seen: set[tuple[object, ...]] = {("pinocchio", current)}
     conventions = _velocity_conventions()
     for layouts in (lambda c: [current], lambda c: [c.configuration],
                     lambda c: list(CONFIGURATION_LAYOUTS)):

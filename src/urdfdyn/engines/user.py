@@ -118,6 +118,8 @@ class UserEngine(Engine):
         # the user's methods take Pinocchio configurations (nq): q is converted before each call
         self._robot = facts.robot if configuration and facts.robot is not None else None
         self.accepts_configuration = self._robot is not None  # type: ignore[misc]
+        # an Engine takes angles by contract: they pass as they are, configurations too
+        self._angles_too = isinstance(wrapped, Engine)
         self.name = name  # type: ignore[misc]  # per instance: the user's engine name
         self.n_dof = n = facts.n_dof
         self.joint_names = facts.joint_names
@@ -151,8 +153,9 @@ class UserEngine(Engine):
     def _call(self, method: str, *arrays: ArrayLike) -> FloatArray:
         """The user's ``method`` on states in the model's order; result in the model's order."""
         names = ("q", "dq", "tau" if method == "forward_dynamics" else "ddq")
-        if self._robot is not None:   # the user takes Pinocchio's configuration
-            shape, *flat = configuration_states(self._robot, *arrays, names=names)
+        robot = self._configuration(arrays[0])
+        if robot is not None:   # the user takes Pinocchio's configuration
+            shape, *flat = configuration_states(robot, *arrays, names=names)
         else:
             shape, *flat = as_states(self.n_dof, *arrays, names=names)
         if self._perm is not None:
@@ -163,6 +166,12 @@ class UserEngine(Engine):
             if out.ndim == 3:
                 out = out[:, :, self._inv]
         return restore(shape, out)
+
+    def _configuration(self, q: ArrayLike) -> Robot | None:
+        """The robot when ``q`` goes to the user as Pinocchio's configuration, else ``None``."""
+        if self._robot is None or (self._angles_too and np.shape(q)[-1:] == (self.n_dof,)):
+            return None
+        return self._robot
 
     def _missing(self, method: str, *alternatives: tuple[str, ...]) -> EngineError:
         ways = " or ".join(", ".join(a) for a in alternatives)
@@ -224,8 +233,9 @@ class UserEngine(Engine):
             raise self._missing("forward_dynamics", ("forward_dynamics",),
                                 ("mass_matrix", "inverse_dynamics"),
                                 ("mass_matrix", "coriolis_matrix", "gravity_vector"))
-        if self._robot is not None:
-            shape, Q, V, T = configuration_states(self._robot, q, dq, tau,
+        robot = self._configuration(q)
+        if robot is not None:
+            shape, Q, V, T = configuration_states(robot, q, dq, tau,
                                                   names=("q", "dq", "tau"))
         else:
             shape, Q, V, T = as_states(self.n_dof, q, dq, tau, names=("q", "dq", "tau"))
