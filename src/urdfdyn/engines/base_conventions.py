@@ -236,7 +236,8 @@ class BaseConventionEngine:
         self.n_dof = n = int(robot.nv)
         self.joint_names = tuple(robot.dof_names)
         own = getattr(inner, "name", None)
-        base = own if isinstance(own, str) and own else type(inner).__name__
+        base = own if isinstance(own, str) and own else (
+            "functions" if inner is None else type(inner).__name__)
         self.name = f"{base} (in the {convention.name} base convention)"
         found = user_functions(inner, functions or {})
         if not found:
