@@ -12,7 +12,7 @@ from numpy.typing import ArrayLike
 from .base import FloatArray
 
 __all__ = ["skew", "spatial_inertia", "motion_transform", "rotation", "cross_motion",
-           "cross_force"]
+           "cross_force", "motion_cross_matrix", "force_bar_matrix"]
 
 
 def skew(v: FloatArray) -> FloatArray:
@@ -77,3 +77,21 @@ def cross_force(v: FloatArray, f: FloatArray) -> FloatArray:
     w, u = v[:, :3], v[:, 3:]
     return np.concatenate([_cross(w, f[:, :3]) + _cross(u, f[:, 3:]), _cross(w, f[:, 3:])],
                           axis=1)
+
+
+def motion_cross_matrix(m: FloatArray) -> FloatArray:
+    """``m×`` as a matrix (B, 6, 6) for motion vectors m (B, 6): ``(m×) u = m ×ₘ u``."""
+    w, u = skew(m[:, :3]), skew(m[:, 3:])
+    out = np.zeros((len(m), 6, 6))
+    out[:, :3, :3] = out[:, 3:, 3:] = w
+    out[:, 3:, :3] = u
+    return out
+
+
+def force_bar_matrix(f: FloatArray) -> FloatArray:
+    """The skew-symmetric (B, 6, 6) ``F`` with ``F u = u ×* f`` for force vectors f (B, 6)."""
+    n, lin = skew(f[:, :3]), skew(f[:, 3:])
+    out = np.zeros((len(f), 6, 6))
+    out[:, :3, :3] = -n
+    out[:, :3, 3:] = out[:, 3:, :3] = -lin
+    return out

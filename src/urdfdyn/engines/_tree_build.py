@@ -2,7 +2,7 @@
 
 Every revolute, continuous or prismatic joint moves one :class:`TreeBody`; links attached by fixed
 joints are merged into the body of their nearest moving ancestor; links fixed to the root are the
-static base.
+static base, or, for a floating base, the base body (``base``, moved by the free-flyer joint).
 """
 
 from __future__ import annotations
@@ -30,9 +30,10 @@ class TreeBody:
     """One moving body of the tree (a moving joint and every link fixed to its child link).
 
     Attributes:
-        joint: the moving joint's name.
-        kind: ``"revolute"``, ``"continuous"`` or ``"prismatic"``.
-        parent: index of the parent body, ``-1`` for the static base.
+        joint: the moving joint's name (``"root_joint"`` for a floating base).
+        kind: ``"revolute"``, ``"continuous"`` or ``"prismatic"``; the base is ``"free-flyer"``
+            (a floating base) or ``"static"`` (a fixed one, whose inertia is not read).
+        parent: index of the parent body, ``-1`` for the base.
         rotation, translation: the joint frame in the parent body's frame at q = 0 (3×3, 3) [m].
         axis: unit joint axis in the joint (= body) frame.
         inertia: 6×6 spatial inertia of the merged links about the body origin.
@@ -81,13 +82,15 @@ def _frame(matrix: Any) -> tuple[FloatArray, FloatArray]:
 class TreeBuilder:
     """The URDF-reading half of :class:`~urdfdyn.engines.tree.TreeDynamics`.
 
-    Sets ``root``, ``bodies``, ``base_links`` and the joints by name.
+    Sets ``root``, ``bodies``, ``base`` (the links fixed to the root; their inertia is read for a
+    floating base only), ``base_links`` and the joints by name.
     """
 
     bodies: list[TreeBody]
     n_dof: int
+    _offset: int   # velocities before the first body's: 6 for a floating base, else 0
 
-    def _build(self, robot: Any, mimic: str) -> None:
+    def _build(self, robot: Any, mimic: str, floating: bool = False) -> None:
         joints = {j.name: j for j in robot.joints}
         self._joints = joints
         links = {link.name: link for link in robot.links}
@@ -101,6 +104,8 @@ class TreeBuilder:
         self.root = tree.roots[0]
         self.bodies: list[TreeBody] = []
         self.base_links: list[str] = []
+        self.base = TreeBody("root_joint" if floating else "", "free-flyer" if floating else
+                             "static", -1, np.eye(3), np.zeros(3), np.zeros(3))
         # depth first, children in joint-name order; an item is (link, body index, the link
         # frame in that body's frame, or a moving joint still to create in the parent body)
         stack = [(self.root, -1, np.eye(3), np.zeros(3), None)]
@@ -126,6 +131,10 @@ class TreeBuilder:
                                   link=link_name)
             if body < 0:
                 self.base_links.append(link_name)
+                if floating:   # a fixed base's inertia moves nowhere: not read (nor checked)
+                    self._add_inertia(self.base, link, R, t)
+                else:
+                    self.base.links.append(link_name)
             else:
                 self._add_inertia(self.bodies[body], link, R, t)
             pending = []
@@ -149,7 +158,7 @@ class TreeBuilder:
                 pending.append((j.child, body, Rc, tc, j))
             stack.extend(reversed(pending))
         # depth-first order with children by joint name (as urdfdom/Pinocchio); parents come first
-        for b in self.bodies:
+        for b in (*self.bodies, self.base):
             b.inertia = 0.5 * (b.inertia + b.inertia.T)
 
     @staticmethod
@@ -173,7 +182,7 @@ class TreeBuilder:
         n = self.n_dof
         out = JointLimits.unlimited(n).as_dict()
         out = {key: np.array(value) for key, value in out.items()}
-        for i, b in enumerate(self.bodies):
+        for i, b in enumerate(self.bodies, start=self._offset):
             joint = self._joints[b.joint]
             limit, dynamics = joint.limit, joint.dynamics
             if limit is not None:

@@ -111,15 +111,16 @@ def auto_choice(robot: Any) -> tuple[str, str]:
     """The engine ``auto`` builds for ``robot``, and why.
 
     Returns:
-        ``(name, reason)``: ``("lagrangian", "a planar chain")`` or ``("tree", "not a planar
-        chain (joint 'elbow' axis is (1, 0, 0); planar arms use (0, -1, 0))")``; the CLI prints
+        ``(name, reason)``: ``("lagrangian", "a planar chain")``, ``("tree", "a floating base")``
+        or ``("tree", "not a planar chain (joint 'elbow' axis is (1, 0, 0); planar arms use
+        (0, -1, 0))")``; the CLI prints
         it, so a model that stops being a planar chain (an unknown ``<axsi>`` element leaves the
         default axis) never switches engine silently.
     """
     from ..model.arm import PlanarArm
 
     if robot.floating_base:
-        return "pinocchio", "a floating base"
+        return "tree", "a floating base"
     try:
         PlanarArm.from_urdf(robot.urdf)
     except UrdfDynError as exc:
@@ -134,25 +135,18 @@ def auto_choice(robot: Any) -> tuple[str, str]:
 def _auto(robot: Any, **options: Any) -> Engine:
     """The hand-written Lagrangian for a planar chain, the tree engine otherwise."""
     name, _ = auto_choice(robot)
-    if name == "pinocchio":   # auto never compares Pinocchio with itself silently
-        raise UnsupportedJoint(f"engine 'auto': {robot.name} has a floating base (free-flyer "
-                               "root joint) and urdfdyn's own engines (lagrangian, newton-euler, "
-                               "tree) are fixed-base; give --engine MODULE:ATTR (your own "
-                               "floating-base engine) or --engine pinocchio",
-                               joint="root_joint", path=robot.urdf.path)
     return ENGINES[name].factory(robot, **options)
 
 
 ENGINES: dict[str, EngineEntry] = {entry.name: entry for entry in (
-    EngineEntry("auto", _auto, "lagrangian for a planar chain, tree otherwise",
-                lambda robot: not robot.floating_base),
+    EngineEntry("auto", _auto, "lagrangian for a planar chain, tree otherwise (floating bases "
+                "too)"),
     EngineEntry("lagrangian", _planar_factory("lagrangian", ".lagrangian", "LagrangianDynamics"),
                 "urdfdyn's closed-form Lagrangian (planar chains)", _is_planar),
     EngineEntry("newton-euler", _planar_factory("newton-euler", ".newton_euler",
                                                 "NewtonEulerDynamics"),
                 "urdfdyn's recursive Newton-Euler (planar chains)", _is_planar),
-    EngineEntry("tree", _tree, "urdfdyn's own fixed-base tree engine (RNEA/CRBA)",
-                lambda robot: not robot.floating_base),
+    EngineEntry("tree", _tree, "urdfdyn's own tree engine (RNEA/CRBA), fixed or floating base"),
     EngineEntry("pinocchio", _pinocchio, "Pinocchio's CRBA/RNEA/ABA (the reference)"),
 )}
 """The registered engines, in help order."""

@@ -6,8 +6,11 @@ interpretation problem: inertia frame rotations, joint origins, axes, fixed-join
 
 Model: every revolute, continuous or prismatic joint moves one body; links attached by fixed
 joints are merged into the body of their nearest moving ancestor (their inertia moved into its
-frame); links fixed to the root are the static base. Body frames are the URDF child-link frames.
-Axes are normalised (as urdfdom does); a zero axis is refused.
+frame); links fixed to the root are the static base, or, for a floating base
+(``robot.floating_base``), the base body moved by a free-flyer joint in Pinocchio's convention
+(:mod:`urdfdyn.engines._tree_floating`: the base's six velocities come first, linear first, in the
+root link's frame). Body frames are the URDF child-link frames. Axes are normalised (as urdfdom
+does); a zero axis is refused.
 
 Spatial algebra (Featherstone's notation, motion ``[ω; v]``, force ``[n; f]``, both in body
 coordinates): with ``X_i`` the transform from the parent body to body i and ``S_i`` the joint's
@@ -19,25 +22,33 @@ motion subspace (``[a; 0]`` revolute, ``[0; a]`` prismatic),
     f_i = I_i a_i + v_i \times^* I_i v_i,\quad
     \tau_i = S_i^T f_i,\; f_{λ(i)} \mathrel{+}= X_i^T f_i,
 
-starting from ``a_0 = −g`` (gravity −z, 9.81 m/s² like Pinocchio's default). CRBA accumulates
-composite inertias ``I^c_{λ(i)} += X_i^T I^c_i X_i``. Every step works on the whole batch; loops
-run over bodies only.
+starting from ``v_0 = 0``, ``a_0 = −g`` (gravity −z, 9.81 m/s² like Pinocchio's default) for a
+fixed base; a floating base is body 0 with ``v_0 = \dot q_{0:6}``, ``a_0 = \ddot q_{0:6} − R^T g``
+(reordered to ``[ω; v]``) and ``τ_{0:6} = f_0``. CRBA accumulates composite inertias
+``I^c_{λ(i)} += X_i^T I^c_i X_i``. Every step works on the whole batch; loops run over bodies only.
+
+``q`` is joint angles (nv numbers) or, for a robot whose configuration is not a vector (a floating
+base, continuous joints), Pinocchio's configuration (nq numbers, see
+:mod:`urdfdyn.model.configuration`); a floating base's pose is read from the configuration (angles
+go through :meth:`Robot.configuration <urdfdyn.model.robot.Robot.configuration>`, i.e.
+``pinocchio.integrate`` from the neutral pose), everything else is this module's numpy.
 """
 
 from __future__ import annotations
 
 import hashlib
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import replace
 from typing import TYPE_CHECKING, cast
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..errors import InvalidUrdf, UnsupportedJoint
-from ._spatial import cross_force, cross_motion, motion_transform, rotation
-from ._tree_build import TreeBody, TreeBuilder, urdf_model
+from ..errors import InvalidInput, InvalidUrdf
+from ._tree_build import TreeBody, urdf_model
+from ._tree_floating import FreeFlyer
+from ._tree_recursion import Base, TreeRecursions
 from .base import Engine, FloatArray, JointLimits, ModelIdentity
 from .batching import as_states, restore
 
@@ -50,11 +61,13 @@ __all__ = ["TreeDynamics", "TreeBody"]
 _CHUNK = 512  # states per block where (B, bodies, 6, 6) arrays are kept (bounds memory)
 
 
-class TreeDynamics(TreeBuilder, Engine):
-    """Dynamics of a fixed-base kinematic tree, computed by urdfdyn (RNEA, CRBA).
 
-    The tree's joints are revolute, continuous, prismatic and fixed; the URDF is parsed by
-    yourdfpy.
+class TreeDynamics(TreeRecursions, Engine):
+    """Dynamics of a kinematic tree, fixed or floating base, computed by urdfdyn (RNEA, CRBA).
+
+    The tree's joints are revolute, continuous, prismatic and fixed, its root fixed or (for a
+    :class:`~urdfdyn.model.robot.Robot` with ``floating_base``) a free flyer; the URDF is parsed
+    by yourdfpy. ``q`` may be joint angles (nv) or Pinocchio's configuration (nq).
 
     Args:
         source: a URDF path, an example-robot-data name, a :class:`~urdfdyn.model.robot.Robot` or a
@@ -66,17 +79,23 @@ class TreeDynamics(TreeBuilder, Engine):
     Attributes:
         robot: the loaded :class:`~urdfdyn.model.robot.Robot`, or ``None`` when built from
             :class:`~urdfdyn.model.urdf_text.UrdfText`.
-        n_dof: number of moving joints (nv); a continuous joint takes one angle.
-        joint_names: the moving joints, depth first (children in joint-name order, like urdfdom).
-        bodies: the :class:`TreeBody` list, in ``joint_names`` order.
+        n_dof: number of velocities (nv): one per moving joint (a continuous joint takes one
+            angle), plus six for a floating base.
+        joint_names: one name per velocity: for a floating base ``root_joint.vx`` ... ``wz``
+            (as :attr:`Robot.dof_names <urdfdyn.model.robot.Robot.dof_names>`), then the moving
+            joints, depth first (children in joint-name order, like urdfdom).
+        bodies: the :class:`TreeBody` of every moving joint, in ``joint_names`` order.
+        base: the base :class:`TreeBody` (the links fixed to the root); a floating base's moves.
+        floating_base: whether the root is a free flyer.
 
     Raises:
-        UnsupportedJoint: a floating base, a floating or planar joint, or a mimic joint (unless
+        UnsupportedJoint: a floating or planar joint, or a mimic joint (unless
             ``mimic="independent"``).
         InvalidUrdf: no single root link, a loop, a zero joint axis, or non-finite numbers.
     """
 
     name = "tree"
+    accepts_configuration = True
 
     def __init__(self, source: str | os.PathLike[str] | Robot | UrdfText, *,
                  gravity: float = 9.81, mimic: str = "error"):
@@ -88,22 +107,25 @@ class TreeDynamics(TreeBuilder, Engine):
         self._identity = ModelIdentity(
             name=str(urdf.robot.name), source=None if robot is None else str(robot.source),
             urdf_sha256=hashlib.sha256(text.text.encode("utf-8")).hexdigest())
-        if robot is not None and robot.floating_base:
-            raise UnsupportedJoint(f"{robot.name} has a floating base (free-flyer root joint); "
-                                   "the tree engine handles fixed-base robots only (use "
-                                   "PinocchioDynamics for its dynamics)", joint="root_joint",
-                                   path=robot.urdf.path)
+        self.floating_base = floating = robot is not None and robot.floating_base
+        self._offset = 6 if floating else 0
         self.gravity = float(gravity)
         try:
-            self._build(urdf.robot, mimic)
+            self._build(urdf.robot, mimic, floating)
         except InvalidUrdf as exc:  # name the file in every message
             if exc.path is not None or where == "<string>":
                 raise
             # an InvalidUrdf's link is a name (the base class also allows a link index)
             raise type(exc)(str(exc), path=where, line=exc.line,
                             link=cast("str | None", exc.link), joint=exc.joint) from None
-        self.n_dof = len(self.bodies)
-        self.joint_names = tuple(b.joint for b in self.bodies)
+        self.n_dof = self._offset + len(self.bodies)
+        joints = tuple(b.joint for b in self.bodies)
+        self._free: FreeFlyer | None = None
+        if robot is not None and floating:
+            self.joint_names = tuple(robot.dof_names[:6]) + joints
+            self._free = FreeFlyer(robot, joints, self.joint_names)
+        else:
+            self.joint_names = joints
         self._limits = self._read_limits()
 
     @property
@@ -118,116 +140,87 @@ class TreeDynamics(TreeBuilder, Engine):
     @property
     def identity(self) -> ModelIdentity:
         """The URDF's robot name, source and SHA-256."""
-        units = tuple("m" if b.kind == "prismatic" else "rad" for b in self.bodies)
+        base = ("m",) * 3 + ("rad",) * 3 if self.floating_base else ()
+        units = base + tuple("m" if b.kind == "prismatic" else "rad" for b in self.bodies)
         return replace(self._identity, joint_units=units)
 
     def __repr__(self) -> str:
         return f"TreeDynamics({self.where!r}, n_dof={self.n_dof})"
 
-    # ------------------------------------------------------------------ kinematics
-    def _transforms(self, Q: FloatArray) -> list[FloatArray]:
-        """X_i (B, 6, 6) for every body, parent coordinates to body coordinates."""
-        out = []
-        B = len(Q)
-        for i, b in enumerate(self.bodies):
-            if b.kind == "prismatic":
-                R = np.broadcast_to(b.rotation, (B, 3, 3))
-                r = b.translation + (Q[:, i, None] * (b.rotation @ b.axis))
-            else:
-                R = b.rotation @ rotation(b.axis, Q[:, i])
-                r = np.broadcast_to(b.translation, (B, 3))
-            out.append(motion_transform(np.swapaxes(R, -1, -2), r))
-        return out
+    # ------------------------------------------------------------------ states
+    def _states(self, q: ArrayLike, *others: ArrayLike, names: Sequence[str] = ("q", "dq", "ddq")
+                ) -> tuple[tuple[int, ...], FloatArray, Base, list[FloatArray]]:
+        """(batch shape, joint angles (B, bodies), base pose or ``None``, the others (B, nv)).
 
-    def _rnea(self, Q: FloatArray, V: FloatArray, A: FloatArray, gravity: bool = True,
-              X: list[FloatArray] | None = None) -> FloatArray:
-        """τ for (B, n) arrays; ``gravity=False`` drops the base acceleration."""
-        B, n = Q.shape
-        X = self._transforms(Q) if X is None else X
-        a0 = np.zeros((B, 6))
-        if gravity:
-            a0[:, 5] = self.gravity           # a_0 = −g: the base accelerates upward
-        # filled in body order (parents come first): entry i is body i's
-        v: list[FloatArray] = []
-        acc: list[FloatArray] = []
-        f: list[FloatArray] = []
-        for i, b in enumerate(self.bodies):
-            vp = np.zeros((B, 6)) if b.parent < 0 else v[b.parent]
-            ap = a0 if b.parent < 0 else acc[b.parent]
-            Sqd = V[:, i, None] * b.S
-            vi = np.einsum("bij,bj->bi", X[i], vp) + Sqd
-            v.append(vi)
-            a = np.einsum("bij,bj->bi", X[i], ap) + A[:, i, None] * b.S + cross_motion(vi, Sqd)
-            acc.append(a)
-            Iv = vi @ b.inertia.T
-            f.append(a @ b.inertia.T + cross_force(vi, Iv))
-        tau = np.empty((B, n))
-        for i in range(n - 1, -1, -1):
-            b = self.bodies[i]
-            tau[:, i] = f[i] @ b.S
-            if b.parent >= 0:
-                f[b.parent] = f[b.parent] + np.einsum("bji,bj->bi", X[i], f[i])
-        return tau
+        ``q`` is joint angles (nv) or Pinocchio's configuration (nq, when nq ≠ nv); a floating
+        base's pose is (rotation (B, 3, 3), position (B, 3) [m]) of the root link in the world.
+        """
+        robot = self.robot
+        if self._free is None:
+            if robot is not None and robot.nq != self.n_dof and _last_dim(q) == robot.nq:
+                q = robot.angles_from_q(robot.configuration(q))   # (cos, sin) -> angles
+            shape, Q, *rest = as_states(self.n_dof, q, *others, names=names)
+            return shape, Q, None, rest
+        config = self._free.robot.configuration(q)   # checks the quaternion, never normalises
+        batch = config.shape[:-1]
+        flat: list[FloatArray] = []
+        if others:
+            shape, *flat = as_states(self.n_dof, *others, names=names[1:])
+            if shape != batch:
+                raise InvalidInput(f"{names[1]} has batch shape {shape} but {names[0]} has "
+                                   f"{batch}; give states with the same leading shape")
+        R, p, Q = self._free.split(config.reshape(-1, self._free.nq))
+        return batch, Q, (R, p), flat
 
-    def _crba(self, Q: FloatArray) -> FloatArray:
-        """M(q) by the composite-rigid-body algorithm, (B, n, n)."""
-        B, n = Q.shape
-        X = self._transforms(Q)
-        Ic = [np.broadcast_to(b.inertia, (B, 6, 6)).copy() for b in self.bodies]
-        M = np.zeros((B, n, n))
-        for i in range(n - 1, -1, -1):
-            b = self.bodies[i]
-            if b.parent >= 0:
-                Ic[b.parent] += np.swapaxes(X[i], 1, 2) @ Ic[i] @ X[i]
-            F = Ic[i] @ b.S                   # (B, 6)
-            M[:, i, i] = F @ b.S
-            j = i
-            while self.bodies[j].parent >= 0:
-                F = np.einsum("bji,bj->bi", X[j], F)
-                j = self.bodies[j].parent
-                M[:, i, j] = M[:, j, i] = F @ self.bodies[j].S
-        return M
-
-    def _chunks(self, fn: Callable[..., FloatArray], *arrays: FloatArray) -> FloatArray:
-        B = len(arrays[0])
-        if B <= _CHUNK:
+    def _chunks(self, fn: Callable[..., FloatArray], *arrays: FloatArray | None,
+                size: int = _CHUNK) -> FloatArray:
+        """``fn(*arrays)`` in blocks of ``size`` states (``None`` arrays passed as is)."""
+        B = len(cast(FloatArray, arrays[0]))
+        if B <= size:
             return fn(*arrays)
-        return np.concatenate([fn(*(a[s:s + _CHUNK] for a in arrays))
-                               for s in range(0, B, _CHUNK)])
+        return np.concatenate([fn(*(None if a is None else a[s:s + size] for a in arrays))
+                               for s in range(0, B, size)])
 
     # ------------------------------------------------------------------ the protocol
     def mass_matrix(self, q: ArrayLike) -> FloatArray:
         """M(q) by CRBA [kg·m², kg·m, kg], shape (..., n, n)."""
-        shape, Q = as_states(self.n_dof, q)
+        shape, Q, _, _ = self._states(q)
         return restore(shape, self._chunks(self._crba, Q))
 
     def inverse_dynamics(self, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike) -> FloatArray:
         """τ = RNEA(q, dq, ddq) [N·m or N], shape (..., n)."""
-        shape, Q, V, A = as_states(self.n_dof, q, dq, ddq)
-        return restore(shape, self._chunks(self._rnea, Q, V, A))
+        shape, Q, base, (V, A) = self._states(q, dq, ddq)
+        return restore(shape, self._chunks(self._rnea, Q, V, A, _rotation(base)))
 
     def gravity_vector(self, q: ArrayLike) -> FloatArray:
         """g(q) = RNEA(q, 0, 0), shape (..., n)."""
-        shape, Q = as_states(self.n_dof, q)
-        zero = np.zeros_like(Q)
-        return restore(shape, self._chunks(self._rnea, Q, zero, zero))
+        shape, Q, base, _ = self._states(q)
+        zero = np.zeros((len(Q), self.n_dof))
+        return restore(shape, self._chunks(self._rnea, Q, zero, zero, _rotation(base)))
 
     def bias_forces(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
         """C(q, dq)·dq + g(q) = RNEA(q, dq, 0), shape (..., n)."""
-        shape, Q, V = as_states(self.n_dof, q, dq)
-        return restore(shape, self._chunks(self._rnea, Q, V, np.zeros_like(V)))
+        shape, Q, base, (V,) = self._states(q, dq)
+        return restore(shape, self._chunks(self._rnea, Q, V, np.zeros_like(V), _rotation(base)))
 
     def coriolis_matrix(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
-        """The Christoffel C(q, dq) by polarization of RNEA, shape (..., n, n).
+        """C(q, dq) with Ṁ − 2C skew-symmetric, shape (..., n, n).
 
-        ``h(u) = RNEA(q, u, 0)`` without gravity is the quadratic form ``Γ(u, u)``, Γ symmetric
-        in its velocity slots, so column k of C is ``½[h(e_k + dq) − h(e_k) − h(dq)]``: exact,
-        n + 2 recursions per state, the body transforms computed once.
+        Fixed base: the Christoffel C by polarization of RNEA: ``h(u) = RNEA(q, u, 0)`` without
+        gravity is the quadratic form ``Γ(u, u)``, Γ symmetric in its velocity slots, so column k
+        of C is ``½[h(e_k + dq) − h(e_k) − h(dq)]``: exact, n + 2 recursions per state, the body
+        transforms computed once. Floating base: from the body Jacobians
+        (:meth:`~urdfdyn.engines._tree_recursion.TreeRecursions._coriolis`), as the base's
+        velocities are not the derivative of coordinates.
         """
-        shape, Q, V = as_states(self.n_dof, q, dq)
+        shape, Q, _, (V,) = self._states(q, dq)
+        if self.floating_base:   # (B, bodies, 6, nv) Jacobians: blocks of at most ~32 MB
+            per_state = 16 * 6 * self.n_dof * (len(self.bodies) + 1)
+            return restore(shape, self._chunks(self._coriolis, Q, V,
+                                               size=max(1, min(_CHUNK, 2**25 // per_state))))
 
         def block(Qb: FloatArray, Vb: FloatArray) -> FloatArray:
-            B, n = Qb.shape
+            B, n = Vb.shape
             X = self._transforms(Qb)
             zero = np.zeros((B, n))
             eye = np.eye(n)
@@ -248,10 +241,11 @@ class TreeDynamics(TreeBuilder, Engine):
         Raises:
             InvalidModel: a joint moves no mass (see :meth:`Engine.singular_error`).
         """
-        shape, Q, V, T = as_states(self.n_dof, q, dq, tau, names=("q", "dq", "tau"))
+        shape, Q, base, (V, T) = self._states(q, dq, tau, names=("q", "dq", "tau"))
 
-        def block(Qb: FloatArray, Vb: FloatArray, Tb: FloatArray) -> FloatArray:
-            rhs = Tb - self._rnea(Qb, Vb, np.zeros_like(Vb))
+        def block(Qb: FloatArray, Vb: FloatArray, Tb: FloatArray,
+                  Rb: FloatArray | None) -> FloatArray:
+            rhs = Tb - self._rnea(Qb, Vb, np.zeros_like(Vb), Rb)
             M = self._crba(Qb)
             self.check_mass(M)
             try:
@@ -259,54 +253,74 @@ class TreeDynamics(TreeBuilder, Engine):
             except np.linalg.LinAlgError:
                 raise self.singular_error(M) from None
 
-        return restore(shape, self._chunks(block, Q, V, T))
+        return restore(shape, self._chunks(block, Q, V, T, _rotation(base)))
 
     def kinetic_energy(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
-        """Σ ½ vᵢᵀ Iᵢ vᵢ over the moving bodies [J], shape (...)."""
-        shape, Q, V = as_states(self.n_dof, q, dq)
+        """Σ ½ vᵢᵀ Iᵢ vᵢ over the moving bodies (a floating base's included) [J], shape (...)."""
+        shape, Q, _, (V,) = self._states(q, dq)
 
         def block(Qb: FloatArray, Vb: FloatArray) -> FloatArray:
-            X = self._transforms(Qb)
-            v: list[FloatArray] = []   # body order: parents come first
+            v0, v = self._velocities(Qb, Vb, None)
             energy = np.zeros(len(Qb))
-            for i, b in enumerate(self.bodies):
-                vp = np.zeros((len(Qb), 6)) if b.parent < 0 else v[b.parent]
-                vi = np.einsum("bij,bj->bi", X[i], vp) + Vb[:, i, None] * b.S
-                v.append(vi)
+            for b, vi in zip(self.bodies, v, strict=True):
                 energy += 0.5 * np.einsum("bi,ij,bj->b", vi, b.inertia, vi)
+            if self.floating_base:
+                energy += 0.5 * np.einsum("bi,ij,bj->b", v0, self.base.inertia, v0)
             return energy
 
         return restore(shape, self._chunks(block, Q, V))
 
+    def body_velocities(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
+        """Every body's spatial velocity ``[ω; v]`` in its own frame [rad/s, m/s], (..., n_b, 6).
+
+        The moving bodies in :attr:`bodies` order (``v`` is the velocity of the body frame's
+        origin); for a floating base the base body comes first (``n_b = len(bodies) + 1``).
+        """
+        shape, Q, _, (V,) = self._states(q, dq)
+        v0, v = self._velocities(Q, V, None)
+        out = np.stack(([v0] if self.floating_base else []) + v, axis=1) if (
+            v or self.floating_base) else np.zeros((len(Q), 0, 6))
+        return restore(shape, out)
+
     def body_poses(self, q: ArrayLike) -> tuple[FloatArray, FloatArray]:
-        """World rotation (..., n, 3, 3) and origin (..., n, 3) [m] of every body frame."""
-        shape, Q = as_states(self.n_dof, q)
-        B = len(Q)
-        Rw = np.empty((B, self.n_dof, 3, 3))
-        pw = np.empty((B, self.n_dof, 3))
-        for i, b in enumerate(self.bodies):
-            if b.kind == "prismatic":
-                R = np.broadcast_to(b.rotation, (B, 3, 3))
-                t = b.translation + Q[:, i, None] * (b.rotation @ b.axis)
-            else:
-                R = b.rotation @ rotation(b.axis, Q[:, i])
-                t = np.broadcast_to(b.translation, (B, 3))
-            if b.parent < 0:
-                Rw[:, i], pw[:, i] = R, t
-            else:
-                Rp, pp = Rw[:, b.parent], pw[:, b.parent]
-                Rw[:, i] = Rp @ R
-                pw[:, i] = pp + np.einsum("bij,bj->bi", Rp, t)
+        """World rotation (..., n_b, 3, 3) and origin (..., n_b, 3) [m] of every body frame.
+
+        The moving bodies in :attr:`bodies` order; for a floating base the base body (the root
+        link's frame) comes first (``n_b = len(bodies) + 1``).
+        """
+        shape, Q, base, _ = self._states(q)
+        Rw, pw = self._poses(Q, base)
+        if base is not None:
+            Rw = np.concatenate([base[0][:, None], Rw], axis=1)
+            pw = np.concatenate([base[1][:, None], pw], axis=1)
         return restore(shape, Rw), restore(shape, pw)
 
     def potential_energy(self, q: ArrayLike) -> FloatArray:
         """Σ mᵢ g zᵢ over the moving bodies [J], shape (...).
 
-        The static base is left out, like Pinocchio.
+        A static base is left out, a floating base's mass counted, like Pinocchio.
         """
-        shape, Q = as_states(self.n_dof, q)
-        Rw, pw = self.body_poses(Q)
-        masses = np.array([b.mass for b in self.bodies])
-        coms = np.array([b.com for b in self.bodies])
+        shape, Q, base, _ = self._states(q)
+        Rw, pw = self._poses(Q, base)
+        bodies = self.bodies
+        if base is not None:
+            Rw = np.concatenate([base[0][:, None], Rw], axis=1)
+            pw = np.concatenate([base[1][:, None], pw], axis=1)
+            bodies = [self.base, *bodies]
+        masses = np.array([b.mass for b in bodies])
+        coms = np.array([b.com for b in bodies]).reshape(len(bodies), 3)
         z = pw[..., 2] + np.einsum("bnj,nj->bn", Rw[..., 2, :], coms)
         return restore(shape, self.gravity * (z @ masses))
+
+
+def _rotation(base: Base) -> FloatArray | None:
+    return None if base is None else base[0]
+
+
+def _last_dim(q: ArrayLike) -> int | None:
+    """The last dimension of ``q``, or ``None`` (a scalar, or not an array: refused later)."""
+    try:
+        shape = np.shape(q)
+    except (TypeError, ValueError):
+        return None
+    return int(shape[-1]) if shape else None
