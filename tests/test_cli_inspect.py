@@ -93,8 +93,8 @@ def test_planar_engines_refuse_floating_and_non_planar(capsys):
     assert code == 2 and "floating base" in err
     code, _, err = run(capsys, "check", "ur5", "--engine", "newton-euler")
     assert code == 2 and "planar chains only" in err
-    code, _, err = run(capsys, "check", "solo12", "--engine", "tree")
-    assert code == 2 and "fixed-base robots only" in err
+    code, out, _ = run(capsys, "check", "solo12", "--engine", "tree", "--samples", "20")
+    assert code == 0 and out.startswith("PASS: tree vs pinocchio, 18 DOF")   # a free flyer
 
 
 def test_floating_base_user_file(capsys, tmp_path):
@@ -102,8 +102,13 @@ def test_floating_base_user_file(capsys, tmp_path):
     path.write_text(VALID_URDF)
     code, out, _ = run(capsys, "inspect", str(path), "--floating-base", "--quiet")
     assert code == 0 and "floating base" in out
-    code, _, err = run(capsys, "check", str(path), "--floating-base", "--engine", "tree")
-    assert code == 2 and "floating base" in err
+    # a massless root would make the free flyer's yaw and j1 one motion (M singular): give it mass
+    path.write_text(VALID_URDF.replace('<link name="base"/>', '<link name="base"><inertial><mass '
+                                       'value="2"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" '
+                                       'iyz="0" izz="0.1"/></inertial></link>'))
+    code, out, _ = run(capsys, "check", str(path), "--floating-base", "--engine", "tree",
+                       "--samples", "20")
+    assert code == 0 and out.startswith("PASS: tree vs pinocchio, 8 DOF")
 
 
 def test_robots_notes_the_upstream_ur3_mapping(capsys):

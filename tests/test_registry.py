@@ -49,7 +49,7 @@ def test_entries_know_which_robots_they_apply_to():
     planar, ur5 = ud.load(URDF2, geometry=False), ud.load("ur5", geometry=False)
     applies = {name: entry.applies for name, entry in registry.ENGINES.items()}
     assert applies["lagrangian"](planar) and not applies["lagrangian"](ur5)
-    assert applies["tree"](ur5) and applies["pinocchio"] is None
+    assert applies["tree"] is None and applies["pinocchio"] is None   # floating bases too
 
 
 @pytest.mark.parametrize("command", ["check", "simulate"])

@@ -103,9 +103,9 @@ def test_non_unit_axis_is_normalised_like_pinocchio():
     assert rel_err(tree.mass_matrix(q), ref.mass_matrix(q)) < TOL
 
 
-def test_floating_mimic_and_planar_are_refused_clearly():
-    with pytest.raises(UnsupportedJoint, match="floating base"):
-        TreeDynamics(ud.load("solo12", geometry=False))
+def test_mimic_and_planar_are_refused_clearly():
+    # a floating base is a free-flyer body now (tests/test_tree_floating.py)
+    assert TreeDynamics(ud.load("solo12", geometry=False)).n_dof == 18
     mimic = VALID_URDF.replace('<limit lower="-0.5"', '<mimic joint="j1"/><limit lower="-0.5"')
     with pytest.raises(UnsupportedJoint, match="mimic"):
         TreeDynamics(parse_urdf_text(mimic))
@@ -127,7 +127,7 @@ _SINGULAR = {
 
 _ENTRIES = [e for e in robot_entries()]
 _FIXED = [e.name for e in _ENTRIES if e.urdf is not None and not e.floating]
-SKIPPED = {e.name: (e.note if e.urdf is None else "floating base: dynamics from Pinocchio only")
+SKIPPED = {e.name: (e.note if e.urdf is None else "floating base: tests/test_tree_floating.py")
            for e in _ENTRIES if e.urdf is None or e.floating}
 """Robots the sweep skips, with the reason (printed by test_sweep_lists_what_it_skips)."""
 
@@ -164,7 +164,7 @@ def test_example_robot_data_sweep(name, fixed_robots):
 
 def test_sweep_lists_what_it_skips():
     assert "cassie" in SKIPPED and "SDF" in SKIPPED["cassie"]
-    assert "solo12" in SKIPPED and "floating" in SKIPPED["solo12"]
+    assert "solo12" in SKIPPED and "test_tree_floating" in SKIPPED["solo12"]
     assert len(_FIXED) >= 25
     print("\nskipped by the tree-engine sweep:")
     for name, reason in sorted(SKIPPED.items()):
