@@ -1,5 +1,8 @@
 """Tree engine vs Pinocchio on every example-robot-data robot: the table of max relative errors.
 
+(Fixed and floating bases; ``scripts/check_all_robots.py`` prints the verdicts and times of
+``urdfdyn check NAME --engine tree``.)
+
 Usage: python scripts/tree_sweep.py [--samples N] [--markdown]
 """
 
@@ -31,18 +34,14 @@ def sweep(samples: int = 200, seed: int = 0):
         try:
             robot = ud.load(entry.name, geometry=False)
             row["nv"] = robot.nv
-            if robot.floating_base:
-                raise ud.errors.UnsupportedJoint(
-                    "floating base: the tree engine is fixed-base only; "
-                    "dynamics come from Pinocchio")
             engine = TreeDynamics(robot, mimic="independent")
             row["mimic"] = any(j.mimic is not None for j in robot.urdf.to_yourdfpy().robot.joints)
-        except UrdfDynError as exc:
-            row["skip"] = str(exc).split(": ")[-1] if "floating base" in str(exc) else str(exc)
+            reference = ud.PinocchioDynamics(robot)
+            report = ud.crosscheck(engine, reference, samples=samples, seed=seed)
+        except UrdfDynError as exc:   # e.g. M singular (links without <inertial>)
+            row["skip"] = str(exc)
             rows.append(row)
             continue
-        reference = ud.PinocchioDynamics(robot)
-        report = ud.crosscheck(engine, reference, samples=samples, seed=seed)
         M = reference.mass_matrix(np.full(robot.nv, 0.1))
         row["singular"] = bool(np.linalg.matrix_rank(M) < robot.nv)
         row["errors"] = {r.quantity: r.max_rel for r in report.rows}
