@@ -44,10 +44,10 @@ def test_check_turns_it_into_a_failed_row_with_its_place(raises, capsys):
 
 
 def test_auto_explains_a_floating_base():
+    from urdfdyn.engines.registry import auto_choice
     robot = ud.load("solo12", geometry=False)
-    with pytest.raises(ud.errors.UnsupportedJoint, match="engine 'auto'.*floating base") as info:
-        build_engine("auto", robot)
-    assert info.value.joint == "root_joint"
+    assert auto_choice(robot) == ("tree", "a floating base")   # the tree engine's free flyer
+    assert build_engine("auto", robot).name == "tree"
 
 
 def test_a_planar_engine_on_a_non_planar_robot_keeps_the_place():

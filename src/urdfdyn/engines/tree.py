@@ -61,7 +61,6 @@ __all__ = ["TreeDynamics", "TreeBody"]
 _CHUNK = 512  # states per block where (B, bodies, 6, 6) arrays are kept (bounds memory)
 
 
-
 class TreeDynamics(TreeRecursions, Engine):
     """Dynamics of a kinematic tree, fixed or floating base, computed by urdfdyn (RNEA, CRBA).
 
@@ -85,13 +84,15 @@ class TreeDynamics(TreeRecursions, Engine):
             (as :attr:`Robot.dof_names <urdfdyn.model.robot.Robot.dof_names>`), then the moving
             joints, depth first (children in joint-name order, like urdfdom).
         bodies: the :class:`TreeBody` of every moving joint, in ``joint_names`` order.
-        base: the base :class:`TreeBody` (the links fixed to the root); a floating base's moves.
+        base: the base :class:`TreeBody`: the links fixed to the root (their inertia read for a
+            floating base, which moves; a static base's does not enter the dynamics).
         floating_base: whether the root is a free flyer.
 
     Raises:
         UnsupportedJoint: a floating or planar joint, or a mimic joint (unless
             ``mimic="independent"``).
-        InvalidUrdf: no single root link, a loop, a zero joint axis, or non-finite numbers.
+        InvalidUrdf: no single root link, a loop, a zero joint axis, non-finite numbers, or (a
+            floating base) Pinocchio's velocity order differs from the tree's.
     """
 
     name = "tree"
@@ -134,7 +135,10 @@ class TreeDynamics(TreeRecursions, Engine):
         return self._limits.position
 
     def limits(self) -> JointLimits:
-        """The URDF's ``<limit>`` and ``<dynamics>`` of the moving joints (0 or missing: none)."""
+        """The URDF's ``<limit>`` and ``<dynamics>`` of the moving joints (0 or missing: none).
+
+        A floating base's six velocities have none.
+        """
         return self._limits
 
     @property
