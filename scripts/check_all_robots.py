@@ -3,8 +3,9 @@
 For every robot urdfdyn can load by name (fixed and floating base), urdfdyn's tree engine is
 cross-checked against Pinocchio (:func:`urdfdyn.check.crosscheck.crosscheck`, as ``urdfdyn check``
 does) and one row printed: robot, base, nv, verdict, the largest relative error over the quantities
-compared with Pinocchio (M, C·dq, g, tau, ddq, KE, PE), the time of the check, and a note (the
-failed rows, or why a robot cannot be checked).
+compared with Pinocchio (M, C·dq, g, tau, ddq, KE, PE), the largest of the terms not solved through
+M (all but ddq: rounding only), the time of the check, and a note (the failed rows, or why a robot
+cannot be checked).
 
 Usage: python scripts/check_all_robots.py [--samples N] [--seed S] [--only NAME,NAME]
 """
@@ -28,8 +29,8 @@ def check_robot(name: str, samples: int, seed: int) -> dict:
     from urdfdyn.engines.registry import build_engine
     from urdfdyn.errors import UrdfDynError
 
-    row: dict = {"name": name, "nv": None, "verdict": "-", "error": None, "seconds": None,
-                 "note": ""}
+    row: dict = {"name": name, "nv": None, "verdict": "-", "error": None, "direct": None,
+                 "seconds": None, "note": ""}
     start = time.perf_counter()
     try:
         robot = ud.load(name, geometry=False)
@@ -47,6 +48,7 @@ def check_robot(name: str, samples: int, seed: int) -> dict:
     compared = [r for r in report.rows if r.kind == "reference" and r.quantity in QUANTITIES
                 and not r.error]
     row["error"] = max((r.max_rel for r in compared), default=None)
+    row["direct"] = max((r.max_rel for r in compared if r.quantity != "ddq"), default=None)
     row["verdict"] = "PASS" if report.passed else "FAIL"
     notes = []
     for r in report.failures():
@@ -79,9 +81,10 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     only = {x.strip() for x in args.only.split(",") if x.strip()}
     print(f"`urdfdyn check NAME --engine tree`: {args.samples} random states per robot "
-          f"(seed {args.seed}); error = max relative error over {', '.join(QUANTITIES)}\n")
-    print("| robot | base | nv | verdict | max rel error | time [s] | note |")
-    print("|---|---|---:|---|---:|---:|---|")
+          f"(seed {args.seed}); max rel error over {', '.join(QUANTITIES)} (ddq through a solve "
+          "with M), and over all but ddq\n")
+    print("| robot | base | nv | verdict | max rel error | without ddq | time [s] | note |")
+    print("|---|---|---:|---|---:|---:|---:|---|")
     counts: dict[str, int] = {}
     for entry in robot_entries():
         if only and entry.name not in only:
@@ -89,15 +92,16 @@ def main(argv=None) -> int:
         base = "floating" if entry.floating else "fixed"
         if entry.urdf is None:
             row = {"name": entry.name, "base": base, "nv": None, "verdict": "not checked",
-                   "error": None, "seconds": None, "note": " ".join(entry.note.split())}
+                   "error": None, "direct": None, "seconds": None,
+                   "note": " ".join(entry.note.split())}
         else:
             row = check_robot(entry.name, args.samples, args.seed)
             row.setdefault("base", base)
         counts[row["verdict"]] = counts.get(row["verdict"], 0) + 1
-        error = "-" if row["error"] is None else f"{row['error']:.1e}"
+        error, direct = ("-" if row[k] is None else f"{row[k]:.1e}" for k in ("error", "direct"))
         seconds = "-" if row["seconds"] is None else f"{row['seconds']:.2f}"
         print(f"| {row['name']} | {row['base']} | {row['nv'] or '-'} | {row['verdict']} | "
-              f"{error} | {seconds} | {row['note'].replace('|', '/')} |", flush=True)
+              f"{error} | {direct} | {seconds} | {row['note'].replace('|', '/')} |", flush=True)
     print("\n" + ", ".join(f"{k}: {v}" for k, v in sorted(counts.items())))
     return 0
 

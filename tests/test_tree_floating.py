@@ -248,4 +248,5 @@ def test_fixed_base_continuous_joints_accept_configurations(loaded):
     q = np.random.default_rng(9).uniform(-np.pi, np.pi, (3, 2))
     Q = robot.configuration(q)
     assert rel_err(tree.mass_matrix(Q), ref.mass_matrix(q)) < TOL
+    # the same angles back through atan2(sin, cos): rounding of one angle only
     assert rel_err(tree.gravity_vector(Q), tree.gravity_vector(q)) < 1e-14
