@@ -137,6 +137,10 @@ def test_angles_and_configurations_give_the_same_numbers(floater):
     assert rel_err(tree.inverse_dynamics(q, dq, ddq), tree.inverse_dynamics(Q, dq, ddq)) < 1e-14
     assert tree.mass_matrix(Q.reshape(5, 1, -1)).shape == (5, 1, 9, 9)
     assert tree.potential_energy(Q[0]).shape == ()
+    one = tree.single_state()   # what a simulation calls, one configuration at a time
+    assert rel_err(one.forward_dynamics(Q[0], dq[0], np.zeros(9)),
+                   tree.forward_dynamics(Q, dq, np.zeros_like(dq))[0]) < 1e-14   # rounding only
+    assert one.mass_matrix(Q[0]).shape == (9, 9)
     assert type(tree).accepts_configuration
 
 
