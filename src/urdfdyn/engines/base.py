@@ -346,14 +346,20 @@ class Dynamics(Protocol):
 class SingleState:
     """An engine's single-state functions (see :meth:`Engine.single_state`); ``n`` = nv.
 
+    ``q`` is what the engine's simulations keep as state: joint angles (n,) for a fixed-base
+    robot; for a robot whose configuration is not a vector (a free-flyer base) and an engine with
+    ``accepts_configuration``, Pinocchio's configuration (nq,) (position, unit quaternion x y z w,
+    continuous joints as (cos, sin)); ``dq``, ``tau`` and the outputs keep n = nv entries. An
+    engine without ``accepts_configuration`` always gets joint angles (the simulator converts).
+
     Attributes:
-        forward_dynamics: ``(q, dq, tau) -> ddq`` [rad/s²], shape (n,), for q [rad], dq [rad/s],
-            tau [N·m] of shape (n,).
+        forward_dynamics: ``(q, dq, tau) -> ddq`` [rad/s²], shape (n,), for q [rad] (n,) or
+            (nq,) (see above), dq [rad/s], tau [N·m] of shape (n,).
         mass_matrix: ``q -> M(q)`` [kg·m²], shape (n, n), both triangles filled.
         momentum_rate: ``(q, dq, tau) -> dp/dt = tau − g(q) + C(q, dq)ᵀ dq`` [N·m], shape (n,):
             the rate of the canonical momentum p = M(q) dq (Hamilton's equations).
         energies: ``(Q, V) -> (kinetic, potential)`` [J], shape (B,) each, for a batch of
-            states Q, V of shape (B, n).
+            states Q (B, n) or (B, nq), V (B, n).
     """
 
     forward_dynamics: Callable[[FloatArray, FloatArray, FloatArray], FloatArray]

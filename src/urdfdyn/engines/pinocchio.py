@@ -198,26 +198,24 @@ class PinocchioDynamics(Engine):
 
     # ------------------------------------------------------------------ one state at a time
     def single_state(self) -> SingleState:
-        """One ``pin.aba`` / ``crba`` / ``computeCoriolisMatrix`` per call on a twin model.
+        """One ``pin.aba`` / ``crba`` / ``computeCoriolisMatrix`` per call.
 
-        The twin (:func:`~urdfdyn.engines._pinocchio_twin.twin_model`) takes joint angles
-        directly (continuous joints become revolute), so ``forward_dynamics`` is ``pin.aba`` on
-        the caller's arrays. Each call of this method builds its own ``pin.Data``.
-
-        Raises:
-            InvalidInput: the model has a joint that joint angles do not describe (a free
-                flyer, spherical or planar joint): one state is not nv angles.
+        Fixed-base robots whose joints are all 1-DOF: on a twin model
+        (:func:`~urdfdyn.engines._pinocchio_twin.twin_model`) that takes joint angles directly
+        (continuous joints become revolute), so ``forward_dynamics`` is ``pin.aba`` on the
+        caller's arrays (nv angles). Any other robot (a free-flyer base; spherical or planar
+        joints): on the engine's own model, with ``q`` Pinocchio's configuration (nq numbers,
+        unit quaternions; see :mod:`urdfdyn.model.configuration`), never converted from angles:
+        the functions then take configurations only. Each call of this method builds its own
+        ``pin.Data``.
         """
         from functools import partial
 
         from ._pinocchio_twin import twin_model
 
         twin = twin_model(self.model)
-        if twin is None:
-            raise InvalidInput(f"single-state dynamics (simulate) integrate joint angles: they "
-                               f"support fixed-base robots with 1-DOF (revolute, continuous, "
-                               f"prismatic) joints; {self.robot.name} has a free-flyer, "
-                               f"spherical or planar joint")
+        if twin is None:   # the configuration is not a vector: work on the real model
+            twin = self.model
         pin, data = self._pin, twin.createData()
         aba, crba, coriolis = pin.aba, pin.crba, pin.computeCoriolisMatrix
         gravity = pin.computeGeneralizedGravity

@@ -28,10 +28,11 @@ from ..errors import InvalidInput, SimulationDiverged
 from .recorder import CHECK_EVERY, PROGRESS_EVERY
 
 if TYPE_CHECKING:
+    from .configuration_space import ConfigurationSpace
     from .plants import Plant
     from .recorder import Recorder
 
-__all__ = ["Integrator", "ControlLaw", "control_torque"]
+__all__ = ["Integrator", "ControlLaw", "control_torque", "base_free_torque"]
 
 FloatArray = NDArray[np.float64]
 ControlLaw = Callable[[FloatArray, FloatArray, float], Any]
@@ -76,10 +77,11 @@ class Integrator(abc.ABC):
 
         Args:
             plant: see the module docstring.
-            q: angles at the start of the step [rad], shape (n,).
+            q: angles at the start of the step [rad], shape (n,); for a floating base, its
+                Pinocchio configuration (nq,) (``plant.space``).
             dq: velocities at the start of the step [rad/s], shape (n,).
             h: step size [s], > 0.
-            q_out: array to receive the new angles (may not alias ``q``/``dq``).
+            q_out: array to receive the new angles or configuration (may not alias ``q``/``dq``).
             dq_out: array to receive the new velocities (may not alias ``q``/``dq``).
 
         Returns:
@@ -140,16 +142,28 @@ class Integrator(abc.ABC):
         """The loop for every run; one :meth:`step` call per step.
 
         Controller sampled once per step and held, saturation, passive torques, work,
-        ``record_every``.
+        ``record_every``. States whose ``q`` is a configuration (nq ≠ nv numbers, a floating
+        base: ``plant.space`` is a Lie group) are stepped the same way; the controller then gets
+        joint angles (``space.to_angles``), its torque on a free-flyer base must be zero (the base
+        has no actuator), the work is ``τ·(q_k ⊖ q_{k+1})`` and the position extremes are
+        tracked on the 1-DOF joints' coordinates only (never on quaternion entries).
         """
         s = recorder.settings
-        n, dt, steps, every, max_state = len(recorder.q0), s.dt, s.steps, s.record_every, \
-            s.max_state
+        space = plant.space
+        vector = space.is_vector
+        n, nq = len(recorder.dq0), len(recorder.q0)
+        dt, steps, every, max_state = s.dt, s.steps, s.record_every, s.max_state
         tau_lim, progress = s.torque_limits, s.progress
         q, dq = recorder.q[0].copy(), recorder.dq[0].copy()
-        qn, dqn = np.empty(n), np.empty(n)
+        qn, dqn = np.empty(nq), np.empty(n)
         # extremes of q and |dq| over every step (limit checks see what is not recorded)
-        q_min, q_max, dq_abs = q.copy(), q.copy(), np.abs(dq)
+        iq, iv = space.angle_indices()
+        if vector:
+            q_min, q_max = q.copy(), q.copy()
+        else:   # nv layout; entries that are not 1-DOF joints (the base) stay 0: no limits
+            q_min, q_max = np.zeros(n), np.zeros(n)
+            q_min[iv] = q_max[iv] = q[iq]
+        dq_abs = np.abs(dq)
         recorder.extremes = (q_min, q_max, dq_abs)
         limited = bool(np.isfinite(tau_lim).any())
         passive = plant.passive_active
@@ -160,7 +174,10 @@ class Integrator(abc.ABC):
         t0 = float(recorder.t[0])
         for k in range(steps):
             if controller is not None:
-                cmd = control_torque(controller, q, dq, t0 + k * dt, n)
+                if vector:
+                    cmd = control_torque(controller, q, dq, t0 + k * dt, n)
+                else:
+                    cmd = base_free_torque(controller, space, q, dq, t0 + k * dt)
                 if limited:
                     applied = np.clip(cmd, -tau_lim, tau_lim)
                     sat = np.abs(cmd) > tau_lim
@@ -178,10 +195,17 @@ class Integrator(abc.ABC):
                 if controller is not None:
                     recorder.record_torque(r, applied, cmd, sat)
                 r += 1
-            if controller is not None:
-                work += float(applied @ (qn - q))
-            np.minimum(q_min, qn, out=q_min)
-            np.maximum(q_max, qn, out=q_max)
+            if vector:
+                if controller is not None:
+                    work += float(applied @ (qn - q))
+                np.minimum(q_min, qn, out=q_min)
+                np.maximum(q_max, qn, out=q_max)
+            else:
+                if controller is not None:
+                    work += float(applied @ space.difference(q, qn))
+                angles = qn[iq]
+                q_min[iv] = np.minimum(q_min[iv], angles)
+                q_max[iv] = np.maximum(q_max[iv], angles)
             np.maximum(dq_abs, np.abs(dqn), out=dq_abs)
             if passive:
                 pwork += 0.5 * dt * float(plant.passive(dq) @ dq + plant.passive(dqn) @ dqn)
@@ -194,3 +218,31 @@ class Integrator(abc.ABC):
                 if progress is not None and not k & _PROGRESS_MASK:
                     progress(k, steps)
         recorder.record(r, q, dq, None, work, pwork)
+
+
+def base_free_torque(controller: ControlLaw, space: ConfigurationSpace, q: FloatArray,
+                     dq: FloatArray, t: float) -> FloatArray:
+    """The controller's torque at configuration ``q`` (nq,), given joint angles; checked.
+
+    The controller is called with ``space.to_angles(q)`` (nv joint angles, the base as the
+    tangent from the neutral pose) and ``dq`` (nv,).
+
+    Raises:
+        InvalidInput: a wrong shape or non-real values (see :func:`control_torque`), or a
+            non-zero torque on a free-flyer base's six velocities (nothing actuates them: weld
+            the base, ``floating_base=False`` / ``--fixed-base``, or return 0 there).
+    """
+    n = len(dq)
+    cmd = control_torque(controller, space.to_angles(q), dq, t, n)
+    base = space.unactuated
+    if base.size and np.any(cmd[base]):
+        robot = space.robot
+        names = robot.dof_names if robot is not None else ()
+        which = ", ".join(f"{names[i] if i < len(names) else i} = {cmd[i]:.3g}"
+                          for i in base if cmd[i])
+        joint = names[int(base[0])].partition(".")[0] if names else None
+        raise InvalidInput(f"the controller applies a torque to the floating base at t = {t:.6g} "
+                           f"s ({which}): a floating base has no actuator and no contact holds "
+                           "it; return 0 for its six velocities, or weld the base "
+                           "(floating_base=False, --fixed-base)", joint=joint)
+    return cmd

@@ -37,10 +37,12 @@ _TEXT = {"format": "U", "version": "iu", "joint_names": "U", "metadata": "U"}
 """Text members: the dtype kinds accepted."""
 
 _STR, _NUM, _INT, _STRS = "a string", "a number", "an integer", "a list of strings"
+_BOOL = "a boolean"
 METADATA_TYPES = {
     "urdf": _STR, "source": _STR, "urdf_sha256": _STR, "robot": _STR, "controller": _STR,
     "integrator": _STR, "engine": _STR, "urdfdyn_version": _STR, "dt": _NUM, "steps": _INT,
     "record_every": _INT, "package_dirs": _STRS, "joint_units": _STRS,
+    "floating_base": _BOOL, "gravity": _NUM, "total_mass": _NUM, "inertia_bound": _NUM,
 }
 """Every metadata key urdfdyn reads from a loaded trajectory and the JSON type it must have
 (``null`` is allowed for each: "not recorded")."""
@@ -51,6 +53,8 @@ def _is(value: Any, kind: str) -> bool:
         return isinstance(value, str)
     if kind == _INT:
         return isinstance(value, int) and not isinstance(value, bool)
+    if kind == _BOOL:
+        return isinstance(value, bool)
     if kind == _NUM:
         return (isinstance(value, (int, float)) and not isinstance(value, bool)
                 and math.isfinite(value))
@@ -102,7 +106,8 @@ def screen_npz(path: str, arrays: Mapping[str, tuple[str, Any]]) -> None:
     Args:
         path: the ``.npz`` file.
         arrays: the format's numeric arrays: ``name: (shape kind, dtype)`` with shape kind
-            ``"N"``, ``"Nn"`` or ``"n"`` (N samples, n joints) and dtype ``float`` or ``bool``.
+            ``"N"``, ``"Nn"``, ``"n"``, ``"N6"`` or ``"Nq"`` (N samples, n joints, 6 numbers, a
+            configuration of nq numbers with n < nq <= 2n + 1) and dtype ``float`` or ``bool``.
 
     Raises:
         InvalidTrajectory: naming the file and the member: a text member over
@@ -153,8 +158,15 @@ def screen_npz(path: str, arrays: Mapping[str, tuple[str, Any]]) -> None:
     N, n = headers["t"][0][:1] or (0,), headers["joint_names"][0][:1] or (0,)
     for key, (kind, _dtype) in arrays.items():
         if key in headers:
-            expected = {"N": N, "Nn": N + n, "n": n}[kind]
-            if headers[key][0] != expected:
+            found = headers[key][0]
+            if kind == "Nq":   # a configuration: nv < nq <= 2 nv + 1 numbers per sample
+                if len(found) == 2 and found[0] == N[0] and n[0] < found[1] <= 2 * n[0] + 1:
+                    continue
+                raise InvalidTrajectory(f"array {key!r} has shape {found}, expected ({N[0]}, "
+                                        f"nq) with {n[0]} < nq <= {2 * n[0] + 1} (member "
+                                        f"'{key}.npy')", path=path)
+            expected = {"N": N, "Nn": N + n, "n": n, "N6": N + (6,)}[kind]
+            if found != expected:
                 raise InvalidTrajectory(f"array {key!r} has shape {headers[key][0]}, "
                                         f"expected {expected} (member '{key}.npy')",
                                         path=path)

@@ -13,6 +13,14 @@ subclass) runs through its own protocol methods with every output checked at eve
 becomes an :class:`~urdfdyn.errors.EngineError` naming the method and the user's file and line; a
 duck-typed user engine is checked by its wrapper (:class:`~urdfdyn.engines.user.UserEngine`).
 
+Configurations: the plant's ``space`` (:mod:`urdfdyn.sim.configuration_space`) says what ``q``
+is. Joint angles (a vector space) for fixed-base robots; for a floating base, Pinocchio's
+configuration (nq numbers). An engine with ``accepts_configuration`` (Pinocchio, the tree engine)
+gets that configuration directly; any other engine (a user's) gets joint angles, converted at
+every call by ``robot.angles_from_q`` (the base's six numbers are then the tangent from the
+neutral pose, a logarithm: its rounding grows near a base rotation of π, ~1e-10 there, so a
+user's engine sees the base orientation a little less precisely than the state holds it).
+
 A plant belongs to one run: ``stats`` is where a step rule keeps statistics of that run (for
 example ``implicit_midpoint``'s largest iteration count); the run copies them into the trajectory's
 metadata (``integrator_stats``), so nothing carries over to the next run.
@@ -28,6 +36,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..engines._user_calls import call_user, real_output
 from ..engines.base import SingleState
+from .configuration_space import ConfigurationSpace, VectorSpace
 
 if TYPE_CHECKING:
     from ..engines.base import Engine
@@ -103,6 +112,28 @@ def checked_functions(engine: Engine, functions: SingleState) -> SingleState:
                        momentum_rate=momentum_rate, energies=energies)
 
 
+def angle_functions(functions: SingleState, space: ConfigurationSpace) -> SingleState:
+    """``functions`` of joint angles called with configurations: ``space.to_angles`` per call."""
+    fd, mm, mr, en = (functions.forward_dynamics, functions.mass_matrix,
+                      functions.momentum_rate, functions.energies)
+    angles = space.to_angles
+
+    def forward(q: FloatArray, dq: FloatArray, tau: FloatArray) -> FloatArray:
+        return fd(angles(q), dq, tau)
+
+    def mass(q: FloatArray) -> FloatArray:
+        return mm(angles(q))
+
+    def momentum_rate(q: FloatArray, dq: FloatArray, tau: FloatArray) -> FloatArray:
+        return mr(angles(q), dq, tau)
+
+    def energies(Q: FloatArray, V: FloatArray) -> tuple[FloatArray, FloatArray]:
+        return en(angles(Q), V)
+
+    return SingleState(forward_dynamics=forward, mass_matrix=mass,
+                       momentum_rate=momentum_rate, energies=energies)
+
+
 class Plant:
     """One engine, a held torque and passive joint torques, for one run (single states, (n,)).
 
@@ -112,6 +143,7 @@ class Plant:
         friction: Coulomb friction [N·m], shape (n,), or ``None``.
         functions: the engine's :meth:`~urdfdyn.engines.base.Engine.single_state` when the
             caller has it already (default: asked here).
+        space: where ``q`` lives (default: joint angles, a vector space of n).
 
     Attributes:
         tau: the torque held over the current step [N·m], shape (n,).
@@ -119,18 +151,23 @@ class Plant:
             torques), for the integrators' fast paths.
         passive_active: whether damping or friction is non-zero.
         stats: per-run statistics a step rule keeps (see the module docstring).
+        space: the run's :class:`~urdfdyn.sim.configuration_space.ConfigurationSpace`.
     """
 
     def __init__(self, engine: Engine, damping: ArrayLike | None = None,
                  friction: ArrayLike | None = None, *,
-                 functions: SingleState | None = None) -> None:
+                 functions: SingleState | None = None,
+                 space: ConfigurationSpace | None = None) -> None:
         n = int(engine.n_dof)
         self.n = n
         self.engine = engine
+        self.space: ConfigurationSpace = VectorSpace(n) if space is None else space
         if functions is None:
             functions = engine.single_state()
         if not _is_urdfdyns(engine):
             functions = checked_functions(engine, functions)
+        if not self.space.is_vector and not engine.accepts_configuration:
+            functions = angle_functions(functions, self.space)
         self.forward = functions.forward_dynamics
         self._mass = functions.mass_matrix
         self._momentum_rate = functions.momentum_rate

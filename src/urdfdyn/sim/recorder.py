@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InvalidInput, SimulationDiverged
+from .configuration_space import ConfigurationSpace
 from .trajectory import Trajectory
 
 __all__ = ["RunSettings", "Recorder", "CHECK_EVERY", "PROGRESS_EVERY", "MAX_STEPS",
@@ -95,14 +96,18 @@ class Recorder:
 
     Args:
         settings: the run's settings.
-        q0, dq0: initial state [rad], [rad/s], shape (n,) (sample 0).
+        q0, dq0: initial state [rad], [rad/s], shape (n,) (sample 0); with a Lie-group
+            ``space`` (a floating base) ``q0`` is Pinocchio's configuration, shape (nq,).
         fields: the trajectory's other fields (limits, joint names, metadata, energy source),
             passed to :class:`~urdfdyn.sim.trajectory.Trajectory`.
         stats: per-run statistics of the step rule (the plant's ``stats``), stored in the
             trajectory's metadata as ``integrator_stats``.
+        space: where ``q`` lives (default ``None``: joint angles, a vector space).
 
     Attributes:
-        states: ``Z[k] = (q_k, dq_k, ddq_k)``, shape (N, 3, n); ``q``, ``dq``, ``ddq`` are views.
+        states: ``Z[k] = (q_k, dq_k, ddq_k)``, shape (N, 3, n); ``q``, ``dq``, ``ddq`` are views
+            (vector states; with a Lie-group space ``q`` is its own (N, nq) array and ``states``
+            holds ``dq``, ``ddq`` in rows 1, 2, row 0 unused).
         tau, tau_cmd: applied and commanded torque [N·m], (N, n). saturated: (N, n) bool.
         work, passive_work: cumulative work [J], (N,). t: sample times [s], (N,).
     """
@@ -112,21 +117,25 @@ class Recorder:
     dq0: FloatArray
     fields: dict[str, Any] = field(default_factory=dict)
     stats: dict[str, Any] = field(default_factory=dict)
+    space: ConfigurationSpace | None = None
 
     def __post_init__(self) -> None:
         s = self.settings
-        N, n = s.samples, len(self.q0)
+        N, n = s.samples, len(self.dq0)
         self.count = N
         self.t = s.t0 + s.dt * np.minimum(np.arange(N) * s.record_every, s.steps)
         self.states = np.zeros((N, 3, n))
         self.q, self.dq, self.ddq = self.states[:, 0], self.states[:, 1], self.states[:, 2]
+        if self.space is not None and not self.space.is_vector:
+            self.q = np.zeros((N, len(self.q0)))
         self.tau, self.tau_cmd = np.zeros((N, n)), np.zeros((N, n))
         self.saturated = np.zeros((N, n), bool)
         self.work, self.passive_work = np.zeros(N), np.zeros(N)
         self.q[0], self.dq[0] = self.q0, self.dq0
         self.extremes: tuple[FloatArray, FloatArray, FloatArray] | None = None
         """(min q, max q, max |dq|) over every step, (n,) each, when the loop tracked them
-        (the general loop; the fast paths record every step, so the samples hold them)."""
+        (the general loop; the fast paths record every step, so the samples hold them). With a
+        floating base, q's extremes are those of the 1-DOF joints (0 at the base's entries)."""
 
     def record(self, r: int, q: FloatArray, dq: FloatArray, ddq: FloatArray | None,
                work: float, passive_work: float) -> None:
@@ -182,16 +191,24 @@ class Recorder:
             trajectory=self.trajectory(good))
 
     def trajectory(self, count: int | None = None) -> Trajectory:
-        """The first ``count`` samples (default all) as a :class:`Trajectory`."""
+        """The first ``count`` samples (default all) as a :class:`Trajectory`.
+
+        With a Lie-group space the configurations are the trajectory's ``configuration`` and its
+        ``q`` their joint angles (converted once, here).
+        """
         c = self.count if count is None else count
         fields = dict(self.fields)
+        q = self.q[:c]
+        if self.space is not None and not self.space.is_vector:
+            fields["configuration"] = q.copy()
+            q = self.space.to_angles(q)
         metadata = dict(fields.pop("metadata", None) or {})
         metadata["integrator_stats"] = dict(self.stats)
         if self.extremes is not None:
             q_min, q_max, dq_abs = self.extremes
             metadata["step_extremes"] = {"q_min": q_min.tolist(), "q_max": q_max.tolist(),
                                          "dq_abs_max": dq_abs.tolist()}
-        return Trajectory(t=self.t[:c], q=self.q[:c], dq=self.dq[:c], ddq=self.ddq[:c],
+        return Trajectory(t=self.t[:c], q=q, dq=self.dq[:c], ddq=self.ddq[:c],
                           tau=self.tau[:c], tau_cmd=self.tau_cmd[:c],
                           saturated=self.saturated[:c], work=self.work[:c],
                           passive_work=self.passive_work[:c], metadata=metadata, **fields)

@@ -9,6 +9,10 @@ For the second-order system ``q̈ = a(q, q̇)`` the stages are linear in
 and the step ends at ``q' = q + h q̇ + h² (BᵀA)·a``, ``q̇' = q̇ + h Bᵀa``. This is exactly the
 tableau applied to (q, dq); :meth:`ExplicitRungeKutta.matrices` gives those coefficients for a
 step ``h``, so each stage is one small matrix product, in the step rule and in its fast path alike.
+
+On a Lie group (a floating base's configuration, ``plant.space.is_vector`` false) the same tableau
+runs as a Runge–Kutta–Munthe-Kaas scheme (:func:`urdfdyn.sim.group_steps.rkmk_step`), which keeps
+its order; the fast path is for vector states only.
 """
 
 from __future__ import annotations
@@ -19,6 +23,7 @@ from typing import TYPE_CHECKING, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
+from .group_steps import rkmk_step
 from .integrator import _CHECK_MASK, Integrator
 
 if TYPE_CHECKING:
@@ -73,6 +78,9 @@ class ExplicitRungeKutta(Integrator):
 
     def _step(self, plant: Plant, q: FloatArray, dq: FloatArray, h: float, q_out: FloatArray,
               dq_out: FloatArray) -> FloatArray:
+        if not plant.space.is_vector:
+            return rkmk_step(np.asarray(self.A, dtype=float), np.asarray(self.B, dtype=float),
+                             plant, q, dq, h, q_out, dq_out)
         stages, final = self.matrices(h)
         s = len(stages)
         S = np.empty((2 + s, q.shape[0]))
@@ -91,7 +99,7 @@ class ExplicitRungeKutta(Integrator):
 
         No controller, no passive torques: the plant's forward dynamics at zero torque.
         """
-        if not self._owns_rule(ExplicitRungeKutta):
+        if not (self._owns_rule(ExplicitRungeKutta) and plant.space.is_vector):
             return False
         settings = recorder.settings
         steps = settings.steps

@@ -6,6 +6,9 @@ A run can finish (exit 0, a trajectory) and still be untrustworthy. These warnin
   must be conserved up to the integrator's error) whose energy drifts by more than
   :data:`DRIFT_WARNING` (1 %) of E_scale (see :mod:`urdfdyn.sim.audits`): the step is too large
   for this integrator, or the engine is wrong.
+* ``momentum_drift``: a floating-base run whose linear momentum (less m·g·t) or angular momentum
+  about its centre of mass drifts by more than :data:`DRIFT_WARNING` (1 %) of its scale (see
+  :mod:`urdfdyn.sim.momentum`): nothing outside acts on a robot without contacts but gravity.
 * ``step_too_large``: the step ``dt`` is larger than the duration asked for (the run is then one
   step of ``dt``, not the duration).
 * ``position_limit`` / ``velocity_limit``: a joint outside its position limits or above its
@@ -37,7 +40,7 @@ if TYPE_CHECKING:
     from .trajectory import Trajectory
 
 __all__ = ["RunWarning", "DRIFT_WARNING", "MIN_DRIFT_SAMPLES", "run_warnings", "drift_warning",
-           "limit_warning", "step_warning"]
+           "limit_warning", "step_warning", "momentum_warning"]
 
 DRIFT_WARNING = 0.01
 """Largest energy drift of an undriven run, relative to E_scale, that is not warned about."""
@@ -51,13 +54,15 @@ class RunWarning:
     """One sanity warning on a run.
 
     Attributes:
-        kind: ``"energy_drift"``, ``"drift_not_judged"``, ``"step_too_large"``,
+        kind: ``"energy_drift"``, ``"momentum_drift"``, ``"drift_not_judged"``,
+            ``"step_too_large"``,
             ``"position_limit"`` or ``"velocity_limit"``.
         message: one line saying what, where and by how much (also ``str(warning)``).
         joints: the joints concerned (limit warnings), in joint order; empty otherwise.
         samples: per joint in ``joints``, the recorded samples outside the limit.
         excess: per joint in ``joints``, the worst excursion past the limit [rad or m for
-            positions, rad/s or m/s for velocities]; for ``energy_drift`` the relative drift.
+            positions, rad/s or m/s for velocities]; for ``energy_drift`` the relative drift,
+            for ``momentum_drift`` the relative linear and angular drifts.
     """
 
     kind: str
@@ -111,6 +116,32 @@ def drift_warning(max_drift_rel: float, max_drift: float, scale: float,
         f"{100 * DRIFT_WARNING:g}%: energy should be conserved; use a smaller dt or another "
         "integrator (rk4, implicit-midpoint), or check the engine",
         excess=(float(max_drift_rel),))
+
+
+def momentum_warning(linear_rel: float, angular_rel: float, linear: float, angular: float,
+                     gravity: float | None) -> RunWarning | None:
+    """The ``momentum_drift`` warning of a floating-base run drifting more than 1 % of a scale.
+
+    Args:
+        linear_rel, angular_rel: max drift of the linear and angular momentum over its scale.
+        linear, angular: the max drifts [kg·m/s], [kg·m²/s].
+        gravity: the run's gravity [m/s²]; ``None``: the linear balance is not judged.
+    """
+    lin_bad = gravity is not None and not linear_rel <= DRIFT_WARNING   # also NaN
+    ang_bad = not angular_rel <= DRIFT_WARNING
+    if not (lin_bad or ang_bad):
+        return None
+    parts = []
+    if lin_bad:
+        parts.append(f"linear momentum {100 * linear_rel:.3g}% ({linear:.3g} kg·m/s)")
+    if ang_bad:
+        parts.append(f"angular momentum {100 * angular_rel:.3g}% ({angular:.3g} kg·m²/s)")
+    return RunWarning(
+        "momentum_drift",
+        f"{' and '.join(parts)} of its scale drifted on a floating-base run, more than "
+        f"{100 * DRIFT_WARNING:g}%: without contacts only gravity acts from outside, so momentum "
+        "should be conserved; use a smaller dt or another integrator (rk4), or check the engine",
+        excess=(float(linear_rel), float(angular_rel)))
 
 
 def limit_warning(kind: str, joint_names: Sequence[str], outside: NDArray[np.bool_],
@@ -180,7 +211,8 @@ def run_warnings(traj: Trajectory, duration: float | None = None) -> list[RunWar
             (written by :func:`~urdfdyn.sim.simulator.simulate`), else no step warning.
 
     Returns:
-        The warnings, in the order step, energy, position, velocity (empty: nothing to say).
+        The warnings, in the order step, energy, momentum (floating bases), position, velocity
+        (empty: nothing to say).
     """
     found: list[RunWarning] = []
     dt = (traj.metadata or {}).get("dt")
@@ -191,5 +223,8 @@ def run_warnings(traj: Trajectory, duration: float | None = None) -> list[RunWar
         if step is not None:
             found.append(step)
     found += list(traj.energy_audit().warnings)
+    momentum = traj.momentum_audit()
+    if momentum is not None:
+        found += list(momentum.warnings)
     found += list(traj.torque_audit().warnings)
     return found

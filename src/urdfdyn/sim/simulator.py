@@ -18,6 +18,12 @@ a violation between samples is seen by the audits and sanity warnings.
 Divergence: see :mod:`urdfdyn.sim.recorder`; ``exc.trajectory`` holds the samples up to the last
 good one.
 
+Floating bases (a robot whose configuration is not a vector, :mod:`urdfdyn.sim.configuration_space`):
+the state is Pinocchio's configuration (nq) and the velocity (nv); every integrator moves it on
+its manifold (``pin.integrate``). No contacts: the robot falls freely under gravity, or floats
+without it. The base is not actuated (a controller's torque on its six velocities must be 0) and
+the run gets a momentum audit (:mod:`urdfdyn.sim.momentum`).
+
 The simulator names no engine and no integrator class: the plant takes the engine's single-state
 functions (:meth:`~urdfdyn.engines.base.Engine.single_state`), and the integrator runs its own
 loop (:meth:`~urdfdyn.sim.integrator.Integrator.run`).
@@ -33,6 +39,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._util.validate import joint_vector
 from ..engines.base import Engine
+from .configuration_space import ConfigurationSpace, space_for
+from .integrator import base_free_torque
 from ..engines.user import wrap_engine
 from ..errors import EngineError, InvalidInput, SimulationDiverged
 from ..model.limits import require_movable
@@ -44,6 +52,7 @@ from .trajectory import Trajectory
 
 if TYPE_CHECKING:
     from ..engines.base import Engine, JointLimits
+    from ..model.robot import Robot
     from .integrator import ControlLaw, Integrator
 
 __all__ = ["simulate", "DEFAULT_INTEGRATOR", "MAX_RECORD_BYTES"]
@@ -107,6 +116,36 @@ def _metadata(engine: Engine, integrator: Integrator, dt: float, controller: Any
     return meta
 
 
+def _initial_configuration(space: ConfigurationSpace, q0: ArrayLike, n: int) -> FloatArray:
+    """``q0`` as the run's state: joint angles (n,), or for a Lie group its configuration (nq,).
+
+    On a Lie group ``q0`` may be joint angles (nv, the base as the tangent from the neutral
+    pose) or Pinocchio's configuration (nq, unit quaternion checked, never normalised).
+    """
+    if space.is_vector or space.robot is None:
+        return joint_vector(q0, n, "q0", scalar=False)
+    arr = np.asarray(q0, dtype=float) if np.ndim(q0) == 1 else None
+    if arr is not None and arr.shape == (space.nq,):
+        if not np.all(np.isfinite(arr)):
+            raise InvalidInput("q0 must be finite (NaN or inf found)")
+        return space.robot.configuration(arr)
+    angles = joint_vector(q0, n, "q0", scalar=False)
+    return space.robot.configuration(angles)
+
+
+def _floating_metadata(engine: Engine, space: ConfigurationSpace, robot: Robot | None,
+                       q0: FloatArray) -> dict[str, Any]:
+    """``floating_base``, ``gravity`` and, for a floating base, its mass and inertia bound."""
+    gravity = getattr(engine, "gravity", None)
+    meta: dict[str, Any] = {
+        "floating_base": bool(robot is not None and robot.floating_base),
+        "gravity": float(gravity) if isinstance(gravity, (int, float)) else None}
+    if not space.is_vector and robot is not None and space.unactuated.size:
+        from .momentum import inertia_facts
+        meta["total_mass"], meta["inertia_bound"] = inertia_facts(robot.model, q0)
+    return meta
+
+
 def _refuse_singular(engine: Engine, q: FloatArray) -> None:
     """Raise the engine's singular-M error when M is singular at the states ``q`` (B, n).
 
@@ -126,18 +165,25 @@ def simulate(dynamics: Engine, q0: ArrayLike, dq0: ArrayLike | None = None,
              record_every: int = 1, torque_limits: Any = "urdf", damping: Any = None, *,
              t0: float = 0.0, max_state: float = 1e6,
              progress: Callable[[int, int], Any] | None = None,
-             metadata: dict[str, Any] | None = None) -> Trajectory:
+             metadata: dict[str, Any] | None = None, robot: Robot | None = None) -> Trajectory:
     """Simulate ``dynamics`` from ``(q0, dq0)`` for ``duration`` seconds.
 
     Args:
         dynamics: an engine (Pinocchio, Lagrangian, Newton–Euler, tree, a user's). Engines with a
             fast single-state path (Pinocchio: one ``pin.aba`` per stage) use it.
-        q0: initial joint angles [rad], shape (n,).
-        dq0: initial joint velocities [rad/s], shape (n,); default 0.
+        q0: initial joint angles [rad], shape (n,). For a floating base: joint angles (n = nv,
+            the base's six numbers the tangent ξ with ``q = pin.integrate(neutral, ξ)``: with a
+            zero rotation part, its first three are the base position [m]) or Pinocchio's
+            configuration (nq: position, unit quaternion x y z w, joints).
+        dq0: initial joint velocities [rad/s], shape (n,); default 0. For a floating base the
+            first six are the base's spatial velocity in its own frame (vx, vy, vz [m/s], wx,
+            wy, wz [rad/s]).
         duration: simulated time [s], > 0.
         dt: step [s], > 0.
         controller: callable ``(q, dq, t) -> tau`` [N·m] (see :mod:`urdfdyn.sim.controllers`), or
-            ``None`` for zero torque.
+            ``None`` for zero torque. It gets joint angles (nv) also for a floating base, and
+            must then return 0 for the base's six velocities (the base has no actuator: weld it
+            with ``floating_base=False`` to hold it).
         integrator: a name (``explicit_euler``, ``semi_implicit_euler`` (default, the article's),
             ``rk4``, ``implicit_midpoint``; hyphens allowed), an Integrator class or instance.
         record_every: record every k-th step (the final state is always recorded).
@@ -151,21 +197,27 @@ def simulate(dynamics: Engine, q0: ArrayLike, dq0: ArrayLike | None = None,
         max_state: |q| or |dq| above this counts as exploding.
         progress: optional callable ``(steps_done, steps_total)``, called every 1024 steps.
         metadata: extra entries merged into the trajectory's metadata.
+        robot: the robot simulated (default: the engine's ``robot``); a floating base needs it
+            (its configuration is integrated on the robot's Lie group).
 
     Returns:
         The :class:`~urdfdyn.sim.trajectory.Trajectory`; its metadata's ``integrator_stats``
-        holds this run's statistics of the step rule (e.g. ``max_iterations_used``).
+        holds this run's statistics of the step rule (e.g. ``max_iterations_used``),
+        ``floating_base`` and ``gravity`` [m/s²]. A floating-base run also has
+        ``configuration`` (N, nq) and ``momentum`` (N, 6) (:meth:`Trajectory.momentum_audit`).
 
     Raises:
         InvalidInput: wrong vector length, non-finite values, dt <= 0, unknown integrator, a
-            model whose state is not joint angles (free-flyer, spherical or planar joints)...
+            controller torque on a floating base, a floating-base engine without its robot...
         SimulationDiverged: NaN/Inf or exploding state (``exc.trajectory`` is the partial run).
     """
     engine = dynamics if isinstance(dynamics, Engine) else wrap_engine(dynamics, None)
     n = int(engine.n_dof)
     require_movable(n, engine.identity.name, "simulate")
-    plant_functions = engine.single_state()   # refuses models that angles do not describe
-    q0 = joint_vector(q0, n, "q0", scalar=False)
+    space = space_for(engine, robot)
+    robot = space.robot if robot is None else robot
+    plant_functions = engine.single_state()
+    q0 = _initial_configuration(space, q0, n)
     dq0 = np.zeros(n) if dq0 is None else joint_vector(dq0, n, "dq0", scalar=False)
     try:
         duration, dt = float(duration), float(dt)
@@ -191,35 +243,46 @@ def simulate(dynamics: Engine, q0: ArrayLike, dq0: ArrayLike | None = None,
                            f"{recorded_bytes / 2**30:.3g} GiB (more than the "
                            f"{MAX_RECORD_BYTES / 2**30:g} GiB allowed); raise record_every, "
                            "shorten the run or use a larger dt")
-    plant = Plant(engine, damp, fric, functions=plant_functions)
+    plant = Plant(engine, damp, fric, functions=plant_functions, space=space)
     meta = _metadata(engine, integ, dt, controller, steps, record_every, limits_desc,
                      "none" if damp is None else {"damping": damp.tolist(), "friction":
                                                   None if fric is None else fric.tolist()})
     meta["duration"] = duration   # as asked (steps * dt may differ): the sanity warnings read it
+    meta.update(_floating_metadata(engine, space, robot, q0))
     meta.update(metadata or {})
-    recorder = Recorder(settings, q0, dq0, stats=plant.stats, fields=dict(
+    recorder = Recorder(settings, q0, dq0, stats=plant.stats, space=space, fields=dict(
         torque_limits=tau_lim, lower=limits.lower, upper=limits.upper,
         velocity_limits=limits.velocity, joint_names=engine.joint_names, metadata=meta,
         energy_source=plant.energies))
 
     recorder.check(1)
-    _refuse_singular(engine, q0[None])
+    as_engine_q = (lambda Q: Q) if engine.accepts_configuration else space.to_angles
+    _refuse_singular(engine, as_engine_q(q0[None]))
     try:
         integ.run(plant, recorder, controller)
         recorder.check(recorder.count)
     except SimulationDiverged as exc:   # NaN from a singular M is a model error, not a dt one
-        last = exc.trajectory.q[-1:] if exc.trajectory is not None else q0[None]
-        _refuse_singular(engine, last)
+        last = q0[None]
+        if exc.trajectory is not None:
+            config = exc.trajectory.configuration
+            last = (exc.trajectory.q if config is None else config)[-1:]
+        _refuse_singular(engine, as_engine_q(last))
         raise
     # the last sample: the torque the controller would apply there, and the acceleration
     last = recorder.count - 1
     q_last, dq_last = recorder.q[last], recorder.dq[last]
     if controller is not None:
-        cmd = control_torque(controller, q_last, dq_last, float(recorder.t[last]), n)
+        t_last = float(recorder.t[last])
+        cmd = (control_torque(controller, q_last, dq_last, t_last, n) if space.is_vector
+               else base_free_torque(controller, space, q_last, dq_last, t_last))
         recorder.record_torque(last, np.clip(cmd, -tau_lim, tau_lim), cmd,
                                np.abs(cmd) > tau_lim)
     plant.tau = recorder.tau[last].copy()
     recorder.ddq[last] = plant.ddq(q_last, dq_last)
     if progress is not None:
         progress(steps, steps)
-    return recorder.trajectory()
+    traj = recorder.trajectory()
+    if "total_mass" in meta and robot is not None and traj.configuration is not None:
+        from .momentum import momentum_series
+        traj.momentum = momentum_series(robot.model, traj.configuration, traj.dq)
+    return traj

@@ -8,6 +8,11 @@ depends on q and, applied to (q, dq), it is *not* symplectic: its energy drifts 
 error stays bounded (no secular drift). Its implicit equation is solved by fixed-point iteration
 to ``tol`` (default 1e-12, relative per component: ``|Δ| ≤ tol·(1 + |x|)``), at most ``max_iter``
 iterations; failure raises :class:`~urdfdyn.errors.SimulationDiverged`.
+
+On a Lie group (a floating base's configuration) both run the rules of
+:mod:`urdfdyn.sim.group_steps`: semi-implicit Euler ``q' = q ⊕ h dq'`` (order 1), the implicit
+midpoint rule with midpoint configurations ``q ⊕ ½ h v`` (order 2; symplecticity is claimed for
+the vector-space rule only). The fast path is for vector states only.
 """
 
 from __future__ import annotations
@@ -18,6 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InvalidInput, SimulationDiverged
+from .group_steps import midpoint_step, semi_implicit_step
 from .integrator import _CHECK_MASK, Integrator
 
 if TYPE_CHECKING:
@@ -47,6 +53,8 @@ class SemiImplicitEuler(Integrator):
 
     def _step(self, plant: Plant, q: FloatArray, dq: FloatArray, h: float, q_out: FloatArray,
               dq_out: FloatArray) -> FloatArray:
+        if not plant.space.is_vector:
+            return semi_implicit_step(plant, q, dq, h, q_out, dq_out)
         z = np.empty((3, q.shape[0]))
         z[0], z[1] = q, dq
         a = plant.ddq(q, dq)
@@ -61,7 +69,7 @@ class SemiImplicitEuler(Integrator):
 
         One forward dynamics call and one ``F·z`` per step (no controller, no passive torques).
         """
-        if not self._owns_rule(SemiImplicitEuler):
+        if not (self._owns_rule(SemiImplicitEuler) and plant.space.is_vector):
             return False
         settings = recorder.settings
         steps = settings.steps
@@ -107,6 +115,8 @@ class ImplicitMidpoint(Integrator):
 
     def _step(self, plant: Plant, q: FloatArray, dq: FloatArray, h: float, q_out: FloatArray,
               dq_out: FloatArray) -> FloatArray:
+        if not plant.space.is_vector:
+            return midpoint_step(self.tol, self.max_iter, plant, q, dq, h, q_out, dq_out)
         a0 = plant.ddq(q, dq)
         p0 = plant.mass(q) @ dq
         q1 = q + h * dq + h * h * a0          # predictor: a semi-implicit Euler step

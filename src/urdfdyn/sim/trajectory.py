@@ -2,6 +2,12 @@
 
 Shapes: ``N`` recorded samples, ``n`` joints. Sample ``k`` is the state at time ``t[k]`` and the
 torque applied (held) over the step that starts there.
+
+A floating-base run (a robot whose configuration is not a vector) also keeps its configurations,
+``configuration`` (N, nq): Pinocchio's q (position, unit quaternion x y z w, continuous joints as
+(cos, sin)), the state the simulation integrated; ``q`` holds their joint angles (the base as the
+tangent from the neutral pose) for plots and CSV. Energies, the momentum audit and playback use
+the configurations. Files without a configuration (fixed-base runs, older files) load as before.
 """
 
 from __future__ import annotations
@@ -22,6 +28,7 @@ from .npz_screen import MAX_TEXT_BYTES, check_metadata, screen_npz
 
 if TYPE_CHECKING:
     from .audits import EnergyAudit, TorqueAudit
+    from .momentum import MomentumAudit
 
 __all__ = ["Trajectory", "FORMAT", "FORMAT_VERSION"]
 
@@ -37,6 +44,8 @@ _ARRAYS = {  # name: (trailing shape kind, dtype)
     "torque_limits": ("n", float), "lower": ("n", float), "upper": ("n", float),
     "velocity_limits": ("n", float),
 }
+_OPTIONAL = {"configuration": ("Nq", float), "momentum": ("N6", float)}
+"""Arrays only some trajectories have (floating-base runs)."""
 
 
 class Trajectory:
@@ -54,6 +63,9 @@ class Trajectory:
         torque_limits, velocity_limits: [N·m], [rad/s], (n,), ``inf`` where none.
         lower, upper: joint position limits [rad], (n,), ``∓inf`` where none.
         joint_names: (n,) names.
+        configuration: Pinocchio configurations (N, nq) of a floating-base run, else ``None``.
+        momentum: centroidal momentum (N, 6) of a floating-base run, ``(p, L)`` [kg·m/s,
+            kg·m²/s] (see :mod:`urdfdyn.sim.momentum`), else ``None``.
         metadata: dict (URDF path and sha256, engine, integrator, dt, controller, version, ...).
         energy: dict of ``kinetic``, ``potential``, ``total`` [J], (N,) each; also the attributes
             :attr:`kinetic_energy`, :attr:`potential_energy`, :attr:`total_energy`. For a fresh
@@ -69,7 +81,9 @@ class Trajectory:
                  joint_names: Sequence[str] | None = None,
                  metadata: dict[str, Any] | None = None, kinetic: ArrayLike | None = None,
                  potential: ArrayLike | None = None,
-                 energy_source: Callable[..., Any] | None = None) -> None:
+                 energy_source: Callable[..., Any] | None = None,
+                 configuration: ArrayLike | None = None,
+                 momentum: ArrayLike | None = None) -> None:
         self.t = np.asarray(t, float)
         self.q, self.dq, self.ddq = (np.asarray(x, float) for x in (q, dq, ddq))
         self.tau = np.asarray(tau, float)
@@ -90,6 +104,12 @@ class Trajectory:
         self._kinetic = None if kinetic is None else np.asarray(kinetic, float)
         self._potential = None if potential is None else np.asarray(potential, float)
         self._energy_source = energy_source
+        self.configuration = None if configuration is None else np.asarray(configuration, float)
+        if self.configuration is not None and (self.configuration.ndim != 2
+                                               or len(self.configuration) != N):
+            raise InvalidTrajectory(f"configuration must have shape ({N}, nq), got "
+                                    f"{self.configuration.shape}")
+        self.momentum = None if momentum is None else np.asarray(momentum, float)
 
     # ------------------------------------------------------------------ derived quantities
     def __len__(self) -> int:
@@ -105,7 +125,8 @@ class Trajectory:
             if self._energy_source is None:
                 raise InvalidTrajectory("this trajectory has no energies and no engine to "
                                         "compute them")
-            ke, pe = self._energy_source(self.q, self.dq)
+            states = self.q if self.configuration is None else self.configuration
+            ke, pe = self._energy_source(states, self.dq)
             self._kinetic, self._potential = np.asarray(ke, float), np.asarray(pe, float)
         if self._potential is None:   # given kinetic without potential: none either
             raise InvalidTrajectory("this trajectory has a kinetic but no potential energy")
@@ -153,6 +174,11 @@ class Trajectory:
         from .audits import energy_audit
         return energy_audit(self)
 
+    def momentum_audit(self) -> MomentumAudit | None:
+        """See :func:`urdfdyn.sim.momentum.momentum_audit` (``None`` unless a floating base)."""
+        from .momentum import momentum_audit
+        return momentum_audit(self)
+
     def torque_audit(self) -> TorqueAudit:
         """See :func:`urdfdyn.sim.audits.torque_audit`."""
         from .audits import torque_audit
@@ -179,6 +205,9 @@ class Trajectory:
         """
         path = os.fspath(path)
         payload = dict(self._arrays())
+        for key in _OPTIONAL:
+            if getattr(self, key) is not None:
+                payload[key] = getattr(self, key)
         payload["format"] = np.array(FORMAT)
         payload["version"] = np.array(FORMAT_VERSION)
         payload["joint_names"] = np.array(self.joint_names, dtype=str)
@@ -217,7 +246,7 @@ class Trajectory:
             what = "a URDF (XML) file" if magic.lstrip().startswith(b"<") else "not a .npz file"
             raise InvalidTrajectory(f"{what}; urdfdyn trajectories are the .npz files written by "
                                     "Trajectory.save / urdfdyn simulate -o", path=path)
-        screen_npz(path, _ARRAYS)   # zip directory and .npy headers, before anything inflates
+        screen_npz(path, {**_ARRAYS, **_OPTIONAL})   # zip directory and .npy headers, before anything inflates
         try:
             with np.load(handle, allow_pickle=False) as npz:
                 keys = set(npz.files)
@@ -232,6 +261,7 @@ class Trajectory:
                 if missing:
                     raise InvalidTrajectory(f"missing arrays: {', '.join(missing)}", path=path)
                 data = {k: npz[k] for k in _ARRAYS}
+                data.update({k: npz[k] for k in _OPTIONAL if k in keys})
                 names = [str(x) for x in npz["joint_names"]]
                 metadata = json.loads(str(npz["metadata"]))
         except InvalidTrajectory:
