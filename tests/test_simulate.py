@@ -227,16 +227,17 @@ def test_a_single_state_user_engine_works(arm2, ref2):
     assert np.allclose(mine.total_energy, ref.total_energy, rtol=0, atol=1e-10)
 
 
-def test_floating_base_robots_are_refused():
+def test_floating_base_robots_simulate_on_their_configuration():
+    """A free-flyer body is no longer refused: its state is Pinocchio's configuration (nq = 7)."""
     text = """<robot name="flyer"><link name="base"><inertial><mass value="1"/>
       <inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link></robot>"""
-    import pinocchio as pin
-    robot = from_text(text)
-    model = pin.buildModelFromXML(text, pin.JointModelFreeFlyer())
-    flyer = ud.Robot(name="flyer", model=model, visual_model=robot.visual_model,
-                     collision_model=robot.collision_model, urdf=robot.urdf, source="<string>")
-    with pytest.raises(ud.errors.InvalidInput, match="fixed-base"):
-        ud.simulate(ud.PinocchioDynamics(flyer), np.zeros(6), None, 0.01, 1e-3)
+    robot = from_text(text, floating_base=True)
+    traj = ud.simulate(ud.PinocchioDynamics(robot), np.zeros(6), None, 0.01, 1e-3)
+    assert traj.configuration is not None and traj.configuration.shape == (11, 7)
+    assert traj.q.shape == (11, 6)
+    # falling from rest under 9.81 m/s²: z = -g t² / 2 up to semi-implicit Euler's O(dt) error
+    # (its z after k steps is -g dt² k (k + 1) / 2: 5.4e-4 m at 10 steps vs 4.9e-4 exact)
+    assert abs(traj.configuration[-1, 2] + 9.81 * 1e-3**2 * 10 * 11 / 2) < 1e-12
 
 
 def test_a_run_that_moves_no_energy_reports_rounding_as_small(ref2):

@@ -18,7 +18,8 @@ def register(sub) -> None:
                                    "Several files are overlaid, one colour each.")
     p.add_argument("trajectories", nargs="+", metavar="RUN.npz", help="saved trajectories")
     p.add_argument("--urdf", help="robot URDF (default: the one recorded in the first "
-                                  "trajectory's metadata)")
+                                  "trajectory's metadata; its base, floating or fixed, too, "
+                                  "unless --floating-base or --fixed-base is given)")
     add_model_options(p)
     p.add_argument("--html", metavar="PATH", help="write a self-contained HTML playback")
     p.add_argument("--live", action="store_true", help="serve a live viewer on 127.0.0.1")
@@ -62,6 +63,9 @@ def _robot_for(args, trajectories):
     first = args.trajectories[0]
     options = model_options(args)
     package_dirs = options.pop("package_dirs")
+    recorded_base = (getattr(trajectories[0], "metadata", None) or {}).get("floating_base")
+    if "floating_base" not in options and isinstance(recorded_base, bool):
+        options["floating_base"] = recorded_base   # the base the run had, unless told
     if urdf is None:
         meta = getattr(trajectories[0], "metadata", None) or {}
         recorded = meta.get("urdf")

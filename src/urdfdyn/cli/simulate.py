@@ -25,8 +25,14 @@ def register(sub) -> None:
                                                "(urdfdyn robots lists them)")
     add_model_options(p)
     p.add_argument("--q0", help="initial joint angles [rad] (default: zeros, moved inside the "
-                                "joint limits where zero is outside them)")
-    p.add_argument("--dq0", help="initial joint velocities [rad/s] (default: zeros)")
+                                "joint limits where zero is outside them); a floating base's "
+                                "first six are the tangent from its neutral pose (x, y, z [m] "
+                                "when the last three, a rotation vector [rad], are 0)")
+    p.add_argument("--dq0", help="initial joint velocities [rad/s] (default: zeros); a floating "
+                                 "base's first six are its velocity in its own frame: vx, vy, vz "
+                                 "[m/s], wx, wy, wz [rad/s]")
+    p.add_argument("--gravity", metavar="G", help="gravity [m/s²], magnitude along -z (default "
+                                                  "9.81; 0: a floating base floats freely)")
     p.add_argument("--duration", default="5", help="simulated time [s] (default 5)")
     p.add_argument("--dt", default="1e-3", help="time step [s] (default 1e-3)")
     from ..sim.controller_registry import CONTROLLERS
@@ -106,6 +112,38 @@ def _controller(args, engine, q0, n, duration):
     return make_controller(kind, engine, q0=q0, target=target, kp=kp, kd=kd, ramp=ramp), target
 
 
+GRAVITY_ENGINES = ("pinocchio", "tree")
+"""Engines built with another gravity (``--gravity``); the planar ones read it from their arm."""
+
+
+def _gravity_option(args) -> dict:
+    """``{"gravity": G}`` for :func:`build_engine` when ``--gravity`` is given, else ``{}``."""
+    from ..errors import InvalidInput
+    if args.gravity is None:
+        return {}
+    g = _number(args.gravity, "--gravity")
+    if not (g >= 0 and g < float("inf")):
+        raise InvalidInput(f"--gravity is a magnitude along -z [m/s²], >= 0 and finite; got "
+                           f"{args.gravity}")
+    if args.engine not in GRAVITY_ENGINES:
+        if g == 9.81:
+            return {}
+        raise InvalidInput(f"--gravity {g:g} needs --engine {' or '.join(GRAVITY_ENGINES)} "
+                           f"(engine {args.engine!r} takes its gravity from its own model)")
+    return {"gravity": g}
+
+
+def _refuse_base_controller(args, robot) -> None:
+    """A controller on a floating base: refused (nothing actuates or holds the base)."""
+    from ..errors import InvalidInput
+    kind = args.controller.strip().lower().replace("_", "-")
+    if robot.floating_base and kind != "zero":
+        raise InvalidInput(f"--controller {kind} drives the joints against the base, but "
+                           f"{robot.name} has a floating base that nothing holds (no contacts, "
+                           "no actuator on the base: it would fall or spin away); weld the root "
+                           "with --fixed-base, or use --controller zero", joint="root_joint")
+
+
 def _warning_lines(warnings) -> tuple[list[str], list[str]]:
     """The run's sanity warnings: lines of the summary (stdout) and one line each for stderr."""
     if not warnings:
@@ -156,8 +194,9 @@ def run(args) -> int:
     from ._options import Progress, report_auto_choice, warn_lint_errors
     warn_lint_errors(robot, "simulate")
     report_auto_choice(args.engine, robot, "simulate")
-    engine = build_engine(args.engine, robot)
+    engine = build_engine(args.engine, robot, **_gravity_option(args))
     n = engine.n_dof
+    _refuse_base_controller(args, robot)
     q0 = _vector(args.q0, n, "--q0")
     lines: list[str] = []   # printed once every output file is written
     if q0 is None:  # zeros, moved inside the joint limits where zero is outside them
@@ -182,7 +221,7 @@ def run(args) -> int:
         traj = simulate(engine, q0, dq0, duration, dt, controller=controller,
                         integrator=integrator, record_every=record_every,
                         torque_limits=torque_limits, damping=bool(args.damping) or None,
-                        progress=progress, metadata=meta)
+                        progress=progress, metadata=meta, robot=robot)
     except SimulationDiverged as exc:
         progress.close()
         partial = bool(args.output and exc.trajectory is not None)
@@ -211,7 +250,16 @@ def run(args) -> int:
     if target is not None:
         lines.append(f"final tracking error |q* - q|: {np.linalg.norm(target - traj.q[-1]):.3e}"
                      " rad")
-    lines += [energy.to_text(), torques.to_text()]
+    if traj.configuration is not None and robot.floating_base:
+        base = traj.configuration[-1]
+        lines.append(f"final base: position {base[0]:.6g}, {base[1]:.6g}, {base[2]:.6g} m; "
+                     f"quaternion (x, y, z, w) {base[3]:.6g}, {base[4]:.6g}, {base[5]:.6g}, "
+                     f"{base[6]:.6g}")
+    lines.append(energy.to_text())
+    momentum = traj.momentum_audit()
+    if momentum is not None:
+        lines.append(momentum.to_text())
+    lines.append(torques.to_text())
     summary, warned = _warning_lines(run_warnings(traj, duration))
     lines += summary
     # every output file is written before anything is printed: a reader that stops early

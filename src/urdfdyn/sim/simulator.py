@@ -146,6 +146,17 @@ def _floating_metadata(engine: Engine, space: ConfigurationSpace, robot: Robot |
     return meta
 
 
+def _refuse_base_passive(space: ConfigurationSpace, damping: FloatArray | None,
+                         friction: FloatArray | None) -> None:
+    """Refuse damping or friction on a free-flyer base's velocities (a force from the world)."""
+    base = space.unactuated
+    for what, values in (("damping", damping), ("friction", friction)):
+        if values is not None and base.size and np.any(values[base]):
+            raise InvalidInput(f"{what} on the floating base's six velocities would be a force "
+                               "from the world, and none is modelled (no contacts, no air): "
+                               f"give {what} per joint with 0 for the base", joint="root_joint")
+
+
 def _refuse_singular(engine: Engine, q: FloatArray) -> None:
     """Raise the engine's singular-M error when M is singular at the states ``q`` (B, n).
 
@@ -235,6 +246,7 @@ def simulate(dynamics: Engine, q0: ArrayLike, dq0: ArrayLike | None = None,
     limits = engine.limits()
     tau_lim, limits_desc = _torque_limits(torque_limits, limits, n)
     damp, fric = _passive(damping, limits, n)
+    _refuse_base_passive(space, damp, fric)
     settings = RunSettings(dt=dt, steps=steps, torque_limits=tau_lim, record_every=record_every,
                            max_state=float(max_state), t0=float(t0), progress=progress)
     recorded_bytes = settings.samples * n * 8 * 7   # q, dq, ddq, tau, tau_cmd, flags, energies

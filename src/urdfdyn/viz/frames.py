@@ -6,7 +6,9 @@ geometry placements on every frame, and returns the meshcat node paths, the 4×4
 of every visual geometry and the end-effector trace of every run.
 
 A trajectory is anything with ``.t`` (T,) [s] and ``.q`` (T, nv) joint angles [rad or m]
-(optionally ``.metadata``, a dict with keys such as ``controller``, ``integrator``, ``engine``,
+(optionally ``.configuration`` (T, nq), Pinocchio's configurations of a floating-base run, used
+instead of the angles when present: the base is interpolated on its group by ``pin.interpolate``;
+optionally ``.metadata``, a dict with keys such as ``controller``, ``integrator``, ``engine``,
 ``urdf``, ``dt``), or a plain ``(t, q)`` tuple. Several runs are given as a ``{name: trajectory}``
 dict (insertion order is the legend order).
 """
@@ -38,12 +40,14 @@ class Run:
         t: sample times [s], shape (T,), strictly increasing.
         q: joint angles [rad or m], shape (T, nv).
         metadata: the trajectory's metadata dict (empty if it had none).
+        configuration: Pinocchio configurations, shape (T, nq), or ``None`` (use ``q``).
     """
 
     name: str
     t: np.ndarray
     q: np.ndarray
     metadata: dict = field(default_factory=dict)
+    configuration: np.ndarray | None = None
 
     @property
     def duration(self) -> float:
@@ -115,12 +119,14 @@ def _unique(names: list) -> list:
     return out
 
 
-def _as_run(name: str, traj, nv: int) -> Run:
+def _as_run(name: str, traj, nv: int, nq: int | None = None) -> Run:
+    config = None
     if isinstance(traj, tuple) and len(traj) == 2:
         t, q, metadata = traj[0], traj[1], {}
     elif hasattr(traj, "t") and hasattr(traj, "q"):
         t, q = traj.t, traj.q
         metadata = dict(getattr(traj, "metadata", None) or {})
+        config = getattr(traj, "configuration", None)
     else:
         raise InvalidInput(f"run {name!r}: expected a trajectory with .t and .q, or a (t, q) "
                            f"tuple, got {type(traj).__name__}")
@@ -137,13 +143,25 @@ def _as_run(name: str, traj, nv: int) -> Run:
         raise InvalidInput(f"run {name!r}: t and q must be finite (NaN or inf found)")
     if t.size > 1 and np.any(np.diff(t) <= 0):
         raise InvalidInput(f"run {name!r}: t must be strictly increasing")
-    return Run(str(name), t, q, metadata)
+    if config is not None and nq is not None and nq != nv:
+        config = np.asarray(config, dtype=float)
+        if config.shape != (t.size, nq):
+            raise InvalidInput(f"run {name!r}: configuration must have shape (T, nq) = "
+                               f"({t.size}, {nq}) for this robot, got {config.shape} (was it "
+                               "simulated with another base? see --floating-base/--fixed-base)")
+        if not np.all(np.isfinite(config)):
+            raise InvalidInput(f"run {name!r}: the configuration must be finite")
+    else:
+        config = None
+    return Run(str(name), t, q, metadata, config)
 
 
-def as_runs(trajectories, nv: int) -> tuple:
+def as_runs(trajectories, nv: int, nq: int | None = None) -> tuple:
     """Validate one trajectory or a ``{name: trajectory}`` dict -> tuple of :class:`Run`.
 
     A single trajectory is named by its ``metadata['controller']`` if it has one, else ``run``.
+    With ``nq`` (≠ nv: the robot's configuration is not a vector) a trajectory's
+    ``configuration`` (T, nq) is kept for playback.
     """
     if isinstance(trajectories, dict):
         if not trajectories:
@@ -152,7 +170,7 @@ def as_runs(trajectories, nv: int) -> tuple:
     else:
         meta = getattr(trajectories, "metadata", None) or {}
         items = [(meta.get("controller") or "run", trajectories)]
-    runs = tuple(_as_run(name, traj, nv) for name, traj in items)
+    runs = tuple(_as_run(name, traj, nv, nq) for name, traj in items)
     nodes = [_node_name(r.name) for r in runs]
     if len(set(nodes)) != len(nodes):
         raise InvalidInput(f"run names must stay distinct as meshcat nodes, got {nodes}")
@@ -257,7 +275,7 @@ def build_frames(robot, trajectories, fps: float = 30.0, *, ee_frame: str | None
     if isinstance(max_frames, bool) or not isinstance(max_frames, int) or max_frames < 1:
         raise InvalidInput(f"max_frames must be an integer >= 1, got {max_frames!r}")
     fps = float(fps)
-    runs = as_runs(trajectories, robot.nv)
+    runs = as_runs(trajectories, robot.nv, robot.nq)
     ee = end_effector_frame(robot.model, ee_frame)
     duration = max(r.duration for r in runs)
     model, vmodel = robot.model, robot.visual_model
@@ -277,10 +295,13 @@ def build_frames(robot, trajectories, fps: float = 30.0, *, ee_frame: str | None
     traces = np.empty((len(runs), count, 3))
     for r_index, run in enumerate(runs):
         rel = run.t - run.t[0]
-        angles = np.column_stack([np.interp(times, rel, run.q[:, j])
-                                  for j in range(robot.nv)]) if robot.nv else \
-            np.zeros((count, 0))
-        qs = robot.q_from_angles(angles)
+        if run.configuration is not None:
+            qs = _resample_configurations(model, rel, run.configuration, times)
+        else:
+            angles = np.column_stack([np.interp(times, rel, run.q[:, j])
+                                      for j in range(robot.nv)]) if robot.nv else \
+                np.zeros((count, 0))
+            qs = robot.q_from_angles(angles)
         base = r_index * n_geom
         for k in range(count):
             pin.forwardKinematics(model, data, qs[k])
@@ -291,6 +312,26 @@ def build_frames(robot, trajectories, fps: float = 30.0, *, ee_frame: str | None
     return Frames(times=times, fps=fps, runs=runs, node_paths=paths,
                   node_run=np.array(node_run, int), node_geometry=np.array(node_geom, int),
                   transforms=transforms, traces=traces, ee_frame=model.frames[ee].name)
+
+
+def _resample_configurations(model, rel: np.ndarray, Q: np.ndarray,
+                             times: np.ndarray) -> np.ndarray:
+    """Configurations (T, nq) at times ``rel`` resampled at ``times``: ``pin.interpolate``.
+
+    Between two samples the configuration moves along the group (a unit quaternion stays unit);
+    before the first and after the last sample it holds.
+    """
+    import pinocchio as pin
+
+    out = np.empty((len(times), Q.shape[1]))
+    k = np.clip(np.searchsorted(rel, times, side="right") - 1, 0, len(rel) - 1)
+    for i, (j, t) in enumerate(zip(k, times, strict=True)):
+        if j + 1 >= len(rel) or t <= rel[j]:
+            out[i] = Q[j]
+        else:
+            u = (t - rel[j]) / (rel[j + 1] - rel[j])
+            out[i] = pin.interpolate(model, Q[j], Q[j + 1], float(min(u, 1.0)))
+    return out
 
 
 FLOAT32_MAX = float(np.finfo(np.float32).max)
