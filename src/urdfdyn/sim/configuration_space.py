@@ -107,7 +107,10 @@ class LieGroupSpace(ConfigurationSpace):
         self._arg1 = pin.ArgumentPosition.ARG1
         # the velocity entries whose joints are not plain vectors (free flyer, spherical, planar,
         # continuous): dIntegrate is the identity elsewhere, so only this block is solved
-        blocks, iq, iv, base = [], [], [], []
+        blocks: list[int] = []
+        iq: list[int] = []
+        iv: list[int] = []
+        base: list[int] = []
         for joint in self.model.joints[1:]:
             if joint.shortname() == "JointModelFreeFlyer":
                 base.extend(range(joint.idx_v, joint.idx_v + joint.nv))

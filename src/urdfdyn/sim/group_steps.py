@@ -82,15 +82,15 @@ def midpoint_step(tol: float, max_iter: int, plant: Plant, q: FloatArray, dq: Fl
     space = plant.space
     a0 = plant.ddq(q, dq)
     p0 = plant.mass(q) @ dq
-    v = dq + 0.5 * h * a0                  # predictor: the mean velocity of a Euler step
+    v: FloatArray = dq + 0.5 * h * a0      # predictor: the mean velocity of a Euler step
     q1 = space.integrate(q, h * v)
     p1 = plant.mass(q1) @ (dq + h * a0)
     it = max_iter + 1
     for k in range(1, max_iter + 1):
         qm = space.integrate(q, 0.5 * h * v)
-        vm = np.linalg.solve(plant.mass(qm), 0.5 * (p0 + p1))
+        vm = np.asarray(np.linalg.solve(plant.mass(qm), 0.5 * (p0 + p1)), dtype=np.float64)
         q_new = space.integrate(q, h * vm)
-        p_new: FloatArray = p0 + h * plant.momentum_rate(qm, np.asarray(vm, dtype=float))
+        p_new: FloatArray = p0 + h * plant.momentum_rate(qm, vm)
         dq_err = np.max(np.abs(q_new - q1) / (1.0 + np.abs(q_new)))
         dp_err = np.max(np.abs(p_new - p1) / (1.0 + np.abs(p_new)))
         q1, p1, v = q_new, p_new, vm

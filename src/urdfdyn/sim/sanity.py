@@ -123,8 +123,10 @@ def momentum_warning(linear_rel: float, angular_rel: float, linear: float, angul
     """The ``momentum_drift`` warning of a floating-base run drifting more than 1 % of a scale.
 
     Args:
-        linear_rel, angular_rel: max drift of the linear and angular momentum over its scale.
-        linear, angular: the max drifts [kg·m/s], [kg·m²/s].
+        linear_rel: max drift of the linear momentum over its scale.
+        angular_rel: max drift of the angular momentum over its scale.
+        linear: the max drift of the linear momentum [kg·m/s].
+        angular: the max drift of the angular momentum [kg·m²/s].
         gravity: the run's gravity [m/s²]; ``None``: the linear balance is not judged.
     """
     lin_bad = gravity is not None and not linear_rel <= DRIFT_WARNING   # also NaN

@@ -18,11 +18,12 @@ a violation between samples is seen by the audits and sanity warnings.
 Divergence: see :mod:`urdfdyn.sim.recorder`; ``exc.trajectory`` holds the samples up to the last
 good one.
 
-Floating bases (a robot whose configuration is not a vector, :mod:`urdfdyn.sim.configuration_space`):
-the state is Pinocchio's configuration (nq) and the velocity (nv); every integrator moves it on
-its manifold (``pin.integrate``). No contacts: the robot falls freely under gravity, or floats
-without it. The base is not actuated (a controller's torque on its six velocities must be 0) and
-the run gets a momentum audit (:mod:`urdfdyn.sim.momentum`).
+Floating bases (a robot whose configuration is not a vector,
+:mod:`urdfdyn.sim.configuration_space`): the state is Pinocchio's configuration (nq) and the
+velocity (nv); every integrator moves it on its manifold (``pin.integrate``). No contacts: the
+robot falls freely under gravity, or floats without it. The base is not actuated (a controller's
+torque on its six velocities must be 0) and the run gets a momentum audit
+(:mod:`urdfdyn.sim.momentum`).
 
 The simulator names no engine and no integrator class: the plant takes the engine's single-state
 functions (:meth:`~urdfdyn.engines.base.Engine.single_state`), and the integrator runs its own
@@ -39,12 +40,11 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._util.validate import joint_vector
 from ..engines.base import Engine
-from .configuration_space import ConfigurationSpace, space_for
-from .integrator import base_free_torque
 from ..engines.user import wrap_engine
 from ..errors import EngineError, InvalidInput, SimulationDiverged
 from ..model.limits import require_movable
-from .integrator import control_torque
+from .configuration_space import ConfigurationSpace, space_for
+from .integrator import base_free_torque, control_torque
 from .integrators import get_integrator
 from .plants import Plant
 from .recorder import Recorder, RunSettings, step_count
@@ -274,11 +274,11 @@ def simulate(dynamics: Engine, q0: ArrayLike, dq0: ArrayLike | None = None,
         integ.run(plant, recorder, controller)
         recorder.check(recorder.count)
     except SimulationDiverged as exc:   # NaN from a singular M is a model error, not a dt one
-        last = q0[None]
+        bad = q0[None]
         if exc.trajectory is not None:
             config = exc.trajectory.configuration
-            last = (exc.trajectory.q if config is None else config)[-1:]
-        _refuse_singular(engine, as_engine_q(last))
+            bad = (exc.trajectory.q if config is None else config)[-1:]
+        _refuse_singular(engine, as_engine_q(bad))
         raise
     # the last sample: the torque the controller would apply there, and the acceleration
     last = recorder.count - 1

@@ -246,7 +246,8 @@ class Trajectory:
             what = "a URDF (XML) file" if magic.lstrip().startswith(b"<") else "not a .npz file"
             raise InvalidTrajectory(f"{what}; urdfdyn trajectories are the .npz files written by "
                                     "Trajectory.save / urdfdyn simulate -o", path=path)
-        screen_npz(path, {**_ARRAYS, **_OPTIONAL})   # zip directory and .npy headers, before anything inflates
+        # zip directory and .npy headers, before anything inflates
+        screen_npz(path, {**_ARRAYS, **_OPTIONAL})
         try:
             with np.load(handle, allow_pickle=False) as npz:
                 keys = set(npz.files)
