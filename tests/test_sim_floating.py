@@ -57,6 +57,7 @@ def test_momentum_is_conserved_by_a_free_floating_rk4_run(free):
     assert audit.max_linear_rel < bound and audit.max_angular_rel < bound
     assert audit.linear_scale > 0 and audit.angular_scale > 0
     assert not audit.warnings
+    assert traj.metadata["momentum_drift"]["angular_rel"] == audit.max_angular_rel
     # the audit can tell a worse integrator: semi-implicit Euler drifts orders of magnitude more
     euler = ud.simulate(free, np.zeros(free.n_dof), SPIN, 2.0, 1e-3).momentum_audit()
     assert euler is not None and euler.max_angular_rel > 1e3 * max(audit.max_angular_rel, 1e-15)

@@ -215,7 +215,8 @@ def simulate(dynamics: Engine, q0: ArrayLike, dq0: ArrayLike | None = None,
         The :class:`~urdfdyn.sim.trajectory.Trajectory`; its metadata's ``integrator_stats``
         holds this run's statistics of the step rule (e.g. ``max_iterations_used``),
         ``floating_base`` and ``gravity`` [m/s²]. A floating-base run also has
-        ``configuration`` (N, nq) and ``momentum`` (N, 6) (:meth:`Trajectory.momentum_audit`).
+        ``configuration`` (N, nq) and ``momentum`` (N, 6) (:meth:`Trajectory.momentum_audit`;
+        its maxima also in the metadata's ``momentum_drift``).
 
     Raises:
         InvalidInput: wrong vector length, non-finite values, dt <= 0, unknown integrator, a
@@ -297,4 +298,10 @@ def simulate(dynamics: Engine, q0: ArrayLike, dq0: ArrayLike | None = None,
     if "total_mass" in meta and robot is not None and traj.configuration is not None:
         from .momentum import momentum_series
         traj.momentum = momentum_series(robot.model, traj.configuration, traj.dq)
+        audit = traj.momentum_audit()
+        if audit is not None:   # the drifts in the file's metadata too (the audit recomputes)
+            drifts = {"linear": audit.max_linear, "linear_rel": audit.max_linear_rel,
+                      "angular": audit.max_angular, "angular_rel": audit.max_angular_rel}
+            traj.metadata["momentum_drift"] = {   # null where not judged (NaN) or infinite
+                k: v if math.isfinite(v) else None for k, v in drifts.items()}
     return traj
