@@ -144,10 +144,11 @@ def _refuse_base_controller(args, robot) -> None:
                            "with --fixed-base, or use --controller zero", joint="root_joint")
 
 
-def _warning_lines(warnings) -> tuple[list[str], list[str]]:
+def _warning_lines(warnings, floating: bool = False) -> tuple[list[str], list[str]]:
     """The run's sanity warnings: lines of the summary (stdout) and one line each for stderr."""
     if not warnings:
-        return ["sanity: no warnings (energy, step, position and velocity limits)"], []
+        what = "energy, momentum" if floating else "energy"
+        return [f"sanity: no warnings ({what}, step, position and velocity limits)"], []
     summary = [f"sanity warnings ({len(warnings)}):"]
     summary += [f"  {warning.kind}: {warning.message}" for warning in warnings]
     return summary, [f"urdfdyn simulate: warning: {warning.message}" for warning in warnings]
@@ -207,6 +208,10 @@ def run(args) -> int:
             lines.append("--q0 not given: zeros, except inside the joint limits "
                          + ", ".join(moved) + " rad")
     dq0 = _vector(args.dq0, n, "--dq0")
+    if robot.floating_base and getattr(engine, "gravity", None) == 0 and dq0 is None:
+        lines.append("note: a floating base without gravity, at rest and without torques, does "
+                     "not move; give --dq0 (the base's vx, vy, vz, wx, wy, wz first) to make it "
+                     "tumble")
     controller, target = _controller(args, engine, q0, n, duration)
     lim = args.torque_limits.strip().lower()
     torque_limits = None if lim == "none" else ("urdf" if lim == "urdf"
@@ -260,7 +265,7 @@ def run(args) -> int:
     if momentum is not None:
         lines.append(momentum.to_text())
     lines.append(torques.to_text())
-    summary, warned = _warning_lines(run_warnings(traj, duration))
+    summary, warned = _warning_lines(run_warnings(traj, duration), momentum is not None)
     lines += summary
     # every output file is written before anything is printed: a reader that stops early
     # (`| head -1`) never costs a file
