@@ -51,8 +51,8 @@ def test_momentum_is_conserved_by_a_free_floating_rk4_run(free):
     assert audit is not None and audit.free_floating
     omega, dt, duration = float(np.abs(traj.dq).max()), 1e-3, 2.0
     # RK4's local error is ~(ω dt)^5 per step, so over duration/dt steps ~ω T (ω dt)^4 relative
-    # (ω the fastest velocity, 4.6 rad/s here: 4e-9); measured ~1e-14 (the momentum of a free
-    # body is nearly linear in the stages), so 10x the bound is a generous, derived ceiling
+    # (ω the fastest velocity, 5.0 rad/s here: 6e-9); measured ~2e-12, so 10x the bound is a
+    # generous ceiling derived from the scheme's order, not from the measurement
     bound = 10 * omega * duration * (omega * dt) ** 4
     assert audit.max_linear_rel < bound and audit.max_angular_rel < bound
     assert audit.linear_scale > 0 and audit.angular_scale > 0
@@ -99,6 +99,33 @@ def test_the_quaternion_stays_unit_over_a_long_run(free):
     assert np.max(np.abs(norms - 1.0)) < 1e-14
     hinge = np.linalg.norm(traj.configuration[:, 7:9], axis=1)   # the (cos, sin) pair: same
     assert np.max(np.abs(hinge - 1.0)) < 1e-14
+
+
+SPHERE = """<robot name="ball"><link name="ball"><inertial><mass value="1"/>
+  <inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial></link></robot>"""
+
+
+def test_a_rotation_through_pi_is_exact():
+    """A spinning ball turns by 3.5 rad (past π) exactly: the state never goes through a log."""
+    import pinocchio as pin
+
+    from urdfdyn.model.robot import from_text
+    ball = from_text(SPHERE, floating_base=True, geometry=False)
+    engine = ud.PinocchioDynamics(ball, gravity=0.0)
+    spin = np.array([0.0, 0.0, 0.0, 1.2, -0.8, 3.2])     # |ω| = 3.53 rad/s
+    traj = ud.simulate(engine, np.zeros(6), spin, 1.0, 1e-3, integrator="rk4")
+    exact = np.array([pin.integrate(ball.model, pin.neutral(ball.model), t * spin)
+                      for t in traj.t])
+    # q and -q are one rotation (pin.integrate from neutral picks w >= 0; the steps continue
+    # through w = 0 past π): compare quaternions up to that sign
+    quat, ref = traj.configuration[:, 3:7], exact[:, 3:7]
+    same = np.minimum(np.abs(quat - ref).max(1), np.abs(quat + ref).max(1))
+    # a spherical body spins at constant body velocity: ddq = 0 and every RKMK stage's ξ is
+    # parallel to dq (dexp⁻¹ = 1), so each step is exp(h·dq) exactly; 1000 steps of rounding
+    # (~1e-16 each; measured 2e-15) stay below 1e-13, where the logarithm near π loses ~1e-10
+    assert same.max() < 1e-13
+    assert np.max(np.abs(traj.configuration[:, :3])) < 1e-13   # it spins in place
+    assert np.linalg.norm(spin[3:]) > np.pi   # it did pass a rotation of π
 
 
 def test_gravity_changes_the_linear_momentum_by_m_g_t(robot):

@@ -6,7 +6,8 @@ torque applied (held) over the step that starts there.
 A floating-base run (a robot whose configuration is not a vector) also keeps its configurations,
 ``configuration`` (N, nq): Pinocchio's q (position, unit quaternion x y z w, continuous joints as
 (cos, sin)), the state the simulation integrated; ``q`` holds their joint angles (the base as the
-tangent from the neutral pose) for plots and CSV. Energies, the momentum audit and playback use
+tangent from the neutral pose, whose rotation part has norm at most π: it jumps when the base
+turns past π) for plots and CSV. Energies, the momentum audit and playback use
 the configurations. Files without a configuration (fixed-base runs, older files) load as before.
 """
 
