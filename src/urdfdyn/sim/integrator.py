@@ -63,6 +63,9 @@ _PROGRESS_MASK = PROGRESS_EVERY - 1
 class Integrator(abc.ABC):
     """A fixed-step scheme: one step of size ``h`` [s] from ``(q, dq)`` (shape (n,) each).
 
+    For a floating base ``q`` is a configuration (nq,) on a Lie group (``plant.space``) and each
+    scheme's step rule runs its group form (:mod:`urdfdyn.sim.group_steps`).
+
     Subclasses set ``name`` and ``order`` and implement ``_step``; they may add a fast path
     (``_fast_run``) for their own rule.
     """

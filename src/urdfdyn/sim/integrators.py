@@ -15,6 +15,9 @@ name                     order  scheme
 ``rk4``                  4      classical Runge–Kutta on x = (q, dq)
 ``implicit_midpoint``    2      implicit midpoint on the canonical state (q, p = M(q) dq)
 =======================  =====  ==========================================================
+
+Each works on a floating base's configuration too (a Lie group, ``q' = q ⊕ h·…`` through
+``pin.integrate``) with the same order: see :mod:`urdfdyn.sim.group_steps`.
 """
 
 from __future__ import annotations
