@@ -254,3 +254,17 @@ def test_fixed_base_continuous_joints_accept_configurations(loaded):
     assert rel_err(tree.mass_matrix(Q), ref.mass_matrix(q)) < TOL
     # the same angles back through atan2(sin, cos): rounding of one angle only
     assert rel_err(tree.gravity_vector(Q), tree.gravity_vector(q)) < 1e-14
+
+
+def test_a_free_flyer_has_no_limits_in_either_engine(loaded):
+    """Pinocchio stores DBL_MAX as a free flyer's effort and velocity limits; both engines report
+    none (inf) for the six base velocities, and the same limits for the joints (exact: both read
+    the same URDF numbers)."""
+    robot = loaded("solo12")[0]
+    ref = ud.PinocchioDynamics(robot).limits()
+    tree = TreeDynamics(robot).limits()
+    for limits in (ref, tree):
+        assert np.all(np.isinf(limits.effort[:6])) and np.all(np.isinf(limits.velocity[:6]))
+        assert np.all(np.isinf(limits.lower[:6])) and np.all(np.isinf(limits.upper[:6]))
+    for key, value in ref.as_dict().items():
+        np.testing.assert_array_equal(value, tree.as_dict()[key], err_msg=key)

@@ -22,6 +22,9 @@ from .batching import as_states, restore
 
 __all__ = ["PinocchioDynamics"]
 
+_NO_LIMIT = 1e300
+"""Limits at or above this [N·m, rad/s] are Pinocchio's "none" (it stores ``DBL_MAX``)."""
+
 
 class PinocchioDynamics(Engine):
     """Dynamics of a :class:`~urdfdyn.model.robot.Robot` computed by Pinocchio.
@@ -76,13 +79,15 @@ class PinocchioDynamics(Engine):
         """Joint limits, damping and friction from Pinocchio's model; a URDF 0 or no limit is none.
 
         Read from ``effortLimit``, ``velocityLimit``, the position limits of 1-DOF joints,
-        ``damping`` and ``friction``.
+        ``damping`` and ``friction``; a free flyer's limits (Pinocchio stores the largest
+        double) are none.
         """
         model = self.model
 
         def finite_positive(values: ArrayLike) -> FloatArray:
             value = np.array(values, float)
-            return np.where((value > 0) & np.isfinite(value), value, np.inf)
+            # Pinocchio gives a free flyer (and "no limit") the largest double: none as well
+            return np.where((value > 0) & (value < _NO_LIMIT), value, np.inf)
 
         lower, upper = self.position_limits
         return JointLimits(lower=lower, upper=upper,
