@@ -67,18 +67,34 @@ def lint_urdf(urdf: UrdfText, *, package_dirs: Sequence[str] = (), floating_base
 
 
 def inspect_urdf(source: str | os.PathLike, *, package_dirs: Sequence[str] | None = None,
-                 floating_base: bool | None = None) -> InspectReport:
-    """Inspect a URDF file or an example-robot-data robot name.
+                 floating_base: bool | None = None,
+                 xacro: bool | None = None, xacro_args=None) -> InspectReport:
+    """Inspect a URDF file, a xacro file or an example-robot-data robot name.
 
     Args:
-        source: a URDF path, or a robot name (``urdfdyn robots`` lists them).
-        package_dirs: extra folders with the packages of ``package://`` meshes.
+        source: a URDF path, a xacro path, or a robot name (``urdfdyn robots`` lists them).
+        package_dirs: extra folders with the packages of ``package://`` meshes (and of xacro's
+            ``$(find pkg)``).
         floating_base: ``None`` means: as the robot data says for a name, fixed for a file.
+        xacro: read ``source`` as a xacro file (``None``: when its name ends in ``.xacro``); it
+            is expanded (:func:`urdfdyn.model.xacro.expand_xacro`), then linted like a URDF
+            file, the report's lines referring to the expanded text (its ``path`` says
+            ``"FILE (expanded)"``).
+        xacro_args: xacro arguments, ``{"prefix": "left_"}`` or ``["prefix:=left_"]``.
 
     Raises:
-        InvalidUrdf: the file is missing, unsafe or malformed XML (with its line), or the name is
-            unknown; everything else is a finding in the report.
+        InvalidUrdf: the file is missing, unsafe or malformed XML (with its line), the xacro
+            expansion fails (with the xacro file and line), or the name is unknown; everything
+            else is a finding in the report.
     """
+    from ..model.xacro import read_xacro, wants_xacro
+
+    if wants_xacro(source, xacro, xacro_args):
+        urdf, _ = read_xacro(source, xacro_args, package_dirs=package_dirs)
+        report = lint_urdf(urdf, package_dirs=package_dirs or (),
+                           floating_base=bool(floating_base))
+        report.source = os.fspath(source)
+        return report
     if isinstance(source, str) and is_robot_name(source):
         entry = robot_entry(source)   # raises for a robot without a URDF
         report = lint_urdf(read_urdf(entry.urdf or source),

@@ -333,7 +333,14 @@ def load(source, *, package_dirs=None, floating_base: bool | None = None,
         return source
     _check_pending(mimic, xacro, xacro_args)
     from .robot_names import is_robot_name, robot_entry
+    from .xacro import read_xacro, wants_xacro
 
+    if wants_xacro(source, xacro, xacro_args):   # expanded, then read like a URDF file
+        urdf, expansion = read_xacro(source, xacro_args, package_dirs=package_dirs)
+        robot = _build(urdf, os.fspath(source), package_dirs, floating=bool(floating_base),
+                       geometry=geometry, allow_outside_meshes=allow_outside_meshes)
+        robot.parser_messages = expansion.messages + robot.parser_messages
+        return robot
     if is_robot_name(source):
         entry = robot_entry(source)
         dirs = list(package_dirs or []) + list(entry.package_dirs)
@@ -347,8 +354,6 @@ def load(source, *, package_dirs=None, floating_base: bool | None = None,
 
 
 def _check_pending(mimic: str, xacro: bool | None, xacro_args) -> None:
-    """TEMPORARY (issue 11 in progress): the mimic and xacro options, not yet wired."""
+    """TEMPORARY (issue 11 in progress): the mimic option, not yet wired."""
     if mimic not in ("coupled", "independent"):
         raise InvalidInput(f"mimic must be 'coupled' or 'independent', got {mimic!r}")
-    if xacro or xacro_args:
-        raise InvalidInput("xacro input is not supported yet")

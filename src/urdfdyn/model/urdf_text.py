@@ -18,7 +18,7 @@ from lxml import etree
 
 from ..errors import InvalidUrdf
 
-__all__ = ["UrdfText", "read_urdf", "parse_urdf_text", "raw_whitespace_values",
+__all__ = ["UrdfText", "read_urdf", "parse_urdf_text", "screen_text", "raw_whitespace_values",
            "MAX_URDF_BYTES", "XACRO_MESSAGE"]
 
 MAX_URDF_BYTES = 32 * 1024 * 1024
@@ -35,8 +35,10 @@ _ENCODING = re.compile(rb"""^(?:\xef\xbb\xbf)?\s*<\?xml[^>]*?\bencoding\s*=\s*["
 _ACCEPTED_ENCODINGS = ("utf-8", "utf8", "ascii", "us-ascii")
 _BOMS = {b"\xff\xfe\x00\x00": "UTF-32", b"\x00\x00\xfe\xff": "UTF-32", b"\xff\xfe": "UTF-16",
          b"\xfe\xff": "UTF-16", b"+/v": "UTF-7"}
-XACRO_MESSAGE = ("this is a xacro file: expand it first (e.g. `xacro my.urdf.xacro > my.urdf`), "
-                 "then give urdfdyn the URDF")
+XACRO_MESSAGE = ("this is a xacro file: expand it first: give --xacro (Python: "
+                 "`load(..., xacro=True)`) to expand it in-process, or write the URDF with "
+                 "`urdfdyn expand my.urdf.xacro -o my.urdf` (as `xacro my.urdf.xacro > my.urdf` "
+                 "does)")
 
 
 def _decode_refs(text: str) -> str:
@@ -192,6 +194,30 @@ class UrdfText:
                               path=self.path) from exc
 
 
+def screen_text(data: bytes, *, path: str | None = None, what: str = "a URDF") -> str:
+    """The text of ``data`` after the byte-level screen every URDF (and xacro file) passes.
+
+    Args:
+        data: the file's bytes.
+        path: the file, for messages.
+        what: what the file is, for messages (``"a URDF"``, ``"a xacro file"``).
+
+    Raises:
+        InvalidUrdf: oversized, not UTF-8 or ASCII, or a DOCTYPE or entity declaration.
+    """
+    if len(data) > MAX_URDF_BYTES:
+        raise InvalidUrdf(f"file is {len(data)} bytes, more than the {MAX_URDF_BYTES} accepted",
+                          path=path)
+    text = _check_encoding(data, path)  # before the byte screen: UTF-7 hides "<!DOCTYPE"
+    match = _FORBIDDEN.search(data)
+    if match:
+        line = data.count(b"\n", 0, match.start()) + 1
+        kind = match.group(1).decode().upper()
+        raise InvalidUrdf(f"a <!{kind}> declaration is not allowed in {what} (entities can "
+                          "read files or expand without bound); remove it", path=path, line=line)
+    return text
+
+
 def parse_urdf_text(data: bytes | str, *, path: str | None = None) -> UrdfText:
     """Screen and strictly parse URDF ``data``.
 
@@ -203,16 +229,7 @@ def parse_urdf_text(data: bytes | str, *, path: str | None = None) -> UrdfText:
     """
     if isinstance(data, str):
         data = data.encode("utf-8")
-    if len(data) > MAX_URDF_BYTES:
-        raise InvalidUrdf(f"file is {len(data)} bytes, more than the {MAX_URDF_BYTES} accepted",
-                          path=path)
-    text = _check_encoding(data, path)  # before the byte screen: UTF-7 hides "<!DOCTYPE"
-    match = _FORBIDDEN.search(data)
-    if match:
-        line = data.count(b"\n", 0, match.start()) + 1
-        kind = match.group(1).decode().upper()
-        raise InvalidUrdf(f"a <!{kind}> declaration is not allowed in a URDF (entities can read "
-                          "files or expand without bound); remove it", path=path, line=line)
+    text = screen_text(data, path=path)
     parser = etree.XMLParser(resolve_entities=False, no_network=True, huge_tree=False,
                              remove_comments=True, load_dtd=False, recover=False)
     try:
