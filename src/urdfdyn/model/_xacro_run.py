@@ -1,0 +1,217 @@
+"""How urdfdyn runs the xacro package: :func:`session` (its rules), :func:`locate` (errors).
+
+Private to :mod:`urdfdyn.model.xacro`, whose docstring says what the rules are and why.
+"""
+
+from __future__ import annotations
+
+import builtins
+import os
+import re
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from typing import Any
+
+from ..errors import InvalidUrdf
+from .urdf_text import MAX_URDF_BYTES, screen_text
+
+__all__ = ["session", "locate"]
+
+_LOCK = threading.RLock()
+_SAFE_BUILTINS = ("abs", "all", "any", "bool", "dict", "divmod", "enumerate", "filter", "float",
+                  "int", "len", "list", "map", "max", "min", "range", "repr", "reversed", "round",
+                  "set", "sorted", "str", "sum", "tuple", "zip")
+"""Builtins ``$(eval ...)`` may use (xacro's ``${...}`` list, without ``type`` and ``vars``)."""
+
+
+@dataclass
+class _Run:
+    """A xacro run: the module while it runs, what it printed once done."""
+
+    xacro: Any
+    messages: tuple[str, ...] = ()
+    failed_text: str | None = None   # the outermost text whose evaluation failed
+
+
+@contextmanager
+def session(dirs: list[str], texts: dict[str, str], shown: str) -> Iterator[_Run]:
+    """Run xacro with urdfdyn's rules (see :mod:`urdfdyn.model.xacro`); restore its globals after."""
+    try:
+        import xacro
+        from xacro import substitution_args as sa
+    except ImportError as exc:   # a broken install: the package is a dependency
+        raise InvalidUrdf(f"the xacro package is not importable ({exc}); reinstall urdfdyn "
+                          "(`pip install urdfdyn` installs it)", path=shown) from None
+    from .._util.capture import capture_stderr
+
+    main = next(iter(texts))
+    original_parse, original_eval_text = xacro.parse, xacro.eval_text
+    run = _Run(xacro)
+
+    def find(package: str) -> str:
+        for d in dirs:
+            if os.path.isdir(os.path.join(d, package)):
+                return os.path.join(d, package)
+            if os.path.basename(d) == package:
+                return d
+        more = " ..." if len(dirs) > 4 else ""
+        raise InvalidUrdf(f"$(find {package}): package {package!r} is in none of the folders "
+                          f"searched ({', '.join(dirs[:4])}{more}); give the folder that "
+                          "holds it with --package-dir")
+
+    def parse(inp, filename=None):
+        target = os.path.abspath(os.path.join(xacro.root_dir, filename or ""))
+        if inp is None and os.path.lexists(target):   # an include, screened as the main file
+            texts[target] = _read_include(target, _shown_path(target, main, shown))
+            inp = texts[target]
+        return original_parse(inp, filename)   # a missing file: xacro's error, at the include
+
+    def eval_text(text, symbols):
+        try:
+            return original_eval_text(text, symbols)
+        except Exception:
+            if isinstance(text, str):   # outer calls overwrite: the attribute or text as written
+                run.failed_text = text
+            raise
+
+    def restricted_eval(s, context):
+        if "__" in s:
+            raise sa.SubstitutionException("$(eval ...) may not contain '__'")
+        functions = {"arg": lambda name: sa.convert_value(sa._eval_arg(name, context["arg"]),
+                                                          "auto"),
+                     "dirname": lambda: sa._eval_dirname(context.get("filename"))}
+        functions.update(sa._eval_dict)
+        functions["find"] = find
+        safe = {name: getattr(builtins, name) for name in _SAFE_BUILTINS}
+        return str(eval(s, {"__builtins__": safe}, sa._DictWrapper(context["arg"], functions)))
+
+    names = ("filestack", "macrostack", "all_includes", "root_dir", "verbosity", "parse",
+             "eval_text")
+    with _LOCK:
+        saved = {n: getattr(xacro, n) for n in names}
+        saved_sa = (sa._eval_find, sa._eval_dict.get("find"), sa._eval)
+        saved_args = dict(xacro.substitution_args_context)
+        with capture_stderr() as captured:
+            try:
+                xacro.init_stacks(main)
+                xacro.all_includes, xacro.root_dir, xacro.verbosity = [], os.curdir, 1
+                xacro.parse, xacro.eval_text = parse, eval_text
+                sa._eval_find, sa._eval_dict["find"], sa._eval = find, find, restricted_eval
+                yield run
+            finally:
+                for n, value in saved.items():
+                    setattr(xacro, n, value)
+                sa._eval_find, sa._eval = saved_sa[0], saved_sa[2]
+                if saved_sa[1] is None:
+                    sa._eval_dict.pop("find", None)
+                else:
+                    sa._eval_dict["find"] = saved_sa[1]
+                xacro.substitution_args_context.clear()
+                xacro.substitution_args_context.update(saved_args)
+        run.messages = captured.messages
+
+
+def _read_include(target: str, shown: str) -> str:
+    from .._util.inputs import read_regular
+
+    data = read_regular(target, limit=MAX_URDF_BYTES, what="a xacro include",
+                        error=InvalidUrdf, shown=shown)
+    return screen_text(data, path=shown, what="a xacro file")
+
+
+def _shown_path(path: str | None, main: str, shown: str) -> str:
+    """A file for messages: the main file as the user wrote it, others relative when below ."""
+    if path is None:
+        return shown
+    if os.path.abspath(path) == main:
+        return shown
+    rel = os.path.relpath(path)
+    return path if rel.startswith("..") else rel
+
+
+def locate(exc: Exception, run: _Run, texts: dict[str, str], shown: str) -> InvalidUrdf:
+    """One-line InvalidUrdf for a failed expansion, naming the file and line where it happened.
+
+    xacro's DOM keeps no line numbers: the line is the first in the file being read (or, for
+    an error inside a macro, the macro's file) holding the text that failed (the attribute
+    value or text being evaluated, the macro call, the include).
+    """
+    xacro = run.xacro
+    if isinstance(exc, InvalidUrdf):   # an include failed the screen: named by file and line
+        return exc
+    main = next(iter(texts))
+    files = [f for f in (xacro.filestack or []) if f]
+    macros = list(xacro.macrostack or [])
+    current = files[-1] if files else main
+    lineno = getattr(exc, "lineno", None)
+    if lineno is not None:   # expat: malformed XML of the file being parsed
+        message = re.sub(r":? line \d+, column \d+$", "", str(exc))
+        return InvalidUrdf(f"xacro: malformed XML: {message}",
+                           path=_shown_path(current, main, shown), line=lineno)
+    inner = getattr(exc, "exc", None)
+    if isinstance(inner, InvalidUrdf):   # raised by urdfdyn's own $(find)
+        message = inner.args[0]
+    else:
+        message = _one_line(exc, inner)
+    needles, macro_first = _needles(exc, inner, message)
+    if run.failed_text:
+        needles.insert(0, run.failed_text)
+    macro_files = [m.history[-1][-1] for m in reversed(macros) if m.history and m.history[-1]]
+    order = (macro_files + files[::-1]) if macro_first else (files[::-1] + macro_files)
+    where, line = current, None
+    for candidate in dict.fromkeys(f for f in order + [main] if f):
+        line = _line_of(texts.get(os.path.abspath(candidate), ""), needles)
+        if line is not None:
+            where = candidate
+            break
+    if macros:
+        name = macros[-1].body.getAttribute("name")
+        message += f" (in macro {name!r})"
+    return InvalidUrdf(f"xacro: {message}", path=_shown_path(where, main, shown), line=line)
+
+
+def _one_line(exc: Exception, inner: Any) -> str:
+    """The message of xacro's exception on one line, without the repetitions of its wrapping."""
+    head = str(exc.args[0]) if exc.args and exc.args[0] is not None else ""
+    head = re.sub(r"<class '(?:\w+\.)*(\w+)'>", r"\1", head)
+    parts = [head]
+    if inner is not None and str(inner) not in head:
+        parts.append(str(inner))
+    suffix = getattr(exc, "suffix", None)
+    if suffix:
+        parts.append(str(suffix))
+    text = " ".join(" ".join(parts).split())
+    return text or type(exc).__name__
+
+
+def _needles(exc: Exception, inner: Any, message: str) -> tuple[list[str], bool]:
+    """Texts to look for in the files to find the line, and whether macro bodies come first."""
+    suffix = str(getattr(exc, "suffix", "") or "")
+    found = re.search(r"when evaluating expression '(.*)'", suffix, re.DOTALL)
+    if found:
+        return ["${" + found.group(1) + "}", found.group(1)], True
+    if type(inner).__name__ == "ArgException":
+        return [f"$(arg {inner})", f"arg {inner}"], True
+    found = re.search(r"unknown macro name: (\S+)", message)
+    if found:
+        return ["<" + found.group(1)], False
+    found = re.search(r"package '([^']+)'", message)
+    if found:
+        return [f"$(find {found.group(1)})"], False
+    if isinstance(inner, OSError) and getattr(inner, "filename", None):
+        return [os.path.basename(inner.filename)], False
+    macros = getattr(exc, "macros", None) or []
+    if macros:   # a bad call: the call site
+        return ["<xacro:" + macros[-1].body.getAttribute("name")], False
+    return [], False
+
+
+def _line_of(text: str, needles: list[str]) -> int | None:
+    for needle in needles:
+        if needle:
+            at = text.find(needle)
+            if at >= 0:
+                return text.count("\n", 0, at) + 1
+    return None
