@@ -22,7 +22,7 @@ from __future__ import annotations
 import os
 from collections.abc import Sequence
 
-from ..model.robot_names import is_robot_name, robot_entry
+from ..model.robot_names import is_robot_name, read_entry_urdf, robot_entry
 from ..model.urdf_text import UrdfText, read_urdf
 
 # the rule families: importing one registers its rules (registry.ordered() sets the run order)
@@ -97,7 +97,7 @@ def inspect_urdf(source: str | os.PathLike, *, package_dirs: Sequence[str] | Non
         return report
     if isinstance(source, str) and is_robot_name(source):
         entry = robot_entry(source)   # raises for a robot without a URDF
-        report = lint_urdf(read_urdf(entry.urdf or source),
+        report = lint_urdf(read_entry_urdf(entry),
                            package_dirs=list(package_dirs or []) + list(entry.package_dirs),
                            floating_base=entry.floating if floating_base is None
                            else bool(floating_base))

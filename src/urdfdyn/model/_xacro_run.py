@@ -37,7 +37,7 @@ class _Run:
 
 @contextmanager
 def session(dirs: list[str], texts: dict[str, str], shown: str) -> Iterator[_Run]:
-    """Run xacro with urdfdyn's rules (see :mod:`urdfdyn.model.xacro`); restore its globals after."""
+    """Run xacro with urdfdyn's rules (:mod:`urdfdyn.model.xacro`); restore its globals after."""
     try:
         import xacro
         from xacro import substitution_args as sa

@@ -10,7 +10,7 @@ from __future__ import annotations
 import hashlib
 import os
 from dataclasses import dataclass, field
-from typing import Any, cast
+from typing import Any
 
 import numpy as np
 
@@ -332,7 +332,7 @@ def load(source, *, package_dirs=None, floating_base: bool | None = None,
     if isinstance(source, Robot):
         return source
     _check_pending(mimic, xacro, xacro_args)
-    from .robot_names import is_robot_name, robot_entry
+    from .robot_names import is_robot_name, read_entry_urdf, robot_entry
     from .xacro import read_xacro, wants_xacro
 
     if wants_xacro(source, xacro, xacro_args):   # expanded, then read like a URDF file
@@ -345,8 +345,9 @@ def load(source, *, package_dirs=None, floating_base: bool | None = None,
         entry = robot_entry(source)
         dirs = list(package_dirs or []) + list(entry.package_dirs)
         floating = entry.floating if floating_base is None else bool(floating_base)
-        # robot_entry raises when the robot has no URDF, so entry.urdf is a path here
-        return _build(read_urdf(cast(str, entry.urdf)), source, dirs, floating=floating,
+        # robot_entry raises when the robot has no URDF; a variant cut from another robot's
+        # URDF (talos_legs) is that file without the subtrees it drops, its lines kept
+        return _build(read_entry_urdf(entry), source, dirs, floating=floating,
                       geometry=geometry, allow_outside_meshes=allow_outside_meshes)
     return _build(read_urdf(source), os.fspath(source), package_dirs,
                   floating=bool(floating_base), geometry=geometry,

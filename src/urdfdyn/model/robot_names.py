@@ -3,7 +3,9 @@
 urdfdyn does not take the Pinocchio model that ``example_robot_data.load(name)`` builds: it only
 asks the loader classes (``example_robot_data.robots_loader.ROBOTS``) where the robot's URDF is
 and whether it has a floating base (``free_flyer``), then reads the file through urdfdyn's own
-screened path like any user URDF. Nothing is cached.
+screened path like any user URDF. Nothing is cached. Names are case-insensitive (``UR5`` is
+``ur5``); a typo gets a did-you-mean. A variant the loader cuts out of another robot's model
+(``talos_legs``) is that robot's URDF without the dropped subtrees (:func:`read_entry_urdf`).
 """
 
 from __future__ import annotations
@@ -15,7 +17,8 @@ from typing import Any
 
 from ..errors import InvalidUrdf
 
-__all__ = ["RobotEntry", "robot_entries", "robot_entry", "is_robot_name", "did_you_mean"]
+__all__ = ["RobotEntry", "robot_entries", "robot_entry", "read_entry_urdf", "is_robot_name",
+           "did_you_mean"]
 
 _CHANGED_IN_PYTHON = {
     "human": "the loader rescales the model in Python and forces its free-flyer orientation; "
@@ -25,6 +28,18 @@ _CHANGED_IN_PYTHON = {
 }
 """Loaders that change the model read from their own URDF in Python (what urdfdyn loads differs;
 noted). Any other loader with its own ``__init__`` gets a generic note."""
+
+_CUTS = {
+    "talos_legs": (("torso_1_joint",),
+                   "the loader keeps talos' base and legs (its first 12 joints) and drops the "
+                   "torso, arms and head with their masses; urdfdyn loads talos_reduced.urdf "
+                   "without the subtree of torso_1_joint: the same model, except that the "
+                   "loader's counts the two sole links' 0.01 kg twice; load 'talos' for the "
+                   "whole robot"),
+}
+"""Variants the loader cuts out of another robot's model in Python, as the joints whose subtrees
+it drops: urdfdyn reads that robot's URDF without them (:func:`read_entry_urdf`), which gives the
+loader's model (``tests/test_robot_names.py`` compares them)."""
 
 
 def _key(name: str) -> str:
@@ -52,6 +67,8 @@ def _resolve(name: str, cls, robots_loader) -> tuple[object | None, str]:
         if own is None:
             return None, f"{upstream}; urdfdyn does not load another robot's file under a name"
         return own, f"{upstream}; urdfdyn loads {own.__name__}'s {own.urdf_filename}"
+    if name in _CUTS:
+        return cls, _CUTS[name][1]
     base = getattr(robots_loader, "RobotLoader", object)
     builds = "__init__" in vars(cls) and cls.__init__ is not getattr(base, "__init__", None)
     inherited = "urdf_filename" not in vars(cls) and any(
@@ -81,6 +98,8 @@ class RobotEntry:
         floating: whether the loader gives it a free-flyer root joint.
         package_dirs: folders containing the ``package://`` packages of its meshes.
         note: why urdfdyn's model differs from the loader's or cannot be built, or ``""``.
+        cut: joints whose subtrees are left out of ``urdf`` (a variant the loader cuts out of
+            another robot's model, e.g. ``talos_legs``), or ``()``.
     """
 
     name: str
@@ -89,6 +108,7 @@ class RobotEntry:
     floating: bool
     package_dirs: tuple[str, ...]
     note: str = ""
+    cut: tuple[str, ...] = ()
 
 
 def _robots():
@@ -121,7 +141,8 @@ def _entry(name: str, cls, robots_loader) -> RobotEntry:
                           f"its URDF {sub} is not installed")
     urdf = os.path.normpath(os.path.join(model_path, sub))
     dirs = (os.path.normpath(os.path.join(model_path, "..", "..")),)
-    return RobotEntry(name, cls.__name__, urdf, floating, dirs, note)
+    return RobotEntry(name, cls.__name__, urdf, floating, dirs, note,
+                      _CUTS[name][0] if name in _CUTS else ())
 
 
 def robot_entries() -> list[RobotEntry]:
@@ -133,11 +154,13 @@ def robot_entries() -> list[RobotEntry]:
 def did_you_mean(name: str, names) -> str:
     """The end of an unknown-name message: the close names, or a few examples.
 
-    ``"; did you mean 'panda'? ..."`` for a mistyped robot name (case-insensitive: ``UR5``
-    suggests ``ur5``); when none is close, a few example names (``urdfdyn robots`` lists all).
+    ``"; did you mean 'panda'? ..."`` for a mistyped robot name (case, ``-`` for ``_`` and
+    spaces do not count: ``Talos-Leg`` suggests ``talos_legs``); when none is close, a few
+    example names (``urdfdyn robots`` lists all).
     """
     by_lower = {n.lower(): n for n in names}
-    close = difflib.get_close_matches(name.lower(), list(by_lower), n=3, cutoff=0.6)
+    typed = "_".join(name.lower().replace("-", "_").split())
+    close = difflib.get_close_matches(typed, list(by_lower), n=3, cutoff=0.6)
     if close:
         return ("; did you mean " + " or ".join(repr(by_lower[c]) for c in close)
                 + "? (`urdfdyn robots` lists them)")
@@ -158,12 +181,14 @@ def is_robot_name(source) -> bool:
 
 
 def robot_entry(name: str) -> RobotEntry:
-    """The :class:`RobotEntry` of example-robot-data robot ``name``.
+    """The :class:`RobotEntry` of example-robot-data robot ``name`` (case-insensitive).
 
     Raises:
-        InvalidUrdf: unknown name (the valid names are listed), or a robot without a URDF.
+        InvalidUrdf: unknown name (close names are suggested), or a robot without a URDF.
     """
     robots_loader = _robots()
+    by_lower = {n.lower(): n for n in robots_loader.ROBOTS}
+    name = by_lower.get(name.lower(), name)
     cls = robots_loader.ROBOTS.get(name)
     if cls is None:
         raise InvalidUrdf(f"{name!r} is neither a URDF file nor an example-robot-data robot"
@@ -172,3 +197,58 @@ def robot_entry(name: str) -> RobotEntry:
     if entry.urdf is None:
         raise InvalidUrdf(f"example-robot-data robot {name!r} cannot be loaded: {entry.note}")
     return entry
+
+
+def read_entry_urdf(entry: RobotEntry) -> Any:
+    """The screened URDF of ``entry``, without the subtrees of ``entry.cut``.
+
+    A cut blanks the lines of the dropped ``<link>`` and ``<joint>`` elements, so every line
+    number still refers to the file. Returns a :class:`~urdfdyn.model.urdf_text.UrdfText`.
+
+    Raises:
+        InvalidUrdf: the robot has no URDF, its file fails the screen, or the cut cannot be made
+            line by line (then the reason names the robot to load instead).
+    """
+    from .urdf_text import parse_urdf_text, read_urdf
+
+    if entry.urdf is None:
+        raise InvalidUrdf(f"example-robot-data robot {entry.name!r} cannot be loaded: {entry.note}")
+    urdf = read_urdf(entry.urdf)
+    if not entry.cut:
+        return urdf
+    drop = _subtrees(urdf.root, entry.cut)
+    elements = [el for el in urdf.root if isinstance(el.tag, str)]
+    lines = urdf.text.split("\n")
+    end_of_robot = urdf.text.count("\n", 0, urdf.text.rindex("</robot")) + 1
+    for i, el in enumerate(elements):
+        if (el.tag, el.get("name")) in drop:
+            stop = elements[i + 1].sourceline if i + 1 < len(elements) else end_of_robot
+            lines[el.sourceline - 1:stop - 1] = [""] * (stop - el.sourceline)
+    cut = parse_urdf_text("\n".join(lines), path=urdf.path)
+    kept = {(el.tag, el.get("name"), el.sourceline) for el in elements
+            if (el.tag, el.get("name")) not in drop}
+    if {(el.tag, el.get("name"), el.sourceline) for el in cut.root
+            if isinstance(el.tag, str)} != kept:
+        raise InvalidUrdf(f"example-robot-data robot {entry.name!r} cannot be loaded: its URDF "
+                          "cannot be cut line by line (an element shares a line with a dropped "
+                          f"one); {entry.note}", path=urdf.path)
+    return cut
+
+
+def _subtrees(root, joints: tuple[str, ...]) -> set[tuple[str, str | None]]:
+    """``("joint", name)`` and ``("link", name)`` of the given joints and everything below them."""
+    children: dict[str | None, list[tuple[str | None, str | None]]] = {}
+    child_of = {}
+    for joint in root.iter("joint"):
+        parent, child = joint.find("parent"), joint.find("child")
+        if joint.getparent() is not root or parent is None or child is None:
+            continue
+        children.setdefault(parent.get("link"), []).append((joint.get("name"), child.get("link")))
+        child_of[joint.get("name")] = child.get("link")
+    drop: set[tuple[str, str | None]] = set()
+    todo: list[tuple[str | None, str | None]] = [(j, child_of.get(j)) for j in joints]
+    while todo:
+        joint, link = todo.pop()
+        drop |= {("joint", joint), ("link", link)}
+        todo += children.get(link, [])
+    return drop
