@@ -168,7 +168,7 @@ def locate(exc: Exception, run: _Run, texts: dict[str, str], shown: str) -> Inva
             break
     if macros:
         name = macros[-1].body.getAttribute("name")
-        message += f" (in macro {name!r})"
+        message += f" (instantiating macro {name!r})"
     return InvalidUrdf(f"xacro: {message}", path=_shown_path(where, main, shown), line=line)
 
 
