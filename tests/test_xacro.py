@@ -62,6 +62,19 @@ def test_fixture_expands_to_the_hand_expanded_urdf():
             np.testing.assert_allclose(value, theirs[name], rtol=0, atol=1e-15, err_msg=name)
 
 
+def test_the_visuals_match_the_hand_expanded_urdf():
+    robot = ud.load(XACRO, xacro_args=ARGS, package_dirs=[PACKAGES])
+    by_hand = ud.load(BY_HAND)
+    ours = {g.name: g for g in robot.visual_model.geometryObjects}
+    theirs = {g.name: g for g in by_hand.visual_model.geometryObjects}
+    assert ours.keys() == theirs.keys() and len(ours) == 2
+    for name, geometry in ours.items():
+        # pi / 2 printed by xacro vs written by hand to 17 digits: float rounding only
+        np.testing.assert_allclose(geometry.placement.homogeneous,
+                                   theirs[name].placement.homogeneous, rtol=0, atol=1e-15)
+        assert type(geometry.geometry) is type(theirs[name].geometry)
+
+
 def test_defaults_apply_and_a_mapping_works_like_the_list():
     robot = ud.load(XACRO, package_dirs=[PACKAGES], geometry=False)   # suffix implies xacro
     assert robot.joint_names == ("shoulder", "elbow", "wrist_roll")
@@ -238,3 +251,20 @@ def test_inspect_and_check_read_a_xacro_source(capsys):
     assert code == 0, out + err
     code, _, err = run(capsys, "check", XACRO, "--xacro-arg", "mass=3", "--package-dir", PACKAGES)
     assert code == 2 and "--xacro-arg 'mass=3': expected NAME:=VALUE" in err
+
+
+def test_simulate_records_the_xacro_args_and_play_reads_the_xacro_source(capsys, tmp_path):
+    from urdfdyn.sim.trajectory import Trajectory
+
+    run_npz, page = tmp_path / "run.npz", tmp_path / "run.html"
+    code, _, err = run(capsys, "simulate", XACRO, "--package-dir", PACKAGES, "--xacro-arg",
+                       "upper_mass:=3", "--duration", "0.02", "-o", run_npz, "--quiet")
+    assert code == 0, err
+    meta = Trajectory.load(run_npz).metadata
+    assert meta["source"] == str(XACRO) and meta["xacro_args"] == ["upper_mass:=3"]
+    code, out, err = run(capsys, "play", run_npz, "--urdf", XACRO, "--package-dir", PACKAGES,
+                         "--xacro-arg", "upper_mass:=3", "--html", page)
+    assert code == 0 and page.stat().st_size > 0, err
+    code, _, err = run(capsys, "play", run_npz, "--urdf", XACRO, "--package-dir", PACKAGES,
+                       "--html", page)          # other arguments: another URDF
+    assert code == 2 and "sha256 differs" in err

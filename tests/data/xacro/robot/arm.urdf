@@ -10,6 +10,10 @@
   </link>
 
   <link name="left_upper">
+    <visual>
+      <origin xyz="0.25 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.02" length="0.5"/></geometry>
+    </visual>
     <inertial>
       <origin xyz="0.25 0 0" rpy="0 0 0"/>
       <mass value="3"/>
@@ -25,6 +29,10 @@
   </joint>
 
   <link name="left_lower">
+    <visual>
+      <origin xyz="0.2 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.02" length="0.4"/></geometry>
+    </visual>
     <inertial>
       <origin xyz="0.2 0 0" rpy="0 0 0"/>
       <mass value="1.5"/>

@@ -3,6 +3,10 @@
   <!-- a rod along +x of the given mass and length (about its centre) -->
   <xacro:macro name="rod" params="name mass length radius:=0.02">
     <link name="${name}">
+      <visual>
+        <origin xyz="${length / 2} 0 0" rpy="0 ${pi / 2} 0"/>
+        <geometry><cylinder radius="${radius}" length="${length}"/></geometry>
+      </visual>
       <inertial>
         <origin xyz="${length / 2} 0 0" rpy="0 0 0"/>
         <mass value="${mass}"/>
