@@ -268,3 +268,17 @@ def test_simulate_records_the_xacro_args_and_play_reads_the_xacro_source(capsys,
     code, _, err = run(capsys, "play", run_npz, "--urdf", XACRO, "--package-dir", PACKAGES,
                        "--html", page)          # other arguments: another URDF
     assert code == 2 and "sha256 differs" in err
+
+
+def test_from_text_expands_xacro_text_with_includes_from_the_current_folder(tmp_path, monkeypatch):
+    from urdfdyn.model.robot import from_text
+
+    monkeypatch.chdir(XACRO.parent)             # parts/link.xacro is relative to it
+    text = XACRO.read_text(encoding="utf-8")
+    robot = from_text(text, xacro=True, xacro_args=ARGS, package_dirs=[PACKAGES], geometry=False)
+    from_file = ud.load(XACRO, xacro_args=ARGS, package_dirs=[PACKAGES], geometry=False)
+    assert robot.urdf.path == "<string> (expanded)" and robot.joint_names == from_file.joint_names
+    ours, theirs = robot.urdf.text, from_file.urdf.text     # the same, after the banners
+    assert ours[ours.index("<robot"):] == theirs[theirs.index("<robot"):]
+    with pytest.raises(InvalidUrdf, match="this is a xacro file"):
+        from_text(text, geometry=False)           # xacro text needs xacro=True

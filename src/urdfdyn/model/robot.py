@@ -284,17 +284,27 @@ def _check_finite(model, urdf: UrdfText) -> None:
 
 
 def from_text(text: str | bytes, *, package_dirs=None, floating_base: bool = False,
-              geometry: bool = True, allow_outside_meshes: bool = False) -> Robot:
+              geometry: bool = True, allow_outside_meshes: bool = False,
+              xacro: bool = False, xacro_args=None) -> Robot:
     """Load a robot from URDF text, screened like a file.
 
     Meshes are found through ``package_dirs``, relative mesh paths against the current folder
-    (and must lie inside one of them unless ``allow_outside_meshes``).
+    (and must lie inside one of them unless ``allow_outside_meshes``). With ``xacro=True`` the
+    text is xacro, expanded first (:func:`urdfdyn.model.xacro.expand_xacro`; its relative
+    includes are relative to the current folder, ``$(find pkg)`` is looked up in
+    ``package_dirs``) with the arguments ``xacro_args``.
 
     Raises:
-        InvalidUrdf: unsafe or malformed text, a missing mesh, or a model Pinocchio rejects.
+        InvalidUrdf: unsafe or malformed text, a failed xacro expansion, a missing mesh, or a
+            model Pinocchio rejects.
     """
     from .urdf_text import parse_urdf_text
-    return _build(parse_urdf_text(text), "<string>", package_dirs, floating=floating_base,
+    from .xacro import read_xacro, wants_xacro
+    if wants_xacro("<string>", xacro, xacro_args):
+        urdf, _ = read_xacro(None, xacro_args, package_dirs=package_dirs, text=text)
+    else:
+        urdf = parse_urdf_text(text)
+    return _build(urdf, "<string>", package_dirs, floating=floating_base,
                   geometry=geometry, allow_outside_meshes=allow_outside_meshes)
 
 

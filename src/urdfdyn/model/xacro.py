@@ -38,6 +38,7 @@ import os
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import cast
 
 from ..errors import InvalidInput, InvalidUrdf
 from ._xacro_run import locate, session
@@ -131,9 +132,9 @@ def wants_xacro(source, xacro: bool | None, xacro_args=None) -> bool:
     return use
 
 
-def read_xacro(source: str | os.PathLike, xacro_args=None, *,
-               package_dirs=None) -> tuple[UrdfText, XacroExpansion]:
-    """Expand the xacro file ``source`` and screen and parse the result like a URDF file.
+def read_xacro(source: str | os.PathLike | None, xacro_args=None, *, package_dirs=None,
+               text: str | bytes | None = None) -> tuple[UrdfText, XacroExpansion]:
+    """Expand the xacro file ``source`` (or ``text``) and screen and parse it like a URDF file.
 
     Returns:
         The screened URDF (named ``"FILE (expanded)"``; its ``path``'s folder is the xacro
@@ -144,16 +145,19 @@ def read_xacro(source: str | os.PathLike, xacro_args=None, *,
             :func:`~urdfdyn.model.urdf_text.parse_urdf_text`, its line in the expanded text.
         InvalidInput: malformed xacro arguments.
     """
-    expansion = expand_xacro(source, xacro_args, package_dirs=package_dirs)
+    expansion = expand_xacro(source, xacro_args, package_dirs=package_dirs, text=text)
     return parse_urdf_text(expansion.text, path=expansion.name), expansion
 
 
-def expand_xacro(source: str | os.PathLike, xacro_args=None, *,
-                 package_dirs=None) -> XacroExpansion:
+def expand_xacro(source: str | os.PathLike | None, xacro_args=None, *, package_dirs=None,
+                 text: str | bytes | None = None) -> XacroExpansion:
     """Expand the xacro file ``source`` with arguments ``xacro_args``.
 
     Args:
-        source: the xacro file.
+        source: the xacro file (``None`` with ``text``).
+        text: xacro text to expand instead of a file (its relative includes are relative to the
+            current folder, and only ``package_dirs`` are searched for packages; messages call
+            it ``"<string>"``).
         xacro_args: ``{"prefix": "left_"}`` or ``["prefix:=left_"]`` (see
             :func:`parse_xacro_args`).
         package_dirs: folders containing the packages of ``$(find pkg)`` (the folders above the
@@ -168,12 +172,17 @@ def expand_xacro(source: str | os.PathLike, xacro_args=None, *,
     from .meshes import package_dirs_for
 
     args = parse_xacro_args(xacro_args)
-    shown = os.fspath(source)
-    path = os.path.abspath(shown)
-    data = read_regular(path, limit=MAX_URDF_BYTES, what="a xacro file", error=InvalidUrdf,
-                        shown=shown)
+    if text is not None:
+        shown, path = "<string>", os.path.join(os.getcwd(), "<string>")
+        data = text.encode("utf-8") if isinstance(text, str) else text
+        dirs = package_dirs_for(None, package_dirs)
+    else:
+        shown = os.fspath(cast(str, source))
+        path = os.path.abspath(shown)
+        data = read_regular(path, limit=MAX_URDF_BYTES, what="a xacro file", error=InvalidUrdf,
+                            shown=shown)
+        dirs = package_dirs_for(path, package_dirs)
     texts = {path: screen_text(data, path=shown, what="a xacro file")}
-    dirs = package_dirs_for(path, package_dirs)
     located: InvalidUrdf | None = None
     with session(dirs, texts, shown) as run:
         try:
@@ -186,9 +195,10 @@ def expand_xacro(source: str | os.PathLike, xacro_args=None, *,
     _check_args_used(args, texts, shown)
     comment = doc.createComment(_banner(shown, args))
     doc.insertBefore(comment, doc.documentElement)
-    text = doc.toprettyxml(indent="  ")
-    return XacroExpansion(text=text, source=shown, name=expanded_name(shown), args=args,
-                          files=tuple(texts), messages=run.messages)
+    expanded = doc.toprettyxml(indent="  ")
+    files = tuple(f for f in texts if text is None or f != path)   # text: no file of its own
+    return XacroExpansion(text=expanded, source=shown, name=expanded_name(shown), args=args,
+                          files=files, messages=run.messages)
 
 
 def _banner(shown: str, args: dict[str, str]) -> str:
