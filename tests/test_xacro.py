@@ -282,3 +282,16 @@ def test_from_text_expands_xacro_text_with_includes_from_the_current_folder(tmp_
     assert ours[ours.index("<robot"):] == theirs[theirs.index("<robot"):]
     with pytest.raises(InvalidUrdf, match="this is a xacro file"):
         from_text(text, geometry=False)           # xacro text needs xacro=True
+
+
+def test_what_xacro_prints_is_kept_as_messages_not_printed(tmp_path, capfd):
+    path = _xacro(tmp_path, '<xacro:include filename="no_match_*.xacro"/>\n'
+                            '<link name="base"/><link name="l1"/>\n'
+                            '<joint name="j1" type="continuous"><parent link="base"/>'
+                            '<child link="l1"/><axis xyz="0 0 1"/></joint>')
+    expansion = expand_xacro(path)
+    assert any("matched no files" in m for m in expansion.messages), expansion.messages
+    robot = ud.load(path, geometry=False)
+    assert robot.parser_messages[:len(expansion.messages)] == expansion.messages
+    out, err = capfd.readouterr()
+    assert "matched no files" not in out + err

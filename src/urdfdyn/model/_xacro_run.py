@@ -6,6 +6,8 @@ Private to :mod:`urdfdyn.model.xacro`, whose docstring says what the rules are a
 from __future__ import annotations
 
 import builtins
+import contextlib
+import io
 import os
 import re
 import threading
@@ -93,7 +95,8 @@ def session(dirs: list[str], texts: dict[str, str], shown: str) -> Iterator[_Run
         saved = {n: getattr(xacro, n) for n in names}
         saved_sa = (sa._eval_find, sa._eval_dict.get("find"), sa._eval)
         saved_args = dict(xacro.substitution_args_context)
-        with capture_stderr() as captured:
+        said = io.StringIO()   # xacro prints through sys.stderr; C code (none expected) to fd 2
+        with capture_stderr() as captured, contextlib.redirect_stderr(said):
             try:
                 xacro.init_stacks(main)
                 xacro.all_includes, xacro.root_dir, xacro.verbosity = [], os.curdir, 1
@@ -110,7 +113,8 @@ def session(dirs: list[str], texts: dict[str, str], shown: str) -> Iterator[_Run
                     sa._eval_dict["find"] = saved_sa[1]
                 xacro.substitution_args_context.clear()
                 xacro.substitution_args_context.update(saved_args)
-        run.messages = captured.messages
+        lines = [" ".join(line.split()) for line in said.getvalue().splitlines()]
+        run.messages = tuple(line for line in lines if line) + captured.messages
 
 
 def _read_include(target: str, shown: str) -> str:

@@ -4,7 +4,9 @@ Every URDF urdfdyn reads passes :func:`read_urdf` first: the text is screened (s
 entity declarations are refused, so XXE and "billion laughs" never reach a parser) and parsed
 strictly with lxml, so malformed XML is reported with its line number instead of being silently
 "recovered" (yourdfpy falls back to ``recover=True``, which drops elements; Pinocchio's parser
-gives poor messages). Only text that passed here is handed to yourdfpy or Pinocchio.
+gives poor messages). Only text that passed here is handed to yourdfpy or Pinocchio. A xacro
+file is refused here with how to expand it; :mod:`urdfdyn.model.xacro` expands it (each file it
+reads passes :func:`screen_text`) and hands the expanded text back to :func:`parse_urdf_text`.
 """
 
 from __future__ import annotations
