@@ -10,7 +10,7 @@ from __future__ import annotations
 import hashlib
 import os
 from dataclasses import dataclass, field
-from typing import Any, cast
+from typing import Any
 
 import numpy as np
 
@@ -284,17 +284,27 @@ def _check_finite(model, urdf: UrdfText) -> None:
 
 
 def from_text(text: str | bytes, *, package_dirs=None, floating_base: bool = False,
-              geometry: bool = True, allow_outside_meshes: bool = False) -> Robot:
+              geometry: bool = True, allow_outside_meshes: bool = False,
+              xacro: bool = False, xacro_args=None) -> Robot:
     """Load a robot from URDF text, screened like a file.
 
     Meshes are found through ``package_dirs``, relative mesh paths against the current folder
-    (and must lie inside one of them unless ``allow_outside_meshes``).
+    (and must lie inside one of them unless ``allow_outside_meshes``). With ``xacro=True`` the
+    text is xacro, expanded first (:func:`urdfdyn.model.xacro.expand_xacro`; its relative
+    includes are relative to the current folder, ``$(find pkg)`` is looked up in
+    ``package_dirs``) with the arguments ``xacro_args``.
 
     Raises:
-        InvalidUrdf: unsafe or malformed text, a missing mesh, or a model Pinocchio rejects.
+        InvalidUrdf: unsafe or malformed text, a failed xacro expansion, a missing mesh, or a
+            model Pinocchio rejects.
     """
     from .urdf_text import parse_urdf_text
-    return _build(parse_urdf_text(text), "<string>", package_dirs, floating=floating_base,
+    from .xacro import read_xacro, wants_xacro
+    if wants_xacro("<string>", xacro, xacro_args):
+        urdf, _ = read_xacro(None, xacro_args, package_dirs=package_dirs, text=text)
+    else:
+        urdf = parse_urdf_text(text)
+    return _build(urdf, "<string>", package_dirs, floating=floating_base,
                   geometry=geometry, allow_outside_meshes=allow_outside_meshes)
 
 
@@ -332,14 +342,22 @@ def load(source, *, package_dirs=None, floating_base: bool | None = None,
     if isinstance(source, Robot):
         return source
     _check_pending(mimic, xacro, xacro_args)
-    from .robot_names import is_robot_name, robot_entry
+    from .robot_names import is_robot_name, read_entry_urdf, robot_entry
+    from .xacro import read_xacro, wants_xacro
 
+    if wants_xacro(source, xacro, xacro_args):   # expanded, then read like a URDF file
+        urdf, expansion = read_xacro(source, xacro_args, package_dirs=package_dirs)
+        robot = _build(urdf, os.fspath(source), package_dirs, floating=bool(floating_base),
+                       geometry=geometry, allow_outside_meshes=allow_outside_meshes)
+        robot.parser_messages = expansion.messages + robot.parser_messages
+        return robot
     if is_robot_name(source):
         entry = robot_entry(source)
         dirs = list(package_dirs or []) + list(entry.package_dirs)
         floating = entry.floating if floating_base is None else bool(floating_base)
-        # robot_entry raises when the robot has no URDF, so entry.urdf is a path here
-        return _build(read_urdf(cast(str, entry.urdf)), source, dirs, floating=floating,
+        # robot_entry raises when the robot has no URDF; a variant cut from another robot's
+        # URDF (talos_legs) is that file without the subtrees it drops, its lines kept
+        return _build(read_entry_urdf(entry), source, dirs, floating=floating,
                       geometry=geometry, allow_outside_meshes=allow_outside_meshes)
     return _build(read_urdf(source), os.fspath(source), package_dirs,
                   floating=bool(floating_base), geometry=geometry,
@@ -347,8 +365,6 @@ def load(source, *, package_dirs=None, floating_base: bool | None = None,
 
 
 def _check_pending(mimic: str, xacro: bool | None, xacro_args) -> None:
-    """TEMPORARY (issue 11 in progress): the mimic and xacro options, not yet wired."""
+    """TEMPORARY (issue 11 in progress): the mimic option, not yet wired."""
     if mimic not in ("coupled", "independent"):
         raise InvalidInput(f"mimic must be 'coupled' or 'independent', got {mimic!r}")
-    if xacro or xacro_args:
-        raise InvalidInput("xacro input is not supported yet")
