@@ -48,6 +48,8 @@ class LintContext:
         urdf: the screened URDF (text, lxml tree with line numbers, path).
         package_dirs: extra folders containing the packages of ``package://`` meshes.
         floating: the robot gets a free-flyer root joint.
+        mimic: how mimic joints are read, ``"coupled"`` or ``"independent"``
+            (:mod:`urdfdyn.model.mimic`).
         links: one :class:`Row` per named ``<link>``, in file order.
         joints: one :class:`Row` per ``<joint>``, in file order.
         link_names: the distinct link names.
@@ -58,6 +60,7 @@ class LintContext:
     urdf: UrdfText
     package_dirs: Sequence[str] = ()
     floating: bool = False
+    mimic: str = "coupled"
     links: list[Row] = field(default_factory=list)
     joints: list[Row] = field(default_factory=list)
     link_names: set[str] = field(default_factory=set)
@@ -66,9 +69,9 @@ class LintContext:
 
     @classmethod
     def of(cls, urdf: UrdfText, package_dirs: Sequence[str] = (),
-           floating: bool = False) -> "LintContext":
+           floating: bool = False, mimic: str = "coupled") -> "LintContext":
         """A context with the tables' rows (names, parents, children) and nothing checked yet."""
-        ctx = cls(urdf, tuple(package_dirs), bool(floating))
+        ctx = cls(urdf, tuple(package_dirs), bool(floating), mimic)
         root = urdf.root
         for el in root.iterchildren("link"):
             if el.get("name"):

@@ -76,6 +76,8 @@ class InspectReport:
         total_mass: sum of link masses [kg].
         findings: the :class:`Finding` list.
         floating_base: whether the robot is loaded with a free-flyer root (names only).
+        mimic: how mimic joints were read, ``"coupled"`` (no DOF of their own) or
+            ``"independent"``.
     """
 
     source: str
@@ -87,6 +89,20 @@ class InspectReport:
     total_mass: float = 0.0
     findings: list[Finding] = field(default_factory=list)
     floating_base: bool = False
+    mimic: str = "coupled"
+
+    @property
+    def dof(self) -> int:
+        """Velocity coordinates of the model :func:`urdfdyn.load` builds (nv), read from the
+        joint table: 1 per revolute, continuous or prismatic joint (none for a coupled mimic
+        joint), 6 per floating and the free-flyer root, 3 per planar joint."""
+        from ..model.limits import JOINT_DOF
+        total = 6 if self.floating_base else 0
+        for j in self.joints:
+            if self.mimic == "coupled" and j.get("mimic") and j["type"] != "fixed":
+                continue
+            total += JOINT_DOF.get(j["type"] or "", 0)
+        return total
 
     @property
     def errors(self) -> list[Finding]:
@@ -122,9 +138,11 @@ class InspectReport:
         """The report as text: summary, tree and link table (unless ``quiet``), findings."""
         moving = [j for j in self.joints if j["type"] not in ("fixed", None)]
         base = "floating base" if self.floating_base else "fixed base"
+        mimics = sum(1 for j in moving if j.get("mimic"))
+        mimic = (f" ({mimics} mimic joint{'s' * (mimics != 1)} {self.mimic})" if mimics else "")
         lines = [f"{self.robot or '(unnamed)'} ({self.path or self.source}): {base}, "
                  f"{len(self.links)} links, {len(self.joints)} joints ({len(moving)} moving), "
-                 f"total mass {self.total_mass:.6g} kg"]
+                 f"{self.dof} DOF{mimic}, total mass {self.total_mass:.6g} kg"]
         if not quiet:
             lines += ["", "tree:", f"  {self.root or '(no root)'}", *self._tree_lines(),
                       "", "links:"]

@@ -22,6 +22,7 @@ from __future__ import annotations
 import os
 from collections.abc import Sequence
 
+from ..model.mimic import check_mimic_choice
 from ..model.robot_names import is_robot_name, robot_entry
 from ..model.urdf_text import UrdfText, read_urdf
 
@@ -36,7 +37,8 @@ __all__ = ["Finding", "InspectReport", "inspect_urdf", "lint_urdf", "INERTIA_RTO
 
 
 def lint_urdf(urdf: UrdfText, *, package_dirs: Sequence[str] = (), floating_base: bool = False,
-              parsers: bool = True, meshes: bool = True) -> InspectReport:
+              parsers: bool = True, meshes: bool = True,
+              mimic: str = "coupled") -> InspectReport:
     """Lint a screened :class:`~urdfdyn.model.urdf_text.UrdfText`.
 
     Args:
@@ -46,11 +48,13 @@ def lint_urdf(urdf: UrdfText, *, package_dirs: Sequence[str] = (), floating_base
         parsers: also ask yourdfpy and Pinocchio whether they accept the file (errors if not;
             only asked when no other error was found).
         meshes: also check that every mesh file exists.
+        mimic: ``"coupled"`` (mimic joints follow their master, as :func:`urdfdyn.load` builds
+            them by default: a mimic Pinocchio cannot couple is an error) or ``"independent"``.
 
     Returns:
         The report: tables of links and joints, the root, the total mass and the findings.
     """
-    ctx = LintContext.of(urdf, package_dirs or (), floating_base)
+    ctx = LintContext.of(urdf, package_dirs or (), floating_base, check_mimic_choice(mimic))
     skip = {"meshes"} if not meshes else set()
     for rule in ordered():
         if rule.needs in skip:
@@ -63,17 +67,18 @@ def lint_urdf(urdf: UrdfText, *, package_dirs: Sequence[str] = (), floating_base
                          root=ctx.tree.root if ctx.tree is not None else None, links=links,
                          joints=[row.info for row in ctx.joints],
                          total_mass=float(sum(max(link["mass"], 0.0) for link in links)),
-                         findings=ctx.findings, floating_base=bool(floating_base))
+                         findings=ctx.findings, floating_base=bool(floating_base), mimic=mimic)
 
 
 def inspect_urdf(source: str | os.PathLike, *, package_dirs: Sequence[str] | None = None,
-                 floating_base: bool | None = None) -> InspectReport:
+                 floating_base: bool | None = None, mimic: str = "coupled") -> InspectReport:
     """Inspect a URDF file or an example-robot-data robot name.
 
     Args:
         source: a URDF path, or a robot name (``urdfdyn robots`` lists them).
         package_dirs: extra folders with the packages of ``package://`` meshes.
         floating_base: ``None`` means: as the robot data says for a name, fixed for a file.
+        mimic: ``"coupled"`` (default) or ``"independent"``, as in :func:`lint_urdf`.
 
     Raises:
         InvalidUrdf: the file is missing, unsafe or malformed XML (with its line), or the name is
@@ -84,10 +89,10 @@ def inspect_urdf(source: str | os.PathLike, *, package_dirs: Sequence[str] | Non
         report = lint_urdf(read_urdf(entry.urdf or source),
                            package_dirs=list(package_dirs or []) + list(entry.package_dirs),
                            floating_base=entry.floating if floating_base is None
-                           else bool(floating_base))
+                           else bool(floating_base), mimic=mimic)
         report.source = str(source)
         return report
     report = lint_urdf(read_urdf(source), package_dirs=package_dirs or (),
-                       floating_base=bool(floating_base))
+                       floating_base=bool(floating_base), mimic=mimic)
     report.source = os.fspath(source)
     return report

@@ -82,10 +82,12 @@ def parsers(ctx: LintContext) -> None:
     with capture_stderr() as said:   # urdfdom prints its own errors on fd 2: fold them in
         try:
             import pinocchio as pin
+            coupled = ctx.mimic == "coupled"   # the model load() builds
             if ctx.floating:
-                model = pin.buildModelFromXML(ctx.urdf.text, pin.JointModelFreeFlyer())
+                model = pin.buildModelFromXML(ctx.urdf.text, pin.JointModelFreeFlyer(),
+                                              mimic=coupled)
             else:
-                model = pin.buildModelFromXML(ctx.urdf.text)
+                model = pin.buildModelFromXML(ctx.urdf.text, mimic=coupled)
             error = None
         except Exception as exc:  # Pinocchio raises ValueError/RuntimeError
             error = exc

@@ -115,7 +115,17 @@ def _check_limit(ctx: LintContext, limit, name: str) -> None:
 
 @rule("mimic-joint", "bad-mimic", "bad-number", "non-finite")
 def joint_mimic(ctx: LintContext) -> None:
-    """A mimic joint (a warning: its constraint is not modelled) naming a defined joint."""
+    """A mimic joint naming a defined joint; with ``mimic="coupled"``, one Pinocchio couples.
+
+    Coupled (:mod:`urdfdyn.model.mimic`), a mimic joint is an ``info`` (it follows its master and
+    has no DOF of its own) and an error (``bad-mimic``) when Pinocchio cannot couple it: a master
+    that is itself a mimic joint (a chain), or either joint not revolute or prismatic.
+    Independent, it is a ``warning``: the file's coupling is ignored. (The order of master and
+    mimic in the tree is checked with the tree, :func:`urdfdyn.lint.rules_tree.mimic_order`.)
+    """
+    from ..model.mimic import COUPLABLE, MimicJoint
+
+    coupled = ctx.mimic == "coupled"
     mimics = []
     for row in _moving(ctx):
         mimic, name = row.el.find("mimic"), row.info["name"]
@@ -123,17 +133,41 @@ def joint_mimic(ctx: LintContext) -> None:
             continue
         target = mimic.get("joint")
         row.info["mimic"] = target
-        ctx.add("warning", "mimic-joint", f"mimics {target!r}: Pinocchio treats it as an "
-                "independent joint unless built with mimic=True, and urdfdyn's engines do "
-                "not model the constraint", line=mimic.sourceline, joint=name)
-        ctx.numbers(mimic, "multiplier", 1, [1], "mimic", joint=name)
-        ctx.numbers(mimic, "offset", 1, [0], "mimic", joint=name)
-        mimics.append((name, target, mimic.sourceline))
-    names = {row.info["name"] for row in ctx.joints}
-    for name, target, line in mimics:
-        if target not in names:
+        factor = ctx.numbers(mimic, "multiplier", 1, [1], "mimic", joint=name)
+        offset = ctx.numbers(mimic, "offset", 1, [0], "mimic", joint=name)
+        rule = (MimicJoint(name, str(target), float(factor[0]), float(offset[0])).describe()
+                if factor is not None and offset is not None else f"follows {target!r}")
+        if coupled:
+            ctx.add("info", "mimic-joint", f"mimics {target!r} ({rule}): coupled, it moves with "
+                    "it and has no DOF of its own (--mimic independent frees it)",
+                    line=mimic.sourceline, joint=name)
+        else:
+            ctx.add("warning", "mimic-joint", f"mimics {target!r} ({rule}) but moves as an "
+                    "independent joint (--mimic independent; the default, coupled, follows the "
+                    "file)", line=mimic.sourceline, joint=name)
+        mimics.append((row.info, target, mimic.sourceline))
+    types = {row.info["name"]: row.info["type"] for row in ctx.joints}
+    mimicking = {info["name"] for info, _, _ in mimics}
+    for info, target, line in mimics:
+        name = info["name"]
+        if target not in types:
             ctx.add("error", "bad-mimic", f"mimics joint {target!r}, which is not defined",
                     joint=name, line=line)
+            continue
+        if not coupled:
+            continue
+        problem = None
+        if target == name:
+            problem = "mimics itself"
+        elif target in mimicking:
+            problem = (f"mimics {target!r}, itself a mimic joint: Pinocchio does not couple a "
+                       "chain of mimics (make both mimic the first joint)")
+        elif info["type"] not in COUPLABLE or types[target] not in COUPLABLE:
+            problem = (f"is {info['type']} and mimics {target!r}, which is {types[target]}: "
+                       "Pinocchio couples revolute and prismatic joints only")
+        if problem:
+            ctx.add("error", "bad-mimic", f"{problem}; --mimic independent loads it as a free "
+                    "joint", joint=name, line=line)
 
 
 def _known(ctx: LintContext):

@@ -111,6 +111,29 @@ def mass_below_joints(ctx: LintContext) -> None:
                     joint=j["name"], line=j["line"])
 
 
+@rule("bad-mimic")
+def mimic_order(ctx: LintContext) -> None:
+    """Coupled mimic joints come after their master in the depth-first joint order.
+
+    Pinocchio adds joints depth first (children by joint name, as urdfdom sorts them) and can
+    couple a mimic joint only to a master it has already added.
+    """
+    if ctx.mimic != "coupled" or ctx.tree is None:
+        return
+    place = {edge.joint: k for k, edge in enumerate(ctx.tree.order)}
+    for row in ctx.joints:
+        target, name = row.info.get("mimic"), row.info["name"]
+        if target is None or target == name or name not in place or target not in place:
+            continue
+        if place[target] > place[name]:
+            mimic = row.el.find("mimic")
+            ctx.add("error", "bad-mimic", f"mimics {target!r}, which comes after it in the "
+                    "depth-first joint order Pinocchio builds (children by joint name): "
+                    "Pinocchio cannot couple it (rename or move the joints so the master comes "
+                    "first, or use --mimic independent)", joint=name,
+                    line=mimic.sourceline if mimic is not None else row.info["line"])
+
+
 _SAMPLES = 3
 """Configurations :func:`axis_inertias` tries: q = 0 and random ones (seeded)."""
 

@@ -9,7 +9,9 @@ compares what urdfdyn's lint read from the file with what ``pinocchio.Model`` ho
   mass, the first moment of mass ``h = m c`` and the rotational inertia about the joint origin,
   each link's spatial inertia moved into the body frame and summed;
 * per joint: type, axis, origin (Pinocchio's joint placement, or the placement of a fixed
-  joint's frame) and the ``<limit>`` values the file gives.
+  joint's frame) and the ``<limit>`` values the file gives; for a coupled mimic joint
+  (:mod:`urdfdyn.model.mimic`), its master, multiplier and offset instead of the limits (its axis
+  is its motion divided by the multiplier).
 
 Both sides read the same decimal text, so they agree to rounding: the tolerance is
 :data:`RTOL` relative to the magnitude of the compared quantity. A difference raises
@@ -253,20 +255,27 @@ def _check_joints(pin, look: _Lookup, model, urdf: UrdfText, report,
         jid = look.joint[name]
         joint = model.joints[jid]
         nq, nv, part = _KINDS[kind]
-        if (joint.nq, joint.nv) != (nq, nv):
+        el = look.joint_el.get(name)
+        scale = 1.0   # a coupled mimic joint's motion is its multiplier times its axis
+        if joint.shortname() == "JointModelMimic":
+            scale, problem = _check_mimic(model, jid, el, kind, urdf)
+            if problem is not None:
+                return _joint_fail(urdf, look, info, problem, stderr)
+        elif (joint.nq, joint.nv) != (nq, nv):
             return _joint_fail(urdf, look, info, f"Pinocchio built a {joint.shortname()} for a "
                                f"{kind} joint", stderr)
         placed.append((info, parent, model.jointPlacements[jid]))
         axis = info.get("axis")
-        if part is not None and axis is not None and any(axis):
+        if part is not None and axis is not None and any(axis) and scale != 0:
             if neutral is None:
                 neutral = pin.neutral(model)
             data = joint.createData()
             joint.calc(data, neutral)
-            motion = np.asarray(data.S, float).ravel()
+            motion = np.asarray(data.S, float).ravel() / scale
             axes.append((info, motion[3:6] if part == "angular" else motion[0:3],
                          np.asarray(axis, float) / np.linalg.norm(axis)))
-        el = look.joint_el.get(name)
+        if joint.nv == 0:
+            continue   # a coupled mimic joint keeps no limits of its own in Pinocchio
         limit = el.find("limit") if el is not None else None
         if limit is not None and vectors is None:
             vectors = {"effort": np.asarray(model.effortLimit),
@@ -300,6 +309,38 @@ def _check_joints(pin, look: _Lookup, model, urdf: UrdfText, report,
                                f"{np.round(expected[k, :3, 3], 9).tolist()} (or a different "
                                "rotation)", stderr)
     return None
+
+
+def _check_mimic(model, jid: int, el, kind: str, urdf: UrdfText) -> tuple[float, str | None]:
+    """(multiplier, the first difference of a coupled mimic joint from its ``<mimic>`` or None).
+
+    Pinocchio's ``JointModelMimic`` must follow the file's master with its multiplier and
+    offset (URDF defaults 1 and 0), and mimic a joint of the file's type.
+    """
+    from .mimic import COUPLABLE
+
+    joint = model.joints[jid].extract()
+    scaling, offset = float(joint.scaling), float(joint.offset)
+    mimic = el.find("mimic") if el is not None else None
+    if mimic is None:
+        return scaling, "Pinocchio made it a mimic joint but the file has no <mimic>"
+    masters = dict(zip((int(i) for i in model.mimicking_joints),
+                       (int(i) for i in model.mimicked_joints), strict=True))
+    master = model.names[masters[jid]] if jid in masters else None
+    if master != mimic.get("joint"):
+        return scaling, (f"Pinocchio's mimic joint follows {master!r} where the file says "
+                         f"{mimic.get('joint')!r}")
+    if kind not in COUPLABLE:
+        return scaling, f"Pinocchio built a mimic joint for a {kind} joint"
+    for key, actual, default in (("multiplier", scaling, 1.0), ("offset", offset, 0.0)):
+        text = mimic.get(key)
+        values = [default] if text is None else read_numbers(urdf.raw_value(key, text), 1)[0]
+        if values is None:
+            continue  # lint reports it (and load refuses it) before this check
+        if abs(actual - values[0]) > RTOL * max(1.0, abs(values[0])):
+            return scaling, (f"Pinocchio's mimic {key} is {actual:.9g} where the file says "
+                             f"{values[0]:.9g}")
+    return scaling, None
 
 
 def _joint_fail(urdf: UrdfText, look: _Lookup, info: dict, what: str,

@@ -55,23 +55,28 @@ tree engine against Pinocchio; 10 leaves room for engines that keep copies)."""
 
 JOINT_DOF = {"revolute": 1, "continuous": 1, "prismatic": 1, "fixed": 0, "floating": 6,
              "planar": 3}
-"""Velocity coordinates per URDF joint type (Pinocchio's nv; a mimic joint counts as one, an
-upper bound). Unknown types count as one: lint reports them."""
+"""Velocity coordinates per URDF joint type (Pinocchio's nv; a coupled mimic joint has none, see
+:func:`count_dof`). Unknown types count as one: lint reports them."""
 
 
-def count_dof(urdf: UrdfText, *, floating: bool = False) -> int:
+def count_dof(urdf: UrdfText, *, floating: bool = False, mimic: str = "independent") -> int:
     """The nv of the model Pinocchio would build, read from the XML without building it.
 
     Args:
         urdf: the screened URDF.
         floating: a free-flyer root joint is added (6 more).
+        mimic: ``"coupled"``: a moving joint with a ``<mimic>`` counts zero (Pinocchio's coupled
+            model); ``"independent"`` (default, an upper bound for both): it counts as its type.
 
     Returns:
-        The number of velocity coordinates (an upper bound with mimic joints).
+        The number of velocity coordinates.
     """
     total = 6 if floating else 0
     for joint in urdf.root.iterchildren("joint"):
-        total += JOINT_DOF.get((joint.get("type") or "").strip(), 1)
+        kind = (joint.get("type") or "").strip()
+        if mimic == "coupled" and kind != "fixed" and joint.find("mimic") is not None:
+            continue
+        total += JOINT_DOF.get(kind, 1)
     return total
 
 

@@ -15,6 +15,7 @@ from typing import Any, cast
 import numpy as np
 
 from ..errors import InvalidInput, InvalidUrdf
+from .mimic import MimicJoint, check_mimic_choice
 from .urdf_text import UrdfText, read_urdf
 
 __all__ = ["Robot", "load", "from_text"]
@@ -39,6 +40,10 @@ class Robot:
         nq, nv: sizes of Pinocchio's configuration and velocity vectors.
         package_dirs: the extra package folders given to :func:`load`.
         floating_base: whether the model has a free-flyer root joint (named ``root_joint``).
+        mimic: how the URDF's mimic joints were read: ``"coupled"`` (Pinocchio's mimic model:
+            each follows its master and has no configuration or velocity of its own, so it is
+            in neither ``joint_names`` nor ``dof_names``) or ``"independent"`` (free joints).
+            See :mod:`urdfdyn.model.mimic`.
         parser_messages: what urdfdom, assimp or coal printed on stderr while the model and its
             geometry were built (one message a line; empty when they said nothing). The model
             passed the fidelity check, so these are warnings (e.g. an unreadable ``<visual>``).
@@ -53,6 +58,7 @@ class Robot:
     package_dirs: tuple[str, ...] = ()
     floating_base: bool = False
     parser_messages: tuple[str, ...] = ()
+    mimic: str = "coupled"
     joint_names: tuple[str, ...] = field(init=False)
     dof_names: tuple[str, ...] = field(init=False)
     nq: int = field(init=False)
@@ -62,10 +68,14 @@ class Robot:
         import pinocchio as pin
 
         model = self.model
-        self.joint_names = tuple(model.names[1:])
+        # a coupled mimic joint (nq = nv = 0) has no angle of its own: it follows its master
+        self.joint_names = tuple(model.names[i] for i in range(1, model.njoints)
+                                 if model.joints[i].nv > 0)
         dofs = [""] * model.nv
         for i, joint in enumerate(model.joints[1:], start=1):
             name = model.names[i]
+            if joint.nv == 0:
+                continue
             if joint.nv == 1:
                 labels = [name]
             elif joint.shortname() == "JointModelFreeFlyer":
@@ -77,6 +87,8 @@ class Robot:
         self.nq, self.nv = model.nq, model.nv
         copy_q, copy_v, cs_q, cs_v, other = [], [], [], [], []
         for joint in model.joints[1:]:
+            if joint.nv == 0:
+                continue   # a coupled mimic joint: Pinocchio computes it from its master
             if joint.nq == joint.nv:
                 if joint.nq == 1:
                     copy_q.append(joint.idx_q)
@@ -101,7 +113,7 @@ class Robot:
         """
         units = []
         for joint in self.model.joints[1:]:
-            kind = joint.shortname()
+            kind = joint.shortname()   # a coupled mimic joint (nv = 0) adds nothing
             if kind == "JointModelFreeFlyer":
                 units += ["m"] * 3 + ["rad"] * 3
             elif kind == "JointModelPlanar":
@@ -111,6 +123,12 @@ class Robot:
             else:
                 units += ["rad"] * joint.nv
         return tuple(units)
+
+    @property
+    def mimic_joints(self) -> tuple[MimicJoint, ...]:
+        """The coupled mimic joints (empty with ``mimic="independent"`` or none in the URDF)."""
+        from .mimic import mimic_joints
+        return mimic_joints(self.model)
 
     @property
     def sha256(self) -> str:
@@ -181,7 +199,8 @@ class Robot:
 
 
 def _build(urdf: UrdfText, source: str, package_dirs=(), *, floating: bool = False,
-           geometry: bool = True, allow_outside_meshes: bool = False) -> Robot:
+           geometry: bool = True, allow_outside_meshes: bool = False,
+           mimic: str = "coupled") -> Robot:
     import pinocchio as pin
 
     from .._util.capture import capture_stderr
@@ -190,14 +209,15 @@ def _build(urdf: UrdfText, source: str, package_dirs=(), *, floating: bool = Fal
     from .meshes import check_meshes, package_dirs_for, pinned_mesh_text
 
     check_model_size(urdf, floating=floating)  # too deep or too many DOF: refused before Pinocchio
-    report = _check_structure(urdf)
+    report = _check_structure(urdf, mimic)   # coupled: a mimic Pinocchio cannot couple too
+    coupled = mimic == "coupled"
     error: Exception | None = None
     with capture_stderr() as said:
         try:
             if floating:
-                model = pin.buildModelFromXML(urdf.text, pin.JointModelFreeFlyer())
+                model = pin.buildModelFromXML(urdf.text, pin.JointModelFreeFlyer(), mimic=coupled)
             else:
-                model = pin.buildModelFromXML(urdf.text)
+                model = pin.buildModelFromXML(urdf.text, mimic=coupled)
         except Exception as exc:  # Pinocchio raises ValueError/RuntimeError; urdfdom's says why
             error = exc
     if error is not None:
@@ -232,7 +252,7 @@ def _build(urdf: UrdfText, source: str, package_dirs=(), *, floating: bool = Fal
     return Robot(name=model.name, model=model, visual_model=geometry_models[0],
                  collision_model=geometry_models[1], urdf=urdf, source=source,
                  package_dirs=tuple(os.path.abspath(os.fspath(d)) for d in package_dirs or ()),
-                 floating_base=floating, parser_messages=tuple(messages))
+                 floating_base=floating, parser_messages=tuple(messages), mimic=mimic)
 
 
 def _one_line(exc: BaseException) -> str:
@@ -249,12 +269,17 @@ to stderr). Physical problems (inconsistent inertias, massless links) load; `ins
 them."""
 
 
-def _check_structure(urdf: UrdfText) -> Any:
-    """Lint ``urdf``; raise on a structural error, else return the report (what was read)."""
+def _check_structure(urdf: UrdfText, mimic: str = "independent") -> Any:
+    """Lint ``urdf``; raise on a structural error, else return the report (what was read).
+
+    With ``mimic="coupled"`` a ``bad-mimic`` error (a mimic of a missing, fixed, continuous or
+    mimic joint, or of a joint after it in the tree) is structural too: Pinocchio cannot build it.
+    """
     from ..lint.inspect import lint_urdf
 
-    report = lint_urdf(urdf, parsers=False, meshes=False)
-    bad = [f for f in report.errors if f.code in STRUCTURAL_CODES]
+    report = lint_urdf(urdf, parsers=False, meshes=False, mimic=mimic)
+    codes = STRUCTURAL_CODES + (("bad-mimic",) if mimic == "coupled" else ())
+    bad = [f for f in report.errors if f.code in codes]
     if bad:
         first = bad[0]
         where = ", ".join(f"{kind} {name}" for kind, name in (("link", first.link),
@@ -284,18 +309,21 @@ def _check_finite(model, urdf: UrdfText) -> None:
 
 
 def from_text(text: str | bytes, *, package_dirs=None, floating_base: bool = False,
-              geometry: bool = True, allow_outside_meshes: bool = False) -> Robot:
+              geometry: bool = True, allow_outside_meshes: bool = False,
+              mimic: str = "coupled") -> Robot:
     """Load a robot from URDF text, screened like a file.
 
     Meshes are found through ``package_dirs``, relative mesh paths against the current folder
-    (and must lie inside one of them unless ``allow_outside_meshes``).
+    (and must lie inside one of them unless ``allow_outside_meshes``). ``mimic`` as in
+    :func:`load`.
 
     Raises:
         InvalidUrdf: unsafe or malformed text, a missing mesh, or a model Pinocchio rejects.
     """
     from .urdf_text import parse_urdf_text
     return _build(parse_urdf_text(text), "<string>", package_dirs, floating=floating_base,
-                  geometry=geometry, allow_outside_meshes=allow_outside_meshes)
+                  geometry=geometry, allow_outside_meshes=allow_outside_meshes,
+                  mimic=check_mimic_choice(mimic))
 
 
 def load(source, *, package_dirs=None, floating_base: bool | None = None,
@@ -319,19 +347,22 @@ def load(source, *, package_dirs=None, floating_base: bool | None = None,
         allow_outside_meshes: accept mesh files outside the URDF's folder and the package folders
             (after symlinks are resolved); by default such a mesh is an error, so a URDF cannot
             make urdfdyn read (and inline into an HTML page) any file of the machine.
-        mimic: ``"coupled"`` (each mimic joint follows its joint, Pinocchio's mimic model) or
-            ``"independent"`` (each mimic joint moves freely).
+        mimic: ``"coupled"`` (each mimic joint follows its master, Pinocchio's mimic model: nv
+            counts the independent joints only) or ``"independent"`` (each mimic joint moves
+            freely); see :mod:`urdfdyn.model.mimic`.
         xacro: read ``source`` as a xacro file (``None``: when its name ends in ``.xacro``).
         xacro_args: xacro arguments, ``{"prefix": "left_"}`` or ``["prefix:=left_"]``.
 
     Raises:
         InvalidUrdf: missing, unsafe or malformed file (with its line), an unknown robot name
-            (with the valid names), a missing or outside mesh (naming it), or a model Pinocchio
-            rejects.
+            (with the valid names), a missing or outside mesh (naming it), a mimic joint
+            Pinocchio cannot couple (with ``mimic="coupled"``), or a model Pinocchio rejects.
+        InvalidInput: ``mimic`` is not ``"coupled"`` or ``"independent"``.
     """
     if isinstance(source, Robot):
         return source
-    _check_pending(mimic, xacro, xacro_args)
+    check_mimic_choice(mimic)
+    _check_pending(xacro, xacro_args)
     from .robot_names import is_robot_name, robot_entry
 
     if is_robot_name(source):
@@ -340,15 +371,13 @@ def load(source, *, package_dirs=None, floating_base: bool | None = None,
         floating = entry.floating if floating_base is None else bool(floating_base)
         # robot_entry raises when the robot has no URDF, so entry.urdf is a path here
         return _build(read_urdf(cast(str, entry.urdf)), source, dirs, floating=floating,
-                      geometry=geometry, allow_outside_meshes=allow_outside_meshes)
+                      geometry=geometry, allow_outside_meshes=allow_outside_meshes, mimic=mimic)
     return _build(read_urdf(source), os.fspath(source), package_dirs,
                   floating=bool(floating_base), geometry=geometry,
-                  allow_outside_meshes=allow_outside_meshes)
+                  allow_outside_meshes=allow_outside_meshes, mimic=mimic)
 
 
-def _check_pending(mimic: str, xacro: bool | None, xacro_args) -> None:
-    """TEMPORARY (issue 11 in progress): the mimic and xacro options, not yet wired."""
-    if mimic not in ("coupled", "independent"):
-        raise InvalidInput(f"mimic must be 'coupled' or 'independent', got {mimic!r}")
+def _check_pending(xacro: bool | None, xacro_args) -> None:
+    """TEMPORARY (issue 11 in progress): the xacro options, not yet wired."""
     if xacro or xacro_args:
         raise InvalidInput("xacro input is not supported yet")
