@@ -142,15 +142,27 @@ class TreeBuilder:
                                            f"engine handles {', '.join(_MOVING)} and fixed joints",
                                            joint=j.name)
                 if j.mimic is not None and mimic == "error":
-                    raise UnsupportedJoint(f"joint {j.name!r} mimics {j.mimic.joint!r}; the tree "
-                                           "engine does not model mimic constraints (pass "
-                                           "mimic='independent' to treat it as a free joint, as "
-                                           "Pinocchio does by default)", joint=j.name)
+                    raise UnsupportedJoint(f"joint {j.name!r} mimics {j.mimic.joint!r}; "
+                                           "TreeDynamics(mimic='error') refuses mimic joints "
+                                           "(build_engine('tree', robot) couples them as the "
+                                           "robot was loaded; mimic='independent' frees them)",
+                                           joint=j.name)
                 pending.append((j.child, body, Rc, tc, j))
             stack.extend(reversed(pending))
         # depth-first order with children by joint name (as urdfdom/Pinocchio); parents come first
         for b in self.bodies:
             b.inertia = 0.5 * (b.inertia + b.inertia.T)
+
+    def mimic_relations(self) -> dict[str, tuple[str, float, float]]:
+        """``{mimic joint: (master, multiplier, offset)}`` of the moving joints, as yourdfpy
+        reads their ``<mimic>`` (URDF defaults 1 and 0); see :mod:`urdfdyn.engines._mimic`."""
+        out = {}
+        for b in self.bodies:
+            m = self._joints[b.joint].mimic
+            if m is not None:
+                out[b.joint] = (str(m.joint), 1.0 if m.multiplier is None else float(m.multiplier),
+                                0.0 if m.offset is None else float(m.offset))
+        return out
 
     @staticmethod
     def _add_inertia(body: TreeBody, link: Any, R: FloatArray, t: FloatArray) -> None:

@@ -49,6 +49,10 @@ class PinocchioDynamics(Engine):
         self._pool: Any = None
         self.n_dof = self.model.nv
         self.joint_names = robot.dof_names  # one per velocity (= joint_names for 1-DOF joints)
+        self._mimic: Any = None   # coupled mimic joints: C, ABA, energies on the free model
+        if robot.mimic_joints:
+            from ._pinocchio_mimic import MimicTwin
+            self._mimic = MimicTwin(self.model, robot.urdf.text, robot.floating_base)
 
     @classmethod
     def from_urdf(cls, path: str | os.PathLike[str], **kwargs: Any) -> PinocchioDynamics:
@@ -148,6 +152,8 @@ class PinocchioDynamics(Engine):
         """C(q, dq) by ``computeCoriolisMatrix`` [kg·m²/s], shape (..., n, n); Ṁ − 2C is skew."""
         shape, Q, (V,) = self._states(q, dq)
         pin, model, data = self._pin, self.model, self.data
+        if self._mimic is not None:   # Pinocchio's C of a mimic model is wrong: Gᵀ C_full G
+            return restore(shape, self._each(self._mimic.coriolis, Q, V))
         return restore(shape, self._each(
             lambda x, v: pin.computeCoriolisMatrix(model, data, x, v).copy(), Q, V))
 
@@ -168,12 +174,20 @@ class PinocchioDynamics(Engine):
         return restore(shape, self._rnea(Q, V, np.zeros_like(V)))
 
     def forward_dynamics(self, q: ArrayLike, dq: ArrayLike, tau: ArrayLike) -> FloatArray:
-        """Ddq = ABA(q, dq, τ) [rad/s²], shape (..., n).
+        """Ddq = ABA(q, dq, τ) [rad/s²], shape (..., n) (with coupled mimic joints, which ABA
+        does not support: a solve of M ddq = τ − h).
 
         Raises:
             InvalidModel: M(q) is singular (ABA returned non-finite values for finite inputs).
         """
         shape, Q, (V, T) = self._states(q, dq, tau, names=("q", "dq", "tau"))
+        if self._mimic is not None:   # no ABA for mimic models: M ddq = τ − h
+            M, rhs = self._mimic.mass_and_rhs(Q, V, T)
+            self.check_mass(M)
+            try:
+                return restore(shape, np.linalg.solve(M, rhs[..., None])[..., 0])
+            except np.linalg.LinAlgError:
+                raise self.singular_error(M) from None
         if len(Q) == 1:
             ddq = self._pin.aba(self.model, self.data, Q[0], V[0], T[0]).copy()[None]
         else:
@@ -187,6 +201,8 @@ class PinocchioDynamics(Engine):
         """½ dqᵀ M dq [J], shape (...)."""
         shape, Q, (V,) = self._states(q, dq)
         pin, model, data = self._pin, self.model, self.data
+        if self._mimic is not None:   # on the full state (no mimic support in Pinocchio)
+            return restore(shape, self._each(self._mimic.kinetic, Q, V))
         return restore(shape, self._each(
             lambda x, v: pin.computeKineticEnergy(model, data, x, v), Q, V))
 
@@ -194,6 +210,8 @@ class PinocchioDynamics(Engine):
         """Σ mᵢ g zᵢ [J] (zero at z = 0 of the base frame), shape (...)."""
         shape, Q, _ = self._states(q)
         pin, model, data = self._pin, self.model, self.data
+        if self._mimic is not None:   # on the full state (no mimic support in Pinocchio)
+            return restore(shape, self._each(self._mimic.potential, Q))
         return restore(shape, self._each(lambda x: pin.computePotentialEnergy(model, data, x), Q))
 
     # ------------------------------------------------------------------ one state at a time
@@ -212,6 +230,8 @@ class PinocchioDynamics(Engine):
 
         from ._pinocchio_twin import twin_model
 
+        if self._mimic is not None:   # coupled mimic joints: the protocol methods, one state
+            return super().single_state()
         twin = twin_model(self.model)
         if twin is None:
             raise InvalidInput(f"single-state dynamics (simulate) integrate joint angles: they "

@@ -63,11 +63,9 @@ def _pinocchio(robot: Any, **options: Any) -> Engine:
 
 
 def _tree(robot: Any, **options: Any) -> Engine:
-    from .tree import TreeDynamics
-    # the reference (Pinocchio built without mimic support) moves mimic joints freely; the tree
-    # engine does the same so both read the URDF alike (`urdfdyn inspect` warns)
-    options.setdefault("mimic", "independent")
-    return TreeDynamics(robot, **options)
+    from ._mimic import tree_engine
+    options.setdefault("mimic", robot.mimic)   # mimic joints read as the reference reads them
+    return tree_engine(robot, **options)
 
 
 def _planar_arm(robot: Any, spec: str) -> PlanarArm:

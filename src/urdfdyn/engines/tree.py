@@ -61,7 +61,9 @@ class TreeDynamics(TreeBuilder, Engine):
             :class:`~urdfdyn.model.urdf_text.UrdfText`.
         gravity: magnitude of gravity along −z [m/s²] (9.81, Pinocchio's default).
         mimic: ``"error"`` (default) refuses mimic joints; ``"independent"`` treats them as
-            independent joints, as Pinocchio does when built without mimic support.
+            independent joints, as Pinocchio does when built without mimic support. Coupled
+            mimic joints: :func:`urdfdyn.engines._mimic.tree_engine` (the ``tree`` engine of
+            :func:`urdfdyn.build_engine` follows the robot's ``mimic``).
 
     Attributes:
         robot: the loaded :class:`~urdfdyn.model.robot.Robot`, or ``None`` when built from
@@ -80,8 +82,9 @@ class TreeDynamics(TreeBuilder, Engine):
 
     def __init__(self, source: str | os.PathLike[str] | Robot | UrdfText, *,
                  gravity: float = 9.81, mimic: str = "error"):
-        if mimic not in ("error", "independent"):
-            raise InvalidUrdf(f"mimic must be 'error' or 'independent', got {mimic!r}")
+        if mimic not in ("error", "independent"):   # coupled: engines/_mimic.py (tree_engine)
+            raise InvalidUrdf(f"mimic must be 'error' or 'independent', got {mimic!r} (coupled "
+                              "mimic joints: urdfdyn.build_engine('tree', robot))")
         urdf, text, robot = urdf_model(source)
         self.robot = robot
         self.where = where = text.where
