@@ -24,7 +24,7 @@ def test_robots_lists_names_with_base_and_dof(capsys, tmp_path):
     assert rows["double_pendulum_continuous"][1:4] == ["fixed", "4", "2"]
     assert "cassie: described by an SDF file" in out          # the not-loadable list
     data = {r["name"]: r for r in json.loads(out_json.read_text())}
-    assert data["panda"]["nv"] == 9 and data["cassie"]["error"]
+    assert data["panda"]["nv"] == 8 and data["cassie"]["error"]   # a mimic finger: coupled
 
 
 def test_inspect_a_stock_robot(capsys, tmp_path):

@@ -50,8 +50,8 @@ CASES = [
     ("zero-axis", "error", ('<axis xyz="0 0 1"/>', '<axis xyz="0 0 0"/>'), "j1"),
     ("non-unit-axis", "warning", ('<axis xyz="0 0 1"/>', '<axis xyz="0 0 2"/>'), "j1"),
     ("continuous-joint", "info", ('type="revolute"', 'type="continuous"'), "j1"),
-    ("mimic-joint", "warning", ('<limit lower="-0.5"', '<mimic joint="j1"/><limit lower="-0.5"'),
-     "j2"),
+    ("mimic-joint", "info", ('<limit lower="-0.5"', '<mimic joint="j1"/><limit lower="-0.5"'),
+     "j2"),   # coupled (the default): it follows j1; independent it is a warning (test_mimic)
     ("bad-mimic", "error", ('<limit lower="-0.5"', '<mimic joint="nope"/><limit lower="-0.5"'),
      "j2"),
     ("missing-limit", "error", ('<limit lower="-2" upper="2" effort="10" velocity="3"/>', ''),

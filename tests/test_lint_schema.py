@@ -147,7 +147,8 @@ def test_the_full_urdf_uses_every_element_and_attribute_and_is_clean():
         used_attrs |= {(kind, a) for a in _edit(path)[1].attrib}
     assert used_attrs == {(k, a) for k, spec in SCHEMA.items() for a in spec.attributes}
     report = lint(FULL_URDF)
-    assert schema_findings(report) == [] and report.codes("warning") == ["mimic-joint"]
+    assert schema_findings(report) == [] and report.codes("warning") == []
+    assert "mimic-joint" in report.codes("info")   # coupled, the default: no warning
 
 
 @pytest.mark.parametrize("path,kind,tag", [e for e in ELEMENTS if e[0]],

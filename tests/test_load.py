@@ -44,12 +44,18 @@ def test_load_by_name_goes_through_the_screened_path():
 
 
 def test_names_match_example_robot_data_own_loader():
-    """Same nq/nv as example_robot_data.load, free flyer included (floating base detected)."""
+    """Same nq/nv as example_robot_data.load, free flyer included (floating base detected).
+
+    example-robot-data builds mimic joints independent (Pinocchio's default); urdfdyn couples
+    them by default, so the Panda's mimic finger is one DOF fewer."""
     import example_robot_data as erd
     for name in ("ur5", "panda", "solo12", "double_pendulum_continuous"):
-        ours = ud.load(name, geometry=False)
+        ours = ud.load(name, geometry=False, mimic="independent")
         theirs = erd.load(name)
         assert (ours.nq, ours.nv) == (theirs.model.nq, theirs.model.nv), name
+    panda, theirs = ud.load("panda", geometry=False), erd.load("panda")
+    assert (panda.nq, panda.nv) == (theirs.model.nq - 1, theirs.model.nv - 1)
+    assert [m.name for m in panda.mimic_joints] == ["panda_finger_joint2"]
 
 
 def test_floating_base_loads_and_pinocchio_gives_its_dynamics():
@@ -72,10 +78,16 @@ def test_every_listed_robot_loads_or_says_why():
             with pytest.raises(InvalidUrdf, match="cannot be loaded"):
                 robot_entry(entry.name)
             continue
-        robot = ud.load(entry.name, geometry=False)
+        try:
+            robot = ud.load(entry.name, geometry=False)
+        except InvalidUrdf as exc:   # coupled (the default): mimics Pinocchio cannot couple
+            assert "bad-mimic" in str(exc) and exc.joint, entry.name
+            robot = ud.load(entry.name, geometry=False, mimic="independent")
+            failures[entry.name] = str(exc)
         assert robot.floating_base == entry.floating
-        failures[entry.name] = None
+        failures.setdefault(entry.name, None)
     assert "cassie" not in failures and len(failures) >= 60
+    assert failures["panda"] is None and failures["romeo"] is not None   # see test_mimic
 
 
 def test_unknown_name_lists_the_choices():
@@ -165,8 +177,10 @@ def test_floating_base_crosscheck_and_dof_names():
 
 def test_velocity_units_name_prismatic_and_free_flyer_axes():
     """Used to print N vs N·m and m vs rad in the simulation summary."""
-    panda = ud.load("panda", geometry=False)
+    panda = ud.load("panda", geometry=False, mimic="independent")
     assert panda.velocity_units == ("rad",) * 7 + ("m", "m")   # the two fingers slide
+    coupled = ud.load("panda", geometry=False)   # the second finger follows the first
+    assert coupled.velocity_units == ("rad",) * 7 + ("m",)
     solo = ud.load("solo12", geometry=False)
     assert solo.velocity_units[:6] == ("m", "m", "m", "rad", "rad", "rad")
     assert len(solo.velocity_units) == solo.nv

@@ -132,9 +132,21 @@ SKIPPED = {e.name: (e.note if e.urdf is None else "floating base: dynamics from 
 """Robots the sweep skips, with the reason (printed by test_sweep_lists_what_it_skips)."""
 
 
+def _load_for_sweep(name):
+    """Mimic joints coupled (the default) where Pinocchio can couple them; a robot whose URDF
+    has mimics Pinocchio cannot couple (bad-mimic: a master missing or after its mimic) is
+    swept with them independent, as `--mimic independent` loads it."""
+    try:
+        return ud.load(name, geometry=False)
+    except InvalidUrdf as exc:
+        if "bad-mimic" not in str(exc):
+            raise
+        return ud.load(name, geometry=False, mimic="independent")
+
+
 @pytest.fixture(scope="session")
 def fixed_robots():
-    return {name: ud.load(name, geometry=False) for name in _FIXED}
+    return {name: _load_for_sweep(name) for name in _FIXED}
 
 
 @pytest.mark.slow
@@ -142,7 +154,7 @@ def fixed_robots():
 def test_example_robot_data_sweep(name, fixed_robots):
     """Every fixed-base robot: M, τ, g, C·dq and ddq within 1e-9 relative of Pinocchio."""
     robot = fixed_robots[name]
-    tree = TreeDynamics(robot, mimic="independent")   # Pinocchio's default build moves them freely
+    tree = ud.build_engine("tree", robot)   # mimic joints read as the robot was loaded
     ref = ud.PinocchioDynamics(robot)
     assert set(tree.joint_names) == set(ref.joint_names)
     perm = [tree.joint_names.index(j) for j in ref.joint_names]

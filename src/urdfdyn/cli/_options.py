@@ -121,7 +121,7 @@ def warn_lint_errors(robot: Robot, command: str, *, limit: int = LINT_LINES) -> 
     from ..lint.inspect import lint_urdf
 
     report = lint_urdf(robot.urdf, floating_base=robot.floating_base, parsers=False,
-                       meshes=False)
+                       meshes=False, mimic=robot.mimic)
     found = report.errors + report.warnings
     for f in found[:limit]:
         where = f.where()

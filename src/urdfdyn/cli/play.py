@@ -62,6 +62,9 @@ def _robot_for(args, trajectories):
     first = args.trajectories[0]
     options = model_options(args)
     package_dirs = options.pop("package_dirs")
+    recorded_mimic = (getattr(trajectories[0], "metadata", None) or {}).get("mimic")
+    if "mimic" not in options and recorded_mimic is not None:
+        options["mimic"] = recorded_mimic   # as simulated (load() refuses a value not a choice)
     if urdf is None:
         meta = getattr(trajectories[0], "metadata", None) or {}
         recorded = meta.get("urdf")

@@ -177,7 +177,7 @@ def run(args) -> int:
     meta = {"urdf": os.path.abspath(robot.urdf.path) if robot.urdf.path else args.urdf,
             "source": args.urdf, "package_dirs": [os.path.abspath(d) for d in
                                                   args.package_dir or []],
-            "urdf_sha256": robot.sha256, "robot": robot.name}
+            "urdf_sha256": robot.sha256, "robot": robot.name, "mimic": robot.mimic}
     try:
         traj = simulate(engine, q0, dq0, duration, dt, controller=controller,
                         integrator=integrator, record_every=record_every,

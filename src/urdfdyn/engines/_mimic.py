@@ -136,7 +136,7 @@ class CoupledTreeDynamics(Engine):
         return full @ self.G
 
     def _reduce2(self, full: FloatArray) -> FloatArray:
-        return cast(FloatArray, self.G.T @ full @ self.G)
+        return self.G.T @ full @ self.G
 
     # ------------------------------------------------------------------ the protocol
     def mass_matrix(self, q: ArrayLike) -> FloatArray:
@@ -150,7 +150,7 @@ class CoupledTreeDynamics(Engine):
         return restore(shape, self._reduce2(self.full.coriolis_matrix(Q, V)))
 
     def gravity_vector(self, q: ArrayLike) -> FloatArray:
-        """g = Gᵀ g_full [N·m or N], shape (..., n)."""
+        """Gravity g = Gᵀ g_full [N·m or N], shape (..., n)."""
         shape, (Q,) = self._full(q)
         return restore(shape, self._reduce(self.full.gravity_vector(Q)))
 
@@ -192,8 +192,10 @@ class CoupledTreeDynamics(Engine):
         return restore(shape, self.full.potential_energy(Q))
 
     def body_poses(self, q: ArrayLike) -> tuple[FloatArray, FloatArray]:
-        """World rotation (..., n_full, 3, 3) and origin (..., n_full, 3) [m] of every body,
-        the mimic joints' bodies included (in ``full.joint_names`` order)."""
+        """World rotation (..., n_full, 3, 3) and origin (..., n_full, 3) [m] of every body.
+
+        The mimic joints' bodies are included (in ``full.joint_names`` order).
+        """
         shape, (Q,) = self._full(q)
         R, p = self.full.body_poses(Q)
         return restore(shape, R), restore(shape, p)
@@ -204,8 +206,10 @@ class CoupledTreeDynamics(Engine):
         return self.limits().position
 
     def limits(self) -> JointLimits:
-        """The independent joints' ``<limit>`` and ``<dynamics>`` (a mimic joint's are left out,
-        as in Pinocchio's coupled model)."""
+        """The independent joints' ``<limit>`` and ``<dynamics>``.
+
+        A mimic joint's are left out, as in Pinocchio's coupled model.
+        """
         values = self.full.limits().as_dict()
         return JointLimits(**{key: np.asarray(value)[self._keep]
                               for key, value in values.items()})

@@ -1,5 +1,7 @@
-r"""What :class:`~urdfdyn.engines.pinocchio.PinocchioDynamics` computes without Pinocchio's mimic
-support: the Coriolis matrix, forward dynamics and the energies of a coupled mimic model.
+r"""The Coriolis matrix, forward dynamics and energies of a coupled mimic model, for Pinocchio.
+
+:class:`~urdfdyn.engines.pinocchio.PinocchioDynamics` computes them here, without Pinocchio's
+mimic support.
 
 Pinocchio 4.1's coupled mimic model (``buildModelFromXML(..., mimic=True)``, see
 :mod:`urdfdyn.model.mimic`) supports CRBA, RNEA, ``nonLinearEffects``,

@@ -154,8 +154,11 @@ class TreeBuilder:
             b.inertia = 0.5 * (b.inertia + b.inertia.T)
 
     def mimic_relations(self) -> dict[str, tuple[str, float, float]]:
-        """``{mimic joint: (master, multiplier, offset)}`` of the moving joints, as yourdfpy
-        reads their ``<mimic>`` (URDF defaults 1 and 0); see :mod:`urdfdyn.engines._mimic`."""
+        """``{mimic joint: (master, multiplier, offset)}`` of the moving joints.
+
+        As yourdfpy reads their ``<mimic>`` (URDF defaults 1 and 0); see
+        :mod:`urdfdyn.engines._mimic`.
+        """
         out = {}
         for b in self.bodies:
             m = self._joints[b.joint].mimic

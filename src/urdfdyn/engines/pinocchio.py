@@ -174,8 +174,9 @@ class PinocchioDynamics(Engine):
         return restore(shape, self._rnea(Q, V, np.zeros_like(V)))
 
     def forward_dynamics(self, q: ArrayLike, dq: ArrayLike, tau: ArrayLike) -> FloatArray:
-        """Ddq = ABA(q, dq, τ) [rad/s²], shape (..., n) (with coupled mimic joints, which ABA
-        does not support: a solve of M ddq = τ − h).
+        """Ddq = ABA(q, dq, τ) [rad/s²], shape (..., n).
+
+        With coupled mimic joints, which ABA does not support: a solve of M ddq = τ − h.
 
         Raises:
             InvalidModel: M(q) is singular (ABA returned non-finite values for finite inputs).

@@ -93,9 +93,11 @@ class InspectReport:
 
     @property
     def dof(self) -> int:
-        """Velocity coordinates of the model :func:`urdfdyn.load` builds (nv), read from the
-        joint table: 1 per revolute, continuous or prismatic joint (none for a coupled mimic
-        joint), 6 per floating and the free-flyer root, 3 per planar joint."""
+        """Velocity coordinates (nv) of the model :func:`urdfdyn.load` builds.
+
+        Read from the joint table: 1 per revolute, continuous or prismatic joint (none for a
+        coupled mimic joint), 6 per floating joint and for the free-flyer root, 3 per planar.
+        """
         from ..model.limits import JOINT_DOF
         total = 6 if self.floating_base else 0
         for j in self.joints:
