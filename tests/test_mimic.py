@@ -194,6 +194,20 @@ def test_lint_follows_the_choice(gripper_path):
     assert "5 DOF (2 mimic joints independent)" in free.to_text()
 
 
+def test_a_massless_mimic_link_is_no_singular_row_when_coupled():
+    """The thumb's link without <inertial>: a zero row of M when the thumb is free (an error),
+    only a warning when it is coupled (it has no row; M stays regular)."""
+    text = gripper_urdf(thumb_mass=0)
+    urdf = parse_urdf_text(text)
+    free = lint_urdf(urdf, parsers=False, meshes=False, mimic="independent")
+    coupled = lint_urdf(urdf, parsers=False, meshes=False)
+    assert [f.joint for f in free.errors if f.code == "no-inertial"] == ["thumb"]
+    assert [(f.severity, f.code) for f in coupled.findings if f.joint == "thumb"
+            and f.code != "mimic-joint"] == [("warning", "no-inertial")]
+    engine = ud.PinocchioDynamics(from_text(text, geometry=False))
+    assert np.all(np.isfinite(engine.forward_dynamics(np.zeros(3), np.zeros(3), np.zeros(3))))
+
+
 def test_the_viewer_moves_a_mimic_joint_with_its_master(robots):
     """Frames from the coupled configuration: a finger trajectory moves the mimic finger's
     geometry exactly where the independent model puts it at q_full = G q + o."""
@@ -237,9 +251,13 @@ def test_inspect_output_differs(capsys, gripper_path):
     assert "warn  mimic-joint (joint thumb" in outs["independent"]
 
 
-def test_simulate_records_the_choice(tmp_path, gripper_path, capsys):
-    out = tmp_path / "run.npz"
+@pytest.mark.parametrize("mode,dof", [("coupled", 3), ("independent", 5)])
+def test_simulate_records_the_choice_and_play_follows_it(tmp_path, gripper_path, capsys, mode,
+                                                         dof):
+    out, page = tmp_path / "run.npz", tmp_path / "run.html"
     assert main(["simulate", str(gripper_path), "--duration", "0.02", "--dt", "0.001",
-                 "-o", str(out), "--quiet"]) == 0
+                 "--mimic", mode, "-o", str(out), "--quiet"]) == 0
     traj = ud.Trajectory.load(out)
-    assert traj.metadata["mimic"] == "coupled" and traj.q.shape[1] == 3
+    assert traj.metadata["mimic"] == mode and traj.q.shape[1] == dof
+    # play reloads the robot as simulated (its nv must match the recorded q)
+    assert main(["play", str(out), "--html", str(page)]) == 0 and page.stat().st_size > 0

@@ -20,29 +20,31 @@ INDEPENDENT_JOINTS = ("shoulder", "wrist", "finger", "finger_mimic", "thumb")
 
 def _link(name: str, mass: float, xyz: str, size: str) -> str:
     moment = mass * 0.01
-    return f"""  <link name="{name}">
-    <inertial>
+    inertial = f"""    <inertial>
       <origin xyz="{xyz}" rpy="0.1 0.2 0.3"/>
       <mass value="{mass}"/>
       <inertia ixx="{moment}" ixy="0" ixz="0" iyy="{moment * 1.2}" iyz="0"
                izz="{moment * 1.5}"/>
     </inertial>
-    <visual><geometry><box size="{size}"/></geometry></visual>
+""" if mass else ""
+    return f"""  <link name="{name}">
+{inertial}    <visual><geometry><box size="{size}"/></geometry></visual>
   </link>
 """
 
 
 def gripper_urdf(*, thumb: str = '<mimic joint="finger" multiplier="20" offset="-0.1"/>',
-                 finger_mimic: str = '<mimic joint="finger" multiplier="-1.5" offset="0.01"/>'
-                 ) -> str:
+                 finger_mimic: str = '<mimic joint="finger" multiplier="-1.5" offset="0.01"/>',
+                 thumb_mass: float = 0.08) -> str:
     """The gripper's URDF text; ``thumb`` / ``finger_mimic`` replace their ``<mimic>`` lines
-    (to make bad variants: a chain, a missing master...)."""
+    (to make bad variants: a chain, a missing master...); ``thumb_mass=0``: the thumb's link
+    has no ``<inertial>``."""
     links = "".join([
         _link("arm", 2.0, "0.1 0 0.2", "0.1 0.1 0.4"),
         _link("palm", 0.5, "0 0.02 0.05", "0.08 0.1 0.04"),
         _link("finger_l", 0.1, "0.01 0 0.03", "0.02 0.01 0.06"),
         _link("finger_r", 0.12, "-0.01 0 0.03", "0.02 0.01 0.06"),
-        _link("thumb_link", 0.08, "0.02 0.01 0.02", "0.04 0.01 0.01"),
+        _link("thumb_link", thumb_mass, "0.02 0.01 0.02", "0.04 0.01 0.01"),
         _link("tip_link", 0.05, "0 0 0.01", "0.01 0.01 0.01"),
     ])
     return f"""<?xml version="1.0"?>

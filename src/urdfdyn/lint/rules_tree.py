@@ -50,7 +50,8 @@ def mass_below_joints(ctx: LintContext) -> None:
     A revolute or continuous joint moves mass when its subtree has inertia about the joint axis
     (point masses on the axis, with no inertia about it, move nothing); a prismatic joint when
     the subtree has mass (:func:`axis_inertias`). The engines refuse such a model with the same
-    joint named (:func:`urdfdyn.engines.base.singular_mass_error`, same threshold).
+    joint named (:func:`urdfdyn.engines.base.singular_mass_error`, same threshold). A coupled
+    mimic joint has no row of its own in M: only a missing ``<inertial>`` is reported for it.
     """
     links = {row.info["name"]: row.info for row in ctx.links}
     tree = ctx.tree if ctx.tree is not None else UrdfTree.build(ctx.link_names, ())
@@ -83,6 +84,12 @@ def mass_below_joints(ctx: LintContext) -> None:
     for j in moving:
         child = links.get(j["child"])
         if child is None:
+            continue
+        if ctx.mimic == "coupled" and j.get("mimic"):   # no row of its own in M
+            if not child["has_inertial"]:
+                ctx.add("warning", "no-inertial", f"link moved by mimic joint {j['name']!r} "
+                        "has no <inertial>: Pinocchio makes it massless silently",
+                        link=child["name"], joint=j["name"], line=child["line"])
             continue
         has_mass = massive(j["child"])
         value = moved.get(j["name"])
