@@ -115,8 +115,15 @@ def test_pinocchio_coupled_equals_the_projected_independent_model(robots):
     # C·dq = bias − g: Pinocchio's own computeCoriolisMatrix of a mimic model breaks this
     cdq = np.einsum("bij,bj->bi", coupled.coriolis_matrix(q, dq), dq)
     assert rel_err(cdq, coupled.bias_forces(q, dq) - coupled.gravity_vector(q)) < EXACT
-    one = coupled.single_state()   # what simulate calls
+    one = coupled.single_state()   # what simulate calls: the same values, one state
     assert rel_err(one.forward_dynamics(q[0], dq[0], tau[0]), ddq[0]) < EXACT
+    assert rel_err(one.mass_matrix(q[0]), coupled.mass_matrix(q[0])) < EXACT
+    C = coupled.coriolis_matrix(q[0], dq[0])
+    assert rel_err(one.momentum_rate(q[0], dq[0], tau[0]),
+                   tau[0] - coupled.gravity_vector(q[0]) + C.T @ dq[0]) < EXACT
+    ke, pe = one.energies(q, dq)
+    assert rel_err(ke, coupled.kinetic_energy(q, dq)) < EXACT
+    assert rel_err(pe, coupled.potential_energy(q)) < EXACT
 
 
 @pytest.mark.parametrize("mode", ["coupled", "independent"])

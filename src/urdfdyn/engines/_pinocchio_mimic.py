@@ -23,11 +23,12 @@ the coupled CRBA and ``nonLinearEffects``.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
-from .base import FloatArray
+from .base import FloatArray, SingleState
 
 __all__ = ["MimicTwin"]
 
@@ -104,3 +105,40 @@ class MimicTwin:
             M[b] = upper + np.triu(upper, 1).T
             rhs[b] = tau - pin.nonLinearEffects(model, data, q, v)
         return M, rhs
+
+    def single_state(self, configuration: Callable[[FloatArray], FloatArray],
+                     singular: Callable[[FloatArray], Exception]) -> SingleState:
+        """One state at a time (joint angles in), on this object's own ``pin.Data``.
+
+        Args:
+            configuration: joint angles (nv,) -> the coupled model's configuration (nq,).
+            singular: M -> the exception to raise when the solve finds M singular.
+        """
+        pin, model, data = self._pin, self.model, self.model.createData()
+
+        def mass(q: FloatArray) -> FloatArray:
+            upper = np.triu(pin.crba(model, data, configuration(q)))
+            return upper + np.triu(upper, 1).T
+
+        def forward(q: FloatArray, dq: FloatArray, tau: FloatArray) -> FloatArray:
+            x = configuration(q)
+            upper = np.triu(pin.crba(model, data, x))
+            M = upper + np.triu(upper, 1).T
+            rhs = tau - pin.nonLinearEffects(model, data, x, dq)
+            try:
+                return np.linalg.solve(M, rhs)
+            except np.linalg.LinAlgError:
+                raise singular(M) from None
+
+        def momentum_rate(q: FloatArray, dq: FloatArray, tau: FloatArray) -> FloatArray:
+            x = configuration(q)
+            gravity = pin.computeGeneralizedGravity(model, data, x)
+            return tau - gravity + self.coriolis(x, dq).T @ dq
+
+        def energies(Q: FloatArray, V: FloatArray) -> tuple[FloatArray, FloatArray]:
+            X = [configuration(q) for q in Q]
+            return (np.array([self.kinetic(x, v) for x, v in zip(X, V, strict=True)]),
+                    np.array([self.potential(x) for x in X]))
+
+        return SingleState(forward_dynamics=forward, mass_matrix=mass,
+                           momentum_rate=momentum_rate, energies=energies)

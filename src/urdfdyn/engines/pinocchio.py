@@ -231,8 +231,8 @@ class PinocchioDynamics(Engine):
 
         from ._pinocchio_twin import twin_model
 
-        if self._mimic is not None:   # coupled mimic joints: the protocol methods, one state
-            return super().single_state()
+        if self._mimic is not None:   # coupled mimic joints: CRBA and a solve (no ABA)
+            return self._mimic.single_state(self.robot.q_from_angles, self.singular_error)
         twin = twin_model(self.model)
         if twin is None:
             raise InvalidInput(f"single-state dynamics (simulate) integrate joint angles: they "
