@@ -188,6 +188,10 @@ def test_fidelity_compares_the_mimic_coupling():
     other = gripper_urdf(finger_mimic='<mimic joint="finger" multiplier="-1.4" offset="0.01"/>')
     found = find_difference(pin.buildModelFromXML(other, mimic=True), urdf, report)
     assert found is not None and found.joint == "finger_mimic" and "multiplier" in found.message
+    found = find_difference(pin.buildModelFromXML(urdf.text), urdf, report)   # not coupled
+    assert found is not None and found.joint == "finger_mimic" and "mimic 'finger'" in found.message
+    free = lint_urdf(urdf, parsers=False, meshes=False, mimic="independent")
+    assert find_difference(pin.buildModelFromXML(urdf.text), urdf, free) is None
 
 
 # ------------------------------------------------------------------ lint, viewer, CLI

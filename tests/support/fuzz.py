@@ -57,7 +57,7 @@ def exercise(text: str) -> str:
     the expected outcome there, not a finding, so numpy's overflow warnings are silenced.
     """
     from urdfdyn.engines.pinocchio import PinocchioDynamics
-    from urdfdyn.engines.tree import TreeDynamics
+    from urdfdyn.engines.registry import build_engine
     from urdfdyn.errors import UrdfDynError
     from urdfdyn.lint.inspect import lint_urdf
     from urdfdyn.model.robot import from_text
@@ -71,7 +71,7 @@ def exercise(text: str) -> str:
             q = np.full(ref.n_dof, 0.3)
             ref.mass_matrix(q)
             ref.inverse_dynamics(q, q, q)
-            tree = TreeDynamics(robot, mimic="independent")
+            tree = build_engine("tree", robot)   # mimic joints as loaded (coupled)
             q = np.full(tree.n_dof, 0.3)
             tree.inverse_dynamics(q, q, q)
             tree.forward_dynamics(q, q, q)

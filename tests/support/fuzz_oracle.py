@@ -88,6 +88,8 @@ def fidelity_mismatch(robot, seed: int = 0, samples: int = 3) -> str | None:
     file_mass = _file_masses(robot.urdf.text)
     if file_mass is not None and abs(pin_mass - file_mass) > RTOL * max(abs(file_mass), 1e-300):
         return f"total mass: the file says {file_mass!r} kg, Pinocchio holds {pin_mass!r} kg"
+    if robot.mimic_joints:   # coupled: tests/test_mimic.py compares the coupling
+        return None
     try:
         tree = TreeDynamics(robot, mimic="independent")
     except UrdfDynError:

@@ -98,7 +98,7 @@ def parsers(ctx: LintContext) -> None:
         return
     from ..model.fidelity import find_difference
     reading = SimpleNamespace(links=[r.info for r in ctx.links],
-                              joints=[r.info for r in ctx.joints])
+                              joints=[r.info for r in ctx.joints], mimic=ctx.mimic)
     found = find_difference(model, ctx.urdf, reading, said.one_line())
     if found is not None:
         ctx.add("error", "pinocchio-differs", found.message, link=found.link, joint=found.joint,

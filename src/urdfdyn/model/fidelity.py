@@ -107,7 +107,8 @@ def find_difference(model: Any, urdf: UrdfText, report: Any,
         model: the ``pinocchio.Model`` built from ``urdf.text``.
         urdf: the screened URDF.
         report: the :class:`~urdfdyn.lint.findings.InspectReport` of ``urdf`` (its link and
-            joint tables: what urdfdyn read, with urdfdom's number grammar).
+            joint tables: what urdfdyn read, with urdfdom's number grammar; its ``mimic``,
+            ``"coupled"`` or ``"independent"`` (when absent), says how the model was built).
         stderr: what urdfdom printed during the build (folded into the message).
 
     Returns:
@@ -239,6 +240,7 @@ def _check_joints(pin, look: _Lookup, model, urdf: UrdfText, report,
     axes: list[tuple[dict, np.ndarray, np.ndarray]] = []   # (info, Pinocchio's, the file's)
     neutral = None
     vectors: dict[str, np.ndarray] | None = None   # Pinocchio's limits (copied once)
+    coupled = getattr(report, "mimic", "independent") == "coupled"
     for info in report.joints:
         name, kind = info["name"], info["type"]
         parent = look.body.get(info["parent"] or "")
@@ -264,6 +266,9 @@ def _check_joints(pin, look: _Lookup, model, urdf: UrdfText, report,
         elif (joint.nq, joint.nv) != (nq, nv):
             return _joint_fail(urdf, look, info, f"Pinocchio built a {joint.shortname()} for a "
                                f"{kind} joint", stderr)
+        elif coupled and info.get("mimic") is not None:
+            return _joint_fail(urdf, look, info, f"Pinocchio built an independent joint where "
+                               f"the file makes it mimic {info['mimic']!r} (coupled)", stderr)
         placed.append((info, parent, model.jointPlacements[jid]))
         axis = info.get("axis")
         if part is not None and axis is not None and any(axis) and scale != 0:
