@@ -15,7 +15,6 @@ import numpy as np
 def sweep(samples: int = 200, seed: int = 0):
     """Rows (name, nv, base, errors by quantity or None, skip reason or None, seconds)."""
     import urdfdyn as ud
-    from urdfdyn.engines.tree import TreeDynamics
     from urdfdyn.errors import UrdfDynError
     from urdfdyn.model.robot_names import robot_entries
 
@@ -35,8 +34,8 @@ def sweep(samples: int = 200, seed: int = 0):
                 raise ud.errors.UnsupportedJoint(
                     "floating base: the tree engine is fixed-base only; "
                     "dynamics come from Pinocchio")
-            engine = TreeDynamics(robot, mimic="independent")
-            row["mimic"] = any(j.mimic is not None for j in robot.urdf.to_yourdfpy().robot.joints)
+            engine = ud.build_engine("tree", robot)   # mimic joints coupled, as loaded
+            row["mimic"] = bool(robot.mimic_joints)
         except UrdfDynError as exc:
             row["skip"] = str(exc).split(": ")[-1] if "floating base" in str(exc) else str(exc)
             rows.append(row)
@@ -66,7 +65,7 @@ def main(argv=None) -> int:
                   + " | ".join("-" for _ in q) + f" | skipped: {r['skip']} |")
         else:
             cells = [f"{r['errors'].get(x, float('nan')):.1e}" for x in q]
-            note = "mimic joints moved independently (as Pinocchio)" if r["mimic"] else ""
+            note = "mimic joints coupled" if r["mimic"] else ""
             bad = [x for x in q if x in r["passed"] and not r["passed"][x]]
             if r.get("singular") and bad == ["ddq"]:
                 note = (note + "; " if note else "") + ("M singular (links without <inertial>, "
