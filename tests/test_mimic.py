@@ -171,6 +171,19 @@ def test_a_mimic_before_its_master_in_pinocchio_order_is_refused():
     assert info.value.joint == "finger_mimic"
 
 
+def test_the_tree_engine_refuses_what_it_cannot_couple():
+    from urdfdyn.engines._mimic import tree_engine
+    from urdfdyn.engines.tree import TreeDynamics
+
+    chain = parse_urdf_text(gripper_urdf(thumb='<mimic joint="finger_mimic"/>'))
+    with pytest.raises(InvalidUrdf, match="itself a mimic joint") as info:
+        tree_engine(chain)                      # UrdfText: not screened by load()
+    assert info.value.joint == "thumb"
+    assert tree_engine(chain, mimic="independent").n_dof == 5
+    with pytest.raises(InvalidUrdf, match="build_engine"):
+        TreeDynamics(chain, mimic="coupled")
+
+
 def test_unknown_mimic_choice(gripper_path):
     for call in (lambda: ud.load(gripper_path, mimic="yes"),
                  lambda: inspect_urdf(gripper_path, mimic="coupl")):

@@ -33,7 +33,8 @@ class Robot:
         collision_model: ``pinocchio.GeometryModel`` of the ``<collision>`` elements (or ``None``).
         urdf: the screened URDF (text, parsed tree, path).
         source: what was loaded (a path, or a name for example-robot-data robots).
-        joint_names: names of the movable joints, in Pinocchio order (one per joint, not per dof).
+        joint_names: names of the movable joints, in Pinocchio order (one per joint, not per dof;
+            coupled mimic joints are not among them).
         dof_names: one name per velocity (nv): the joint name for a 1-DOF joint, ``name.vx`` ...
             ``name.wz`` for a free flyer (Pinocchio's local linear then angular velocity),
             ``name.0``, ``name.1``, ... for other multi-DOF joints.
