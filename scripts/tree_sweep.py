@@ -18,7 +18,6 @@ import numpy as np
 def sweep(samples: int = 200, seed: int = 0):
     """Rows (name, nv, base, errors by quantity or None, skip reason or None, seconds)."""
     import urdfdyn as ud
-    from urdfdyn.engines.tree import TreeDynamics
     from urdfdyn.errors import UrdfDynError
     from urdfdyn.model.robot_names import robot_entries
 
@@ -34,8 +33,8 @@ def sweep(samples: int = 200, seed: int = 0):
         try:
             robot = ud.load(entry.name, geometry=False)
             row["nv"] = robot.nv
-            engine = TreeDynamics(robot, mimic="independent")
-            row["mimic"] = any(j.mimic is not None for j in robot.urdf.to_yourdfpy().robot.joints)
+            engine = ud.build_engine("tree", robot)   # mimic joints coupled, as loaded
+            row["mimic"] = bool(robot.mimic_joints)
             reference = ud.PinocchioDynamics(robot)
             report = ud.crosscheck(engine, reference, samples=samples, seed=seed)
         except UrdfDynError as exc:   # e.g. M singular (links without <inertial>)
@@ -65,7 +64,7 @@ def main(argv=None) -> int:
                   + " | ".join("-" for _ in q) + f" | skipped: {r['skip']} |")
         else:
             cells = [f"{r['errors'].get(x, float('nan')):.1e}" for x in q]
-            note = "mimic joints moved independently (as Pinocchio)" if r["mimic"] else ""
+            note = "mimic joints coupled" if r["mimic"] else ""
             bad = [x for x in q if x in r["passed"] and not r["passed"][x]]
             if r.get("singular") and bad == ["ddq"]:
                 note = (note + "; " if note else "") + ("M singular (links without <inertial>, "

@@ -66,6 +66,9 @@ def _robot_for(args, trajectories):
     recorded_base = (getattr(trajectories[0], "metadata", None) or {}).get("floating_base")
     if "floating_base" not in options and isinstance(recorded_base, bool):
         options["floating_base"] = recorded_base   # the base the run had, unless told
+    recorded_mimic = (getattr(trajectories[0], "metadata", None) or {}).get("mimic")
+    if "mimic" not in options and recorded_mimic is not None:
+        options["mimic"] = recorded_mimic   # as simulated (load() refuses a value not a choice)
     if urdf is None:
         meta = getattr(trajectories[0], "metadata", None) or {}
         recorded = meta.get("urdf")

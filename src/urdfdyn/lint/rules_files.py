@@ -82,10 +82,12 @@ def parsers(ctx: LintContext) -> None:
     with capture_stderr() as said:   # urdfdom prints its own errors on fd 2: fold them in
         try:
             import pinocchio as pin
+            coupled = ctx.mimic == "coupled"   # the model load() builds
             if ctx.floating:
-                model = pin.buildModelFromXML(ctx.urdf.text, pin.JointModelFreeFlyer())
+                model = pin.buildModelFromXML(ctx.urdf.text, pin.JointModelFreeFlyer(),
+                                              mimic=coupled)
             else:
-                model = pin.buildModelFromXML(ctx.urdf.text)
+                model = pin.buildModelFromXML(ctx.urdf.text, mimic=coupled)
             error = None
         except Exception as exc:  # Pinocchio raises ValueError/RuntimeError
             error = exc
@@ -96,7 +98,7 @@ def parsers(ctx: LintContext) -> None:
         return
     from ..model.fidelity import find_difference
     reading = SimpleNamespace(links=[r.info for r in ctx.links],
-                              joints=[r.info for r in ctx.joints])
+                              joints=[r.info for r in ctx.joints], mimic=ctx.mimic)
     found = find_difference(model, ctx.urdf, reading, said.one_line())
     if found is not None:
         ctx.add("error", "pinocchio-differs", found.message, link=found.link, joint=found.joint,

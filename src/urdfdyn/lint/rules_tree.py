@@ -50,7 +50,8 @@ def mass_below_joints(ctx: LintContext) -> None:
     A revolute or continuous joint moves mass when its subtree has inertia about the joint axis
     (point masses on the axis, with no inertia about it, move nothing); a prismatic joint when
     the subtree has mass (:func:`axis_inertias`). The engines refuse such a model with the same
-    joint named (:func:`urdfdyn.engines.base.singular_mass_error`, same threshold).
+    joint named (:func:`urdfdyn.engines.base.singular_mass_error`, same threshold). A coupled
+    mimic joint has no row of its own in M: only a missing ``<inertial>`` is reported for it.
     """
     links = {row.info["name"]: row.info for row in ctx.links}
     tree = ctx.tree if ctx.tree is not None else UrdfTree.build(ctx.link_names, ())
@@ -84,6 +85,12 @@ def mass_below_joints(ctx: LintContext) -> None:
         child = links.get(j["child"])
         if child is None:
             continue
+        if ctx.mimic == "coupled" and j.get("mimic"):   # no row of its own in M
+            if not child["has_inertial"]:
+                ctx.add("warning", "no-inertial", f"link moved by mimic joint {j['name']!r} "
+                        "has no <inertial>: Pinocchio makes it massless silently",
+                        link=child["name"], joint=j["name"], line=child["line"])
+            continue
         has_mass = massive(j["child"])
         value = moved.get(j["name"])
         moves = has_mass if value is None else value[0]
@@ -109,6 +116,29 @@ def mass_below_joints(ctx: LintContext) -> None:
             ctx.add("error", "massless-subtree", f"joint {j['name']!r} moves no mass{why}: M is "
                     "singular (a zero row) and ABA gives NaN", link=child["name"],
                     joint=j["name"], line=j["line"])
+
+
+@rule("bad-mimic")
+def mimic_order(ctx: LintContext) -> None:
+    """Coupled mimic joints come after their master in the depth-first joint order.
+
+    Pinocchio adds joints depth first (children by joint name, as urdfdom sorts them) and can
+    couple a mimic joint only to a master it has already added.
+    """
+    if ctx.mimic != "coupled" or ctx.tree is None:
+        return
+    place = {edge.joint: k for k, edge in enumerate(ctx.tree.order)}
+    for row in ctx.joints:
+        target, name = row.info.get("mimic"), row.info["name"]
+        if target is None or target == name or name not in place or target not in place:
+            continue
+        if place[target] > place[name]:
+            mimic = row.el.find("mimic")
+            ctx.add("error", "bad-mimic", f"mimics {target!r}, which comes after it in the "
+                    "depth-first joint order Pinocchio builds (children by joint name): "
+                    "Pinocchio cannot couple it (rename or move the joints so the master comes "
+                    "first, or use --mimic independent)", joint=name,
+                    line=mimic.sourceline if mimic is not None else row.info["line"])
 
 
 _SAMPLES = 3
