@@ -11,6 +11,7 @@ import pytest
 import urdfdyn as ud
 from urdfdyn.cli.main import main
 from urdfdyn.errors import InvalidUrdf
+from urdfdyn.model.robot_list import MIMIC_NOTE
 from urdfdyn.model.robot_names import did_you_mean, robot_entries, robot_entry
 
 
@@ -66,14 +67,14 @@ def test_every_listed_name_loads_with_the_loaders_size_or_is_refused_with_a_reas
     import pinocchio as pin
     from example_robot_data import robots_loader
 
-    def reference(name):
+    def reference(name, mimic):
         entry = robot_entry(name)
         cls = getattr(robots_loader, entry.loader)
         sub = os.path.join(cls.path, cls.urdf_subpath, cls.urdf_filename)
         path = os.path.join(robots_loader.getModelPath(sub), sub)
         if cls.free_flyer:
-            return pin.buildModelFromUrdf(path, pin.JointModelFreeFlyer())
-        return pin.buildModelFromUrdf(path)
+            return pin.buildModelFromUrdf(path, pin.JointModelFreeFlyer(), mimic=mimic)
+        return pin.buildModelFromUrdf(path, mimic=mimic)
 
     assert main(["robots"]) == 0
     out = capsys.readouterr().out
@@ -81,11 +82,18 @@ def test_every_listed_name_loads_with_the_loaders_size_or_is_refused_with_a_reas
     refused = [line.split(":")[0].strip() for line in out.split("not loadable")[1].splitlines()
                if line.startswith("  ")]
     assert sorted(listed + refused) == sorted(e.name for e in robot_entries())
+    freed = [line.split()[0] for line in out.splitlines() if MIMIC_NOTE in line]
     for name in listed:
-        robot = ud.load(name, geometry=False)
+        # mimic joints coupled (the default) unless the list says they cannot be: then they
+        # load freed, and the default load names the joint Pinocchio cannot couple
+        coupled = name not in freed
+        if not coupled:
+            with pytest.raises(InvalidUrdf, match="bad-mimic"):
+                ud.load(name, geometry=False)
+        robot = ud.load(name, geometry=False, mimic="coupled" if coupled else "independent")
         if robot_entry(name).cut:          # talos_legs: checked against its loader below
             continue
-        theirs = reference(name)
+        theirs = reference(name, coupled)
         assert (robot.nq, robot.nv) == (theirs.nq, theirs.nv), name
     assert refused == ["cassie"]           # SDF only: the one robot without a URDF
     for name in refused:

@@ -76,6 +76,11 @@ class RobotList:
         return "\n".join(lines)
 
 
+MIMIC_NOTE = "--mimic independent only (Pinocchio cannot couple its mimic joints)"
+"""The note of a robot that loads only with its mimic joints free (`urdfdyn check NAME` says
+why, naming the joint and line)."""
+
+
 def list_robots() -> RobotList:
     """Load every example-robot-data robot by name (no geometry) and report its size.
 
@@ -94,5 +99,13 @@ def list_robots() -> RobotList:
                 row.nq, row.nv = robot.nq, robot.nv
             except UrdfDynError as exc:
                 row.error = str(exc)
+                if "bad-mimic" in row.error:   # Pinocchio cannot couple them: freed, it loads
+                    try:
+                        robot = load(entry.name, geometry=False, mimic="independent")
+                    except UrdfDynError:
+                        pass
+                    else:
+                        row.nq, row.nv, row.error = robot.nq, robot.nv, None
+                        row.note = "; ".join(x for x in (row.note, MIMIC_NOTE) if x)
         rows.append(row)
     return RobotList(rows)
