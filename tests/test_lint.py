@@ -192,3 +192,16 @@ def test_random_valid_trees_have_no_errors(seed):
     tree = TreeDynamics(parse_urdf_text(text))
     base = sum(link["mass"] for link in report.links if link["name"] in tree.base_links)
     assert report.total_mass == pytest.approx(base + sum(b.mass for b in tree.bodies), rel=1e-12)
+
+
+def test_a_single_body_has_no_moving_joint_unless_it_floats():
+    """One link and no joint: fixed to the world it cannot move (a warning); with a free-flyer
+    root it is a free body with six DOF (no warning)."""
+    text = ('<robot name="box"><link name="box"><inertial><mass value="2"/>'
+            '<inertia ixx="0.1" iyy="0.2" izz="0.25" ixy="0" ixz="0" iyz="0"/></inertial>'
+            '</link></robot>')
+    urdf = parse_urdf_text(text)
+    fixed = lint_urdf(urdf, parsers=False, meshes=False)
+    floating = lint_urdf(urdf, parsers=False, meshes=False, floating_base=True)
+    assert "no-moving-joints" in [f.code for f in fixed.findings]
+    assert "no-moving-joints" not in [f.code for f in floating.findings]

@@ -25,7 +25,7 @@ from support.floating import FLOATING_URDF, floating_states
 from support.numerics import rel_err
 from urdfdyn.engines.registry import auto_choice, build_engine
 from urdfdyn.engines.tree import TreeDynamics
-from urdfdyn.errors import InvalidInput, InvalidModel
+from urdfdyn.errors import InvalidInput, InvalidModel, InvalidUrdf
 from urdfdyn.model.robot import from_text
 from urdfdyn.model.robot_names import robot_entries
 
@@ -51,7 +51,11 @@ def loaded():
 
     def get(name):
         if name not in cache:
-            robot = ud.load(name, geometry=False)
+            try:
+                robot = ud.load(name, geometry=False)
+            except InvalidUrdf as exc:   # mimic joints Pinocchio cannot couple: compared freed
+                assert "bad-mimic" in str(exc), exc
+                robot = ud.load(name, geometry=False, mimic="independent")
             cache[name] = (robot, build_engine("tree", robot), ud.PinocchioDynamics(robot))
         return cache[name]
     return get

@@ -268,6 +268,9 @@ def test_simulate_records_the_xacro_args_and_play_reads_the_xacro_source(capsys,
     code, _, err = run(capsys, "play", run_npz, "--urdf", XACRO, "--package-dir", PACKAGES,
                        "--html", page)          # other arguments: another URDF
     assert code == 2 and "sha256 differs" in err
+    page.unlink()
+    code, _, err = run(capsys, "play", run_npz, "--html", page)   # the recorded file and args
+    assert code == 0 and page.stat().st_size > 0, err
 
 
 def test_from_text_expands_xacro_text_with_includes_from_the_current_folder(tmp_path, monkeypatch):

@@ -66,7 +66,12 @@ def _robot_for(args, trajectories):
     recorded_base = (getattr(trajectories[0], "metadata", None) or {}).get("floating_base")
     if "floating_base" not in options and isinstance(recorded_base, bool):
         options["floating_base"] = recorded_base   # the base the run had, unless told
-    recorded_mimic = (getattr(trajectories[0], "metadata", None) or {}).get("mimic")
+    run_meta = getattr(trajectories[0], "metadata", None) or {}
+    if run_meta.get("xacro") is True and urdf is None:   # the recorded file, expanded alike
+        options.setdefault("xacro", True)
+        if "xacro_args" not in options and run_meta.get("xacro_args"):
+            options["xacro_args"] = list(run_meta["xacro_args"])
+    recorded_mimic = run_meta.get("mimic")
     if "mimic" not in options and recorded_mimic is not None:
         options["mimic"] = recorded_mimic   # as simulated (load() refuses a value not a choice)
     if urdf is None:

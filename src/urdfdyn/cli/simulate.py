@@ -218,7 +218,12 @@ def run(args) -> int:
                                                  else _vector(lim, n, "--torque-limits",
                                                               allow_scalar=True))
     progress = Progress(not args.quiet)
-    meta = {"urdf": os.path.abspath(robot.urdf.path) if robot.urdf.path else args.urdf,
+    from ..model.xacro import wants_xacro
+    from_xacro = os.path.isfile(args.urdf) and wants_xacro(args.urdf, args.xacro or None,
+                                                           args.xacro_arg)
+    # the file play reloads: a xacro file itself (its expanded text has no file of its own)
+    urdf_file = args.urdf if from_xacro else robot.urdf.path
+    meta = {"urdf": os.path.abspath(urdf_file) if urdf_file else args.urdf, "xacro": from_xacro,
             "source": args.urdf, "package_dirs": [os.path.abspath(d) for d in
                                                   args.package_dir or []],
             "urdf_sha256": robot.sha256, "robot": robot.name, "mimic": robot.mimic,

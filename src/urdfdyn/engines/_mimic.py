@@ -54,6 +54,15 @@ def tree_engine(source: str | os.PathLike[str] | Robot | UrdfText, *, mimic: str
         raise InvalidInput(f"mimic must be 'coupled', 'independent' or 'error', got {mimic!r}")
     if mimic != "coupled":
         return TreeDynamics(source, gravity=gravity, mimic=mimic)
+    from ..model.robot import Robot
+    if isinstance(source, Robot) and source.floating_base and source.mimic_joints:
+        # the free flyer's tree reads its poses from a model of the same sizes: the robot with
+        # its mimic joints free (the coupled robot stays this engine's robot)
+        from ..model.robot import _build
+        freed = _build(source.urdf, source.source, source.package_dirs, floating=True,
+                       geometry=False, mimic="independent")
+        full = TreeDynamics(freed, gravity=gravity, mimic="independent")
+        return CoupledTreeDynamics(full, robot=source)
     full = TreeDynamics(source, gravity=gravity, mimic="independent")
     return CoupledTreeDynamics(full) if full.mimic_relations() else full
 
@@ -63,6 +72,8 @@ class CoupledTreeDynamics(Engine):
 
     Args:
         full: the tree engine with every mimic joint free (``mimic="independent"``).
+        robot: the coupled robot, when ``full`` was built from the robot with its mimic joints
+            freed (a floating base: its tree reads the base pose from a model of its own sizes).
 
     Attributes:
         full: that engine (``n_full`` joints).
@@ -79,9 +90,9 @@ class CoupledTreeDynamics(Engine):
 
     name = "tree"
 
-    def __init__(self, full: Any):
+    def __init__(self, full: Any, robot: Robot | None = None):
         self.full = full
-        self.robot = full.robot
+        self.robot = full.robot if robot is None else robot
         self.gravity = full.gravity
         self.where = full.where
         self.mimics = full.mimic_relations()

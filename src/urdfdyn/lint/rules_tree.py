@@ -78,7 +78,7 @@ def mass_below_joints(ctx: LintContext) -> None:
         return False
 
     moving = [row.info for row in ctx.joints if row.info["type"] in _MOVING]
-    if not moving:
+    if not moving and not ctx.floating:   # a free body: its base is its six DOF
         ctx.add("warning", "no-moving-joints", "the robot has no moving joint")
     moved = axis_inertias(ctx, tree)
     for j in moving:

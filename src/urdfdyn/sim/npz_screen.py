@@ -43,7 +43,7 @@ METADATA_TYPES = {
     "integrator": _STR, "engine": _STR, "urdfdyn_version": _STR, "dt": _NUM, "steps": _INT,
     "record_every": _INT, "package_dirs": _STRS, "joint_units": _STRS,
     "floating_base": _BOOL, "gravity": _NUM, "total_mass": _NUM, "inertia_bound": _NUM,
-    "mimic": _STR, "xacro_args": _STRS,
+    "mimic": _STR, "xacro_args": _STRS, "xacro": _BOOL,
 }
 """Every metadata key urdfdyn reads from a loaded trajectory and the JSON type it must have
 (``null`` is allowed for each: "not recorded")."""
