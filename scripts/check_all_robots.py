@@ -32,8 +32,15 @@ def check_robot(name: str, samples: int, seed: int) -> dict:
     row: dict = {"name": name, "nv": None, "verdict": "-", "error": None, "direct": None,
                  "seconds": None, "note": ""}
     start = time.perf_counter()
+    freed = False
     try:
-        robot = ud.load(name, geometry=False)
+        try:
+            robot = ud.load(name, geometry=False)
+        except UrdfDynError as exc:
+            if "bad-mimic" not in str(exc):
+                raise
+            # mimic joints Pinocchio cannot couple: `urdfdyn check NAME --mimic independent`
+            robot, freed = ud.load(name, geometry=False, mimic="independent"), True
         row["base"] = "floating" if robot.floating_base else "fixed"
         row["nv"] = robot.nv
         engine = build_engine("tree", robot)     # as `urdfdyn check NAME --engine tree`
@@ -65,8 +72,11 @@ def check_robot(name: str, samples: int, seed: int) -> dict:
             notes.append(f"M singular: {', '.join(massless[:4])} move no mass")
     if report.warnings:
         notes.append(report.warnings[0].split(".")[0])
-    if any(j.mimic is not None for j in robot.urdf.to_yourdfpy().robot.joints):
-        notes.append("mimic joints moved independently (as Pinocchio's default model)")
+    if freed:
+        notes.append("--mimic independent (Pinocchio cannot couple its mimic joints)")
+    elif robot.mimic_joints:
+        k = len(robot.mimic_joints)
+        notes.append(f"{k} mimic joint{'' if k == 1 else 's'} coupled")
     row["note"] = " ".join("; ".join(notes).split())
     return row
 
