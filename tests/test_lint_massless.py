@@ -119,3 +119,47 @@ def test_the_diagonal_of_m_from_the_urdf_is_pinocchios(seed):
         iv = model.joints[jid].idx_v
         assert values[model.names[jid]][0] == pytest.approx(M[iv, iv], rel=1e-10)
     assert massless(lint(text)) == [] and massless(lint(text), "warning") == []
+
+
+def _floating(base_inertial: str, joints: int) -> str:
+    """A base link (``base_inertial`` inside it) and ``joints`` revolute limbs of 1 kg each."""
+    limbs = "".join(
+        f'<link name="limb{k}"><inertial><origin xyz="0.1 0 0"/><mass value="1"/>'
+        '<inertia ixx="0.01" iyy="0.02" izz="0.02" ixy="0" ixz="0" iyz="0"/></inertial></link>'
+        f'<joint name="j{k}" type="revolute"><parent link="hub"/><child link="limb{k}"/>'
+        f'<origin xyz="0 {0.2 * k} 0"/><axis xyz="0 {1 - k % 2} {k % 2}"/>'
+        '<limit lower="-1" upper="1" effort="1" velocity="1"/></joint>' for k in range(joints))
+    return (f'<robot name="floater"><link name="base">{base_inertial}</link><link name="hub"/>'
+            '<joint name="fix" type="fixed"><parent link="base"/><child link="hub"/></joint>'
+            f'{limbs}</robot>')
+
+
+MASSIVE = ('<inertial><mass value="2"/><inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" '
+           'iyz="0"/></inertial>')
+
+
+@pytest.mark.parametrize(("base", "joints", "singular"), [
+    ("", 1, True),         # massless base (two links fixed together), one joint: redundant
+    ("", 0, True),         # nothing has mass
+    ("", 2, False),        # two limbs on a massless base: M regular
+    (MASSIVE, 1, False),   # the base has mass
+])
+def test_a_massless_floating_base_with_one_joint_is_an_error(base, joints, singular):
+    """Lint says so exactly when Pinocchio's M is singular at a random state (κ ≥ 1e12: the
+    engines' MASSLESS_RATIO), and `check` refuses such a model naming the joints."""
+    text = _floating(base, joints)
+    codes = [f.code for f in lint_urdf(parse_urdf_text(text), parsers=False, meshes=False,
+                                       floating_base=True).errors]
+    assert ("massless-floating-base" in codes) == singular
+    fixed = lint_urdf(parse_urdf_text(text), parsers=False, meshes=False).errors
+    assert "massless-floating-base" not in [f.code for f in fixed]   # a fixed base: no base
+    if joints == 0:
+        return
+    robot = from_text(text, floating_base=True, geometry=False)
+    q = np.random.default_rng(3).uniform(-1, 1, robot.nv)
+    M = ud.PinocchioDynamics(robot).mass_matrix(q)
+    assert (np.linalg.cond(M) >= 1e12) == singular
+    if singular:
+        with pytest.raises(ud.errors.InvalidModel, match="j0 together") as info:
+            ud.crosscheck(build_engine("tree", robot), ud.PinocchioDynamics(robot), samples=20)
+        assert info.value.joint is not None and "root_joint" in str(info.value)

@@ -21,7 +21,7 @@ from typing import Callable, Mapping, Sequence
 import numpy as np
 
 from ..engines._user_calls import real_output
-from ..engines.base import PROTOCOL_METHODS, Engine
+from ..engines.base import MASSLESS_RATIO, PROTOCOL_METHODS, Engine
 from ..engines.user import wrap_engine
 from ..errors import EngineError, InvalidInput
 from .adapter import safe_call
@@ -185,6 +185,10 @@ def crosscheck(engine=None, reference=None, samples: int = 1000, seed: int | Non
 
     ref = _reference_values(reference, q, dq, ddq)
     kappa = np.linalg.cond(ref["M"])   # per state: rows through a solve are split by it
+    if kappa.size and np.all(~(kappa < 1.0 / MASSLESS_RATIO)):
+        # singular to working precision at every state, though no joint alone is massless (a
+        # massless floating base with one joint below it): a model error, not an engine's row
+        raise reference.singular_error(ref["M"])
     ctx = CheckContext(engine=eng, reference=reference, q=q, dq=dq, ddq=ddq, tol=tol,
                        names=names, ref=ref, kappa=kappa, q_configuration=configuration)
     rows, found = ctx.rows, ctx.found

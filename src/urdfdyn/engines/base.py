@@ -174,9 +174,32 @@ def singular_mass_error(joint_names: Sequence[str], mass_matrix: FloatArray | No
                    "a negligible, mass or inertia about the joint axis); give the links an "
                    "<inertial> or fix the joint (see `urdfdyn inspect`)")
     else:
-        message = (f"{subject}M(q) is singular: the joints move no mass in some combination; "
-                   "check the links' <inertial> (see `urdfdyn inspect`)")
+        together = _null_joints(mass_matrix, joint_names) if mass_matrix is not None else []
+        which = (f": moving {', '.join(together)} together in one combination moves no mass"
+                 if together else ": the joints move no mass in some combination")
+        message = (f"{subject}M(q) is singular{which} (e.g. a massless floating base with one "
+                   "joint below it); check the links' <inertial> (see `urdfdyn inspect`)")
+        names = together[:1]
     return InvalidModel(message, joint=names[0] if names else None)
+
+
+def _null_joints(mass_matrix: FloatArray, joint_names: Sequence[str]) -> list[str]:
+    """The joints of the direction M moves least, at the state of the batch nearest singular.
+
+    The eigenvector of M's smallest eigenvalue; its entries at least 0.1 of its largest (a
+    combination of those velocities moves (numerically) no mass). Empty for non-finite M.
+    """
+    M = np.asarray(mass_matrix, dtype=float)
+    n = M.shape[-1]
+    M = M.reshape(-1, n, n)
+    M = M[np.isfinite(M).all(axis=(1, 2))]
+    if not len(M) or not n:
+        return []
+    w, v = np.linalg.eigh(0.5 * (M + np.swapaxes(M, 1, 2)))
+    ratio = w[:, 0] / np.maximum(np.abs(w[:, -1]), np.finfo(float).tiny)
+    k = int(np.argmin(ratio))
+    direction = np.abs(v[k, :, 0])
+    return [joint_names[int(i)] for i in np.flatnonzero(direction >= 0.1 * direction.max())]
 
 
 class Engine(abc.ABC):

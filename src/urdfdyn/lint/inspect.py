@@ -12,7 +12,8 @@ Codes: ``duplicate-link``, ``duplicate-joint``, ``missing-name``, ``missing-elem
 ``inertia-not-positive-definite``, ``triangle-inequality``, ``singular-inertia``,
 ``no-inertial``, ``massless-subtree``, ``zero-axis``, ``non-unit-axis``, ``missing-limit``,
 ``bad-limit``, ``continuous-joint``, ``mimic-joint``, ``bad-mimic``, ``unsupported-joint``,
-``missing-mesh``, ``mesh-outside``, ``no-moving-joints``, ``root-inertia``, ``size-limit``,
+``missing-mesh``, ``mesh-outside``, ``no-moving-joints``, ``root-inertia``,
+``massless-floating-base``, ``size-limit``,
 ``pinocchio-rejects``, ``pinocchio-differs``, ``yourdfpy-rejects``, ``unknown-element``,
 ``unknown-attribute``, ``extra-shape``, ``version-feature``.
 """

@@ -262,3 +262,46 @@ def root_inertia(ctx: LintContext) -> None:
         ctx.add("info", "root-inertia", f"the root link has mass {link['mass']:g} kg; with "
                 "a fixed base it does not enter the dynamics", link=link["name"],
                 line=link["line"])
+
+
+@rule("massless-floating-base")
+def massless_floating_base(ctx: LintContext) -> None:
+    """A floating base that moves no mass of its own, with one moving joint: M(q) is singular.
+
+    The base body is the root link and every link fixed to it. When it has no mass and no
+    inertia, its pose and the one moving joint below it are redundant (turning or sliding the
+    base along that joint while the joint moves back moves nothing with mass), so M(q) is
+    singular at every state; with no moving joint and no mass the robot has no inertia at all.
+    With two or more moving joints on a massless base M is regular in general, and nothing is
+    reported.
+    """
+    tree = ctx.tree
+    if not ctx.floating or tree is None or tree.root is None:
+        return
+    links = {row.info["name"]: row.info for row in ctx.links}
+    joints = {row.info["name"]: row.info for row in ctx.joints}
+    base, stack, moving = [], [tree.root], []
+    while stack:
+        name = stack.pop()
+        base.append(name)
+        for edge in tree.children(name):
+            kind = joints.get(str(edge.joint), {}).get("type")
+            if kind == "fixed":
+                stack.append(edge.child)
+            elif kind in _MOVING:
+                moving.append(str(edge.joint))
+    massive = [name for name in base if name in links and (
+        links[name]["mass"] > 0 or np.any(np.asarray(links[name]["inertia"]) != 0))]
+    if massive or len(moving) > 1:
+        return
+    root = links.get(tree.root, {})
+    what = f"link {tree.root!r}" if len(base) == 1 else \
+        f"links {', '.join(repr(b) for b in base)} (fixed together)"
+    if moving:
+        why = (f"its one moving joint {moving[0]!r} and the base's own motion along that joint "
+               "are redundant: M(q) is singular at every state")
+    else:
+        why = "the robot has no mass to move: M(q) is zero"
+    ctx.add("error", "massless-floating-base", f"the floating base ({what}) has no mass or "
+            f"inertia and {why}; give the base an <inertial> or load it with a fixed base",
+            link=tree.root, joint=moving[0] if moving else None, line=root.get("line"))
