@@ -126,3 +126,18 @@ def test_inspect_prints_the_reports_own_text(capsys, tmp_path):
     report = inspect_urdf(str(path))
     assert run(capsys, "inspect", str(path))[1] == report.to_text() + "\n"
     assert run(capsys, "inspect", str(path), "--quiet")[1] == report.to_text(quiet=True) + "\n"
+
+
+def test_check_points_at_the_inspect_command_with_the_base_it_loaded(capsys):
+    """planar_2dof with a floating base: its massless base link is a model error; `check`
+    refuses the singular model (exit 2) and its hint is the inspect command that shows the
+    error (with --floating-base, without which inspect would find nothing)."""
+    import pathlib
+
+    urdf = str(pathlib.Path(__file__).resolve().parent.parent / "urdf" / "planar_2dof.urdf")
+    assert main(["check", urdf, "--floating-base", "--engine", "tree", "--samples", "20"]) == 2
+    err = capsys.readouterr().err
+    assert "massless-floating-base" in err and "M(q) is singular" in err
+    assert f"details: urdfdyn inspect {urdf} --floating-base)" in err
+    assert main(["inspect", urdf, "--floating-base", "--quiet"]) == 1
+    assert "massless-floating-base" in capsys.readouterr().out

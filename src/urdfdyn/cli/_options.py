@@ -12,7 +12,7 @@ if TYPE_CHECKING:
     from ..model.robot import Robot
 
 __all__ = ["attach_negative_values", "Progress", "warn_lint_errors", "report_auto_choice",
-           "print_cause"]
+           "print_cause", "inspect_command"]
 
 _NUMERIC = re.compile(r"^-(\d|\.\d|inf\b)[\w.+\-,\s]*$", re.IGNORECASE)
 """A value that starts like a negative number: ``-1.2``, ``-1.2,0.3``, ``-1e-3``, ``-inf``."""
@@ -131,14 +131,33 @@ def warn_lint_errors(robot: Robot, command: str, *, limit: int = LINT_LINES) -> 
     if len(found) > limit:
         print(f"urdfdyn {command}: warning: and {len(found) - limit} more lint finding(s) "
               f"({len(report.errors)} error(s), {len(report.warnings)} warning(s) in all; "
-              f"details: urdfdyn inspect {robot.source})", file=sys.stderr)
+              f"details: {inspect_command(robot)})", file=sys.stderr)
     elif report.errors:
         print(f"urdfdyn {command}: warning: this model has {len(report.errors)} error(s), "
-              f"results may be meaningless (details: urdfdyn inspect {robot.source})",
+              f"results may be meaningless (details: {inspect_command(robot)})",
               file=sys.stderr)
     for message in robot.parser_messages:   # what urdfdom/assimp/coal said on a good build
         print(f"urdfdyn {command}: warning: the parser said: {message}", file=sys.stderr)
     return len(found) + len(robot.parser_messages)
+
+
+def inspect_command(robot: Robot) -> str:
+    """The ``urdfdyn inspect`` command line that lints ``robot`` as it was loaded.
+
+    With the base and mimic options that differ from the defaults (``--floating-base`` for a
+    file loaded floating, ``--fixed-base`` for a floating robot name welded, ``--mimic
+    independent``).
+    """
+    from ..model.robot_names import is_robot_name, robot_entry
+
+    source = str(robot.source)
+    default_floating = robot_entry(source).floating if is_robot_name(source) else False
+    flags = []
+    if robot.floating_base != default_floating:
+        flags.append("--floating-base" if robot.floating_base else "--fixed-base")
+    if robot.mimic != "coupled":
+        flags.append(f"--mimic {robot.mimic}")
+    return " ".join(["urdfdyn inspect", source, *flags])
 
 
 def report_auto_choice(spec: str, robot: Robot, command: str) -> str | None:
