@@ -270,7 +270,8 @@ def test_cli_free_floating_run_and_playback(tmp_path, capsys):
     capsys.readouterr()
     # told otherwise, play builds a fixed-base anymal: its 18 angles do not fit 12 joints
     assert _cli(["play", npz, "--fixed-base", "--html", page]) == 2
-    assert "q must have shape" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "recorded with a floating base" in err and "drop --fixed-base" in err
 
 
 def test_cli_controllers_need_a_welded_base(capsys):

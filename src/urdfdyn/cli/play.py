@@ -98,6 +98,59 @@ def _robot_for(args, trajectories):
     return robot
 
 
+def _recorded_as(meta) -> str:
+    """How a run was recorded, from its metadata: base and mimic joints."""
+    base = meta.get("floating_base")
+    parts = [] if not isinstance(base, bool) else [
+        f"with a {'floating' if base else 'fixed'} base (floating_base: {str(base).lower()})"]
+    if isinstance(meta.get("mimic"), str):
+        parts.append(f"mimic {meta['mimic']!r}")
+    return " and ".join(parts)
+
+
+def _flags_to_drop(args, meta) -> list[str]:
+    """The base and mimic flags given to play that differ from the recording's metadata."""
+    options = model_options(args)
+    drop = []
+    base = meta.get("floating_base")
+    if "floating_base" in options and isinstance(base, bool) and options["floating_base"] != base:
+        drop.append("--floating-base" if options["floating_base"] else "--fixed-base")
+    mimic = meta.get("mimic")
+    if "mimic" in options and isinstance(mimic, str) and options["mimic"] != mimic:
+        drop.append(f"--mimic {options['mimic']}")
+    return drop
+
+
+def _check_fits(args, path, traj, robot) -> None:
+    """Refuse a run that does not fit the loaded robot, saying why.
+
+    Its velocities per sample differ from the robot's (the message says how the run was
+    recorded and which base or mimic flag to drop), or a configuration sample has a quaternion
+    or (cos, sin) pair that is not unit (the message names the file, the sample and the joint).
+    """
+    from ..errors import InvalidInput
+    meta = getattr(traj, "metadata", None) or {}
+    nv = traj.q.shape[1]
+    if nv != robot.nv:
+        drop = _flags_to_drop(args, meta)
+        how = _recorded_as(meta)
+        told = (f"; drop {' and '.join(drop)} (play reloads the robot as it was recorded)"
+                if drop else "; pass the --urdf and flags it was simulated with")
+        raise InvalidInput(f"{path}: recorded {how + ', ' if how else ''}{nv} velocities per "
+                           f"sample, but {robot.name} as loaded here has {robot.nv}{told}",
+                           path=path)
+    config = getattr(traj, "configuration", None)
+    if config is not None and robot.nq != robot.nv and config.shape[1] == robot.nq:
+        from ..sim.configuration_space import non_unit_sample
+        fault = non_unit_sample(robot.model, config)
+        if fault is not None:
+            sample, joint, what, error = fault
+            raise InvalidInput(f"{path}: the configuration at sample {sample} (t = "
+                               f"{traj.t[sample]:g} s) has a {what} of joint {joint!r} that is "
+                               f"not unit (| |u| - 1 | = {error:.3g} > 1e-06): a damaged or "
+                               "edited recording", path=path, joint=joint)
+
+
 def run(args) -> int:
     """Run ``urdfdyn play``; returns the exit code."""
     from .._util.files import check_outputs
@@ -117,6 +170,8 @@ def run(args) -> int:
         raise InvalidInput(f"--max-frames must be >= 1, got {max_frames}")
     trajectories = [load_trajectory(p) for p in args.trajectories]
     robot = _robot_for(args, trajectories)
+    for path, traj in zip(args.trajectories, trajectories, strict=True):
+        _check_fits(args, path, traj, robot)
     meshes = [(f"the mesh {g.name!r}", g.meshPath) for g in
               (robot.visual_model.geometryObjects if robot.visual_model is not None else [])
               if g.meshPath and os.path.isfile(g.meshPath)]

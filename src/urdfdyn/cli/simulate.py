@@ -25,9 +25,12 @@ def register(sub) -> None:
                                                "(urdfdyn robots lists them)")
     add_model_options(p)
     p.add_argument("--q0", help="initial joint angles [rad] (default: zeros, moved inside the "
-                                "joint limits where zero is outside them); a floating base's "
-                                "first six are the tangent from its neutral pose (x, y, z [m] "
-                                "when the last three, a rotation vector [rad], are 0)")
+                                "joint limits where zero is outside them). A floating base "
+                                "takes either nv numbers, its first six the tangent vector of "
+                                "pin.integrate from the neutral pose (position + rotation "
+                                "vector only when the rotation is 0), or Pinocchio's nq "
+                                "numbers: x, y, z [m], quaternion qx, qy, qz, qw, then the "
+                                "joints")
     p.add_argument("--dq0", help="initial joint velocities [rad/s] (default: zeros); a floating "
                                  "base's first six are its velocity in its own frame: vx, vy, vz "
                                  "[m/s], wx, wy, wz [rad/s]")
@@ -48,7 +51,9 @@ def register(sub) -> None:
                                 f"(default {_gain_help('kp')})")
     p.add_argument("--kd", help=f"derivative gain (default {_gain_help('kd')})")
     p.add_argument("--torque-limits", default="urdf",
-                   help="urdf (default: the URDF's effort limits), none, or a comma list [N·m]")
+                   help="urdf (default: the URDF's effort limits), none, or a comma list [N·m] "
+                        "(one number for all; on a floating base one per actuated joint, "
+                        "or nv with the base's six first)")
     p.add_argument("--damping", action="store_true",
                    help="apply the URDF's <dynamics> damping and friction")
     p.add_argument("--record-every", default="1", help="record every k-th step (default 1)")
@@ -84,11 +89,57 @@ def _vector(text, n, what, *, allow_scalar=False):
         values = [float(x) for x in str(text).split(",") if x.strip()]
     except ValueError:
         raise InvalidInput(f"{what} must be a comma list of numbers, got {text!r}") from None
+    if n is None:   # any length: the caller checks it
+        return np.array(values)
     if allow_scalar and len(values) == 1:
         return np.full(n, values[0])
     if len(values) != n:
         raise InvalidInput(f"{what} needs {n} numbers (one per joint), got {len(values)}")
     return np.array(values)
+
+
+def _q0(text, robot, n):
+    """``--q0``: n joint angles, or for a non-vector robot also Pinocchio's nq configuration."""
+    from ..errors import InvalidInput
+    nq = int(robot.nq)
+    if text is None or robot.is_fixed_base or nq == n:
+        return _vector(text, n, "--q0")
+    values = _vector(text, None, "--q0")
+    if len(values) not in (n, nq):
+        raise InvalidInput(f"--q0 needs {n} numbers (joint angles; the base's six the tangent "
+                           f"vector from its neutral pose) or {nq} (Pinocchio's configuration: "
+                           f"x, y, z, qx, qy, qz, qw, then the joints) for {robot.name}, got "
+                           f"{len(values)}")
+    if len(values) == nq:   # unit quaternion checked (within 1e-6), never normalised
+        from ..model.configuration import as_configuration
+        return as_configuration(robot, values, name="--q0")
+    return values
+
+
+def _torque_limits(text, robot, n):
+    """``--torque-limits``: ``"urdf"``, ``None`` or limits (n,) [N·m].
+
+    A floating base may take one number per actuated joint (n − 6): its six base entries are
+    then unlimited (nothing actuates them, the controller's torque there is 0).
+    """
+    import numpy as np
+
+    from ..errors import InvalidInput
+    lim = text.strip().lower()
+    if lim in ("none", "urdf"):
+        return None if lim == "none" else "urdf"
+    if not robot.floating_base:
+        return _vector(lim, n, "--torque-limits", allow_scalar=True)
+    values = _vector(lim, None, "--torque-limits")
+    if len(values) == 1:
+        return np.full(n, values[0])
+    if len(values) == n - 6:
+        return np.concatenate([np.full(6, np.inf), values])
+    if len(values) != n:
+        raise InvalidInput(f"--torque-limits needs {n - 6} numbers (one per actuated joint) or "
+                           f"{n} (the floating base's six first, unactuated) for {robot.name}, "
+                           f"got {len(values)}")
+    return values
 
 
 def _controller(args, engine, q0, n, duration):
@@ -154,6 +205,20 @@ def _warning_lines(warnings, floating: bool = False) -> tuple[list[str], list[st
     return summary, [f"urdfdyn simulate: warning: {warning.message}" for warning in warnings]
 
 
+def _final_lines(traj, robot, n) -> list[str]:
+    """The final state: joint values, and a floating base's position and quaternion."""
+    units = traj.metadata.get("joint_units") or ["rad"] * n
+    values = list(zip(traj.q[-1], units, strict=True))
+    if not (robot.floating_base and traj.configuration is not None):
+        return ["final q: " + ", ".join(f"{x:.6g} {u}" for x, u in values)]
+    joints = ", ".join(f"{x:.6g} {u}" for x, u in values[6:]) or "none (one free body)"
+    base = traj.configuration[-1]
+    return [f"final q (joints only; the base on the next line): {joints}",
+            f"final base: position {base[0]:.6g}, {base[1]:.6g}, {base[2]:.6g} m; "
+            f"quaternion (x, y, z, w) {base[3]:.6g}, {base[4]:.6g}, {base[5]:.6g}, "
+            f"{base[6]:.6g}"]
+
+
 def run(args) -> int:
     """Run ``urdfdyn simulate``; returns the exit code (1 when the run diverged)."""
     import os
@@ -198,7 +263,7 @@ def run(args) -> int:
     engine = build_engine(args.engine, robot, **_gravity_option(args))
     n = engine.n_dof
     _refuse_base_controller(args, robot)
-    q0 = _vector(args.q0, n, "--q0")
+    q0 = _q0(args.q0, robot, n)
     lines: list[str] = []   # printed once every output file is written
     if q0 is None:  # zeros, moved inside the joint limits where zero is outside them
         q0 = np.clip(np.zeros(n), *engine.limits().position)
@@ -209,14 +274,12 @@ def run(args) -> int:
                          + ", ".join(moved) + " rad")
     dq0 = _vector(args.dq0, n, "--dq0")
     if robot.floating_base and getattr(engine, "gravity", None) == 0 and dq0 is None:
-        lines.append("note: a floating base without gravity, at rest and without torques, does "
-                     "not move; give --dq0 (the base's vx, vy, vz, wx, wy, wz first) to make it "
+        lines.append("note: nothing will move in this run: a floating base without gravity, "
+                     "starting at rest (no --dq0) with no torque stays where it is (the honest "
+                     "default); give --dq0 (the base's vx, vy, vz, wx, wy, wz first) to make it "
                      "tumble")
     controller, target = _controller(args, engine, q0, n, duration)
-    lim = args.torque_limits.strip().lower()
-    torque_limits = None if lim == "none" else ("urdf" if lim == "urdf"
-                                                 else _vector(lim, n, "--torque-limits",
-                                                              allow_scalar=True))
+    torque_limits = _torque_limits(args.torque_limits, robot, n)
     progress = Progress(not args.quiet)
     from ..model.xacro import wants_xacro
     from_xacro = os.path.isfile(args.urdf) and wants_xacro(args.urdf, args.xacro or None,
@@ -228,6 +291,15 @@ def run(args) -> int:
                                                   args.package_dir or []],
             "urdf_sha256": robot.sha256, "robot": robot.name, "mimic": robot.mimic,
             "xacro_args": list(getattr(args, "xacro_arg", None) or [])}
+    from ..sim.momentum import known_gravity
+    if robot.floating_base and known_gravity(engine) is None and ":" in args.engine:
+        # a user's engine that keeps no gravity: judged with the one urdfdyn describes to it
+        # (and checks it against), as --gravity may not change it
+        from ..engines.description import RobotDescription
+        meta["gravity"] = RobotDescription.__dataclass_fields__["gravity"].default
+        lines.append(f"note: {engine.name} keeps no gravity; its momentum is judged with "
+                     f"g = {meta['gravity']:g} m/s², the gravity of the description urdfdyn "
+                     "gives user engines")
     try:
         traj = simulate(engine, q0, dq0, duration, dt, controller=controller,
                         integrator=integrator, record_every=record_every,
@@ -255,17 +327,10 @@ def run(args) -> int:
     lines.append(f"simulated {robot.name} ({n} joints) for {traj.t[-1] - traj.t[0]:g} s: "
                  f"{traj.metadata['steps']} steps of {dt:g} s, {integrator.name}, "
                  f"{engine.name} engine, {traj.metadata['controller']}")
-    units = traj.metadata.get("joint_units") or ["rad"] * n
-    lines.append("final q: " + ", ".join(f"{x:.6g} {u}"
-                                         for x, u in zip(traj.q[-1], units, strict=True)))
+    lines += _final_lines(traj, robot, n)
     if target is not None:
         lines.append(f"final tracking error |q* - q|: {np.linalg.norm(target - traj.q[-1]):.3e}"
                      " rad")
-    if traj.configuration is not None and robot.floating_base:
-        base = traj.configuration[-1]
-        lines.append(f"final base: position {base[0]:.6g}, {base[1]:.6g}, {base[2]:.6g} m; "
-                     f"quaternion (x, y, z, w) {base[3]:.6g}, {base[4]:.6g}, {base[5]:.6g}, "
-                     f"{base[6]:.6g}")
     lines.append(energy.to_text())
     momentum = traj.momentum_audit()
     if momentum is not None:

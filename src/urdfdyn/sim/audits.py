@@ -71,11 +71,18 @@ class EnergyAudit:
     warnings: tuple[RunWarning, ...] = ()
 
     def to_text(self) -> str:
-        """One line: initial and final energy [J], work in, and the maximum drift."""
-        return (f"energy: E0 {self.initial:.6g} J, final {self.final:.6g} J, work in "
+        """One line: initial and final energy [J], work in, and the maximum drift.
+
+        A run whose energy scale is 0 (nothing moves) gets its absolute drift only: a fraction
+        of 0 means nothing.
+        """
+        head = (f"energy: E0 {self.initial:.6g} J, final {self.final:.6g} J, work in "
                 f"{self.work:.6g} J, passive {self.passive_work:.6g} J; max drift "
-                f"{self.max_drift:.3e} J = {self.max_drift_rel:.3e} of E_scale "
-                f"{self.scale:.6g} J (max KE + V range)")
+                f"{self.max_drift:.3e} J")
+        if self.scale == 0:
+            return f"{head} (the energy scale, max KE + V range, is 0: absolute drift only)"
+        return (f"{head} = {self.max_drift_rel:.3e} of E_scale {self.scale:.6g} J "
+                "(max KE + V range)")
 
 
 def energy_audit(traj: Trajectory) -> EnergyAudit:

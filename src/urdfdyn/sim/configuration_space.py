@@ -32,7 +32,7 @@ from ..errors import InvalidInput
 if TYPE_CHECKING:
     from ..model.robot import Robot
 
-__all__ = ["ConfigurationSpace", "VectorSpace", "LieGroupSpace", "space_for"]
+__all__ = ["ConfigurationSpace", "VectorSpace", "LieGroupSpace", "space_for", "non_unit_sample"]
 
 FloatArray = NDArray[np.float64]
 
@@ -181,3 +181,28 @@ def space_for(engine: Any, robot: Robot | None = None) -> ConfigurationSpace:
                            f"{names[0]} ...) but no Robot to integrate its configuration on: "
                            "pass robot= (the loaded robot) to simulate")
     return VectorSpace(n)
+
+
+def non_unit_sample(model: Any, Q: FloatArray) -> tuple[int, str, str, float] | None:
+    """The first sample of configurations ``Q`` (N, nq) whose unit block is not unit.
+
+    Checks every quaternion and (cos, sin) pair of ``model``'s configuration
+    (:func:`~urdfdyn.model.configuration.unit_blocks`) against
+    :data:`~urdfdyn.model.configuration.UNIT_TOLERANCE`, as the API does for one state.
+
+    Returns:
+        ``(sample index, joint name, what, | |u| - 1 |)`` of the first bad sample (NaN counts
+        as bad; ``what`` is ``"quaternion (x, y, z, w)"`` or ``"(cos θ, sin θ) pair"``), or
+        ``None`` when every block of every sample is unit.
+    """
+    from ..model.configuration import UNIT_TOLERANCE, unit_blocks
+
+    Q = np.asarray(Q, dtype=float)
+    worst: tuple[int, str, str, float] | None = None
+    for joint, start, size in unit_blocks(model):
+        error = np.abs(np.linalg.norm(Q[:, start:start + size], axis=1) - 1.0)
+        bad = np.flatnonzero(~(error <= UNIT_TOLERANCE))
+        if bad.size and (worst is None or bad[0] < worst[0]):
+            what = "quaternion (x, y, z, w)" if size == 4 else "(cos θ, sin θ) pair"
+            worst = (int(bad[0]), str(joint), what, float(error[bad[0]]))
+    return worst

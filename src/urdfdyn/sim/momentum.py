@@ -37,7 +37,8 @@ from .sanity import RunWarning, momentum_warning
 if TYPE_CHECKING:
     from .trajectory import Trajectory
 
-__all__ = ["MomentumAudit", "momentum_audit", "momentum_series", "inertia_facts"]
+__all__ = ["MomentumAudit", "momentum_audit", "momentum_series", "inertia_facts",
+           "known_gravity"]
 
 FloatArray = NDArray[np.float64]
 
@@ -60,6 +61,34 @@ def momentum_series(model: Any, Q: FloatArray, V: FloatArray) -> FloatArray:
     return out
 
 
+def known_gravity(engine: Any) -> float | None:
+    """The gravity [m/s², along −z] an engine models, or ``None`` when it says nowhere.
+
+    Looked up on the engine (``gravity``: urdfdyn's engines), then on a user's engine it wraps
+    (:class:`~urdfdyn.engines.user.UserEngine`'s ``wrapped``): its own ``gravity``, else the
+    ``gravity`` of the :class:`~urdfdyn.engines.description.RobotDescription` it was built from
+    (any attribute holding one). Never inferred from the engine's dynamics: the momentum audit
+    judges those against this gravity, so a sign error in them shows.
+    """
+    from ..engines.description import RobotDescription
+
+    def number(value: Any) -> float | None:
+        ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+        return float(value) if ok and np.isfinite(value) else None
+
+    found = number(getattr(engine, "gravity", None))
+    wrapped = getattr(engine, "wrapped", None)
+    if found is not None or wrapped is None:
+        return found
+    found = number(getattr(wrapped, "gravity", None))
+    if found is not None:
+        return found
+    for value in (vars(wrapped) if hasattr(wrapped, "__dict__") else {}).values():
+        if isinstance(value, RobotDescription):
+            return number(value.gravity)
+    return None
+
+
 def inertia_facts(model: Any, q: FloatArray) -> tuple[float, float]:
     """``(total mass [kg], λ_max of the composite inertia about the COM [kg·m²])`` at ``q``."""
     import pinocchio as pin
@@ -80,8 +109,8 @@ class MomentumAudit:
         max_linear, max_angular: their maxima. linear_scale, angular_scale: ``p_scale``,
             ``L_scale``. max_linear_rel, max_angular_rel: maxima over the scales (0 when the
             run has no kinetic energy and no drift).
-        gravity: the run's gravity [m/s²] (``None``: not recorded; the linear balance is then
-            not judged and its drift is NaN).
+        gravity: the run's gravity [m/s²] (``None``: not known; the linear balance is then
+            not judged, its drifts are NaN and :meth:`to_text` says so).
         warnings: the ``momentum_drift`` :class:`~urdfdyn.sim.sanity.RunWarning`, if any.
     """
 
@@ -101,13 +130,27 @@ class MomentumAudit:
         """Whether the run had no gravity: both momenta constant."""
         return self.gravity == 0.0
 
+    @property
+    def still(self) -> bool:
+        """Whether nothing moves: no kinetic energy (both scales 0) and no drift."""
+        return (self.linear_scale == 0 and self.angular_scale == 0 and self.max_angular == 0
+                and (self.gravity is None or self.max_linear == 0))
+
     def to_text(self) -> str:
-        """One line: the two drifts, absolute and relative to their scales."""
+        """One line: the two drifts, absolute and relative to their scales (never NaN)."""
+        if self.still:
+            return ("momentum: nothing moves (no kinetic energy at any sample): p and L stay "
+                    "0, exactly")
+        where = "(about the centre of mass, world axes)"
+        angular = (f"max |L(t) - L(0)| {self.max_angular:.3e} kg·m²/s = "
+                   f"{self.max_angular_rel:.3e} of {self.angular_scale:.4g}")
+        if self.gravity is None:
+            return (f"momentum: linear momentum not judged: the engine's gravity is unknown; "
+                    f"{angular} {where}")
         lin = "p(t) - p(0)" if self.free_floating else "p(t) - p(0) - m g t"
         return (f"momentum: max |{lin}| {self.max_linear:.3e} kg·m/s = "
-                f"{self.max_linear_rel:.3e} of {self.linear_scale:.4g}; max |L(t) - L(0)| "
-                f"{self.max_angular:.3e} kg·m²/s = {self.max_angular_rel:.3e} of "
-                f"{self.angular_scale:.4g} (about the centre of mass, world axes)")
+                f"{self.max_linear_rel:.3e} of {self.linear_scale:.4g} (g = {self.gravity:g} "
+                f"m/s²); {angular} {where}")
 
 
 def _ratio(drift: float, scale: float) -> float:

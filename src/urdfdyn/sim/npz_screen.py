@@ -23,7 +23,7 @@ import numpy as np
 from ..errors import InvalidTrajectory
 
 __all__ = ["MAX_ARRAY_BYTES", "MAX_TEXT_BYTES", "METADATA_TYPES", "screen_npz",
-           "check_metadata"]
+           "check_metadata", "check_configuration_width"]
 
 MAX_ARRAY_BYTES = 4 * 2**30
 """Most bytes the numeric arrays of one trajectory file may hold together (the bound
@@ -43,7 +43,7 @@ METADATA_TYPES = {
     "integrator": _STR, "engine": _STR, "urdfdyn_version": _STR, "dt": _NUM, "steps": _INT,
     "record_every": _INT, "package_dirs": _STRS, "joint_units": _STRS,
     "floating_base": _BOOL, "gravity": _NUM, "total_mass": _NUM, "inertia_bound": _NUM,
-    "mimic": _STR, "xacro_args": _STRS, "xacro": _BOOL,
+    "mimic": _STR, "xacro_args": _STRS, "xacro": _BOOL, "nq": _INT,
 }
 """Every metadata key urdfdyn reads from a loaded trajectory and the JSON type it must have
 (``null`` is allowed for each: "not recorded")."""
@@ -79,6 +79,30 @@ def check_metadata(metadata: Any, path: str) -> dict[str, Any]:
                                     f"null), got {type(value).__name__} {str(value)[:40]!r}",
                                     path=path)
     return metadata
+
+
+def check_configuration_width(config: Any, n: int, metadata: dict[str, Any],
+                              path: str) -> None:
+    """Check that a loaded configuration (N, nq) has the run's nq.
+
+    The exact nq is its metadata's ``nq`` when recorded (:func:`urdfdyn.simulate` records it);
+    else any nq with n < nq <= 2n + 1 is accepted.
+
+    Raises:
+        InvalidTrajectory: naming the file, the shape found and the one expected.
+    """
+    if config is None:
+        return
+    width, nq = config.shape[1], metadata.get("nq")
+    if isinstance(nq, int) and not isinstance(nq, bool):
+        if width != nq:
+            raise InvalidTrajectory(f"array 'configuration' has shape {config.shape}, expected "
+                                    f"({len(config)}, {nq}): the run's robot has nq = {nq} "
+                                    "(its metadata)", path=path)
+    elif not n < width <= 2 * n + 1:
+        raise InvalidTrajectory(f"array 'configuration' has shape {config.shape}, expected "
+                                f"({len(config)}, nq) with {n} < nq <= {2 * n + 1} (the file "
+                                "does not record its robot's nq)", path=path)
 
 
 def _header(zf: zipfile.ZipFile, info: zipfile.ZipInfo, path: str
@@ -160,8 +184,10 @@ def screen_npz(path: str, arrays: Mapping[str, tuple[str, Any]]) -> None:
     for key, (kind, _dtype) in arrays.items():
         if key in headers:
             found = headers[key][0]
-            if kind == "Nq":   # a configuration: nv < nq <= 2 nv + 1 numbers per sample
-                if len(found) == 2 and found[0] == N[0] and n[0] < found[1] <= 2 * n[0] + 1:
+            if kind == "Nq":   # a configuration: at most 2 nv + 1 numbers per sample here;
+                # the exact nq (or nv < nq) is checked once the metadata is read
+                # (check_configuration_width)
+                if len(found) == 2 and found[0] == N[0] and 0 < found[1] <= 2 * n[0] + 1:
                     continue
                 raise InvalidTrajectory(f"array {key!r} has shape {found}, expected ({N[0]}, "
                                         f"nq) with {n[0]} < nq <= {2 * n[0] + 1} (member "

@@ -129,19 +129,30 @@ def _initial_configuration(space: ConfigurationSpace, q0: ArrayLike, n: int) -> 
         if not np.all(np.isfinite(arr)):
             raise InvalidInput("q0 must be finite (NaN or inf found)")
         return space.robot.configuration(arr)
+    if np.shape(q0) not in ((n,), (space.nq,)):
+        raise InvalidInput(f"q0 needs {n} numbers (joint angles; a floating base's six the "
+                           f"tangent vector of pin.integrate from its neutral pose) or "
+                           f"{space.nq} (Pinocchio's configuration: x, y, z, qx, qy, qz, qw, "
+                           f"then the joints) for {space.robot.name}, got shape {np.shape(q0)}")
     angles = joint_vector(q0, n, "q0", scalar=False)
     return space.robot.configuration(angles)
 
 
 def _floating_metadata(engine: Engine, space: ConfigurationSpace, robot: Robot | None,
                        q0: FloatArray) -> dict[str, Any]:
-    """``floating_base``, ``gravity`` and, for a floating base, its mass and inertia bound."""
-    gravity = getattr(engine, "gravity", None)
+    """``floating_base``, ``gravity`` and, for a floating base, its mass and inertia bound.
+
+    ``gravity`` is :func:`~urdfdyn.sim.momentum.known_gravity` (``None`` when the engine says
+    nowhere; ``metadata={"gravity": g}`` of :func:`simulate` then gives it).
+    """
+    from .momentum import inertia_facts, known_gravity
+
     meta: dict[str, Any] = {
         "floating_base": bool(robot is not None and robot.floating_base),
-        "gravity": float(gravity) if isinstance(gravity, (int, float)) else None}
+        "gravity": known_gravity(engine)}
+    if not space.is_vector:
+        meta["nq"] = space.nq   # the configuration's width, checked when the file is loaded
     if not space.is_vector and robot is not None and space.unactuated.size:
-        from .momentum import inertia_facts
         meta["total_mass"], meta["inertia_bound"] = inertia_facts(robot.model, q0)
     return meta
 
@@ -207,7 +218,10 @@ def simulate(dynamics: Engine, q0: ArrayLike, dq0: ArrayLike | None = None,
         t0: initial time [s].
         max_state: |q| or |dq| above this counts as exploding.
         progress: optional callable ``(steps_done, steps_total)``, called every 1024 steps.
-        metadata: extra entries merged into the trajectory's metadata.
+        metadata: extra entries merged into the trajectory's metadata; ``{"gravity": g}``
+            [m/s²] gives the gravity the momentum audit judges the linear momentum with when
+            the engine does not carry it (a user's engine that names no ``gravity`` and no
+            description).
         robot: the robot simulated (default: the engine's ``robot``); a floating base needs it
             (its configuration is integrated on the robot's Lie group).
 

@@ -25,7 +25,7 @@ from numpy.typing import ArrayLike
 
 from .._util.files import atomic_open, atomic_write_text
 from ..errors import InvalidTrajectory
-from .npz_screen import MAX_TEXT_BYTES, check_metadata, screen_npz
+from .npz_screen import MAX_TEXT_BYTES, check_configuration_width, check_metadata, screen_npz
 
 if TYPE_CHECKING:
     from .audits import EnergyAudit, TorqueAudit
@@ -281,7 +281,9 @@ class Trajectory:
             if data[key].shape != shape:
                 raise InvalidTrajectory(f"array {key!r} has shape {data[key].shape}, expected "
                                         f"{shape}", path=path)
-        return cls(joint_names=names, metadata=check_metadata(metadata, path), **data)
+        metadata = check_metadata(metadata, path)
+        check_configuration_width(data.get("configuration"), n, metadata, path)
+        return cls(joint_names=names, metadata=metadata, **data)
 
     def to_csv(self, path: str | os.PathLike) -> str:
         """Write one row per sample atomically; units in the header. Returns the path.

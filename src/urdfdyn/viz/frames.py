@@ -119,7 +119,7 @@ def _unique(names: list) -> list:
     return out
 
 
-def _as_run(name: str, traj, nv: int, nq: int | None = None) -> Run:
+def _as_run(name: str, traj, nv: int, nq: int | None = None, model=None) -> Run:
     config = None
     if isinstance(traj, tuple) and len(traj) == 2:
         t, q, metadata = traj[0], traj[1], {}
@@ -151,17 +151,26 @@ def _as_run(name: str, traj, nv: int, nq: int | None = None) -> Run:
                                "simulated with another base? see --floating-base/--fixed-base)")
         if not np.all(np.isfinite(config)):
             raise InvalidInput(f"run {name!r}: the configuration must be finite")
+        if model is not None:
+            from ..sim.configuration_space import non_unit_sample
+            fault = non_unit_sample(model, config)
+            if fault is not None:
+                sample, joint, what, error = fault
+                raise InvalidInput(f"run {name!r}: sample {sample} (t = {t[sample]:g} s): the "
+                                   f"{what} of joint {joint!r} is not unit (| |u| - 1 | = "
+                                   f"{error:.3g})", joint=joint)
     else:
         config = None
     return Run(str(name), t, q, metadata, config)
 
 
-def as_runs(trajectories, nv: int, nq: int | None = None) -> tuple:
+def as_runs(trajectories, nv: int, nq: int | None = None, model=None) -> tuple:
     """Validate one trajectory or a ``{name: trajectory}`` dict -> tuple of :class:`Run`.
 
     A single trajectory is named by its ``metadata['controller']`` if it has one, else ``run``.
     With ``nq`` (≠ nv: the robot's configuration is not a vector) a trajectory's
-    ``configuration`` (T, nq) is kept for playback.
+    ``configuration`` (T, nq) is kept for playback; with the robot's Pinocchio ``model`` too,
+    its quaternions and (cos, sin) pairs must be unit at every sample (within 1e-6).
     """
     if isinstance(trajectories, dict):
         if not trajectories:
@@ -170,7 +179,7 @@ def as_runs(trajectories, nv: int, nq: int | None = None) -> tuple:
     else:
         meta = getattr(trajectories, "metadata", None) or {}
         items = [(meta.get("controller") or "run", trajectories)]
-    runs = tuple(_as_run(name, traj, nv, nq) for name, traj in items)
+    runs = tuple(_as_run(name, traj, nv, nq, model) for name, traj in items)
     nodes = [_node_name(r.name) for r in runs]
     if len(set(nodes)) != len(nodes):
         raise InvalidInput(f"run names must stay distinct as meshcat nodes, got {nodes}")
@@ -275,7 +284,7 @@ def build_frames(robot, trajectories, fps: float = 30.0, *, ee_frame: str | None
     if isinstance(max_frames, bool) or not isinstance(max_frames, int) or max_frames < 1:
         raise InvalidInput(f"max_frames must be an integer >= 1, got {max_frames!r}")
     fps = float(fps)
-    runs = as_runs(trajectories, robot.nv, robot.nq)
+    runs = as_runs(trajectories, robot.nv, robot.nq, robot.model)
     ee = end_effector_frame(robot.model, ee_frame)
     duration = max(r.duration for r in runs)
     model, vmodel = robot.model, robot.visual_model
