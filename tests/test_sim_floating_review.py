@@ -97,6 +97,40 @@ def test_a_correct_user_engine_passes_the_momentum_audit(capsys):
     assert "g = 9.81" in captured.out and "momentum_drift" not in captured.out
 
 
+ENGINE_WITHOUT_GRAVITY = """
+import urdfdyn as ud
+
+
+class Mine:
+    accepts_configuration = True
+
+    def __init__(self, description):   # keeps the robot's dynamics, not the description
+        self._ref = ud.PinocchioDynamics(description.robot)
+
+    def mass_matrix(self, q):
+        return self._ref.mass_matrix(q)
+
+    def gravity_vector(self, q):
+        return self._ref.gravity_vector(q)
+
+    def forward_dynamics(self, q, dq, tau):
+        return self._ref.forward_dynamics(q, dq, tau)
+"""
+
+
+def test_the_cli_judges_a_user_engine_with_the_gravity_it_described(tmp_path, capsys):
+    """An engine that keeps no gravity: simulate judges it with the description's, and says so."""
+    (tmp_path / "mine.py").write_text(ENGINE_WITHOUT_GRAVITY)
+    code = _cli(["simulate", BOX, "--floating-base", "--engine", f"{tmp_path / 'mine.py'}:Mine",
+                 "--integrator", "rk4", "--duration", "0.2", "--quiet"])
+    out = capsys.readouterr().out
+    assert code == 0
+    assert "Mine keeps no gravity; its momentum is judged with g = 9.81 m/s²" in out
+    line = next(x for x in out.splitlines() if x.startswith("momentum:"))
+    assert "p(t) - p(0) - m g t" in line and "nan" not in line.lower()
+    assert "momentum_drift" not in out   # Pinocchio's dynamics: the balance holds
+
+
 # ---------------------------------------------------------------------------- 2. q0
 def test_q0_as_a_configuration_places_the_base(tmp_path, capsys):
     """nq numbers are position + quaternion: the recorded start is exactly that configuration."""
@@ -233,7 +267,7 @@ def test_a_motionless_run_says_nothing_moves(tmp_path, capsys):
     assert _cli(["simulate", urdf, "--floating-base", "--gravity", "0", "--duration", "0.02",
                  "--quiet"]) == 0
     out = capsys.readouterr().out
-    assert "note: nothing will move in this run" in out and "--dq0" in out
+    assert "note: nothing will move in this run" in out and "give --dq0" in out
     assert "momentum: nothing moves" in out and " of 0;" not in out and " of 0 (" not in out
     assert "the energy scale, max KE + V range, is 0: absolute drift only" in out
     assert "of E_scale 0 J" not in out

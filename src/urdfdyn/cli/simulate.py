@@ -274,10 +274,9 @@ def run(args) -> int:
                          + ", ".join(moved) + " rad")
     dq0 = _vector(args.dq0, n, "--dq0")
     if robot.floating_base and getattr(engine, "gravity", None) == 0 and dq0 is None:
-        lines.append("note: nothing will move in this run: a floating base without gravity, "
-                     "starting at rest (no --dq0) with no torque stays where it is (the honest "
-                     "default); give --dq0 (the base's vx, vy, vz, wx, wy, wz first) to make it "
-                     "tumble")
+        lines.append("note: nothing will move in this run: a floating base without gravity "
+                     "that starts at rest (no --dq0) and gets no torque stays where it is; give "
+                     "--dq0 (the base's vx, vy, vz, wx, wy, wz first) to make it tumble")
     controller, target = _controller(args, engine, q0, n, duration)
     torque_limits = _torque_limits(args.torque_limits, robot, n)
     progress = Progress(not args.quiet)

@@ -195,8 +195,9 @@ def simulate(dynamics: Engine, q0: ArrayLike, dq0: ArrayLike | None = None,
             fast single-state path (Pinocchio: one ``pin.aba`` per stage) use it.
         q0: initial joint angles [rad], shape (n,). For a floating base: joint angles (n = nv,
             the base's six numbers the tangent ξ with ``q = pin.integrate(neutral, ξ)``: with a
-            zero rotation part, its first three are the base position [m]) or Pinocchio's
-            configuration (nq: position, unit quaternion x y z w, joints).
+            zero rotation part, its first three are the base position [m]; otherwise they are
+            not a position and a rotation vector) or Pinocchio's configuration (nq: position
+            [m], unit quaternion x y z w, joints): the plain way to place the base.
         dq0: initial joint velocities [rad/s], shape (n,); default 0. For a floating base the
             first six are the base's spatial velocity in its own frame (vx, vy, vz [m/s], wx,
             wy, wz [rad/s]).
@@ -233,8 +234,10 @@ def simulate(dynamics: Engine, q0: ArrayLike, dq0: ArrayLike | None = None,
         its maxima also in the metadata's ``momentum_drift``).
 
     Raises:
-        InvalidInput: wrong vector length, non-finite values, dt <= 0, unknown integrator, a
-            controller torque on a floating base, a floating-base engine without its robot...
+        InvalidInput: wrong vector length (for a floating base the message names both accepted
+            lengths, nv and nq), a non-unit quaternion in q0, non-finite values, dt <= 0,
+            unknown integrator, a controller torque on a floating base, a floating-base engine
+            without its robot...
         SimulationDiverged: NaN/Inf or exploding state (``exc.trajectory`` is the partial run).
     """
     engine = dynamics if isinstance(dynamics, Engine) else wrap_engine(dynamics, None)
