@@ -173,6 +173,7 @@ def test_final_q_lists_the_joints_only(tmp_path, capsys):
     assert _cli(["simulate", urdf, "--floating-base", "--gravity", "0", "--dq0", dq0,
                  "--duration", "0.05", "--quiet", "-o", npz]) == 0
     out = capsys.readouterr().out
+    assert "simulated tumbler (7 velocities: the base's 6, 1 joint)" in out
     line = next(x for x in out.splitlines() if x.startswith("final q"))
     head, values = line.split(": ", 1)
     assert head == "final q (joints only; the base on the next line)" and "," not in values

@@ -323,7 +323,9 @@ def run(args) -> int:
         lines.append(f"note: --duration {duration:g} s is not a whole number of --dt {dt:g} s "
                      f"steps; ran {traj.metadata['steps']} steps = {simulated:g} s")
     energy, torques = traj.energy_audit(), traj.torque_audit()
-    lines.append(f"simulated {robot.name} ({n} joints) for {traj.t[-1] - traj.t[0]:g} s: "
+    joints = f"{n - 6} joint{'' if n == 7 else 's'}"
+    size = f"{n} velocities: the base's 6, {joints}" if robot.floating_base else f"{n} joints"
+    lines.append(f"simulated {robot.name} ({size}) for {traj.t[-1] - traj.t[0]:g} s: "
                  f"{traj.metadata['steps']} steps of {dt:g} s, {integrator.name}, "
                  f"{engine.name} engine, {traj.metadata['controller']}")
     lines += _final_lines(traj, robot, n)
