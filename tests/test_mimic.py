@@ -180,8 +180,9 @@ def test_the_tree_engine_refuses_what_it_cannot_couple():
         tree_engine(chain)                      # UrdfText: not screened by load()
     assert info.value.joint == "thumb"
     assert tree_engine(chain, mimic="independent").n_dof == 5
-    with pytest.raises(InvalidUrdf, match="build_engine"):
-        TreeDynamics(chain, mimic="coupled")
+    for call in (lambda: TreeDynamics(chain), lambda: TreeDynamics(chain, mimic="coupled")):
+        with pytest.raises(InvalidUrdf, match="itself a mimic joint"):
+            call()
 
 
 def test_unknown_mimic_choice(gripper_path):

@@ -108,8 +108,9 @@ def test_mimic_and_planar_are_refused_clearly():
     assert TreeDynamics(ud.load("solo12", geometry=False)).n_dof == 18
     mimic = VALID_URDF.replace('<limit lower="-0.5"', '<mimic joint="j1"/><limit lower="-0.5"')
     with pytest.raises(UnsupportedJoint, match="mimic"):
-        TreeDynamics(parse_urdf_text(mimic))
+        TreeDynamics(parse_urdf_text(mimic), mimic="error")
     assert TreeDynamics(parse_urdf_text(mimic), mimic="independent").n_dof == 2
+    assert TreeDynamics(parse_urdf_text(mimic)).n_dof == 1   # coupled, as load() reads it
     planar = VALID_URDF.replace('type="prismatic"', 'type="planar"')
     with pytest.raises(UnsupportedJoint, match="planar"):
         TreeDynamics(parse_urdf_text(planar))

@@ -5,6 +5,9 @@ base -> shoulder (revolute) -> arm -> wrist (continuous) -> palm, then on the pa
 multiplier −1.5 and offset 0.01 m) and ``thumb`` (revolute, mimics the prismatic ``finger``:
 multiplier 20 rad/m, offset −0.1 rad), and a fixed ``tip``. Every link has a full inertia
 (rotated principal axes) and a box visual, so the viewer has something to move.
+
+:func:`chain_urdf`: a serial chain whose mimic joints have moving children (tests/
+test_mimic_chain.py), the case where Pinocchio 4.1's CRBA kept state between calls.
 """
 
 from __future__ import annotations
@@ -87,4 +90,49 @@ def gripper_urdf(*, thumb: str = '<mimic joint="finger" multiplier="20" offset="
     <origin xyz="0 0 0.06"/>
   </joint>
 </robot>
+"""
+
+
+CHAIN_COUPLED = ("j1", "j3", "j5")
+"""The independent joints of :func:`chain_urdf`, in order."""
+
+CHAIN_JOINTS = ("j1", "j2", "j3", "j4", "j5")
+
+
+def chain_mimics(multiplier: float, offset: float) -> dict[str, tuple[str, float, float]]:
+    """Mimic joint -> (master, multiplier, offset) of :func:`chain_urdf` with these numbers."""
+    return {"j2": ("j1", multiplier, offset), "j4": ("j3", -0.5 * multiplier, -offset)}
+
+
+def chain_urdf(multiplier: float, offset: float) -> str:
+    """A serial chain whose mimic joints have moving children (every joint moves a body).
+
+    l0 (the base) -> j1 (revolute) -> j2 (revolute, mimics j1: ``multiplier``, ``offset``) -> j3
+    (prismatic) -> j4 (revolute, mimics the prismatic j3: ``−multiplier/2`` rad/m, ``−offset``)
+    -> j5 (revolute), with axes in different directions so that every block of M couples.
+    """
+    mimics = chain_mimics(multiplier, offset)
+    # the base has mass: with a floating base a massless one would make j1 redundant
+    links = "".join(_link(f"l{i}", 1.5 - 0.1 * i, "0.05 0.02 0.1", "0.05 0.05 0.2")
+                    for i in range(6))
+    axes = {"j1": "0 1 0", "j2": "1 0 0", "j3": "0 0 1", "j4": "0 0.6 0.8", "j5": "1 0 0"}
+    joints = []
+    for i, name in enumerate(CHAIN_JOINTS, 1):
+        kind = "prismatic" if name == "j3" else "revolute"
+        mimic = ""
+        if name in mimics:
+            master, factor, shift = mimics[name]
+            mimic = f'<mimic joint="{master}" multiplier="{factor}" offset="{shift}"/>'
+        parent = f"l{i - 1}"
+        joints.append(f"""  <joint name="{name}" type="{kind}">
+    <parent link="{parent}"/><child link="l{i}"/>
+    <origin xyz="0.1 0.02 0.2" rpy="0.1 -0.2 0.3"/>
+    <axis xyz="{axes[name]}"/>
+    <limit lower="-2" upper="2" effort="10" velocity="2"/>
+    {mimic}
+  </joint>
+""")
+    return f"""<?xml version="1.0"?>
+<robot name="chain">
+{links}{"".join(joints)}</robot>
 """

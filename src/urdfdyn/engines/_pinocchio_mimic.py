@@ -19,6 +19,13 @@ here on a gripper: 1e-2 relative). :class:`MimicTwin` computes those four on Pin
 ``G`` constant (``G[mimic, master] = multiplier``), so ``Ṁ − 2C = Gᵀ(Ṁ_full − 2C_full)G`` stays
 skew; the energies are those of the full state; forward dynamics solves ``M ddq = τ − h`` with
 the coupled CRBA and ``nonLinearEffects``.
+
+CRBA of a coupled model runs in Pinocchio's WORLD convention (:meth:`MimicTwin.mass`): the
+default LOCAL one of Pinocchio 4.1 adds into ``data.Fcrb`` what the previous call left there when
+a mimic joint has a moving child, so a reused ``pin.Data`` gives a different (wrong) M at every
+call (a fresh ``Data`` is right); the WORLD convention keeps nothing between calls (checked by
+the tests: repeated calls bitwise identical, equal to the tree engine and to the independent
+model through the coupling).
 """
 
 from __future__ import annotations
@@ -94,6 +101,19 @@ class MimicTwin:
         return float(self._pin.computePotentialEnergy(self.full, self.data,
                                                       self.full_configuration(q)))
 
+    def mass(self, data: Any, q: FloatArray) -> FloatArray:
+        """M(q) of the coupled model: CRBA in the WORLD convention (no state kept in data).
+
+        Args:
+            data: a ``pin.Data`` of the coupled model (its content before the call is ignored).
+            q: the coupled model's configuration (nq,).
+
+        Returns:
+            M [kg·m², kg·m, kg], both triangles filled, shape (nv, nv).
+        """
+        upper = np.triu(self._pin.crba(self.model, data, q, self._pin.Convention.WORLD))
+        return upper + np.triu(upper, 1).T
+
     def mass_and_rhs(self, Q: FloatArray, V: FloatArray, T: FloatArray
                      ) -> tuple[FloatArray, FloatArray]:
         """``(M, τ − nonLinearEffects)`` of the coupled model, shapes (B, nv, nv), (B, nv)."""
@@ -101,29 +121,27 @@ class MimicTwin:
         M = np.empty((len(Q), model.nv, model.nv))
         rhs = np.empty((len(Q), model.nv))
         for b, (q, v, tau) in enumerate(zip(Q, V, T, strict=True)):
-            upper = np.triu(pin.crba(model, data, q))
-            M[b] = upper + np.triu(upper, 1).T
+            M[b] = self.mass(data, q)
             rhs[b] = tau - pin.nonLinearEffects(model, data, q, v)
         return M, rhs
 
     def single_state(self, configuration: Callable[[FloatArray], FloatArray],
                      singular: Callable[[FloatArray], Exception]) -> SingleState:
-        """One state at a time (joint angles in), on this object's own ``pin.Data``.
+        """One state at a time, on this object's own ``pin.Data``.
 
         Args:
-            configuration: joint angles (nv,) -> the coupled model's configuration (nq,).
+            configuration: the state ``q`` as the simulator keeps it (joint angles (nv,), or a
+                free-flyer base's configuration (nq,)) -> the coupled model's configuration.
             singular: M -> the exception to raise when the solve finds M singular.
         """
         pin, model, data = self._pin, self.model, self.model.createData()
 
         def mass(q: FloatArray) -> FloatArray:
-            upper = np.triu(pin.crba(model, data, configuration(q)))
-            return upper + np.triu(upper, 1).T
+            return self.mass(data, configuration(q))
 
         def forward(q: FloatArray, dq: FloatArray, tau: FloatArray) -> FloatArray:
             x = configuration(q)
-            upper = np.triu(pin.crba(model, data, x))
-            M = upper + np.triu(upper, 1).T
+            M = self.mass(data, x)
             rhs = tau - pin.nonLinearEffects(model, data, x, dq)
             try:
                 return np.linalg.solve(M, rhs)

@@ -153,8 +153,9 @@ class TreeBuilder:
                 if j.mimic is not None and mimic == "error":
                     raise UnsupportedJoint(f"joint {j.name!r} mimics {j.mimic.joint!r}; "
                                            "TreeDynamics(mimic='error') refuses mimic joints "
-                                           "(build_engine('tree', robot) couples them as the "
-                                           "robot was loaded; mimic='independent' frees them)",
+                                           "(mimic=None, the default, reads them as the "
+                                           "robot was loaded; 'coupled' couples them, "
+                                           "'independent' frees them)",
                                            joint=j.name)
                 pending.append((j.child, body, Rc, tc, j))
             stack.extend(reversed(pending))

@@ -148,6 +148,8 @@ class PinocchioDynamics(Engine):
         """M(q) by CRBA [kg·m²], shape (..., n, n), both triangles filled."""
         shape, Q, _ = self._states(q)
         pin, model, data = self._pin, self.model, self.data
+        if self._mimic is not None:   # CRBA that keeps no state in data (see _pinocchio_mimic)
+            return restore(shape, self._each(lambda x: self._mimic.mass(data, x), Q))
         M = self._each(lambda x: pin.crba(model, data, x), Q)
         # Pinocchio fills the upper triangle (older versions leave the lower one stale):
         # mirror it once for the whole batch
@@ -230,7 +232,9 @@ class PinocchioDynamics(Engine):
         caller's arrays (nv angles). Any other robot (a free-flyer base; spherical or planar
         joints): on the engine's own model, with ``q`` Pinocchio's configuration (nq numbers,
         unit quaternions; see :mod:`urdfdyn.model.configuration`), never converted from angles:
-        the functions then take configurations only. Each call of this method builds its own
+        the functions then take configurations only. Coupled mimic joints
+        (:meth:`~urdfdyn.engines._pinocchio_mimic.MimicTwin.single_state`): CRBA and a solve,
+        ``q`` joint angles or the configuration (nq). Each call of this method builds its own
         ``pin.Data``.
         """
         from functools import partial
@@ -238,7 +242,8 @@ class PinocchioDynamics(Engine):
         from ._pinocchio_twin import twin_model
 
         if self._mimic is not None:   # coupled mimic joints: CRBA and a solve (no ABA)
-            return self._mimic.single_state(self.robot.q_from_angles, self.singular_error)
+            # q as the simulator keeps it: angles, or the configuration of a free-flyer base
+            return self._mimic.single_state(self.robot.configuration, self.singular_error)
         twin = twin_model(self.model)
         if twin is None:   # the configuration is not a vector: work on the real model
             twin = self.model

@@ -40,7 +40,7 @@ import hashlib
 import os
 from collections.abc import Callable, Sequence
 from dataclasses import replace
-from typing import TYPE_CHECKING, cast
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -72,10 +72,16 @@ class TreeDynamics(TreeRecursions, Engine):
         source: a URDF path, an example-robot-data name, a :class:`~urdfdyn.model.robot.Robot` or a
             :class:`~urdfdyn.model.urdf_text.UrdfText`.
         gravity: magnitude of gravity along −z [m/s²] (9.81, Pinocchio's default).
-        mimic: ``"error"`` (default) refuses mimic joints; ``"independent"`` treats them as
-            independent joints, as Pinocchio does when built without mimic support. Coupled
-            mimic joints: :func:`urdfdyn.engines._mimic.tree_engine` (the ``tree`` engine of
-            :func:`urdfdyn.build_engine` follows the robot's ``mimic``).
+        mimic: how to read mimic joints. ``None`` (default): as the robot was loaded
+            (``robot.mimic``; a path or name is loaded with :func:`urdfdyn.load`'s default,
+            ``"coupled"``, and so is a :class:`~urdfdyn.model.urdf_text.UrdfText`).
+            ``"coupled"``: each mimic joint follows its master; ``TreeDynamics(...)`` then
+            returns a :class:`~urdfdyn.engines._mimic.CoupledTreeDynamics` (this class's
+            ``__new__`` builds it: the same engine protocol, reduced coordinates, not a
+            ``TreeDynamics`` instance) when the URDF has mimic joints. ``"independent"``: every
+            mimic joint is a free joint, as Pinocchio builds without mimic support.
+            ``"error"``: mimic joints are refused. ``build_engine("tree", robot)`` is the same
+            as ``TreeDynamics(robot)``.
 
     Attributes:
         robot: the loaded :class:`~urdfdyn.model.robot.Robot`, or ``None`` when built from
@@ -91,8 +97,9 @@ class TreeDynamics(TreeRecursions, Engine):
         floating_base: whether the root is a free flyer.
 
     Raises:
-        UnsupportedJoint: a floating or planar joint, or a mimic joint (unless
-            ``mimic="independent"``).
+        UnsupportedJoint: a floating or planar joint, or a mimic joint with ``mimic="error"``.
+        InvalidInput: ``mimic`` is none of the above, or ``"coupled"`` for a robot loaded with
+            ``mimic="independent"`` (its Pinocchio model has the mimic joints free).
         InvalidUrdf: no single root link, a loop, a zero joint axis, non-finite numbers, or (a
             floating base) Pinocchio's velocity order differs from the tree's.
     """
@@ -100,11 +107,28 @@ class TreeDynamics(TreeRecursions, Engine):
     name = "tree"
     accepts_configuration = True
 
+    def __new__(cls, source: str | os.PathLike[str] | Robot | UrdfText | None = None, *,
+                gravity: float = 9.81, mimic: str | None = None) -> Any:
+        """A TreeDynamics, or a CoupledTreeDynamics for coupled mimic joints (see ``mimic``)."""
+        from ..model.robot import Robot, load
+        from ..model.urdf_text import UrdfText
+
+        if cls is not TreeDynamics or source is None:   # a subclass, or copy/pickle: as is
+            return super().__new__(cls)
+        if not isinstance(source, (Robot, UrdfText)):   # a path or name: loaded once, here
+            return TreeDynamics(load(source, geometry=False), gravity=gravity, mimic=mimic)
+        if _mimic_choice(source, mimic) == "coupled":
+            from ._mimic import tree_engine  # a TreeDynamics when there is no mimic joint
+            return tree_engine(source, mimic="coupled", gravity=gravity)
+        return super().__new__(cls)
+
     def __init__(self, source: str | os.PathLike[str] | Robot | UrdfText, *,
-                 gravity: float = 9.81, mimic: str = "error"):
-        if mimic not in ("error", "independent"):   # coupled: engines/_mimic.py (tree_engine)
-            raise InvalidUrdf(f"mimic must be 'error' or 'independent', got {mimic!r} (coupled "
-                              "mimic joints: urdfdyn.build_engine('tree', robot))")
+                 gravity: float = 9.81, mimic: str | None = None):
+        if self.__dict__.get("_built"):   # built by __new__ (a path, or coupled mimic joints)
+            return
+        mimic = _mimic_choice(source, mimic)
+        if mimic == "coupled":   # only here when there is nothing to couple (see __new__)
+            mimic = "independent"
         urdf, text, robot = urdf_model(source)
         self.robot = robot
         self.where = where = text.where
@@ -131,6 +155,7 @@ class TreeDynamics(TreeRecursions, Engine):
         else:
             self.joint_names = joints
         self._limits = self._read_limits()
+        self._built = True
 
     @property
     def position_limits(self) -> tuple[FloatArray, FloatArray]:
@@ -318,6 +343,25 @@ class TreeDynamics(TreeRecursions, Engine):
         coms = np.array([b.com for b in bodies]).reshape(len(bodies), 3)
         z = pw[..., 2] + np.einsum("bnj,nj->bn", Rw[..., 2, :], coms)
         return restore(shape, self.gravity * (z @ masses))
+
+
+def _mimic_choice(source: object, mimic: str | None) -> str:
+    """``mimic`` checked, ``None`` resolved: the robot's own choice (``"coupled"`` for text).
+
+    Raises:
+        InvalidInput: not ``None``, ``"coupled"``, ``"independent"`` or ``"error"``, or
+            ``"coupled"`` for a robot loaded with its mimic joints free.
+    """
+    from ..model.robot import Robot
+
+    if mimic is not None and mimic not in ("coupled", "independent", "error"):
+        raise InvalidInput(f"mimic must be None (as the robot was loaded), 'coupled', "
+                           f"'independent' or 'error', got {mimic!r}")
+    robot_choice = source.mimic if isinstance(source, Robot) else "coupled"
+    if mimic == "coupled" and robot_choice == "independent":
+        raise InvalidInput("mimic='coupled' needs a robot loaded with its mimic joints coupled: "
+                           "load(..., mimic='coupled') (the default), not mimic='independent'")
+    return robot_choice if mimic is None else mimic
 
 
 def _rotation(base: Base) -> FloatArray | None:
