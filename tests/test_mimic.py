@@ -162,6 +162,56 @@ def test_mimics_pinocchio_cannot_couple_are_refused_with_joint_and_line(thumb, w
     assert from_text(text, geometry=False, mimic="independent").nv == 5
 
 
+def _line_of(text, needle):
+    return next(i for i, line in enumerate(text.splitlines(), 1) if needle in line)
+
+
+@pytest.mark.parametrize("mode", ["coupled", "independent"])
+def test_a_mimic_without_joint_or_of_a_missing_joint_says_so(mode):
+    """No ``joint=``: the attribute is named missing (not "mimics joint None"); a missing
+    master: a did-you-mean from the joint names, else the moving joints listed."""
+    cases = (('<mimic multiplier="2"/>', "<mimic> has no joint attribute", "None"),
+             ('<mimic joint="fingr"/>', "did you mean 'finger'?", "joints:"),
+             ('<mimic joint="qqqq"/>', "(joints: shoulder, wrist, finger, finger_mimic)",
+              "did you mean"))
+    for thumb, words, absent in cases:
+        text = gripper_urdf(thumb=thumb)
+        report = lint_urdf(parse_urdf_text(text), parsers=False, meshes=False, mimic=mode)
+        found = [f for f in report.errors if f.code == "bad-mimic"]
+        assert len(found) == 1 and found[0].joint == "thumb", thumb
+        assert words in found[0].message and absent not in found[0].message, found[0].message
+        assert found[0].line == _line_of(text, thumb)
+        if mode == "coupled":   # load() refuses it with the same message
+            with pytest.raises(InvalidUrdf, match="bad-mimic") as info:
+                from_text(text, geometry=False)
+            assert words in str(info.value) and info.value.line == found[0].line
+
+
+def test_a_mimic_on_a_fixed_joint_is_a_warning_that_it_is_ignored():
+    tag = '<mimic joint="finger" multiplier="2"/>'
+    text = gripper_urdf().replace('<origin xyz="0 0 0.06"/>', f'<origin xyz="0 0 0.06"/>{tag}')
+    for mode in ("coupled", "independent"):
+        report = lint_urdf(parse_urdf_text(text), parsers=False, meshes=False, mimic=mode)
+        found = [f for f in report.findings if f.joint == "tip"]
+        assert [(f.severity, f.code) for f in found] == [("warning", "mimic-joint")]
+        assert "ignored" in found[0].message and found[0].line == _line_of(text, tag)
+        assert report.dof == (3 if mode == "coupled" else 5)   # the tip adds nothing
+    assert from_text(text, geometry=False).nv == 3
+
+
+def test_the_inspect_header_claims_no_coupling_that_fails():
+    """A mimic Pinocchio cannot couple: the header counts the joints free (the only way the
+    robot loads) and says why, instead of "(2 mimic joints coupled)"."""
+    text = gripper_urdf(thumb='<mimic joint="finger_mimic"/>')   # a chain: not couplable
+    report = lint_urdf(parse_urdf_text(text), parsers=False, meshes=False)
+    header = report.to_text(quiet=True).splitlines()[0]
+    assert report.coupling_refused and "coupled" not in header.replace("not coupled", "")
+    assert "5 DOF (2 mimic joints not coupled" in header and "--mimic independent" in header
+    assert report.dof == from_text(text, geometry=False, mimic="independent").nv == 5
+    good = lint_urdf(parse_urdf_text(gripper_urdf()), parsers=False, meshes=False)
+    assert not good.coupling_refused and "3 DOF (2 mimic joints coupled)" in good.to_text()
+
+
 def test_a_mimic_before_its_master_in_pinocchio_order_is_refused():
     # children of the palm by name: "finger" < "finger_mimic" < "thumb"; the finger mimicking
     # the thumb comes first, which Pinocchio cannot couple

@@ -97,14 +97,26 @@ class InspectReport:
 
         Read from the joint table: 1 per revolute, continuous or prismatic joint (none for a
         coupled mimic joint), 6 per floating joint and for the free-flyer root, 3 per planar.
+        When the mimic joints cannot be coupled (:attr:`coupling_refused`), they count as free:
+        ``--mimic independent`` is the only way to load the robot.
         """
         from ..model.limits import JOINT_DOF
         total = 6 if self.floating_base else 0
+        coupled = self.mimic == "coupled" and not self.coupling_refused
         for j in self.joints:
-            if self.mimic == "coupled" and j.get("mimic") and j["type"] != "fixed":
+            if coupled and j.get("mimic") and j["type"] != "fixed":
                 continue
             total += JOINT_DOF.get(j["type"] or "", 0)
         return total
+
+    @property
+    def coupling_refused(self) -> bool:
+        """Read coupled, but Pinocchio cannot couple the mimic joints (a ``bad-mimic`` error).
+
+        :func:`urdfdyn.load` then refuses the robot unless ``mimic="independent"``.
+        """
+        return self.mimic == "coupled" and any(
+            f.code == "bad-mimic" and f.severity == "error" for f in self.findings)
 
     @property
     def errors(self) -> list[Finding]:
@@ -142,6 +154,10 @@ class InspectReport:
         base = "floating base" if self.floating_base else "fixed base"
         mimics = sum(1 for j in moving if j.get("mimic"))
         mimic = (f" ({mimics} mimic joint{'s' * (mimics != 1)} {self.mimic})" if mimics else "")
+        if mimics and self.coupling_refused:   # the DOF are --mimic independent's (see dof)
+            mimic = (f" ({mimics} mimic joint{'s' * (mimics != 1)} not coupled: Pinocchio "
+                     "cannot couple them (bad-mimic); counted free, as --mimic independent "
+                     "loads them)")
         lines = [f"{self.robot or '(unnamed)'} ({self.path or self.source}): {base}, "
                  f"{len(self.links)} links, {len(self.joints)} joints ({len(moving)} moving), "
                  f"{self.dof} DOF{mimic}, total mass {self.total_mass:.6g} kg"]

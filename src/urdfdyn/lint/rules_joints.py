@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import difflib
 import math
 
 import numpy as np
@@ -120,18 +121,29 @@ def joint_mimic(ctx: LintContext) -> None:
     Coupled (:mod:`urdfdyn.model.mimic`), a mimic joint is an ``info`` (it follows its master and
     has no DOF of its own) and an error (``bad-mimic``) when Pinocchio cannot couple it: a master
     that is itself a mimic joint (a chain), or either joint not revolute or prismatic.
-    Independent, it is a ``warning``: the file's coupling is ignored. (The order of master and
-    mimic in the tree is checked with the tree, :func:`urdfdyn.lint.rules_tree.mimic_order`.)
+    Independent, it is a ``warning``: the file's coupling is ignored. Either way a ``<mimic>``
+    without ``joint=`` or naming an undefined joint (with a did-you-mean from the joint names) is
+    an error, and one on a fixed joint a warning (it is ignored). (The order of master and mimic
+    in the tree is checked with the tree, :func:`urdfdyn.lint.rules_tree.mimic_order`.)
     """
     from ..model.mimic import COUPLABLE, MimicJoint
 
     coupled = ctx.mimic == "coupled"
     mimics = []
-    for row in _moving(ctx):
+    for row in _known(ctx):
         mimic, name = row.el.find("mimic"), row.info["name"]
         if mimic is None:
             continue
+        if row.info["type"] == "fixed":   # Pinocchio merges the joint away, <mimic> and all
+            ctx.add("warning", "mimic-joint", "is fixed: its <mimic> is ignored (only revolute "
+                    "and prismatic joints follow a master)", line=mimic.sourceline, joint=name)
+            continue
         target = mimic.get("joint")
+        if target is None:
+            ctx.add("error", "bad-mimic", "<mimic> has no joint attribute (the joint it follows: "
+                    '<mimic joint="master" multiplier="1" offset="0"/>)',
+                    line=mimic.sourceline, joint=name)
+            continue
         row.info["mimic"] = target
         factor = ctx.numbers(mimic, "multiplier", 1, [1], "mimic", joint=name)
         offset = ctx.numbers(mimic, "offset", 1, [0], "mimic", joint=name)
@@ -151,7 +163,9 @@ def joint_mimic(ctx: LintContext) -> None:
     for info, target, line in mimics:
         name = info["name"]
         if target not in types:
-            ctx.add("error", "bad-mimic", f"mimics joint {target!r}, which is not defined",
+            ctx.add("error", "bad-mimic", f"mimics joint {target!r}, which is not defined"
+                    + _joint_choices(target, [n for n, kind in types.items()
+                                             if n != name and kind != "fixed"]),
                     joint=name, line=line)
             continue
         if not coupled:
@@ -168,6 +182,17 @@ def joint_mimic(ctx: LintContext) -> None:
         if problem:
             ctx.add("error", "bad-mimic", f"{problem}; --mimic independent loads it as a free "
                     "joint", joint=name, line=line)
+
+
+def _joint_choices(typed: str, names: list[str], shown: int = 8) -> str:
+    """``" (did you mean 'finger'?)"`` from the moving joints' ``names``, else the names."""
+    close = difflib.get_close_matches(typed, names, n=3, cutoff=0.6)
+    if close:
+        return " (did you mean " + " or ".join(map(repr, close)) + "?)"
+    if not names:
+        return " (the file defines no other moving joint)"
+    more = f", ... ({len(names)} in all)" if len(names) > shown else ""
+    return " (joints: " + ", ".join(names[:shown]) + more + ")"
 
 
 def _known(ctx: LintContext):
