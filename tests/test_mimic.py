@@ -222,14 +222,13 @@ def test_a_mimic_before_its_master_in_pinocchio_order_is_refused():
 
 
 def test_the_tree_engine_refuses_what_it_cannot_couple():
-    from urdfdyn.engines._mimic import tree_engine
     from urdfdyn.engines.tree import TreeDynamics
 
     chain = parse_urdf_text(gripper_urdf(thumb='<mimic joint="finger_mimic"/>'))
     with pytest.raises(InvalidUrdf, match="itself a mimic joint") as info:
-        tree_engine(chain)                      # UrdfText: not screened by load()
+        TreeDynamics(chain)                     # UrdfText: not screened by load()
     assert info.value.joint == "thumb"
-    assert tree_engine(chain, mimic="independent").n_dof == 5
+    assert TreeDynamics(chain, mimic="independent").n_dof == 5
     for call in (lambda: TreeDynamics(chain), lambda: TreeDynamics(chain, mimic="coupled")):
         with pytest.raises(InvalidUrdf, match="itself a mimic joint"):
             call()

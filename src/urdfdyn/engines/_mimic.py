@@ -18,53 +18,22 @@ Pinocchio's coupled model (``buildModelFromXML(..., mimic=True)``).
 
 from __future__ import annotations
 
-import os
 from dataclasses import replace
 from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..errors import InvalidInput, InvalidUrdf
+from ..errors import InvalidUrdf
 from .base import Engine, FloatArray, JointLimits, ModelIdentity
 from .batching import as_states, restore
 
 if TYPE_CHECKING:
     from ..model.robot import Robot
-    from ..model.urdf_text import UrdfText
 
-__all__ = ["CoupledTreeDynamics", "tree_engine"]
+__all__ = ["CoupledTreeDynamics"]
 
 _COUPLABLE = ("revolute", "prismatic")   # as Pinocchio 4.1 (urdfdyn.model.mimic.COUPLABLE)
-
-
-def tree_engine(source: str | os.PathLike[str] | Robot | UrdfText, *, mimic: str = "coupled",
-                gravity: float = 9.81) -> Engine:
-    """The tree engine for ``source``, reading its mimic joints as ``mimic`` says.
-
-    Args:
-        source: as :class:`~urdfdyn.engines.tree.TreeDynamics`.
-        mimic: ``"coupled"`` (:class:`CoupledTreeDynamics` when the URDF has mimic joints),
-            ``"independent"`` (every mimic joint free) or ``"error"`` (refuse them).
-        gravity: magnitude of gravity along −z [m/s²].
-    """
-    from .tree import TreeDynamics
-
-    if mimic not in ("coupled", "independent", "error"):
-        raise InvalidInput(f"mimic must be 'coupled', 'independent' or 'error', got {mimic!r}")
-    if mimic != "coupled":
-        return TreeDynamics(source, gravity=gravity, mimic=mimic)
-    from ..model.robot import Robot
-    if isinstance(source, Robot) and source.floating_base and source.mimic_joints:
-        # the free flyer's tree reads its poses from a model of the same sizes: the robot with
-        # its mimic joints free (the coupled robot stays this engine's robot)
-        from ..model.robot import _build
-        freed = _build(source.urdf, source.source, source.package_dirs, floating=True,
-                       geometry=False, mimic="independent")
-        full = TreeDynamics(freed, gravity=gravity, mimic="independent")
-        return CoupledTreeDynamics(full, robot=source)
-    full = TreeDynamics(source, gravity=gravity, mimic="independent")
-    return CoupledTreeDynamics(full) if full.mimic_relations() else full
 
 
 class CoupledTreeDynamics(Engine):

@@ -63,9 +63,8 @@ def _pinocchio(robot: Any, **options: Any) -> Engine:
 
 
 def _tree(robot: Any, **options: Any) -> Engine:
-    from ._mimic import tree_engine
-    options.setdefault("mimic", robot.mimic)   # mimic joints read as the reference reads them
-    return tree_engine(robot, **options)
+    from .tree import TreeDynamics  # mimic joints read as the robot was loaded (mimic=None)
+    return TreeDynamics(robot, **options)
 
 
 def _planar_arm(robot: Any, spec: str) -> PlanarArm:

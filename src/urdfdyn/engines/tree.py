@@ -118,8 +118,7 @@ class TreeDynamics(TreeRecursions, Engine):
         if not isinstance(source, (Robot, UrdfText)):   # a path or name: loaded once, here
             return TreeDynamics(load(source, geometry=False), gravity=gravity, mimic=mimic)
         if _mimic_choice(source, mimic) == "coupled":
-            from ._mimic import tree_engine  # a TreeDynamics when there is no mimic joint
-            return tree_engine(source, mimic="coupled", gravity=gravity)
+            return _coupled(source, gravity)
         return super().__new__(cls)
 
     def __init__(self, source: str | os.PathLike[str] | Robot | UrdfText, *,
@@ -343,6 +342,22 @@ class TreeDynamics(TreeRecursions, Engine):
         coms = np.array([b.com for b in bodies]).reshape(len(bodies), 3)
         z = pw[..., 2] + np.einsum("bnj,nj->bn", Rw[..., 2, :], coms)
         return restore(shape, self.gravity * (z @ masses))
+
+
+def _coupled(source: Robot | UrdfText, gravity: float) -> Engine:
+    """The tree engine of ``source`` with its mimic joints coupled (a TreeDynamics if none)."""
+    from ..model.robot import Robot, _build
+    from ._mimic import CoupledTreeDynamics
+
+    if isinstance(source, Robot) and source.floating_base and source.mimic_joints:
+        # the free flyer's tree reads its poses from a model of the same sizes: the robot with
+        # its mimic joints free (the coupled robot stays this engine's robot)
+        freed = _build(source.urdf, source.source, source.package_dirs, floating=True,
+                       geometry=False, mimic="independent")
+        return CoupledTreeDynamics(TreeDynamics(freed, gravity=gravity, mimic="independent"),
+                                   robot=source)
+    full = TreeDynamics(source, gravity=gravity, mimic="independent")
+    return CoupledTreeDynamics(full) if full.mimic_relations() else full
 
 
 def _mimic_choice(source: object, mimic: str | None) -> str:

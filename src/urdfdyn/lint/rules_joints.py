@@ -163,10 +163,10 @@ def joint_mimic(ctx: LintContext) -> None:
     for info, target, line in mimics:
         name = info["name"]
         if target not in types:
+            others = [n for n, kind in types.items()
+                      if isinstance(n, str) and n != name and kind != "fixed"]
             ctx.add("error", "bad-mimic", f"mimics joint {target!r}, which is not defined"
-                    + _joint_choices(target, [n for n, kind in types.items()
-                                             if n != name and kind != "fixed"]),
-                    joint=name, line=line)
+                    + _joint_choices(target, others), joint=name, line=line)
             continue
         if not coupled:
             continue
