@@ -126,3 +126,18 @@ def test_inspect_prints_the_reports_own_text(capsys, tmp_path):
     report = inspect_urdf(str(path))
     assert run(capsys, "inspect", str(path))[1] == report.to_text() + "\n"
     assert run(capsys, "inspect", str(path), "--quiet")[1] == report.to_text(quiet=True) + "\n"
+
+
+def test_inspect_header_of_a_robot_whose_mimic_joints_cannot_be_coupled(capsys):
+    """talos_full: the header must not say "coupled" while the findings say they cannot be."""
+    code = main(["inspect", "talos_full", "--quiet"])
+    out = capsys.readouterr().out
+    header = out.splitlines()[0]
+    assert code != 0 and "ERROR bad-mimic" in out
+    assert "mimic joints coupled" not in header and "not coupled" in header
+    main(["inspect", "talos_full", "--quiet", "--mimic", "independent"])
+    freed = capsys.readouterr().out.splitlines()[0]
+    # the coupled header counts what the only loadable model (--mimic independent) has
+    dof, rest = header.split(" DOF (")
+    dof, mimics = dof.rsplit(" ", 1)[1], rest.split(" ")[0]
+    assert f"{dof} DOF ({mimics} mimic joints independent)" in freed
