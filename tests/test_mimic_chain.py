@@ -123,6 +123,8 @@ def _engines():
     for label, robot in (("chain coupled", _robot(-1.5, -0.3)),
                          ("chain independent", _robot(-1.5, -0.3, mimic="independent")),
                          ("chain floating", _robot(0.5, 0.1, floating_base=True)),
+                         ("chain floating independent",
+                          _robot(0.5, 0.1, mimic="independent", floating_base=True)),
                          ("gripper", from_text(gripper_urdf(), geometry=False))):
         out += [(f"{label} pinocchio", ud.PinocchioDynamics(robot)),
                 (f"{label} tree", ud.TreeDynamics(robot))]
