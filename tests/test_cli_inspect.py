@@ -141,3 +141,18 @@ def test_check_points_at_the_inspect_command_with_the_base_it_loaded(capsys):
     assert f"details: urdfdyn inspect {urdf} --floating-base)" in err
     assert main(["inspect", urdf, "--floating-base", "--quiet"]) == 1
     assert "massless-floating-base" in capsys.readouterr().out
+
+
+def test_inspect_header_of_a_robot_whose_mimic_joints_cannot_be_coupled(capsys):
+    """talos_full: the header must not say "coupled" while the findings say they cannot be."""
+    code = main(["inspect", "talos_full", "--quiet"])
+    out = capsys.readouterr().out
+    header = out.splitlines()[0]
+    assert code != 0 and "ERROR bad-mimic" in out
+    assert "mimic joints coupled" not in header and "not coupled" in header
+    main(["inspect", "talos_full", "--quiet", "--mimic", "independent"])
+    freed = capsys.readouterr().out.splitlines()[0]
+    # the coupled header counts what the only loadable model (--mimic independent) has
+    dof, rest = header.split(" DOF (")
+    dof, mimics = dof.rsplit(" ", 1)[1], rest.split(" ")[0]
+    assert f"{dof} DOF ({mimics} mimic joints independent)" in freed
