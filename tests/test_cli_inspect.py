@@ -101,11 +101,13 @@ def test_floating_base_user_file(capsys, tmp_path):
     path = tmp_path / "r.urdf"
     path.write_text(VALID_URDF)
     code, out, _ = run(capsys, "inspect", str(path), "--floating-base", "--quiet")
-    assert code == 0 and "floating base" in out
-    # a massless root would make the free flyer's yaw and j1 one motion (M singular): give it mass
+    # a massless root makes the free flyer's rotation about j1 and j1 one motion (M singular)
+    assert code == 1 and "floating base" in out and "massless-floating-base" in out
     path.write_text(VALID_URDF.replace('<link name="base"/>', '<link name="base"><inertial><mass '
                                        'value="2"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" '
                                        'iyz="0" izz="0.1"/></inertial></link>'))
+    code, out, _ = run(capsys, "inspect", str(path), "--floating-base", "--quiet")
+    assert code == 0 and "floating base" in out
     code, out, _ = run(capsys, "check", str(path), "--floating-base", "--engine", "tree",
                        "--samples", "20")
     assert code == 0 and out.startswith("PASS: tree vs pinocchio, 8 DOF")
