@@ -145,6 +145,19 @@ def test_talos_legs_is_talos_without_its_upper_body_lines_kept():
     assert 'name="torso_1_joint"' not in legs.urdf.text.split("<transmission")[0]
 
 
+def test_talos_legs_says_it_is_talos_without_the_torso_subtree(capsys):
+    from urdfdyn.cli.main import main
+
+    robot = ud.load("Talos_Legs", geometry=False)
+    assert robot.name == robot.model.name == "talos_legs" and robot.source == "Talos_Legs"
+    assert robot.urdf.path == robot_entry("talos_legs").urdf     # messages name the real file
+    assert main(["inspect", "Talos_Legs", "--quiet"]) == 0
+    header = capsys.readouterr().out.splitlines()[0]
+    assert header.startswith(f"talos_legs ({robot.urdf.path} without the subtree of "
+                             "torso_1_joint): floating base"), header
+    assert ud.inspect_urdf("talos_legs").to_dict()["cut"] == ["torso_1_joint"]
+
+
 def test_ur3_is_the_ur3_and_says_what_upstream_maps_it_to():
     entry = robot_entry("ur3")
     assert os.path.basename(entry.urdf) == "ur3_robot.urdf"

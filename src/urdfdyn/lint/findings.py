@@ -78,6 +78,8 @@ class InspectReport:
         floating_base: whether the robot is loaded with a free-flyer root (names only).
         mimic: how mimic joints were read, ``"coupled"`` (no DOF of their own) or
             ``"independent"``.
+        cut: joints whose subtrees were left out of the file (an example-robot-data variant
+            such as ``talos_legs``, :func:`urdfdyn.model.robot_names.read_entry_urdf`), or ``()``.
     """
 
     source: str
@@ -90,6 +92,7 @@ class InspectReport:
     findings: list[Finding] = field(default_factory=list)
     floating_base: bool = False
     mimic: str = "coupled"
+    cut: tuple[str, ...] = ()
 
     @property
     def dof(self) -> int:
@@ -142,7 +145,9 @@ class InspectReport:
         base = "floating base" if self.floating_base else "fixed base"
         mimics = sum(1 for j in moving if j.get("mimic"))
         mimic = (f" ({mimics} mimic joint{'s' * (mimics != 1)} {self.mimic})" if mimics else "")
-        lines = [f"{self.robot or '(unnamed)'} ({self.path or self.source}): {base}, "
+        cut = (f" without the subtree{'s' * (len(self.cut) > 1)} of {', '.join(self.cut)}"
+               if self.cut else "")
+        lines = [f"{self.robot or '(unnamed)'} ({self.path or self.source}{cut}): {base}, "
                  f"{len(self.links)} links, {len(self.joints)} joints ({len(moving)} moving), "
                  f"{self.dof} DOF{mimic}, total mass {self.total_mass:.6g} kg"]
         if not quiet:

@@ -107,7 +107,7 @@ def inspect_urdf(source: str | os.PathLike, *, package_dirs: Sequence[str] | Non
                            package_dirs=list(package_dirs or []) + list(entry.package_dirs),
                            floating_base=entry.floating if floating_base is None
                            else bool(floating_base), mimic=mimic)
-        report.source = str(source)
+        report.source, report.cut = str(source), entry.cut
         return report
     report = lint_urdf(read_urdf(source), package_dirs=package_dirs or (),
                        floating_base=bool(floating_base), mimic=mimic)

@@ -1,6 +1,13 @@
 """How urdfdyn runs the xacro package: :func:`session` (its rules), :func:`locate` (errors).
 
-Private to :mod:`urdfdyn.model.xacro`, whose docstring says what the rules are and why.
+Private to :mod:`urdfdyn.model.xacro`, whose docstring says what the rules are and why. The size
+of the expansion is bounded while it runs, against
+:data:`~urdfdyn.model.limits.MAX_XACRO_ELEMENTS` and
+:data:`~urdfdyn.model.limits.MAX_XACRO_TEXT_BYTES`: xacro creates elements only by copying a macro's
+body (counted as the macro is pushed on xacro's macro stack, a list urdfdyn gives it for the run),
+a block (``<xacro:insert_block>``) or an included file (both counted as xacro's ``replace_node``
+puts them in place), and text only by ``eval_text``. None of these hooks is on the path of xacro's
+recursion, so a file nests macros as deep with urdfdyn as with the ``xacro`` command.
 """
 
 from __future__ import annotations
@@ -10,6 +17,7 @@ import contextlib
 import io
 import os
 import re
+import sys
 import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -17,6 +25,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..errors import InvalidUrdf
+from .limits import MAX_XACRO_ELEMENTS, MAX_XACRO_TEXT_BYTES
 from .urdf_text import MAX_URDF_BYTES, screen_text
 
 __all__ = ["session", "locate"]
@@ -35,6 +44,9 @@ class _Run:
     xacro: Any
     messages: tuple[str, ...] = ()
     failed_text: str | None = None   # the outermost text whose evaluation failed
+    elements: int = 0                # elements evaluated so far
+    text_bytes: int = 0              # characters of text evaluated so far (outermost eval_text)
+    depth: int = 0                   # eval_text calls in progress
 
 
 @contextmanager
@@ -50,6 +62,8 @@ def session(dirs: list[str], texts: dict[str, str], shown: str) -> Iterator[_Run
 
     main = next(iter(texts))
     original_parse, original_eval_text = xacro.parse, xacro.eval_text
+    original_replace_node = xacro.replace_node
+    sizes: dict[int, int] = {}   # id(macro) -> elements in its body
     run = _Run(xacro)
 
     def find(package: str) -> str:
@@ -70,13 +84,43 @@ def session(dirs: list[str], texts: dict[str, str], shown: str) -> Iterator[_Run
             inp = texts[target]
         return original_parse(inp, filename)   # a missing file: xacro's error, at the include
 
+    def created(count: int, names: list[str]) -> None:
+        run.elements += count
+        if run.elements > MAX_XACRO_ELEMENTS:
+            raise _too_large(xacro, texts, shown, names, f"more than {MAX_XACRO_ELEMENTS:,} "
+                             "elements (MAX_XACRO_ELEMENTS; the largest example-robot-data robot "
+                             "has 4,083)")
+
+    def pushed(macro) -> None:   # xacro pushes a macro as it instantiates a copy of its body
+        if id(macro) not in sizes:
+            sizes[id(macro)] = _count_elements(macro.body)
+        created(sizes[id(macro)], _macro_names(xacro) + [macro.body.getAttribute("name")])
+
+    def replace_node(node, by, content_only=False):
+        if by is not None and getattr(node, "tagName", "") in ("xacro:insert_block",
+                                                                "xacro:include"):
+            created(sum(_count_elements(b) for b in (by if isinstance(by, list) else [by])),
+                    _macro_names(xacro))
+        return original_replace_node(node, by, content_only)
+
     def eval_text(text, symbols):
+        run.depth += 1
         try:
-            return original_eval_text(text, symbols)
+            result = original_eval_text(text, symbols)
         except Exception:
             if isinstance(text, str):   # outer calls overwrite: the attribute or text as written
                 run.failed_text = text
             raise
+        finally:
+            run.depth -= 1
+        if run.depth == 0 and isinstance(result, str):   # inner calls are part of the outer's
+            run.text_bytes += len(result)
+            if run.text_bytes > MAX_XACRO_TEXT_BYTES:
+                raise _too_large(xacro, texts, shown, _macro_names(xacro),
+                                 f"more than {MAX_XACRO_TEXT_BYTES:,} characters of evaluated "
+                                 "text (MAX_XACRO_TEXT_BYTES, the size of the largest URDF file "
+                                 "accepted)")
+        return result
 
     def restricted_eval(s, context):
         if "__" in s:
@@ -90,7 +134,7 @@ def session(dirs: list[str], texts: dict[str, str], shown: str) -> Iterator[_Run
         return str(eval(s, {"__builtins__": safe}, sa._DictWrapper(context["arg"], functions)))
 
     names = ("filestack", "macrostack", "all_includes", "root_dir", "verbosity", "parse",
-             "eval_text")
+             "eval_text", "replace_node")
     with _LOCK:
         saved = {n: getattr(xacro, n) for n in names}
         saved_sa = (sa._eval_find, sa._eval_dict.get("find"), sa._eval)
@@ -101,6 +145,7 @@ def session(dirs: list[str], texts: dict[str, str], shown: str) -> Iterator[_Run
                 xacro.init_stacks(main)
                 xacro.all_includes, xacro.root_dir, xacro.verbosity = [], os.curdir, 1
                 xacro.parse, xacro.eval_text = parse, eval_text
+                xacro.replace_node, xacro.macrostack = replace_node, _Stack(pushed)
                 sa._eval_find, sa._eval_dict["find"], sa._eval = find, find, restricted_eval
                 yield run
             finally:
@@ -115,6 +160,104 @@ def session(dirs: list[str], texts: dict[str, str], shown: str) -> Iterator[_Run
                 xacro.substitution_args_context.update(saved_args)
         lines = [" ".join(line.split()) for line in said.getvalue().splitlines()]
         run.messages = tuple(line for line in lines if line) + captured.messages
+
+
+class _Stack(list):
+    """xacro's macro stack, calling ``pushed(macro)`` before each macro is pushed."""
+
+    def __init__(self, pushed):
+        super().__init__()
+        self.pushed = pushed
+
+    def append(self, macro) -> None:
+        """Push ``macro`` (after ``pushed(macro)``, which raises over a size limit)."""
+        self.pushed(macro)
+        super().append(macro)
+
+
+def _count_elements(node: Any) -> int:
+    """Elements in the DOM tree of ``node`` (itself included), counted without recursion."""
+    count, todo = 0, [node]
+    while todo:
+        current = todo.pop()
+        if current.nodeType == current.ELEMENT_NODE:
+            count += 1
+        todo.extend(current.childNodes)
+    return count
+
+
+def _call_site(name: str, files: list[str], texts: dict[str, str]) -> tuple[str, int | None]:
+    """The first file of ``files`` calling macro ``name`` (``<xacro:NAME ...>``), and its line."""
+    call = re.compile(r"<\s*xacro:" + re.escape(name) + r"(?![\w.:-])")
+    for f in dict.fromkeys(files):
+        found = call.search(texts.get(os.path.abspath(f), ""))
+        if found:
+            return f, texts[os.path.abspath(f)].count("\n", 0, found.start()) + 1
+    return files[0], None
+
+
+def _macro_names(xacro: Any) -> list[str]:
+    """The names of the macros being instantiated, outermost first."""
+    return [m.body.getAttribute("name") for m in (xacro.macrostack or [])]
+
+
+def _too_large(xacro: Any, texts: dict[str, str], shown: str, names: list[str],
+               what: str) -> InvalidUrdf:
+    """The InvalidUrdf of an expansion over a size limit: the file, the limit, the macros.
+
+    ``names`` are the macros being instantiated, outermost first; the line is the outermost's call.
+    """
+    main = next(iter(texts))
+    files = [main] + [f for f in (xacro.filestack or []) if f] + list(texts)
+    where, line = (_call_site(names[0], files, texts) if names else (files[-1], None))
+    if names:
+        chain = " > ".join(n for n in dict.fromkeys(names[:-1]) if n != names[-1])
+        place = (f"stopped instantiating macro {names[-1]!r}, {len(names)} calls deep"
+                 + (f" (called from {chain})" if chain else ""))
+    else:
+        place = "stopped outside any macro"
+    return InvalidUrdf(f"xacro: {shown} expands to {what}, urdfdyn's limit for a xacro "
+                       f"expansion: {place}; check the macros' recursion or split the file",
+                       path=_shown_path(where, main, shown), line=line)
+
+
+def _too_deep(xacro: Any, texts: dict[str, str], shown: str) -> InvalidUrdf:
+    """The InvalidUrdf of an expansion that reached Python's recursion limit."""
+    main = next(iter(texts))
+    names = _macro_names(xacro)
+    macros = list(xacro.macrostack or [])
+    files = [f for f in (xacro.filestack or []) if f]
+    limit = (f"{sys.getrecursionlimit()} Python frames; the xacro command stops at the same "
+             "depth")
+    if names:
+        defined = [m.history[-1][-1] for m in reversed(macros) if m.history and m.history[-1]]
+        where, line = _call_site(names[-1], [f for f in defined if f] + [main], texts)
+        message = (f"macros nested deeper than Python's recursion limit allows ({len(names)} "
+                   f"calls deep, instantiating macro {names[-1]!r}; {limit}): nest fewer levels, "
+                   "e.g. a recursive macro that adds several links per call")
+    elif len(files) > 2:
+        where = files[-2]
+        line = _line_of(texts.get(os.path.abspath(where), ""), [os.path.basename(files[-1])])
+        message = (f"includes nested deeper than Python's recursion limit allows ({len(files)} "
+                   f"files deep, {_shown_path(files[-1], main, shown)} included again and again; "
+                   f"{limit}): an include that includes itself?")
+    else:
+        where, line = main, None
+        message = f"elements nested deeper than Python's recursion limit allows ({limit})"
+    return InvalidUrdf(f"xacro: {message}", path=_shown_path(where, main, shown), line=line)
+
+
+def _recursion(exc: BaseException) -> bool:
+    """Whether ``exc`` is (or wraps) Python's RecursionError."""
+    seen = 0
+    current: BaseException | None = exc
+    while current is not None and seen < 8:
+        if isinstance(current, RecursionError):
+            return True
+        inner = getattr(current, "exc", None)
+        current = inner if isinstance(inner, BaseException) else current.__context__
+        seen += 1
+    return False
 
 
 def _read_include(target: str, shown: str) -> str:
@@ -143,8 +286,10 @@ def locate(exc: Exception, run: _Run, texts: dict[str, str], shown: str) -> Inva
     value or text being evaluated, the macro call, the include).
     """
     xacro = run.xacro
-    if isinstance(exc, InvalidUrdf):   # an include failed the screen: named by file and line
+    if isinstance(exc, InvalidUrdf):   # an include failed the screen, or a size limit
         return exc
+    if _recursion(exc):
+        return _too_deep(xacro, texts, shown)
     main = next(iter(texts))
     files = [f for f in (xacro.filestack or []) if f]
     macros = list(xacro.macrostack or [])
@@ -157,6 +302,9 @@ def locate(exc: Exception, run: _Run, texts: dict[str, str], shown: str) -> Inva
     inner = getattr(exc, "exc", None)
     if isinstance(inner, InvalidUrdf):   # raised by urdfdyn's own $(find)
         message = inner.args[0]
+    elif isinstance(inner, OSError) and getattr(inner, "filename", None):   # an include
+        reason = (inner.strerror or type(inner).__name__).lower()
+        message = f"cannot include {_shown_path(inner.filename, main, shown)}: {reason}"
     else:
         message = _one_line(exc, inner)
     needles, macro_first = _needles(exc, inner, message)

@@ -14,6 +14,12 @@ before the allocation or the call that would fail. What was measured (Pinocchio 
   Hence :data:`MAX_TREE_DEPTH`, well inside that stack (and inside a thread's). urdfdyn's own tree
   walks are iterative (:mod:`urdfdyn.model.urdf_tree`): ``inspect`` reads a tree of any depth and
   only skips asking Pinocchio beyond the limit.
+* **xacro's expansion** (:mod:`urdfdyn.model.xacro`) is unbounded by itself: nested macros
+  multiply (a file of ten lines can ask for millions of links) and xacro's time grows faster than
+  linearly with the size (measured: 62,000 elements evaluated in 3.8 s, 170,000 in 16 s; a file
+  expanding to 200,000 links ran past 120 s). Hence :data:`MAX_XACRO_ELEMENTS` and
+  :data:`MAX_XACRO_TEXT_BYTES`, counted while xacro runs; the largest example-robot-data robot
+  (tiago_dual) has 4,083 elements.
 * **``check``** holds a few ``samples × n × n`` arrays per quantity (the reference's and the
   engine's M and C, the finite-difference Ṁ): :func:`check_crosscheck_memory` refuses more than
   :data:`CHECK_MEMORY_BUDGET` and says which ``--samples`` fits.
@@ -28,8 +34,9 @@ from ..errors import InvalidInput, InvalidUrdf
 if TYPE_CHECKING:
     from .urdf_text import UrdfText
 
-__all__ = ["MAX_DOF", "MAX_TREE_DEPTH", "CHECK_MEMORY_BUDGET", "DATA_BYTES_PER_DOF3",
-           "JOINT_DOF", "count_dof", "tree_depth", "pinocchio_data_bytes",
+__all__ = ["MAX_DOF", "MAX_TREE_DEPTH", "MAX_XACRO_ELEMENTS", "MAX_XACRO_TEXT_BYTES",
+           "CHECK_MEMORY_BUDGET", "DATA_BYTES_PER_DOF3", "JOINT_DOF", "count_dof", "tree_depth",
+           "pinocchio_data_bytes",
            "check_model_size", "pinocchio_depth_problem", "crosscheck_bytes",
            "check_crosscheck_memory", "require_movable"]
 
@@ -41,6 +48,15 @@ humanoids with hands about 70. ``urdfdyn inspect`` reads larger files (it builds
 MAX_TREE_DEPTH = 1000
 """Most links on one root-to-leaf path (fixed joints count) for Pinocchio's recursive URDF parser:
 ~2.2 MiB of C stack, a quarter of the usual 8 MiB (it overflows near 3,800 links)."""
+
+MAX_XACRO_ELEMENTS = 100_000
+"""Most XML elements a xacro expansion may evaluate (each element of the file, of every macro
+body instantiated and of every block inserted counts once): ~25 times the largest
+example-robot-data robot (4,083 elements); xacro takes ~6 s to get there."""
+
+MAX_XACRO_TEXT_BYTES = 32 * 2**20
+"""Most text [bytes] a xacro expansion may evaluate (attribute values, text, macro arguments),
+the size of the largest URDF file accepted (:data:`~urdfdyn.model.urdf_text.MAX_URDF_BYTES`)."""
 
 DATA_BYTES_PER_DOF3 = 72
 """Peak bytes of building one ``pinocchio.Data`` per nv³ (measured 66-86 for nv = 50..300; the nv²

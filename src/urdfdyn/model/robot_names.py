@@ -5,13 +5,15 @@ asks the loader classes (``example_robot_data.robots_loader.ROBOTS``) where the 
 and whether it has a floating base (``free_flyer``), then reads the file through urdfdyn's own
 screened path like any user URDF. Nothing is cached. Names are case-insensitive (``UR5`` is
 ``ur5``); a typo gets a did-you-mean. A variant the loader cuts out of another robot's model
-(``talos_legs``) is that robot's URDF without the dropped subtrees (:func:`read_entry_urdf`).
+(``talos_legs``) is that robot's URDF without the dropped subtrees, under the variant's name
+(:func:`read_entry_urdf`).
 """
 
 from __future__ import annotations
 
 import difflib
 import os
+import re
 from dataclasses import dataclass
 from typing import Any
 
@@ -203,7 +205,10 @@ def read_entry_urdf(entry: RobotEntry) -> Any:
     """The screened URDF of ``entry``, without the subtrees of ``entry.cut``.
 
     A cut blanks the lines of the dropped ``<link>`` and ``<joint>`` elements, so every line
-    number still refers to the file. Returns a :class:`~urdfdyn.model.urdf_text.UrdfText`.
+    number still refers to the file, and names the robot after the variant (``<robot
+    name="talos_legs">``, so the model, ``Robot.name`` and the ``inspect`` header say which robot
+    it is; ``inspect``'s header also says what was cut). Returns a
+    :class:`~urdfdyn.model.urdf_text.UrdfText`.
 
     Raises:
         InvalidUrdf: the robot has no URDF, its file fails the screen, or the cut cannot be made
@@ -224,7 +229,8 @@ def read_entry_urdf(entry: RobotEntry) -> Any:
         if (el.tag, el.get("name")) in drop:
             stop = elements[i + 1].sourceline if i + 1 < len(elements) else end_of_robot
             lines[el.sourceline - 1:stop - 1] = [""] * (stop - el.sourceline)
-    cut = parse_urdf_text("\n".join(lines), path=urdf.path)
+    text = _renamed("\n".join(lines), entry.name)
+    cut = parse_urdf_text(text, path=urdf.path)
     kept = {(el.tag, el.get("name"), el.sourceline) for el in elements
             if (el.tag, el.get("name")) not in drop}
     if {(el.tag, el.get("name"), el.sourceline) for el in cut.root
@@ -232,7 +238,21 @@ def read_entry_urdf(entry: RobotEntry) -> Any:
         raise InvalidUrdf(f"example-robot-data robot {entry.name!r} cannot be loaded: its URDF "
                           "cannot be cut line by line (an element shares a line with a dropped "
                           f"one); {entry.note}", path=urdf.path)
+    if cut.root.get("name") != entry.name:
+        raise InvalidUrdf(f"example-robot-data robot {entry.name!r} cannot be loaded: the "
+                          f"<robot> element of its URDF has no name to replace; {entry.note}",
+                          path=urdf.path, line=urdf.root.sourceline)
     return cut
+
+
+def _renamed(text: str, name: str) -> str:
+    """``text`` with its ``<robot name="...">`` set to ``name`` (no line added or removed)."""
+    tag = re.search(r"<robot\b[^>]*>", text)
+    if tag is None:
+        return text
+    head = re.sub(r"""(\sname\s*=\s*)(["'])[^"']*\2""", lambda m: f"{m[1]}{m[2]}{name}{m[2]}",
+                  tag[0], count=1)
+    return text[:tag.start()] + head + text[tag.end():]
 
 
 def _subtrees(root, joints: tuple[str, ...]) -> set[tuple[str, str | None]]:

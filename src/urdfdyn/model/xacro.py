@@ -13,6 +13,15 @@ ROS's ``xacro`` command), run in this process with urdfdyn's rules around it:
   macro call, an undefined ``$(arg)``, malformed XML) is one :class:`~urdfdyn.errors.InvalidUrdf`
   line naming the xacro file and its line; a ``--xacro-arg`` that no file declares or uses is an
   error too (xacro itself ignores it).
+* the expansion is bounded while it runs (:data:`~urdfdyn.model.limits.MAX_XACRO_ELEMENTS`
+  elements created, :data:`~urdfdyn.model.limits.MAX_XACRO_TEXT_BYTES` of evaluated text), and its
+  text by :data:`~urdfdyn.model.urdf_text.MAX_URDF_BYTES`: over a limit, one InvalidUrdf line names
+  the file, the limit and the macro being instantiated (nested macros multiply: ten lines can ask
+  for millions of links, and xacro's time grows faster than the size).
+* macros nested deeper than Python's recursion limit allows (a recursive macro ~245 calls deep,
+  the same depth as the ``xacro`` command) are one InvalidUrdf line naming the macro and its
+  recursive call's line. urdfdyn does not raise the limit: it is process-wide in every Python
+  version, so raising it "for the duration" would change it for every other thread meanwhile.
 * what xacro prints (warnings) is kept as messages, never printed.
 
 xacro evaluates the Python expressions written in ``${...}`` and ``$(eval ...)``: a xacro file is
@@ -196,6 +205,9 @@ def expand_xacro(source: str | os.PathLike | None, xacro_args=None, *, package_d
     comment = doc.createComment(_banner(shown, args))
     doc.insertBefore(comment, doc.documentElement)
     expanded = doc.toprettyxml(indent="  ")
+    if len(expanded.encode("utf-8")) > MAX_URDF_BYTES:
+        raise InvalidUrdf(f"xacro: {shown} expands to {len(expanded.encode('utf-8')):,} bytes, "
+                          f"more than the {MAX_URDF_BYTES:,} accepted for a URDF", path=shown)
     files = tuple(f for f in texts if text is None or f != path)   # text: no file of its own
     return XacroExpansion(text=expanded, source=shown, name=expanded_name(shown), args=args,
                           files=files, messages=run.messages)
