@@ -16,8 +16,8 @@ before the allocation or the call that would fail. What was measured (Pinocchio 
   only skips asking Pinocchio beyond the limit.
 * **xacro's expansion** (:mod:`urdfdyn.model.xacro`) is unbounded by itself: nested macros
   multiply (a file of ten lines can ask for millions of links) and xacro's time grows faster than
-  linearly with the size (measured: 62,000 elements evaluated in 3.8 s, 170,000 in 16 s; a file
-  expanding to 200,000 links ran past 120 s). Hence :data:`MAX_XACRO_ELEMENTS` and
+  linearly with the size (``scripts/bench_xacro.py``: 10,000 links, ~50,000 elements, in 3.4 s;
+  15,625 links in 5.9 s; a file expanding to 200,000 links ran past 120 s). Hence :data:`MAX_XACRO_ELEMENTS` and
   :data:`MAX_XACRO_TEXT_BYTES`, counted while xacro runs; the largest example-robot-data robot
   (tiago_dual) has 4,083 elements.
 * **``check``** holds a few ``samples × n × n`` arrays per quantity (the reference's and the
@@ -52,7 +52,8 @@ MAX_TREE_DEPTH = 1000
 MAX_XACRO_ELEMENTS = 100_000
 """Most XML elements a xacro expansion may evaluate (each element of the file, of every macro
 body instantiated and of every block inserted counts once): ~25 times the largest
-example-robot-data robot (4,083 elements); xacro takes ~6 s to get there."""
+example-robot-data robot (4,083 elements); xacro takes ~6 s to get there
+(``scripts/bench_xacro.py``), and a file asking for more stops in that time."""
 
 MAX_XACRO_TEXT_BYTES = 32 * 2**20
 """Most text [bytes] a xacro expansion may evaluate (attribute values, text, macro arguments),
