@@ -17,9 +17,9 @@ before the allocation or the call that would fail. What was measured (Pinocchio 
 * **xacro's expansion** (:mod:`urdfdyn.model.xacro`) is unbounded by itself: nested macros
   multiply (a file of ten lines can ask for millions of links) and xacro's time grows faster than
   linearly with the size (``scripts/bench_xacro.py``: 10,000 links, ~50,000 elements, in 3.4 s;
-  15,625 links in 5.9 s; a file expanding to 200,000 links ran past 120 s). Hence :data:`MAX_XACRO_ELEMENTS` and
-  :data:`MAX_XACRO_TEXT_BYTES`, counted while xacro runs; the largest example-robot-data robot
-  (tiago_dual) has 4,083 elements.
+  15,625 links in 5.9 s; a file expanding to 200,000 links ran past 120 s). Hence
+  :data:`MAX_XACRO_ELEMENTS` and :data:`MAX_XACRO_TEXT_BYTES`, counted while xacro runs; the
+  largest example-robot-data robot (tiago_dual) has 4,083 elements.
 * **``check``** holds a few ``samples × n × n`` arrays per quantity (the reference's and the
   engine's M and C, the finite-difference Ṁ): :func:`check_crosscheck_memory` refuses more than
   :data:`CHECK_MEMORY_BUDGET` and says which ``--samples`` fits.
