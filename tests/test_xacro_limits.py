@@ -100,13 +100,25 @@ def test_a_file_well_inside_the_limit_expands(tmp_path):
 
 
 def test_includes_in_a_macro_count_too(tmp_path, monkeypatch):
-    monkeypatch.setattr(_xacro_run, "MAX_XACRO_ELEMENTS", 2_000)
+    # the macros' bodies make ~3,200 elements, the 1,000 includes of 50 links 51,000
+    monkeypatch.setattr(_xacro_run, "MAX_XACRO_ELEMENTS", 10_000)
+    links = "".join(f'<link name="a${{p}}_{i}"/>' for i in range(50))
     (tmp_path / "part.xacro").write_text(
-        '<robot xmlns:xacro="http://www.ros.org/wiki/xacro"><link name="a${p}"/>'
-        '<link name="b${p}"/></robot>\n', encoding="utf-8")
-    body = _fan(6, 10).replace(LINK, '<xacro:include filename="part.xacro"/>')
-    with pytest.raises(InvalidUrdf, match=r"expands to more than 2,000 elements"):
+        f'<robot xmlns:xacro="http://www.ros.org/wiki/xacro">{links}</robot>\n', encoding="utf-8")
+    body = _fan(3, 10).replace(LINK, '<xacro:include filename="part.xacro"/>')
+    with pytest.raises(InvalidUrdf, match=r"expands to more than 10,000 elements .*: stopped "
+                                          r"reading \S*part\.xacro while instantiating macro "
+                                          r"'m0', 4 calls deep \(called from m3 > m2 > m1\)"):
         expand_xacro(_write(tmp_path, body))
+
+
+def test_the_files_own_elements_count_too(tmp_path, monkeypatch):
+    monkeypatch.setattr(_xacro_run, "MAX_XACRO_ELEMENTS", 2_000)
+    flat = "\n".join(LINK.replace("${p}", str(i)) for i in range(1_000))   # 4,000 elements
+    path = _write(tmp_path, flat)
+    with pytest.raises(InvalidUrdf, match=r"expands to more than 2,000 elements .*: stopped "
+                                          r"reading \S*big\.urdf\.xacro;"):
+        expand_xacro(path)
 
 
 def test_evaluated_text_is_bounded_too(tmp_path, monkeypatch):

@@ -3,10 +3,11 @@
 Private to :mod:`urdfdyn.model.xacro`, whose docstring says what the rules are and why. The size
 of the expansion is bounded while it runs, against
 :data:`~urdfdyn.model.limits.MAX_XACRO_ELEMENTS` and
-:data:`~urdfdyn.model.limits.MAX_XACRO_TEXT_BYTES`: xacro creates elements only by copying a macro's
-body (counted as the macro is pushed on xacro's macro stack, a list urdfdyn gives it for the run),
-a block (``<xacro:insert_block>``) or an included file (both counted as xacro's ``replace_node``
-puts them in place), and text only by ``eval_text``. None of these hooks is on the path of xacro's
+:data:`~urdfdyn.model.limits.MAX_XACRO_TEXT_BYTES`: xacro reads elements from files (counted as
+``parse`` returns each file, the main one and every include) and creates them only by copying a
+macro's body (counted as the macro is pushed on xacro's macro stack, a list urdfdyn gives it for
+the run) or a block (``<xacro:insert_block>``, counted as xacro's ``replace_node`` puts it in
+place); it creates text only by ``eval_text``. None of these hooks is on the path of xacro's
 recursion, so a file nests macros as deep with urdfdyn as with the ``xacro`` command.
 """
 
@@ -82,14 +83,18 @@ def session(dirs: list[str], texts: dict[str, str], shown: str) -> Iterator[_Run
         if inp is None and os.path.lexists(target):   # an include, screened as the main file
             texts[target] = _read_include(target, _shown_path(target, main, shown))
             inp = texts[target]
-        return original_parse(inp, filename)   # a missing file: xacro's error, at the include
+        doc = original_parse(inp, filename)   # a missing file: xacro's error, at the include
+        if getattr(doc, "documentElement", None) is not None:   # a file read: its elements
+            created(_count_elements(doc.documentElement), _macro_names(xacro),
+                    _shown_path(target if filename else main, main, shown))
+        return doc
 
-    def created(count: int, names: list[str]) -> None:
+    def created(count: int, names: list[str], reading: str | None = None) -> None:
         run.elements += count
         if run.elements > MAX_XACRO_ELEMENTS:
             raise _too_large(xacro, texts, shown, names, f"more than {MAX_XACRO_ELEMENTS:,} "
                              "elements (MAX_XACRO_ELEMENTS; the largest example-robot-data robot "
-                             "has 4,083)")
+                             "has 4,083)", reading)
 
     def pushed(macro) -> None:   # xacro pushes a macro as it instantiates a copy of its body
         if id(macro) not in sizes:
@@ -97,10 +102,8 @@ def session(dirs: list[str], texts: dict[str, str], shown: str) -> Iterator[_Run
         created(sizes[id(macro)], _macro_names(xacro) + [macro.body.getAttribute("name")])
 
     def replace_node(node, by, content_only=False):
-        if by is not None and getattr(node, "tagName", "") in ("xacro:insert_block",
-                                                                "xacro:include"):
-            created(sum(_count_elements(b) for b in (by if isinstance(by, list) else [by])),
-                    _macro_names(xacro))
+        if by is not None and getattr(node, "tagName", "") == "xacro:insert_block":
+            created(_count_elements(by), _macro_names(xacro))
         return original_replace_node(node, by, content_only)
 
     def eval_text(text, symbols):
@@ -202,20 +205,21 @@ def _macro_names(xacro: Any) -> list[str]:
 
 
 def _too_large(xacro: Any, texts: dict[str, str], shown: str, names: list[str],
-               what: str) -> InvalidUrdf:
+               what: str, reading: str | None = None) -> InvalidUrdf:
     """The InvalidUrdf of an expansion over a size limit: the file, the limit, the macros.
 
-    ``names`` are the macros being instantiated, outermost first; the line is the outermost's call.
+    ``names`` are the macros being instantiated, outermost first (the line is the outermost's
+    call); ``reading``, the file being read when the limit was passed.
     """
     main = next(iter(texts))
     files = [main] + [f for f in (xacro.filestack or []) if f] + list(texts)
     where, line = (_call_site(names[0], files, texts) if names else (files[-1], None))
+    parts = [f"reading {reading}"] if reading is not None else []
     if names:
         chain = " > ".join(n for n in dict.fromkeys(names[:-1]) if n != names[-1])
-        place = (f"stopped instantiating macro {names[-1]!r}, {len(names)} calls deep"
-                 + (f" (called from {chain})" if chain else ""))
-    else:
-        place = "stopped outside any macro"
+        parts.append(f"instantiating macro {names[-1]!r}, {len(names)} calls deep"
+                     + (f" (called from {chain})" if chain else ""))
+    place = "stopped " + (" while ".join(parts) if parts else "outside any macro")
     return InvalidUrdf(f"xacro: {shown} expands to {what}, urdfdyn's limit for a xacro "
                        f"expansion: {place}; check the macros' recursion or split the file",
                        path=_shown_path(where, main, shown), line=line)

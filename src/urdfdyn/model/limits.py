@@ -50,9 +50,9 @@ MAX_TREE_DEPTH = 1000
 ~2.2 MiB of C stack, a quarter of the usual 8 MiB (it overflows near 3,800 links)."""
 
 MAX_XACRO_ELEMENTS = 100_000
-"""Most XML elements a xacro expansion may evaluate (each element of the file, of every macro
-body instantiated and of every block inserted counts once): ~25 times the largest
-example-robot-data robot (4,083 elements); xacro takes ~6 s to get there
+"""Most XML elements a xacro expansion may read or create (each element of the file and of each
+include read, of every macro body instantiated and of every block inserted counts once): ~25
+times the largest example-robot-data robot (4,083 elements); xacro takes ~6 s to get there
 (``scripts/bench_xacro.py``), and a file asking for more stops in that time."""
 
 MAX_XACRO_TEXT_BYTES = 32 * 2**20
