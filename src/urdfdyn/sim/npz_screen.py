@@ -125,14 +125,18 @@ def _header(zf: zipfile.ZipFile, info: zipfile.ZipInfo, path: str
     return tuple(int(x) for x in shape), dtype, info.file_size - offset
 
 
-def screen_npz(path: str, arrays: Mapping[str, tuple[str, Any]]) -> None:
+def screen_npz(path: str, arrays: Mapping[str, tuple[str, Any]], *,
+               batch_key: str | None = None) -> None:
     """Check a trajectory file's zip directory and ``.npy`` headers before loading it.
 
     Args:
         path: the ``.npz`` file.
         arrays: the format's numeric arrays: ``name: (shape kind, dtype)`` with shape kind
             ``"N"``, ``"Nn"``, ``"n"``, ``"N6"`` or ``"Nq"`` (N samples, n joints, 6 numbers, a
-            configuration of nq numbers with n < nq <= 2n + 1) and dtype ``float`` or ``bool``.
+            configuration of nq numbers with n < nq <= 2n + 1) and dtype ``float``, ``int`` or
+            ``bool``; a batch (:mod:`urdfdyn.sim.trajectory_batch`) adds the kinds ``"B"``,
+            ``"Bn"``, ``"BN"`` and ``"BNn"`` (B runs).
+        batch_key: the (B,) member that gives a batch's B (``None``: not a batch).
 
     Raises:
         InvalidTrajectory: naming the file and the member: a text member over
@@ -181,6 +185,9 @@ def screen_npz(path: str, arrays: Mapping[str, tuple[str, Any]]) -> None:
     if "t" not in headers or "joint_names" not in headers:
         return
     N, n = headers["t"][0][:1] or (0,), headers["joint_names"][0][:1] or (0,)
+    B: tuple[int, ...] = (0,)
+    if batch_key is not None and batch_key in headers:
+        B = headers[batch_key][0][:1] or (0,)
     for key, (kind, _dtype) in arrays.items():
         if key in headers:
             found = headers[key][0]
@@ -192,7 +199,8 @@ def screen_npz(path: str, arrays: Mapping[str, tuple[str, Any]]) -> None:
                 raise InvalidTrajectory(f"array {key!r} has shape {found}, expected ({N[0]}, "
                                         f"nq) with {n[0]} < nq <= {2 * n[0] + 1} (member "
                                         f"'{key}.npy')", path=path)
-            expected = {"N": N, "Nn": N + n, "n": n, "N6": N + (6,)}[kind]
+            expected = {"N": N, "Nn": N + n, "n": n, "N6": N + (6,), "B": B, "Bn": B + n,
+                        "BN": B + N, "BNn": B + N + n}[kind]
             if found != expected:
                 raise InvalidTrajectory(f"array {key!r} has shape {headers[key][0]}, "
                                         f"expected {expected} (member '{key}.npy')",

@@ -193,7 +193,8 @@ def simulate(dynamics: Engine, q0: ArrayLike, dq0: ArrayLike | None = None,
     Args:
         dynamics: an engine (Pinocchio, Lagrangian, Newton–Euler, tree, a user's). Engines with a
             fast single-state path (Pinocchio: one ``pin.aba`` per stage) use it.
-        q0: initial joint angles [rad], shape (n,). For a floating base: joint angles (n = nv,
+        q0: initial joint angles [rad], shape (n,) (a batch (B, n): :func:`~urdfdyn.sim.
+            batch_simulator.simulate_batch`). For a floating base: joint angles (n = nv,
             the base's six numbers the tangent ξ with ``q = pin.integrate(neutral, ξ)``: with a
             zero rotation part, its first three are the base position [m]; otherwise they are
             not a position and a rotation vector) or Pinocchio's configuration (nq: position
@@ -243,6 +244,10 @@ def simulate(dynamics: Engine, q0: ArrayLike, dq0: ArrayLike | None = None,
     engine = dynamics if isinstance(dynamics, Engine) else wrap_engine(dynamics, None)
     n = int(engine.n_dof)
     require_movable(n, engine.identity.name, "simulate")
+    if np.ndim(q0) == 2:
+        raise InvalidInput(f"q0 has shape {np.shape(q0)}: a batch of initial states; "
+                           "urdfdyn.simulate_batch runs batches (same arguments, q0 and dq0 of "
+                           "shape (B, n))")
     space = space_for(engine, robot)
     robot = space.robot if robot is None else robot
     plant_functions = engine.single_state()
