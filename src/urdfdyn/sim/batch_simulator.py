@@ -88,25 +88,33 @@ def _torque(controller: Any, Q: FloatArray, V: FloatArray, t: float) -> FloatArr
 
 
 class _Record:
-    """The preallocated samples of B runs (N samples each) and their per-run status."""
+    """The preallocated samples of B runs (N samples each) and their per-run status.
+
+    Stored sample-major, (N, B, n), so that writing one sample of every run is one contiguous
+    copy; the attributes ``q`` ... ``passive_work`` are run-major views (B, N, n) / (B, N).
+    """
 
     def __init__(self, Q0: FloatArray, V0: FloatArray, samples: int) -> None:
         B, n = Q0.shape
         N = samples
-        self.q, self.dq, self.ddq = (np.zeros((B, N, n)) for _ in range(3))
-        self.tau, self.tau_cmd = np.zeros((B, N, n)), np.zeros((B, N, n))
-        self.saturated = np.zeros((B, N, n), bool)
-        self.work, self.passive_work = np.zeros((B, N)), np.zeros((B, N))
+        self.rows = [np.zeros((N, B, n)) for _ in range(5)]   # q, dq, ddq, tau, tau_cmd
+        self.sat_rows = np.zeros((N, B, n), bool)
+        self.work_rows, self.pwork_rows = np.zeros((N, B)), np.zeros((N, B))
+        self.q, self.dq, self.ddq, self.tau, self.tau_cmd = (
+            x.transpose(1, 0, 2) for x in self.rows)
+        self.saturated = self.sat_rows.transpose(1, 0, 2)
+        self.work, self.passive_work = self.work_rows.T, self.pwork_rows.T
         self.first_bad = np.full(B, -1)          # first sample that is not good (-1: none)
         self.bad_step = np.full(B, -1)
         self.reasons: dict[int, str] = {}
 
     def write(self, r: int, q: FloatArray, dq: FloatArray, a: FloatArray | None,
               work: FloatArray, pwork: FloatArray) -> None:
-        self.q[:, r], self.dq[:, r] = q, dq
+        rows = self.rows
+        rows[0][r], rows[1][r] = q, dq
         if a is not None:
-            self.ddq[:, r] = a
-        self.work[:, r], self.passive_work[:, r] = work, pwork
+            rows[2][r] = a
+        self.work_rows[r], self.pwork_rows[r] = work, pwork
 
 
 def simulate_batch(dynamics: Any, q0: ArrayLike, dq0: ArrayLike | None = None,
@@ -237,9 +245,9 @@ def _run(engine: Engine, integ: Integrator, rule: BatchRule, Q0: FloatArray, V0:
         if k % every == 0:
             rec.write(r, q, dq, a, work, pwork)
             if controller is not None:
-                rec.tau[:, r], rec.tau_cmd[:, r] = applied, cmd
+                rec.rows[3][r], rec.rows[4][r] = applied, cmd
                 if sat is not None:
-                    rec.saturated[:, r] = sat
+                    rec.sat_rows[r] = sat
             r += 1
         if controller is not None:
             work = work + np.einsum("bi,bi->b", applied, qn - q)
