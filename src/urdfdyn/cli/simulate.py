@@ -20,7 +20,9 @@ def register(sub) -> None:
         "simulate", help="simulate a URDF with a controller",
         description="Simulate a robot from (q0, dq0) and print energy and torque audits. "
                     "Vectors are comma lists (one number per joint). Exit 0 ok, 1 the run "
-                    "diverged, 2 bad input.")
+                    "diverged, 2 bad input. --samples B (or --initial-states FILE) runs a "
+                    "batch of initial states at once and prints the spread of outcomes (exit 1 "
+                    "when any run diverged).")
     p.add_argument("urdf", metavar="URDF", help="URDF file or example-robot-data name "
                                                "(urdfdyn robots lists them)")
     add_model_options(p)
@@ -68,6 +70,8 @@ def register(sub) -> None:
                    help="with --html, read mesh files outside the URDF's folder and the "
                         "--package-dir folders (refused by default)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    from ._simulate_batch import add_batch_options
+    add_batch_options(p)
     p.set_defaults(run=run)
 
 
@@ -299,6 +303,14 @@ def run(args) -> int:
         lines.append(f"note: {engine.name} keeps no gravity; its momentum is judged with "
                      f"g = {meta['gravity']:g} m/s², the gravity of the description urdfdyn "
                      "gives user engines")
+    from ._simulate_batch import run_batch, wants_batch
+    if wants_batch(args):   # a Monte-Carlo batch: its own summary and outputs
+        ramp = duration / 2 if args.ramp is None else _number(args.ramp, "--ramp")
+        return run_batch(args, robot, engine, q0, dq0, dict(
+            duration=duration, dt=dt, integrator=integrator, record_every=record_every,
+            torque_limits=torque_limits, damping=bool(args.damping) or None, metadata=meta,
+            target=target, kp=_vector(args.kp, n, "--kp", allow_scalar=True),
+            kd=_vector(args.kd, n, "--kd", allow_scalar=True), ramp=ramp), lines)
     try:
         traj = simulate(engine, q0, dq0, duration, dt, controller=controller,
                         integrator=integrator, record_every=record_every,
