@@ -15,7 +15,8 @@ def register(sub) -> None:
                                    "run.npz`: --html writes one self-contained HTML file (opens "
                                    "offline, plays in real time, loops); --live starts a meshcat "
                                    "server on 127.0.0.1 and prints its URL (Ctrl-C stops it). "
-                                   "Several files are overlaid, one colour each.")
+                                   "Several files are overlaid, one colour each; a batch file (simulate --samples) overlays "
+                                   "its first --max-runs runs.")
     p.add_argument("trajectories", nargs="+", metavar="RUN.npz", help="saved trajectories")
     p.add_argument("--urdf", help="robot URDF (default: the one recorded in the first "
                                   "trajectory's metadata; its base, floating or fixed, too, "
@@ -32,15 +33,43 @@ def register(sub) -> None:
     p.add_argument("--allow-outside-meshes", action="store_true",
                    help="read mesh files outside the URDF's folder and the --package-dir "
                         "folders (refused by default)")
+    p.add_argument("--max-runs", type=int, default=20, metavar="K",
+                   help="of a batch file (urdfdyn simulate --samples -o runs.npz), overlay its "
+                        "first K runs (default 20; a note says how many were left out)")
+    p.add_argument("--plot", metavar="PNG", help="of a batch file: plot the spread of its runs "
+                                                 "(median and 5-95 %% band per joint)")
     p.add_argument("--ee-frame", help="frame whose path is traced (default: tip, or the end "
                                       "of the kinematic chain)")
     p.set_defaults(run=run)
 
 
 def load_trajectory(path: str):
-    """Read a ``.npz`` written by ``Trajectory.save`` (InvalidTrajectory names a bad file)."""
+    """Read a ``.npz`` written by ``Trajectory.save`` or ``TrajectoryBatch.save``.
+
+    InvalidTrajectory names a bad file.
+    """
     from ..sim.trajectory import Trajectory
+    from ..sim.trajectory_batch import TrajectoryBatch, is_batch_file
+    if is_batch_file(path):
+        return TrajectoryBatch.load(path)
     return Trajectory.load(path)
+
+
+def _expand(names, loaded, max_runs: int) -> tuple[dict, list[str]]:
+    """Runs to overlay, name -> Trajectory (a batch: its first ``max_runs``), and notes."""
+    from ..sim.trajectory_batch import TrajectoryBatch
+    runs, notes = {}, []
+    for name, item in zip(names, loaded, strict=True):
+        if not isinstance(item, TrajectoryBatch):
+            runs[name] = item
+            continue
+        shown = min(len(item), max_runs)
+        for i in range(shown):
+            runs[f"{name}[{i}]"] = item[i]
+        if shown < len(item):
+            notes.append(f"note: {name} holds {len(item)} runs; showing the first {shown} "
+                         "(--max-runs)")
+    return runs, notes
 
 
 def _names(paths) -> list:
@@ -157,11 +186,13 @@ def run(args) -> int:
     from ..errors import InvalidInput
     from ..viz import export_html, play
 
-    if not args.html and not args.live:
-        raise InvalidInput("give --html PATH, --live, or both")
+    if not args.html and not args.live and not args.plot:
+        raise InvalidInput("give --html PATH, --live, --plot PNG (a batch file), or several")
+    if args.max_runs < 1:
+        raise InvalidInput(f"--max-runs must be >= 1, got {args.max_runs}")
     if not (args.fps > 0):
         raise InvalidInput(f"--fps must be > 0, got {args.fps}")
-    outputs = [("--html", args.html)]
+    outputs = [("--html", args.html), ("--plot", args.plot)]
     inputs = [("a trajectory", p) for p in args.trajectories] + [("the URDF", args.urdf)]
     check_outputs(outputs, inputs)     # before any work
     from ..viz.frames import MAX_FRAMES
@@ -169,14 +200,20 @@ def run(args) -> int:
     if max_frames < 1:
         raise InvalidInput(f"--max-frames must be >= 1, got {max_frames}")
     trajectories = [load_trajectory(p) for p in args.trajectories]
+    if args.plot:
+        _plot_batches(args, trajectories)
+        if not args.html and not args.live:
+            return 0
     robot = _robot_for(args, trajectories)
     for path, traj in zip(args.trajectories, trajectories, strict=True):
-        _check_fits(args, path, traj, robot)
+        _check_fits(args, path, traj[0] if hasattr(traj, "status") else traj, robot)
     meshes = [(f"the mesh {g.name!r}", g.meshPath) for g in
               (robot.visual_model.geometryObjects if robot.visual_model is not None else [])
               if g.meshPath and os.path.isfile(g.meshPath)]
     check_outputs(outputs, [("the URDF", robot.urdf.path)] + meshes)
-    runs = dict(zip(_names(args.trajectories), trajectories, strict=True))
+    runs, notes = _expand(_names(args.trajectories), trajectories, args.max_runs)
+    for note in notes:
+        print(note)
     if args.html:
         export_html(robot, runs, args.html, fps=args.fps, title=args.title,
                     ee_frame=args.ee_frame, max_frames=max_frames)
@@ -193,3 +230,16 @@ def run(args) -> int:
         if viewer.error is not None:
             raise InvalidInput(f"the live viewer stopped: {viewer.error}")
     return 0
+
+
+def _plot_batches(args, loaded) -> None:
+    """``--plot``: the spread of the (one) batch file given."""
+    from ..errors import InvalidInput
+    from ..sim.trajectory_batch import TrajectoryBatch
+    from ..viz.batch_plots import plot_batch
+    batches = [b for b in loaded if isinstance(b, TrajectoryBatch)]
+    if len(batches) != 1 or len(loaded) != 1:
+        raise InvalidInput("--plot plots the spread of one batch file (urdfdyn simulate "
+                           "--samples B -o runs.npz); give that file alone")
+    plot_batch(batches[0], args.plot, title=args.title)
+    print(f"wrote {args.plot}: the spread of {len(batches[0])} runs")
