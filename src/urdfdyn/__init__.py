@@ -36,6 +36,7 @@ if TYPE_CHECKING:
     from .model.robot import Robot, load
     from .sim import controllers
     from .sim.compare import compare_controllers
+    from .sim.batch_simulator import simulate_batch
     from .sim.simulator import simulate
     from .sim.trajectory import Trajectory
     from .viz.html_export import export_html
@@ -50,7 +51,8 @@ _LAZY = {
     "NewtonEulerDynamics": "engines.newton_euler", "TreeDynamics": "engines.tree",
     "RobotDescription": "engines.description", "in_base_convention": "engines.base_conventions",
     "crosscheck": "check.crosscheck", "CrosscheckReport": "check.report",
-    "simulate": "sim.simulator", "Trajectory": "sim.trajectory",
+    "simulate": "sim.simulator", "simulate_batch": "sim.batch_simulator",
+    "Trajectory": "sim.trajectory",
     "compare_controllers": "sim.compare", "controllers": "sim.controllers",
     "export_html": "viz.html_export", "play": "viz.live",
 }
@@ -65,7 +67,7 @@ __all__ = [
     "Engine", "build_engine", "PinocchioDynamics", "LagrangianDynamics", "NewtonEulerDynamics",
     "TreeDynamics", "RobotDescription", "in_base_convention",
     "crosscheck", "CrosscheckReport",
-    "simulate", "Trajectory", "compare_controllers", "controllers",
+    "simulate", "simulate_batch", "Trajectory", "compare_controllers", "controllers",
     "export_html", "play",
 ]
 

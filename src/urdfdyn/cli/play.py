@@ -65,7 +65,7 @@ def _expand(names, loaded, max_runs: int) -> tuple[dict, list[str]]:
             continue
         shown = min(len(item), max_runs)
         for i in range(shown):
-            runs[f"{name}[{i}]"] = item[i]
+            runs[f"{name}_run{i}"] = item[i]
         if shown < len(item):
             notes.append(f"note: {name} holds {len(item)} runs; showing the first {shown} "
                          "(--max-runs)")

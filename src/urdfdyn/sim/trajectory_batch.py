@@ -286,6 +286,11 @@ class TrajectoryBatch:
                                         "TrajectoryBatch.save / urdfdyn simulate --samples -o",
                                         path=path)
             fh.seek(0)
+            if not is_batch_file(path):
+                single = _format_of(path) == "urdfdyn.trajectory"
+                hint = " (a single run: load it with Trajectory.load)" if single else ""
+                raise InvalidTrajectory(f"not a urdfdyn trajectory batch (no 'format' marker "
+                                        f"{BATCH_FORMAT!r}){hint}", path=path)
             screen_npz(path, _ARRAYS, batch_key="status_step")
             try:
                 with np.load(fh, allow_pickle=False) as npz:
@@ -342,13 +347,19 @@ def _shared_metadata(meta: dict[str, Any]) -> dict[str, Any]:
             if k not in ("integrator_stats_per_run", "diverged_reasons", "batch_runs")}
 
 
-def is_batch_file(path: str | os.PathLike) -> bool:
-    """Whether ``path`` is a readable ``.npz`` whose ``format`` marker is a batch's."""
+def _format_of(path: str | os.PathLike) -> str | None:
+    """The ``format`` marker of a ``.npz`` (read from a member of at most 4 KiB), or None."""
     try:
         with zipfile.ZipFile(os.fspath(path)) as zf:
             if "format.npy" not in zf.namelist() or zf.getinfo("format.npy").file_size > 4096:
-                return False
+                return None
             with zf.open("format.npy") as member:
-                return BATCH_FORMAT.encode("utf-32-le") in member.read()
-    except (OSError, zipfile.BadZipFile, KeyError, zlib.error, NotImplementedError):
-        return False
+                value = np.lib.format.read_array(member, allow_pickle=False)
+    except (OSError, ValueError, zipfile.BadZipFile, KeyError, zlib.error, NotImplementedError):
+        return None
+    return str(value) if value.dtype.kind == "U" and value.ndim == 0 else None
+
+
+def is_batch_file(path: str | os.PathLike) -> bool:
+    """Whether ``path`` is a readable ``.npz`` whose ``format`` marker is a batch's."""
+    return _format_of(path) == BATCH_FORMAT
