@@ -22,16 +22,23 @@ Usage::
 
 from __future__ import annotations
 
-import argparse
-import statistics
-import time
-from pathlib import Path
-from typing import Any, Callable
+import os
 
-import numpy as np
+# OpenMP threads (Pinocchio's abaInParallel) sleep rather than spin while they wait: on a shared,
+# oversubscribed machine spinning threads made 2 threads 3-4 x slower than 1 (set before
+# pinocchio is imported; an explicit OMP_WAIT_POLICY in the environment wins)
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
-import urdfdyn as ud
-from urdfdyn.sim.batch_simulator import simulate_batch
+import argparse  # noqa: E402
+import statistics  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+from typing import Any, Callable  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+import urdfdyn as ud  # noqa: E402
+from urdfdyn.sim.batch_simulator import simulate_batch  # noqa: E402
 
 URDF = Path(__file__).resolve().parent.parent / "urdf" / "planar_6dof.urdf"
 DT = 1e-3

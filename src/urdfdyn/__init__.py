@@ -35,8 +35,8 @@ if TYPE_CHECKING:
     from .model.arm import Link, PlanarArm
     from .model.robot import Robot, load
     from .sim import controllers
-    from .sim.compare import compare_controllers
     from .sim.batch_simulator import simulate_batch
+    from .sim.compare import compare_controllers
     from .sim.simulator import simulate
     from .sim.trajectory import Trajectory
     from .viz.html_export import export_html

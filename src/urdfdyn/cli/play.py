@@ -15,8 +15,9 @@ def register(sub) -> None:
                                    "run.npz`: --html writes one self-contained HTML file (opens "
                                    "offline, plays in real time, loops); --live starts a meshcat "
                                    "server on 127.0.0.1 and prints its URL (Ctrl-C stops it). "
-                                   "Several files are overlaid, one colour each; a batch file (simulate --samples) overlays "
-                                   "its first --max-runs runs.")
+                                   "Several files are overlaid, one colour each; a batch "
+                                   "file (simulate --samples) overlays its first --max-runs "
+                                   "runs.")
     p.add_argument("trajectories", nargs="+", metavar="RUN.npz", help="saved trajectories")
     p.add_argument("--urdf", help="robot URDF (default: the one recorded in the first "
                                   "trajectory's metadata; its base, floating or fixed, too, "

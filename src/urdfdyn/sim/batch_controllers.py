@@ -23,9 +23,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..errors import InvalidInput
 from ..engines.base import Engine
 from ..engines.user import wrap_engine
+from ..errors import InvalidInput
 from .controllers import Controller
 from .gains import default_gains
 
@@ -113,8 +113,11 @@ def computed_torque(dynamics: Any, q0: ArrayLike, target: ArrayLike, ramp: float
 
     Args:
         dynamics: the engine (its batched ``inverse_dynamics``).
-        q0: the runs' start angles [rad], (B, n). target: [rad], (n,) or (B, n).
-        ramp: seconds of the path, > 0. kp: [1/s²], kd: [1/s], a number, (n,) or (B, n).
+        q0: the runs' start angles [rad], (B, n).
+        target: the paths' end [rad], (n,) or (B, n).
+        ramp: seconds of the path, > 0.
+        kp: [1/s²], a number, (n,) or (B, n); ``None``: the default (100).
+        kd: [1/s], likewise; ``None``: the default (20).
     """
     engine = _engine(dynamics)
     n = engine.n_dof
@@ -147,8 +150,10 @@ def computed_torque(dynamics: Any, q0: ArrayLike, target: ArrayLike, ramp: float
 def make_batch_controller(name: str, engine: Any, *, q0: ArrayLike, target: Any = None,
                           kp: Any = None, kd: Any = None,
                           ramp: float | None = None) -> Controller | None:
-    """The registered controller ``name`` (:data:`~urdfdyn.sim.controller_registry.CONTROLLERS`)
-    for a batch starting at ``q0`` (B, n); ``None`` for ``zero``.
+    """The registered controller ``name`` for a batch starting at ``q0`` (B, n); None for zero.
+
+    ``name`` is a key of :data:`~urdfdyn.sim.controller_registry.CONTROLLERS`; ``target``,
+    ``kp``, ``kd`` shared or per run, ``ramp`` [s] the computed-torque path's duration.
 
     Raises:
         InvalidInput: unknown name (the choices listed), a missing target or ramp.

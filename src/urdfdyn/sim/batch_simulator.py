@@ -135,7 +135,8 @@ def simulate_batch(dynamics: Any, q0: ArrayLike, dq0: ArrayLike | None = None,
             with (B, n) arrays at every stage).
         q0: initial joint angles [rad], (B, n).
         dq0: initial velocities [rad/s], (B, n) per run, (n,) shared, or ``None`` (zeros).
-        duration: simulated time [s], > 0. dt: step [s], > 0.
+        duration: simulated time [s], > 0.
+        dt: step [s], > 0.
         controller: ``(Q, dQ, t) -> tau`` called once per step with (B, n) arrays, returning
             (B, n) torques [N·m] (or (n,) shared); :mod:`urdfdyn.sim.batch_controllers` has the
             built-in laws with per-run targets and gains and ``per_run`` for a law of one state.
@@ -145,7 +146,8 @@ def simulate_batch(dynamics: Any, q0: ArrayLike, dq0: ArrayLike | None = None,
         record_every: record every k-th step (the final state is always recorded).
         torque_limits: ``"urdf"`` (default), ``None`` or a number / (n,) array [N·m], shared.
         damping: as for :func:`urdfdyn.simulate` (shared by the runs).
-        t0: initial time [s]. max_state: |q| or |dq| above this stops a run.
+        t0: initial time [s].
+        max_state: |q| or |dq| above this stops a run.
         progress: optional ``(steps_done, steps_total)``, called every 1024 steps.
         metadata: extra entries merged into the batch's metadata.
 
@@ -161,8 +163,7 @@ def simulate_batch(dynamics: Any, q0: ArrayLike, dq0: ArrayLike | None = None,
     from ..engines.user import wrap_engine
     from ..model.limits import require_movable
     from .configuration_space import space_for
-    from .simulator import (MAX_RECORD_BYTES, _metadata, _passive, _refuse_singular,
-                            _torque_limits)
+    from .simulator import MAX_RECORD_BYTES, _metadata, _passive, _refuse_singular, _torque_limits
 
     engine = dynamics if isinstance(dynamics, EngineBase) else wrap_engine(dynamics, None)
     n = int(engine.n_dof)
@@ -318,10 +319,10 @@ def _batch(engine: Engine, integ: Integrator, rec: _Record, plant: BatchPlant,
     if integ.implicit:
         meta["integrator_stats_per_run"] = [int(x) for x in plant.iterations]
     q_min, q_max, dq_abs = extremes
-    for i in np.flatnonzero(~alive):   # extremes of a stopped run: its good samples only
-        good = slice(0, int(rec.first_bad[i]))
-        q_min[i], q_max[i] = rec.q[i, good].min(0), rec.q[i, good].max(0)
-        dq_abs[i] = np.abs(rec.dq[i, good]).max(0)
+    for j in np.flatnonzero(~alive):   # extremes of a stopped run: its good samples only
+        good = slice(0, int(rec.first_bad[j]))
+        q_min[j], q_max[j] = rec.q[j, good].min(0), rec.q[j, good].max(0)
+        dq_abs[j] = np.abs(rec.dq[j, good]).max(0)
     return TrajectoryBatch(
         t=t, q=rec.q, dq=rec.dq, ddq=rec.ddq, tau=rec.tau, tau_cmd=rec.tau_cmd,
         saturated=rec.saturated, work=rec.work, passive_work=rec.passive_work,

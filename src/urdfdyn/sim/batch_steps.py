@@ -123,7 +123,7 @@ def _runge_kutta(integ: ExplicitRungeKutta) -> BatchRule:
 
 
 def _solve(M: FloatArray, p: FloatArray) -> FloatArray:
-    return np.linalg.solve(M, p[..., None])[..., 0]
+    return np.asarray(np.linalg.solve(M, p[..., None])[..., 0], dtype=np.float64)
 
 
 def _midpoint(integ: ImplicitMidpoint) -> BatchRule:

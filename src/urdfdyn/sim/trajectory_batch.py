@@ -232,9 +232,8 @@ class TrajectoryBatch:
                              for j in range(3))
         energies: dict[str, Any] = {}
         if all(b._kinetic is not None and b._potential is not None for b in batches):
-            energies = {"kinetic": np.concatenate([b._kinetic for b in batches]),  # type: ignore
-                        "potential": np.concatenate([b._potential  # type: ignore
-                                                     for b in batches])}
+            energies = {"kinetic": np.concatenate([b._kinetic for b in batches]),
+                        "potential": np.concatenate([b._potential for b in batches])}
         return cls(t=first.t, **{k: np.concatenate([getattr(b, k) for b in batches])
                                  for k in _PER_RUN},
                    **{k: getattr(first, k) for k in _SHARED}, joint_names=first.joint_names,
@@ -338,7 +337,7 @@ class TrajectoryBatch:
         for k in keys:
             data.pop(k, None)
         return cls(joint_names=names, metadata=metadata, status=status,
-                   step_extremes=extremes, **data)  # type: ignore[arg-type]
+                   step_extremes=extremes, **data)
 
 
 def _shared_metadata(meta: dict[str, Any]) -> dict[str, Any]:
