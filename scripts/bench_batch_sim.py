@@ -139,7 +139,8 @@ def main(argv: list[str] | None = None) -> int:
             a = urdfdyn_runner(next(iter(engines.values())), integ, one, args.steps)()
             b = mujoco_runner(mj1, integ, one, args.steps, 1)()
             print(f"{integ}: same model check, |q_urdfdyn - q_mujoco| after {args.steps} "
-                  f"steps = {np.abs(a - b).max():.3e} rad")
+                  f"steps = {np.abs(a - b).max():.3e} rad (the angles moved by up to "
+                  f"{np.abs(a - one).max():.3g} rad)")
         times: dict[str, list[float]] = {k: [] for k in cands}
         for _ in range(args.repeats):
             for k, run in cands.items():

@@ -16,6 +16,7 @@ functions): 1e-9 relative.
 from __future__ import annotations
 
 import pathlib
+import pickle
 
 import numpy as np
 import pytest
@@ -196,6 +197,9 @@ def test_save_load_round_trip_and_concatenate(engines, tmp_path):
     np.testing.assert_array_equal(joined.q, batch.q)   # each row is its own run
     assert joined.metadata["integrator_stats_per_run"] == batch.metadata[
         "integrator_stats_per_run"]
+    copied = pickle.loads(pickle.dumps(batch))   # as a dask worker's result travels
+    np.testing.assert_array_equal(copied.kinetic_energy, batch.kinetic_energy)
+    np.testing.assert_array_equal(copied[1].q, batch[1].q)
     other = ud.simulate_batch(engine, Q0, V0, duration=0.06)
     with pytest.raises(InvalidInput, match="concatenate"):
         TrajectoryBatch.concatenate([batch, other])

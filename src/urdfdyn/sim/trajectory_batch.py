@@ -119,6 +119,21 @@ class TrajectoryBatch:
     def __len__(self) -> int:
         return len(self.q)
 
+    def __getstate__(self) -> dict[str, Any]:
+        """The pickled state: energies computed, the engine's energy function left out.
+
+        A batch crosses to another process (a dask worker's result) whole; the engine's
+        function may not pickle.
+        """
+        if self._energy_source is not None:
+            self._energies()
+        state = dict(self.__dict__)
+        state["_energy_source"] = None
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+
     def __iter__(self) -> Iterator[Trajectory]:
         return (self[i] for i in range(len(self)))
 
