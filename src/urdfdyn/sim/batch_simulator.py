@@ -94,12 +94,17 @@ class _Record:
     copy; the attributes ``q`` ... ``passive_work`` are run-major views (B, N, n) / (B, N).
     """
 
-    def __init__(self, Q0: FloatArray, V0: FloatArray, samples: int) -> None:
+    def __init__(self, Q0: FloatArray, V0: FloatArray, samples: int, driven: bool) -> None:
         B, n = Q0.shape
         N = samples
-        self.rows = [np.zeros((N, B, n)) for _ in range(5)]   # q, dq, ddq, tau, tau_cmd
+        # q, dq, ddq, tau, tau_cmd; the arrays the loop writes are touched once here, in one
+        # sweep: faulting their pages in row by row from the loop was measured 4-8 x slower
+        self.rows = [_touched((N, B, n)) for _ in range(3)]
+        self.rows += [_touched((N, B, n)) if driven else np.zeros((N, B, n)) for _ in range(2)]
         self.sat_rows = np.zeros((N, B, n), bool)
-        self.work_rows, self.pwork_rows = np.zeros((N, B)), np.zeros((N, B))
+        if driven:
+            self.sat_rows.fill(False)
+        self.work_rows, self.pwork_rows = _touched((N, B)), _touched((N, B))
         self.q, self.dq, self.ddq, self.tau, self.tau_cmd = (
             x.transpose(1, 0, 2) for x in self.rows)
         self.saturated = self.sat_rows.transpose(1, 0, 2)
@@ -115,6 +120,13 @@ class _Record:
         if a is not None:
             rows[2][r] = a
         self.work_rows[r], self.pwork_rows[r] = work, pwork
+
+
+def _touched(shape: tuple[int, ...]) -> FloatArray:
+    """Zeros of ``shape`` whose memory is written once now (its pages faulted in one sweep)."""
+    out = np.empty(shape)
+    out.fill(0.0)
+    return out
 
 
 def simulate_batch(dynamics: Any, q0: ArrayLike, dq0: ArrayLike | None = None,
@@ -222,7 +234,7 @@ def _run(engine: Engine, integ: Integrator, rule: BatchRule, Q0: FloatArray, V0:
     B, n = Q0.shape
     N = steps // every + 1 + (1 if steps % every else 0)
     plant = BatchPlant(engine, damping, friction, B)
-    rec = _Record(Q0, V0, N)
+    rec = _Record(Q0, V0, N, controller is not None)
     q, dq = Q0.copy(), V0.copy()
     q_min, q_max, dq_abs = q.copy(), q.copy(), np.abs(dq)
     limited = bool(np.isfinite(tau_lim).any())
