@@ -6,6 +6,7 @@ from types import SimpleNamespace
 
 from ..model.limits import MAX_DOF, count_dof, pinocchio_depth_problem, tree_depth
 from ..model.meshes import locate_mesh, mesh_references, mesh_roots, package_dirs_for
+from ..model.urdf_lite import yourdfpy_reads
 from .context import LintContext
 from .registry import rule
 
@@ -70,12 +71,15 @@ def parsers(ctx: LintContext) -> None:
     """What yourdfpy and Pinocchio make of the file: an error if either rejects it.
 
     Also an error when the model Pinocchio builds differs from what lint read
-    (:mod:`urdfdyn.model.fidelity`).
+    (:mod:`urdfdyn.model.fidelity`). yourdfpy itself is asked only when
+    :func:`~urdfdyn.model.urdf_lite.yourdfpy_reads` cannot vouch for the file (it reads what
+    yourdfpy reads, with the same conversions): importing yourdfpy costs half a second.
     """
-    try:
-        ctx.urdf.to_yourdfpy()
-    except Exception as exc:  # yourdfpy raises many kinds; each is a finding
-        ctx.add("error", "yourdfpy-rejects", str(exc))
+    if not yourdfpy_reads(ctx.urdf):
+        try:
+            ctx.urdf.to_yourdfpy()
+        except Exception as exc:  # yourdfpy raises many kinds; each is a finding
+            ctx.add("error", "yourdfpy-rejects", str(exc))
     if pinocchio_depth_problem(tree_depth(ctx.urdf)):
         return   # its C++ parser would overflow the stack; size_limits said so
     from .._util.capture import capture_stderr

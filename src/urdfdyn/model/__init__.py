@@ -3,6 +3,7 @@
 Modules, each importing only those above it:
 
 - ``urdf_text``: screening and strict parsing of URDF text (:func:`read_urdf`).
+- ``urdf_lite``: what yourdfpy reads of a URDF, without importing yourdfpy.
 - ``urdf_tree``: the one walk of a URDF's kinematic tree (roots, parents, depth-first order).
 - ``robot_names``: example-robot-data names -> URDF files.
 - ``meshes``: ``package://`` and relative mesh paths -> files.

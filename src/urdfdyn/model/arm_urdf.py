@@ -1,4 +1,4 @@
-"""Planar arms <-> URDF, through yourdfpy's data model.
+"""Planar arms <-> URDF, through yourdfpy's data model (read: :mod:`urdfdyn.model.urdf_lite`).
 
 Emitted structure (``N`` links)::
 
@@ -22,6 +22,7 @@ import numpy as np
 
 from ..errors import InvalidUrdf, UnsupportedJoint
 from .link import Link
+from .urdf_lite import robot_model
 from .urdf_text import UrdfText, read_urdf
 from .urdf_tree import UrdfTree
 
@@ -166,7 +167,7 @@ def arm_from_urdf_parts(source: str | os.PathLike | UrdfText) -> tuple[str, list
         UnsupportedJoint: a joint that is not revolute/continuous about (0, -1, 0).
     """
     urdf = source if isinstance(source, UrdfText) else read_urdf(source)
-    model = urdf.to_yourdfpy().robot
+    model = robot_model(urdf)   # yourdfpy's reading, without importing it where it can
     link_map = {link.name: link for link in model.links}
     joint_map = {joint.name: joint for joint in model.joints}
     tree = UrdfTree.build(link_map, ((j.name, j.parent, j.child) for j in model.joints))
