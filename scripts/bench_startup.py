@@ -1,6 +1,6 @@
 """Wall time of whole ``urdfdyn`` processes against ``python -c "import numpy, pinocchio"``.
 
-Usage: python scripts/bench_startup.py [--repeats N] [--imports]
+Usage: python scripts/bench_startup.py [--repeats N] [--imports] [--no-bytecode] [--update-readme]
 
 Each command runs as a fresh process (``python -m urdfdyn ...`` with this tree's ``src`` on
 ``PYTHONPATH``, in a scratch folder), the commands interleaved round-robin ``N`` times (default 10)
@@ -13,6 +13,9 @@ Bytecode: every process writes and reads its compiled modules in one scratch cac
 (``PYTHONPYCACHEPREFIX``), as an installed package has them (pip compiles at install); the
 warm-up round fills it. ``--no-bytecode`` runs with ``PYTHONDONTWRITEBYTECODE=1`` instead, so that
 every module without a ``.pyc`` beside it (this tree's ``src``) is compiled anew in every process.
+
+``--update-readme`` writes the table between the ``<!-- startup:start -->`` /
+``<!-- startup:end -->`` markers of README.md (its Performance section).
 
 ``--imports`` also runs every command once under ``python -X importtime`` and prints, per
 command, which heavy optional packages it imported (none is wanted where the command does not
@@ -33,6 +36,7 @@ import time
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 PLANAR = str(ROOT / "urdf" / "planar_6dof.urdf")
 BASELINE = "import numpy, pinocchio"
+START, END = "<!-- startup:start -->", "<!-- startup:end -->"
 HEAVY = ("yourdfpy", "trimesh", "networkx", "scipy", "matplotlib", "meshcat", "tqdm", "xacro",
          "example_robot_data", "numba", "dask")
 """Optional heavy packages: each should be imported only by the commands that need it."""
@@ -96,11 +100,39 @@ def imports(stderr: str) -> tuple[set[str], list[tuple[float, str]]]:
     return packages, sorted(top, reverse=True)
 
 
+def markdown(times: dict[str, list[float]], repeats: int, *, cached: bool) -> str:
+    """The Markdown table of medians [s] and ratios to the baseline's median."""
+    base = statistics.median(times[COMMANDS[0][0]])
+    how = ("bytecode cached, as installed" if cached else
+           "no bytecode cache: every module compiled in each process")
+    lines = [f"Whole processes, {repeats} interleaved runs each ({how}); ratio = median / median "
+             f"of `python -c \"{BASELINE}\"`.", "",
+             "| command | median [s] | min [s] | ratio |", "|---|---|---|---|"]
+    for label, _ in COMMANDS:
+        median = statistics.median(times[label])
+        lines.append(f"| `{label}` | {median:.3f} | {min(times[label]):.3f} | "
+                     f"{median / base:.2f} |")
+    return "\n".join(lines)
+
+
+def update_readme(table: str) -> None:
+    """Replace the text between README.md's start-up markers with ``table``."""
+    readme = ROOT / "README.md"
+    text = readme.read_text(encoding="utf-8")
+    if START not in text or END not in text:
+        raise SystemExit(f"README.md has no {START} ... {END} markers")
+    head, rest = text.split(START, 1)
+    _, tail = rest.split(END, 1)
+    readme.write_text(f"{head}{START}\n{table}\n{END}{tail}", encoding="utf-8")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=10)
     parser.add_argument("--imports", action="store_true",
                         help="also show what each command imports (python -X importtime)")
+    parser.add_argument("--update-readme", action="store_true",
+                        help="write the table into README.md's Performance section")
     parser.add_argument("--no-bytecode", action="store_true",
                         help="compile every module anew in each process (no .pyc cache)")
     args = parser.parse_args(argv)
@@ -112,15 +144,10 @@ def main(argv: list[str] | None = None) -> int:
         for _ in range(args.repeats):
             for label, command in COMMANDS:
                 times[label].append(run_once(command, cwd)[0])
-        base = statistics.median(times[COMMANDS[0][0]])
-        cached = "no bytecode cache" if args.no_bytecode else "bytecode cached"
-        print(f"{args.repeats} interleaved runs each ({cached}); ratio = median / median of "
-              f"`{BASELINE}`")
-        print(f"{'command':<52} {'median [s]':>10} {'min [s]':>8} {'ratio':>6}")
-        for label, _ in COMMANDS:
-            median = statistics.median(times[label])
-            print(f"{label:<52} {median:>10.3f} {min(times[label]):>8.3f} "
-                  f"{median / base:>6.2f}")
+        table = markdown(times, args.repeats, cached=not args.no_bytecode)
+        print(table)
+        if args.update_readme:
+            update_readme(table)
         if args.imports:
             for label, command in COMMANDS[1:]:
                 _, err = run_once(command, cwd, ("-X", "importtime"))
