@@ -11,7 +11,6 @@ screened path like any user URDF. Nothing is cached. Names are case-insensitive 
 
 from __future__ import annotations
 
-import difflib
 import os
 import re
 from dataclasses import dataclass
@@ -160,6 +159,8 @@ def did_you_mean(name: str, names) -> str:
     spaces do not count: ``Talos-Leg`` suggests ``talos_legs``); when none is close, a few
     example names (``urdfdyn robots`` lists all).
     """
+    import difflib  # imported here: only a mistyped name needs it
+
     by_lower = {n.lower(): n for n in names}
     typed = "_".join(name.lower().replace("-", "_").split())
     close = difflib.get_close_matches(typed, list(by_lower), n=3, cutoff=0.6)
