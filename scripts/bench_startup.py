@@ -1,6 +1,7 @@
 """Wall time of whole ``urdfdyn`` processes against ``python -c "import numpy, pinocchio"``.
 
-Usage: python scripts/bench_startup.py [--repeats N] [--imports] [--no-bytecode] [--update-readme]
+Usage: python scripts/bench_startup.py [--repeats N] [--imports] [--no-bytecode] [--src DIR]
+       [--update-readme]
 
 Each command runs as a fresh process (``python -m urdfdyn ...`` with this tree's ``src`` on
 ``PYTHONPATH``, in a scratch folder), the commands interleaved round-robin ``N`` times (default 10)
@@ -56,9 +57,9 @@ _ENV: dict[str, str] = {}
 """The environment of the timed processes (set by :func:`main`)."""
 
 
-def _env(cache: str | None) -> dict[str, str]:
+def _env(cache: str | None, src: str) -> dict[str, str]:
     env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join([str(ROOT / "src"), env.get("PYTHONPATH", "")])
+    env["PYTHONPATH"] = os.pathsep.join([src, env.get("PYTHONPATH", "")])
     if cache is None:
         env["PYTHONDONTWRITEBYTECODE"] = "1"
     else:
@@ -133,12 +134,16 @@ def main(argv: list[str] | None = None) -> int:
                         help="also show what each command imports (python -X importtime)")
     parser.add_argument("--update-readme", action="store_true",
                         help="write the table into README.md's Performance section")
+    parser.add_argument("--src", default=str(ROOT / "src"),
+                        help="the urdfdyn source folder to time (default: this tree's src; "
+                             "another checkout's src gives a before/after comparison)")
     parser.add_argument("--no-bytecode", action="store_true",
                         help="compile every module anew in each process (no .pyc cache)")
     args = parser.parse_args(argv)
     times: dict[str, list[float]] = {label: [] for label, _ in COMMANDS}
     with tempfile.TemporaryDirectory() as cwd:
-        _ENV.update(_env(None if args.no_bytecode else os.path.join(cwd, "pycache")))
+        _ENV.update(_env(None if args.no_bytecode else os.path.join(cwd, "pycache"),
+                         os.path.abspath(args.src)))
         for _, command in COMMANDS:   # warm the file cache once, untimed
             run_once(command, cwd)
         for _ in range(args.repeats):

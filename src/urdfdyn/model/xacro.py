@@ -50,7 +50,6 @@ from dataclasses import dataclass
 from typing import cast
 
 from ..errors import InvalidInput, InvalidUrdf
-from ._xacro_run import locate, session
 from .urdf_text import MAX_URDF_BYTES, UrdfText, parse_urdf_text, screen_text
 
 __all__ = ["XacroExpansion", "expand_xacro", "read_xacro", "parse_xacro_args", "wants_xacro",
@@ -178,6 +177,7 @@ def expand_xacro(source: str | os.PathLike | None, xacro_args=None, *, package_d
         InvalidInput: malformed xacro arguments, or one that no file declares or uses.
     """
     from .._util.inputs import read_regular
+    from ._xacro_run import locate, session  # only xacro input needs the expansion machinery
     from .meshes import package_dirs_for
 
     args = parse_xacro_args(xacro_args)
