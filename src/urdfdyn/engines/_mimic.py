@@ -27,6 +27,7 @@ from numpy.typing import ArrayLike
 from ..errors import InvalidUrdf
 from .base import Engine, FloatArray, JointLimits, ModelIdentity
 from .batching import as_states, restore
+from .recipes import coupled_arguments, rebuilt_from
 
 if TYPE_CHECKING:
     from ..model.robot import Robot
@@ -204,3 +205,5 @@ class CoupledTreeDynamics(Engine):
     def __repr__(self) -> str:
         return (f"CoupledTreeDynamics({self.where!r}, n_dof={self.n_dof}, "
                 f"mimic joints: {', '.join(self.mimics)})")
+
+    __reduce_ex__ = rebuilt_from(coupled_arguments)  # pickled as a recipe (engines.recipes)

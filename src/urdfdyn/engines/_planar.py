@@ -19,6 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import InvalidInput
 from ..model.arm import PlanarArm
 from .base import Engine, FloatArray, JointLimits, ModelIdentity
+from .recipes import planar_arguments, rebuilt_from
 
 __all__ = ["PlanarChain", "PlanarEngine", "planar_limits", "planar_identity",
            "planar_joint_names", "cross", "BLOCK_BYTES", "block_states", "blocks",
@@ -208,3 +209,5 @@ class PlanarEngine(Engine):
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.arm.name!r}, n_dof={self.n_dof})"
+
+    __reduce_ex__ = rebuilt_from(planar_arguments)  # pickled as a recipe (engines.recipes)

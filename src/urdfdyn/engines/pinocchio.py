@@ -19,6 +19,7 @@ from ..errors import InvalidInput
 from ..model.robot import Robot, load
 from .base import Engine, FloatArray, JointLimits, ModelIdentity, SingleState
 from .batching import as_states, restore
+from .recipes import pinocchio_arguments, pinocchio_digest, rebuilt_from
 
 __all__ = ["PinocchioDynamics"]
 
@@ -268,3 +269,5 @@ class PinocchioDynamics(Engine):
         # a partial, not a Python function: the hot loops call it once per stage
         return SingleState(forward_dynamics=partial(aba, twin, data), mass_matrix=mass,
                            momentum_rate=momentum_rate, energies=energies)
+
+    __reduce_ex__ = rebuilt_from(pinocchio_arguments, pinocchio_digest)  # a recipe, not C++

@@ -51,6 +51,7 @@ from ._tree_floating import FreeFlyer
 from ._tree_recursion import Base, TreeRecursions
 from .base import Engine, FloatArray, JointLimits, ModelIdentity
 from .batching import as_states, restore
+from .recipes import rebuilt_from, tree_arguments
 
 if TYPE_CHECKING:
     from ..model.robot import Robot
@@ -342,6 +343,8 @@ class TreeDynamics(TreeRecursions, Engine):
         coms = np.array([b.com for b in bodies]).reshape(len(bodies), 3)
         z = pw[..., 2] + np.einsum("bnj,nj->bn", Rw[..., 2, :], coms)
         return restore(shape, self.gravity * (z @ masses))
+
+    __reduce_ex__ = rebuilt_from(tree_arguments)  # pickled as a recipe (engines.recipes)
 
 
 def _coupled(source: Robot | UrdfText, gravity: float) -> Engine:

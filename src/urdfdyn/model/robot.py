@@ -16,6 +16,7 @@ import numpy as np
 
 from ..errors import InvalidInput, InvalidUrdf
 from .mimic import MimicJoint, check_mimic_choice
+from .robot_recipe import reduce_robot
 from .urdf_text import UrdfText, read_urdf
 
 __all__ = ["Robot", "load", "from_text"]
@@ -197,6 +198,9 @@ class Robot:
 
     def __repr__(self) -> str:
         return f"Robot({self.name!r}, nq={self.nq}, nv={self.nv}, source={self.source!r})"
+
+    def __reduce__(self) -> Any:  # pickled as its URDF text and load options (robot_recipe)
+        return reduce_robot(self, _build)
 
 
 def _build(urdf: UrdfText, source: str, package_dirs=(), *, floating: bool = False,

@@ -304,3 +304,8 @@ class Trajectory:
         lines += [",".join(f"{x:.17g}" for x in row) for row in table]
         atomic_write_text(path, "\n".join(lines) + "\n")
         return path
+
+    def __getstate__(self) -> dict[str, Any]:  # pickled with its energies, not their engine
+        if self._kinetic is None and self._energy_source is not None:
+            self._energies()
+        return {**self.__dict__, "_energy_source": None}

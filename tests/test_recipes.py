@@ -1,0 +1,124 @@
+"""Engines, robots and trajectories pickle as recipes and come back computing the same bits."""
+
+import pickle
+import threading
+
+import numpy as np
+import pytest
+
+import urdfdyn as ud
+from support.gripper import gripper_urdf
+from urdfdyn.engines.recipes import check_sendable, portable_dumps
+from urdfdyn.engines.registry import build_engine
+from urdfdyn.engines.tree import TreeDynamics
+from urdfdyn.engines.user import wrap_engine
+from urdfdyn.errors import EngineError, InvalidModel
+from urdfdyn.model.robot import from_text
+from urdfdyn.model.urdf_text import parse_urdf_text
+
+PLANAR = "urdf/planar_6dof.urdf"
+
+
+def _same_dynamics(a, b, rng):
+    """The two engines give identical bits (the rebuilt engine is the same model, same code)."""
+    q, dq, tau = rng.normal(size=(3, 32, a.n_dof))
+    assert np.array_equal(a.forward_dynamics(q, dq, tau), b.forward_dynamics(q, dq, tau))
+    assert np.array_equal(a.mass_matrix(q), b.mass_matrix(q))
+    assert np.array_equal(a.inverse_dynamics(q, dq, tau), b.inverse_dynamics(q, dq, tau))
+    assert a.joint_names == b.joint_names and a.identity == b.identity
+
+
+@pytest.mark.parametrize("name", ["pinocchio", "tree", "lagrangian", "newton-euler"])
+def test_registered_engines_round_trip(name):
+    engine = build_engine(name, ud.load(PLANAR))
+    copy = pickle.loads(pickle.dumps(engine))
+    assert type(copy) is type(engine) and copy is not engine
+    _same_dynamics(engine, copy, np.random.default_rng(1))
+
+
+def test_pinocchio_options_travel():
+    engine = build_engine("pinocchio", ud.load(PLANAR, geometry=False), gravity=3.5, threads=2)
+    copy = pickle.loads(pickle.dumps(engine))
+    assert (copy.gravity, copy.threads) == (3.5, 2)
+    assert copy.robot.visual_model is None   # loaded without geometry: rebuilt without it
+    _same_dynamics(engine, copy, np.random.default_rng(2))
+
+
+@pytest.mark.parametrize("floating", [False, True])
+def test_coupled_mimic_tree_round_trip(floating):
+    robot = from_text(gripper_urdf(), geometry=False, floating_base=floating)
+    engine = build_engine("tree", robot)
+    copy = pickle.loads(pickle.dumps(engine))
+    assert type(copy).__name__ == "CoupledTreeDynamics" and copy.mimics == engine.mimics
+    rng = np.random.default_rng(3)
+    q, dq = rng.normal(size=(2, 16, engine.n_dof))
+    assert np.array_equal(engine.mass_matrix(q), copy.mass_matrix(q))
+    assert np.array_equal(engine.bias_forces(q, dq), copy.bias_forces(q, dq))
+
+
+def test_tree_from_text_pickles_its_state():
+    engine = TreeDynamics(parse_urdf_text(ud.load(PLANAR).urdf.text))   # no robot kept
+    _same_dynamics(engine, pickle.loads(pickle.dumps(engine)), np.random.default_rng(4))
+
+
+def test_robot_is_rebuilt_from_its_text():
+    robot = ud.load(PLANAR)
+    copy = pickle.loads(pickle.dumps(robot))
+    assert copy.model == robot.model and copy.dof_names == robot.dof_names
+    assert copy.urdf.text == robot.urdf.text and copy.source == robot.source
+    assert copy.visual_model is not None and copy.parser_messages == robot.parser_messages
+
+
+def test_a_model_changed_after_loading_is_refused():
+    robot = ud.load(PLANAR, geometry=False)
+    robot.model.inertias[2].mass = 7.0
+    with pytest.raises(InvalidModel, match="changed after loading"):
+        pickle.loads(pickle.dumps(robot))
+    engine = build_engine("pinocchio", ud.load(PLANAR, geometry=False))
+    engine.model.inertias[2].mass = 7.0
+    with pytest.raises(EngineError, match="cannot be rebuilt.*changed after the engine"):
+        check_sendable(engine)
+
+
+def test_a_subclass_with_its_own_constructor_pickles_its_state():
+    class Scaled(ud.LagrangianDynamics):   # a user's subclass: its __init__ is not urdfdyn's
+        def __init__(self, arm, scale):
+            super().__init__(arm)
+            self.scale = scale
+
+    engine = Scaled(ud.PlanarArm.from_urdf(PLANAR), 2.0)
+    reduced = engine.__reduce_ex__(5)
+    assert reduced[0].__name__ == "__newobj__"   # the default reduction, not the recipe
+    assert reduced[2]["scale"] == 2.0
+
+
+def test_user_file_engine_is_sent_by_value():
+    robot = ud.load("urdf/planar_2dof.urdf", geometry=False)
+    engine = build_engine("examples/mycode.py:MyDynamics", robot)
+    check_sendable(engine)   # its module is no longer importable: cloudpickle sends the class
+    copy = pickle.loads(portable_dumps(engine))
+    _same_dynamics(engine, copy, np.random.default_rng(5))
+
+
+class _Locked:
+    """A user's engine holding a lock, which cannot be pickled."""
+
+    def __init__(self):
+        self.lock = threading.Lock()
+
+    def forward_dynamics(self, q, dq, tau):
+        return np.asarray(tau, float)
+
+
+def test_an_unpicklable_user_engine_names_what_cannot_be_sent():
+    engine = wrap_engine(_Locked(), ud.load("urdf/planar_2dof.urdf", geometry=False))
+    with pytest.raises(EngineError, match=r"cannot be sent.*wrapped\.lock \(lock\)"):
+        check_sendable(engine)
+
+
+def test_trajectory_pickles_with_its_energies():
+    engine = build_engine("pinocchio", ud.load(PLANAR, geometry=False))
+    run = ud.simulate(engine, np.full(6, 0.2), duration=0.02)
+    copy = pickle.loads(pickle.dumps(run))
+    assert np.array_equal(copy.q, run.q) and np.array_equal(copy.total_energy, run.total_energy)
+    assert copy.metadata == run.metadata
