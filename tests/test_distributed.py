@@ -175,6 +175,18 @@ def test_no_global_state_is_left(client, cluster):
         default_client()   # neither the fixture's nor map_batch's client became the default
 
 
+def shifted(engine, q, *, offset, scale):
+    return scale * q + offset
+
+
+def test_per_row_keywords_are_split_with_the_rows(client):
+    rng = np.random.default_rng(7)
+    q, offset = rng.normal(size=(2, 9, 3))
+    spread = map_batch(client, shifted, None, (q,), chunks=[2, 7], per_row={"offset": offset},
+                       scale=2.0, combine=np.concatenate, timeout=WAIT)
+    assert np.array_equal(spread, 2.0 * q + offset)   # each row got its own offset
+
+
 def test_in_process_chunks_are_the_calls_made():
     calls = []
 

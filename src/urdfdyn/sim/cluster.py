@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import time
 import uuid
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -64,13 +64,14 @@ def worker_threads(client: Any) -> int:
     return max(1, sum(client.nthreads().values()))
 
 
-def _split(arrays: Sequence[ArrayLike]) -> tuple[list[np.ndarray], int]:
+def _split(arrays: Sequence[ArrayLike], keywords: Sequence[ArrayLike]
+           ) -> tuple[list[np.ndarray], int]:
     if isinstance(arrays, np.ndarray) or not isinstance(arrays, (list, tuple)):
         raise InvalidInput("arrays must be a tuple or list of arrays of shape (B, ...), e.g. "
                            "(q, dq, tau)")
     if not arrays:
         raise InvalidInput("arrays is empty; give at least one array of shape (B, ...)")
-    values = [np.asarray(a) for a in arrays]
+    values = [np.asarray(a) for a in (*arrays, *keywords)]
     if any(v.ndim == 0 for v in values):
         raise InvalidInput("every array needs a batch axis: shape (B, ...), not a scalar")
     sizes = {len(v) for v in values}
@@ -81,15 +82,17 @@ def _split(arrays: Sequence[ArrayLike]) -> tuple[list[np.ndarray], int]:
 
 
 def _apply(function: Callable[..., Any], engine: Any, part: tuple[np.ndarray, ...],
-           kwargs: dict[str, Any]) -> Any:
-    """One chunk's call (on a worker, or here)."""
-    return function(engine, *part, **kwargs)
+           kwargs: dict[str, Any], names: tuple[str, ...] = ()) -> Any:
+    """One chunk's call (on a worker, or here); the last ``len(names)`` arrays are keywords."""
+    count = len(part) - len(names)
+    return function(engine, *part[:count], **kwargs, **dict(zip(names, part[count:],
+                                                               strict=True)))
 
 
 def map_batch(client: Any, function: Callable[..., Any], engine: Any,
               arrays: Sequence[ArrayLike], *, chunks: int | Sequence[int] | None = None,
               combine: Callable[[list[Any]], Any] | None = None, timeout: float | None = None,
-              **kwargs: Any) -> Any:
+              per_row: Mapping[str, ArrayLike] | None = None, **kwargs: Any) -> Any:
     """Call ``function(engine, *chunk, **kwargs)`` on chunks of a batch, on a cluster or here.
 
     Args:
@@ -106,7 +109,9 @@ def map_batch(client: Any, function: Callable[..., Any], engine: Any,
         combine: called with the list of results (in chunk order), e.g. ``np.concatenate``;
             default: the list itself.
         timeout: seconds to wait for the cluster's results (``None``: no limit).
-        **kwargs: passed to every call of ``function``.
+        per_row: keyword arguments with one row per batch entry (shape (B, ...): per-run gains,
+            targets), split like ``arrays``: each call gets its chunk's rows.
+        **kwargs: passed whole to every call of ``function``.
 
     Returns:
         The results in chunk order, or ``combine(results)``.
@@ -118,13 +123,14 @@ def map_batch(client: Any, function: Callable[..., Any], engine: Any,
         TimeoutError: the cluster did not finish within ``timeout``.
         Exception: whatever ``function`` raised on a worker, re-raised here.
     """
-    values, size = _split(arrays)
+    names = tuple(per_row or {})
+    values, size = _split(arrays, list((per_row or {}).values()))
     finish = list if combine is None else combine
     if client is None:
         bounds = chunk_bounds(size, 1 if chunks is None else chunks)
         # each chunk a fresh array, as a worker receives it
-        return finish([_apply(function, engine, tuple(v[a:b].copy() for v in values), kwargs)
-                       for a, b in bounds])
+        return finish([_apply(function, engine, tuple(v[a:b].copy() for v in values), kwargs,
+                              names) for a, b in bounds])
     if isinstance(client, str):
         from distributed import Client
 
@@ -133,18 +139,20 @@ def map_batch(client: Any, function: Callable[..., Any], engine: Any,
         wait_for = {} if timeout is None else {"timeout": timeout}
         with Client(client, set_as_default=False, **wait_for) as opened:
             return finish(_on_cluster(opened, function, engine, values, size, chunks, timeout,
-                                      kwargs, checked=True))
+                                      kwargs, names, checked=True))
     if not (callable(getattr(client, "submit", None)) and callable(getattr(client, "scatter",
                                                                           None))):
         raise InvalidInput(f"client must be a dask.distributed.Client, an address such as "
                            f"'tcp://127.0.0.1:8786', or None (in-process), got "
                            f"{type(client).__name__}")
-    return finish(_on_cluster(client, function, engine, values, size, chunks, timeout, kwargs))
+    return finish(_on_cluster(client, function, engine, values, size, chunks, timeout, kwargs,
+                              names))
 
 
 def _on_cluster(client: Any, function: Callable[..., Any], engine: Any, values: list[np.ndarray],
                 size: int, chunks: int | Sequence[int] | None, timeout: float | None,
-                kwargs: dict[str, Any], checked: bool = False) -> list[Any]:
+                kwargs: dict[str, Any], names: tuple[str, ...],
+                checked: bool = False) -> list[Any]:
     """The chunks' results from the cluster; every future is released, also on error."""
     from ..engines.recipes import check_sendable
     if not checked:
@@ -157,7 +165,7 @@ def _on_cluster(client: Any, function: Callable[..., Any], engine: Any, values: 
         futures.append(sent)
         parts = client.scatter([tuple(v[a:b] for v in values) for a, b in bounds], hash=False)
         futures += parts
-        tasks = [client.submit(_apply, function, sent, part, kwargs, pure=False,
+        tasks = [client.submit(_apply, function, sent, part, kwargs, names, pure=False,
                                key=f"urdfdyn-chunk-{i}-{tag}") for i, part in enumerate(parts)]
         futures += tasks
         deadline = None if timeout is None else time.monotonic() + timeout
