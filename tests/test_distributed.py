@@ -187,6 +187,16 @@ def test_per_row_keywords_are_split_with_the_rows(client):
     assert np.array_equal(spread, 2.0 * q + offset)   # each row got its own offset
 
 
+def test_progress_counts_rows(client):
+    q = np.zeros((9, 1))
+    for where in (client, None):
+        seen = []
+        map_batch(where, shifted, None, (q,), chunks=[2, 3, 4], offset=0.0, scale=1.0,
+                  progress=lambda done, total, seen=seen: seen.append((done, total)),
+                  timeout=WAIT)
+        assert seen == [(2, 9), (5, 9), (9, 9)]
+
+
 def test_in_process_chunks_are_the_calls_made():
     calls = []
 

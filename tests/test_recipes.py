@@ -122,3 +122,23 @@ def test_trajectory_pickles_with_its_energies():
     copy = pickle.loads(pickle.dumps(run))
     assert np.array_equal(copy.q, run.q) and np.array_equal(copy.total_energy, run.total_energy)
     assert copy.metadata == run.metadata
+
+
+@pytest.mark.parametrize("name", ["pinocchio", "tree"])
+def test_a_floating_base_round_trips(name):
+    robot = ud.load("examples/floating_box.urdf", floating_base=True, geometry=False)
+    engine = build_engine(name, robot)
+    copy = pickle.loads(pickle.dumps(engine))
+    assert copy.robot.floating_base and copy.joint_names == engine.joint_names
+    rng = np.random.default_rng(6)
+    q = robot.q_from_angles(rng.normal(size=(8, robot.nv)))   # configurations, unit quaternions
+    dq, tau = rng.normal(size=(2, 8, robot.nv))
+    assert np.array_equal(engine.forward_dynamics(q, dq, tau), copy.forward_dynamics(q, dq, tau))
+
+
+def test_a_xacro_robot_travels_as_its_expansion():
+    robot = ud.load("tests/data/xacro/robot/arm.urdf.xacro", geometry=False,
+                    package_dirs=["tests/data/xacro/packages"],
+                    xacro_args=["prefix:=left_", "upper_mass:=3"])
+    copy = pickle.loads(pickle.dumps(robot))   # no xacro run: the expanded text is rebuilt
+    assert copy.model == robot.model and copy.urdf.path == robot.urdf.path

@@ -20,6 +20,7 @@ from __future__ import annotations
 import time
 import uuid
 from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -81,18 +82,26 @@ def _split(arrays: Sequence[ArrayLike], keywords: Sequence[ArrayLike]
     return values, sizes.pop()
 
 
-def _apply(function: Callable[..., Any], engine: Any, part: tuple[np.ndarray, ...],
-           kwargs: dict[str, Any], names: tuple[str, ...] = ()) -> Any:
-    """One chunk's call (on a worker, or here); the last ``len(names)`` arrays are keywords."""
-    count = len(part) - len(names)
-    return function(engine, *part[:count], **kwargs, **dict(zip(names, part[count:],
-                                                               strict=True)))
+@dataclass(frozen=True)
+class _Job:
+    """What every chunk's call shares: the function, its whole keywords, the per-row names."""
+
+    function: Callable[..., Any]
+    kwargs: dict[str, Any]
+    names: tuple[str, ...] = ()   # the last len(names) arrays of a chunk are these keywords
+
+    def __call__(self, engine: Any, part: tuple[np.ndarray, ...]) -> Any:
+        """One chunk's call (on a worker, or here)."""
+        count = len(part) - len(self.names)
+        rows = dict(zip(self.names, part[count:], strict=True))
+        return self.function(engine, *part[:count], **self.kwargs, **rows)
 
 
 def map_batch(client: Any, function: Callable[..., Any], engine: Any,
               arrays: Sequence[ArrayLike], *, chunks: int | Sequence[int] | None = None,
               combine: Callable[[list[Any]], Any] | None = None, timeout: float | None = None,
-              per_row: Mapping[str, ArrayLike] | None = None, **kwargs: Any) -> Any:
+              per_row: Mapping[str, ArrayLike] | None = None,
+              progress: Callable[[int, int], Any] | None = None, **kwargs: Any) -> Any:
     """Call ``function(engine, *chunk, **kwargs)`` on chunks of a batch, on a cluster or here.
 
     Args:
@@ -111,6 +120,8 @@ def map_batch(client: Any, function: Callable[..., Any], engine: Any,
         timeout: seconds to wait for the cluster's results (``None``: no limit).
         per_row: keyword arguments with one row per batch entry (shape (B, ...): per-run gains,
             targets), split like ``arrays``: each call gets its chunk's rows.
+        progress: optional ``(rows_done, rows_total)``, called as each chunk's result arrives
+            (in chunk order).
         **kwargs: passed whole to every call of ``function``.
 
     Returns:
@@ -123,40 +134,39 @@ def map_batch(client: Any, function: Callable[..., Any], engine: Any,
         TimeoutError: the cluster did not finish within ``timeout``.
         Exception: whatever ``function`` raised on a worker, re-raised here.
     """
-    names = tuple(per_row or {})
+    job = _Job(function, dict(kwargs), tuple(per_row or {}))
     values, size = _split(arrays, list((per_row or {}).values()))
     finish = list if combine is None else combine
+    report = progress if progress is not None else (lambda done, total: None)
     if client is None:
-        bounds = chunk_bounds(size, 1 if chunks is None else chunks)
-        # each chunk a fresh array, as a worker receives it
-        return finish([_apply(function, engine, tuple(v[a:b].copy() for v in values), kwargs,
-                              names) for a, b in bounds])
+        results = []
+        for a, b in chunk_bounds(size, 1 if chunks is None else chunks):
+            # each chunk a fresh array, as a worker receives it
+            results.append(job(engine, tuple(v[a:b].copy() for v in values)))
+            report(b, size)
+        return finish(results)
+    from ..engines.recipes import check_sendable
     if isinstance(client, str):
         from distributed import Client
 
-        from ..engines.recipes import check_sendable
         check_sendable(engine)   # before connecting: a clear error, no cluster needed
         wait_for = {} if timeout is None else {"timeout": timeout}
         with Client(client, set_as_default=False, **wait_for) as opened:
-            return finish(_on_cluster(opened, function, engine, values, size, chunks, timeout,
-                                      kwargs, names, checked=True))
+            return finish(_on_cluster(opened, job, engine, values, chunks, timeout, report))
     if not (callable(getattr(client, "submit", None)) and callable(getattr(client, "scatter",
                                                                           None))):
         raise InvalidInput(f"client must be a dask.distributed.Client, an address such as "
                            f"'tcp://127.0.0.1:8786', or None (in-process), got "
                            f"{type(client).__name__}")
-    return finish(_on_cluster(client, function, engine, values, size, chunks, timeout, kwargs,
-                              names))
+    check_sendable(engine)
+    return finish(_on_cluster(client, job, engine, values, chunks, timeout, report))
 
 
-def _on_cluster(client: Any, function: Callable[..., Any], engine: Any, values: list[np.ndarray],
-                size: int, chunks: int | Sequence[int] | None, timeout: float | None,
-                kwargs: dict[str, Any], names: tuple[str, ...],
-                checked: bool = False) -> list[Any]:
+def _on_cluster(client: Any, job: _Job, engine: Any, values: list[np.ndarray],
+                chunks: int | Sequence[int] | None, timeout: float | None,
+                report: Callable[[int, int], Any]) -> list[Any]:
     """The chunks' results from the cluster; every future is released, also on error."""
-    from ..engines.recipes import check_sendable
-    if not checked:
-        check_sendable(engine)
+    size = len(values[0])
     bounds = chunk_bounds(size, worker_threads(client) if chunks is None else chunks)
     tag = uuid.uuid4().hex[:12]
     futures: list[Any] = []
@@ -165,12 +175,16 @@ def _on_cluster(client: Any, function: Callable[..., Any], engine: Any, values: 
         futures.append(sent)
         parts = client.scatter([tuple(v[a:b] for v in values) for a, b in bounds], hash=False)
         futures += parts
-        tasks = [client.submit(_apply, function, sent, part, kwargs, names, pure=False,
-                               key=f"urdfdyn-chunk-{i}-{tag}") for i, part in enumerate(parts)]
+        tasks = [client.submit(job, sent, part, pure=False, key=f"urdfdyn-chunk-{i}-{tag}")
+                 for i, part in enumerate(parts)]
         futures += tasks
         deadline = None if timeout is None else time.monotonic() + timeout
-        return [task.result(timeout=None if deadline is None
-                            else max(deadline - time.monotonic(), 0.0)) for task in tasks]
+        results = []
+        for task, (_, stop) in zip(tasks, bounds, strict=True):
+            left = None if deadline is None else max(deadline - time.monotonic(), 0.0)
+            results.append(task.result(timeout=left))
+            report(stop, size)
+        return results
     finally:
         client.cancel(futures)
 
@@ -189,7 +203,7 @@ def _flatten(results: list[list[Any]]) -> list[Any]:
 def simulate_on(client: Any, engine: Any, q0: ArrayLike, dq0: ArrayLike | None = None,
                 duration: float = 1.0, dt: float = 1e-3, *,
                 chunks: int | Sequence[int] | None = None, timeout: float | None = None,
-                **kwargs: Any) -> list[Any]:
+                progress: Callable[[int, int], Any] | None = None, **kwargs: Any) -> list[Any]:
     """Simulate B initial states on a cluster (or in-process): one trajectory per row.
 
     Args:
@@ -201,6 +215,7 @@ def simulate_on(client: Any, engine: Any, q0: ArrayLike, dq0: ArrayLike | None =
         dt: step [s].
         chunks: as in :func:`map_batch` (a number of chunks or their sizes).
         timeout: seconds to wait for the cluster (``None``: no limit).
+        progress: optional ``(runs_done, runs_total)``, called as each chunk of runs arrives.
         **kwargs: passed to :func:`~urdfdyn.sim.simulator.simulate` (controller, integrator,
             torque_limits, ...; picklable, since they travel to the workers).
 
@@ -214,4 +229,4 @@ def simulate_on(client: Any, engine: Any, q0: ArrayLike, dq0: ArrayLike | None =
                            f"{Q0.shape}")
     V0 = np.zeros((len(Q0), engine.n_dof)) if dq0 is None else np.asarray(dq0, float)
     return map_batch(client, simulate_rows, engine, (Q0, V0), chunks=chunks, combine=_flatten,
-                     timeout=timeout, duration=duration, dt=dt, **kwargs)
+                     timeout=timeout, progress=progress, duration=duration, dt=dt, **kwargs)
