@@ -164,6 +164,12 @@ def test_an_unpicklable_engine_is_named_before_anything_is_sent(client):
         map_batch("tcp://127.0.0.1:9", forward, engine, (q, q, q), timeout=2)
 
 
+def test_an_address_nobody_listens_on_fails_within_its_timeout():
+    engine = build_engine("lagrangian", ud.load("urdf/planar_2dof.urdf", geometry=False))
+    with pytest.raises(OSError, match="Timed out trying to connect"):
+        map_batch("tcp://127.0.0.1:9", forward, engine, (np.zeros((3, 2)),) * 3, timeout=1)
+
+
 def test_no_global_state_is_left(client, cluster):
     from distributed import default_client
     engine = build_engine("lagrangian", ud.load(PLANAR, geometry=False))
