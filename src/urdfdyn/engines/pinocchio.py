@@ -235,7 +235,8 @@ class PinocchioDynamics(Engine):
         the functions then take configurations only. Coupled mimic joints
         (:meth:`~urdfdyn.engines._pinocchio_mimic.MimicTwin.single_state`): CRBA and a solve,
         ``q`` joint angles or the configuration (nq). Each call of this method builds its own
-        ``pin.Data``.
+        ``pin.Data``. ``gravity`` and ``inverse_dynamics`` (``computeGeneralizedGravity``,
+        ``rnea``) are given on the twin only (they take joint angles).
         """
         from functools import partial
 
@@ -245,6 +246,7 @@ class PinocchioDynamics(Engine):
             # q as the simulator keeps it: angles, or the configuration of a free-flyer base
             return self._mimic.single_state(self.robot.configuration, self.singular_error)
         twin = twin_model(self.model)
+        angles = twin is not None   # the functions take joint angles (nq = nv on the twin)
         if twin is None:   # the configuration is not a vector: work on the real model
             twin = self.model
         pin, data = self._pin, twin.createData()
@@ -265,6 +267,12 @@ class PinocchioDynamics(Engine):
             pe = np.array([potential(twin, data, q) for q in Q])
             return ke, pe
 
-        # a partial, not a Python function: the hot loops call it once per stage
+        # partials, not Python functions: the hot loops call them once per stage. g and τ for
+        # the controllers (of joint angles only): computeGeneralizedGravity and rnea return new
+        # arrays, equal bit for bit to gravity_vector's RNEA(q, 0, 0) and inverse_dynamics
+        # (tests/test_controller_loop.py)
+        gravity_fn = partial(gravity, twin, data) if angles else None
+        rnea_fn = partial(pin.rnea, twin, data) if angles else None
         return SingleState(forward_dynamics=partial(aba, twin, data), mass_matrix=mass,
-                           momentum_rate=momentum_rate, energies=energies)
+                           momentum_rate=momentum_rate, energies=energies, gravity=gravity_fn,
+                           inverse_dynamics=rnea_fn)

@@ -38,19 +38,58 @@ FloatArray = NDArray[np.float64]
 
 
 class Controller:
-    """A named controller: ``controller(q, dq, t) -> tau`` with a ``description``."""
+    """A named controller: ``controller(q, dq, t) -> tau`` with a ``description``.
+
+    Args:
+        fn: the law, ``(q, dq, t) -> tau``.
+        description: one line for metadata and reports.
+        loop: the same law for the simulator's loops, or ``None``: called only with float64
+            arrays ``q``, ``dq`` of shape (n,) and a float ``t``, it returns a new float64 array
+            of shape (n,) equal to ``fn``'s, so its output needs no check at every step
+            (urdfdyn's own laws give one; see :meth:`loop_law`).
+    """
 
     def __init__(self, fn: Callable[[FloatArray, FloatArray, float], ArrayLike],
-                 description: str) -> None:
+                 description: str, *,
+                 loop: Callable[[FloatArray, FloatArray, float], FloatArray] | None = None
+                 ) -> None:
         self._fn = fn
+        self._loop = loop
         self.description = description
 
     def __call__(self, q: FloatArray, dq: FloatArray, t: float) -> ArrayLike:
         """The torque [N·m] at state ``q`` [rad], ``dq`` [rad/s], time ``t`` [s]; shape (n,)."""
         return self._fn(q, dq, t)
 
+    def loop_law(self) -> Callable[[FloatArray, FloatArray, float], FloatArray] | None:
+        """The law the simulator may call without checking its output, or ``None``.
+
+        ``None`` when the controller was built without one, and for a subclass that overrides
+        ``__call__`` (its own law is then what runs, checked at every step).
+        """
+        if type(self).__call__ is not Controller.__call__:
+            return None
+        return self._loop
+
     def __repr__(self) -> str:
         return f"Controller({self.description!r})"
+
+
+def _single_state(dynamics: Engine, name: str) -> Callable[..., FloatArray] | None:
+    """The engine's single-state function ``name`` (``gravity``, ``inverse_dynamics``) or None.
+
+    Only for urdfdyn's own engine classes: a user's subclass may override the protocol method
+    the single-state function would bypass.
+    """
+    if not type(dynamics).__module__.startswith("urdfdyn."):
+        return None
+    fn: Callable[..., FloatArray] | None = getattr(dynamics.single_state(), name, None)
+    return fn
+
+
+def _is_state(x: Any, n: int) -> bool:
+    """Whether ``x`` is what single-state functions take: a float64 array of shape (n,)."""
+    return type(x) is np.ndarray and x.dtype == np.float64 and x.shape == (n,)
 
 
 def _engine(dynamics: Any) -> Engine:
@@ -77,14 +116,35 @@ def zero_torque(dynamics: Any) -> Controller:
     """τ = 0 (free motion). ``dynamics`` may also be the number of joints."""
     n = int(dynamics) if isinstance(dynamics, (int, np.integer)) else _engine(dynamics).n_dof
     zero = np.zeros(n)
-    return Controller(lambda q, dq, t: zero.copy(), "zero torque")
+
+    def control(q: Any, dq: Any, t: float) -> FloatArray:
+        return zero.copy()
+
+    return Controller(control, "zero torque", loop=control)
+
+
+def _gravity_of(dynamics: Engine) -> tuple[Callable[[Any], FloatArray],
+                                             Callable[[FloatArray], FloatArray] | None]:
+    """``(g, fast)``: g(q) for any input, and the engine's single-state g for (n,) floats."""
+    n, fast = dynamics.n_dof, _single_state(dynamics, "gravity")
+
+    def gravity(q: Any) -> FloatArray:
+        if fast is not None and _is_state(q, n):
+            return fast(q)
+        return np.asarray(dynamics.gravity_vector(q), float)
+
+    return gravity, fast
 
 
 def gravity_compensation(dynamics: Any) -> Controller:
     """τ = g(q) from ``dynamics.gravity_vector``: the arm floats where it is (drifts with dq0)."""
-    dynamics = _engine(dynamics)
-    return Controller(lambda q, dq, t: np.asarray(dynamics.gravity_vector(q), float),
-                      "gravity compensation, tau = g(q)")
+    gravity, fast = _gravity_of(_engine(dynamics))
+
+    def control(q: Any, dq: Any, t: float) -> FloatArray:
+        return gravity(q)
+
+    loop = None if fast is None else (lambda q, dq, t: fast(q))
+    return Controller(control, "gravity compensation, tau = g(q)", loop=loop)
 
 
 def pd_gravity(dynamics: Any, target: ArrayLike, kp: ArrayLike | None = None,
@@ -104,11 +164,18 @@ def pd_gravity(dynamics: Any, target: ArrayLike, kp: ArrayLike | None = None,
     kp, kd = default_gains("pd", kp, kd)
     kp, kd = _gain(kp, n, "kp"), _gain(kd, n, "kd")
 
+    gravity, fast = _gravity_of(dynamics)
+
     def control(q: FloatArray, dq: FloatArray, t: float) -> FloatArray:
-        return np.asarray(dynamics.gravity_vector(q), float) + kp * (target - q) - kd * dq
+        return gravity(q) + kp * (target - q) - kd * dq
+
+    loop = None
+    if fast is not None:
+        def loop(q: FloatArray, dq: FloatArray, t: float) -> FloatArray:
+            return fast(q) + kp * (target - q) - kd * dq
 
     return Controller(control, f"PD + gravity, target {_fmt(target)} rad, kp {_fmt(kp)}, "
-                               f"kd {_fmt(kd)}")
+                               f"kd {_fmt(kd)}", loop=loop)
 
 
 def _signal(value: Any, n: int, what: str) -> Callable[[float], FloatArray]:
@@ -147,13 +214,27 @@ def computed_torque(dynamics: Any, q_d: Any, dq_d: Any = None, ddq_d: Any = None
     kp, kd = default_gains("computed-torque", kp, kd)
     kp, kd = _gain(kp, n, "kp"), _gain(kd, n, "kd")
 
+    fast = _single_state(dynamics, "inverse_dynamics")
+    inverse = dynamics.inverse_dynamics
+
     def control(q: FloatArray, dq: FloatArray, t: float) -> FloatArray:
         ref = ddqd(t) + kp * (qd(t) - q) + kd * (dqd(t) - dq)
-        return np.asarray(dynamics.inverse_dynamics(q, dq, ref), float)
+        if fast is not None and _is_state(q, n) and _is_state(dq, n) and _is_state(ref, n):
+            return fast(q, dq, ref)
+        return np.asarray(inverse(q, dq, ref), float)
+
+    loop = None
+    if fast is not None:
+        def loop(q: FloatArray, dq: FloatArray, t: float) -> FloatArray:
+            ref = ddqd(t) + kp * (qd(t) - q) + kd * (dqd(t) - dq)
+            if ref.shape == (n,):   # a reference of another length: the checked method says so
+                return fast(q, dq, ref)
+            return np.asarray(inverse(q, dq, ref), float)
 
     name = getattr(q_d, "description", "given reference" if callable(q_d) else
                    f"target {_fmt(_target(q_d, n, 'q_d'))} rad")
-    return Controller(control, f"computed torque, {name}, kp {_fmt(kp)}, kd {_fmt(kd)}")
+    return Controller(control, f"computed torque, {name}, kp {_fmt(kp)}, kd {_fmt(kd)}",
+                      loop=loop)
 
 
 class min_jerk:  # noqa: N801 - used like a function
@@ -172,6 +253,7 @@ class min_jerk:  # noqa: N801 - used like a function
         if not float(duration) > 0:
             raise InvalidInput(f"min_jerk duration must be > 0, got {duration}")
         self.duration = float(duration)
+        self._delta = self.goal - self.start
         self.description = f"min-jerk to {_fmt(self.goal)} rad in {self.duration:g} s"
 
     def _tau(self, t: float) -> float:
@@ -180,14 +262,14 @@ class min_jerk:  # noqa: N801 - used like a function
     def __call__(self, t: float) -> FloatArray:
         """The reference angles q_d(t) [rad], shape (n,)."""
         x = self._tau(t)
-        return self.start + (self.goal - self.start) * (10 * x**3 - 15 * x**4 + 6 * x**5)
+        return self.start + self._delta * (10 * x**3 - 15 * x**4 + 6 * x**5)
 
     def velocity(self, t: float) -> FloatArray:
         """The reference velocities dq_d(t) [rad/s], shape (n,)."""
         x = self._tau(t)
-        return (self.goal - self.start) * (30 * x**2 - 60 * x**3 + 30 * x**4) / self.duration
+        return self._delta * (30 * x**2 - 60 * x**3 + 30 * x**4) / self.duration
 
     def acceleration(self, t: float) -> FloatArray:
         """The reference accelerations ddq_d(t) [rad/s²], shape (n,)."""
         x = self._tau(t)
-        return (self.goal - self.start) * (60 * x - 180 * x**2 + 120 * x**3) / self.duration**2
+        return self._delta * (60 * x - 180 * x**2 + 120 * x**3) / self.duration**2

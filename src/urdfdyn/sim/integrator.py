@@ -7,11 +7,20 @@ A *plant* (:class:`~urdfdyn.sim.plants.Plant`) is what a step rule calls: ``plan
 (forward dynamics with the held torque and passive joint torques), and for implicit schemes
 ``plant.mass(q)`` and ``plant.momentum_rate(q, dq)``.
 
-Fast paths: a subclass may offer a leaner loop for runs without a controller or passive torques
-that record every step (:meth:`Integrator._fast_run`). It must compute exactly what its own step
-rule computes, and is used only while the instance's step rule *is* that class's rule: a subclass
-that overrides ``_step`` (or ``step``) always runs through :meth:`Integrator._general_run`, which
-calls :meth:`step` once per step.
+Fast paths: a subclass may offer a leaner loop for runs of joint-angle states that record every
+step (:meth:`Integrator._fast_run`), with or without a controller and passive torques: it asks a
+:class:`FastLoop` for the torque of each step and the accelerations, writes the states straight
+into the recorder's rows, and the FastLoop derives what the general loop tracks step by step
+(saturation flags, work, passive work, the extremes of q and |dq|) from the recorded samples at
+the end, with the same arithmetic. It must compute exactly what its own step rule computes, and is
+used only while the instance's step rule *is* that class's rule: a subclass that overrides
+``_step`` (or ``step``) always runs through :meth:`Integrator._general_run`, which calls
+:meth:`step` once per step.
+
+Controllers: :func:`loop_law` gives the callable the loops call: a urdfdyn controller's own
+unchecked law (:meth:`~urdfdyn.sim.controllers.Controller.loop_law`: float (n,) arrays in, a new
+float (n,) array out), or the controller with its output checked at every step
+(:func:`control_torque`).
 """
 
 from __future__ import annotations
@@ -25,6 +34,8 @@ from numpy.typing import NDArray
 
 from ..engines._user_calls import real_output
 from ..errors import InvalidInput, SimulationDiverged
+from .controllers import Controller
+from .plants import FRICTION_VELOCITY
 from .recorder import CHECK_EVERY, PROGRESS_EVERY
 
 if TYPE_CHECKING:
@@ -32,7 +43,8 @@ if TYPE_CHECKING:
     from .plants import Plant
     from .recorder import Recorder
 
-__all__ = ["Integrator", "ControlLaw", "control_torque", "base_free_torque"]
+__all__ = ["Integrator", "ControlLaw", "FastLoop", "control_torque", "loop_law",
+           "base_free_torque"]
 
 FloatArray = NDArray[np.float64]
 ControlLaw = Callable[[FloatArray, FloatArray, float], Any]
@@ -54,6 +66,130 @@ def control_torque(controller: ControlLaw, q: FloatArray, dq: FloatArray, t: flo
     if type(cmd) is np.ndarray and cmd.dtype == np.float64 and cmd.shape == (n,):
         return cmd
     return real_output(cmd, "the controller", (n,), f" at t = {t:.6g} s", InvalidInput)
+
+
+def loop_law(controller: ControlLaw, n: int) -> Callable[[FloatArray, FloatArray, float],
+                                                          FloatArray]:
+    """``controller`` as the loops call it: ``(q, dq, t) -> tau``, a float (n,) array [N·m].
+
+    A urdfdyn :class:`~urdfdyn.sim.controllers.Controller` with a loop law is called as it is
+    (its output is a float (n,) array by construction); any other callable through
+    :func:`control_torque`, which checks its output at every call.
+    """
+    fast = controller.loop_law() if isinstance(controller, Controller) else None
+    if fast is not None:
+        return fast
+
+    def checked(q: FloatArray, dq: FloatArray, t: float) -> FloatArray:
+        return control_torque(controller, q, dq, t, n)
+
+    return checked
+
+
+def _row_dot(A: FloatArray, B: FloatArray) -> FloatArray:
+    """``A[i] @ B[i]`` for every row, shape (m,): one batched matmul, the same sums as ``@``."""
+    return np.matmul(A[:, None, :], B[:, :, None])[:, 0, 0]
+
+
+class FastLoop:
+    """The per-step torque and accelerations of a fast loop, and what it derives at the end.
+
+    For a vector state recorded at every step: sample k holds the state at the start of step k,
+    so the general loop's step-by-step bookkeeping is a function of the samples. Arithmetic as in
+    :meth:`Integrator._general_run`: the applied torque is the command clipped to the limits
+    (``minimum(maximum(cmd, −lim), lim)``, what ``np.clip`` does), the work of step k is
+    ``tau_k·(q_{k+1} − q_k)`` summed in step order, the passive work the trapezoid of
+    ``passive(dq)·dq``.
+
+    Args:
+        plant: the run's plant (vector states).
+        recorder: the run's recorder (``record_every == 1``).
+        controller: the run's controller, or ``None`` (zero torque).
+
+    Attributes:
+        torque: ``(k, q, dq) -> tau``: the torque held over step ``k`` [N·m], shape (n,),
+            recorded (commanded and applied), or ``None`` without a controller.
+        accel: ``(q, dq, tau) -> ddq`` [rad/s²], shape (n,): forward dynamics with the passive
+            torques at ``dq`` added to ``tau`` when the plant has any.
+    """
+
+    def __init__(self, plant: Plant, recorder: Recorder, controller: ControlLaw | None) -> None:
+        s = recorder.settings
+        self.recorder, self.plant = recorder, plant
+        self.controlled = controller is not None
+        self.limited = self.controlled and bool(np.isfinite(s.torque_limits).any())
+        self.passive = plant.passive_active
+        self.torque: Callable[[int, FloatArray, FloatArray], FloatArray] | None = None
+        if controller is not None:
+            self.torque = self._torque_fn(loop_law(controller, plant.n), s.torque_limits,
+                                          float(recorder.t[0]), s.dt)
+        forward = plant.forward
+        if self.passive:
+            passive = plant.passive
+
+            def accel(q: FloatArray, dq: FloatArray, tau: FloatArray) -> FloatArray:
+                return forward(q, dq, tau + passive(dq))
+            self.accel: Callable[[FloatArray, FloatArray, FloatArray], FloatArray] = accel
+        else:
+            self.accel = forward
+
+    def _torque_fn(self, law: Callable[[FloatArray, FloatArray, float], FloatArray],
+                   lim: FloatArray, t0: float, dt: float
+                   ) -> Callable[[int, FloatArray, FloatArray], FloatArray]:
+        cmds, applied = self.recorder.tau_cmd, self.recorder.tau
+        maximum, minimum, low = np.maximum, np.minimum, -lim
+
+        if not self.limited:
+            def unlimited(k: int, q: FloatArray, dq: FloatArray) -> FloatArray:
+                cmd = law(q, dq, t0 + k * dt)
+                cmds[k] = cmd
+                return cmd
+            return unlimited
+
+        def clipped(k: int, q: FloatArray, dq: FloatArray) -> FloatArray:
+            cmd = law(q, dq, t0 + k * dt)
+            cmds[k] = cmd
+            tau = applied[k]
+            maximum(cmd, low, out=tau)
+            return minimum(tau, lim, out=tau)
+        return clipped
+
+    def checkpoint(self, k: int, state: FloatArray) -> None:
+        """:meth:`Recorder.checkpoint` after step ``k``; a bad ``state`` (2, n) finishes first.
+
+        So the partial trajectory on the exception carries its torques, work and extremes.
+        """
+        if not (abs(state).max() <= self.recorder.settings.max_state):
+            self.finish(k + 2)
+        self.recorder.checkpoint(k, state)
+
+    def finish(self, upto: int) -> None:
+        """Derive the bookkeeping of samples ``[0, upto)`` (steps ``[0, upto − 1)``) from them.
+
+        Nothing for a run without a controller and passive torques (the samples are all there
+        is, as on the plain fast paths).
+        """
+        if not (self.controlled or self.passive):
+            return
+        rec, m = self.recorder, upto - 1
+        Q, DQ = rec.q[:upto], rec.dq[:upto]
+        if self.controlled:
+            lim = rec.settings.torque_limits
+            if self.limited:
+                np.greater(np.abs(rec.tau_cmd[:m]), lim, out=rec.saturated[:m])
+            else:
+                rec.tau[:m] = rec.tau_cmd[:m]
+            np.cumsum(_row_dot(rec.tau[:m], Q[1:] - Q[:-1]), out=rec.work[1:upto])
+        if self.passive:
+            plant = self.plant
+            P = np.zeros(DQ.shape)
+            if plant.damping is not None:
+                P -= plant.damping * DQ
+            if plant.friction is not None:
+                P -= plant.friction * np.tanh(DQ / FRICTION_VELOCITY)
+            e = _row_dot(P, DQ)
+            np.cumsum(0.5 * rec.settings.dt * (e[:-1] + e[1:]), out=rec.passive_work[1:upto])
+        rec.extremes = (Q.min(axis=0), Q.max(axis=0), np.abs(DQ).max(axis=0))
 
 
 _CHECK_MASK = CHECK_EVERY - 1
@@ -109,18 +245,20 @@ class Integrator(abc.ABC):
         """Step ``recorder.settings.steps`` times from sample 0 and record the run.
 
         Uses this class's fast path when there is one, the instance's step rule is this
-        class's own, and the run has no controller, no passive torques and records every step;
-        otherwise :meth:`_general_run`. The final sample's state is written; its acceleration
-        and torques are the caller's (they need the controller at the final state).
+        class's own, and the run records every step of joint-angle states (a :class:`FastLoop`
+        gives it the torques and accelerations); otherwise :meth:`_general_run`. The final
+        sample's state is written; its acceleration and torques are the caller's (they need the
+        controller at the final state).
 
         Raises:
             SimulationDiverged: a non-finite or exploding state, or a failed implicit solve.
             InvalidInput: the controller returned the wrong shape or non-real values (at any
                 step).
         """
-        s = recorder.settings
-        if controller is None and s.record_every == 1 and not plant.passive_active:
-            if self._fast_run(plant, recorder):
+        if recorder.settings.record_every == 1 and plant.space.is_vector:
+            loop = FastLoop(plant, recorder, controller)
+            if self._fast_run(plant, recorder, loop):
+                loop.finish(recorder.count)
                 return
         self._general_run(plant, recorder, controller)
 
@@ -132,11 +270,12 @@ class Integrator(abc.ABC):
         kind = type(self)
         return kind._step is cls._step and kind.step is Integrator.step
 
-    def _fast_run(self, plant: Plant, recorder: Recorder) -> bool:
+    def _fast_run(self, plant: Plant, recorder: Recorder, loop: FastLoop) -> bool:
         """Run the fast path if this class has one for this instance; return whether it ran.
 
-        Called only for runs without a controller or passive torques that record every step.
-        The default has none.
+        Called only for runs of vector states that record every step; ``loop`` gives the
+        torque of each step (``loop.torque``, ``None`` without a controller), the accelerations
+        (``loop.accel``) and the periodic check (``loop.checkpoint``). The default has none.
         """
         return False
 
@@ -175,10 +314,11 @@ class Integrator(abc.ABC):
         cmd, sat = applied, None
         r = 0
         t0 = float(recorder.t[0])
+        law = None if controller is None or not vector else loop_law(controller, n)
         for k in range(steps):
             if controller is not None:
-                if vector:
-                    cmd = control_torque(controller, q, dq, t0 + k * dt, n)
+                if law is not None:
+                    cmd = law(q, dq, t0 + k * dt)
                 else:
                     cmd = base_free_torque(controller, space, q, dq, t0 + k * dt)
                 if limited:

@@ -27,6 +27,7 @@ from .group_steps import rkmk_step
 from .integrator import _CHECK_MASK, Integrator
 
 if TYPE_CHECKING:
+    from .integrator import FastLoop
     from .plants import Plant
     from .recorder import Recorder
 
@@ -94,10 +95,12 @@ class ExplicitRungeKutta(Integrator):
         dq_out[:] = y[1]
         return S[2].copy()
 
-    def _fast_run(self, plant: Plant, recorder: Recorder) -> bool:
+    def _fast_run(self, plant: Plant, recorder: Recorder, loop: FastLoop) -> bool:
         """The step rule's arithmetic on preallocated buffers, straight into the recorder's rows.
 
-        No controller, no passive torques: the plant's forward dynamics at zero torque.
+        Per step: the controller's torque once (``loop.torque``, held over the step), then the
+        stages through ``loop.accel`` (forward dynamics, with the passive torques when there are
+        any).
         """
         if not (self._owns_rule(ExplicitRungeKutta) and plant.space.is_vector):
             return False
@@ -110,22 +113,25 @@ class ExplicitRungeKutta(Integrator):
         Y = np.empty((s, 2, n))
         heads = [S[:2 + i] for i in range(s)]
         ins = [(Y[i, 0], Y[i, 1]) for i in range(s)]
-        forward, tau, dot = plant.forward, np.zeros(n), np.dot
+        accel, torque, checkpoint = loop.accel, loop.torque, loop.checkpoint
+        tau, dot = np.zeros(n), np.dot
         S0, S1, S2 = S[0], S[1], S[:2]
         for k in range(steps):
             z = Z[k]
             S2[...] = z[:2]
-            a = forward(S0, S1, tau)
+            if torque is not None:
+                tau = torque(k, z[0], z[1])
+            a = accel(S0, S1, tau)
             z[2] = a
             S[2] = a
             for i in range(1, s):
                 dot(stages[i], heads[i], out=Y[i])
                 q_i, dq_i = ins[i]
-                S[2 + i] = forward(q_i, dq_i, tau)
+                S[2 + i] = accel(q_i, dq_i, tau)
             xn = Z[k + 1, :2]
             dot(final, S, out=xn)
             if not k & _CHECK_MASK:
-                recorder.checkpoint(k, xn)
+                checkpoint(k, xn)
         return True
 
 

@@ -27,6 +27,7 @@ from .group_steps import midpoint_step, semi_implicit_step
 from .integrator import _CHECK_MASK, Integrator
 
 if TYPE_CHECKING:
+    from .integrator import FastLoop
     from .plants import Plant
     from .recorder import Recorder
 
@@ -64,26 +65,31 @@ class SemiImplicitEuler(Integrator):
         dq_out[:] = y[1]
         return a
 
-    def _fast_run(self, plant: Plant, recorder: Recorder) -> bool:
+    def _fast_run(self, plant: Plant, recorder: Recorder, loop: FastLoop) -> bool:
         """The step rule's product written straight into the recorder's rows.
 
-        One forward dynamics call and one ``F·z`` per step (no controller, no passive torques).
+        Per step: the controller's torque (``loop.torque``, when there is a controller), one
+        forward dynamics call (``loop.accel``: with the passive torques when there are any) and
+        one ``F·z``.
         """
         if not (self._owns_rule(SemiImplicitEuler) and plant.space.is_vector):
             return False
         settings = recorder.settings
         steps = settings.steps
         Z = recorder.states
-        forward, tau = plant.forward, np.zeros(Z.shape[2])
+        accel, torque, checkpoint = loop.accel, loop.torque, loop.checkpoint
+        tau = np.zeros(Z.shape[2])
         F = self.matrix(settings.dt)
         dot = np.dot
         for k in range(steps):
             z = Z[k]
-            z[2] = forward(z[0], z[1], tau)
+            if torque is not None:
+                tau = torque(k, z[0], z[1])
+            z[2] = accel(z[0], z[1], tau)
             xn = Z[k + 1, :2]
             dot(F, z, out=xn)
             if not k & _CHECK_MASK:
-                recorder.checkpoint(k, xn)
+                checkpoint(k, xn)
         return True
 
 
