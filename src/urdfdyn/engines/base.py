@@ -383,14 +383,11 @@ class SingleState:
             the rate of the canonical momentum p = M(q) dq (Hamilton's equations).
         energies: ``(Q, V) -> (kinetic, potential)`` [J], shape (B,) each, for a batch of
             states Q (B, n) or (B, nq), V (B, n).
-        gravity: ``q -> g(q)`` [N·m], shape (n,), for joint angles q [rad] of shape (n,)
-            (float64, contiguous), a new array per call; the value of the protocol's
-            ``gravity_vector``. Optional: ``None`` where the engine has no cheaper path than its
-            protocol method or where its single-state ``q`` is a configuration (nq ≠ nv), and
-            callers then use ``gravity_vector`` (the controllers' loops use it when given).
-        inverse_dynamics: ``(q, dq, ddq) -> tau`` [N·m], shape (n,), for joint angles and
-            float64 (n,) ``dq`` [rad/s], ``ddq`` [rad/s²]; the value of ``inverse_dynamics``.
-            Optional like ``gravity``.
+        gravity: ``q -> g(q)`` [N·m], a new (n,) array per call, for float64 joint angles q
+            [rad] (n,): ``gravity_vector``'s value. ``None`` where the engine has no cheaper path
+            or its single-state q is a configuration (nq ≠ nv): callers use the protocol then.
+        inverse_dynamics: ``(q, dq, ddq) -> tau`` [N·m], (n,), for float64 (n,) angles, dq
+            [rad/s], ddq [rad/s²]: ``inverse_dynamics``'s value; ``None`` like ``gravity``.
     """
 
     forward_dynamics: Callable[[FloatArray, FloatArray, FloatArray], FloatArray]
