@@ -256,7 +256,22 @@ def main() -> int:
                       f"{'met' if met else 'NOT met'}"
                       + (f"  (textbook RK4 writing: diff {textbook:.1e})"
                          if scheme == "rk4" else ""))
+        for scheme in ("semi_implicit_euler", "rk4"):
+            print(f"{robot:<18} zero-torque controller / no controller, {scheme:<20} "
+                  f"{zero_overhead(engine, scheme, args.steps, args.repeat):5.2f} (information)")
     return 0 if ok else 1
+
+
+def zero_overhead(engine, scheme, steps, repeat):
+    """Median time of simulate with ``zero_torque`` over that without a controller."""
+    ctrl, q0 = ud.controllers.zero_torque(engine), np.zeros(engine.n_dof)
+    with_t, without_t = [], []
+    for _ in range(repeat):
+        for ctl, times in ((ctrl, with_t), (None, without_t)):
+            start = time.perf_counter()
+            ud.simulate(engine, q0, None, steps * DT, DT, controller=ctl, integrator=scheme)
+            times.append(time.perf_counter() - start)
+    return statistics.median(with_t) / statistics.median(without_t)
 
 
 if __name__ == "__main__":
