@@ -241,7 +241,8 @@ class min_jerk:  # noqa: N801 - used like a function
     """Minimum-jerk reference from ``start`` to ``goal`` [rad] over ``duration`` [s], then hold.
 
     ``s(τ) = 10τ³ − 15τ⁴ + 6τ⁵``, τ = t / duration. Calling it gives q_d(t); ``.velocity(t)`` and
-    ``.acceleration(t)`` give dq_d, ddq_d; each returns shape (n,).
+    ``.acceleration(t)`` give dq_d, ddq_d; each returns shape (n,). ``goal − start`` is taken
+    once, when it is built.
     """
 
     def __init__(self, start: ArrayLike, goal: ArrayLike, duration: float) -> None:
