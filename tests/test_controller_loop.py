@@ -79,27 +79,36 @@ def _bare_model(arm):
 
 
 @pytest.mark.parametrize("integrator", SCHEMES)
-def test_pd_gravity_equals_a_hand_loop_of_raw_pin_calls(arm6, ref6, integrator):
-    """PD + gravity written by hand (computeGeneralizedGravity, clip, aba, the scheme's products
-    on (q, dq, ddq)): the same samples to 1e-12 relative (the same formulas in the same order on a
-    model that reads the continuous joints as revolute: rounding at most; bitwise here)."""
+@pytest.mark.parametrize("law", ["pd", "computed-torque"])
+def test_a_hand_loop_of_raw_pin_calls_gives_the_same_samples(arm6, ref6, integrator, law):
+    """PD + gravity (computeGeneralizedGravity) and computed torque along a min-jerk path (rnea)
+    written by hand, with clip, aba and the scheme's products on (q, dq, ddq): the same samples
+    to 1e-12 relative (the same formulas in the same order on a model that reads the continuous
+    joints as revolute: rounding at most; bitwise here)."""
     model, data = _bare_model(arm6)
     q0, target = _start(6, 2)
-    kp, kd, lim = 50.0, 10.0, np.array(ref6.limits().effort)
-    h, steps = 1e-3, 500
-    rk4 = RK4()
-    stages, final = rk4.matrices(h)
+    lim = np.array(ref6.limits().effort)
+    h, steps, ramp = 1e-3, 500, 0.3
+    stages, final = RK4().matrices(h)
     F = SemiImplicitEuler.matrix(h)
     Z, TAU = np.zeros((steps + 1, 3, 6)), np.zeros((steps + 1, 6))
     Z[0, 0] = q0
+    delta = target - q0
 
-    def torque(q, dq):
-        g = pin.computeGeneralizedGravity(model, data, q)
-        return np.clip(g + kp * (target - q) - kd * dq, -lim, lim)
+    def torque(q, dq, t):
+        if law == "pd":
+            g = pin.computeGeneralizedGravity(model, data, q)
+            return np.clip(g + 50.0 * (target - q) - 10.0 * dq, -lim, lim)
+        x = min(max(t / ramp, 0.0), 1.0)
+        qd = q0 + delta * (10 * x**3 - 15 * x**4 + 6 * x**5)
+        dqd = delta * (30 * x**2 - 60 * x**3 + 30 * x**4) / ramp
+        ddqd = delta * (60 * x - 180 * x**2 + 120 * x**3) / ramp**2
+        ref = ddqd + 100.0 * (qd - q) + 20.0 * (dqd - dq)
+        return np.clip(pin.rnea(model, data, q, dq, ref), -lim, lim)
 
     for k in range(steps):
         q, dq = Z[k, 0], Z[k, 1]
-        TAU[k] = tau = torque(q, dq)
+        TAU[k] = tau = torque(q, dq, k * h)
         Z[k, 2] = pin.aba(model, data, q, dq, tau)
         if integrator == "semi_implicit_euler":
             Z[k + 1, :2] = F @ Z[k]
@@ -110,10 +119,10 @@ def test_pd_gravity_equals_a_hand_loop_of_raw_pin_calls(arm6, ref6, integrator):
             y = stages[i] @ S[:2 + i]
             S[2 + i] = pin.aba(model, data, y[0], y[1], tau)
         Z[k + 1, :2] = final @ S
-    TAU[steps] = torque(Z[steps, 0], Z[steps, 1])
+    TAU[steps] = torque(Z[steps, 0], Z[steps, 1], steps * h)
     Z[steps, 2] = pin.aba(model, data, Z[steps, 0], Z[steps, 1], TAU[steps])
-    traj = ud.simulate(ref6, q0, None, steps * h, h, integrator=integrator,
-                       controller=ud.controllers.pd_gravity(ref6, target, kp, kd))
+    ctrl = make_controller(law, ref6, q0=q0, target=target, ramp=ramp)   # default gains
+    traj = ud.simulate(ref6, q0, None, steps * h, h, integrator=integrator, controller=ctrl)
     for got, want in ((traj.q, Z[:, 0]), (traj.dq, Z[:, 1]), (traj.ddq, Z[:, 2]),
                       (traj.tau, TAU)):
         assert rel_err(got, want, 1.0) < 1e-12
