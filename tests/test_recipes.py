@@ -142,3 +142,25 @@ def test_a_xacro_robot_travels_as_its_expansion():
                     xacro_args=["prefix:=left_", "upper_mass:=3"])
     copy = pickle.loads(pickle.dumps(robot))   # no xacro run: the expanded text is rebuilt
     assert copy.model == robot.model and copy.urdf.path == robot.urdf.path
+
+
+def test_built_in_controllers_pickle_as_their_recipe():
+    """A built-in controller holds the engine's single-state functions (library functions that do
+    not pickle); it travels as its factory and arguments and is rebuilt alike: the same torque
+    bit for bit, and its fast loop law is back."""
+    from urdfdyn.sim.controllers import (
+        computed_torque,
+        gravity_compensation,
+        pd_gravity,
+        zero_torque,
+    )
+
+    engine = ud.PinocchioDynamics(ud.load("urdf/planar_3dof.urdf", geometry=False))
+    rng = np.random.default_rng(5)
+    q, dq, target = rng.normal(size=(3, 3))
+    for controller in (zero_torque(engine), gravity_compensation(engine),
+                       pd_gravity(engine, target, kp=30, kd=4), computed_torque(engine, target)):
+        copy = pickle.loads(pickle.dumps(controller))
+        np.testing.assert_array_equal(copy(q, dq, 0.1), controller(q, dq, 0.1))
+        assert copy.description == controller.description
+        assert (copy.loop_law() is None) == (controller.loop_law() is None)
