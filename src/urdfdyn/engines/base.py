@@ -383,9 +383,16 @@ class SingleState:
             the rate of the canonical momentum p = M(q) dq (Hamilton's equations).
         energies: ``(Q, V) -> (kinetic, potential)`` [J], shape (B,) each, for a batch of
             states Q (B, n) or (B, nq), V (B, n).
+        gravity: ``q -> g(q)`` [N·m], a new (n,) array per call, for float64 joint angles q
+            [rad] (n,): ``gravity_vector``'s value. ``None`` where the engine has no cheaper path
+            or its single-state q is a configuration (nq ≠ nv): callers use the protocol then.
+        inverse_dynamics: ``(q, dq, ddq) -> tau`` [N·m], (n,), for float64 (n,) angles, dq
+            [rad/s], ddq [rad/s²]: ``inverse_dynamics``'s value; ``None`` like ``gravity``.
     """
 
     forward_dynamics: Callable[[FloatArray, FloatArray, FloatArray], FloatArray]
     mass_matrix: Callable[[FloatArray], FloatArray]
     momentum_rate: Callable[[FloatArray, FloatArray, FloatArray], FloatArray]
     energies: Callable[[FloatArray, FloatArray], tuple[FloatArray, FloatArray]]
+    gravity: Callable[[FloatArray], FloatArray] | None = None
+    inverse_dynamics: Callable[[FloatArray, FloatArray, FloatArray], FloatArray] | None = None
