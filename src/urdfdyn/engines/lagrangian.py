@@ -32,6 +32,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._planar import ComplexArray, PlanarEngine, blocks, real_jacobian
+from ._planar_jit import JitLinks
+from ._single import vector, vectors
 from .base import FloatArray, ModelIdentity
 from .batching import as_states, restore, solve_spd
 
@@ -40,7 +42,7 @@ __all__ = ["LagrangianDynamics"]
 _CHUNK = 256  # states per block for the (B, n, n, n) Christoffel tensors (bounds memory)
 
 
-class LagrangianDynamics(PlanarEngine):
+class LagrangianDynamics(JitLinks, PlanarEngine):
     """Closed-form Lagrangian dynamics of a planar arm with any number of links.
 
     The arm is a :class:`~urdfdyn.model.arm.PlanarArm` (or an object that converts to one).
@@ -113,6 +115,11 @@ class LagrangianDynamics(PlanarEngine):
     # ------------------------------------------------------------------ the protocol
     def mass_matrix(self, q: ArrayLike) -> FloatArray:
         """M(q) = Σ mᵢ Jᵢᵀ Jᵢ + Iᵢ Jωᵢᵀ Jωᵢ [kg·m²], shape (..., n, n)."""
+        if vector(q) and (jit := self._kernels()) is not None:   # one state: jitted
+            try:
+                return jit.lag_mass(self._jit_links, q)  # type: ignore[no-any-return]
+            except ValueError:   # not n long: the general path says what is wrong
+                pass
         shape, Q = as_states(self.n_dof, q)
         n = self.n_dof
         return restore(shape, self._blockwise(lambda x: self._mass(self._G(x)[1]),
@@ -155,6 +162,11 @@ class LagrangianDynamics(PlanarEngine):
 
     def gravity_vector(self, q: ArrayLike) -> FloatArray:
         """g(q) = ∂V/∂q = Σ mᵢ g ∂zᵢ/∂q [N·m], shape (..., n)."""
+        if vector(q) and (jit := self._kernels()) is not None:   # one state: jitted
+            try:
+                return jit.lag_gravity(self._jit_links, self.chain.g, q)  # type: ignore[no-any-return]
+            except ValueError:   # not n long: the general path says what is wrong
+                pass
         shape, Q = as_states(self.n_dof, q)
         f = self._stack(np.broadcast_to(self._g_w, Q.shape))[0]
 
@@ -176,6 +188,11 @@ class LagrangianDynamics(PlanarEngine):
 
     def inverse_dynamics(self, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike) -> FloatArray:
         """τ = Σ Jᵢᵀ mᵢ (Jᵢ ddq + J̇ᵢ dq + g ẑ) + Iᵢ Jωᵢᵀ Jωᵢ ddq [N·m], shape (..., n)."""
+        if vectors(q, dq, ddq) and (jit := self._kernels()) is not None:   # one state: jitted
+            try:
+                return jit.lag_inverse(self._jit_links, self.chain.g, q, dq, ddq)  # type: ignore[no-any-return]
+            except ValueError:   # not n long: the general path says what is wrong
+                pass
         shape, Q, V, A = as_states(self.n_dof, q, dq, ddq)
 
         def block(x: FloatArray, v: FloatArray, a: FloatArray) -> FloatArray:
@@ -193,6 +210,13 @@ class LagrangianDynamics(PlanarEngine):
         Raises:
             InvalidModel: a joint moves no mass (see :meth:`Engine.singular_error`).
         """
+        if vectors(q, dq, tau) and (jit := self._kernels()) is not None:   # one state: jitted
+            try:
+                ddq, ok = jit.lag_forward(self._jit_links, self.chain.g, q, dq, tau)
+            except ValueError:   # not n long: the general path says what is wrong
+                ok = False
+            if ok:   # else the general path applies the singular-M policy
+                return ddq  # type: ignore[no-any-return]
         shape, Q, V, T = as_states(self.n_dof, q, dq, tau, names=("q", "dq", "tau"))
 
         def block(x: FloatArray, v: FloatArray, t: FloatArray) -> FloatArray:

@@ -25,6 +25,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ._planar import PlanarEngine, blocks, cross
+from ._planar_jit import JitLinks
+from ._single import vector, vectors
 from .base import FloatArray, ModelIdentity
 from .batching import as_states, restore, solve_spd
 
@@ -35,7 +37,7 @@ _SCALAR_RNEA = 24   # n up to which one state goes through the scalar recursion 
 _SCALAR_MASS = 10   # n up to which one state's M is summed in plain floats (O(n²) Python ops)
 
 
-class NewtonEulerDynamics(PlanarEngine):
+class NewtonEulerDynamics(JitLinks, PlanarEngine):
     """Recursive Newton–Euler dynamics of a :class:`~urdfdyn.model.arm.PlanarArm`.
 
     Args:
@@ -124,6 +126,11 @@ class NewtonEulerDynamics(PlanarEngine):
     # ------------------------------------------------------------------ the protocol
     def inverse_dynamics(self, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike) -> FloatArray:
         """τ = RNEA(q, dq, ddq) [N·m], shape (..., n)."""
+        if vectors(q, dq, ddq) and (jit := self._kernels()) is not None:   # one state: jitted
+            try:
+                return jit.ne_rnea(self._jit_links, self.chain.g, q, dq, ddq)  # type: ignore[no-any-return]
+            except ValueError:   # not n long: the general path says what is wrong
+                pass
         shape, Q, V, A = as_states(self.n_dof, q, dq, ddq)
         return restore(shape, self._rnea(Q, V, A))
 
@@ -131,6 +138,11 @@ class NewtonEulerDynamics(PlanarEngine):
 
     def gravity_vector(self, q: ArrayLike) -> FloatArray:
         """g(q) = RNEA(q, 0, 0) [N·m], shape (..., n)."""
+        if vector(q) and (jit := self._kernels()) is not None:   # one state: jitted
+            try:
+                return jit.ne_gravity(self._jit_links, self.chain.g, q)  # type: ignore[no-any-return]
+            except ValueError:   # not n long: the general path says what is wrong
+                pass
         shape, Q = as_states(self.n_dof, q)
         zero = np.zeros_like(Q)
         return restore(shape, self._rnea(Q, zero, zero))
@@ -240,6 +252,11 @@ class NewtonEulerDynamics(PlanarEngine):
 
     def mass_matrix(self, q: ArrayLike) -> FloatArray:
         """M(q) column by column from unit accelerations [kg·m²], shape (..., n, n)."""
+        if vector(q) and (jit := self._kernels()) is not None:   # one state: jitted
+            try:
+                return jit.ne_mass(self._jit_links, q)  # type: ignore[no-any-return]
+            except ValueError:   # not n long: the general path says what is wrong
+                pass
         shape, Q = as_states(self.n_dof, q)
         n = self.n_dof
         out = np.empty((len(Q), n, n))
@@ -276,6 +293,13 @@ class NewtonEulerDynamics(PlanarEngine):
         Raises:
             InvalidModel: a joint moves no mass (see :meth:`Engine.singular_error`).
         """
+        if vectors(q, dq, tau) and (jit := self._kernels()) is not None:   # one state: jitted
+            try:
+                ddq, ok = jit.ne_forward(self._jit_links, self.chain.g, q, dq, tau)
+            except ValueError:   # not n long: the general path says what is wrong
+                ok = False
+            if ok:   # else the general path applies the singular-M policy
+                return ddq  # type: ignore[no-any-return]
         shape, Q, V, T = as_states(self.n_dof, q, dq, tau, names=("q", "dq", "tau"))
         out = np.empty_like(T)
         for s in blocks(len(Q), self.n_dof):

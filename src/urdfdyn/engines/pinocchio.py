@@ -8,6 +8,7 @@ function, and through one loop (:meth:`PinocchioDynamics._each`) otherwise.
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -17,6 +18,7 @@ from numpy.typing import ArrayLike
 
 from ..errors import InvalidInput
 from ..model.robot import Robot, load
+from ._single import vector, vectors
 from .base import Engine, FloatArray, JointLimits, ModelIdentity, SingleState
 from .batching import as_states, restore
 
@@ -56,6 +58,10 @@ class PinocchioDynamics(Engine):
         if robot.mimic_joints:
             from ._pinocchio_mimic import MimicTwin
             self._mimic = MimicTwin(self.model, robot.urdf.text, robot.floating_base)
+        self._one: Any = None   # one float64 state (nv,): raw pin calls on the twin model
+        if self._mimic is None:
+            from ._pinocchio_single import one_state_for
+            self._one = one_state_for(self.model)
 
     @classmethod
     def from_urdf(cls, path: str | os.PathLike[str], **kwargs: Any) -> PinocchioDynamics:
@@ -146,6 +152,11 @@ class PinocchioDynamics(Engine):
     # ------------------------------------------------------------------ the protocol
     def mass_matrix(self, q: ArrayLike) -> FloatArray:
         """M(q) by CRBA [kg·m²], shape (..., n, n), both triangles filled."""
+        if self._one is not None and vector(q):   # one state: one crba on the twin model
+            try:
+                return self._one.crba(q)  # type: ignore[no-any-return]
+            except ValueError:   # not nv long: the general path says what is wrong
+                pass
         shape, Q, _ = self._states(q)
         pin, model, data = self._pin, self.model, self.data
         if self._mimic is not None:   # CRBA that keeps no state in data (see _pinocchio_mimic)
@@ -166,12 +177,22 @@ class PinocchioDynamics(Engine):
 
     def gravity_vector(self, q: ArrayLike) -> FloatArray:
         """g(q) = RNEA(q, 0, 0) [N·m], shape (..., n)."""
+        if self._one is not None and vector(q):   # one state: one pin call on the twin
+            try:
+                return self._one.gravity(q)  # type: ignore[no-any-return]
+            except ValueError:   # not nv long: the general path says what is wrong
+                pass
         shape, Q, _ = self._states(q)
         zero = np.zeros((len(Q), self.n_dof))
         return restore(shape, self._rnea(Q, zero, zero))
 
     def inverse_dynamics(self, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike) -> FloatArray:
         """τ = RNEA(q, dq, ddq) [N·m], shape (..., n)."""
+        if self._one is not None and vectors(q, dq, ddq):   # one state: one rnea on the twin
+            try:
+                return self._one.rnea(q, dq, ddq)  # type: ignore[no-any-return]
+            except ValueError:   # not nv long: the general path says what is wrong
+                pass
         shape, Q, (V, A) = self._states(q, dq, ddq)
         return restore(shape, self._rnea(Q, V, A))
 
@@ -188,6 +209,16 @@ class PinocchioDynamics(Engine):
         Raises:
             InvalidModel: M(q) is singular (ABA returned non-finite values for finite inputs).
         """
+        if self._one is not None and vectors(q, dq, tau):   # one state: one aba on the twin
+            try:
+                ddq: FloatArray = self._one.aba(q, dq, tau)
+            except ValueError:   # not nv long: the general path says what is wrong
+                pass
+            else:
+                if math.isfinite(sum(ddq.tolist())):   # the usual case: no numpy reduction
+                    return ddq
+                one = self.check_solution(ddq[None], q[None], dq[None], tau[None])  # type: ignore[index]
+                return one[0]
         shape, Q, (V, T) = self._states(q, dq, tau, names=("q", "dq", "tau"))
         if self._mimic is not None:   # no ABA for mimic models: M ddq = τ − h
             M, rhs = self._mimic.mass_and_rhs(Q, V, T)
