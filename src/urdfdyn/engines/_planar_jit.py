@@ -18,10 +18,14 @@ from __future__ import annotations
 
 from functools import cached_property, lru_cache
 from types import ModuleType
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .base import FloatArray
+
+if TYPE_CHECKING:
+    from ._planar import PlanarChain
 
 __all__ = ["kernels", "JitLinks"]
 
@@ -39,13 +43,13 @@ def kernels() -> ModuleType | None:
 class JitLinks:
     """Mixin of the planar engines: their constants in the kernels' layout, and the kernels."""
 
-    chain: object   # a PlanarChain (set by PlanarEngine.__init__)
+    chain: PlanarChain   # set by PlanarEngine.__init__
 
     @cached_property
     def _jit_links(self) -> FloatArray:
         """(4, n) masses, lengths, joint-to-COM distances, inertias (the kernels' ``links``)."""
         ch = self.chain
-        return np.ascontiguousarray([ch.m, ch.L, ch.r, ch.I])  # type: ignore[attr-defined]
+        return np.ascontiguousarray([ch.m, ch.L, ch.r, ch.I])
 
     def _kernels(self) -> ModuleType | None:
         """:func:`kernels` (looked up at call time, so a test can replace it)."""

@@ -1,4 +1,4 @@
-r"""Jitted (numba) single-state kernels of the planar engines: the same formulas, one state, no numpy calls.
+r"""Jitted (numba) single-state kernels of the planar engines: their formulas for one state.
 
 For one state of a 6-link arm, numpy's per-call overhead (about a microsecond per operation on
 tiny arrays) is most of the time of the readable implementations in

@@ -26,11 +26,11 @@ _ND = np.ndarray
 
 def vector(a: object) -> bool:
     """Whether ``a`` is a native float64 ndarray with one dimension."""
-    return type(a) is _ND and a.ndim == 1 and a.dtype is F64  # type: ignore[attr-defined]
+    return type(a) is _ND and a.ndim == 1 and a.dtype is F64
 
 
 def vectors(a: object, b: object, c: object) -> bool:
     """Whether ``a``, ``b`` and ``c`` are native float64 ndarrays with one dimension each."""
     return (type(a) is type(b) is type(c) is _ND
-            and a.ndim == b.ndim == c.ndim == 1  # type: ignore[attr-defined]
-            and a.dtype is b.dtype is c.dtype is F64)  # type: ignore[attr-defined]
+            and a.ndim == b.ndim == c.ndim == 1
+            and a.dtype is b.dtype is c.dtype is F64)

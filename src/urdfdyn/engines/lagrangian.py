@@ -117,7 +117,7 @@ class LagrangianDynamics(JitLinks, PlanarEngine):
         """M(q) = Σ mᵢ Jᵢᵀ Jᵢ + Iᵢ Jωᵢᵀ Jωᵢ [kg·m²], shape (..., n, n)."""
         if vector(q) and (jit := self._kernels()) is not None:   # one state: jitted
             try:
-                return jit.lag_mass(self._jit_links, q)  # type: ignore[no-any-return]
+                return jit.lag_mass(self._jit_links, q)
             except ValueError:   # not n long: the general path says what is wrong
                 pass
         shape, Q = as_states(self.n_dof, q)
@@ -164,7 +164,7 @@ class LagrangianDynamics(JitLinks, PlanarEngine):
         """g(q) = ∂V/∂q = Σ mᵢ g ∂zᵢ/∂q [N·m], shape (..., n)."""
         if vector(q) and (jit := self._kernels()) is not None:   # one state: jitted
             try:
-                return jit.lag_gravity(self._jit_links, self.chain.g, q)  # type: ignore[no-any-return]
+                return jit.lag_gravity(self._jit_links, self.chain.g, q)
             except ValueError:   # not n long: the general path says what is wrong
                 pass
         shape, Q = as_states(self.n_dof, q)
@@ -190,7 +190,7 @@ class LagrangianDynamics(JitLinks, PlanarEngine):
         """τ = Σ Jᵢᵀ mᵢ (Jᵢ ddq + J̇ᵢ dq + g ẑ) + Iᵢ Jωᵢᵀ Jωᵢ ddq [N·m], shape (..., n)."""
         if vectors(q, dq, ddq) and (jit := self._kernels()) is not None:   # one state: jitted
             try:
-                return jit.lag_inverse(self._jit_links, self.chain.g, q, dq, ddq)  # type: ignore[no-any-return]
+                return jit.lag_inverse(self._jit_links, self.chain.g, q, dq, ddq)
             except ValueError:   # not n long: the general path says what is wrong
                 pass
         shape, Q, V, A = as_states(self.n_dof, q, dq, ddq)
@@ -216,7 +216,7 @@ class LagrangianDynamics(JitLinks, PlanarEngine):
             except ValueError:   # not n long: the general path says what is wrong
                 ok = False
             if ok:   # else the general path applies the singular-M policy
-                return ddq  # type: ignore[no-any-return]
+                return ddq
         shape, Q, V, T = as_states(self.n_dof, q, dq, tau, names=("q", "dq", "tau"))
 
         def block(x: FloatArray, v: FloatArray, t: FloatArray) -> FloatArray:

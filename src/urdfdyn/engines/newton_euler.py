@@ -128,7 +128,7 @@ class NewtonEulerDynamics(JitLinks, PlanarEngine):
         """τ = RNEA(q, dq, ddq) [N·m], shape (..., n)."""
         if vectors(q, dq, ddq) and (jit := self._kernels()) is not None:   # one state: jitted
             try:
-                return jit.ne_rnea(self._jit_links, self.chain.g, q, dq, ddq)  # type: ignore[no-any-return]
+                return jit.ne_rnea(self._jit_links, self.chain.g, q, dq, ddq)
             except ValueError:   # not n long: the general path says what is wrong
                 pass
         shape, Q, V, A = as_states(self.n_dof, q, dq, ddq)
@@ -140,7 +140,7 @@ class NewtonEulerDynamics(JitLinks, PlanarEngine):
         """g(q) = RNEA(q, 0, 0) [N·m], shape (..., n)."""
         if vector(q) and (jit := self._kernels()) is not None:   # one state: jitted
             try:
-                return jit.ne_gravity(self._jit_links, self.chain.g, q)  # type: ignore[no-any-return]
+                return jit.ne_gravity(self._jit_links, self.chain.g, q)
             except ValueError:   # not n long: the general path says what is wrong
                 pass
         shape, Q = as_states(self.n_dof, q)
@@ -254,7 +254,7 @@ class NewtonEulerDynamics(JitLinks, PlanarEngine):
         """M(q) column by column from unit accelerations [kg·m²], shape (..., n, n)."""
         if vector(q) and (jit := self._kernels()) is not None:   # one state: jitted
             try:
-                return jit.ne_mass(self._jit_links, q)  # type: ignore[no-any-return]
+                return jit.ne_mass(self._jit_links, q)
             except ValueError:   # not n long: the general path says what is wrong
                 pass
         shape, Q = as_states(self.n_dof, q)
@@ -299,7 +299,7 @@ class NewtonEulerDynamics(JitLinks, PlanarEngine):
             except ValueError:   # not n long: the general path says what is wrong
                 ok = False
             if ok:   # else the general path applies the singular-M policy
-                return ddq  # type: ignore[no-any-return]
+                return ddq
         shape, Q, V, T = as_states(self.n_dof, q, dq, tau, names=("q", "dq", "tau"))
         out = np.empty_like(T)
         for s in blocks(len(Q), self.n_dof):

@@ -154,7 +154,7 @@ class PinocchioDynamics(Engine):
         """M(q) by CRBA [kg·m²], shape (..., n, n), both triangles filled."""
         if self._one is not None and vector(q):   # one state: one crba on the twin model
             try:
-                return self._one.crba(q)  # type: ignore[no-any-return]
+                return self._one.crba(q)
             except ValueError:   # not nv long: the general path says what is wrong
                 pass
         shape, Q, _ = self._states(q)
@@ -179,7 +179,7 @@ class PinocchioDynamics(Engine):
         """g(q) = RNEA(q, 0, 0) [N·m], shape (..., n)."""
         if self._one is not None and vector(q):   # one state: one pin call on the twin
             try:
-                return self._one.gravity(q)  # type: ignore[no-any-return]
+                return self._one.gravity(q)
             except ValueError:   # not nv long: the general path says what is wrong
                 pass
         shape, Q, _ = self._states(q)
@@ -190,7 +190,7 @@ class PinocchioDynamics(Engine):
         """τ = RNEA(q, dq, ddq) [N·m], shape (..., n)."""
         if self._one is not None and vectors(q, dq, ddq):   # one state: one rnea on the twin
             try:
-                return self._one.rnea(q, dq, ddq)  # type: ignore[no-any-return]
+                return self._one.rnea(q, dq, ddq)
             except ValueError:   # not nv long: the general path says what is wrong
                 pass
         shape, Q, (V, A) = self._states(q, dq, ddq)
@@ -217,8 +217,8 @@ class PinocchioDynamics(Engine):
             else:
                 if math.isfinite(sum(ddq.tolist())):   # the usual case: no numpy reduction
                     return ddq
-                one = self.check_solution(ddq[None], q[None], dq[None], tau[None])  # type: ignore[index]
-                return one[0]
+                rows = [np.asarray(x)[None] for x in (q, dq, tau)]   # (1, n) each
+                return self.check_solution(ddq[None], *rows)[0]
         shape, Q, (V, T) = self._states(q, dq, tau, names=("q", "dq", "tau"))
         if self._mimic is not None:   # no ABA for mimic models: M ddq = τ − h
             M, rhs = self._mimic.mass_and_rhs(Q, V, T)
