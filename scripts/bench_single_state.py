@@ -96,7 +96,8 @@ def measure(robot_name: str, rounds: int, calls: int, seed: int = 0) -> dict:
     times: dict = {k: [] for k in keys}
     for r in range(rounds):
         for k in (keys if r % 2 == 0 else keys[::-1]):   # alternate the order too
-            times[k].append(_loop(cases[k], calls))
+            # the tree engine (numpy over a general tree) is ~1000 x slower: fewer calls
+            times[k].append(_loop(cases[k], max(calls // 100, 5) if k[0] == "tree" else calls))
     out: dict = {"order": order, "cases": {}}
     for k in keys:
         ratios = [t / times[("raw", k[1])][i] for i, t in enumerate(times[k])]
