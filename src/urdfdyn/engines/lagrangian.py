@@ -21,6 +21,10 @@ test shows that ``C(q, q̇)·q̇`` from the Christoffel symbols is the same.
 Internally the Jacobians are real, mass-weighted and stacked, ``G = √m [Re J; Im J]`` of shape
 (B, 2n, n), so that ``M = Gᵀ G + Σ I_i Jωᵀ Jω`` is one batched real matmul; large batches are
 processed in blocks (:func:`~urdfdyn.engines._planar.block_states`) to bound memory.
+
+One state given as float64 ndarrays of shape (n,) runs the same Jacobian formulas as a jitted scalar
+loop (:mod:`urdfdyn.engines._planar_kernels`, numba, imported on first use); this numpy code
+stays the reference it is tested against.
 """
 
 from __future__ import annotations

@@ -13,6 +13,10 @@ whole batch. Nothing loops over states.
 The mass matrix is RNEA with unit accelerations, q̇ = 0 and no gravity, all n columns carried
 side by side in one pass over the links (column j moves only links i ≥ j, and by symmetry only
 columns j ≤ i are needed at link i): O(n²) per state, no repeated kinematics.
+
+One state given as float64 ndarrays of shape (n,) runs the same recursion and composite-body M
+as jitted scalar loops (:mod:`urdfdyn.engines._planar_kernels`, numba, imported on first use);
+this numpy code stays the reference they are tested against.
 """
 
 from __future__ import annotations

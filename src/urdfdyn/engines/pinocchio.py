@@ -4,6 +4,9 @@ Pinocchio's own vectors (``q`` of size nq, ``v``, ``a``) stay inside this module
 methods take joint angles ``q`` (nv numbers), ``dq``, ``ddq``, ``tau`` like every engine.
 Batches go through ``pin.rneaInParallel`` / ``pin.abaInParallel`` where Pinocchio has a batch
 function, and through one loop (:meth:`PinocchioDynamics._each`) otherwise.
+One state given as float64 ndarrays of shape (nv,) is one raw ``pin`` call on a twin model that
+takes joint angles (:mod:`urdfdyn.engines._pinocchio_single`), for fixed-base robots whose joints
+all have one degree of freedom.
 """
 
 from __future__ import annotations
