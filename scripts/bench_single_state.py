@@ -9,14 +9,15 @@ preallocated Data of a model whose joints are all revolute, with joint angles as
 (planar_6dof's URDF has continuous joints: the raw call runs on its revolute twin; the same call
 on the URDF's own model with prepared (cos, sin) configurations is shown too, as "raw (cos, sin)").
 
-Method: every case is a loop of ``--calls`` calls on the same state; the cases of one robot run
-interleaved, round after round (``--rounds``), so that the load of other processes hits them
-alike; a case's ratio is the median over rounds of (its time / the raw call's time in the same
-round). ``--first-call`` also measures, in fresh child processes, the time of the first
-single-state call of each hand engine (numba's import and compilation, without and with numba's
-cache).
+Method: every case is a loop of ``--calls`` calls on the same state, timed right next to the
+same loop of the raw call (the pair's order alternating), round after round (``--rounds``), so
+that the load of other processes hits both sides of a ratio alike; a case's ratio is the median
+over rounds of (its time / the raw call's time in the same pair); the tree engine, about a
+thousand times slower, runs ``--calls`` / 100 calls per loop. ``--first-call`` also measures, in
+fresh child processes, the time of the first single-state calls of each hand engine (numba's
+import and compilation, without and with numba's cache).
 
-Usage: python scripts/bench_single_state.py [--rounds 31] [--calls 2000] [--first-call]
+Usage: python scripts/bench_single_state.py [--rounds 101] [--calls 500] [--first-call]
        [--markdown FILE]
 """
 
@@ -88,21 +89,31 @@ def _loop(fn, calls: int) -> float:
 
 
 def measure(robot_name: str, rounds: int, calls: int, seed: int = 0) -> dict:
-    """Per case: median time per call [s] and median ratio to the raw call, over the rounds."""
+    """Per case: median time per call [s] and median ratio to the raw call, over the rounds.
+
+    Each round times every case right next to the raw call it is compared with (a pair of
+    loops, their order alternating from round to round), so that a burst of load from other
+    processes rarely hits one side of a ratio only.
+    """
     import numpy as np
 
     cases, order = _cases(robot_name, np.random.default_rng(seed))
-    keys = list(cases)
-    times: dict = {k: [] for k in keys}
+    keys = [k for k in cases if k[0] != "raw"]
+    times: dict = {k: [] for k in cases}
+    ratios: dict = {k: [] for k in keys}
     for r in range(rounds):
-        for k in (keys if r % 2 == 0 else keys[::-1]):   # alternate the order too
+        for k in (keys if r % 2 == 0 else keys[::-1]):
             # the tree engine (numpy over a general tree) is ~1000 x slower: fewer calls
-            times[k].append(_loop(cases[k], max(calls // 100, 5) if k[0] == "tree" else calls))
+            pair = [("raw", k[1]), k] if r % 2 == 0 else [k, ("raw", k[1])]
+            measured = {key: _loop(cases[key], max(calls // 100, 5) if key[0] == "tree"
+                                   else calls) for key in pair}
+            for key, t in measured.items():
+                times[key].append(t)
+            ratios[k].append(measured[k] / measured[("raw", k[1])])
     out: dict = {"order": order, "cases": {}}
-    for k in keys:
-        ratios = [t / times[("raw", k[1])][i] for i, t in enumerate(times[k])]
+    for k in cases:
         out["cases"][k] = {"time": statistics.median(times[k]),
-                           "ratio": statistics.median(ratios)}
+                           "ratio": 1.0 if k[0] == "raw" else statistics.median(ratios[k])}
     return out
 
 
@@ -158,8 +169,8 @@ def table(robot_name: str, result: dict) -> list[str]:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--rounds", type=int, default=31)
-    parser.add_argument("--calls", type=int, default=2000)
+    parser.add_argument("--rounds", type=int, default=101)
+    parser.add_argument("--calls", type=int, default=500)
     parser.add_argument("--robots", nargs="+", default=["planar_6dof", "ur5"])
     parser.add_argument("--first-call", action="store_true")
     parser.add_argument("--markdown", metavar="FILE", help="also write the tables to FILE")

@@ -30,7 +30,8 @@ from .base import MASSLESS_RATIO
 __all__ = ["ne_rnea", "ne_gravity", "ne_mass", "ne_forward", "lag_gravity", "lag_inverse",
            "lag_mass", "lag_forward"]
 
-_jit: Any = numba.njit(cache=True, nogil=True)
+# error_model="numpy": a division by zero gives inf or NaN (caught by _solve), never an exception
+_jit: Any = numba.njit(cache=True, nogil=True, error_model="numpy")
 
 
 @_jit
