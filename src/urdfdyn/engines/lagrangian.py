@@ -21,6 +21,10 @@ test shows that ``C(q, q̇)·q̇`` from the Christoffel symbols is the same.
 Internally the Jacobians are real, mass-weighted and stacked, ``G = √m [Re J; Im J]`` of shape
 (B, 2n, n), so that ``M = Gᵀ G + Σ I_i Jωᵀ Jω`` is one batched real matmul; large batches are
 processed in blocks (:func:`~urdfdyn.engines._planar.block_states`) to bound memory.
+
+One state given as float64 ndarrays of shape (n,) runs the same Jacobian formulas as a jitted scalar
+loop (:mod:`urdfdyn.engines._planar_kernels`, numba, imported on first use); this numpy code
+stays the reference it is tested against.
 """
 
 from __future__ import annotations
@@ -32,6 +36,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._planar import ComplexArray, PlanarEngine, blocks, real_jacobian
+from ._planar_jit import JitLinks
+from ._single import vector, vectors
 from .base import FloatArray, ModelIdentity
 from .batching import as_states, restore, solve_spd
 
@@ -40,7 +46,7 @@ __all__ = ["LagrangianDynamics"]
 _CHUNK = 256  # states per block for the (B, n, n, n) Christoffel tensors (bounds memory)
 
 
-class LagrangianDynamics(PlanarEngine):
+class LagrangianDynamics(JitLinks, PlanarEngine):
     """Closed-form Lagrangian dynamics of a planar arm with any number of links.
 
     The arm is a :class:`~urdfdyn.model.arm.PlanarArm` (or an object that converts to one).
@@ -113,6 +119,11 @@ class LagrangianDynamics(PlanarEngine):
     # ------------------------------------------------------------------ the protocol
     def mass_matrix(self, q: ArrayLike) -> FloatArray:
         """M(q) = Σ mᵢ Jᵢᵀ Jᵢ + Iᵢ Jωᵢᵀ Jωᵢ [kg·m²], shape (..., n, n)."""
+        if vector(q) and (jit := self._kernels()) is not None:   # one state: jitted
+            try:
+                return jit.lag_mass(self._jit_links, q)
+            except ValueError:   # not n long: the general path says what is wrong
+                pass
         shape, Q = as_states(self.n_dof, q)
         n = self.n_dof
         return restore(shape, self._blockwise(lambda x: self._mass(self._G(x)[1]),
@@ -155,6 +166,11 @@ class LagrangianDynamics(PlanarEngine):
 
     def gravity_vector(self, q: ArrayLike) -> FloatArray:
         """g(q) = ∂V/∂q = Σ mᵢ g ∂zᵢ/∂q [N·m], shape (..., n)."""
+        if vector(q) and (jit := self._kernels()) is not None:   # one state: jitted
+            try:
+                return jit.lag_gravity(self._jit_links, self.chain.g, q)
+            except ValueError:   # not n long: the general path says what is wrong
+                pass
         shape, Q = as_states(self.n_dof, q)
         f = self._stack(np.broadcast_to(self._g_w, Q.shape))[0]
 
@@ -176,6 +192,11 @@ class LagrangianDynamics(PlanarEngine):
 
     def inverse_dynamics(self, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike) -> FloatArray:
         """τ = Σ Jᵢᵀ mᵢ (Jᵢ ddq + J̇ᵢ dq + g ẑ) + Iᵢ Jωᵢᵀ Jωᵢ ddq [N·m], shape (..., n)."""
+        if vectors(q, dq, ddq) and (jit := self._kernels()) is not None:   # one state: jitted
+            try:
+                return jit.lag_inverse(self._jit_links, self.chain.g, q, dq, ddq)
+            except ValueError:   # not n long: the general path says what is wrong
+                pass
         shape, Q, V, A = as_states(self.n_dof, q, dq, ddq)
 
         def block(x: FloatArray, v: FloatArray, a: FloatArray) -> FloatArray:
@@ -193,6 +214,13 @@ class LagrangianDynamics(PlanarEngine):
         Raises:
             InvalidModel: a joint moves no mass (see :meth:`Engine.singular_error`).
         """
+        if vectors(q, dq, tau) and (jit := self._kernels()) is not None:   # one state: jitted
+            try:
+                ddq, ok = jit.lag_forward(self._jit_links, self.chain.g, q, dq, tau)
+            except ValueError:   # not n long: the general path says what is wrong
+                ok = False
+            if ok:   # else the general path applies the singular-M policy
+                return ddq
         shape, Q, V, T = as_states(self.n_dof, q, dq, tau, names=("q", "dq", "tau"))
 
         def block(x: FloatArray, v: FloatArray, t: FloatArray) -> FloatArray:
