@@ -1,16 +1,15 @@
 """Batched (Monte-Carlo) simulation: ``simulate_batch`` equals ``simulate`` run by run.
 
 Tolerances. The batched step rules do, per run, the arithmetic of the single-run rules (the same
-``F·z`` and Runge–Kutta stage products over a wider array), so with an engine whose batched
-forward dynamics rounds as its single-state one (the Lagrangian engine: elementwise arithmetic
-and one LAPACK solve per state) the states are bit for bit those of the single runs. Other
-engines' batched calls round differently from their single-state paths (Newton–Euler's batched
-matrix products; Pinocchio's ``abaInParallel`` on the (cos, sin) model against ``pin.aba`` on the
-angle twin): ~1e-12 per step in ddq, measured at most 2e-11 rad over these 100-step runs, so
-they are compared to 1e-9 relative to each quantity's magnitude. Works are sums over joints
-(``einsum`` here, a BLAS ``dot`` in the single loop): 1e-12 relative. The implicit midpoint rule
-solves its equation to 1e-12 with batched M and C (other rounding than the single-state
-functions): 1e-9 relative.
+``F·z`` and Runge–Kutta stage products over a wider array), but with the engine's batched calls
+where a single run takes the engine's single-state path (the hand engines' jitted kernels,
+``pin.aba`` on the angle twin against ``abaInParallel`` on the (cos, sin) model), which round
+differently. Measured over these 100-step runs of planar_3dof: angles within 4e-15 rad, every
+recorded quantity within 1.4e-13 of its magnitude (the implicit midpoint rule, solved to 1e-12
+with batched M and C, the largest); the tests allow 1e-10 relative. Works are sums over joints
+(``einsum`` here, a BLAS ``dot`` in the single loop): 1e-12 relative. Runs do not mix: with
+Pinocchio's batched ABA (per state, whatever the batch size) a run is bit for bit the same in
+any batch of two or more.
 """
 
 from __future__ import annotations
@@ -55,7 +54,7 @@ def close(a, b, rel):
     return np.abs(a - b).max() <= rel * (1.0 + np.abs(b).max())
 
 
-def assert_runs_equal(batch, singles, *, exact, rel=1e-9):
+def assert_runs_equal(batch, singles, *, exact, rel=1e-10):
     for i, single in enumerate(singles):
         run = batch[i]
         assert len(run) == len(single)
@@ -74,13 +73,29 @@ def assert_runs_equal(batch, singles, *, exact, rel=1e-9):
 @pytest.mark.parametrize("integrator", INTEGRATORS)
 def test_each_run_equals_its_single_run_without_a_controller(engines, integrator):
     Q0, V0 = states(1)
-    for name, engine in engines.items():
+    for engine in engines.values():
         batch = ud.simulate_batch(engine, Q0, V0, duration=0.1, dt=1e-3, integrator=integrator)
         singles = [ud.simulate(engine, Q0[i], V0[i], duration=0.1, dt=1e-3,
                                integrator=integrator) for i in range(len(Q0))]
-        exact = name == "lagrangian" and integrator != "implicit_midpoint"
-        assert_runs_equal(batch, singles, exact=exact)
+        assert_runs_equal(batch, singles, exact=False)
         assert not batch.diverged.size
+
+
+@pytest.mark.parametrize("integrator", INTEGRATORS)
+def test_runs_are_independent_bit_for_bit(engines, integrator):
+    """Pinocchio's batched ABA (``abaInParallel``) is per state whatever the batch size, so a
+    run equals bit for bit the same run in another batch (here: twice, alone; a batch of one
+    would take Pinocchio's single-state ``aba``, which rounds differently): the step rules mix
+    no runs."""
+    engine = engines["pinocchio"]
+    Q0, V0 = states(12)
+    law = ud.controllers.pd_gravity(engine, [0.3, -0.2, 0.1], kp=20.0, kd=2.0)
+    kw = dict(duration=0.05, integrator=integrator, controller=law, damping=[0.2, 0.1, 0.05])
+    batch = ud.simulate_batch(engine, Q0, V0, **kw)
+    for i in range(len(Q0)):
+        alone = ud.simulate_batch(engine, Q0[[i, i]], V0[[i, i]], **kw)
+        for key in (*FIELDS, "work", "passive_work"):
+            np.testing.assert_array_equal(getattr(batch, key)[i], getattr(alone, key)[0])
 
 
 @pytest.mark.parametrize("integrator", INTEGRATORS)
@@ -94,11 +109,10 @@ def test_a_controller_limits_damping_and_record_every(engines, integrator):
         batch = ud.simulate_batch(engine, Q0, V0, **kw)
         singles = [ud.simulate(engine, Q0[i], V0[i], **kw) for i in range(len(Q0))]
         assert batch.saturated.any()            # the limits were reached and recorded
-        exact = name == "lagrangian" and integrator != "implicit_midpoint"
-        assert_runs_equal(batch, singles, exact=exact)
+        assert_runs_equal(batch, singles, exact=False)
         for i, single in enumerate(singles):   # extremes over every step, as the single run
             np.testing.assert_allclose(batch[i].metadata["step_extremes"]["q_max"],
-                                       single.metadata["step_extremes"]["q_max"], rtol=1e-9)
+                                       single.metadata["step_extremes"]["q_max"], rtol=1e-10)
 
 
 def test_per_run_targets_and_gains_equal_single_runs(engines):
@@ -111,7 +125,7 @@ def test_per_run_targets_and_gains_equal_single_runs(engines):
     singles = [ud.simulate(engine, Q0[i], V0[i], duration=0.1, torque_limits=None,
                            controller=ud.controllers.pd_gravity(engine, targets[i], kp[i], 2.0))
                for i in range(3)]
-    assert_runs_equal(batch, singles, exact=True)
+    assert_runs_equal(batch, singles, exact=False)
 
 
 def test_computed_torque_along_each_runs_min_jerk_path(engines):
@@ -141,7 +155,7 @@ def test_a_law_of_one_state_runs_per_run(engines):
     batch = ud.simulate_batch(engine, Q0, V0, duration=0.05, controller=bc.per_run(law))
     singles = [ud.simulate(engine, Q0[i], V0[i], duration=0.05, controller=law)
                for i in range(3)]
-    assert_runs_equal(batch, singles, exact=True)
+    assert_runs_equal(batch, singles, exact=False)
     with pytest.raises(InvalidInput, match="per_run"):
         ud.simulate_batch(engine, Q0, V0, duration=0.05, controller=lambda q, dq, t: q[:2])
 
@@ -169,11 +183,11 @@ def test_one_run_diverges_alone(engines):
         ud.simulate(engine, Q0[1], V0[1], duration=0.05, controller=lambda q, dq, t: law(
             np.stack([q] * 3), np.stack([dq] * 3), t)[1], torque_limits=None)
     assert exc.value.step == 21
-    np.testing.assert_array_equal(batch[1].q, exc.value.trajectory.q)
+    assert close(batch[1].q, exc.value.trajectory.q, 1e-10)
     for i in (0, 2):   # the others ran to the end, untouched
         single = ud.simulate(engine, Q0[i], V0[i], duration=0.05, torque_limits=None,
                              controller=lambda q, dq, t: -dq)
-        np.testing.assert_array_equal(batch[i].q, single.q)
+        assert close(batch[i].q, single.q, 1e-10)
     assert "1 diverged" in batch.summary().to_text()
 
 

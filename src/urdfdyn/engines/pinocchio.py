@@ -4,10 +4,14 @@ Pinocchio's own vectors (``q`` of size nq, ``v``, ``a``) stay inside this module
 methods take joint angles ``q`` (nv numbers), ``dq``, ``ddq``, ``tau`` like every engine.
 Batches go through ``pin.rneaInParallel`` / ``pin.abaInParallel`` where Pinocchio has a batch
 function, and through one loop (:meth:`PinocchioDynamics._each`) otherwise.
+One state given as float64 ndarrays of shape (nv,) is one raw ``pin`` call on a twin model that
+takes joint angles (:mod:`urdfdyn.engines._pinocchio_single`), for fixed-base robots whose joints
+all have one degree of freedom.
 """
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -17,8 +21,10 @@ from numpy.typing import ArrayLike
 
 from ..errors import InvalidInput
 from ..model.robot import Robot, load
+from ._single import vector, vectors
 from .base import Engine, FloatArray, JointLimits, ModelIdentity, SingleState
 from .batching import as_states, restore
+from .recipes import pinocchio_arguments, pinocchio_digest, rebuilt_from
 
 __all__ = ["PinocchioDynamics"]
 
@@ -56,6 +62,10 @@ class PinocchioDynamics(Engine):
         if robot.mimic_joints:
             from ._pinocchio_mimic import MimicTwin
             self._mimic = MimicTwin(self.model, robot.urdf.text, robot.floating_base)
+        self._one: Any = None   # one float64 state (nv,): raw pin calls on the twin model
+        if self._mimic is None:
+            from ._pinocchio_single import one_state_for
+            self._one = one_state_for(self.model)
 
     @classmethod
     def from_urdf(cls, path: str | os.PathLike[str], **kwargs: Any) -> PinocchioDynamics:
@@ -146,6 +156,11 @@ class PinocchioDynamics(Engine):
     # ------------------------------------------------------------------ the protocol
     def mass_matrix(self, q: ArrayLike) -> FloatArray:
         """M(q) by CRBA [kg·m²], shape (..., n, n), both triangles filled."""
+        if self._one is not None and vector(q):   # one state: one crba on the twin model
+            try:
+                return self._one.crba(q)
+            except ValueError:   # not nv long: the general path says what is wrong
+                pass
         shape, Q, _ = self._states(q)
         pin, model, data = self._pin, self.model, self.data
         if self._mimic is not None:   # CRBA that keeps no state in data (see _pinocchio_mimic)
@@ -166,12 +181,22 @@ class PinocchioDynamics(Engine):
 
     def gravity_vector(self, q: ArrayLike) -> FloatArray:
         """g(q) = RNEA(q, 0, 0) [N·m], shape (..., n)."""
+        if self._one is not None and vector(q):   # one state: one pin call on the twin
+            try:
+                return self._one.gravity(q)
+            except ValueError:   # not nv long: the general path says what is wrong
+                pass
         shape, Q, _ = self._states(q)
         zero = np.zeros((len(Q), self.n_dof))
         return restore(shape, self._rnea(Q, zero, zero))
 
     def inverse_dynamics(self, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike) -> FloatArray:
         """τ = RNEA(q, dq, ddq) [N·m], shape (..., n)."""
+        if self._one is not None and vectors(q, dq, ddq):   # one state: one rnea on the twin
+            try:
+                return self._one.rnea(q, dq, ddq)
+            except ValueError:   # not nv long: the general path says what is wrong
+                pass
         shape, Q, (V, A) = self._states(q, dq, ddq)
         return restore(shape, self._rnea(Q, V, A))
 
@@ -188,6 +213,16 @@ class PinocchioDynamics(Engine):
         Raises:
             InvalidModel: M(q) is singular (ABA returned non-finite values for finite inputs).
         """
+        if self._one is not None and vectors(q, dq, tau):   # one state: one aba on the twin
+            try:
+                ddq: FloatArray = self._one.aba(q, dq, tau)
+            except ValueError:   # not nv long: the general path says what is wrong
+                pass
+            else:
+                if math.isfinite(sum(ddq.tolist())):   # the usual case: no numpy reduction
+                    return ddq
+                rows = [np.asarray(x)[None] for x in (q, dq, tau)]   # (1, n) each
+                return self.check_solution(ddq[None], *rows)[0]
         shape, Q, (V, T) = self._states(q, dq, tau, names=("q", "dq", "tau"))
         if self._mimic is not None:   # no ABA for mimic models: M ddq = τ − h
             M, rhs = self._mimic.mass_and_rhs(Q, V, T)
@@ -235,7 +270,8 @@ class PinocchioDynamics(Engine):
         the functions then take configurations only. Coupled mimic joints
         (:meth:`~urdfdyn.engines._pinocchio_mimic.MimicTwin.single_state`): CRBA and a solve,
         ``q`` joint angles or the configuration (nq). Each call of this method builds its own
-        ``pin.Data``.
+        ``pin.Data``. ``gravity`` and ``inverse_dynamics`` (``computeGeneralizedGravity``,
+        ``rnea``) are given on the twin only (they take joint angles).
         """
         from functools import partial
 
@@ -245,6 +281,7 @@ class PinocchioDynamics(Engine):
             # q as the simulator keeps it: angles, or the configuration of a free-flyer base
             return self._mimic.single_state(self.robot.configuration, self.singular_error)
         twin = twin_model(self.model)
+        angles = twin is not None   # the functions take joint angles (nq = nv on the twin)
         if twin is None:   # the configuration is not a vector: work on the real model
             twin = self.model
         pin, data = self._pin, twin.createData()
@@ -265,6 +302,14 @@ class PinocchioDynamics(Engine):
             pe = np.array([potential(twin, data, q) for q in Q])
             return ke, pe
 
-        # a partial, not a Python function: the hot loops call it once per stage
+        # partials, not Python functions: the hot loops call them once per stage. g and τ for
+        # the controllers (of joint angles only): computeGeneralizedGravity and rnea return new
+        # arrays, equal bit for bit to gravity_vector's RNEA(q, 0, 0) and inverse_dynamics
+        # (tests/test_controller_loop.py)
+        gravity_fn = partial(gravity, twin, data) if angles else None
+        rnea_fn = partial(pin.rnea, twin, data) if angles else None
         return SingleState(forward_dynamics=partial(aba, twin, data), mass_matrix=mass,
-                           momentum_rate=momentum_rate, energies=energies)
+                           momentum_rate=momentum_rate, energies=energies, gravity=gravity_fn,
+                           inverse_dynamics=rnea_fn)
+
+    __reduce_ex__ = rebuilt_from(pinocchio_arguments, pinocchio_digest)  # a recipe, not C++
