@@ -270,13 +270,17 @@ def _run(engine: Engine, integ: Integrator, rule: BatchRule, Q0: FloatArray, V0:
         if failed is not None and failed.any() or not (abs(qn).max() <= max_state
                                                         and abs(dqn).max() <= max_state):
             _stop(rec, alive, failed, qn, dqn, max_state, k, r, Q0)
-        np.minimum(q_min, qn, out=q_min)
-        np.maximum(q_max, qn, out=q_max)
-        np.maximum(dq_abs, np.abs(dqn), out=dq_abs)
+        if every > 1:   # recording every step, the samples hold the extremes
+            np.minimum(q_min, qn, out=q_min)
+            np.maximum(q_max, qn, out=q_max)
+            np.maximum(dq_abs, np.abs(dqn), out=dq_abs)
         q, dq = qn, dqn
         if progress is not None and not k % PROGRESS_EVERY:
             progress(k, steps)
     rec.write(r, q, dq, None, work, pwork)
+    if every == 1:
+        q_min, q_max = rec.rows[0].min(0), rec.rows[0].max(0)
+        dq_abs = np.abs(rec.rows[1]).max(0)
     last = N - 1
     if controller is not None:
         cmd = _torque(controller, q, dq, t0 + steps * dt)
