@@ -13,6 +13,9 @@ whole batch. Nothing loops over states.
 The mass matrix is RNEA with unit accelerations, q̇ = 0 and no gravity, all n columns carried
 side by side in one pass over the links (column j moves only links i ≥ j, and by symmetry only
 columns j ≤ i are needed at link i): O(n²) per state, no repeated kinematics.
+
+Forward dynamics is the articulated-body recursion of :mod:`~urdfdyn.engines._planar_aba`,
+O(n) per state without forming M (the Cholesky solve it equals stays as the reference).
 """
 
 from __future__ import annotations
@@ -25,7 +28,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ._planar import PlanarEngine, blocks, cross
-from .base import FloatArray, ModelIdentity
+from ._planar_aba import aba, aba_one, chunk_states
+from .base import MASSLESS_RATIO, FloatArray, ModelIdentity, _massless
 from .batching import as_states, restore, solve_spd
 
 __all__ = ["NewtonEulerDynamics"]
@@ -271,12 +275,66 @@ class NewtonEulerDynamics(PlanarEngine):
         return restore(shape, C)
 
     def forward_dynamics(self, q: ArrayLike, dq: ArrayLike, tau: ArrayLike) -> FloatArray:
-        """Ddq = M⁻¹ (τ − RNEA(q, dq, 0)) [rad/s²] by a Cholesky solve, shape (..., n).
+        """Ddq by the articulated-body recursion [rad/s²], O(n) per state, shape (..., n).
+
+        See :mod:`~urdfdyn.engines._planar_aba` (no mass matrix is formed; the solve
+        ``M⁻¹ (τ − RNEA(q, dq, 0))`` it equals is :meth:`_forward_by_solve`).
 
         Raises:
             InvalidModel: a joint moves no mass (see :meth:`Engine.singular_error`).
         """
         shape, Q, V, T = as_states(self.n_dof, q, dq, tau, names=("q", "dq", "tau"))
+        return restore(shape, self._forward_aba(Q, V, T))
+
+    def _forward_aba(self, Q: FloatArray, V: FloatArray, T: FloatArray) -> FloatArray:
+        """Batched articulated-body forward dynamics of (B, n) states, in chunks; the policy.
+
+        The diagonal of M the recursion carries gives the singular-M check
+        (:meth:`_check_diagonal`); a non-finite q̈ for finite inputs goes to
+        :meth:`~urdfdyn.engines.base.Engine.check_solution`.
+        """
+        B, n = Q.shape
+        if B == 1:
+            try:
+                ddq, diag = aba_one(self._links, self.chain.g, Q[0], V[0], T[0])
+            except (ValueError, ZeroDivisionError):   # non-finite q (math.cos(inf)): numpy
+                pass
+            else:
+                self._check_diagonal(Q, np.array([diag]))
+                return self.check_solution(ddq[None], Q, V, T)
+        out = np.empty((B, n))
+        size = chunk_states(n)
+        for start in range(0, B, size):
+            s = slice(start, min(start + size, B))
+            diag = np.empty((s.stop - s.start, n))
+            with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+                aba(self.chain, Q[s], V[s], T[s], out[s], diag)
+            self._check_diagonal(Q[s], diag)
+            self.check_solution(out[s], Q[s], V[s], T[s])
+        return out
+
+    def _check_diagonal(self, Q: FloatArray, diag: FloatArray) -> None:
+        """:meth:`~urdfdyn.engines.base.Engine.check_mass` from diag M (B, n) alone.
+
+        When a joint moves no mass, M of the few states that decide it (the one with the largest
+        diagonal entry, and for each such joint the one where its entry is smallest) names the
+        same joints as M of all B states would.
+        """
+        if diag.min() > MASSLESS_RATIO * diag.max():   # the usual case: two reductions
+            return
+        absd = np.abs(diag)
+        bad = _massless(absd)
+        if not bad.any():
+            return
+        finite = np.where(np.isfinite(absd), absd, np.nan)
+        rows = {int(np.nanargmax(finite.max(axis=1)))}
+        rows |= {int(np.nanargmin(finite[:, j])) for j in np.flatnonzero(bad.any(axis=0))}
+        M = self._mass(Q[sorted(rows)])
+        self.check_mass(M)
+        raise self.singular_error(M)
+
+    def _forward_by_solve(self, Q: FloatArray, V: FloatArray, T: FloatArray) -> FloatArray:
+        """Ddq = M⁻¹ (τ − RNEA(q, dq, 0)) by a Cholesky solve, (B, n): the O(n³) reference."""
         out = np.empty_like(T)
         for s in blocks(len(Q), self.n_dof):
             rhs = T[s] - self._rnea(Q[s], V[s], np.zeros_like(V[s]))
@@ -286,7 +344,7 @@ class NewtonEulerDynamics(PlanarEngine):
                 out[s] = solve_spd(M, rhs)
             except np.linalg.LinAlgError:
                 raise self.singular_error(M) from None
-        return restore(shape, out)
+        return out
 
     def kinetic_energy(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
         """Σ ½ mᵢ |v_ci|² + ½ Iᵢ ωᵢ² from the outward velocity recursion [J], shape (...)."""
