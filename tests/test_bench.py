@@ -9,7 +9,9 @@ import numpy as np
 import pytest
 
 import urdfdyn as ud
-from urdfdyn.bench import ENGINES, QUANTITIES, TEXTBOOK, Target, default_dofs, run_bench
+from urdfdyn.bench import (DEFAULT_DOFS, DEFAULT_MAX_DOF, ENGINES, QUANTITIES, TEXTBOOK, Target,
+                           batch_for, default_dofs, run_bench)
+from urdfdyn.cli import bench as cli_bench
 from urdfdyn.cli.main import main
 
 TINY = dict(batch=40, repeats=2, single_calls=3, memory_dof=3, memory_states=40)
@@ -36,7 +38,7 @@ def test_result_structure(tiny):
     assert "newton-euler batched ID / pinocchio RNEA" in names
     assert "crosscheck of both engines, 1000 states, wall [s]" in names
     assert {(m.engine, m.quantity) for m in tiny.memory} == {
-        (e, q) for e in ("lagrangian", "newton-euler")
+        (e, q) for e in ("lagrangian", "newton-euler", "pinocchio")
         for q in ("mass_matrix", "coriolis_matrix", "inverse_dynamics", "forward_dynamics")}
     assert all(m.peak_bytes >= m.output_bytes > 0 for m in tiny.memory)
     for key in ("cpu", "cores", "python", "numpy", "pinocchio", "urdfdyn"):
@@ -149,6 +151,20 @@ def test_cli_bad_input(capsys):
 
 
 def test_default_dofs():
-    assert default_dofs() == (2, 3, 4, 6, 8, 12, 16, 24)
-    assert default_dofs(50) == (2, 3, 4, 6, 8, 12, 16, 24, 32, 40, 50)
+    assert default_dofs() == (2, 3, 4, 6, 8, 12, 16, 24, 32, 40, 50) == DEFAULT_DOFS
+    assert default_dofs(24) == (2, 3, 4, 6, 8, 12, 16, 24)
     assert default_dofs(10)[-1] == 10 and default_dofs(1) == (1,)
+    # the CLI's default (kept there so the parser builds without importing the bench)
+    assert cli_bench.DEFAULT_MAX_DOF == DEFAULT_MAX_DOF == default_dofs()[-1]
+
+
+def test_batch_shrinks_beyond_24_links():
+    assert batch_for(24, 10_000) == 10_000 and batch_for(2, 10_000) == 10_000
+    assert batch_for(48, 10_000) == 2_500          # (24/48)² of the batch
+    assert batch_for(100, 100) == 64 and batch_for(100, 10) == 10   # a floor, never above
+
+
+def test_memory_is_measured_at_the_largest_n():
+    result = run_bench([2, 3], batch=40, repeats=1, single_calls=2, targets=False)
+    assert {m.n for m in result.memory} == {3}
+    assert result.config["memory_dof"] == 3 and result.config["memory_states"] == 40

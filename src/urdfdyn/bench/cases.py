@@ -247,8 +247,13 @@ def targets(batch: int, repeats: int, single_calls: int, rng) -> list[Target]:
 
 
 def memory(n: int, states: int, rng) -> list[Memory]:
-    """Peak traced memory of one batched call of each hand engine quantity (and C) at n."""
+    """Peak traced memory of one batched call of each quantity (and C) at n.
+
+    The hand engines and urdfdyn's PinocchioDynamics (whose C++ work arrays tracemalloc does
+    not see; they are O(n²) per call).
+    """
     arm = Arm(n, states, rng)
+    engines = {**arm.engines, "pinocchio": arm.wrapper}
     out = []
     calls = {"mass_matrix": lambda e: e.mass_matrix(arm.q),
              "coriolis_matrix": lambda e: e.coriolis_matrix(arm.q, arm.dq),
@@ -258,7 +263,7 @@ def memory(n: int, states: int, rng) -> list[Memory]:
     if not was_tracing:
         tracemalloc.start()
     try:
-        for name, engine in arm.engines.items():
+        for name, engine in engines.items():
             for quantity, call in calls.items():
                 tracemalloc.reset_peak()
                 before = tracemalloc.get_traced_memory()[0]

@@ -8,7 +8,7 @@ from __future__ import annotations
 import os
 
 from .._util.tables import markdown_table, text_table
-from .spec import MEMORY_BOUND_BYTES, MODES, QUANTITIES, SWEEP_ENGINES
+from .spec import FULL_BATCH_DOF, MEMORY_BOUND_BYTES, MODES, QUANTITIES, SWEEP_ENGINES
 
 __all__ = ["tables", "to_text", "to_markdown", "plot"]
 
@@ -27,7 +27,8 @@ def _header(result) -> list[str]:
     return [f"machine: {m.get('cpu')}, {m.get('cores')} cores; python {m.get('python')}, "
             f"numpy {m.get('numpy')}, pinocchio {m.get('pinocchio')}, urdfdyn {m.get('urdfdyn')}",
             f"per-state time [µs]: median of {c['repeats']} timed repeats after a warm-up, "
-            f"± half the interquartile range; batch = one call on {c['batch']} states, single = "
+            f"± half the interquartile range; batch = one call on {c['batch']} states "
+            f"(n ≤ {FULL_BATCH_DOF}; {c['batch']}·({FULL_BATCH_DOF}/n)² beyond), single = "
             f"{c['single_calls']} calls of one state; one thread. Absolute times vary with the "
             f"machine and its load: read the ratios."]
 

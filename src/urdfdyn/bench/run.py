@@ -21,13 +21,14 @@ import os
 import platform
 import sys
 from collections.abc import Callable, Sequence
+from typing import Literal
 
 import numpy as np
 
 from ..errors import InvalidInput
 from . import cases as _cases
 from .results import BenchResult, fits_of
-from .spec import DEFAULT_DOFS
+from .spec import DEFAULT_DOFS, batch_for
 
 __all__ = ["run_bench", "machine_info"]
 
@@ -67,19 +68,22 @@ def machine_info() -> dict:
 
 
 def run_bench(dofs: Sequence[int] = DEFAULT_DOFS, *, batch: int = 10_000, repeats: int = 5,
-              single_calls: int = 200, targets: bool = True, memory_dof: int | None = 24,
+              single_calls: int = 200, targets: bool = True,
+              memory_dof: int | Literal["largest"] | None = "largest",
               memory_states: int | None = None, textbook: bool = True, seed: int = 0,
               progress: Callable[[str], None] | None = None) -> BenchResult:
     """Run the sweep (and the targets and memory measurements).
 
     Args:
         dofs: the arm sizes n (each >= 1); presets planar_2dof … planar_6dof, uniform rods beyond.
-        batch: states per batched call.
+        batch: states per batched call up to n = 24; beyond, ``batch·(24/n)²``
+            (:func:`~urdfdyn.bench.spec.batch_for`).
         repeats: timed repetitions per case (after one warm-up call); the median is reported.
         single_calls: single-state calls per timed repetition.
         targets: also measure the speed targets at planar_6dof.
-        memory_dof: n for the peak-memory measurement (``None`` skips it).
-        memory_states: states for the memory measurement (default ``batch``).
+        memory_dof: n for the peak-memory measurement: ``"largest"`` (the default) is the
+            largest n of the sweep; ``None`` skips it.
+        memory_states: states for the memory measurement (default the batch at that n).
         textbook: also time the textbook Lagrangian inverse dynamics (:data:`TEXTBOOK`).
         seed: seed of the random states.
         progress: called with a label after each step (``len(dofs) + targets + memory`` steps).
@@ -97,16 +101,21 @@ def run_bench(dofs: Sequence[int] = DEFAULT_DOFS, *, batch: int = 10_000, repeat
             raise InvalidInput(f"{label} must be >= 1, got {value}")
     if not dofs:
         raise InvalidInput("give at least one n to benchmark")
+    if memory_dof == "largest":
+        memory_dof = max(dofs)
+    if memory_dof is not None:
+        memory_states = memory_states or batch_for(memory_dof, batch)
     rng = np.random.default_rng(seed)
-    states = max(batch, single_calls)
     result = BenchResult(machine=machine_info(), config={
         "dofs": list(dofs), "batch": batch, "repeats": repeats, "single_calls": single_calls,
         "seed": seed, "threads": 1, "textbook": textbook, "memory_dof": memory_dof,
-        "memory_states": memory_states or batch, "timer": "time.perf_counter"})
+        "memory_states": memory_states, "timer": "time.perf_counter",
+        "batches": {str(n): batch_for(n, batch) for n in dofs}})
     step = progress or (lambda label: None)
     for n in dofs:
-        arm = _cases.Arm(n, states, rng)
-        cases = _cases.cases_for(arm, batch, single_calls, textbook=textbook)
+        k = batch_for(n, batch)
+        arm = _cases.Arm(n, max(k, single_calls), rng)
+        cases = _cases.cases_for(arm, k, single_calls, textbook=textbook)
         result.timings += _cases.timings_from(_cases.measure(cases, repeats), n, cases)
         step(f"n = {n}")
     result.fits = fits_of(result.timings)

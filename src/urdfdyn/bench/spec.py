@@ -6,7 +6,8 @@ Constants only; every other bench module reads them from here.
 from __future__ import annotations
 
 __all__ = ["SCHEMA", "MEMORY_BOUND_BYTES", "HAND_ENGINES", "ENGINES", "TEXTBOOK",
-           "SWEEP_ENGINES", "QUANTITIES", "MODES", "DEFAULT_DOFS", "default_dofs"]
+           "SWEEP_ENGINES", "QUANTITIES", "MODES", "DEFAULT_DOFS", "DEFAULT_MAX_DOF",
+           "FULL_BATCH_DOF", "default_dofs", "batch_for"]
 
 SCHEMA = "urdfdyn.bench/1"
 MEMORY_BOUND_BYTES = 64 << 20
@@ -24,16 +25,31 @@ article's way, next to urdfdyn's Jacobian-factored Lagrangian (O(n²))."""
 SWEEP_ENGINES = ("lagrangian", TEXTBOOK, "newton-euler", "pinocchio")
 QUANTITIES = ("mass_matrix", "inverse_dynamics", "forward_dynamics")
 MODES = ("batch", "single")
-DEFAULT_DOFS = (2, 3, 4, 6, 8, 12, 16, 24)
-_LONG_DOFS = (32, 40, 50, 64, 80, 100)
+_SWEEP = (2, 3, 4, 6, 8, 12, 16, 24, 32, 40, 50, 64, 80, 100)
+DEFAULT_MAX_DOF = 50
+"""Largest n of the default sweep (``urdfdyn bench`` without ``--max-dof``)."""
+DEFAULT_DOFS = tuple(n for n in _SWEEP if n <= DEFAULT_MAX_DOF)
+"""The default sweep: 2, 3, 4, 6, 8, 12, 16, 24, 32, 40, 50."""
+FULL_BATCH_DOF = 24
+"""Up to this n a batched case runs on the whole ``batch``; beyond, on ``batch·(24/n)²`` states
+(:func:`batch_for`): an O(n²) call then costs the same per case at every n, and the sweep to
+n = 50 stays within a minute. Per-state times do not depend on the batch size at these sizes."""
 
 
-def default_dofs(max_dof: int = 24) -> tuple[int, ...]:
+def default_dofs(max_dof: int = DEFAULT_MAX_DOF) -> tuple[int, ...]:
     """The default sweep up to ``max_dof``, always ending at ``max_dof``.
 
-    2, 3, 4, 6, 8, 12, 16, 24, 32, 40, 50, … ≤ max_dof.
+    2, 3, 4, 6, 8, 12, 16, 24, 32, 40, 50, 64, 80, 100 ≤ max_dof.
     """
-    dofs = [n for n in DEFAULT_DOFS + _LONG_DOFS if n <= max_dof]
+    dofs = [n for n in _SWEEP if n <= max_dof]
     if not dofs or dofs[-1] != max_dof:
         dofs.append(max_dof)
     return tuple(dofs)
+
+
+def batch_for(n: int, batch: int) -> int:
+    """States per batched call at n: ``batch`` up to :data:`FULL_BATCH_DOF`, then
+    ``batch·(24/n)²`` (at least ``min(batch, 64)``)."""
+    if n <= FULL_BATCH_DOF:
+        return batch
+    return max(min(batch, 64), int(batch * (FULL_BATCH_DOF / n) ** 2))

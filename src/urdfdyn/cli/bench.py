@@ -15,6 +15,10 @@ def _dofs(text: str) -> list[int]:
     return sorted(set(dofs))
 
 
+DEFAULT_MAX_DOF = 50   # urdfdyn.bench.spec.DEFAULT_MAX_DOF (not imported: the parser is built
+                       # at start-up, the bench package only when the command runs)
+
+
 def register(sub) -> None:
     """Add the ``bench`` subcommand to the CLI's subparsers ``sub``."""
     p = sub.add_parser(
@@ -24,17 +28,19 @@ def register(sub) -> None:
                     "Pinocchio engines (median of repeats, interleaved); fit the growth "
                     "exponents; check the speed targets at planar_6dof; report peak memory. "
                     "Absolute times vary with the machine: read the ratios.")
-    p.add_argument("--max-dof", type=int, default=24,
-                   help="largest n of the default sweep 2,3,4,6,8,12,16,24,32,40,50,... "
-                        "(default 24)")
+    p.add_argument("--max-dof", type=int, default=DEFAULT_MAX_DOF,
+                   help="largest n of the default sweep 2,3,4,6,8,12,16,24,32,40,50,64,80,100 "
+                        f"(default {DEFAULT_MAX_DOF})")
     p.add_argument("--dofs", help="explicit comma-separated list of n (overrides --max-dof)")
-    p.add_argument("--batch", type=int, default=10_000, help="states per batched call "
-                                                             "(default 10000)")
+    p.add_argument("--batch", type=int, default=10_000,
+                   help="states per batched call up to n = 24, batch*(24/n)^2 beyond "
+                        "(default 10000)")
     p.add_argument("--repeats", type=int, default=5, help="timed repeats per case (default 5)")
     p.add_argument("--single-calls", type=int, default=200,
                    help="single-state calls per timed repeat (default 200)")
-    p.add_argument("--memory-dof", type=int, default=24,
-                   help="n for the peak-memory measurement (default 24; 0 skips it)")
+    p.add_argument("--memory-dof", type=int, default=None,
+                   help="n for the peak-memory measurement (default: the largest n of the "
+                        "sweep; 0 skips it)")
     p.add_argument("--no-targets", action="store_true", help="skip the speed targets")
     p.add_argument("--no-textbook", action="store_true",
                    help="skip the textbook Lagrangian M*ddq + C*dq + g (O(n^3), slow at large n)")
@@ -59,7 +65,8 @@ def run(args) -> int:
     # before the sweep, not after it
     check_outputs([("--json", args.json), ("--markdown", args.markdown), ("--plot", args.plot)])
     dofs = _dofs(args.dofs) if args.dofs else list(default_dofs(args.max_dof))
-    memory_dof = args.memory_dof if args.memory_dof > 0 else None
+    memory_dof = ("largest" if args.memory_dof is None
+                  else args.memory_dof if args.memory_dof > 0 else None)
     steps = len(dofs) + (not args.no_targets) + (memory_dof is not None)
     done = 0
 

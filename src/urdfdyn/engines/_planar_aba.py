@@ -43,7 +43,7 @@ import numpy as np
 from ._planar import PlanarChain
 from .base import FloatArray
 
-__all__ = ["CHUNK_BYTES", "chunk_states", "aba", "aba_one"]
+__all__ = ["CHUNK_BYTES", "chunk_states", "rnea_states", "state_blocks", "aba", "aba_one"]
 
 CHUNK_BYTES = 16 << 20
 """Target size [bytes] of the (n, B) temporaries of one chunk (about 12 float64 rows per link)."""
@@ -52,6 +52,17 @@ CHUNK_BYTES = 16 << 20
 def chunk_states(n: int) -> int:
     """States per chunk for an n-link arm: ``CHUNK_BYTES / (96 n)``, clamped to [256, 8192]."""
     return int(min(8192, max(256, CHUNK_BYTES // (96 * max(n, 1)))))
+
+
+def rnea_states(n: int) -> int:
+    """States per block of the O(n) Newton–Euler recursions (about 128 bytes per link and state
+    of temporaries): ``CHUNK_BYTES / (128 n)``, clamped to [256, 16384]."""
+    return int(min(16384, max(256, CHUNK_BYTES // (128 * max(n, 1)))))
+
+
+def state_blocks(total: int, size: int) -> list[slice]:
+    """Slices covering ``range(total)`` in blocks of ``size`` states."""
+    return [slice(s, min(s + size, total)) for s in range(0, total, size)] or [slice(0, 0)]
 
 
 def aba(chain: PlanarChain, Q: FloatArray, V: FloatArray, T: FloatArray,

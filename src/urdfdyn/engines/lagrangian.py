@@ -220,5 +220,6 @@ class LagrangianDynamics(PlanarEngine):
     def potential_energy(self, q: ArrayLike) -> FloatArray:
         """V = Σ mᵢ g zᵢ [J], shape (...); zero when every COM is at the base height."""
         shape, Q = as_states(self.n_dof, q)
-        c = self.chain.positions(Q)[2]
-        return restore(shape, self.chain.g * (c.imag @ self.chain.m))
+        ch = self.chain
+        return restore(shape, self._blockwise(lambda x: ch.g * (ch.positions(x)[2].imag @ ch.m),
+                                              np.empty(len(Q)), Q))

@@ -28,7 +28,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ._planar import PlanarEngine, blocks, cross
-from ._planar_aba import aba, aba_one, chunk_states
+from ._planar_aba import aba, aba_one, chunk_states, rnea_states, state_blocks
 from .base import MASSLESS_RATIO, FloatArray, ModelIdentity, _massless
 from .batching import as_states, restore, solve_spd
 
@@ -125,24 +125,39 @@ class NewtonEulerDynamics(PlanarEngine):
             tau[i] = moment
         return tau
 
+    def _rnea_blocks(self, Q: FloatArray, V: FloatArray | None, A: FloatArray | None,
+                     ) -> FloatArray:
+        """:meth:`_rnea` over blocks of :func:`rnea_states` states into one (B, n) output.
+
+        ``None`` for V or A means zeros (made per block): temporaries stay O(block · n).
+        """
+        B, n = Q.shape
+        if B <= rnea_states(n):
+            zero = np.zeros_like(Q) if V is None or A is None else Q
+            return self._rnea(Q, zero if V is None else V, zero if A is None else A)
+        out = np.empty((B, n))
+        for s in state_blocks(B, rnea_states(n)):
+            zero = np.zeros_like(Q[s])
+            out[s] = self._rnea(Q[s], zero if V is None else V[s], zero if A is None else A[s])
+        return out
+
     # ------------------------------------------------------------------ the protocol
     def inverse_dynamics(self, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike) -> FloatArray:
         """τ = RNEA(q, dq, ddq) [N·m], shape (..., n)."""
         shape, Q, V, A = as_states(self.n_dof, q, dq, ddq)
-        return restore(shape, self._rnea(Q, V, A))
+        return restore(shape, self._rnea_blocks(Q, V, A))
 
     compute_torques = inverse_dynamics  # the article's name
 
     def gravity_vector(self, q: ArrayLike) -> FloatArray:
         """g(q) = RNEA(q, 0, 0) [N·m], shape (..., n)."""
         shape, Q = as_states(self.n_dof, q)
-        zero = np.zeros_like(Q)
-        return restore(shape, self._rnea(Q, zero, zero))
+        return restore(shape, self._rnea_blocks(Q, None, None))
 
     def bias_forces(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
         """C(q, dq)·dq + g(q) = RNEA(q, dq, 0) [N·m], shape (..., n)."""
         shape, Q, V = as_states(self.n_dof, q, dq)
-        return restore(shape, self._rnea(Q, V, np.zeros_like(V)))
+        return restore(shape, self._rnea_blocks(Q, V, None))
 
     def _mass(self, Q: FloatArray) -> FloatArray:
         """M for (B, n) angles: RNEA(q, 0, e_j) without gravity for every column j at once."""
@@ -260,18 +275,21 @@ class NewtonEulerDynamics(PlanarEngine):
         """
         shape, Q, V = as_states(self.n_dof, q, dq)
         B, n = Q.shape
-        zero = np.zeros((B, n))
-
-        # vectorized even for one state: C has exact zeros up to cancellation, and a single
-        # state must give bitwise the batch's numbers (crosscheck compares them)
-        def h(vel: FloatArray) -> FloatArray:
-            return self._rnea(Q, vel, zero, gravity=False, scalar=False)
-
-        hv = h(V)
         C = np.empty((B, n, n))
-        for k in range(n):
-            C[:, :, k] = 0.5 * (h(V + self._eye[k]) - h(np.broadcast_to(self._eye[k], (B, n)))
-                                - hv)
+        for s in state_blocks(B, rnea_states(n)):
+            Qs, Vs = Q[s], V[s]
+            zero = np.zeros_like(Vs)
+
+            # vectorized even for one state: C has exact zeros up to cancellation, and a single
+            # state must give bitwise the batch's numbers (crosscheck compares them)
+            def h(vel: FloatArray) -> FloatArray:
+                return self._rnea(Qs, vel, zero, gravity=False, scalar=False)
+
+            hv = h(Vs)
+            Cs = C[s]
+            for k in range(n):
+                Cs[:, :, k] = 0.5 * (h(Vs + self._eye[k])
+                                     - h(np.broadcast_to(self._eye[k], Vs.shape)) - hv)
         return restore(shape, C)
 
     def forward_dynamics(self, q: ArrayLike, dq: ArrayLike, tau: ArrayLike) -> FloatArray:
@@ -303,9 +321,7 @@ class NewtonEulerDynamics(PlanarEngine):
                 self._check_diagonal(Q, np.array([diag]))
                 return self.check_solution(ddq[None], Q, V, T)
         out = np.empty((B, n))
-        size = chunk_states(n)
-        for start in range(0, B, size):
-            s = slice(start, min(start + size, B))
+        for s in state_blocks(B, chunk_states(n)):
             diag = np.empty((s.stop - s.start, n))
             with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
                 aba(self.chain, Q[s], V[s], T[s], out[s], diag)
@@ -349,6 +365,13 @@ class NewtonEulerDynamics(PlanarEngine):
     def kinetic_energy(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
         """Σ ½ mᵢ |v_ci|² + ½ Iᵢ ωᵢ² from the outward velocity recursion [J], shape (...)."""
         shape, Q, V = as_states(self.n_dof, q, dq)
+        out = np.empty(len(Q))
+        for s in state_blocks(len(Q), rnea_states(self.n_dof)):
+            out[s] = self._kinetic(Q[s], V[s])
+        return restore(shape, out)
+
+    def _kinetic(self, Q: FloatArray, V: FloatArray) -> FloatArray:
+        """Kinetic energy [J] of (B, n) states, shape (B,)."""
         ch = self.chain
         u = np.exp(1j * np.cumsum(Q, axis=1))
         omega = np.cumsum(V, axis=1)
@@ -359,10 +382,12 @@ class NewtonEulerDynamics(PlanarEngine):
             v_com = v + turn[:, i] * ch.r[i]
             energy += 0.5 * (ch.m[i] * np.abs(v_com) ** 2 + ch.I[i] * omega[:, i] ** 2)
             v = v + turn[:, i] * ch.L[i]
-        return restore(shape, energy)
+        return energy
 
     def potential_energy(self, q: ArrayLike) -> FloatArray:
         """V = Σ mᵢ g zᵢ [J], shape (...)."""
         shape, Q = as_states(self.n_dof, q)
-        c = self.chain.positions(Q)[2]
-        return restore(shape, self.chain.g * (c.imag @ self.chain.m))
+        ch, out = self.chain, np.empty(len(Q))
+        for s in state_blocks(len(Q), rnea_states(self.n_dof)):
+            out[s] = ch.g * (ch.positions(Q[s])[2].imag @ ch.m)
+        return restore(shape, out)

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable, Sequence
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -21,6 +21,9 @@ from .base import Engine, FloatArray, JointLimits, ModelIdentity, SingleState
 from .batching import as_states, restore
 
 __all__ = ["PinocchioDynamics"]
+
+_PARALLEL_BLOCK = 8192
+"""States per call of ``rnea/abaInParallel`` (their (nq, B) inputs are copied to Fortran order)."""
 
 _NO_LIMIT = 1e300
 """Limits at or above this [N·m, rad/s] are Pinocchio's "none" (it stores ``DBL_MAX``)."""
@@ -127,8 +130,42 @@ class PinocchioDynamics(Engine):
         return batch, np.ascontiguousarray(Q.reshape(-1, self.robot.nq)), rest
 
     def _each(self, fn: Callable[..., Any], *arrays: FloatArray) -> FloatArray:
-        """Apply ``fn(*row)`` to every row of the ``(B, k)`` arrays; stack the results."""
-        return np.array([fn(*row) for row in zip(*arrays, strict=True)])
+        """Apply ``fn(*row)`` to every row of the ``(B, k)`` arrays, into one preallocated array.
+
+        Each result is copied straight into its row of the output (no list of B results, no
+        second stack of them): peak memory is the output plus one result.
+        """
+        B = len(arrays[0])
+        if not B:
+            return np.array([])
+        rows = zip(*arrays, strict=True)
+        first = np.asarray(fn(*next(rows)), dtype=float)
+        out = np.empty((B, *first.shape))
+        out[0] = first
+        for i, row in enumerate(rows, start=1):
+            out[i] = fn(*row)
+        return out
+
+    def _mass_batch(self, Q: FloatArray) -> FloatArray:
+        """M of (B, nq) configurations, (B, n, n): one ``pin.crba`` per state written into the
+        preallocated output (no (B, n, n) temporary).
+
+        Pinocchio ≥ 3 returns both triangles from Python; an older one fills the upper triangle
+        only: when the first or last state's M is not exactly symmetric, the upper triangle is
+        mirrored in place, a few states at a time.
+        """
+        pin, model, data = self._pin, self.model, self.data
+        B, n = len(Q), self.n_dof
+        out = np.empty((B, n, n))
+        crba = pin.crba
+        for i, x in enumerate(Q):
+            out[i] = crba(model, data, x)
+        if B and not (np.array_equal(out[0], out[0].T) and np.array_equal(out[-1], out[-1].T)):
+            lower = np.tril_indices(n, -1)
+            for start in range(0, B, 64):
+                block = out[start:start + 64]
+                block[:, lower[0], lower[1]] = block[:, lower[1], lower[0]]
+        return out
 
     def _pool_for(self) -> Any:
         if self._pool is None:
@@ -138,22 +175,39 @@ class PinocchioDynamics(Engine):
     def _rnea(self, Q: FloatArray, V: FloatArray, A: FloatArray) -> FloatArray:
         if len(Q) == 1:
             return self._pin.rnea(self.model, self.data, Q[0], V[0], A[0]).copy()[None]
-        tau = np.empty((self.n_dof, len(Q)), order="F")
-        self._pin.rneaInParallel(self.threads, self._pool_for(), np.asfortranarray(Q.T),
-                                 np.asfortranarray(V.T), np.asfortranarray(A.T), tau)
-        return tau.T
+        return self._in_parallel(self._pin.rneaInParallel, Q, V, A)
+
+    def _in_parallel(self, fn: Callable[..., Any], Q: FloatArray, V: FloatArray,
+                     X: FloatArray) -> FloatArray:
+        """``rneaInParallel`` / ``abaInParallel`` on (B, ·) rows, (B, nv) out.
+
+        In blocks of :data:`_PARALLEL_BLOCK` states, so the (·, B) Fortran copies Pinocchio
+        takes stay a few MiB whatever the batch.
+        """
+        B, n = len(Q), self.n_dof
+        pool = self._pool_for()
+        if B <= _PARALLEL_BLOCK:
+            out = np.empty((n, B), order="F")
+            fn(self.threads, pool, np.asfortranarray(Q.T), np.asfortranarray(V.T),
+               np.asfortranarray(X.T), out)
+            return cast(FloatArray, out.T)
+        result = np.empty((B, n))
+        for s in range(0, B, _PARALLEL_BLOCK):
+            e = min(s + _PARALLEL_BLOCK, B)
+            out = np.empty((n, e - s), order="F")
+            fn(self.threads, pool, np.asfortranarray(Q[s:e].T), np.asfortranarray(V[s:e].T),
+               np.asfortranarray(X[s:e].T), out)
+            result[s:e] = out.T
+        return result
 
     # ------------------------------------------------------------------ the protocol
     def mass_matrix(self, q: ArrayLike) -> FloatArray:
         """M(q) by CRBA [kg·m²], shape (..., n, n), both triangles filled."""
         shape, Q, _ = self._states(q)
-        pin, model, data = self._pin, self.model, self.data
+        data = self.data
         if self._mimic is not None:   # CRBA that keeps no state in data (see _pinocchio_mimic)
             return restore(shape, self._each(lambda x: self._mimic.mass(data, x), Q))
-        M = self._each(lambda x: pin.crba(model, data, x), Q)
-        # Pinocchio fills the upper triangle (older versions leave the lower one stale):
-        # mirror it once for the whole batch
-        return restore(shape, np.triu(M) + np.swapaxes(np.triu(M, 1), -1, -2))
+        return restore(shape, self._mass_batch(Q))
 
     def coriolis_matrix(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
         """C(q, dq) by ``computeCoriolisMatrix`` [kg·m²/s], shape (..., n, n); Ṁ − 2C is skew."""
@@ -162,7 +216,7 @@ class PinocchioDynamics(Engine):
         if self._mimic is not None:   # Pinocchio's C of a mimic model is wrong: Gᵀ C_full G
             return restore(shape, self._each(self._mimic.coriolis, Q, V))
         return restore(shape, self._each(
-            lambda x, v: pin.computeCoriolisMatrix(model, data, x, v).copy(), Q, V))
+            lambda x, v: pin.computeCoriolisMatrix(model, data, x, v), Q, V))
 
     def gravity_vector(self, q: ArrayLike) -> FloatArray:
         """g(q) = RNEA(q, 0, 0) [N·m], shape (..., n)."""
@@ -199,10 +253,7 @@ class PinocchioDynamics(Engine):
         if len(Q) == 1:
             ddq = self._pin.aba(self.model, self.data, Q[0], V[0], T[0]).copy()[None]
         else:
-            out = np.empty((self.n_dof, len(Q)), order="F")
-            self._pin.abaInParallel(self.threads, self._pool_for(), np.asfortranarray(Q.T),
-                                    np.asfortranarray(V.T), np.asfortranarray(T.T), out)
-            ddq = out.T
+            ddq = self._in_parallel(self._pin.abaInParallel, Q, V, T)
         return restore(shape, self.check_solution(ddq, Q, V, T))
 
     def kinetic_energy(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:

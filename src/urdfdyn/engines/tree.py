@@ -209,8 +209,12 @@ class TreeDynamics(TreeRecursions, Engine):
         B = len(cast(FloatArray, arrays[0]))
         if B <= size:
             return fn(*arrays)
-        return np.concatenate([fn(*(None if a is None else a[s:s + size] for a in arrays))
-                               for s in range(0, B, size)])
+        out = None   # preallocated from the first block's shape: no second copy
+        for s in range(0, B, size):
+            part = fn(*(None if a is None else a[s:s + size] for a in arrays))
+            out = np.empty((B, *part.shape[1:])) if out is None else out
+            out[s:s + size] = part
+        return cast(FloatArray, out)
 
     # ------------------------------------------------------------------ the protocol
     def mass_matrix(self, q: ArrayLike) -> FloatArray:
@@ -332,16 +336,20 @@ class TreeDynamics(TreeRecursions, Engine):
         A static base is left out, a floating base's mass counted, like Pinocchio.
         """
         shape, Q, base, _ = self._states(q)
-        Rw, pw = self._poses(Q, base)
-        bodies = self.bodies
-        if base is not None:
-            Rw = np.concatenate([base[0][:, None], Rw], axis=1)
-            pw = np.concatenate([base[1][:, None], pw], axis=1)
-            bodies = [self.base, *bodies]
+        bodies = self.bodies if base is None else [self.base, *self.bodies]
         masses = np.array([b.mass for b in bodies])
         coms = np.array([b.com for b in bodies]).reshape(len(bodies), 3)
-        z = pw[..., 2] + np.einsum("bnj,nj->bn", Rw[..., 2, :], coms)
-        return restore(shape, self.gravity * (z @ masses))
+
+        def block(Qb: FloatArray, Rb: FloatArray | None, pb: FloatArray | None) -> FloatArray:
+            Rw, pw = self._poses(Qb, None if Rb is None or pb is None else (Rb, pb))
+            if Rb is not None and pb is not None:   # the floating base's own body first
+                Rw = np.concatenate([Rb[:, None], Rw], axis=1)
+                pw = np.concatenate([pb[:, None], pw], axis=1)
+            z = pw[..., 2] + np.einsum("bnj,nj->bn", Rw[..., 2, :], coms)
+            return cast(FloatArray, self.gravity * (z @ masses))
+
+        R0, p0 = (None, None) if base is None else base
+        return restore(shape, self._chunks(block, Q, R0, p0))
 
 
 def _coupled(source: Robot | UrdfText, gravity: float) -> Engine:
