@@ -88,7 +88,7 @@ def main(argv: list[str] | None = None) -> int:
                 part = tuple(x[:k] for x in s)
                 tracemalloc.start()
                 try:
-                    peak, out, wall = traced(lambda: CALLS[call](engine, part))
+                    peak, out, wall = traced(lambda c=call, e=engine, x=part: CALLS[c](e, x))
                 finally:
                     tracemalloc.stop()
                 above = peak - out

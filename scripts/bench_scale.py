@@ -81,12 +81,13 @@ def main(argv: list[str] | None = None) -> int:
         out = np.empty((n, B), order="F")
         pool = pin.ModelPool(model, 1)
         rows = [(q[i], dq[i], tau[i]) for i in range(S)]
+        a = (q, dq, tau)
         cases = {
-            "ne": lambda: ne.forward_dynamics(q, dq, tau),
-            "solve": lambda: ne._forward_by_solve(q, dq, tau),
-            "lag": lambda: lag.forward_dynamics(q, dq, tau),
-            "pin": lambda: pin.abaInParallel(1, pool, Qp, V, T, out),
-            "single": lambda: [ne.forward_dynamics(*r) for r in rows],
+            "ne": lambda ne=ne, a=a: ne.forward_dynamics(*a),
+            "solve": lambda ne=ne, a=a: ne._forward_by_solve(*a),
+            "lag": lambda lag=lag, a=a: lag.forward_dynamics(*a),
+            "pin": lambda p=(pool, Qp, V, T, out): pin.abaInParallel(1, *p),
+            "single": lambda ne=ne, rows=rows: [ne.forward_dynamics(*r) for r in rows],
         }
         t = interleaved(cases, args.repeats)
         us = {k: v / (S if k == "single" else B) * 1e6 for k, v in t.items()}

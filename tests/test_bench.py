@@ -9,8 +9,17 @@ import numpy as np
 import pytest
 
 import urdfdyn as ud
-from urdfdyn.bench import (DEFAULT_DOFS, DEFAULT_MAX_DOF, ENGINES, QUANTITIES, TEXTBOOK, Target,
-                           batch_for, default_dofs, run_bench)
+from urdfdyn.bench import (
+    DEFAULT_DOFS,
+    DEFAULT_MAX_DOF,
+    ENGINES,
+    QUANTITIES,
+    TEXTBOOK,
+    Target,
+    batch_for,
+    default_dofs,
+    run_bench,
+)
 from urdfdyn.cli import bench as cli_bench
 from urdfdyn.cli.main import main
 
@@ -159,8 +168,8 @@ def test_default_dofs():
 
 
 def test_batch_shrinks_beyond_24_links():
-    assert batch_for(24, 10_000) == 10_000 and batch_for(2, 10_000) == 10_000
-    assert batch_for(48, 10_000) == 2_500          # (24/48)² of the batch
+    assert batch_for(16, 10_000) == 10_000 and batch_for(2, 10_000) == 10_000
+    assert batch_for(32, 10_000) == 2_500          # (16/32)² of the batch
     assert batch_for(100, 100) == 64 and batch_for(100, 10) == 10   # a floor, never above
 
 

@@ -22,5 +22,5 @@ from .spec import (
 )
 
 __all__ = ["run_bench", "machine_info", "BenchResult", "Timing", "Fit", "Target", "Memory",
-           "DEFAULT_DOFS", "DEFAULT_MAX_DOF", "default_dofs", "batch_for", "ENGINES", "SWEEP_ENGINES", "TEXTBOOK", "QUANTITIES",
-           "MODES", "MEMORY_BOUND_BYTES"]
+           "DEFAULT_DOFS", "DEFAULT_MAX_DOF", "default_dofs", "batch_for", "ENGINES",
+           "SWEEP_ENGINES", "TEXTBOOK", "QUANTITIES", "MODES", "MEMORY_BOUND_BYTES"]

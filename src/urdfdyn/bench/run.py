@@ -76,7 +76,7 @@ def run_bench(dofs: Sequence[int] = DEFAULT_DOFS, *, batch: int = 10_000, repeat
 
     Args:
         dofs: the arm sizes n (each >= 1); presets planar_2dof … planar_6dof, uniform rods beyond.
-        batch: states per batched call up to n = 24; beyond, ``batch·(24/n)²``
+        batch: states per batched call up to n = 16; beyond, ``batch·(16/n)²``
             (:func:`~urdfdyn.bench.spec.batch_for`).
         repeats: timed repetitions per case (after one warm-up call); the median is reported.
         single_calls: single-state calls per timed repetition.

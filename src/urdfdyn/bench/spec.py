@@ -30,10 +30,11 @@ DEFAULT_MAX_DOF = 50
 """Largest n of the default sweep (``urdfdyn bench`` without ``--max-dof``)."""
 DEFAULT_DOFS = tuple(n for n in _SWEEP if n <= DEFAULT_MAX_DOF)
 """The default sweep: 2, 3, 4, 6, 8, 12, 16, 24, 32, 40, 50."""
-FULL_BATCH_DOF = 24
-"""Up to this n a batched case runs on the whole ``batch``; beyond, on ``batch·(24/n)²`` states
-(:func:`batch_for`): an O(n²) call then costs the same per case at every n, and the sweep to
-n = 50 stays within a minute. Per-state times do not depend on the batch size at these sizes."""
+FULL_BATCH_DOF = 16
+"""Up to this n a batched case runs on the whole ``batch``; beyond, on ``batch·(16/n)²`` states
+(:func:`batch_for`): an O(n²) call then costs about the same per case at every n, and the
+default sweep to n = 50 stays within a minute (4,444 states at n = 24, 1,024 at n = 50: enough
+that numpy's per-call overhead is a small part of a per-state time)."""
 
 
 def default_dofs(max_dof: int = DEFAULT_MAX_DOF) -> tuple[int, ...]:
@@ -48,8 +49,10 @@ def default_dofs(max_dof: int = DEFAULT_MAX_DOF) -> tuple[int, ...]:
 
 
 def batch_for(n: int, batch: int) -> int:
-    """States per batched call at n: ``batch`` up to :data:`FULL_BATCH_DOF`, then
-    ``batch·(24/n)²`` (at least ``min(batch, 64)``)."""
+    """States per batched call at n: ``batch`` up to :data:`FULL_BATCH_DOF`, then fewer.
+
+    ``batch·(16/n)²`` beyond, at least ``min(batch, 64)``.
+    """
     if n <= FULL_BATCH_DOF:
         return batch
     return max(min(batch, 64), int(batch * (FULL_BATCH_DOF / n) ** 2))

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Literal
+
 
 def _dofs(text: str) -> list[int]:
     from ..errors import InvalidInput
@@ -33,7 +35,7 @@ def register(sub) -> None:
                         f"(default {DEFAULT_MAX_DOF})")
     p.add_argument("--dofs", help="explicit comma-separated list of n (overrides --max-dof)")
     p.add_argument("--batch", type=int, default=10_000,
-                   help="states per batched call up to n = 24, batch*(24/n)^2 beyond "
+                   help="states per batched call up to n = 16, batch*(16/n)^2 beyond "
                         "(default 10000)")
     p.add_argument("--repeats", type=int, default=5, help="timed repeats per case (default 5)")
     p.add_argument("--single-calls", type=int, default=200,
@@ -65,8 +67,9 @@ def run(args) -> int:
     # before the sweep, not after it
     check_outputs([("--json", args.json), ("--markdown", args.markdown), ("--plot", args.plot)])
     dofs = _dofs(args.dofs) if args.dofs else list(default_dofs(args.max_dof))
-    memory_dof = ("largest" if args.memory_dof is None
-                  else args.memory_dof if args.memory_dof > 0 else None)
+    memory_dof: int | Literal["largest"] | None = (
+        "largest" if args.memory_dof is None else args.memory_dof if args.memory_dof > 0
+        else None)
     steps = len(dofs) + (not args.no_targets) + (memory_dof is not None)
     done = 0
 

@@ -55,8 +55,10 @@ def chunk_states(n: int) -> int:
 
 
 def rnea_states(n: int) -> int:
-    """States per block of the O(n) Newton–Euler recursions (about 128 bytes per link and state
-    of temporaries): ``CHUNK_BYTES / (128 n)``, clamped to [256, 16384]."""
+    """States per block of the O(n) Newton–Euler recursions: ``CHUNK_BYTES / (128 n)``.
+
+    About 128 bytes of temporaries per link and state; clamped to [256, 16384].
+    """
     return int(min(16384, max(256, CHUNK_BYTES // (128 * max(n, 1)))))
 
 
@@ -71,7 +73,9 @@ def aba(chain: PlanarChain, Q: FloatArray, V: FloatArray, T: FloatArray,
 
     Args:
         chain: the arm's constants.
-        Q, V, T: joint angles [rad], rates [rad/s], torques [N·m], shape (B, n) each.
+        Q: joint angles [rad], shape (B, n).
+        V: joint rates [rad/s], shape (B, n).
+        T: joint torques [N·m], shape (B, n).
         out: q̈ [rad/s²], shape (B, n), filled.
         diag: the diagonal of M(q) [kg·m²], shape (B, n), filled.
     """
@@ -136,7 +140,9 @@ def aba_one(links: Sequence[tuple[float, float, float, float]], g: float, q: Flo
     Args:
         links: ``(m, L, r, I)`` per link.
         g: gravity along −z [m/s²].
-        q, dq, tau: shape (n,) each.
+        q: joint angles [rad], shape (n,).
+        dq: joint rates [rad/s], shape (n,).
+        tau: joint torques [N·m], shape (n,).
 
     Returns:
         ``(ddq, diag)``: q̈ [rad/s²] of shape (n,) and the diagonal of M(q) [kg·m²], n floats.

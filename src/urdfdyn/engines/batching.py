@@ -6,7 +6,7 @@ Shapes: a single state is ``(n,)``; a batch is ``(..., n)`` and results keep the
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any, cast, overload
 
 import numpy as np
@@ -15,7 +15,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import InvalidInput
 from .base import FloatArray
 
-__all__ = ["as_states", "restore", "solve_spd"]
+__all__ = ["as_states", "restore", "solve_spd", "in_blocks"]
 
 
 _NAMES = ("q", "dq", "ddq")
@@ -72,6 +72,24 @@ def as_states(n: int, *arrays: ArrayLike, names: Sequence[str] = _NAMES) -> tupl
 def restore(batch_shape: tuple[int, ...], flat: NDArray[Any]) -> FloatArray:
     """Reshape a ``(B, ...)`` result back to ``batch_shape + (...)``."""
     return flat.reshape(batch_shape + flat.shape[1:])
+
+
+def in_blocks(fn: Callable[..., FloatArray], *arrays: FloatArray | None,
+              size: int) -> FloatArray:
+    """``fn(*arrays)`` over blocks of ``size`` rows, into one output.
+
+    ``None`` arrays are passed as is. The output is preallocated from the first block's shape
+    and each block written into it (no list of blocks, no concatenated copy).
+    """
+    B = len(cast(FloatArray, arrays[0]))
+    if B <= size:
+        return fn(*arrays)
+    out = None
+    for s in range(0, B, size):
+        part = fn(*(None if a is None else a[s:s + size] for a in arrays))
+        out = np.empty((B, *part.shape[1:])) if out is None else out
+        out[s:s + size] = part
+    return cast(FloatArray, out)
 
 
 _SMALL_BATCH = 32  # below this, LAPACK's per-matrix solve beats the Python loop over columns

@@ -282,7 +282,7 @@ class NewtonEulerDynamics(PlanarEngine):
 
             # vectorized even for one state: C has exact zeros up to cancellation, and a single
             # state must give bitwise the batch's numbers (crosscheck compares them)
-            def h(vel: FloatArray) -> FloatArray:
+            def h(vel: FloatArray, Qs: FloatArray = Qs, zero: FloatArray = zero) -> FloatArray:
                 return self._rnea(Qs, vel, zero, gravity=False, scalar=False)
 
             hv = h(Vs)
@@ -314,11 +314,11 @@ class NewtonEulerDynamics(PlanarEngine):
         B, n = Q.shape
         if B == 1:
             try:
-                ddq, diag = aba_one(self._links, self.chain.g, Q[0], V[0], T[0])
+                ddq, diagonal = aba_one(self._links, self.chain.g, Q[0], V[0], T[0])
             except (ValueError, ZeroDivisionError):   # non-finite q (math.cos(inf)): numpy
                 pass
             else:
-                self._check_diagonal(Q, np.array([diag]))
+                self._check_diagonal(Q, np.array([diagonal]))
                 return self.check_solution(ddq[None], Q, V, T)
         out = np.empty((B, n))
         for s in state_blocks(B, chunk_states(n)):

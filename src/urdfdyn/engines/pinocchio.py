@@ -147,9 +147,9 @@ class PinocchioDynamics(Engine):
         return out
 
     def _mass_batch(self, Q: FloatArray) -> FloatArray:
-        """M of (B, nq) configurations, (B, n, n): one ``pin.crba`` per state written into the
-        preallocated output (no (B, n, n) temporary).
+        """M of (B, nq) configurations, (B, n, n): ``pin.crba`` straight into the output.
 
+        One call per state, written into the preallocated output (no (B, n, n) temporary).
         Pinocchio ≥ 3 returns both triangles from Python; an older one fills the upper triangle
         only: when the first or last state's M is not exactly symmetric, the upper triangle is
         mirrored in place, a few states at a time.

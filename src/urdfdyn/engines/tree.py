@@ -50,7 +50,7 @@ from ._tree_build import TreeBody, urdf_model
 from ._tree_floating import FreeFlyer
 from ._tree_recursion import Base, TreeRecursions
 from .base import Engine, FloatArray, JointLimits, ModelIdentity
-from .batching import as_states, restore
+from .batching import as_states, in_blocks, restore
 
 if TYPE_CHECKING:
     from ..model.robot import Robot
@@ -204,23 +204,16 @@ class TreeDynamics(TreeRecursions, Engine):
         return batch, Q, (R, p), flat
 
     def _chunks(self, fn: Callable[..., FloatArray], *arrays: FloatArray | None,
-                size: int = _CHUNK) -> FloatArray:
-        """``fn(*arrays)`` in blocks of ``size`` states (``None`` arrays passed as is)."""
-        B = len(cast(FloatArray, arrays[0]))
-        if B <= size:
-            return fn(*arrays)
-        out = None   # preallocated from the first block's shape: no second copy
-        for s in range(0, B, size):
-            part = fn(*(None if a is None else a[s:s + size] for a in arrays))
-            out = np.empty((B, *part.shape[1:])) if out is None else out
-            out[s:s + size] = part
-        return cast(FloatArray, out)
+                size: int = _CHUNK, square: bool = False) -> FloatArray:
+        """:func:`in_blocks` of ``size`` states; ``square``: (B, n, n) results, ≤ 2²⁰/n² states."""
+        size = min(size, max(1, 2**20 // max(1, self.n_dof) ** 2)) if square else size
+        return in_blocks(fn, *arrays, size=size)
 
     # ------------------------------------------------------------------ the protocol
     def mass_matrix(self, q: ArrayLike) -> FloatArray:
         """M(q) by CRBA [kg·m², kg·m, kg], shape (..., n, n)."""
         shape, Q, _, _ = self._states(q)
-        return restore(shape, self._chunks(self._crba, Q))
+        return restore(shape, self._chunks(self._crba, Q, square=True))
 
     def inverse_dynamics(self, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike) -> FloatArray:
         """τ = RNEA(q, dq, ddq) [N·m or N], shape (..., n)."""
@@ -268,7 +261,7 @@ class TreeDynamics(TreeRecursions, Engine):
                     for k in range(n)]
             return np.stack(cols, axis=-1)
 
-        return restore(shape, self._chunks(block, Q, V))
+        return restore(shape, self._chunks(block, Q, V, square=True))
 
     def forward_dynamics(self, q: ArrayLike, dq: ArrayLike, tau: ArrayLike) -> FloatArray:
         """Ddq = M⁻¹ (τ − RNEA(q, dq, 0)) by a linear solve, shape (..., n).
@@ -288,7 +281,7 @@ class TreeDynamics(TreeRecursions, Engine):
             except np.linalg.LinAlgError:
                 raise self.singular_error(M) from None
 
-        return restore(shape, self._chunks(block, Q, V, T, _rotation(base)))
+        return restore(shape, self._chunks(block, Q, V, T, _rotation(base), square=True))
 
     def kinetic_energy(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
         """Σ ½ vᵢᵀ Iᵢ vᵢ over the moving bodies (a floating base's included) [J], shape (...)."""
