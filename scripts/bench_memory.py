@@ -32,10 +32,11 @@ from urdfdyn.model.arm import PlanarArm  # noqa: E402
 from urdfdyn.model.robot import from_text  # noqa: E402
 
 ENGINES = ("pinocchio", "tree", "lagrangian", "newton-euler")
-SLOW = {("tree", "coriolis_matrix"): 2048}
+SLOW = {("tree", "coriolis_matrix"): 1024, ("tree", "forward_dynamics"): 1024}
 """States for calls too slow for the full batch (tree C: n + 2 spatial RNEAs per state, ~0.1 s per
-state at n = 100); 2048 states are 4 of its 512-state blocks, so its temporaries are those of
-any larger batch."""
+state at n = 100; tree FD: a LAPACK solve per state). The tree engine works in blocks of at most
+2²⁰/n² states (419 at n = 50, 104 at n = 100), so 1,024 states span several blocks and its
+temporaries are those of any larger batch."""
 CALLS = {
     "mass_matrix": lambda e, s: e.mass_matrix(s[0]),
     "coriolis_matrix": lambda e, s: e.coriolis_matrix(s[0], s[1]),

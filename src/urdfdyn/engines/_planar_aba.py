@@ -43,23 +43,28 @@ import numpy as np
 from ._planar import PlanarChain
 from .base import FloatArray
 
-__all__ = ["CHUNK_BYTES", "chunk_states", "rnea_states", "state_blocks", "aba", "aba_one"]
+__all__ = ["CHUNK_BYTES", "RNEA_BYTES", "chunk_states", "rnea_states", "state_blocks", "aba",
+           "aba_one"]
 
-CHUNK_BYTES = 16 << 20
-"""Target size [bytes] of the (n, B) temporaries of one chunk (about 12 float64 rows per link)."""
+CHUNK_BYTES = 2 << 20
+"""Target size [bytes] of the (n, B) rows the two passes share (6 float64 per link and state):
+small enough to stay in cache between the inward and the outward pass (at n = 100, chunks of
+2,048 states were ~1.5 × slower per state than chunks of 512)."""
+RNEA_BYTES = 16 << 20
+"""Target size [bytes] of the temporaries of one block of the Newton–Euler recursions."""
 
 
 def chunk_states(n: int) -> int:
-    """States per chunk for an n-link arm: ``CHUNK_BYTES / (96 n)``, clamped to [256, 8192]."""
-    return int(min(8192, max(256, CHUNK_BYTES // (96 * max(n, 1)))))
+    """States per chunk for an n-link arm: ``CHUNK_BYTES / (48 n)``, clamped to [512, 8192]."""
+    return int(min(8192, max(512, CHUNK_BYTES // (48 * max(n, 1)))))
 
 
 def rnea_states(n: int) -> int:
-    """States per block of the O(n) Newton–Euler recursions: ``CHUNK_BYTES / (128 n)``.
+    """States per block of the O(n) Newton–Euler recursions: ``RNEA_BYTES / (128 n)``.
 
     About 128 bytes of temporaries per link and state; clamped to [256, 16384].
     """
-    return int(min(16384, max(256, CHUNK_BYTES // (128 * max(n, 1)))))
+    return int(min(16384, max(256, RNEA_BYTES // (128 * max(n, 1)))))
 
 
 def state_blocks(total: int, size: int) -> list[slice]:
