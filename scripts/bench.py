@@ -4,7 +4,8 @@
     python scripts/bench.py --max-dof 50 --json bench.json --plot bench.png --markdown bench.md
     python scripts/bench.py --update-readme     # docs/bench.{md,json,png} and README.md
 
-``--update-readme`` runs the default sweep (n up to 24, batch 10000), writes docs/bench.md,
+``--update-readme`` runs the default sweep (n up to 50; batch 10000 up to n = 16, 10000·(16/n)²
+beyond; memory at n = 50), writes docs/bench.md,
 docs/bench.json and docs/bench.png, and replaces the text between the
 ``<!-- bench:start -->`` / ``<!-- bench:end -->`` markers of README.md with docs/bench.md.
 """
