@@ -14,6 +14,9 @@ The mass matrix is RNEA with unit accelerations, q̇ = 0 and no gravity, all n c
 side by side in one pass over the links (column j moves only links i ≥ j, and by symmetry only
 columns j ≤ i are needed at link i): O(n²) per state, no repeated kinematics.
 
+Forward dynamics is the articulated-body recursion of :mod:`~urdfdyn.engines._planar_aba`,
+O(n) per state without forming M (the Cholesky solve it equals stays as the reference).
+
 One state given as float64 ndarrays of shape (n,) runs the same recursion and composite-body M
 as jitted scalar loops (:mod:`urdfdyn.engines._planar_kernels`, numba, imported on first use);
 this numpy code stays the reference they are tested against.
@@ -29,10 +32,12 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ._planar import PlanarEngine, blocks, cross
+from ._planar_aba import rnea_states, state_blocks
+from ._planar_forward import ArticulatedForward
 from ._planar_jit import JitLinks
 from ._single import vector, vectors
 from .base import FloatArray, ModelIdentity
-from .batching import as_states, restore, solve_spd
+from .batching import as_states, restore
 
 __all__ = ["NewtonEulerDynamics"]
 
@@ -41,7 +46,7 @@ _SCALAR_RNEA = 24   # n up to which one state goes through the scalar recursion 
 _SCALAR_MASS = 10   # n up to which one state's M is summed in plain floats (O(n²) Python ops)
 
 
-class NewtonEulerDynamics(JitLinks, PlanarEngine):
+class NewtonEulerDynamics(ArticulatedForward, JitLinks, PlanarEngine):
     """Recursive Newton–Euler dynamics of a :class:`~urdfdyn.model.arm.PlanarArm`.
 
     Args:
@@ -127,6 +132,22 @@ class NewtonEulerDynamics(JitLinks, PlanarEngine):
             tau[i] = moment
         return tau
 
+    def _rnea_blocks(self, Q: FloatArray, V: FloatArray | None, A: FloatArray | None,
+                     ) -> FloatArray:
+        """:meth:`_rnea` over blocks of :func:`rnea_states` states into one (B, n) output.
+
+        ``None`` for V or A means zeros (made per block): temporaries stay O(block · n).
+        """
+        B, n = Q.shape
+        if B <= rnea_states(n):
+            zero = np.zeros_like(Q) if V is None or A is None else Q
+            return self._rnea(Q, zero if V is None else V, zero if A is None else A)
+        out = np.empty((B, n))
+        for s in state_blocks(B, rnea_states(n)):
+            zero = np.zeros_like(Q[s])
+            out[s] = self._rnea(Q[s], zero if V is None else V[s], zero if A is None else A[s])
+        return out
+
     # ------------------------------------------------------------------ the protocol
     def inverse_dynamics(self, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike) -> FloatArray:
         """τ = RNEA(q, dq, ddq) [N·m], shape (..., n)."""
@@ -136,7 +157,7 @@ class NewtonEulerDynamics(JitLinks, PlanarEngine):
             except ValueError:   # not n long: the general path says what is wrong
                 pass
         shape, Q, V, A = as_states(self.n_dof, q, dq, ddq)
-        return restore(shape, self._rnea(Q, V, A))
+        return restore(shape, self._rnea_blocks(Q, V, A))
 
     compute_torques = inverse_dynamics  # the article's name
 
@@ -148,13 +169,12 @@ class NewtonEulerDynamics(JitLinks, PlanarEngine):
             except ValueError:   # not n long: the general path says what is wrong
                 pass
         shape, Q = as_states(self.n_dof, q)
-        zero = np.zeros_like(Q)
-        return restore(shape, self._rnea(Q, zero, zero))
+        return restore(shape, self._rnea_blocks(Q, None, None))
 
     def bias_forces(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
         """C(q, dq)·dq + g(q) = RNEA(q, dq, 0) [N·m], shape (..., n)."""
         shape, Q, V = as_states(self.n_dof, q, dq)
-        return restore(shape, self._rnea(Q, V, np.zeros_like(V)))
+        return restore(shape, self._rnea_blocks(Q, V, None))
 
     def _mass(self, Q: FloatArray) -> FloatArray:
         """M for (B, n) angles: RNEA(q, 0, e_j) without gravity for every column j at once."""
@@ -277,22 +297,28 @@ class NewtonEulerDynamics(JitLinks, PlanarEngine):
         """
         shape, Q, V = as_states(self.n_dof, q, dq)
         B, n = Q.shape
-        zero = np.zeros((B, n))
-
-        # vectorized even for one state: C has exact zeros up to cancellation, and a single
-        # state must give bitwise the batch's numbers (crosscheck compares them)
-        def h(vel: FloatArray) -> FloatArray:
-            return self._rnea(Q, vel, zero, gravity=False, scalar=False)
-
-        hv = h(V)
         C = np.empty((B, n, n))
-        for k in range(n):
-            C[:, :, k] = 0.5 * (h(V + self._eye[k]) - h(np.broadcast_to(self._eye[k], (B, n)))
-                                - hv)
+        for s in state_blocks(B, rnea_states(n)):
+            Qs, Vs = Q[s], V[s]
+            zero = np.zeros_like(Vs)
+
+            # vectorized even for one state: C has exact zeros up to cancellation, and a single
+            # state must give bitwise the batch's numbers (crosscheck compares them)
+            def h(vel: FloatArray, Qs: FloatArray = Qs, zero: FloatArray = zero) -> FloatArray:
+                return self._rnea(Qs, vel, zero, gravity=False, scalar=False)
+
+            hv = h(Vs)
+            Cs = C[s]
+            for k in range(n):
+                Cs[:, :, k] = 0.5 * (h(Vs + self._eye[k])
+                                     - h(np.broadcast_to(self._eye[k], Vs.shape)) - hv)
         return restore(shape, C)
 
     def forward_dynamics(self, q: ArrayLike, dq: ArrayLike, tau: ArrayLike) -> FloatArray:
-        """Ddq = M⁻¹ (τ − RNEA(q, dq, 0)) [rad/s²] by a Cholesky solve, shape (..., n).
+        """Ddq by the articulated-body recursion [rad/s²], O(n) per state, shape (..., n).
+
+        See :mod:`~urdfdyn.engines._planar_aba` (no mass matrix is formed; the solve
+        ``M⁻¹ (τ − RNEA(q, dq, 0))`` it equals is :meth:`_forward_by_solve`).
 
         Raises:
             InvalidModel: a joint moves no mass (see :meth:`Engine.singular_error`).
@@ -305,20 +331,18 @@ class NewtonEulerDynamics(JitLinks, PlanarEngine):
             if ok:   # else the general path applies the singular-M policy
                 return ddq
         shape, Q, V, T = as_states(self.n_dof, q, dq, tau, names=("q", "dq", "tau"))
-        out = np.empty_like(T)
-        for s in blocks(len(Q), self.n_dof):
-            rhs = T[s] - self._rnea(Q[s], V[s], np.zeros_like(V[s]))
-            M = self._mass(Q[s])
-            self.check_mass(M)
-            try:
-                out[s] = solve_spd(M, rhs)
-            except np.linalg.LinAlgError:
-                raise self.singular_error(M) from None
-        return restore(shape, out)
+        return restore(shape, self._forward_aba(Q, V, T))
 
     def kinetic_energy(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
         """Σ ½ mᵢ |v_ci|² + ½ Iᵢ ωᵢ² from the outward velocity recursion [J], shape (...)."""
         shape, Q, V = as_states(self.n_dof, q, dq)
+        out = np.empty(len(Q))
+        for s in state_blocks(len(Q), rnea_states(self.n_dof)):
+            out[s] = self._kinetic(Q[s], V[s])
+        return restore(shape, out)
+
+    def _kinetic(self, Q: FloatArray, V: FloatArray) -> FloatArray:
+        """Kinetic energy [J] of (B, n) states, shape (B,)."""
         ch = self.chain
         u = np.exp(1j * np.cumsum(Q, axis=1))
         omega = np.cumsum(V, axis=1)
@@ -329,10 +353,12 @@ class NewtonEulerDynamics(JitLinks, PlanarEngine):
             v_com = v + turn[:, i] * ch.r[i]
             energy += 0.5 * (ch.m[i] * np.abs(v_com) ** 2 + ch.I[i] * omega[:, i] ** 2)
             v = v + turn[:, i] * ch.L[i]
-        return restore(shape, energy)
+        return energy
 
     def potential_energy(self, q: ArrayLike) -> FloatArray:
         """V = Σ mᵢ g zᵢ [J], shape (...)."""
         shape, Q = as_states(self.n_dof, q)
-        c = self.chain.positions(Q)[2]
-        return restore(shape, self.chain.g * (c.imag @ self.chain.m))
+        ch, out = self.chain, np.empty(len(Q))
+        for s in state_blocks(len(Q), rnea_states(self.n_dof)):
+            out[s] = ch.g * (ch.positions(Q[s])[2].imag @ ch.m)
+        return restore(shape, out)

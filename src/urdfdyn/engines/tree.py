@@ -50,7 +50,7 @@ from ._tree_build import TreeBody, urdf_model
 from ._tree_floating import FreeFlyer
 from ._tree_recursion import Base, TreeRecursions
 from .base import Engine, FloatArray, JointLimits, ModelIdentity
-from .batching import as_states, restore
+from .batching import as_states, in_blocks, restore
 from .recipes import rebuilt_from, tree_arguments
 
 if TYPE_CHECKING:
@@ -205,19 +205,16 @@ class TreeDynamics(TreeRecursions, Engine):
         return batch, Q, (R, p), flat
 
     def _chunks(self, fn: Callable[..., FloatArray], *arrays: FloatArray | None,
-                size: int = _CHUNK) -> FloatArray:
-        """``fn(*arrays)`` in blocks of ``size`` states (``None`` arrays passed as is)."""
-        B = len(cast(FloatArray, arrays[0]))
-        if B <= size:
-            return fn(*arrays)
-        return np.concatenate([fn(*(None if a is None else a[s:s + size] for a in arrays))
-                               for s in range(0, B, size)])
+                size: int = _CHUNK, square: bool = False) -> FloatArray:
+        """:func:`in_blocks` of ``size`` states; ``square``: (B, n, n) results, ≤ 2²⁰/n² states."""
+        size = min(size, max(1, 2**20 // max(1, self.n_dof) ** 2)) if square else size
+        return in_blocks(fn, *arrays, size=size)
 
     # ------------------------------------------------------------------ the protocol
     def mass_matrix(self, q: ArrayLike) -> FloatArray:
         """M(q) by CRBA [kg·m², kg·m, kg], shape (..., n, n)."""
         shape, Q, _, _ = self._states(q)
-        return restore(shape, self._chunks(self._crba, Q))
+        return restore(shape, self._chunks(self._crba, Q, square=True))
 
     def inverse_dynamics(self, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike) -> FloatArray:
         """τ = RNEA(q, dq, ddq) [N·m or N], shape (..., n)."""
@@ -265,7 +262,7 @@ class TreeDynamics(TreeRecursions, Engine):
                     for k in range(n)]
             return np.stack(cols, axis=-1)
 
-        return restore(shape, self._chunks(block, Q, V))
+        return restore(shape, self._chunks(block, Q, V, square=True))
 
     def forward_dynamics(self, q: ArrayLike, dq: ArrayLike, tau: ArrayLike) -> FloatArray:
         """Ddq = M⁻¹ (τ − RNEA(q, dq, 0)) by a linear solve, shape (..., n).
@@ -285,7 +282,7 @@ class TreeDynamics(TreeRecursions, Engine):
             except np.linalg.LinAlgError:
                 raise self.singular_error(M) from None
 
-        return restore(shape, self._chunks(block, Q, V, T, _rotation(base)))
+        return restore(shape, self._chunks(block, Q, V, T, _rotation(base), square=True))
 
     def kinetic_energy(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
         """Σ ½ vᵢᵀ Iᵢ vᵢ over the moving bodies (a floating base's included) [J], shape (...)."""
@@ -333,16 +330,20 @@ class TreeDynamics(TreeRecursions, Engine):
         A static base is left out, a floating base's mass counted, like Pinocchio.
         """
         shape, Q, base, _ = self._states(q)
-        Rw, pw = self._poses(Q, base)
-        bodies = self.bodies
-        if base is not None:
-            Rw = np.concatenate([base[0][:, None], Rw], axis=1)
-            pw = np.concatenate([base[1][:, None], pw], axis=1)
-            bodies = [self.base, *bodies]
+        bodies = self.bodies if base is None else [self.base, *self.bodies]
         masses = np.array([b.mass for b in bodies])
         coms = np.array([b.com for b in bodies]).reshape(len(bodies), 3)
-        z = pw[..., 2] + np.einsum("bnj,nj->bn", Rw[..., 2, :], coms)
-        return restore(shape, self.gravity * (z @ masses))
+
+        def block(Qb: FloatArray, Rb: FloatArray | None, pb: FloatArray | None) -> FloatArray:
+            Rw, pw = self._poses(Qb, None if Rb is None or pb is None else (Rb, pb))
+            if Rb is not None and pb is not None:   # the floating base's own body first
+                Rw = np.concatenate([Rb[:, None], Rw], axis=1)
+                pw = np.concatenate([pb[:, None], pw], axis=1)
+            z = pw[..., 2] + np.einsum("bnj,nj->bn", Rw[..., 2, :], coms)
+            return cast(FloatArray, self.gravity * (z @ masses))
+
+        R0, p0 = (None, None) if base is None else base
+        return restore(shape, self._chunks(block, Q, R0, p0))
 
     __reduce_ex__ = rebuilt_from(tree_arguments)  # pickled as a recipe (engines.recipes)
 
