@@ -149,15 +149,28 @@ def check_sendable(engine: object, what: str = "the engine") -> None:
                           f"{type(exc).__name__}: {exc}") from exc
 
 
-def _unpicklable_part(obj: object, prefix: str = "", depth: int = 3) -> str | None:
-    """The dotted name and type of the first attribute of ``obj`` that does not pickle."""
-    state = getattr(obj, "__dict__", None)
-    if not isinstance(state, dict) or depth == 0:
-        return None
-    for key, value in state.items():
-        try:
-            portable_dumps(value)
-        except Exception:
-            deeper = _unpicklable_part(value, f"{prefix}{key}.", depth - 1)
-            return deeper or f"attribute {prefix}{key} ({type(value).__name__})"
-    return None
+def _unpicklable_part(obj: object, depth: int = 3) -> str | None:
+    """The dotted name and type of the first attribute of ``obj`` that does not pickle.
+
+    Followed down at most ``depth`` attribute levels (a loop: the deepest such attribute found).
+    """
+    found, prefix = None, ""
+    for _ in range(depth):
+        state = getattr(obj, "__dict__", None)
+        if not isinstance(state, dict):
+            break
+        bad = next(((key, value) for key, value in state.items() if not _pickles(value)), None)
+        if bad is None:
+            break
+        key, obj = bad
+        found = f"attribute {prefix}{key} ({type(obj).__name__})"
+        prefix = f"{prefix}{key}."
+    return found
+
+
+def _pickles(value: object) -> bool:
+    try:
+        portable_dumps(value)
+    except Exception:
+        return False
+    return True
