@@ -234,3 +234,26 @@ def test_bad_inputs_are_named():
         map_batch(42, forward, None, (q,))
     with pytest.raises(InvalidInput, match=r"shape \(B, n\)"):
         simulate_on(None, None, np.zeros(2))
+
+
+def test_simulate_batch_on_the_cluster_equals_the_same_chunks_here(client):
+    """`simulate_batch(..., client=)` splits the runs across the two workers and joins them in
+    order: bit for bit the in-process batch of the same chunks (each chunk is one batched run;
+    chunks are independent, so the split is the only thing that could change bits), and with
+    Pinocchio (no split-dependent solver) equal to one in-process batch as well."""
+    from urdfdyn.sim.batch_controllers import pd_gravity
+    from urdfdyn.sim.trajectory_batch import TrajectoryBatch
+
+    engine = ud.PinocchioDynamics(ud.load(PLANAR, geometry=False))
+    rng = np.random.default_rng(11)
+    q0 = rng.uniform(-0.5, 0.5, (6, engine.n_dof))
+    settings = dict(duration=0.05, dt=1e-3, integrator="rk4",
+                    controller=pd_gravity(engine, np.zeros(engine.n_dof)))
+    remote = ud.simulate_batch(engine, q0, None, client=client, chunks=[2, 4], **settings)
+    here = map_batch(None, ud.simulate_batch, engine, [q0, np.zeros_like(q0)], chunks=[2, 4],
+                     combine=TrajectoryBatch.concatenate, **settings)
+    whole = ud.simulate_batch(engine, q0, None, **settings)
+    assert len(remote) == 6 and not remote.diverged.any()
+    for name in ("q", "dq", "ddq", "tau"):
+        np.testing.assert_array_equal(getattr(remote, name), getattr(here, name), err_msg=name)
+        np.testing.assert_array_equal(getattr(remote, name), getattr(whole, name), err_msg=name)

@@ -23,7 +23,7 @@ a Lie group; run it per state with :func:`urdfdyn.simulate`).
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any, Callable
+from typing import TYPE_CHECKING, Any, Callable, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -135,7 +135,8 @@ def simulate_batch(dynamics: Any, q0: ArrayLike, dq0: ArrayLike | None = None,
                    record_every: int = 1, torque_limits: Any = "urdf", damping: Any = None, *,
                    t0: float = 0.0, max_state: float = 1e6,
                    progress: Callable[[int, int], Any] | None = None,
-                   metadata: dict[str, Any] | None = None) -> TrajectoryBatch:
+                   metadata: dict[str, Any] | None = None, client: Any = None,
+                   chunks: Any = None) -> TrajectoryBatch:
     """Simulate B runs from the initial states ``q0`` (B, n) at once (see the module docstring).
 
     The arguments are those of :func:`urdfdyn.simulate`, per run: each run equals
@@ -162,6 +163,16 @@ def simulate_batch(dynamics: Any, q0: ArrayLike, dq0: ArrayLike | None = None,
         max_state: |q| or |dq| above this stops a run.
         progress: optional ``(steps_done, steps_total)``, called every 1024 steps.
         metadata: extra entries merged into the batch's metadata.
+        client: a ``dask.distributed.Client`` or a scheduler address (``"tcp://host:8786"``):
+            the runs are split into chunks, simulated on its workers by this same function and
+            joined in order (:func:`urdfdyn.sim.cluster.map_batch`; the engine travels as its
+            recipe). ``None`` (default): in this process. ``progress`` then counts runs done.
+            A controller travels whole: its parameters must be shared by the runs (a controller
+            built with per-run (B, n) targets or gains gives its chunk the wrong shape, which
+            stops that chunk with an error).
+        chunks: with ``client``: the number of chunks, or their sizes (default: one per worker
+            thread). The same ``chunks`` in this process (``client=None`` with
+            :func:`~urdfdyn.sim.cluster.map_batch`) gives the same results bit for bit.
 
     Returns:
         The :class:`~urdfdyn.sim.trajectory_batch.TrajectoryBatch` (``batch[i]`` is run i,
@@ -186,6 +197,14 @@ def simulate_batch(dynamics: Any, q0: ArrayLike, dq0: ArrayLike | None = None,
                            "initial state (or weld the base: floating_base=False, --fixed-base)",
                            joint="root_joint")
     Q0, V0 = batch_states(q0, dq0, n)
+    if client is not None:
+        from .cluster import map_batch
+        return cast(TrajectoryBatch, map_batch(
+            client, simulate_batch, engine, (Q0, V0), chunks=chunks,
+            combine=TrajectoryBatch.concatenate, progress=progress, duration=duration, dt=dt,
+            controller=controller, integrator=integrator, record_every=record_every,
+            torque_limits=torque_limits, damping=damping, t0=t0, max_state=max_state,
+            metadata=metadata))
     try:
         duration, dt = float(duration), float(dt)
     except (TypeError, ValueError):
