@@ -70,7 +70,7 @@ def register(sub) -> None:
                    help="with --html, read mesh files outside the URDF's folder and the "
                         "--package-dir folders (refused by default)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    from ._simulate_batch import add_batch_options
+    from ._batch_options import add_batch_options
     add_batch_options(p)
     p.set_defaults(run=run)
 
