@@ -363,13 +363,18 @@ def _shared_metadata(meta: dict[str, Any]) -> dict[str, Any]:
 
 def _format_of(path: str | os.PathLike) -> str | None:
     """The ``format`` marker of a ``.npz`` (read from a member of at most 4 KiB), or None."""
+    from .._util.inputs import open_regular
     try:
-        with zipfile.ZipFile(os.fspath(path)) as zf:
+        # only a regular file is read (a FIFO would block, /dev/zero never end): anything else
+        # is no batch, and the trajectory loader then refuses it with its own message
+        with open_regular(os.fspath(path), what="a trajectory (.npz) file",
+                          error=InvalidTrajectory) as fh, zipfile.ZipFile(fh) as zf:
             if "format.npy" not in zf.namelist() or zf.getinfo("format.npy").file_size > 4096:
                 return None
             with zf.open("format.npy") as member:
                 value = np.lib.format.read_array(member, allow_pickle=False)
-    except (OSError, ValueError, zipfile.BadZipFile, KeyError, zlib.error, NotImplementedError):
+    except (OSError, ValueError, zipfile.BadZipFile, KeyError, zlib.error, NotImplementedError,
+            InvalidTrajectory):
         return None
     return str(value) if value.dtype.kind == "U" and value.ndim == 0 else None
 
