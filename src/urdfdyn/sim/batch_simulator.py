@@ -22,7 +22,6 @@ a Lie group; run it per state with :func:`urdfdyn.simulate`).
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING, Any, Callable, cast
 
 import numpy as np
@@ -32,7 +31,7 @@ from ..engines._user_calls import real_output
 from ..errors import InvalidInput
 from .batch_steps import BatchPlant, BatchRule, batch_rule
 from .integrators import get_integrator
-from .recorder import PROGRESS_EVERY, step_count
+from .recorder import PROGRESS_EVERY, run_timing
 from .trajectory_batch import RunStatus, TrajectoryBatch
 
 if TYPE_CHECKING:
@@ -205,18 +204,7 @@ def simulate_batch(dynamics: Any, q0: ArrayLike, dq0: ArrayLike | None = None,
             controller=controller, integrator=integrator, record_every=record_every,
             torque_limits=torque_limits, damping=damping, t0=t0, max_state=max_state,
             metadata=metadata))
-    try:
-        duration, dt = float(duration), float(dt)
-    except (TypeError, ValueError):
-        raise InvalidInput("duration and dt must be numbers") from None
-    if not (math.isfinite(dt) and dt > 0):
-        raise InvalidInput(f"dt must be > 0, got {dt}")
-    if not (math.isfinite(duration) and duration > 0):
-        raise InvalidInput(f"duration must be > 0, got {duration}")
-    if isinstance(record_every, bool) or int(record_every) != record_every or record_every < 1:
-        raise InvalidInput(f"record_every must be an integer >= 1, got {record_every!r}")
-    every = int(record_every)
-    steps = step_count(duration, dt)
+    duration, dt, every, steps = run_timing(duration, dt, record_every)
     N = steps // every + 1 + (1 if steps % every else 0)
     recorded = len(Q0) * N * n * 8 * 7
     if recorded > MAX_RECORD_BYTES:

@@ -21,7 +21,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InvalidInput
-from .plants import FRICTION_VELOCITY
+from .plants import passive_torque
 from .runge_kutta import ExplicitRungeKutta
 from .symplectic import ImplicitMidpoint, SemiImplicitEuler
 
@@ -68,12 +68,7 @@ class BatchPlant:
 
     def passive(self, dq: FloatArray) -> FloatArray:
         """Passive joint torques [N·m], (B, n), at velocities ``dq`` [rad/s]."""
-        out = np.zeros(dq.shape)
-        if self.damping is not None:
-            out -= self.damping * dq
-        if self.friction is not None:
-            out -= self.friction * np.tanh(dq / FRICTION_VELOCITY)
-        return out
+        return passive_torque(self.damping, self.friction, dq)
 
     def total_tau(self, dq: FloatArray) -> FloatArray:
         """Held plus passive torque [N·m], (B, n)."""

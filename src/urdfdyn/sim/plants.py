@@ -41,7 +41,7 @@ from .configuration_space import ConfigurationSpace, VectorSpace
 if TYPE_CHECKING:
     from ..engines.base import Engine
 
-__all__ = ["FRICTION_VELOCITY", "Plant", "checked_functions"]
+__all__ = ["FRICTION_VELOCITY", "Plant", "checked_functions", "passive_torque"]
 
 FloatArray = NDArray[np.float64]
 
@@ -134,6 +134,23 @@ def angle_functions(functions: SingleState, space: ConfigurationSpace) -> Single
                        momentum_rate=momentum_rate, energies=energies)
 
 
+def passive_torque(damping: FloatArray | None, friction: FloatArray | None,
+                   dq: FloatArray) -> FloatArray:
+    """``−damping·dq − friction·tanh(dq / FRICTION_VELOCITY)`` [N·m], the shape of ``dq``.
+
+    Args:
+        damping: viscous coefficients [N·m·s/rad], (n,), or ``None``.
+        friction: Coulomb friction [N·m], (n,), or ``None``.
+        dq: velocities [rad/s], (n,) for one state or (B, n) for a batch.
+    """
+    out = np.zeros(dq.shape)
+    if damping is not None:
+        out -= damping * dq
+    if friction is not None:
+        out -= friction * np.tanh(dq / FRICTION_VELOCITY)
+    return out
+
+
 class Plant:
     """One engine, a held torque and passive joint torques, for one run (single states, (n,)).
 
@@ -180,12 +197,7 @@ class Plant:
 
     def passive(self, dq: FloatArray) -> FloatArray:
         """Passive joint torques [N·m], shape (n,), at velocities ``dq`` [rad/s]."""
-        out = np.zeros(len(dq))
-        if self.damping is not None:
-            out -= self.damping * dq
-        if self.friction is not None:
-            out -= self.friction * np.tanh(dq / FRICTION_VELOCITY)
-        return out
+        return passive_torque(self.damping, self.friction, dq)
 
     def total_tau(self, dq: FloatArray) -> FloatArray:
         """Held plus passive torque [N·m], shape (n,)."""

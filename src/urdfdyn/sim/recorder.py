@@ -11,6 +11,7 @@ the first bad recorded step and its time, with the samples up to the last good o
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, NoReturn
@@ -23,7 +24,7 @@ from .configuration_space import ConfigurationSpace
 from .trajectory import Trajectory
 
 __all__ = ["RunSettings", "Recorder", "CHECK_EVERY", "PROGRESS_EVERY", "MAX_STEPS",
-           "step_count"]
+           "step_count", "run_timing"]
 
 FloatArray = NDArray[np.float64]
 
@@ -53,6 +54,26 @@ def step_count(duration: float, dt: float) -> int:
                            f"than the {MAX_STEPS:.0e} allowed in one run (whatever "
                            "record_every is); use a larger dt or a shorter duration")
     return max(1, int(round(ratio)))
+
+
+def run_timing(duration: Any, dt: Any, record_every: Any) -> tuple[float, float, int, int]:
+    """Validated ``(duration, dt, record_every, steps)`` of a run (:func:`step_count` steps).
+
+    Raises:
+        InvalidInput: non-numeric or non-positive ``duration``/``dt``, a ``record_every`` that is
+            not an integer >= 1, or too many steps.
+    """
+    try:
+        duration, dt = float(duration), float(dt)
+    except (TypeError, ValueError):
+        raise InvalidInput("duration and dt must be numbers") from None
+    if not (math.isfinite(dt) and dt > 0):
+        raise InvalidInput(f"dt must be > 0, got {dt}")
+    if not (math.isfinite(duration) and duration > 0):
+        raise InvalidInput(f"duration must be > 0, got {duration}")
+    if isinstance(record_every, bool) or int(record_every) != record_every or record_every < 1:
+        raise InvalidInput(f"record_every must be an integer >= 1, got {record_every!r}")
+    return duration, dt, int(record_every), step_count(duration, dt)
 
 
 @dataclass(frozen=True)

@@ -47,7 +47,7 @@ from .configuration_space import ConfigurationSpace, space_for
 from .integrator import base_free_torque, control_torque
 from .integrators import get_integrator
 from .plants import Plant
-from .recorder import Recorder, RunSettings, step_count
+from .recorder import Recorder, RunSettings, run_timing
 from .trajectory import Trajectory
 
 if TYPE_CHECKING:
@@ -253,18 +253,8 @@ def simulate(dynamics: Engine, q0: ArrayLike, dq0: ArrayLike | None = None,
     plant_functions = engine.single_state()
     q0 = _initial_configuration(space, q0, n)
     dq0 = np.zeros(n) if dq0 is None else joint_vector(dq0, n, "dq0", scalar=False)
-    try:
-        duration, dt = float(duration), float(dt)
-    except (TypeError, ValueError):
-        raise InvalidInput("duration and dt must be numbers") from None
-    if not (math.isfinite(dt) and dt > 0):
-        raise InvalidInput(f"dt must be > 0, got {dt}")
-    if not (math.isfinite(duration) and duration > 0):
-        raise InvalidInput(f"duration must be > 0, got {duration}")
-    if isinstance(record_every, bool) or int(record_every) != record_every or record_every < 1:
-        raise InvalidInput(f"record_every must be an integer >= 1, got {record_every!r}")
-    record_every = int(record_every)
-    steps = step_count(duration, dt)   # bounded by MAX_STEPS, whatever record_every is
+    # steps bounded by MAX_STEPS, whatever record_every is
+    duration, dt, record_every, steps = run_timing(duration, dt, record_every)
     integ = get_integrator(integrator)
     limits = engine.limits()
     tau_lim, limits_desc = _torque_limits(torque_limits, limits, n)
