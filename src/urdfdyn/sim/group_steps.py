@@ -99,6 +99,18 @@ def midpoint_step(tol: float, max_iter: int, plant: Plant, q: FloatArray, dq: Fl
             break
         if not (np.isfinite(dq_err) and np.isfinite(dp_err)):
             break
+    finish_midpoint(plant, it, tol, max_iter, q1, p1, q_out, dq_out)
+    return a0
+
+
+def finish_midpoint(plant: Plant, it: int, tol: float, max_iter: int, q1: FloatArray,
+                    p1: FloatArray, q_out: FloatArray, dq_out: FloatArray) -> None:
+    """The end of an implicit-midpoint step, on joint angles or on the group alike.
+
+    Raises :class:`~urdfdyn.errors.SimulationDiverged` when the solve needed more than
+    ``max_iter`` iterations (``it > max_iter``); otherwise records ``it`` in the run's
+    ``plant.stats["max_iterations_used"]`` and writes ``q1`` and ``dq = M(q1)⁻¹ p1`` out.
+    """
     if it > max_iter:
         raise SimulationDiverged(
             f"implicit_midpoint: the implicit equation did not converge to {tol:g} in "
@@ -107,4 +119,3 @@ def midpoint_step(tol: float, max_iter: int, plant: Plant, q: FloatArray, dq: Fl
     stats["max_iterations_used"] = max(int(stats.get("max_iterations_used", 0)), it)
     q_out[:] = q1
     dq_out[:] = np.linalg.solve(plant.mass(q1), p1)
-    return a0

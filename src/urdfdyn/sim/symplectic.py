@@ -22,8 +22,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import InvalidInput, SimulationDiverged
-from .group_steps import midpoint_step, semi_implicit_step
+from ..errors import InvalidInput
+from .group_steps import finish_midpoint, midpoint_step, semi_implicit_step
 from .integrator import _CHECK_MASK, Integrator
 
 if TYPE_CHECKING:
@@ -144,12 +144,5 @@ class ImplicitMidpoint(Integrator):
                 break
         else:
             it = self.max_iter + 1
-        if it > self.max_iter:
-            raise SimulationDiverged(
-                f"implicit_midpoint: the implicit equation did not converge to {self.tol:g} in "
-                f"{self.max_iter} iterations (reduce dt)", step=-1, time=float("nan"))
-        stats = plant.stats
-        stats["max_iterations_used"] = max(int(stats.get("max_iterations_used", 0)), it)
-        q_out[:] = q1
-        dq_out[:] = np.linalg.solve(plant.mass(q1), p1)
+        finish_midpoint(plant, it, self.tol, self.max_iter, q1, p1, q_out, dq_out)
         return a0
