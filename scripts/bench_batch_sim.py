@@ -3,7 +3,8 @@
 planar_6dof (``urdf/planar_6dof.urdf``), B initial states (default 1,000) x 1,000 steps at
 dt = 1e-3 s, zero torque, semi-implicit Euler and RK4, on 1 thread and on ``--threads`` (default
 2). urdfdyn runs ``simulate_batch`` with the engines named by ``--engines`` (Pinocchio's batched
-ABA is ``abaInParallel`` over the engine's ``threads``); MuJoCo (imported if installed,
+ABA is ``abaInParallel`` over the engine's ``threads``; Newton–Euler's is its numpy recursion, or
+with ``threads=k`` its compiled kernel on k threads); MuJoCo (imported if installed,
 ``pip install mujoco``; never a urdfdyn dependency) runs ``mujoco.rollout.rollout`` on the same
 URDF (``MjModel.from_xml_string`` with a ``<mujoco><compiler/></mujoco>`` extension, contacts off,
 no armature or damping) with one ``MjData`` per thread.
@@ -124,8 +125,16 @@ def main(argv: list[str] | None = None) -> int:
             engines["pinocchio (1 thread)"] = ud.PinocchioDynamics(robot, threads=1)
             engines[f"pinocchio ({args.threads} threads)"] = ud.PinocchioDynamics(
                 robot, threads=args.threads)
+        elif name == "newton-euler":
+            engines["newton-euler numpy (1 thread)"] = ud.build_engine(name, robot)
+            engines["newton-euler compiled (1 thread)"] = ud.build_engine(name, robot, threads=1)
+            engines[f"newton-euler compiled ({args.threads} threads)"] = ud.build_engine(
+                name, robot, threads=args.threads)
         else:
             engines[f"{name} (1 thread)"] = ud.build_engine(name, robot)
+    zero = np.zeros_like(Q0)
+    for eng in engines.values():   # warm-up: numba's kernels load, thread pools start
+        eng.forward_dynamics(Q0, zero, zero)
     for integ in args.integrators.split(","):
         cands: dict[str, Callable[[], np.ndarray]] = {}
         for label, eng in engines.items():

@@ -4,7 +4,10 @@ from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["add_batch_options", "wants_batch"]
+__all__ = ["add_batch_options", "wants_batch", "THREAD_ENGINES", "thread_option"]
+
+THREAD_ENGINES = ("pinocchio", "newton-euler")
+"""Engines whose batched calls run on several threads (``--threads``)."""
 
 
 def add_batch_options(p: Any) -> None:
@@ -21,8 +24,37 @@ def add_batch_options(p: Any) -> None:
                    help="run a batch from a file of initial states: .npy (B, n) q0 or (B, 2n) "
                         "q0 then dq0; .npz with arrays q0 (B, n) and optionally dq0; .csv rows "
                         "of n (q0) or 2n (q0, dq0) numbers")
+    p.add_argument("--threads", metavar="K",
+                   help="with a batch: threads of the engine's batched forward dynamics "
+                        "(engines " + ", ".join(THREAD_ENGINES) + "; pinocchio: abaInParallel, "
+                        "newton-euler: its compiled kernel); default: one thread (pinocchio), "
+                        "the numpy recursion (newton-euler)")
 
 
 def wants_batch(args: Any) -> bool:
     """Whether the command runs a batch (``--samples`` or ``--initial-states``)."""
     return args.samples is not None or args.initial_states is not None
+
+
+def thread_option(args: Any) -> dict[str, int]:
+    """``{"threads": K}`` for :func:`~urdfdyn.engines.registry.build_engine`, or ``{}``.
+
+    Raises:
+        InvalidInput: ``--threads`` without a batch, with another engine, or not an int >= 1.
+    """
+    from ..errors import InvalidInput
+
+    if args.threads is None:
+        return {}
+    if not wants_batch(args):
+        raise InvalidInput("--threads applies to a batch (--samples or --initial-states)")
+    if args.engine not in THREAD_ENGINES:
+        raise InvalidInput(f"--threads applies to the engines {', '.join(THREAD_ENGINES)}; "
+                           f"--engine is {args.engine!r}")
+    try:
+        threads = int(args.threads)
+    except ValueError:
+        threads = 0
+    if threads < 1:
+        raise InvalidInput(f"--threads must be an int >= 1, got {args.threads!r}")
+    return {"threads": threads}

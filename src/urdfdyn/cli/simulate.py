@@ -264,7 +264,8 @@ def run(args) -> int:
     from ._options import Progress, report_auto_choice, warn_lint_errors
     warn_lint_errors(robot, "simulate")
     report_auto_choice(args.engine, robot, "simulate")
-    engine = build_engine(args.engine, robot, **_gravity_option(args))
+    from ._batch_options import thread_option
+    engine = build_engine(args.engine, robot, **_gravity_option(args), **thread_option(args))
     n = engine.n_dof
     _refuse_base_controller(args, robot)
     q0 = _q0(args.q0, robot, n)

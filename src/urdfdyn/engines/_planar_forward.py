@@ -26,7 +26,9 @@ class ArticulatedForward:
     def _forward_aba(self: Any, Q: FloatArray, V: FloatArray, T: FloatArray) -> FloatArray:
         """Batched articulated-body forward dynamics of (B, n) states, in chunks; the policy.
 
-        The diagonal of M the recursion carries gives the singular-M check
+        With the engine's ``threads`` set (and numba importable), the batch runs the compiled
+        kernel of :mod:`~urdfdyn.engines._planar_batch_kernels` on that many threads; otherwise
+        the numpy recursion. The diagonal of M the recursion carries gives the singular-M check
         (:meth:`_check_diagonal`); a non-finite q̈ for finite inputs goes to
         :meth:`~urdfdyn.engines.base.Engine.check_solution`.
         """
@@ -39,6 +41,13 @@ class ArticulatedForward:
             else:
                 self._check_diagonal(Q, np.array([diagonal]))
                 return self.check_solution(ddq[None], Q, V, T)
+        threads = getattr(self, "threads", None)
+        if threads is not None and B > 1 and (jit := self._batch_kernels()) is not None:
+            out, diag = np.empty((B, n)), np.empty((B, n))
+            rows = (np.ascontiguousarray(x) for x in (Q, V, T))
+            jit.aba_threads(self._jit_links, self.chain.g, *rows, out, diag, threads)
+            self._check_diagonal(Q, diag)
+            return self.check_solution(out, Q, V, T)
         out = np.empty((B, n))
         for s in state_blocks(B, chunk_states(n)):
             diag = np.empty((s.stop - s.start, n))

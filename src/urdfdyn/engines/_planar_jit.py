@@ -27,7 +27,7 @@ from .base import FloatArray
 if TYPE_CHECKING:
     from ._planar import PlanarChain
 
-__all__ = ["kernels", "JitLinks"]
+__all__ = ["kernels", "batch_kernels", "JitLinks"]
 
 
 @lru_cache(maxsize=1)
@@ -38,6 +38,16 @@ def kernels() -> ModuleType | None:
     except ImportError:   # no numba (an unsupported Python, say): the numpy path serves all calls
         return None
     return _planar_kernels
+
+
+@lru_cache(maxsize=1)
+def batch_kernels() -> ModuleType | None:
+    """The batched kernels (:mod:`~urdfdyn.engines._planar_batch_kernels`); ``None``: no numba."""
+    try:
+        from . import _planar_batch_kernels
+    except ImportError:   # no numba: the numpy recursion serves the batch
+        return None
+    return _planar_batch_kernels
 
 
 class JitLinks:
@@ -54,3 +64,7 @@ class JitLinks:
     def _kernels(self) -> ModuleType | None:
         """:func:`kernels` (looked up at call time, so a test can replace it)."""
         return kernels()
+
+    def _batch_kernels(self) -> ModuleType | None:
+        """:func:`batch_kernels` (looked up at call time, so a test can replace it)."""
+        return batch_kernels()

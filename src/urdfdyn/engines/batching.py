@@ -15,7 +15,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import InvalidInput
 from .base import FloatArray
 
-__all__ = ["as_states", "restore", "solve_spd", "in_blocks"]
+__all__ = ["as_states", "restore", "solve_spd", "in_blocks", "thread_count"]
 
 
 _NAMES = ("q", "dq", "ddq")
@@ -67,6 +67,24 @@ def as_states(n: int, *arrays: ArrayLike, names: Sequence[str] = _NAMES) -> tupl
         out.append(np.ascontiguousarray(arr.reshape(arr.size // n if n else
                                                     math.prod(arr.shape[:-1]), n)))
     return (shape, *out)
+
+
+@overload
+def thread_count(threads: int, *, allow_none: bool = ...) -> int: ...
+@overload
+def thread_count(threads: None, *, allow_none: bool = ...) -> None: ...
+def thread_count(threads: int | None, *, allow_none: bool = False) -> int | None:
+    """An engine's ``threads`` setting, checked: an int >= 1 (or ``None`` where allowed).
+
+    Raises:
+        InvalidInput: anything else (a bool, a float, 0, a negative number), naming the choices.
+    """
+    if threads is None and allow_none:
+        return None
+    if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
+        choices = "None or an int >= 1" if allow_none else "an int >= 1"
+        raise InvalidInput(f"threads must be {choices}, got {threads!r}")
+    return int(threads)
 
 
 def restore(batch_shape: tuple[int, ...], flat: NDArray[Any]) -> FloatArray:

@@ -37,7 +37,7 @@ from ._planar_forward import ArticulatedForward
 from ._planar_jit import JitLinks
 from ._single import vector, vectors
 from .base import FloatArray, ModelIdentity
-from .batching import as_states, restore
+from .batching import as_states, restore, thread_count
 
 __all__ = ["NewtonEulerDynamics"]
 
@@ -51,13 +51,19 @@ class NewtonEulerDynamics(ArticulatedForward, JitLinks, PlanarEngine):
 
     Args:
         arm: a PlanarArm, or any object with ``.links`` and ``.gravity`` (the article's model).
+        threads: ``None`` (default): batched forward dynamics by the readable numpy recursion.
+            An int >= 1: by the compiled kernel of
+            :mod:`~urdfdyn.engines._planar_batch_kernels` on that many threads (capped at the
+            machine's cores; numba is imported at the first batched call). Results agree with
+            the numpy recursion to rounding (same formulas, same order).
     """
 
     name = "newton-euler"
 
     def __init__(self, arm: Any, *, joint_names: Sequence[str] | None = None,
-                 identity: ModelIdentity | None = None):
+                 identity: ModelIdentity | None = None, threads: int | None = None):
         super().__init__(arm, joint_names=joint_names, identity=identity)
+        self.threads = thread_count(threads, allow_none=True)
         chain = self.chain
         self._eye = np.eye(chain.n)
         lower = np.tril(np.ones((chain.n, chain.n)))[:, :, None]   # [i, j, 1]: j <= i

@@ -3,33 +3,32 @@
 Pinocchio's own vectors (``q`` of size nq, ``v``, ``a``) stay inside this module; its public
 methods take joint angles ``q`` (nv numbers), ``dq``, ``ddq``, ``tau`` like every engine.
 Batches go through ``pin.rneaInParallel`` / ``pin.abaInParallel`` where Pinocchio has a batch
-function, and through one loop (:meth:`PinocchioDynamics._each`) otherwise.
+function, and through one loop (:func:`~urdfdyn.engines._pinocchio_batch.each_row`) otherwise.
 One state given as float64 ndarrays of shape (nv,) is one raw ``pin`` call on a twin model that
 takes joint angles (:mod:`urdfdyn.engines._pinocchio_single`), for fixed-base robots whose joints
-all have one degree of freedom.
+all have one degree of freedom; batches of joint angles of such robots go to the twin's
+``InParallel`` functions as they are (no (cos, sin) conversion).
 """
 
 from __future__ import annotations
 
 import math
 import os
-from collections.abc import Callable, Sequence
-from typing import Any, cast
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import InvalidInput
 from ..model.robot import Robot, load
+from ._pinocchio_batch import each_row, in_parallel, mass_rows
 from ._single import vector, vectors
 from .base import Engine, FloatArray, JointLimits, ModelIdentity, SingleState
-from .batching import as_states, restore
+from .batching import as_states, restore, thread_count
 from .recipes import pinocchio_arguments, pinocchio_digest, rebuilt_from
 
 __all__ = ["PinocchioDynamics"]
-
-_PARALLEL_BLOCK = 8192
-"""States per call of ``rnea/abaInParallel`` (their (nq, B) inputs are copied to Fortran order)."""
 
 _NO_LIMIT = 1e300
 """Limits at or above this [N·m, rad/s] are Pinocchio's "none" (it stores ``DBL_MAX``)."""
@@ -57,8 +56,9 @@ class PinocchioDynamics(Engine):
         if gravity is not None:
             self.model.gravity.linear = np.array([0.0, 0.0, -float(gravity)])
         self.data = self.model.createData()
-        self.threads = int(threads)
+        self.threads = thread_count(threads)
         self._pool: Any = None
+        self._twin_pool: Any = None   # ModelPool of the twin model (batches of angles)
         self.n_dof = self.model.nv
         self.joint_names = robot.dof_names  # one per velocity (= joint_names for 1-DOF joints)
         self._mimic: Any = None   # coupled mimic joints: C, ABA, energies on the free model
@@ -139,76 +139,41 @@ class PinocchioDynamics(Engine):
                                "give states with the same leading shape")
         return batch, np.ascontiguousarray(Q.reshape(-1, self.robot.nq)), rest
 
-    def _each(self, fn: Callable[..., Any], *arrays: FloatArray) -> FloatArray:
-        """Apply ``fn(*row)`` to every row of the ``(B, k)`` arrays, into one preallocated array.
-
-        Each result is copied straight into its row of the output (no list of B results, no
-        second stack of them): peak memory is the output plus one result.
-        """
-        B = len(arrays[0])
-        if not B:
-            return np.array([])
-        rows = zip(*arrays, strict=True)
-        first = np.asarray(fn(*next(rows)), dtype=float)
-        out = np.empty((B, *first.shape))
-        out[0] = first
-        for i, row in enumerate(rows, start=1):
-            out[i] = fn(*row)
-        return out
-
-    def _mass_batch(self, Q: FloatArray) -> FloatArray:
-        """M of (B, nq) configurations, (B, n, n): ``pin.crba`` straight into the output.
-
-        One call per state, written into the preallocated output (no (B, n, n) temporary).
-        Pinocchio ≥ 3 returns both triangles from Python; an older one fills the upper triangle
-        only: when the first or last state's M is not exactly symmetric, the upper triangle is
-        mirrored in place, a few states at a time.
-        """
-        pin, model, data = self._pin, self.model, self.data
-        B, n = len(Q), self.n_dof
-        out = np.empty((B, n, n))
-        crba = pin.crba
-        for i, x in enumerate(Q):
-            out[i] = crba(model, data, x)
-        if B and not (np.array_equal(out[0], out[0].T) and np.array_equal(out[-1], out[-1].T)):
-            lower = np.tril_indices(n, -1)
-            for start in range(0, B, 64):
-                block = out[start:start + 64]
-                block[:, lower[0], lower[1]] = block[:, lower[1], lower[0]]
-        return out
-
-    def _pool_for(self) -> Any:
+    def _pool_for(self, twin: bool = False) -> Any:
+        """The ``ModelPool`` of the engine's model, or of the twin model (angles as ``q``)."""
+        if twin:
+            if self._twin_pool is None:
+                self._twin_pool = self._pin.ModelPool(self._one.model, self.threads)
+            return self._twin_pool
         if self._pool is None:
-            self._pool = self._pin.ModelPool(self.model, max(self.threads, 1))
+            self._pool = self._pin.ModelPool(self.model, self.threads)
         return self._pool
 
-    def _rnea(self, Q: FloatArray, V: FloatArray, A: FloatArray) -> FloatArray:
-        if len(Q) == 1:
-            return self._pin.rnea(self.model, self.data, Q[0], V[0], A[0]).copy()[None]
-        return self._in_parallel(self._pin.rneaInParallel, Q, V, A)
+    def _twin_states(self, *arrays: ArrayLike, names: Sequence[str]
+                     ) -> tuple[tuple[int, ...], list[FloatArray]] | None:
+        """(batch shape, the (B, nv) rows) when the twin model serves a batch of joint angles.
 
-    def _in_parallel(self, fn: Callable[..., Any], Q: FloatArray, V: FloatArray,
-                     X: FloatArray) -> FloatArray:
-        """``rneaInParallel`` / ``abaInParallel`` on (B, ·) rows, (B, nv) out.
-
-        In blocks of :data:`_PARALLEL_BLOCK` states, so the (·, B) Fortran copies Pinocchio
-        takes stay a few MiB whatever the batch.
+        The twin (:mod:`~urdfdyn.engines._pinocchio_twin`) takes the angles as its ``q``, so a
+        batch goes to ``rnea/abaInParallel`` with no (cos, sin) conversion and no copy. ``None``
+        when there is no twin (floating base, mimic, other joints) or ``q`` is Pinocchio's
+        configuration (nq long): the general path serves it.
         """
-        B, n = len(Q), self.n_dof
-        pool = self._pool_for()
-        if B <= _PARALLEL_BLOCK:
-            out = np.empty((n, B), order="F")
-            fn(self.threads, pool, np.asfortranarray(Q.T), np.asfortranarray(V.T),
-               np.asfortranarray(X.T), out)
-            return cast(FloatArray, out.T)
-        result = np.empty((B, n))
-        for s in range(0, B, _PARALLEL_BLOCK):
-            e = min(s + _PARALLEL_BLOCK, B)
-            out = np.empty((n, e - s), order="F")
-            fn(self.threads, pool, np.asfortranarray(Q[s:e].T), np.asfortranarray(V[s:e].T),
-               np.asfortranarray(X[s:e].T), out)
-            result[s:e] = out.T
-        return result
+        if self._one is None or self.robot.nq == self.n_dof:   # nq = nv: nothing to convert
+            return None
+        if np.shape(arrays[0])[-1:] != (self.n_dof,):
+            return None
+        shape, *rows = as_states(self.n_dof, *arrays, names=names)
+        return shape, [np.ascontiguousarray(x) for x in rows]
+
+    def _rnea(self, Q: FloatArray, V: FloatArray, A: FloatArray, twin: bool = False
+              ) -> FloatArray:
+        """τ of (B, ·) rows: configurations, or joint angles with ``twin``."""
+        if len(Q) == 1:
+            if twin:
+                return np.array(self._one.rnea(Q[0], V[0], A[0]))[None]
+            return self._pin.rnea(self.model, self.data, Q[0], V[0], A[0]).copy()[None]
+        return in_parallel(self._pin.rneaInParallel, self.threads, self._pool_for(twin), Q, V, A,
+                           self.n_dof)
 
     # ------------------------------------------------------------------ the protocol
     def mass_matrix(self, q: ArrayLike) -> FloatArray:
@@ -221,16 +186,16 @@ class PinocchioDynamics(Engine):
         shape, Q, _ = self._states(q)
         data = self.data
         if self._mimic is not None:   # CRBA that keeps no state in data (see _pinocchio_mimic)
-            return restore(shape, self._each(lambda x: self._mimic.mass(data, x), Q))
-        return restore(shape, self._mass_batch(Q))
+            return restore(shape, each_row(lambda x: self._mimic.mass(data, x), Q))
+        return restore(shape, mass_rows(self._pin, self.model, self.data, Q, self.n_dof))
 
     def coriolis_matrix(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
         """C(q, dq) by ``computeCoriolisMatrix`` [kg·m²/s], shape (..., n, n); Ṁ − 2C is skew."""
         shape, Q, (V,) = self._states(q, dq)
         pin, model, data = self._pin, self.model, self.data
         if self._mimic is not None:   # Pinocchio's C of a mimic model is wrong: Gᵀ C_full G
-            return restore(shape, self._each(self._mimic.coriolis, Q, V))
-        return restore(shape, self._each(
+            return restore(shape, each_row(self._mimic.coriolis, Q, V))
+        return restore(shape, each_row(
             lambda x, v: pin.computeCoriolisMatrix(model, data, x, v), Q, V))
 
     def gravity_vector(self, q: ArrayLike) -> FloatArray:
@@ -240,6 +205,11 @@ class PinocchioDynamics(Engine):
                 return self._one.gravity(q)
             except ValueError:   # not nv long: the general path says what is wrong
                 pass
+        twin = self._twin_states(q, names=("q",))
+        if twin is not None:
+            shape, (Q,) = twin
+            zero = np.zeros_like(Q)
+            return restore(shape, self._rnea(Q, zero, zero, twin=True))
         shape, Q, _ = self._states(q)
         zero = np.zeros((len(Q), self.n_dof))
         return restore(shape, self._rnea(Q, zero, zero))
@@ -251,11 +221,19 @@ class PinocchioDynamics(Engine):
                 return self._one.rnea(q, dq, ddq)
             except ValueError:   # not nv long: the general path says what is wrong
                 pass
+        twin = self._twin_states(q, dq, ddq, names=("q", "dq", "ddq"))
+        if twin is not None:
+            shape, (Q, V, A) = twin
+            return restore(shape, self._rnea(Q, V, A, twin=True))
         shape, Q, (V, A) = self._states(q, dq, ddq)
         return restore(shape, self._rnea(Q, V, A))
 
     def bias_forces(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
         """C(q, dq)·dq + g(q) = RNEA(q, dq, 0) [N·m], shape (..., n)."""
+        twin = self._twin_states(q, dq, names=("q", "dq"))
+        if twin is not None:
+            shape, (Q, V) = twin
+            return restore(shape, self._rnea(Q, V, np.zeros_like(V), twin=True))
         shape, Q, (V,) = self._states(q, dq)
         return restore(shape, self._rnea(Q, V, np.zeros_like(V)))
 
@@ -277,6 +255,15 @@ class PinocchioDynamics(Engine):
                     return ddq
                 rows = [np.asarray(x)[None] for x in (q, dq, tau)]   # (1, n) each
                 return self.check_solution(ddq[None], *rows)[0]
+        twin = self._twin_states(q, dq, tau, names=("q", "dq", "tau"))
+        if twin is not None:
+            shape, (Q, V, T) = twin
+            if len(Q) == 1:
+                ddq = np.array(self._one.aba(Q[0], V[0], T[0]))[None]
+            else:
+                ddq = in_parallel(self._pin.abaInParallel, self.threads, self._pool_for(True),
+                                  Q, V, T, self.n_dof)
+            return restore(shape, self.check_solution(ddq, Q, V, T))
         shape, Q, (V, T) = self._states(q, dq, tau, names=("q", "dq", "tau"))
         if self._mimic is not None:   # no ABA for mimic models: M ddq = τ − h
             M, rhs = self._mimic.mass_and_rhs(Q, V, T)
@@ -288,7 +275,8 @@ class PinocchioDynamics(Engine):
         if len(Q) == 1:
             ddq = self._pin.aba(self.model, self.data, Q[0], V[0], T[0]).copy()[None]
         else:
-            ddq = self._in_parallel(self._pin.abaInParallel, Q, V, T)
+            ddq = in_parallel(self._pin.abaInParallel, self.threads, self._pool_for(), Q, V, T,
+                              self.n_dof)
         return restore(shape, self.check_solution(ddq, Q, V, T))
 
     def kinetic_energy(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
@@ -296,8 +284,8 @@ class PinocchioDynamics(Engine):
         shape, Q, (V,) = self._states(q, dq)
         pin, model, data = self._pin, self.model, self.data
         if self._mimic is not None:   # on the full state (no mimic support in Pinocchio)
-            return restore(shape, self._each(self._mimic.kinetic, Q, V))
-        return restore(shape, self._each(
+            return restore(shape, each_row(self._mimic.kinetic, Q, V))
+        return restore(shape, each_row(
             lambda x, v: pin.computeKineticEnergy(model, data, x, v), Q, V))
 
     def potential_energy(self, q: ArrayLike) -> FloatArray:
@@ -305,8 +293,8 @@ class PinocchioDynamics(Engine):
         shape, Q, _ = self._states(q)
         pin, model, data = self._pin, self.model, self.data
         if self._mimic is not None:   # on the full state (no mimic support in Pinocchio)
-            return restore(shape, self._each(self._mimic.potential, Q))
-        return restore(shape, self._each(lambda x: pin.computePotentialEnergy(model, data, x), Q))
+            return restore(shape, each_row(self._mimic.potential, Q))
+        return restore(shape, each_row(lambda x: pin.computePotentialEnergy(model, data, x), Q))
 
     # ------------------------------------------------------------------ one state at a time
     def single_state(self) -> SingleState:

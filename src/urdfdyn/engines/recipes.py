@@ -9,7 +9,8 @@ calling its class with the arguments it was built from, never from its C++ objec
   arrival (``pin.ModelPool`` does not pickle; ``pin.Model`` does, but is not sent);
 * :class:`~urdfdyn.engines.tree.TreeDynamics`: the robot, ``gravity``, its mimic choice;
 * the coupled-mimic tree engine: the tree engine of every joint and the robot;
-* the planar engines (Lagrangian, Newton–Euler): the arm, its joint names and identity.
+* the planar engines (Lagrangian, Newton–Euler): the arm, its joint names and identity (and
+  Newton–Euler's ``threads``).
 
 A class defined outside urdfdyn that derives from one of these with its own ``__init__`` is
 pickled the default way (its ``__dict__``). :func:`check_sendable` tells, before anything is sent,
@@ -108,8 +109,11 @@ def coupled_arguments(engine: Any) -> Arguments:
 
 
 def planar_arguments(engine: Any) -> Arguments:
-    """A planar engine: its PlanarArm, joint names and identity."""
-    return (engine.arm,), {"joint_names": engine._names, "identity": engine._identity}
+    """A planar engine: its PlanarArm, joint names, identity (and Newton–Euler's ``threads``)."""
+    kwargs = {"joint_names": engine._names, "identity": engine._identity}
+    if getattr(engine, "threads", None) is not None:   # Newton–Euler's compiled batch
+        kwargs["threads"] = engine.threads
+    return (engine.arm,), kwargs
 
 
 # ---------------------------------------------------------------------------- sending
