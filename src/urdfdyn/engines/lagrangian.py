@@ -36,6 +36,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._planar import ComplexArray, PlanarEngine, blocks, real_jacobian
+from ._planar_derivatives import PlanarDerivatives
 from ._planar_jit import JitLinks
 from ._single import vector, vectors
 from .base import FloatArray, ModelIdentity
@@ -46,7 +47,7 @@ __all__ = ["LagrangianDynamics"]
 _CHUNK = 256  # states per block for the (B, n, n, n) Christoffel tensors (bounds memory)
 
 
-class LagrangianDynamics(JitLinks, PlanarEngine):
+class LagrangianDynamics(PlanarDerivatives, JitLinks, PlanarEngine):
     """Closed-form Lagrangian dynamics of a planar arm with any number of links.
 
     The arm is a :class:`~urdfdyn.model.arm.PlanarArm` (or an object that converts to one).

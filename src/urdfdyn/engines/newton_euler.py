@@ -34,6 +34,7 @@ from numpy.typing import ArrayLike
 from ._planar import PlanarEngine, blocks, cross
 from ._planar_aba import rnea_states, state_blocks
 from ._planar_forward import ArticulatedForward
+from ._planar_derivatives import PlanarDerivatives
 from ._planar_jit import JitLinks
 from ._single import vector, vectors
 from .base import FloatArray, ModelIdentity
@@ -46,7 +47,7 @@ _SCALAR_RNEA = 24   # n up to which one state goes through the scalar recursion 
 _SCALAR_MASS = 10   # n up to which one state's M is summed in plain floats (O(n²) Python ops)
 
 
-class NewtonEulerDynamics(ArticulatedForward, JitLinks, PlanarEngine):
+class NewtonEulerDynamics(PlanarDerivatives, ArticulatedForward, JitLinks, PlanarEngine):
     """Recursive Newton–Euler dynamics of a :class:`~urdfdyn.model.arm.PlanarArm`.
 
     Args:

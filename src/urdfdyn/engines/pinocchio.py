@@ -296,6 +296,23 @@ class PinocchioDynamics(Engine):
             return restore(shape, each_row(self._mimic.potential, Q))
         return restore(shape, each_row(lambda x: pin.computePotentialEnergy(model, data, x), Q))
 
+    # ------------------------------------------------------------------ derivatives
+    def rnea_derivatives(self, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike
+                         ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """(∂τ/∂q, ∂τ/∂dq, M) by ``computeRNEADerivatives``, (..., n, n) each.
+
+        See :mod:`~urdfdyn.engines._pinocchio_derivatives` (tangent convention of a floating
+        base).
+        """
+        from ._pinocchio_derivatives import rnea_derivatives
+        return rnea_derivatives(self, q, dq, ddq)
+
+    def aba_derivatives(self, q: ArrayLike, dq: ArrayLike, tau: ArrayLike
+                        ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """(∂ddq/∂q, ∂ddq/∂dq, M⁻¹) by ``computeABADerivatives``, (..., n, n) each."""
+        from ._pinocchio_derivatives import aba_derivatives
+        return aba_derivatives(self, q, dq, tau)
+
     # ------------------------------------------------------------------ one state at a time
     def single_state(self) -> SingleState:
         """One ``pin.aba`` / ``crba`` / ``computeCoriolisMatrix`` per call.
