@@ -53,6 +53,8 @@ def _whole(e: FloatArray, r: FloatArray, scale: float) -> str | None:
             not _close(r, np.swapaxes(r, 1, 2), scale):
         return ("the whole matrix is transposed: your [i, j] is the reference's [j, i] (row i "
                 "is the differentiated output, column j the variable)")
+    if float(np.max(np.abs(e))) <= PATTERN_TOL * scale:
+        return "the whole matrix is missing (yours is ~0 where the reference is not)"
     if _close(e, -r, scale):
         return "the whole matrix has its sign flipped (yours = −reference)"
     k = float(np.vdot(e, r) / max(float(np.vdot(r, r)), 1e-300))
@@ -70,7 +72,8 @@ def matrix_findings(e: FloatArray, r: FloatArray, tol: float, outs: Sequence[str
         r: the reference's.
         tol: the row's relative tolerance (an entry is wrong when its error exceeds
             ``tol · max |r|``, the whole matrix's scale).
-        outs, ins: the row and column labels (:func:`entry_labels`).
+        outs: the row labels (:func:`entry_labels`).
+        ins: the column labels.
     """
     if not np.all(np.isfinite(e)):
         return [f"non-finite values (NaN or inf) in {int(np.sum(~np.isfinite(e)))} entries"]
@@ -113,9 +116,12 @@ def parts(user: Callable[..., FloatArray], reference: Callable[..., FloatArray],
     Args:
         user: the user's ``∂τ/∂q`` on (B, n) states.
         reference: the reference's.
-        q, dq, ddq: the sampled states (B, n).
+        q: the sampled joint angles [rad] (B, n).
+        dq: the sampled joint rates [rad/s] (B, n).
+        ddq: the sampled joint accelerations [rad/s²] (B, n).
         tol: the row's relative tolerance.
-        outs, ins: entry labels.
+        outs: the row labels (:func:`entry_labels`).
+        ins: the column labels.
     """
     zero = np.zeros_like(q)
     found = [user(*args) for args in ((q, zero, zero), (q, zero, ddq), (q, dq, zero))]

@@ -24,6 +24,8 @@ def register(sub) -> None:
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--joint-names", help="the engine's joint order, comma separated, when it "
                                          "differs from the URDF's")
+    from ._check_derivatives import HELP as DERIVATIVES_HELP
+    p.add_argument("--derivatives", action="store_true", help=DERIVATIVES_HELP)
     p.add_argument("--json", metavar="PATH", help="also write the report as JSON")
     p.add_argument("--markdown", metavar="PATH", help="also write the report as Markdown")
     p.set_defaults(run=run)
@@ -51,12 +53,16 @@ def run(args) -> int:
     from ._options import print_cause, report_auto_choice, warn_lint_errors
     warn_lint_errors(robot, "check")
     reference = PinocchioDynamics(robot)
-    engine = build_engine(args.engine, robot)
     names = None
     if args.joint_names:
         names = [x.strip() for x in args.joint_names.split(",") if x.strip()]
-    report = crosscheck(engine, reference, samples=args.samples, seed=args.seed,
-                        joint_names=names)
+    if args.derivatives:
+        from ._check_derivatives import derivative_report
+        report = derivative_report(args.engine, robot, reference, samples=args.samples,
+                                   seed=args.seed, joint_names=names)
+    else:
+        report = crosscheck(build_engine(args.engine, robot), reference, samples=args.samples,
+                            seed=args.seed, joint_names=names)
     if args.json:      # the files first, then the words (a reader may stop early)
         atomic_write_text(args.json, report.to_json() + "\n")
     if args.markdown:

@@ -33,8 +33,8 @@ from numpy.typing import ArrayLike
 
 from ._planar import PlanarEngine, blocks, cross
 from ._planar_aba import rnea_states, state_blocks
-from ._planar_forward import ArticulatedForward
 from ._planar_derivatives import PlanarDerivatives
+from ._planar_forward import ArticulatedForward
 from ._planar_jit import JitLinks
 from ._single import vector, vectors
 from .base import FloatArray, ModelIdentity
