@@ -138,7 +138,8 @@ def parts(user: Callable[..., FloatArray], reference: Callable[..., FloatArray],
             lines.append(f"{label}: agrees")
             continue
         lines.append(f"{label}: WRONG")
-        lines += [f"    {x}" for x in matrix_findings(e, r, tol, outs, ins)]
+        lines += [f"    {x.replace('the whole matrix', 'this whole part')}"
+                  for x in matrix_findings(e, r, tol, outs, ins)]
     return lines
 
 

@@ -1,0 +1,362 @@
+"""Derivatives: Pinocchio's analytical ones vs finite differences, the planar engines' analytic
+ones vs Pinocchio, linearize, and the check of a user's (deliberately broken) derivatives.
+
+Tolerances:
+- ``EXACT = 1e-10`` (tests/support/numerics.py) between two analytic computations (planar
+  engines vs Pinocchio): both are exact, so they differ by rounding only (measured ≤ 3e-14).
+- ``FD = 1e-7`` against central differences with step ``FD_STEP = 1e-5`` (≈ eps^(1/3)):
+  truncation h²/6·f''' and rounding eps·|f|/h are both ~1e-10 relative for arms of unit size;
+  1e-7 leaves three orders of margin for the larger links and velocities drawn here.
+"""
+
+from __future__ import annotations
+
+import json
+import pathlib
+import re
+import shlex
+
+import numpy as np
+import pytest
+
+import urdfdyn as ud
+from support.gripper import gripper_urdf
+from support.numerics import EXACT, rel_err, states
+from support.urdfgen import random_tree_urdf
+from urdfdyn.check.derivative_protocol import ACCEPTED_METHODS
+from urdfdyn.check.derivatives import check_derivatives
+from urdfdyn.cli.main import main
+from urdfdyn.engines.derivatives import finite_differences, linearize
+from urdfdyn.errors import EngineError, UnsupportedJoint
+from urdfdyn.model.robot import from_text
+
+FD = 1e-7
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+EXAMPLE = str(ROOT / "examples" / "derivatives_engine.py")
+
+
+def random_arm(rng: np.random.Generator, n: int, gravity: float = 9.81) -> ud.PlanarArm:
+    """Masses 0.1–5 kg, lengths 0.1–2 m, inertias (0.02–0.5)·m·L², com ratios in [0, 1]."""
+    links = []
+    for _ in range(n):
+        m, L = rng.uniform(0.1, 5.0), rng.uniform(0.1, 2.0)
+        links.append(ud.Link(mass=m, length=L, inertia=rng.uniform(0.02, 0.5) * m * L * L,
+                             com_ratio=rng.uniform(0.0, 1.0)))
+    return ud.PlanarArm("random_arm", links, gravity=gravity)
+
+
+def reference(arm: ud.PlanarArm) -> ud.PinocchioDynamics:
+    return ud.PinocchioDynamics(from_text(arm.to_urdf()), gravity=arm.gravity)
+
+
+def assert_fd_close(mine, fd):
+    """Each matrix within FD of its central differences, relative to the largest matrix of its
+    family (∂τ/∂dq of one link vanishes identically; its differences are rounding noise)."""
+    for family in ((0, 1, 2), (3, 4, 5)):
+        floor = max(float(np.max(np.abs(fd[k]))) for k in family)
+        for k in family:
+            assert rel_err(mine[k], fd[k], floor=floor) < FD, k
+
+
+def fd_of(engine, q, dq, ddq):
+    """Central differences of RNEA and of ABA at τ = RNEA(q, dq, ddq)."""
+    tau = engine.inverse_dynamics(q, dq, ddq)
+    return (finite_differences(engine, q, dq, ddq, of="rnea"),
+            finite_differences(engine, q, dq, tau, of="aba"), tau)
+
+
+# ---------------------------------------------------------------------------- Pinocchio vs FD
+@pytest.mark.parametrize("n", range(1, 7))
+def test_pinocchio_derivatives_match_finite_differences_on_planar_arms(n):
+    """Planar arms have continuous joints: (cos, sin) in Pinocchio's q, derivatives in angles."""
+    rng = np.random.default_rng(100 + n)
+    ref = reference(random_arm(rng, n))
+    assert ref.robot.nq == 2 * n   # continuous joints: the tangent is the angle
+    q, dq, ddq = states(rng, n, batch=6)
+    (fr, fa, tau) = fd_of(ref, q, dq, ddq)
+    assert_fd_close((*ref.rnea_derivatives(q, dq, ddq), *ref.aba_derivatives(q, dq, tau)),
+                    (*fr, *fa))
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_pinocchio_derivatives_match_finite_differences_on_spatial_trees(seed):
+    """Random 3-D trees: revolute, continuous and prismatic joints, non-unit axes."""
+    rng = np.random.default_rng(seed)
+    ref = ud.PinocchioDynamics(from_text(random_tree_urdf(rng, n_moving=5, n_fixed=1)))
+    q, dq, ddq = states(rng, ref.n_dof, batch=4)
+    (fr, fa, tau) = fd_of(ref, q, dq, ddq)
+    assert_fd_close((*ref.rnea_derivatives(q, dq, ddq), *ref.aba_derivatives(q, dq, tau)),
+                    (*fr, *fa))
+
+
+def test_floating_base_derivatives_are_in_pinocchios_tangent_convention():
+    """∂τ/∂q of a floating base equals central differences along pin.integrate(q, δ)."""
+    import pinocchio as pin
+
+    rng = np.random.default_rng(7)
+    ref = ud.PinocchioDynamics(from_text(random_tree_urdf(rng, 3, 0), floating_base=True))
+    model, n = ref.model, ref.n_dof
+    q = ref.robot.q_from_angles(rng.uniform(-1, 1, n))
+    dq, ddq = rng.uniform(-1, 1, (2, n))
+    dtau_dq = ref.rnea_derivatives(q, dq, ddq)[0]
+    h = 1e-5   # the step of FD_STEP; the error budget of the module docstring
+    fd = np.empty((n, n))
+    data = model.createData()
+    for j in range(n):
+        e = np.zeros(n)
+        e[j] = h
+        plus = pin.rnea(model, data, pin.integrate(model, q, e), dq, ddq).copy()
+        minus = pin.rnea(model, data, pin.integrate(model, q, -e), dq, ddq).copy()
+        fd[:, j] = (plus - minus) / (2 * h)
+    assert rel_err(dtau_dq, fd) < FD
+
+
+def test_mimic_robots_are_refused_with_the_joint_named():
+    ref = ud.PinocchioDynamics(from_text(gripper_urdf()))
+    with pytest.raises(UnsupportedJoint, match="mimic") as info:
+        ref.rnea_derivatives(np.zeros(ref.n_dof), np.zeros(ref.n_dof), np.zeros(ref.n_dof))
+    assert info.value.joint
+
+
+# ---------------------------------------------------------------------------- planar, analytic
+@pytest.mark.parametrize("n", range(1, 7))
+@pytest.mark.parametrize("kind", [ud.NewtonEulerDynamics, ud.LagrangianDynamics])
+def test_planar_analytic_derivatives_match_pinocchio(n, kind):
+    rng = np.random.default_rng(10 * n)
+    for gravity in (9.81, 0.0):
+        arm = random_arm(rng, n, gravity)
+        ref, eng = reference(arm), kind(arm)
+        q, dq, ddq = states(rng, n, batch=32)
+        tau = ref.inverse_dynamics(q, dq, ddq)
+        for mine, theirs in zip((*eng.rnea_derivatives(q, dq, ddq),
+                                 *eng.aba_derivatives(q, dq, tau)),
+                                (*ref.rnea_derivatives(q, dq, ddq),
+                                 *ref.aba_derivatives(q, dq, tau)), strict=True):
+            assert mine.shape == (32, n, n)
+            assert rel_err(mine, theirs) < EXACT
+
+
+@pytest.mark.parametrize("n", [1, 3, 6])
+def test_planar_analytic_derivatives_match_their_own_finite_differences(n):
+    rng = np.random.default_rng(n)
+    eng = ud.NewtonEulerDynamics(random_arm(rng, n))
+    q, dq, ddq = states(rng, n, batch=5)
+    (fr, fa, tau) = fd_of(eng, q, dq, ddq)
+    assert_fd_close((*eng.rnea_derivatives(q, dq, ddq), *eng.aba_derivatives(q, dq, tau)),
+                    (*fr, *fa))
+
+
+def test_derivatives_keep_the_batch_shape():
+    rng = np.random.default_rng(3)
+    arm = random_arm(rng, 3)
+    for eng in (ud.NewtonEulerDynamics(arm), reference(arm)):
+        one = eng.rnea_derivatives(np.zeros(3), np.ones(3), np.ones(3))
+        assert [x.shape for x in one] == [(3, 3)] * 3
+        q, dq, tau = rng.uniform(-1, 1, (3, 2, 4, 3))
+        assert [x.shape for x in eng.aba_derivatives(q, dq, tau)] == [(2, 4, 3, 3)] * 3
+
+
+# ---------------------------------------------------------------------------- linearize
+def test_linearize_blocks_and_finite_difference_fallback():
+    rng = np.random.default_rng(5)
+    arm = random_arm(rng, 3)
+    eng = ud.NewtonEulerDynamics(arm)
+    q, dq, tau = rng.uniform(-1, 1, (3, 4, 3))
+    A, B = linearize(eng, q, dq, tau)
+    assert A.shape == (4, 6, 6) and B.shape == (4, 6, 3)
+    assert np.array_equal(A[:, :3, :3], np.zeros((4, 3, 3)))
+    assert np.array_equal(A[:, :3, 3:], np.broadcast_to(np.eye(3), (4, 3, 3)))
+    assert np.array_equal(B[:, :3], np.zeros((4, 3, 3)))
+    d_q, d_v, minv = eng.aba_derivatives(q, dq, tau)
+    assert np.array_equal(A[:, 3:, :3], d_q) and np.array_equal(B[:, 3:], minv)
+    A_fd, B_fd = linearize(eng, q, dq, tau, method="finite-differences")
+    assert rel_err(A_fd, A) < FD and rel_err(B_fd, B) < FD
+    ref = reference(arm)
+    A_ref, B_ref = linearize(ref, q, dq, tau)
+    assert rel_err(A, A_ref) < EXACT and rel_err(B, B_ref) < EXACT
+
+
+def test_linearize_analytic_needs_aba_derivatives():
+    tree = ud.build_engine("tree", ud.load(ROOT / "urdf" / "planar_2dof.urdf"))
+    assert not callable(getattr(tree, "aba_derivatives", None))   # else pick another engine
+    with pytest.raises(EngineError, match="aba_derivatives"):
+        linearize(tree, np.zeros(2), np.zeros(2), np.zeros(2), method="analytic")
+    A, _ = linearize(tree, np.zeros(2), np.zeros(2), np.zeros(2))   # the FD fallback
+    ref = ud.PinocchioDynamics.from_urdf(ROOT / "urdf" / "planar_2dof.urdf")
+    assert rel_err(A, linearize(ref, np.zeros(2), np.zeros(2), np.zeros(2))[0]) < FD
+
+
+# ---------------------------------------------------------------------------- broken user code
+class Wrong:
+    """Derivatives from a correct engine, with one deliberate mistake chosen by ``slip``."""
+
+    def __init__(self, engine, slip: str):
+        self.engine, self.slip = engine, slip
+
+    def rnea_derivatives(self, q, dq, ddq):
+        d_q, d_v, M = self.engine.rnea_derivatives(q, dq, ddq)
+        if self.slip == "sign":
+            d_v = -d_v
+        if self.slip == "transposed":
+            d_q = np.swapaxes(d_q, -1, -2)
+        if self.slip == "missing":   # ∂M/∂q·ddq left out: ∂τ/∂q at ddq = 0
+            d_q = self.engine.rnea_derivatives(q, dq, np.zeros_like(ddq))[0]
+        if self.slip == "entry":
+            d_q = np.array(d_q)
+            d_q[..., 1, 0] *= 3.0
+        return d_q, d_v, M
+
+    def dddq_dq(self, q, dq, tau):
+        ddq = self.engine.forward_dynamics(q, dq, tau)
+        d_q, _, M = self.rnea_derivatives(q, dq, ddq)
+        return -np.linalg.solve(M, d_q)
+
+    def linearize(self, q, dq, tau):
+        A, B = linearize(self.engine, q, dq, tau)
+        if self.slip == "identity":
+            A = np.array(A)
+            A[..., :3, 3:] = 0.0
+        return A, B
+
+
+@pytest.fixture(scope="module")
+def arm3():
+    return random_arm(np.random.default_rng(33), 3)
+
+
+def report_for(arm, slip, **kw):
+    return check_derivatives(Wrong(ud.NewtonEulerDynamics(arm), slip), reference(arm),
+                             samples=40, **kw)
+
+
+def test_correct_derivatives_pass(arm3):
+    report = report_for(arm3, "none")
+    assert report.passed, report.to_text()
+    assert {r.quantity for r in report.rows} == {"∂τ/∂q", "∂τ/∂dq", "∂τ/∂ddq", "∂ddq/∂q",
+                                                 "A", "B"}
+
+
+def test_a_sign_error_is_named(arm3):
+    report = report_for(arm3, "sign")
+    row = report.row("∂τ/∂dq")
+    assert not row.passed and "sign flipped" in " ".join(row.diagnosis)
+    assert report.row("∂τ/∂q").passed
+
+
+def test_a_transposed_matrix_is_named(arm3):
+    report = report_for(arm3, "transposed")
+    assert "transposed" in " ".join(report.row("∂τ/∂q").diagnosis)
+    assert not report.row("∂ddq/∂q").passed   # dddq_dq is built from it
+
+
+def test_a_missing_term_is_named_by_part_and_in_the_forward_derivative(arm3):
+    report = report_for(arm3, "missing")
+    text = " ".join(report.row("∂τ/∂q").diagnosis)
+    assert "gravity part ∂g/∂q = ∂τ/∂q(q, 0, 0): agrees" in text
+    assert "inertial part ∂(M·ddq)/∂q" in text and "WRONG" in text
+    assert "velocity part ∂(C·dq)/∂q = ∂τ/∂q(q, dq, 0) − ∂g/∂q: agrees" in text
+    assert "∂M/∂q·ddq term is missing" in report.row("∂ddq/∂q").diagnosis[0]
+
+
+def test_a_wrong_entry_is_named_by_joints(arm3):
+    report = report_for(arm3, "entry")
+    names = reference(arm3).joint_names
+    lines = report.row("∂τ/∂q").diagnosis
+    assert any(f"∂τ[{names[1]}]/∂q[{names[0]}]: scaled by a constant factor 3" in x
+               for x in lines), lines
+    assert f"1 of 9 entries wrong; the worst is ∂τ[{names[1]}]/∂q[{names[0]}]" in " ".join(lines)
+
+
+def test_a_wrong_linearisation_block_is_named(arm3):
+    report = report_for(arm3, "identity")
+    names = reference(arm3).joint_names
+    text = " ".join(report.row("A").diagnosis)
+    assert f"∂dq[{names[0]}]/∂dq[{names[0]}]" in text and "missing" in text
+    assert report.row("B").passed
+
+
+def test_joint_order_by_name(arm3):
+    """A user whose joints are in reverse order passes once the order is given by name."""
+    eng = ud.NewtonEulerDynamics(arm3)
+    names = reference(arm3).joint_names
+
+    class Reversed:
+        def rnea_derivatives(self, q, dq, ddq):
+            back = np.asarray(q)[..., ::-1], np.asarray(dq)[..., ::-1], np.asarray(ddq)[..., ::-1]
+            return tuple(np.asarray(x)[..., ::-1, ::-1] for x in eng.rnea_derivatives(*back))
+
+    assert not check_derivatives(Reversed(), reference(arm3), samples=10).passed
+    report = check_derivatives(Reversed(), reference(arm3), samples=10,
+                               joint_names=names[::-1])
+    assert report.passed, report.to_text()
+
+
+def test_a_two_tuple_skips_the_third_matrix_and_a_raising_method_is_a_row(arm3):
+    eng = ud.NewtonEulerDynamics(arm3)
+
+    class Partial:
+        def rnea_derivatives(self, q, dq, ddq):
+            return eng.rnea_derivatives(q, dq, ddq)[:2]
+
+        def dddq_dtau(self, q, dq, tau):
+            raise RuntimeError("not derived yet")
+
+    report = check_derivatives(Partial(), reference(arm3), samples=5)
+    assert "∂τ/∂ddq" in report.skipped and report.row("∂τ/∂q").passed
+    row = report.row("∂ddq/∂τ")
+    assert row.error and "not derived yet" in row.diagnosis[0]
+
+
+def test_no_derivative_method_lists_the_accepted_names(arm3):
+    class Nothing:
+        def mass_matrix(self, q):
+            return np.eye(3)
+
+    with pytest.raises(EngineError) as info:
+        check_derivatives(Nothing(), reference(arm3))
+    for name in ACCEPTED_METHODS:
+        assert name in str(info.value)
+
+
+# ---------------------------------------------------------------------------- CLI
+def test_cli_passes_the_example_and_names_the_slip(capsys, tmp_path):
+    urdf = str(ROOT / "urdf" / "planar_2dof.urdf")
+    out = tmp_path / "report.json"
+    assert main(["check", urdf, "--engine", f"{EXAMPLE}:MyDerivatives", "--derivatives",
+                 "--samples", "50", "--json", str(out)]) == 0
+    assert json.loads(out.read_text())["passed"] is True
+    assert main(["check", urdf, "--engine", f"{EXAMPLE}:MyDerivativesWithASlip",
+                 "--derivatives", "--samples", "50"]) == 1
+    text = capsys.readouterr().out
+    assert "inertial part ∂(M·ddq)/∂q" in text and "∂τ[joint1]/∂q[joint2]" in text
+
+
+def test_cli_engine_without_derivatives_is_a_clear_error(capsys):
+    urdf = str(ROOT / "urdf" / "planar_2dof.urdf")
+    assert main(["check", urdf, "--engine", f"{ROOT / 'examples' / 'mycode.py'}:MyDynamics",
+                 "--derivatives"]) == 2
+    err = capsys.readouterr().err
+    assert "defines no derivative method" in err and "dtau_dq" in err and "linearize" in err
+
+
+def test_cli_checks_a_hand_engine_on_the_6dof_arm(capsys):
+    assert main(["check", str(ROOT / "urdf" / "planar_6dof.urdf"), "--engine", "newton-euler",
+                 "--derivatives", "--samples", "20"]) == 0
+    assert "∂ddq/∂τ" in capsys.readouterr().out
+
+
+def test_readme_section_runs_as_pasted(capsys, monkeypatch):
+    """The README's "Derivatives and linearisation" blocks: python executed, commands run."""
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = readme.split("### Derivatives and linearisation", 1)[1].split("\n## ", 1)[0]
+    section = section.split("\n### ", 1)[0]
+    monkeypatch.chdir(ROOT)
+    python = re.findall(r"```python\n(.*?)\n```", section, flags=re.S)
+    assert python
+    for block in python:
+        exec(compile(block, "README.md", "exec"), {})
+    commands = [line for block in re.findall(r"```bash\n(.*?)\n```", section, flags=re.S)
+                for line in block.splitlines() if line.startswith("urdfdyn ")]
+    assert commands
+    codes = [main(shlex.split(line)[1:] + ["--samples", "20"]) for line in commands]
+    assert codes == [0 if "Slip" not in c else 1 for c in commands]
