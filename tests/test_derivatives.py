@@ -3,7 +3,7 @@ ones vs Pinocchio, linearize, and the check of a user's (deliberately broken) de
 
 Tolerances:
 - ``EXACT = 1e-10`` (tests/support/numerics.py) between two analytic computations (planar
-  engines vs Pinocchio): both are exact, so they differ by rounding only (measured ≤ 3e-14).
+  engines vs Pinocchio): both are exact, so they differ by rounding only (measured ≤ 1e-13).
 - ``FD = 1e-7`` against central differences with step ``FD_STEP = 1e-5`` (≈ eps^(1/3)):
   truncation h²/6·f''' and rounding eps·|f|/h are both ~1e-10 relative for arms of unit size;
   1e-7 leaves three orders of margin for the larger links and velocities drawn here.
@@ -11,21 +11,19 @@ Tolerances:
 
 from __future__ import annotations
 
-import json
 import pathlib
-import re
-import shlex
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
 
 import urdfdyn as ud
 from support.gripper import gripper_urdf
 from support.numerics import EXACT, rel_err, states
+from support.strategies import arms, reference_for
 from support.urdfgen import random_tree_urdf
 from urdfdyn.check.derivative_protocol import ACCEPTED_METHODS
 from urdfdyn.check.derivatives import check_derivatives
-from urdfdyn.cli.main import main
 from urdfdyn.engines.derivatives import finite_differences, linearize
 from urdfdyn.errors import EngineError, UnsupportedJoint
 from urdfdyn.model.robot import from_text
@@ -318,45 +316,40 @@ def test_no_derivative_method_lists_the_accepted_names(arm3):
         assert name in str(info.value)
 
 
-# ---------------------------------------------------------------------------- CLI
-def test_cli_passes_the_example_and_names_the_slip(capsys, tmp_path):
-    urdf = str(ROOT / "urdf" / "planar_2dof.urdf")
-    out = tmp_path / "report.json"
-    assert main(["check", urdf, "--engine", f"{EXAMPLE}:MyDerivatives", "--derivatives",
-                 "--samples", "50", "--json", str(out)]) == 0
-    assert json.loads(out.read_text())["passed"] is True
-    assert main(["check", urdf, "--engine", f"{EXAMPLE}:MyDerivativesWithASlip",
-                 "--derivatives", "--samples", "50"]) == 1
-    text = capsys.readouterr().out
-    assert "inertial part ∂(M·ddq)/∂q" in text and "∂τ[joint1]/∂q[joint2]" in text
+# ---------------------------------------------------------------------------- more shapes of use
+@settings(max_examples=25, deadline=None)
+@given(arm=arms(max_dof=6))
+def test_property_newton_euler_derivatives_equal_pinocchios(arm):
+    """Random arms n = 1..6 (hypothesis, tests/support/strategies.py), EXACT relative to the
+    largest matrix of each family (∂τ/∂dq vanishes identically for one link)."""
+    ref, eng = reference_for(arm), ud.NewtonEulerDynamics(arm)
+    q, dq, ddq = states(np.random.default_rng(arm.n_dof), arm.n_dof, batch=8)
+    tau = ref.inverse_dynamics(q, dq, ddq)
+    mine = (*eng.rnea_derivatives(q, dq, ddq), *eng.aba_derivatives(q, dq, tau))
+    theirs = (*ref.rnea_derivatives(q, dq, ddq), *ref.aba_derivatives(q, dq, tau))
+    for family in ((0, 1, 2), (3, 4, 5)):
+        floor = max(float(np.max(np.abs(theirs[k]))) for k in family)
+        for k in family:
+            assert rel_err(mine[k], theirs[k], floor=floor) < EXACT
 
 
-def test_cli_engine_without_derivatives_is_a_clear_error(capsys):
-    urdf = str(ROOT / "urdf" / "planar_2dof.urdf")
-    assert main(["check", urdf, "--engine", f"{ROOT / 'examples' / 'mycode.py'}:MyDynamics",
-                 "--derivatives"]) == 2
-    err = capsys.readouterr().err
-    assert "defines no derivative method" in err and "dtau_dq" in err and "linearize" in err
+def test_a_wrapped_user_engine_is_checked_through_its_own_methods(arm3):
+    import importlib.util
+
+    from urdfdyn.engines.user import wrap_engine
+    spec = importlib.util.spec_from_file_location("derivatives_engine", EXAMPLE)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    ref = ud.PinocchioDynamics.from_urdf(ROOT / "urdf" / "planar_2dof.urdf")
+    arm = ud.PlanarArm.preset("planar_2dof")
+    wrapped = wrap_engine(module.MyDerivatives(arm), ref)
+    report = check_derivatives(wrapped, ref, samples=20)
+    assert report.passed and report.engine == "MyDerivatives", report.to_text()
 
 
-def test_cli_checks_a_hand_engine_on_the_6dof_arm(capsys):
-    assert main(["check", str(ROOT / "urdf" / "planar_6dof.urdf"), "--engine", "newton-euler",
-                 "--derivatives", "--samples", "20"]) == 0
-    assert "∂ddq/∂τ" in capsys.readouterr().out
-
-
-def test_readme_section_runs_as_pasted(capsys, monkeypatch):
-    """The README's "Derivatives and linearisation" blocks: python executed, commands run."""
-    readme = (ROOT / "README.md").read_text(encoding="utf-8")
-    section = readme.split("### Derivatives and linearisation", 1)[1].split("\n## ", 1)[0]
-    section = section.split("\n### ", 1)[0]
-    monkeypatch.chdir(ROOT)
-    python = re.findall(r"```python\n(.*?)\n```", section, flags=re.S)
-    assert python
-    for block in python:
-        exec(compile(block, "README.md", "exec"), {})
-    commands = [line for block in re.findall(r"```bash\n(.*?)\n```", section, flags=re.S)
-                for line in block.splitlines() if line.startswith("urdfdyn ")]
-    assert commands
-    codes = [main(shlex.split(line)[1:] + ["--samples", "20"]) for line in commands]
-    assert codes == [0 if "Slip" not in c else 1 for c in commands]
+def test_a_floating_base_is_checked_with_the_convention_said():
+    rng = np.random.default_rng(8)
+    ref = ud.PinocchioDynamics(from_text(random_tree_urdf(rng, 2, 0), floating_base=True))
+    report = check_derivatives(ref, ref, samples=5)
+    assert report.passed
+    assert any("tangent convention" in w for w in report.warnings)

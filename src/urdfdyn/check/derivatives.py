@@ -39,10 +39,10 @@ DERIVATIVE_TOLERANCES = {q.row: 1e-8 for q in QUANTITIES}
 """Relative tolerance of every row, 1e-8 (a user's own override must lie in (0, 1)).
 
 Analytic derivatives agree with Pinocchio's to ~1e-14 relative (measured for the planar engines
-up to 6 links: ≤ 3e-14); a user's derivatives by central finite differences of an exact engine
-reach ~1e-10. 1e-8 leaves room for both and for long chains, while any wrong term (an error of
-order 1 relative to that term) fails. Rows through a solve with M (∂ddq/∂·, A, B) judge
-ill-conditioned states apart (κ(M) > 1e8, :func:`~urdfdyn.check.rows.solve_rows`)."""
+up to 6 links: ≤ 1e-13 on 1000 states); a user's derivatives by central finite differences of
+an exact engine reach ~1e-10. 1e-8 leaves room for both and for long chains, while any wrong
+term (an error of order 1 relative to that term) fails. Rows through a solve with M (∂ddq/∂·,
+A, B) judge ill-conditioned states apart (κ(M) > 1e8, :func:`~urdfdyn.check.rows.solve_rows`)."""
 
 DEFAULT_DERIVATIVE_SAMPLES = 200
 """Random states of :func:`check_derivatives` by default (each state is n² numbers per row)."""
