@@ -353,3 +353,19 @@ def test_a_floating_base_is_checked_with_the_convention_said():
     report = check_derivatives(ref, ref, samples=5)
     assert report.passed
     assert any("tangent convention" in w for w in report.warnings)
+
+
+def test_usual_confusions_are_named(arm3):
+    """C(q, dq) given as ∂τ/∂dq, and M given as M⁻¹."""
+    eng = ud.LagrangianDynamics(arm3)   # its C is the Christoffel one: ∂(C·dq)/∂dq = 2C
+
+    class Confused:
+        def dtau_dv(self, q, dq, ddq):
+            return eng.coriolis_matrix(q, dq)
+
+        def dddq_dtau(self, q, dq, tau):
+            return eng.mass_matrix(q)
+
+    report = check_derivatives(Confused(), reference(arm3), samples=20)
+    assert report.row("∂τ/∂dq").diagnosis[0].startswith("this is C(q, dq), not ∂τ/∂dq")
+    assert report.row("∂ddq/∂τ").diagnosis[0] == "this is M, not ∂ddq/∂τ = M⁻¹"

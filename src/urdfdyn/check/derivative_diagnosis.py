@@ -9,7 +9,9 @@ A failed derivative row gets, in order:
   entries that share one pattern are said once;
 * for ``∂τ/∂q`` (:func:`parts`): which of its three parts is wrong, by probing at dq = 0 and
   ddq = 0: ``∂g/∂q`` = ∂τ/∂q(q, 0, 0), ``∂(M ddq)/∂q`` and ``∂(C dq)/∂q``;
-* for ``∂ddq/∂q``: whether it equals −M⁻¹ ∂τ/∂q at ddq = 0 (the ∂M/∂q·ddq term left out).
+* for ``∂ddq/∂q``: whether it equals −M⁻¹ ∂τ/∂q at ddq = 0 (the ∂M/∂q·ddq term left out);
+* :func:`confusion`: a well-known matrix in the wrong place (C(q, dq) given as ∂τ/∂dq, M given
+  as M⁻¹ or the other way round).
 """
 
 from __future__ import annotations
@@ -21,7 +23,8 @@ import numpy as np
 from ..engines.base import FloatArray
 from .diagnosis import PATTERN_TOL, pattern
 
-__all__ = ["entry_labels", "matrix_findings", "parts", "missing_acceleration_term", "MAX_ENTRIES"]
+__all__ = ["entry_labels", "matrix_findings", "parts", "missing_acceleration_term", "confusion",
+           "MAX_ENTRIES"]
 
 MAX_ENTRIES = 8
 """At most this many wrong entries are listed per row (then a count of the others)."""
@@ -158,4 +161,22 @@ def missing_acceleration_term(e: FloatArray, dtau_dq_at_rest: FloatArray, M: Flo
     if float(np.max(np.abs(e - without))) <= max(tol, PATTERN_TOL) * scale:
         return ("equals −M⁻¹·∂τ/∂q evaluated at ddq = 0: the ∂M/∂q·ddq term is missing "
                 "(∂ddq/∂q = −M⁻¹·(∂M/∂q·ddq + ∂(C·dq)/∂q + ∂g/∂q) at ddq = FD(q, dq, τ))")
+    return None
+
+
+def confusion(e: FloatArray, candidates: Sequence[tuple[str, FloatArray]]) -> str | None:
+    """The finding when ``e`` equals a well-known other matrix (C for ∂τ/∂dq, M for M⁻¹).
+
+    Args:
+        e: the user's matrix (B, k, l).
+        candidates: ``(finding, matrix)`` pairs, matrices of e's shape; the first whose matrix
+            equals ``e`` to :data:`~urdfdyn.check.diagnosis.PATTERN_TOL` (relative) wins.
+
+    Returns:
+        That finding, or ``None``.
+    """
+    for finding, matrix in candidates:
+        scale = max(float(np.max(np.abs(matrix))) if matrix.size else 0.0, 1e-300)
+        if _close(e, matrix, scale):
+            return finding
     return None

@@ -28,7 +28,13 @@ from ..engines.derivatives import has_derivatives, linearize
 from ..errors import EngineError, InvalidInput
 from .adapter import safe_call
 from .crosscheck import sample_states
-from .derivative_diagnosis import entry_labels, matrix_findings, missing_acceleration_term, parts
+from .derivative_diagnosis import (
+    confusion,
+    entry_labels,
+    matrix_findings,
+    missing_acceleration_term,
+    parts,
+)
 from .derivative_protocol import QUANTITIES, UserDerivatives, user_derivatives
 from .report import CrosscheckReport, Row
 from .rows import all_ill_warning, compare, error_row, solve_rows
@@ -195,4 +201,23 @@ def _rows(quantity: Any, user: UserDerivatives, ref: dict[str, FloatArray], tol:
             hint = missing_acceleration_term(value, at_rest, ref["∂τ/∂ddq"], row.tolerance)
             if hint:   # the cause first: the entries it explains follow
                 row.diagnosis.insert(0, hint)
+        hint = confusion(value, _usual_confusions(row_name, ref, reference, q, dq))
+        if hint:
+            row.diagnosis.insert(0, hint)
     return out
+
+
+def _usual_confusions(row: str, ref: dict[str, FloatArray], reference: Engine, q: FloatArray,
+                      dq: FloatArray) -> list[tuple[str, FloatArray]]:
+    """Matrices a user's row is often mistaken for, with the finding that names the mistake."""
+    M, Minv = ref["∂τ/∂ddq"], ref["∂ddq/∂τ"]
+    if row == "∂τ/∂dq":
+        C = np.asarray(reference.coriolis_matrix(q, dq), dtype=float)
+        return [("this is C(q, dq), not ∂τ/∂dq = ∂(C·dq)/∂dq = C + (∂C/∂dq)·dq (2C for the "
+                 "Christoffel C)", C), ("this is half of ∂τ/∂dq: for the Christoffel C, "
+                 "∂(C·dq)/∂dq = 2C, not C", 0.5 * ref[row])]
+    if row == "∂ddq/∂τ":
+        return [("this is M, not ∂ddq/∂τ = M⁻¹", M)]
+    if row == "∂τ/∂ddq":
+        return [("this is M⁻¹, not ∂τ/∂ddq = M", Minv)]
+    return []
