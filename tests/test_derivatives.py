@@ -369,3 +369,17 @@ def test_usual_confusions_are_named(arm3):
     report = check_derivatives(Confused(), reference(arm3), samples=20)
     assert report.row("∂τ/∂dq").diagnosis[0].startswith("this is C(q, dq), not ∂τ/∂dq")
     assert report.row("∂ddq/∂τ").diagnosis[0] == "this is M, not ∂ddq/∂τ = M⁻¹"
+
+
+def test_a_vanishing_derivative_is_not_failed_for_rounding():
+    """∂τ/∂dq of a 2-link arm whose outer link has ~no mass and its COM on its joint is ~1e-22:
+    the errors are measured against max|τ| / max|dq| (and κ(M) ≈ 7e8 splits the ∂ddq rows)."""
+    links = [ud.Link(mass=2.0, length=1.0, inertia=0.2, com_ratio=0.5),
+             ud.Link(mass=1e-6, length=0.5, inertia=1e-9, com_ratio=0.0)]
+    arm = ud.PlanarArm("nearly_massless_tip", links)
+    report = check_derivatives(ud.NewtonEulerDynamics(arm), reference(arm), samples=30)
+    assert report.passed, report.to_text()
+    assert report.row("∂ddq/∂dq (ill-conditioned)").passed
+    wrong = check_derivatives(Wrong(ud.NewtonEulerDynamics(arm), "entry"), reference(arm),
+                              samples=30)   # the floor does not hide a real error
+    assert not wrong.row("∂τ/∂q").passed and wrong.row("∂τ/∂dq").passed

@@ -67,7 +67,7 @@ def _whole(e: FloatArray, r: FloatArray, scale: float) -> str | None:
 
 
 def matrix_findings(e: FloatArray, r: FloatArray, tol: float, outs: Sequence[str],
-                    ins: Sequence[str]) -> list[str]:
+                    ins: Sequence[str], floor: float = 0.0) -> list[str]:
     """Findings for a failed (B, k, l) derivative: a whole-matrix pattern, then wrong entries.
 
     Args:
@@ -77,10 +77,12 @@ def matrix_findings(e: FloatArray, r: FloatArray, tol: float, outs: Sequence[str
             ``tol · max |r|``, the whole matrix's scale).
         outs: the row labels (:func:`entry_labels`).
         ins: the column labels.
+        floor: lower bound of the scale (the row's, see
+            :func:`~urdfdyn.check.derivatives.check_derivatives`).
     """
     if not np.all(np.isfinite(e)):
         return [f"non-finite values (NaN or inf) in {int(np.sum(~np.isfinite(e)))} entries"]
-    scale = max(float(np.max(np.abs(r))) if r.size else 0.0, 1e-300)
+    scale = max(float(np.max(np.abs(r))) if r.size else 0.0, floor, 1e-300)
     lines = []
     whole = _whole(e, r, scale)
     if whole:
@@ -109,7 +111,7 @@ def matrix_findings(e: FloatArray, r: FloatArray, tol: float, outs: Sequence[str
 
 def parts(user: Callable[..., FloatArray], reference: Callable[..., FloatArray],
           q: FloatArray, dq: FloatArray, ddq: FloatArray, tol: float, outs: Sequence[str],
-          ins: Sequence[str]) -> list[str]:
+          ins: Sequence[str], floor: float = 0.0) -> list[str]:
     """Which part of ``∂τ/∂q`` is wrong: probes at dq = 0 and ddq = 0.
 
     ``∂τ/∂q(q, 0, 0) = ∂g/∂q``; ``∂τ/∂q(q, 0, ddq) − ∂g/∂q = ∂(M ddq)/∂q``;
@@ -125,11 +127,12 @@ def parts(user: Callable[..., FloatArray], reference: Callable[..., FloatArray],
         tol: the row's relative tolerance.
         outs: the row labels (:func:`entry_labels`).
         ins: the column labels.
+        floor: lower bound of the scale (the row's).
     """
     zero = np.zeros_like(q)
     found = [user(*args) for args in ((q, zero, zero), (q, zero, ddq), (q, dq, zero))]
     refs = [reference(*args) for args in ((q, zero, zero), (q, zero, ddq), (q, dq, zero))]
-    scale = max(float(np.max(np.abs(reference(q, dq, ddq)))), 1e-300)
+    scale = max(float(np.max(np.abs(reference(q, dq, ddq)))), floor, 1e-300)
     labelled = [("gravity part ∂g/∂q = ∂τ/∂q(q, 0, 0)", found[0], refs[0]),
                 ("inertial part ∂(M·ddq)/∂q = ∂τ/∂q(q, 0, ddq) − ∂g/∂q",
                  found[1] - found[0], refs[1] - refs[0]),
@@ -142,7 +145,7 @@ def parts(user: Callable[..., FloatArray], reference: Callable[..., FloatArray],
             continue
         lines.append(f"{label}: WRONG")
         lines += [f"    {x.replace('the whole matrix', 'this whole part')}"
-                  for x in matrix_findings(e, r, tol, outs, ins)]
+                  for x in matrix_findings(e, r, tol, outs, ins, max(scale, floor))]
     return lines
 
 

@@ -7,7 +7,8 @@ seeded random states (:func:`~urdfdyn.check.crosscheck.sample_states`: q, dq, dd
 matrix is compared with the reference's ``rnea_derivatives`` / ``aba_derivatives``
 (Pinocchio's ``computeRNEADerivatives`` / ``computeABADerivatives``) and the ``A``, ``B`` of
 :func:`~urdfdyn.engines.derivatives.linearize`; one report row per matrix, relative to the
-largest magnitude of the reference's matrix over the states. A failed row names its wrong
+largest magnitude of the reference's matrix over the states (at least ``max |y| / max |x|`` for
+``∂y/∂x``, since a derivative can vanish identically: :func:`_floors`). A failed row names its wrong
 entries by joint (``∂τ[elbow]/∂q[shoulder]``: sign flipped, scaled, missing) and recognises a
 transposed matrix (:mod:`~urdfdyn.check.derivative_diagnosis`).
 
@@ -37,7 +38,7 @@ from .derivative_diagnosis import (
 )
 from .derivative_protocol import QUANTITIES, UserDerivatives, user_derivatives
 from .report import CrosscheckReport, Row
-from .rows import all_ill_warning, compare, error_row, solve_rows
+from .rows import ILL_SUFFIX, KAPPA_ILL, all_ill_warning, compare, error_row, solve_rows
 
 __all__ = ["check_derivatives", "DERIVATIVE_TOLERANCES", "DEFAULT_DERIVATIVE_SAMPLES"]
 
@@ -134,12 +135,13 @@ def check_derivatives(engine: object, reference: Engine, samples: int = DEFAULT_
     ref = _reference(reference, q, dq, ddq, tau)
     kappa = np.linalg.cond(ref["∂τ/∂ddq"])
     states = {"q": q, "dq": dq, "ddq": ddq, "tau": tau}
+    floors = _floors(states)
     causes: list[BaseException] = []
     rows: list[Row] = []
     for quantity in QUANTITIES:
         if user.provides(quantity.row):
             rows += _rows(quantity, user, ref, tol[quantity.row], states, kappa, names,
-                          reference, causes)
+                          reference, causes, floors[quantity.row])
     skipped = {x.row: _how_to_provide(x) for x in QUANTITIES if not user.provides(x.row)}
     warnings = [w for w in (all_ill_warning(kappa), _floating_note(reference)) if w]
     return CrosscheckReport(engine=user.name, reference=f"{reference.name} derivatives",
@@ -167,10 +169,29 @@ def _floating_note(reference: Engine) -> str | None:
             "nv coordinates")
 
 
+def _floors(states: dict[str, FloatArray]) -> dict[str, float]:
+    """Per row, the least scale its errors are measured against: |output| / |input| sampled.
+
+    A derivative can vanish identically (∂τ/∂dq of an arm whose outer COMs sit on their joints,
+    ∂g/∂q without gravity), and rounding would then be a large relative error. The floor of
+    ``∂y/∂x`` is ``max |y| / max |x|`` over the sampled states (``max |q|`` taken as π): an error
+    below ``tol`` times it moves y by less than ``tol`` of its size as x sweeps its range.
+    """
+    size = {k: float(np.max(np.abs(v))) if v.size else 0.0 for k, v in states.items()}
+    size["q"] = float(np.pi)
+    size["τ"] = size["tau"]
+    floors = {}
+    for x in QUANTITIES:
+        out = size["tau" if x.output == "τ" else "ddq"]
+        var = size.get(x.variable, 0.0)
+        floors[x.row] = out / var if x.row not in ("A", "B") and var > 0 else 0.0
+    return floors
+
+
 def _rows(quantity: Any, user: UserDerivatives, ref: dict[str, FloatArray], tol: float,
           states: dict[str, FloatArray], kappa: FloatArray, names: tuple[str, ...],
-          reference: Engine, causes: list[BaseException]) -> list[Row]:
-    """The row(s) of one matrix: compared, then diagnosed when failed."""
+          reference: Engine, causes: list[BaseException], floor: float) -> list[Row]:
+    """The row(s) of one matrix: compared, then diagnosed when failed (``floor``: _floors)."""
     row_name = quantity.row
     q, dq, ddq, tau = states["q"], states["dq"], states["ddq"], states["tau"]
     third = ddq if quantity.family == "rnea" else tau
@@ -181,43 +202,62 @@ def _rows(quantity: Any, user: UserDerivatives, ref: dict[str, FloatArray], tol:
     r = ref[row_name]
     unit = quantity.unit
     if row_name in _THROUGH_M:
-        out = solve_rows(row_name, detail, unit, value, r, tol, states, kappa)
+        out = solve_rows(row_name, detail, unit, value, r, tol, states, kappa, floor=floor)
     else:
-        out = [compare(row_name, detail, unit, value, r, tol, states)]
+        out = [compare(row_name, detail, unit, value, r, tol, states, floor=floor)]
     outs, ins = entry_labels(row_name, quantity.output, quantity.variable, names, r.shape[1:])
     for row in out:
-        if row.passed:
-            continue
-        findings = matrix_findings(value, r, row.tolerance, outs, ins)
-        row.diagnosis += findings
-        whole = bool(findings) and findings[0].startswith("the whole matrix")
-        if row_name == "∂τ/∂q" and not whole:
-            lines, err = safe_call(parts, lambda *a: user(row_name, *a),
-                                   lambda *a: reference.rnea_derivatives(*a)[0],  # type: ignore[attr-defined]
-                                   q, dq, ddq, row.tolerance, outs, ins, causes=causes)
-            row.diagnosis += lines if lines else [f"probes at dq = 0, ddq = 0 failed: {err}"]
-        if row_name == "∂ddq/∂q":
-            at_rest = reference.rnea_derivatives(q, dq, np.zeros_like(q))[0]  # type: ignore[attr-defined]
-            hint = missing_acceleration_term(value, at_rest, ref["∂τ/∂ddq"], row.tolerance)
-            if hint:   # the cause first: the entries it explains follow
-                row.diagnosis.insert(0, hint)
-        hint = confusion(value, _usual_confusions(row_name, ref, reference, q, dq))
-        if hint:
-            row.diagnosis.insert(0, hint)
+        if not row.passed:
+            row.diagnosis += _diagnose(row, quantity, user, value, r, states, kappa, len(out) > 1,
+                                       (outs, ins), reference, causes, floor)
     return out
 
 
-def _usual_confusions(row: str, ref: dict[str, FloatArray], reference: Engine, q: FloatArray,
+def _diagnose(row: Row, quantity: Any, user: UserDerivatives, value: FloatArray, r: FloatArray,
+              states: dict[str, FloatArray], kappa: FloatArray, split: bool,
+              labels: tuple[list[str], list[str]], reference: Engine,
+              causes: list[BaseException], floor: float) -> list[str]:
+    """The findings of a failed row, on the states it judges (its κ half when ``split``)."""
+    row_name = quantity.row
+    q, dq, ddq = states["q"], states["dq"], states["ddq"]
+    if split:   # a row of the well- or of the ill-conditioned states: those states only
+        ill = np.where(np.isfinite(kappa), kappa, np.inf) > KAPPA_ILL
+        mask = ill if row.quantity.endswith(ILL_SUFFIX) else ~ill
+        value, r, q, dq, ddq = (x[mask] for x in (value, r, q, dq, ddq))
+    outs, ins = labels
+    lines = matrix_findings(value, r, row.tolerance, outs, ins, floor)
+    whole = bool(lines) and lines[0].startswith("the whole matrix")
+    if row_name == "∂τ/∂q" and not whole:
+        found, err = safe_call(parts, lambda *a: user(row_name, *a),
+                               lambda *a: reference.rnea_derivatives(*a)[0],  # type: ignore[attr-defined]
+                               q, dq, ddq, row.tolerance, outs, ins, floor, causes=causes)
+        lines += found if found else [f"probes at dq = 0, ddq = 0 failed: {err}"]
+    if row_name == "∂ddq/∂q":
+        at_rest = reference.rnea_derivatives(q, dq, np.zeros_like(q))[0]  # type: ignore[attr-defined]
+        M = np.asarray(reference.mass_matrix(q), dtype=float)
+        hint = missing_acceleration_term(value, at_rest, M, row.tolerance)
+        if hint:   # the cause first: the entries it explains follow
+            lines.insert(0, hint)
+    hint = confusion(value, _usual_confusions(row_name, r, reference, q, dq))
+    if hint:
+        lines.insert(0, hint)
+    return lines
+
+
+def _usual_confusions(row: str, r: FloatArray, reference: Engine, q: FloatArray,
                       dq: FloatArray) -> list[tuple[str, FloatArray]]:
-    """Matrices a user's row is often mistaken for, with the finding that names the mistake."""
-    M, Minv = ref["∂τ/∂ddq"], ref["∂ddq/∂τ"]
+    """Matrices a user's row is often mistaken for, with the finding that names the mistake.
+
+    ``r`` is the reference's matrix at the states ``q``, ``dq`` (a subset of all the states for
+    a row of ill- or well-conditioned states); M and M⁻¹ are recomputed there.
+    """
+    if row == "∂ddq/∂τ":
+        return [("this is M, not ∂ddq/∂τ = M⁻¹", np.asarray(reference.mass_matrix(q), float))]
+    if row == "∂τ/∂ddq":
+        return [("this is M⁻¹, not ∂τ/∂ddq = M", np.asarray(np.linalg.inv(r), dtype=float))]
     if row == "∂τ/∂dq":
         C = np.asarray(reference.coriolis_matrix(q, dq), dtype=float)
         return [("this is C(q, dq), not ∂τ/∂dq = ∂(C·dq)/∂dq = C + (∂C/∂dq)·dq (2C for the "
                  "Christoffel C)", C), ("this is half of ∂τ/∂dq: for the Christoffel C, "
-                 "∂(C·dq)/∂dq = 2C, not C", 0.5 * ref[row])]
-    if row == "∂ddq/∂τ":
-        return [("this is M, not ∂ddq/∂τ = M⁻¹", M)]
-    if row == "∂τ/∂ddq":
-        return [("this is M⁻¹, not ∂τ/∂ddq = M", Minv)]
+                 "∂(C·dq)/∂dq = 2C, not C", 0.5 * r)]
     return []
