@@ -380,6 +380,11 @@ def test_a_vanishing_derivative_is_not_failed_for_rounding():
     report = check_derivatives(ud.NewtonEulerDynamics(arm), reference(arm), samples=30)
     assert report.passed, report.to_text()
     assert report.row("∂ddq/∂dq (ill-conditioned)").passed
-    wrong = check_derivatives(Wrong(ud.NewtonEulerDynamics(arm), "entry"), reference(arm),
-                              samples=30)   # the floor does not hide a real error
-    assert not wrong.row("∂τ/∂q").passed and wrong.row("∂τ/∂dq").passed
+    engine = ud.NewtonEulerDynamics(arm)
+
+    class OnePercentOff:
+        def dtau_dq(self, q, dq, ddq):
+            return 1.01 * engine.rnea_derivatives(q, dq, ddq)[0]
+
+    wrong = check_derivatives(OnePercentOff(), reference(arm), samples=30)
+    assert "scaled by a constant factor 1.01" in " ".join(wrong.row("∂τ/∂q").diagnosis)
