@@ -13,6 +13,15 @@ fixed. urdfdyn compares them with Pinocchio's ``computeRNEADerivatives`` and
 ``computeABADerivatives`` on random states. ``MyDerivativesWithASlip`` makes a classic mistake:
 it differentiates C dq and g but forgets that M depends on q (the ∂M/∂q·ddq term), and the
 report names the part and the entries.
+
+``MyChainDerivatives`` is for a chain of any length (``urdf/planar_6dof.urdf``):
+
+    urdfdyn check urdf/planar_6dof.urdf --derivatives \
+        --engine examples/derivatives_engine.py:MyChainDerivatives
+
+It writes the planar Newton–Euler recursion once with cos and sin only, and differentiates it by
+the complex step, ∂f/∂x = Im f(x + i h) / h with h = 1e-30: exact to rounding (no difference of
+nearly equal numbers), for any code made of analytic functions.
 """
 
 import numpy as np
@@ -79,3 +88,54 @@ class MyDerivativesWithASlip(MyDerivatives):
 
     def dM_dq2_times(self, q, ddq):
         return np.zeros(2)
+
+
+class MyChainDerivatives:
+    """Planar n-link arm: derivatives of a Newton–Euler recursion by the complex step."""
+
+    STEP = 1e-30
+
+    def __init__(self, arm):
+        self.links = [(link.mass, link.length, link.com_ratio * link.length, link.inertia)
+                      for link in arm.links]
+        self.g = arm.gravity
+
+    def torques(self, q, dq, ddq):
+        """τ(q, dq, ddq) by the outward and inward passes; complex inputs welcome."""
+        phi, omega, alpha = np.cumsum(q), np.cumsum(dq), np.cumsum(ddq)
+        ax, az = 0.0 * phi[0], self.g + 0.0 * phi[0]   # gravity as an upward base acceleration
+        outward = []
+        for (m, L, r, _), p, w, a in zip(self.links, phi, omega, alpha):
+            ux, uz = np.cos(p), np.sin(p)
+            sx, sz = -a * uz - w * w * ux, a * ux - w * w * uz   # d²u/dt²
+            outward.append((ux, uz, a, m * (ax + r * sx), m * (az + r * sz)))
+            ax, az = ax + L * sx, az + L * sz
+        tau = [None] * len(self.links)
+        fx = fz = moment = 0.0
+        for i in range(len(self.links) - 1, -1, -1):
+            _, L, r, inertia = self.links[i]
+            ux, uz, a, Fx, Fz = outward[i]
+            xx, xz = r * Fx + L * fx, r * Fz + L * fz
+            moment = moment + inertia * a + ux * xz - uz * xx
+            fx, fz = fx + Fx, fz + Fz
+            tau[i] = moment
+        return np.array(tau)
+
+    def rnea_derivatives(self, q, dq, ddq):
+        state = [np.asarray(x, dtype=complex) for x in (q, dq, ddq)]
+        n = len(state[0])
+        out = [np.empty((n, n)) for _ in range(3)]
+        for k in range(3):
+            for j in range(n):
+                moved = [x.copy() for x in state]
+                moved[k][j] += 1j * self.STEP
+                out[k][:, j] = self.torques(*moved).imag / self.STEP
+        return tuple(out)
+
+    def aba_derivatives(self, q, dq, tau):
+        zero = np.zeros(len(q))
+        M = self.rnea_derivatives(q, dq, zero)[2]
+        ddq = np.linalg.solve(M, tau - self.torques(q, dq, zero).real)
+        dtau_dq, dtau_dv, _ = self.rnea_derivatives(q, dq, ddq)
+        Minv = np.linalg.inv(M)
+        return -Minv @ dtau_dq, -Minv @ dtau_dv, Minv
