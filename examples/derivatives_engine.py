@@ -105,7 +105,7 @@ class MyChainDerivatives:
         phi, omega, alpha = np.cumsum(q), np.cumsum(dq), np.cumsum(ddq)
         ax, az = 0.0 * phi[0], self.g + 0.0 * phi[0]   # gravity as an upward base acceleration
         outward = []
-        for (m, L, r, _), p, w, a in zip(self.links, phi, omega, alpha):
+        for (m, L, r, _), p, w, a in zip(self.links, phi, omega, alpha, strict=True):
             ux, uz = np.cos(p), np.sin(p)
             sx, sz = -a * uz - w * w * ux, a * ux - w * w * uz   # d²u/dt²
             outward.append((ux, uz, a, m * (ax + r * sx), m * (az + r * sz)))
