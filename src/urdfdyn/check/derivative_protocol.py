@@ -31,9 +31,9 @@ from typing import Any
 
 import numpy as np
 
-from ..engines._user_calls import UserMethod
+from ..engines._user_calls import UserMethod, call_user
 from ..engines.base import Engine, FloatArray
-from ..errors import EngineError, InvalidInput
+from ..errors import EngineError, InvalidInput, UrdfDynError
 
 __all__ = ["QUANTITIES", "ACCEPTED_METHODS", "Quantity", "UserDerivatives", "user_derivatives"]
 
@@ -138,8 +138,8 @@ def _tuple_length(fn: Callable[..., Any], args: Sequence[FloatArray] | None) -> 
     if args is None:
         return None
     try:
-        out = fn(*args)
-    except Exception:   # noqa: BLE001 - the rows report the user's error where it matters
+        out = call_user(fn, "probe", *args)
+    except UrdfDynError:   # the rows report the user's error where it matters
         return None
     return len(out) if isinstance(out, (tuple, list)) else None
 
