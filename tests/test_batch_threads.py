@@ -95,14 +95,75 @@ def test_a_massless_joint_raises_the_same_singular_error():
     assert compiled_error.value.joint == numpy_error.value.joint
 
 
-def test_numbas_thread_count_of_the_caller_is_restored():
+def test_numbas_thread_setting_is_untouched_and_threads_are_capped():
     import numba
     rng = np.random.default_rng(3)
-    engine = ud.NewtonEulerDynamics(random_arm(3, rng), threads=2)
+    engine = ud.NewtonEulerDynamics(random_arm(3, rng), threads=10**6)
     before = numba.get_num_threads()
     engine.forward_dynamics(*states(100, 3, rng))
     assert numba.get_num_threads() == before
-    assert kernels.max_threads() >= 1
+    assert engine._row_threads._size <= kernels.max_threads() - 1   # k − 1 pool threads
+
+
+def _forked_forward(conn, engine, Q, V, T):   # runs in a forked child
+    conn.send(engine.forward_dynamics(Q, V, T))
+    conn.close()
+
+
+def test_a_process_forked_after_a_threaded_call_runs_its_own_threads():
+    """No OpenMP and no numba pool behind threads=k: a fork after a call neither hangs nor aborts
+    (numba's OpenMP layer would terminate the child), and gives the parent's bits."""
+    import multiprocessing as mp
+    rng = np.random.default_rng(8)
+    engine = ud.NewtonEulerDynamics(random_arm(4, rng), threads=2)
+    Q, V, T = states(400, 4, rng)
+    expected = engine.forward_dynamics(Q, V, T)
+    context = mp.get_context("fork")
+    parent, child = context.Pipe()
+    process = context.Process(target=_forked_forward, args=(child, engine, Q, V, T))
+    process.start()
+    assert parent.poll(60), "the forked child did not answer within 60 s"
+    np.testing.assert_array_equal(parent.recv(), expected)
+    process.join(10)
+    assert process.exitcode == 0
+
+
+def test_several_python_threads_may_share_one_threaded_engine():
+    from concurrent.futures import ThreadPoolExecutor
+    rng = np.random.default_rng(9)
+    engine = ud.NewtonEulerDynamics(random_arm(5, rng), threads=2)
+    batches = [states(300, 5, np.random.default_rng(s)) for s in range(6)]
+    expected = [ud.NewtonEulerDynamics(engine.arm).forward_dynamics(*b) for b in batches]
+    with ThreadPoolExecutor(3) as pool:
+        got = list(pool.map(lambda b: engine.forward_dynamics(*b), batches * 4))
+    for i, result in enumerate(got):   # the same kernel per row: equal to rounding, 1e-12
+        ref = expected[i % len(batches)]
+        assert np.abs(result - ref).max() <= 1e-12 * np.abs(ref).max()
+
+
+def test_an_empty_batch_gives_an_empty_result():
+    engine = ud.NewtonEulerDynamics(ud.PlanarArm.preset("planar_2dof"), threads=2)
+    empty = np.zeros((0, 2))
+    assert engine.forward_dynamics(empty, empty, empty).shape == (0, 2)
+    assert ud.NewtonEulerDynamics(engine.arm).forward_dynamics(empty, empty, empty).shape == (0, 2)
+
+
+def test_pinocchio_threads_may_change_after_the_first_call_and_are_capped():
+    robot = ud.load(U6, geometry=False)
+    rng = np.random.default_rng(10)
+    Q, V, T = states(50, 6, rng)
+    engine = ud.PinocchioDynamics(robot, threads=1)
+    one = engine.forward_dynamics(Q, V, T)
+    engine.threads = 10**6   # one Data per used thread: capped at the CPU count
+    np.testing.assert_array_equal(engine.forward_dynamics(Q, V, T), one)
+    assert all(k <= (__import__("os").cpu_count() or 1) for _, k in engine._pools)
+
+
+@pytest.mark.parametrize("spec", ["auto", "lagrangian", "tree"])
+def test_engines_without_threads_refuse_the_option_by_name(spec):
+    with pytest.raises(InvalidInput, match=r"threads= applies to the engines pinocchio, "
+                                           r"newton-euler; engine '(lagrangian|tree)'"):
+        ud.build_engine(spec, ud.load(U3, geometry=False), threads=2)
 
 
 def test_without_numba_the_numpy_recursion_serves_the_batch(monkeypatch):
@@ -173,6 +234,8 @@ def test_cli_threads_option(tmp_path, capsys):
             (["--threads", "2"], "--threads applies to a batch"),
             (["--samples", "4", "--threads", "2", "--engine", "lagrangian"],
              "--threads applies to the engines pinocchio, newton-euler"),
+            (["--samples", "4", "--threads", "2", "--engine", "auto"],
+             "engine 'lagrangian' (what 'auto' builds for planar_3dof: a planar chain)"),
             (["--samples", "4", "--threads", "0", "--engine", "pinocchio"],
              "--threads must be an int >= 1")):
         capsys.readouterr()

@@ -7,7 +7,8 @@ from typing import Any
 __all__ = ["add_batch_options", "wants_batch", "THREAD_ENGINES", "thread_option"]
 
 THREAD_ENGINES = ("pinocchio", "newton-euler")
-"""Engines whose batched calls run on several threads (``--threads``)."""
+"""Engines whose batched calls run on several threads (``--threads``; as
+:data:`urdfdyn.engines.registry.THREAD_ENGINES`, not imported here to keep the parser light)."""
 
 
 def add_batch_options(p: Any) -> None:
@@ -48,7 +49,7 @@ def thread_option(args: Any) -> dict[str, int]:
         return {}
     if not wants_batch(args):
         raise InvalidInput("--threads applies to a batch (--samples or --initial-states)")
-    if args.engine not in THREAD_ENGINES:
+    if args.engine not in THREAD_ENGINES + ("auto",):   # auto: build_engine names its pick
         raise InvalidInput(f"--threads applies to the engines {', '.join(THREAD_ENGINES)}; "
                            f"--engine is {args.engine!r}")
     try:

@@ -4,11 +4,11 @@ The kernel behind ``NewtonEulerDynamics(arm, threads=k)``: the recursion of
 :mod:`~urdfdyn.engines._planar_aba` (same formulas, same order of operations) written as a scalar
 loop over the states and compiled, so a batch costs what its arithmetic costs (about 0.15 µs per
 state of a 6-link arm, against ~0.7 µs for the numpy recursion and ~1.4 µs for Pinocchio's
-``abaInParallel``). With ``threads > 1`` the batch is cut into that many contiguous slices run by
-numba's ``prange``; numba's thread count (local to the calling thread) is set for this call only
-and restored before it returns, so nothing global changes.
+``abaInParallel``). With ``threads > 1`` the batch is cut into that many contiguous slices, run
+by :class:`RowThreads` on the engine's own Python threads (the kernel releases the GIL), not by
+numba's OpenMP-based ``prange``, which is not fork-safe and changes numba's thread setting.
 
-The numpy recursion stays the reference: ``tests/test_batch_kernels.py`` compares both on random
+The numpy recursion stays the reference: ``tests/test_batch_threads.py`` compares both on random
 arms. This module imports numba at its top; the engine imports it at its first batched call with
 ``threads`` set (:func:`kernels`).
 
@@ -21,12 +21,15 @@ shape (B, n), filled.
 from __future__ import annotations
 
 import math
+import os
+import threading
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import numba
 import numpy as np
 
-__all__ = ["aba_rows", "aba_threads", "max_threads"]
+__all__ = ["aba_rows", "RowThreads", "max_threads"]
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
@@ -76,36 +79,60 @@ def aba_rows(links: Any, g: float, Q: Any, V: Any, T: Any, out: Any, diag: Any) 
             alpha_prev = alpha
 
 
-@numba.njit(cache=True, nogil=True, parallel=True, error_model="numpy")
-def _aba_parallel(links: Any, g: float, Q: Any, V: Any, T: Any, out: Any, diag: Any,
-                  slices: int) -> None:
-    """:func:`aba_rows` on ``slices`` contiguous slices of the rows, shared by numba's threads."""
-    B = Q.shape[0]
-    for k in numba.prange(slices):
-        s, e = k * B // slices, (k + 1) * B // slices
-        aba_rows(links, g, Q[s:e], V[s:e], T[s:e], out[s:e], diag[s:e])
+class RowThreads:
+    """Runs a ``nogil`` kernel on k contiguous slices of a batch's rows, on k threads.
+
+    k − 1 slices go to this object's own ``ThreadPoolExecutor`` (started on first use, grown when
+    a larger k is asked), the last runs on the calling thread; the kernel releases the GIL, so
+    the slices run in parallel. No OpenMP and no numba thread pool: a process forked after a
+    call starts its own threads at its first call (the executor is tied to the process id), and
+    several Python threads may call at once. Pickles as a fresh, idle instance.
+    """
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._executor: ThreadPoolExecutor | None = None
+        self._size = 0
+        self._pid = 0
+
+    def __reduce__(self) -> tuple[type[RowThreads], tuple[()]]:
+        return RowThreads, ()
+
+    def _pool(self, workers: int) -> ThreadPoolExecutor:
+        with self._lock:
+            if self._executor is None or self._pid != os.getpid() or self._size < workers:
+                old = self._executor if self._pid == os.getpid() else None
+                self._executor = ThreadPoolExecutor(workers, thread_name_prefix="urdfdyn-rows")
+                self._size, self._pid = workers, os.getpid()
+                if old is not None:
+                    old.shutdown(wait=False)
+            return self._executor
+
+    def run(self, kernel: Any, threads: int, consts: tuple[Any, ...],
+            rows: tuple[Any, ...]) -> None:
+        """``kernel(*consts, *(r[s:e] for r in rows))`` over ``threads`` slices of the rows.
+
+        Args:
+            kernel: a jitted ``nogil`` function writing its outputs in place.
+            threads: the number of slices (capped at :func:`max_threads` and the row count).
+            consts: the leading arguments, shared.
+            rows: arrays with the states as first axis (inputs and outputs), sliced alike.
+        """
+        B = rows[0].shape[0]
+        k = max(1, min(int(threads), max_threads(), B))
+        if k == 1:
+            kernel(*consts, *rows)
+            return
+        bounds = [(i * B // k, (i + 1) * B // k) for i in range(k)]
+        pool = self._pool(k - 1)
+        futures = [pool.submit(kernel, *consts, *(r[s:e] for r in rows))
+                   for s, e in bounds[1:]]
+        s, e = bounds[0]
+        kernel(*consts, *(r[s:e] for r in rows))
+        for future in futures:
+            future.result()
 
 
 def max_threads() -> int:
-    """The most threads a kernel can use in this process (numba's ``NUMBA_NUM_THREADS``)."""
-    return int(numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
-
-
-def aba_threads(links: Any, g: float, Q: Any, V: Any, T: Any, out: Any, diag: Any,
-                threads: int) -> None:
-    """:func:`aba_rows` split over ``threads`` threads (capped at :func:`max_threads` and B).
-
-    One thread (or one row) runs on the calling thread and never starts numba's thread pool.
-    Otherwise numba's thread count, which is local to the calling thread, is set for this call
-    and restored before it returns.
-    """
-    k = max(1, min(int(threads), max_threads(), Q.shape[0]))
-    if k == 1:
-        aba_rows(links, g, Q, V, T, out, diag)
-        return
-    before = numba.get_num_threads()
-    numba.set_num_threads(k)
-    try:
-        _aba_parallel(links, g, Q, V, T, out, diag, k)
-    finally:
-        numba.set_num_threads(before)
+    """The most threads a batch uses: the machine's CPU count."""
+    return os.cpu_count() or 1

@@ -23,6 +23,8 @@ __all__ = ["ArticulatedForward"]
 class ArticulatedForward:
     """Forward dynamics of a planar Newton–Euler engine (``chain``, ``_links``, ``_mass``, ...)."""
 
+    _row_threads: Any = None   # the compiled batch's threads (RowThreads), made on first use
+
     def _forward_aba(self: Any, Q: FloatArray, V: FloatArray, T: FloatArray) -> FloatArray:
         """Batched articulated-body forward dynamics of (B, n) states, in chunks; the policy.
 
@@ -45,7 +47,10 @@ class ArticulatedForward:
         if threads is not None and B > 1 and (jit := self._batch_kernels()) is not None:
             out, diag = np.empty((B, n)), np.empty((B, n))
             rows = (np.ascontiguousarray(x) for x in (Q, V, T))
-            jit.aba_threads(self._jit_links, self.chain.g, *rows, out, diag, threads)
+            if self._row_threads is None:
+                self._row_threads = jit.RowThreads()
+            self._row_threads.run(jit.aba_rows, threads, (self._jit_links, self.chain.g),
+                                  (*rows, out, diag))
             self._check_diagonal(Q, diag)
             return self.check_solution(out, Q, V, T)
         out = np.empty((B, n))
@@ -64,7 +69,7 @@ class ArticulatedForward:
         diagonal entry, and for each such joint the one where its entry is smallest) names the
         same joints as M of all B states would.
         """
-        if diag.min() > MASSLESS_RATIO * diag.max():   # the usual case: two reductions
+        if not diag.size or diag.min() > MASSLESS_RATIO * diag.max():   # the usual case
             return
         absd = np.abs(diag)
         bad = _massless(absd)

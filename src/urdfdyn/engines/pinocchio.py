@@ -40,7 +40,14 @@ class PinocchioDynamics(Engine):
     Args:
         robot: a loaded robot (see :func:`urdfdyn.load`).
         gravity: magnitude of gravity along −z [m/s²]; ``None`` keeps Pinocchio's default 9.81.
-        threads: threads for the batch functions (``rneaInParallel``, ``abaInParallel``).
+        threads: threads for the batch functions (``rneaInParallel``, ``abaInParallel``), an
+            int >= 1, capped at the machine's CPU count. With more than one, do not call the
+            engine from a process forked after its first batched call (OpenMP is not fork-safe:
+            use the ``spawn`` or ``forkserver`` start method, as dask does).
+
+    Attributes:
+        model: the engine's copy of the robot's ``pinocchio.Model``. Read-only: the fast paths
+            use a twin of it built with the engine; to change the model, build a new engine.
     """
 
     name = "pinocchio"
@@ -57,8 +64,7 @@ class PinocchioDynamics(Engine):
             self.model.gravity.linear = np.array([0.0, 0.0, -float(gravity)])
         self.data = self.model.createData()
         self.threads = thread_count(threads)
-        self._pool: Any = None
-        self._twin_pool: Any = None   # ModelPool of the twin model (batches of angles)
+        self._pools: dict[tuple[bool, int], Any] = {}   # (twin?, threads) -> ModelPool
         self.n_dof = self.model.nv
         self.joint_names = robot.dof_names  # one per velocity (= joint_names for 1-DOF joints)
         self._mimic: Any = None   # coupled mimic joints: C, ABA, energies on the free model
@@ -139,15 +145,20 @@ class PinocchioDynamics(Engine):
                                "give states with the same leading shape")
         return batch, np.ascontiguousarray(Q.reshape(-1, self.robot.nq)), rest
 
-    def _pool_for(self, twin: bool = False) -> Any:
-        """The ``ModelPool`` of the engine's model, or of the twin model (angles as ``q``)."""
-        if twin:
-            if self._twin_pool is None:
-                self._twin_pool = self._pin.ModelPool(self._one.model, self.threads)
-            return self._twin_pool
-        if self._pool is None:
-            self._pool = self._pin.ModelPool(self.model, self.threads)
-        return self._pool
+    def _parallel(self, fn: Any, Q: FloatArray, V: FloatArray, X: FloatArray,
+                  twin: bool = False) -> FloatArray:
+        """``fn`` (``rnea/abaInParallel``) on the rows, with the engine's model or its twin.
+
+        On ``min(threads, os.cpu_count())`` threads: a ``ModelPool`` holds one Data per thread,
+        so an absurd count would only cost memory. Pools are built on first use, one per model
+        and thread count (``threads`` may be changed after the engine is built).
+        """
+        k = min(thread_count(self.threads), os.cpu_count() or 1)
+        pool = self._pools.get((twin, k))
+        if pool is None:
+            pool = self._pools[(twin, k)] = self._pin.ModelPool(
+                self._one.model if twin else self.model, k)
+        return in_parallel(fn, k, pool, Q, V, X, self.n_dof)
 
     def _twin_states(self, *arrays: ArrayLike, names: Sequence[str]
                      ) -> tuple[tuple[int, ...], list[FloatArray]] | None:
@@ -172,8 +183,7 @@ class PinocchioDynamics(Engine):
             if twin:
                 return np.array(self._one.rnea(Q[0], V[0], A[0]))[None]
             return self._pin.rnea(self.model, self.data, Q[0], V[0], A[0]).copy()[None]
-        return in_parallel(self._pin.rneaInParallel, self.threads, self._pool_for(twin), Q, V, A,
-                           self.n_dof)
+        return self._parallel(self._pin.rneaInParallel, Q, V, A, twin)
 
     # ------------------------------------------------------------------ the protocol
     def mass_matrix(self, q: ArrayLike) -> FloatArray:
@@ -261,8 +271,7 @@ class PinocchioDynamics(Engine):
             if len(Q) == 1:
                 ddq = np.array(self._one.aba(Q[0], V[0], T[0]))[None]
             else:
-                ddq = in_parallel(self._pin.abaInParallel, self.threads, self._pool_for(True),
-                                  Q, V, T, self.n_dof)
+                ddq = self._parallel(self._pin.abaInParallel, Q, V, T, twin=True)
             return restore(shape, self.check_solution(ddq, Q, V, T))
         shape, Q, (V, T) = self._states(q, dq, tau, names=("q", "dq", "tau"))
         if self._mimic is not None:   # no ABA for mimic models: M ddq = τ − h
@@ -275,8 +284,7 @@ class PinocchioDynamics(Engine):
         if len(Q) == 1:
             ddq = self._pin.aba(self.model, self.data, Q[0], V[0], T[0]).copy()[None]
         else:
-            ddq = in_parallel(self._pin.abaInParallel, self.threads, self._pool_for(), Q, V, T,
-                              self.n_dof)
+            ddq = self._parallel(self._pin.abaInParallel, Q, V, T)
         return restore(shape, self.check_solution(ddq, Q, V, T))
 
     def kinetic_energy(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:

@@ -29,14 +29,14 @@ from dataclasses import dataclass
 from types import ModuleType
 from typing import TYPE_CHECKING, Any
 
-from ..errors import EngineError, UnsupportedJoint, UrdfDynError
+from ..errors import EngineError, InvalidInput, UnsupportedJoint, UrdfDynError
 
 if TYPE_CHECKING:
     from ..model.arm import PlanarArm
     from .base import Engine
 
 __all__ = ["EngineEntry", "ENGINES", "build_engine", "engine_names", "engine_help", "register",
-           "import_attribute", "auto_choice"]
+           "import_attribute", "auto_choice", "THREAD_ENGINES"]
 
 
 @dataclass(frozen=True)
@@ -170,6 +170,10 @@ def engine_help() -> str:
     return f"{', '.join(ENGINES)}, or {USER_SPEC} (a user's engine)"
 
 
+THREAD_ENGINES = ("pinocchio", "newton-euler")
+"""Engines built with a ``threads`` option (their batched forward dynamics on k threads)."""
+
+
 def build_engine(spec: str, robot: Any, **options: Any) -> Engine:
     """The engine named by ``spec`` for ``robot`` (a :class:`~urdfdyn.model.robot.Robot`).
 
@@ -180,10 +184,18 @@ def build_engine(spec: str, robot: Any, **options: Any) -> Engine:
 
     Raises:
         EngineError: unknown name, import failure, or a user object without protocol methods.
+        InvalidInput: ``threads`` for an engine without that option (see
+            :data:`THREAD_ENGINES`).
         InvalidUrdf / UnsupportedJoint: a robot the engine cannot handle (non-planar for the
             planar engines, floating base).
     """
     entry = ENGINES.get(spec)
+    if entry is not None and "threads" in options:
+        name, why = auto_choice(robot) if spec == "auto" else (spec, "")
+        if name not in THREAD_ENGINES:
+            picked = f" (what 'auto' builds for {robot.name}: {why})" if spec == "auto" else ""
+            raise InvalidInput(f"threads= applies to the engines {', '.join(THREAD_ENGINES)}; "
+                               f"engine {name!r}{picked} has no threads option")
     if entry is not None:
         return entry.factory(robot, **options)
     if ":" not in spec:
