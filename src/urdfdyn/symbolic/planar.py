@@ -13,7 +13,7 @@ COM velocity of link k is ``Σ_a L_ka φ̇_a e⊥(φ_a)``, so
 where ``φ_a − φ_b = q_{b+1} + … + q_a`` (a > b): only cosines of sums of relative angles, such as
 ``cos(q2)`` and ``cos(q2 + q3)``, appear. ``C`` is the Christoffel matrix of ``∂M/∂q``,
 ``g = ∂V/∂q`` with ``V = Σ_k m_k g z_k``, and ``T = ½ dqᵀ M dq``. Each entry is written as a sum
-over its trigonometric factors with the common factors of each coefficient pulled out.
+over its trigonometric factors, each coefficient factored.
 """
 
 from __future__ import annotations
@@ -107,11 +107,11 @@ def _potential(q, m, l, r, g) -> sympy.Expr:  # noqa: E741
 
 
 def _tidy(expr: sympy.Expr, q) -> sympy.Expr:
-    """``expr`` as a sum over its sin/cos factors of q, each coefficient with common factors out.
+    """``expr`` as a sum over its sin/cos factors of q, each coefficient factored.
 
-    ``expr`` must be expanded (a sum of products). Terms are grouped by their trigonometric
-    part (e.g. ``cos(q2)``, ``sin(q2 + q3)``, or none) and each group's coefficient goes through
-    ``factor_terms`` (content only: fast and predictable).
+    Terms of the expanded ``expr`` are grouped by their trigonometric part (e.g. ``cos(q2)``,
+    ``sin(q2 + q3)``, or none) and each group's coefficient, a small polynomial in the
+    parameters and rates, is factored (``2*l1*(l2*m3 + m2*r2)``).
     """
     qset = set(q)
     groups: dict[sympy.Expr, list[sympy.Expr]] = {}
