@@ -12,7 +12,8 @@ COM velocity of link k is ``Σ_a L_ka φ̇_a e⊥(φ_a)``, so
 
 where ``φ_a − φ_b = q_{b+1} + … + q_a`` (a > b): only cosines of sums of relative angles, such as
 ``cos(q2)`` and ``cos(q2 + q3)``, appear. ``C`` is the Christoffel matrix of ``∂M/∂q``,
-``g = ∂V/∂q`` with ``V = Σ_k m_k g z_k``, and ``T = ½ dqᵀ M dq``. Each entry is written as a sum
+``g = ∂V/∂q`` with ``V = Σ_k m_k g z_k``, and ``T = ½ dqᵀ M dq`` is written per product of
+rates, ``T = Σ_i ½ M_ii dq_i² + Σ_{i<j} M_ij dq_i dq_j``. Each entry is written as a sum
 over its trigonometric factors, each coefficient factored.
 """
 
@@ -47,8 +48,8 @@ def planar(n: int) -> SymbolicModel:
     C = _christoffel(M, q, dq)
     V = _potential(q, m, l, r, g)
     gvec = sympy.Matrix([_tidy(sympy.diff(V, qi), q) for qi in q])
-    T = _tidy(sympy.expand(sum((M[i, j] * dq[i] * dq[j] for i in range(n) for j in range(n)),
-                               sympy.S.Zero) / 2), q)
+    T = sympy.Add(*[M[i, i] * dq[i] ** 2 / 2 for i in range(n)],
+                  *[M[i, j] * dq[i] * dq[j] for i in range(n) for j in range(i + 1, n)])
     return SymbolicModel(n=n, q=q, dq=dq, ddq=ddq, m=m, l=l, r=r, I=inertia, gravity=g,
                          M=M, C=C, g=gvec, T=T, V=V)
 
@@ -116,7 +117,8 @@ def _tidy(expr: sympy.Expr, q) -> sympy.Expr:
     qset = set(q)
     groups: dict[sympy.Expr, list[sympy.Expr]] = {}
     for term in sympy.Add.make_args(sympy.expand(expr)):
-        trig, rest = [], []
+        trig: list[sympy.Expr] = []
+        rest: list[sympy.Expr] = []
         for factor in sympy.Mul.make_args(term):
             (trig if factor.free_symbols & qset else rest).append(factor)
         groups.setdefault(sympy.Mul(*trig), []).append(sympy.Mul(*rest))
