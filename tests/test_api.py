@@ -22,7 +22,7 @@ def test_every_public_name_resolves():
 
 def test_the_public_api_is_small_and_explicit():
     # about 20 names a user needs; everything else lives in the subpackages
-    assert len(ud.__all__) <= 25
+    assert len(ud.__all__) <= 27   # issue 13 adds symbolic and check_formula
     for name in ("load", "Robot", "PlanarArm", "Link", "PinocchioDynamics", "LagrangianDynamics",
                  "NewtonEulerDynamics", "TreeDynamics", "Engine", "crosscheck", "simulate",
                  "Trajectory", "export_html", "play", "inspect_urdf", "controllers", "errors"):
@@ -40,8 +40,10 @@ def test_type_checkers_see_every_lazy_name():
             for stmt in node.body:
                 assert isinstance(stmt, ast.ImportFrom)
                 for alias in stmt.names:
-                    seen[alias.asname or alias.name] = (stmt.module if alias.name != "controllers"
-                                                        else f"{stmt.module}.controllers")
+                    module = stmt.module
+                    if alias.name in ud._SUBMODULES:   # a module: `from .sim import controllers`
+                        module = f"{module}.{alias.name}" if module else alias.name
+                    seen[alias.asname or alias.name] = module
     lazy = ud._LAZY
     assert set(seen) == set(lazy)
     assert ud.__all__ == ["__version__", "errors", "UrdfDynError", *lazy]
@@ -58,9 +60,9 @@ def test_unknown_names_list_the_public_ones():
 
 
 def test_import_is_light():
-    """``import urdfdyn`` (and so ``urdfdyn --help``) loads neither numpy nor Pinocchio."""
+    """``import urdfdyn`` (and so ``urdfdyn --help``) loads neither numpy, Pinocchio nor sympy."""
     code = ("import sys, urdfdyn; "
-            "print(sorted(m for m in ('numpy', 'pinocchio') if m in sys.modules))")
+            "print(sorted(m for m in ('numpy', 'pinocchio', 'sympy') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert out.stdout.strip() == "[]", out.stderr
 

@@ -21,7 +21,7 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 PLANAR = str(ROOT / "urdf" / "planar_6dof.urdf")
 XACRO = str(ROOT / "tests" / "data" / "xacro" / "robot" / "arm.urdf.xacro")
 HEAVY = ("yourdfpy", "trimesh", "networkx", "scipy", "matplotlib", "meshcat", "tqdm", "xacro",
-         "example_robot_data", "numba", "dask")
+         "example_robot_data", "numba", "dask", "sympy")
 """Optional heavy packages (each costs tens to hundreds of milliseconds to import)."""
 
 
@@ -70,3 +70,5 @@ def test_probe_sees_the_packages_a_command_needs(tmp_path):
     assert code == 0 and "yourdfpy" in modules
     code, modules = imported_by("inspect", XACRO, cwd=tmp_path)
     assert "xacro" in modules and "yourdfpy" not in modules
+    code, modules = imported_by("derive", "--dof", "1", cwd=tmp_path)   # symbolic: sympy
+    assert code == 0 and "sympy" in modules

@@ -6,9 +6,9 @@ configuration/velocity sizes. Public functions take joint angles (nv numbers).
 
 The public API is the names in ``__all__``; everything else lives in the subpackages
 (:mod:`urdfdyn.model`, :mod:`urdfdyn.lint`, :mod:`urdfdyn.engines`, :mod:`urdfdyn.check`,
-:mod:`urdfdyn.sim`, :mod:`urdfdyn.viz`). Names are imported on first use, so ``import urdfdyn``
-and ``urdfdyn --help`` stay fast; the ``TYPE_CHECKING`` block below lets type checkers and IDEs
-see them.
+:mod:`urdfdyn.sim`, :mod:`urdfdyn.viz`; :mod:`urdfdyn.symbolic` needs sympy). Names are
+imported on first use, so ``import urdfdyn`` and ``urdfdyn --help`` stay fast; the
+``TYPE_CHECKING`` block below lets type checkers and IDEs see them.
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ from ._version import __version__
 from .errors import UrdfDynError
 
 if TYPE_CHECKING:
+    from . import symbolic
     from .check.crosscheck import crosscheck
     from .check.report import CrosscheckReport
     from .engines.base import Engine
@@ -55,11 +56,12 @@ _LAZY = {
     "Trajectory": "sim.trajectory",
     "compare_controllers": "sim.compare", "controllers": "sim.controllers",
     "export_html": "viz.html_export", "play": "viz.live",
+    "symbolic": "symbolic",
 }
 """Public name -> the module (relative to this package) that defines it."""
 
-_SUBMODULES = {"controllers"}
-"""Public names that are modules themselves (``ud.controllers.pd_gravity``)."""
+_SUBMODULES = {"controllers", "symbolic"}
+"""Public names that are modules themselves (``ud.controllers.pd_gravity``, ``ud.symbolic``)."""
 
 __all__ = [
     "__version__", "errors", "UrdfDynError",
@@ -68,7 +70,7 @@ __all__ = [
     "TreeDynamics", "RobotDescription", "in_base_convention",
     "crosscheck", "CrosscheckReport",
     "simulate", "simulate_batch", "Trajectory", "compare_controllers", "controllers",
-    "export_html", "play",
+    "export_html", "play", "symbolic",
 ]
 
 
