@@ -111,8 +111,8 @@ def _tidy(expr: sympy.Expr, q) -> sympy.Expr:
     """``expr`` as a sum over its sin/cos factors of q, each coefficient factored.
 
     Terms of the expanded ``expr`` are grouped by their trigonometric part (e.g. ``cos(q2)``,
-    ``sin(q2 + q3)``, or none) and each group's coefficient, a small polynomial in the
-    parameters and rates, is factored (``2*l1*(l2*m3 + m2*r2)``).
+    ``sin(q2 + q3)``, or none) and each group's coefficient, a polynomial in the parameters
+    and rates, is factored (``2*l1*(l2*m3 + m2*r2)``; see :func:`_factored`).
     """
     qset = set(q)
     groups: dict[sympy.Expr, list[sympy.Expr]] = {}
@@ -122,5 +122,19 @@ def _tidy(expr: sympy.Expr, q) -> sympy.Expr:
         for factor in sympy.Mul.make_args(term):
             (trig if factor.free_symbols & qset else rest).append(factor)
         groups.setdefault(sympy.Mul(*trig), []).append(sympy.Mul(*rest))
-    return sympy.Add(*[sympy.factor(sympy.Add(*coeffs)) * trig
-                       for trig, coeffs in groups.items()])
+    return sympy.Add(*[_factored(sympy.Add(*coeffs)) * trig for trig, coeffs in groups.items()])
+
+
+def _factored(coefficient: sympy.Expr) -> sympy.Expr:
+    """``factor`` for a short sum (``(dq1 + dq2)*(l2*m3 + m2*r2)``), else the common content.
+
+    A long sum (the constant part of a diagonal entry: squares of levers, inertias) has no
+    polynomial factors to find, and factoring it costs most of a 6-link derivation.
+    """
+    if len(sympy.Add.make_args(coefficient)) <= _FACTOR_TERMS:
+        return sympy.factor(coefficient)
+    return sympy.factor_terms(coefficient)
+
+
+_FACTOR_TERMS = 8
+"""Sums of at most this many terms are factored completely (see :func:`_factored`)."""
