@@ -181,15 +181,18 @@ def test_latex_lists_every_entry_with_the_notation():
         assert row in tex, row
 
 
-def test_latex_parses_back_to_the_same_entries():
+@pytest.mark.parametrize("n", [2, 3])
+def test_latex_parses_back_to_the_same_entries(n):
     pytest.importorskip("lark")
     from sympy.parsing.latex import parse_latex
 
-    sym = planar(2)
+    sym = planar(n)
     tex = to_latex(sym)
     by_name = {name: symbol for symbol, name in latex_symbol_names(sym).items()}
     rows = dict(re.findall(r"^(\S+) &= (.*?)(?: \\\\)?$", tex, flags=re.M))
     for matrix, index, expr in entries(sym):
+        if n > 2 and (matrix == "T" or index[:1] != (0,)):   # the first rows: parsing is slow
+            continue
         key = matrix + ("" if not index else "_{" + "".join(str(i + 1) for i in index) + "}")
         text = rows[key]
         # sympy's parser has no \dot: rates go through a placeholder symbol w_{i}
