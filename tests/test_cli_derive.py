@@ -4,6 +4,7 @@ and one-line errors for bad input."""
 from __future__ import annotations
 
 import pathlib
+import re
 
 import pytest
 
@@ -36,6 +37,11 @@ def test_text_is_the_default_and_lists_the_urdf_values(capsys):
     code, out, _ = run(capsys, "derive", URDF3)
     assert code == 0 and "M[1,1] = " in out and "V = " in out
     assert "Parameter values of the arm 'planar_3dof'" in out and "1.2" in out   # m1 of the preset
+
+
+def test_gravity_is_the_arm_value(capsys):
+    code, out, _ = run(capsys, "derive", URDF3, "--gravity", "3.71")
+    assert code == 0 and re.search(r"^g +3\.71 +m/s²$", out, flags=re.M), out
 
 
 def test_python_from_a_urdf_passes_check(capsys, tmp_path):
@@ -74,6 +80,8 @@ def test_a_wrong_generated_engine_fails_check(capsys, tmp_path):
     (("--dof", "2", "--class-name", "X"), "--class-name names the class of --python"),
     (("--dof", "2", "--python", "--class-name", "no name"), "not a Python identifier"),
     (("no_such_file.urdf",), "no_such_file.urdf"),
+    (("--dof", "2", "--gravity", "3.7"), "with --dof, g stays a symbol"),
+    ((URDF3, "--gravity", "-1"), "gravity"),
 ])
 def test_bad_input_is_one_line(capsys, argv, message):
     code, _, err = run(capsys, "derive", *argv)

@@ -24,7 +24,7 @@ def register(sub) -> None:
     form.add_argument("--python", dest="form", action="store_const", const="python",
                       help="a numpy engine class for `urdfdyn check --engine FILE.py:CLASS`")
     p.add_argument("--class-name", help="class name of --python (default Planar<N>Dynamics)")
-    p.add_argument("--gravity", type=float, default=9.81,
+    p.add_argument("--gravity", type=float,
                    help="gravity along -z of a URDF's arm [m/s^2] (default 9.81; URDF does not "
                         "store it)")
     p.add_argument("-o", "--output", help="output file, written atomically (default: standard "
@@ -44,10 +44,14 @@ def run(args) -> int:
         raise InvalidInput("give --dof N (symbolic parameters) or a planar URDF (its values)")
     if args.dof is not None and args.dof < 1:
         raise InvalidInput(f"--dof must be >= 1, got {args.dof}")
+    if args.gravity is not None and args.urdf is None:
+        raise InvalidInput("--gravity sets the value of a URDF's arm; with --dof, g stays a "
+                           "symbol")
     if args.class_name is not None and args.form != "python":
         raise InvalidInput("--class-name names the class of --python; add --python")
     check_outputs([("-o", args.output)], [("the URDF", args.urdf)])   # before any work
-    arm = None if args.urdf is None else _planar_arm(args.urdf, args.gravity)
+    gravity = 9.81 if args.gravity is None else args.gravity
+    arm = None if args.urdf is None else _planar_arm(args.urdf, gravity)
     from ..symbolic import planar, to_latex, to_python, to_text
 
     sym = planar(arm.n_dof if arm is not None else args.dof)
