@@ -141,6 +141,9 @@ def test_generated_engine_without_values_takes_the_arm_or_keywords():
     assert keywords.mass_matrix(q).shape == (2, 5, 3, 3)
     assert keywords.potential_energy(q).shape == (2, 5)
     np.testing.assert_array_equal(keywords.mass_matrix(q), cls(arm).mass_matrix(q))
+    dq, ddq = np.ones(3), np.zeros((5, 3))   # one velocity for a batch of angles broadcasts
+    assert keywords.inverse_dynamics(q[0], dq, ddq).shape == (5, 3)
+    assert keywords.kinetic_energy(q[0, 0], dq).shape == ()
     with pytest.raises(TypeError, match="missing parameters m1"):
         cls()
     with pytest.raises(TypeError, match="unknown parameters"):

@@ -91,10 +91,12 @@ def _source(arm: "PlanarArm | None") -> str:
 
 
 def _mapping(values: dict[str, float]) -> str:
+    """``{...}`` with one link's four parameters per line (then ``g``)."""
     if not values:
         return "{}"
-    body = ", ".join(f"{k!r}: {float(v)!r}" for k, v in values.items())
-    return "{" + body + "}"
+    items = [f"{k!r}: {float(v)!r}," for k, v in values.items()]
+    rows = [" ".join(items[i:i + 4]) for i in range(0, len(items), 4)]
+    return "{\n" + "".join(f"        {row}\n" for row in rows) + "    }"
 
 
 def _matrix_entries(matrix: sympy.Matrix) -> list[tuple[tuple[int, ...], sympy.Expr]]:
