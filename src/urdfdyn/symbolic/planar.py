@@ -44,10 +44,12 @@ def planar(n: int) -> SymbolicModel:
     q, dq, ddq = joint_symbols("q", n), joint_symbols("dq", n), joint_symbols("ddq", n)
     m, l, r, inertia = (link_symbols(kind, n) for kind in ("m", "l", "r", "I"))
     g = gravity_symbol()
-    M = _mass_matrix(q, m, l, r, inertia)
-    C = _christoffel(M, q, dq)
-    V = _potential(q, m, l, r, g)
-    gvec = sympy.Matrix([_tidy(sympy.diff(V, qi), q) for qi in q])
+    raw = _mass_matrix(q, m, l, r, inertia)   # flat sums of monomials: cheap to differentiate
+    M = raw.applyfunc(lambda e: _tidy(e, q))
+    C = _christoffel(raw, q, dq)
+    potential = _potential(q, m, l, r, g)
+    gvec = sympy.Matrix([_tidy(sympy.diff(potential, qi), q) for qi in q])
+    V = _tidy(potential, q)
     T = sympy.Add(*[M[i, i] * dq[i] ** 2 / 2 for i in range(n)],
                   *[M[i, j] * dq[i] * dq[j] for i in range(n) for j in range(i + 1, n)])
     return SymbolicModel(n=n, q=q, dq=dq, ddq=ddq, m=m, l=l, r=r, I=inertia, gravity=g,
@@ -81,20 +83,28 @@ def _mass_matrix(q, m, l, r, inertia) -> sympy.Matrix:  # noqa: E741
                     for b in range(j, k + 1):
                         lever = m[k] * _lever(l, r, k, a) * _lever(l, r, k, b)
                         terms.append(lever * sympy.cos(_angle(q, max(a, b), min(a, b))))
-            M[i, j] = M[j, i] = _tidy(sympy.Add(*terms), q)
+            M[i, j] = M[j, i] = sympy.Add(*terms)
     return M
 
 
 def _christoffel(M: sympy.Matrix, q, dq) -> sympy.Matrix:
-    """``C_ij = Σ_k ½ (∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i) dq_k``."""
+    """``C_ij = Σ_k ½ (∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i) dq_k``.
+
+    ``M`` holds flat sums of monomials, so every derivative is one too and the sum is built
+    term by term (``Add`` collects equal terms) without a general ``expand``.
+    """
     n = len(q)
     dM = [M.diff(qk) for qk in q]
+    half = sympy.Rational(1, 2)
     C = sympy.zeros(n, n)
     for i in range(n):
         for j in range(n):
-            total = sympy.Add(*[(dM[k][i, j] + dM[j][i, k] - dM[i][j, k]) * dq[k]
-                                for k in range(n)]) / 2
-            C[i, j] = _tidy(sympy.expand(total), q)
+            terms = []
+            for k in range(n):
+                for sign, part in ((half, dM[k][i, j]), (half, dM[j][i, k]),
+                                   (-half, dM[i][j, k])):
+                    terms += [sign * t * dq[k] for t in sympy.Add.make_args(part) if t != 0]
+            C[i, j] = _tidy(sympy.Add(*terms), q, expanded=True)
     return C
 
 
@@ -104,19 +114,19 @@ def _potential(q, m, l, r, g) -> sympy.Expr:  # noqa: E741
     for k in range(len(q)):
         for a in range(k + 1):
             terms.append(g * m[k] * _lever(l, r, k, a) * sympy.sin(_absolute(q, a)))
-    return _tidy(sympy.Add(*terms), q)
+    return sympy.Add(*terms)
 
 
-def _tidy(expr: sympy.Expr, q) -> sympy.Expr:
+def _tidy(expr: sympy.Expr, q, *, expanded: bool = False) -> sympy.Expr:
     """``expr`` as a sum over its sin/cos factors of q, each coefficient factored.
 
     Terms of the expanded ``expr`` are grouped by their trigonometric part (e.g. ``cos(q2)``,
-    ``sin(q2 + q3)``, or none) and each group's coefficient, a polynomial in the parameters
-    and rates, is factored (``2*l1*(l2*m3 + m2*r2)``; see :func:`_factored`).
+    ``sin(q2 + q3)``, or none); each group's coefficient, a polynomial in the parameters and
+    rates, goes through :func:`_factored` (``2*l1*(l2*m3 + m2*r2)``).
     """
     qset = set(q)
     groups: dict[sympy.Expr, list[sympy.Expr]] = {}
-    for term in sympy.Add.make_args(sympy.expand(expr)):
+    for term in sympy.Add.make_args(expr if expanded else sympy.expand(expr)):
         trig: list[sympy.Expr] = []
         rest: list[sympy.Expr] = []
         for factor in sympy.Mul.make_args(term):
@@ -126,15 +136,33 @@ def _tidy(expr: sympy.Expr, q) -> sympy.Expr:
 
 
 def _factored(coefficient: sympy.Expr) -> sympy.Expr:
-    """``factor`` for a short sum (``(dq1 + dq2)*(l2*m3 + m2*r2)``), else the common content.
+    """The common content out (``factor_terms``); a sum linear in the rates as ``P·(dq1 + dq2)``.
 
-    A long sum (the constant part of a diagonal entry: squares of levers, inertias) has no
-    polynomial factors to find, and factoring it costs most of a 6-link derivation.
+    A Coriolis coefficient ``Σ_k P_k dq_k`` whose ``P_k`` are rational multiples of one ``P``
+    becomes ``P·Σ_k c_k dq_k``; otherwise each ``P_k`` is written with its content out. This
+    finds the factors a hand derivation shows without a general polynomial ``factor`` (which
+    costs most of a 6-link derivation).
     """
-    if len(sympy.Add.make_args(coefficient)) <= _FACTOR_TERMS:
-        return sympy.factor(coefficient)
-    return sympy.factor_terms(coefficient)
-
-
-_FACTOR_TERMS = 8
-"""Sums of at most this many terms are factored completely (see :func:`_factored`)."""
+    parts: dict[sympy.Expr, list[sympy.Expr]] = {}
+    for term in sympy.Add.make_args(coefficient):
+        rates = [f for f in sympy.Mul.make_args(term) if f.is_Symbol and f.name.startswith("dq")]
+        if len(rates) != 1:
+            return sympy.factor_terms(coefficient)
+        parts.setdefault(rates[0], []).append(term / rates[0])
+    if len(parts) < 2:
+        return sympy.factor_terms(coefficient)
+    polys = {rate: sympy.Add(*terms) for rate, terms in parts.items()}
+    first = next(iter(polys.values())).as_coefficients_dict()
+    ratios = {}
+    for rate, poly in polys.items():
+        coefficients = poly.as_coefficients_dict()
+        if coefficients.keys() != first.keys():
+            break
+        ratio = {coefficients[k] / first[k] for k in first}
+        if len(ratio) != 1:
+            break
+        ratios[rate] = ratio.pop()
+    else:
+        common = sympy.factor_terms(next(iter(polys.values())))
+        return common * sympy.Add(*[c * rate for rate, c in ratios.items()])
+    return sympy.Add(*[sympy.factor_terms(poly) * rate for rate, poly in polys.items()])
