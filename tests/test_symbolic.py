@@ -9,6 +9,7 @@ O(1) of its size).
 
 from __future__ import annotations
 
+import pathlib
 import re
 
 import numpy as np
@@ -216,3 +217,24 @@ def test_text_lists_every_entry_in_python_syntax():
     local = {s.name: s for s in (*sym.q, *sym.parameters())}
     assert sympy.expand(sympy.sympify(line.split(" = ", 1)[1], locals=local) - sym.M[0, 0]) == 0
     assert "kg·m²" in text and "0.03" in text   # the notation table and the arm's I1
+
+
+def test_notation_matches_the_readme():
+    """The symbols both tables define mean the same and have the same units."""
+    from urdfdyn.symbolic.notation import NOTATION
+
+    readme = (pathlib.Path(__file__).resolve().parent.parent / "README.md").read_text()
+    section = readme.split("## Notation and conventions", 1)[1].split("\n## ", 1)[0]
+    rows = {}
+    for line in section.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) == 3 and cells[0].startswith("`"):
+            rows[cells[0].split("`")[1]] = (cells[1].replace("`", ""), cells[2])
+    ours = {text: (meaning, unit) for text, _, meaning, _, unit in NOTATION}
+    for symbol in ("M(q)", "C(q, dq)", "g(q)", "tau"):
+        meaning, unit = rows[symbol]
+        assert ours[symbol][0].startswith(meaning), symbol
+        assert unit.startswith(ours[symbol][1]), symbol   # the README adds the shapes
+    links = rows["m_i"]   # one README row for the four link parameters
+    for kind in ("m_i", "l_i", "r_i", "I_i"):
+        assert ours[kind][1] in links[1], kind
