@@ -63,6 +63,7 @@ def _output_commands(urdf, run_npz):
     """(argv with OUT where the output goes) for every output option of every command."""
     return [
         ("emit", "--dof", "2", "-o", "OUT"),
+        ("derive", "--dof", "1", "-o", "OUT"),
         ("simulate", urdf, *SHORT, "-o", "OUT"),
         ("simulate", urdf, *SHORT, "--csv", "OUT"),
         ("simulate", urdf, *SHORT, "--plot", "OUT"),
