@@ -24,9 +24,6 @@ if TYPE_CHECKING:
 
 __all__ = ["to_python", "numeric"]
 
-_INDENT = " " * 8
-
-
 def to_python(sym: SymbolicModel, arm: "PlanarArm | None" = None, *,
               class_name: str | None = None) -> str:
     """Python source of an engine class evaluating ``sym`` with numpy.
@@ -54,7 +51,7 @@ def to_python(sym: SymbolicModel, arm: "PlanarArm | None" = None, *,
              f'    """M(q), C(q, dq), g(q), T and V of the planar {n}-link chain (SI units)."""',
              "",
              f"    n_dof = {n}",
-             f"    PARAMETER_NAMES = {names!r}",
+             f"    PARAMETER_NAMES = {_names(names)}",
              f"    DEFAULTS = {_mapping(defaults)}",
              _CONSTRUCTOR.format(n=n),
              _method("mass_matrix", "q", "inertia matrix M [kg m^2], shape (..., n, n)",
@@ -88,6 +85,12 @@ def _source(arm: "PlanarArm | None") -> str:
     if arm is None:
         return "no parameter values (give an arm or every parameter to the constructor)"
     return f"the parameter values of the arm {arm.name!r} are the defaults"
+
+
+def _names(names: tuple[str, ...]) -> str:
+    """``(...)`` with one link's four parameter names per line (then ``g``)."""
+    rows = [" ".join(f"{k!r}," for k in names[i:i + 4]) for i in range(0, len(names), 4)]
+    return "(\n" + "".join(f"        {row}\n" for row in rows) + "    )"
 
 
 def _mapping(values: dict[str, float]) -> str:
