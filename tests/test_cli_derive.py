@@ -54,6 +54,16 @@ def test_python_from_a_urdf_passes_check(capsys, tmp_path):
     assert code == 0 and out.startswith("PASS"), out
 
 
+@pytest.mark.parametrize("n", [2, 4, 5, 6])
+def test_python_of_every_shipped_urdf_passes_check(capsys, tmp_path, n):
+    urdf = str(ROOT / "urdf" / f"planar_{n}dof.urdf")
+    target = tmp_path / f"planar{n}.py"
+    assert run(capsys, "derive", urdf, "--python", "-o", str(target))[0] == 0
+    code, out, _ = run(capsys, "check", urdf, "--engine", f"{target}:Planar{n}Dynamics",
+                       "--samples", "50")
+    assert code == 0 and out.startswith("PASS"), out
+
+
 def test_python_of_symbolic_parameters_takes_the_urdf_arm(capsys, tmp_path):
     target = tmp_path / "mine.py"
     code, _, _ = run(capsys, "derive", "--dof", "3", "--python", "--class-name", "MyArm",
