@@ -26,6 +26,10 @@ def register(sub) -> None:
                                          "differs from the URDF's")
     p.add_argument("--json", metavar="PATH", help="also write the report as JSON")
     p.add_argument("--markdown", metavar="PATH", help="also write the report as Markdown")
+    p.add_argument("--regressor", action="store_true",
+                   help="check a joint-torque regressor instead: --engine MODULE:ATTR has "
+                        "regressor(q, dq, ddq) -> Y (n, p), compared column by column with "
+                        "Pinocchio's (planar chains: base parameters shown too)")
     p.set_defaults(run=run)
 
 
@@ -42,6 +46,9 @@ def run(args) -> int:
 
     if args.samples < 1:
         raise InvalidInput(f"--samples must be >= 1, got {args.samples}")
+    if args.regressor:
+        from ._check_regressor import run_regressor
+        return run_regressor(args)
     module = args.engine.partition(":")[0] if ":" in args.engine else None
     inputs = [("the URDF", args.urdf if os.path.exists(args.urdf) else None),
               ("the engine module", module if module and os.path.exists(module) else None)]

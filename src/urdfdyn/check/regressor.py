@@ -1,0 +1,195 @@
+"""Check a user's joint-torque regressor against Pinocchio's, column by column: :func:`check_regressor`.
+
+On random states (:func:`~urdfdyn.check.crosscheck.sample_states`, within the joint limits), each
+of the user's columns is compared with the reference column of the same parameter
+(:mod:`~urdfdyn.identification.parameter_vector` names them). A column that differs is
+diagnosed: ``wrong sign`` (it is −1 times the reference), ``scaled by S`` (S times it),
+``missing`` (all zero where the reference is not), ``equals column L (N)`` (it is another
+parameter's column: two columns swapped, or a misnamed one), else ``wrong``.
+
+Then the torques: the reference's own identity Y·π = RNEA (π from the URDF), and the user's Y·π:
+with the URDF's π when the user's columns cover every nonzero reference column; otherwise (a base
+regressor, or the identifiable columns only) the user's Y must still span the torques: π is
+fitted by least squares over the samples and the residual is the row's error. For a planar chain,
+the report shows the base parameters symbolically and their values from the URDF (sympy is
+imported only then).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..engines.pinocchio import PinocchioDynamics
+from ..errors import InvalidInput, UrdfDynError
+from ..identification.parameter_vector import ParameterVector, parameters
+from ..identification.reference import regressor
+from ..identification.user_regressor import UserRegressor, load_user_regressor
+from ..model.robot import Robot
+from .crosscheck import sample_states
+from .regressor_report import ColumnRow, RegressorReport, TorqueRow
+
+__all__ = ["check_regressor", "DEFAULT_TOLERANCE", "ZERO_FLOOR"]
+
+DEFAULT_TOLERANCE = 1e-9
+"""Relative tolerance of every row. Pinocchio's regressor and an exact hand derivation agree to
+~1e-15 relative; 1e-9 leaves room for rounding in long chains and catches any modelling error
+(a wrong sign, factor, term or column is an O(1) relative error)."""
+
+ZERO_FLOOR = 1e-3
+"""A column's error is relative to max(its own largest |reference|, ZERO_FLOOR × the largest
+|entry| of the whole reference Y): a column that is zero in the reference (a planar chain's
+m·c_y, I_xx, ...) must be zero to 1e-12 of Y's scale, not exactly."""
+
+
+def _worst(err: np.ndarray, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray
+           ) -> dict[str, list[float]]:
+    b = int(np.unravel_index(np.argmax(err), err.shape)[0])
+    return {"q": q[b].tolist(), "dq": dq[b].tolist(), "ddq": ddq[b].tolist()}
+
+
+def _column_row(j: int, user: UserRegressor, Yu: np.ndarray, Yr: np.ndarray,
+                ref: ParameterVector, tol: float, floor: float,
+                states: tuple[np.ndarray, np.ndarray, np.ndarray]) -> ColumnRow:
+    k = user.columns[j]
+    u, r = Yu[..., j], Yr[..., k]
+    scale = float(np.max(np.abs(r)))
+    bound = tol * max(scale, floor)
+    diff = np.abs(u - r)
+    err = float(np.max(diff))
+    name, lab = ref.names[k], ref.labels[k]
+    if err <= bound:
+        verdict = "zero in both" if scale <= floor * tol else "ok"
+        return ColumnRow(name, lab, verdict, err, scale, True)
+    worst = _worst(diff, *states)
+    if float(np.max(np.abs(u))) <= bound:
+        return ColumnRow(name, lab, "missing (all zero where the reference is not)", err, scale,
+                         False, worst)
+    if scale > floor * tol:
+        s = float(np.vdot(u, r) / np.vdot(r, r))
+        if float(np.max(np.abs(u - s * r))) <= tol * max(scale, floor) * max(1.0, abs(s)):
+            verdict = "wrong sign" if abs(s + 1.0) <= 1e-6 else f"scaled by {s:.6g}"
+            return ColumnRow(name, lab, verdict, err, scale, False, worst)
+    for other in range(Yr.shape[-1]):
+        if other == k:
+            continue
+        o = Yr[..., other]
+        o_scale = float(np.max(np.abs(o)))
+        if o_scale <= floor * tol:
+            continue
+        for sign, word in ((1.0, "equals"), (-1.0, "equals minus")):
+            if float(np.max(np.abs(u - sign * o))) <= tol * max(o_scale, floor):
+                verdict = (f"{word} column {ref.labels[other]} ({ref.names[other]}): swapped or "
+                           "misnamed")
+                return ColumnRow(name, lab, verdict, err, scale, False, worst)
+    return ColumnRow(name, lab, "wrong", err, scale, False, worst)
+
+
+def _swaps(rows: list[ColumnRow]) -> list[ColumnRow]:
+    """Two columns that each equal the other's reference: ``swapped with column L (N)``."""
+    from dataclasses import replace
+    by_name = {r.name: r for r in rows}
+    out = []
+    for r in rows:
+        other = r.verdict.partition("(")[2].partition(")")[0]
+        partner = by_name.get(other)
+        if r.verdict.startswith("equals column") and partner is not None \
+                and partner.verdict.startswith(f"equals column {r.label} ({r.name})"):
+            r = replace(r, verdict=f"swapped with column {partner.label} ({partner.name})")
+        out.append(r)
+    return out
+
+
+def _torque_row(quantity: str, tau_fit: np.ndarray, tau: np.ndarray, tol: float,
+                note: str = "") -> TorqueRow:
+    err = float(np.max(np.abs(tau_fit - tau)))
+    scale = float(np.max(np.abs(tau)))
+    rel = err / scale if scale > 0 else err
+    return TorqueRow(quantity, err, rel, tol, bool(rel <= tol), note)
+
+
+def _planar_base(robot: Robot, ref: ParameterVector) -> tuple[Any, np.ndarray] | None:
+    """The planar base parameters and their values from the URDF, or ``None`` (not planar)."""
+    from ..model.arm import PlanarArm
+    if robot.floating_base:
+        return None
+    try:
+        arm = PlanarArm.from_urdf(robot.urdf)
+    except UrdfDynError:
+        return None
+    from ..identification.planar_base import base_parameters
+    base = base_parameters(arm.n_dof, links=ref.links)
+    return base, base.values(ref.as_dict(), [link.length for link in arm.links])
+
+
+def check_regressor(user: str | object, robot: Robot, *, samples: int = 200, seed: int = 0,
+                    tol: float = DEFAULT_TOLERANCE, base: bool = True) -> RegressorReport:
+    """Compare a user's regressor with Pinocchio's on random states.
+
+    Args:
+        user: ``MODULE:ATTR`` (see :mod:`~urdfdyn.identification.user_regressor`) or an object
+            with ``regressor(q, dq, ddq)`` (and optionally ``parameter_names``).
+        robot: the model (the reference regressor, π and RNEA come from it).
+        samples: random states, >= 1.
+        seed: seed of the states' generator.
+        tol: relative tolerance of every row, in (0, 1).
+        base: for a planar chain, add its base parameters (imports sympy; n = 6 takes seconds).
+
+    Returns:
+        The :class:`~urdfdyn.check.regressor_report.RegressorReport`.
+
+    Raises:
+        InvalidInput: bad samples or tolerance, bad ``parameter_names``.
+        EngineError: the user's object cannot be loaded or called, or returns a wrong shape.
+    """
+    from ..identification.user_regressor import wrap_regressor
+
+    if not isinstance(samples, int) or samples < 1:
+        raise InvalidInput(f"samples must be an integer >= 1, got {samples!r}")
+    if not 0.0 < float(tol) < 1.0:
+        raise InvalidInput(f"tol must be in (0, 1), got {tol!r}")
+    reference = PinocchioDynamics(robot)
+    ref = parameters(robot)
+    rng = np.random.default_rng(seed)
+    q, dq, ddq = sample_states(robot.nv, samples, rng, reference.limits().position)
+    probe = (q[0], dq[0], ddq[0])
+    name = user if isinstance(user, str) else type(user).__name__
+    wrapped = (load_user_regressor(user, robot, ref, probe) if isinstance(user, str)
+               else wrap_regressor(user, robot, ref, name, probe))
+    Yr = regressor(reference, q, dq, ddq)
+    Yu = wrapped(q, dq, ddq)
+    floor = ZERO_FLOOR * float(np.max(np.abs(Yr)))
+    states = (q, dq, ddq)
+    columns = [_column_row(j, wrapped, Yu, Yr, ref, tol, floor, states)
+               for j in range(len(wrapped.columns))]
+    columns = _swaps(columns)
+    nonzero = [k for k in range(len(ref)) if float(np.max(np.abs(Yr[..., k]))) > floor * tol]
+    absent = [ref.names[k] for k in nonzero if k not in wrapped.columns]
+    tau = reference.inverse_dynamics(q, dq, ddq)
+    torques = [_torque_row("reference Y·π (URDF's π) vs RNEA", Yr @ ref.values, tau, tol)]
+    if not absent:
+        pi_user = ref.values[list(wrapped.columns)]
+        torques.append(_torque_row("your Y·π (URDF's π) vs RNEA", Yu @ pi_user, tau, tol))
+    else:
+        A = Yu.reshape(-1, Yu.shape[-1])
+        fit, *_ = np.linalg.lstsq(A, tau.reshape(-1), rcond=None)
+        torques.append(_torque_row(
+            "your Y·π (π fitted) vs RNEA", Yu @ fit, tau, tol,
+            f"{len(absent)} nonzero reference columns are not yours, so π is fitted by least "
+            "squares over the samples (a base regressor spans τ): π_fit = "
+            + ", ".join(f"{n}={v:.6g}" for n, v in zip(wrapped.names, fit))))
+    report = RegressorReport(robot=robot.name, regressor=name, samples=samples, seed=seed,
+                             tol=float(tol), columns=columns, absent=absent, torques=torques)
+    planar = _planar_base(robot, ref) if base else None
+    if planar is not None:
+        info, values = planar
+        data = info.to_json_data()
+        data["values"] = dict(zip(info.columns, values.tolist()))
+        cols = [ref.names.index(c) for c in info.columns]
+        report.torques.append(_torque_row("reference Y_base·π_base vs RNEA", Yr[..., cols] @ values,
+                                          tau, tol))
+        report.base = data
+        report.base_text = info.to_text() + "\n  values from the URDF: " + ", ".join(
+            f"{c}={v:.6g}" for c, v in zip(info.columns, values))
+    return report
