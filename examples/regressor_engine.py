@@ -1,6 +1,7 @@
 """A hand-derived joint-torque regressor of the planar 2-link arm, checked by urdfdyn.
 
-    urdfdyn check urdf/planar_2dof.urdf --engine examples/regressor_engine.py:PlanarRegressor --regressor
+    urdfdyn check urdf/planar_2dof.urdf --regressor \
+        --engine examples/regressor_engine.py:PlanarRegressor
 
 τ = Y(q, dq, ddq)·π, derived on paper from the Lagrangian (relative angles, q = 0 along +x,
 gravity −z). Per link i the parameters that enter a planar arm's torques are I_iyy (inertia about

@@ -1,8 +1,10 @@
-"""Check a user's joint-torque regressor against Pinocchio's, column by column: :func:`check_regressor`.
+"""Check a user's joint-torque regressor against Pinocchio's, column by column.
+
+:func:`check_regressor` is the entry point.
 
 On random states (:func:`~urdfdyn.check.crosscheck.sample_states`, within the joint limits), each
 of the user's columns is compared with the reference column of the same parameter
-(:mod:`~urdfdyn.identification.parameter_vector` names them). A column that differs is
+(:mod:`~urdfdyn.regressors.parameter_vector` names them). A column that differs is
 diagnosed: ``wrong sign`` (it is −1 times the reference), ``scaled by S`` (S times it),
 ``missing`` (all zero where the reference is not), ``equals column L (N)`` (it is another
 parameter's column: two columns swapped, or a misnamed one), else ``wrong``.
@@ -17,15 +19,15 @@ imported only then).
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
 from ..engines.pinocchio import PinocchioDynamics
 from ..errors import InvalidInput, UrdfDynError
-from ..identification.parameter_vector import ParameterVector, parameters
-from ..identification.reference import regressor
-from ..identification.user_regressor import UserRegressor, load_user_regressor
+from ..regressors.parameter_vector import ParameterVector, parameters
+from ..regressors.reference import regressor
+from ..regressors.user_regressor import UserRegressor, load_user_regressor
 from ..model.robot import Robot
 from .crosscheck import sample_states
 from .regressor_report import ColumnRow, RegressorReport, TorqueRow
@@ -115,10 +117,10 @@ def _planar_base(robot: Robot, ref: ParameterVector) -> tuple[Any, np.ndarray] |
     if robot.floating_base:
         return None
     try:
-        arm = PlanarArm.from_urdf(robot.urdf)
+        arm = PlanarArm.from_urdf(cast(Any, robot.urdf))   # a UrdfText is read too
     except UrdfDynError:
         return None
-    from ..identification.planar_base import base_parameters
+    from ..regressors.planar_base import base_parameters
     base = base_parameters(arm.n_dof, links=ref.links)
     return base, base.values(ref.as_dict(), [link.length for link in arm.links])
 
@@ -128,7 +130,7 @@ def check_regressor(user: str | object, robot: Robot, *, samples: int = 200, see
     """Compare a user's regressor with Pinocchio's on random states.
 
     Args:
-        user: ``MODULE:ATTR`` (see :mod:`~urdfdyn.identification.user_regressor`) or an object
+        user: ``MODULE:ATTR`` (see :mod:`~urdfdyn.regressors.user_regressor`) or an object
             with ``regressor(q, dq, ddq)`` (and optionally ``parameter_names``).
         robot: the model (the reference regressor, π and RNEA come from it).
         samples: random states, >= 1.
@@ -143,7 +145,7 @@ def check_regressor(user: str | object, robot: Robot, *, samples: int = 200, see
         InvalidInput: bad samples or tolerance, bad ``parameter_names``.
         EngineError: the user's object cannot be loaded or called, or returns a wrong shape.
     """
-    from ..identification.user_regressor import wrap_regressor
+    from ..regressors.user_regressor import wrap_regressor
 
     if not isinstance(samples, int) or samples < 1:
         raise InvalidInput(f"samples must be an integer >= 1, got {samples!r}")
@@ -178,18 +180,18 @@ def check_regressor(user: str | object, robot: Robot, *, samples: int = 200, see
             "your Y·π (π fitted) vs RNEA", Yu @ fit, tau, tol,
             f"{len(absent)} nonzero reference columns are not yours, so π is fitted by least "
             "squares over the samples (a base regressor spans τ): π_fit = "
-            + ", ".join(f"{n}={v:.6g}" for n, v in zip(wrapped.names, fit))))
+            + ", ".join(f"{n}={v:.6g}" for n, v in zip(wrapped.names, fit, strict=True))))
     report = RegressorReport(robot=robot.name, regressor=name, samples=samples, seed=seed,
                              tol=float(tol), columns=columns, absent=absent, torques=torques)
     planar = _planar_base(robot, ref) if base else None
     if planar is not None:
         info, values = planar
         data = info.to_json_data()
-        data["values"] = dict(zip(info.columns, values.tolist()))
+        data["values"] = dict(zip(info.columns, values.tolist(), strict=True))
         cols = [ref.names.index(c) for c in info.columns]
         report.torques.append(_torque_row("reference Y_base·π_base vs RNEA", Yr[..., cols] @ values,
                                           tau, tol))
         report.base = data
         report.base_text = info.to_text() + "\n  values from the URDF: " + ", ".join(
-            f"{c}={v:.6g}" for c, v in zip(info.columns, values))
+            f"{c}={v:.6g}" for c, v in zip(info.columns, values, strict=True))
     return report

@@ -1,7 +1,7 @@
 """``urdfdyn check --regressor``: a user's joint-torque regressor against Pinocchio's.
 
 ``--engine MODULE:ATTR`` names the user's regressor (see
-:mod:`urdfdyn.identification.user_regressor` for the protocol); ``--samples``, ``--seed``,
+:mod:`urdfdyn.regressors.user_regressor` for the protocol); ``--samples``, ``--seed``,
 ``--json`` and ``--markdown`` mean what they mean for ``check``. Exit 0 when every column and
 torque row passes, 1 on a mismatch, 2 on bad input.
 """

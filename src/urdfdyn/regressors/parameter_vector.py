@@ -68,14 +68,18 @@ class ParameterVector:
         return len(self.names)
 
     def index(self, name: str) -> int:
-        """The column of parameter ``name`` (a name or a label); ``ValueError`` if neither."""
+        """The column of parameter ``name``: a name, or a label (``m2·c2x``, or ``m2*c2x``).
+
+        Raises:
+            ValueError: neither.
+        """
         if name in self.names:
             return self.names.index(name)
-        return self.labels.index(name)
+        return self.labels.index(name.replace("*", "·"))
 
     def as_dict(self) -> dict[str, float]:
         """``{name: value}`` in column order."""
-        return {n: float(v) for n, v in zip(self.names, self.values)}
+        return {n: float(v) for n, v in zip(self.names, self.values, strict=True)}
 
 
 def body_links(model: object) -> list[tuple[str, str]]:

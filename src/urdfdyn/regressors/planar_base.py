@@ -1,6 +1,6 @@
 """The base parameters of a planar chain: the identifiable combinations, derived exactly.
 
-Of a planar chain's 4n torque-relevant parameters (:mod:`~urdfdyn.identification.planar_regressor`)
+Of a planar chain's 4n torque-relevant parameters (:mod:`~urdfdyn.regressors.planar_regressor`)
 only 3n combinations can be identified from joint torques (with gravity): the columns of the mass
 of link i+1 are combinations of link i's columns (its mass sits at the end of link i). The
 combinations are computed, not tabulated: the symbolic regressor is evaluated at random rational
@@ -51,7 +51,7 @@ class BaseParameter:
 
     Attributes:
         column: the regressor column it multiplies (``Iyy_link1``: a name of
-            :func:`~urdfdyn.identification.parameter_vector.parameters`).
+            :func:`~urdfdyn.regressors.parameter_vector.parameters`).
         label: that column's label (``I1yy``).
         expression: sympy expression in the regressor's parameters (``I1yy + l1**2*(m2 + m3)``).
         physical: the same in the planar arm's m_i, l_i, r_i, I_i.
@@ -210,8 +210,11 @@ def base_parameters(n: int, links: Sequence[str] | None = None, seed: int = 0
 
 
 def _physical_values(n: int) -> dict[Any, Any]:
-    """Regressor parameters in the planar arm's physical ones: m·c_x = m r, m·c_z = 0,
-    I_yy (about the joint) = I + m r² (I about the centre of mass, parallel-axis theorem)."""
+    """Regressor parameters in the planar arm's physical ones.
+
+    m·c_x = m r, m·c_z = 0, I_yy (about the joint) = I + m r² (I about the centre of mass,
+    parallel-axis theorem).
+    """
     import sympy as sp
     out: dict[Any, Any] = {}
     for i in range(1, n + 1):

@@ -10,12 +10,12 @@ The protocol (what ``urdfdyn check --engine mycode.py:MyRegressor --regressor`` 
   :class:`~urdfdyn.engines.description.RobotDescription`) that returns such an object;
 * optionally ``parameter_names``: the p column names (a sequence of strings, or a method
   returning one), each a name or a label of
-  :func:`~urdfdyn.identification.parameter_vector.parameters` (``mcx_link2`` or ``m2·c2x``;
+  :func:`~urdfdyn.regressors.parameter_vector.parameters` (``mcx_link2`` or ``m2·c2x``;
   the ASCII ``m2*c2x`` is read as ``m2·c2x``), no name twice. Without it, p must be Pinocchio's full
   layout (10 columns per moving body, in its order).
 
 With names the columns may be any subset in any order: the full layout, a permutation of it, the
-planar base regressor (:mod:`~urdfdyn.identification.planar_base`: the columns named by
+planar base regressor (:mod:`~urdfdyn.regressors.planar_base`: the columns named by
 ``PlanarBaseParameters.columns``), or any other subset of identifiable columns. A column that is
 a combination of reference columns other than a scaled copy of one is not expressible.
 """
@@ -87,7 +87,7 @@ def _columns(names: list[str], reference: ParameterVector, what: str) -> tuple[i
                 f"links {', '.join(reference.links)} (e.g. {reference.names[11]}), or labels "
                 f"such as {reference.labels[11]}") from None
     seen: dict[int, str] = {}
-    for name, k in zip(names, out):
+    for name, k in zip(names, out, strict=True):
         if k in seen:
             raise InvalidInput(f"{what}.parameter_names names {reference.names[k]} twice "
                                f"({seen[k]!r} and {name!r})")

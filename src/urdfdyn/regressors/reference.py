@@ -3,7 +3,7 @@
 :func:`regressor` wraps ``pinocchio.computeJointTorqueRegressor`` (which takes one state and
 Pinocchio's configuration): it takes joint angles (nv numbers per state; continuous joints are
 converted to Pinocchio's (cos, sin) by the robot) or Pinocchio configurations (nq), single states
-or batches. Its columns follow :func:`~urdfdyn.identification.parameter_vector.parameters`.
+or batches. Its columns follow :func:`~urdfdyn.regressors.parameter_vector.parameters`.
 """
 
 from __future__ import annotations
@@ -55,7 +55,7 @@ def regressor(source: Any, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike) -> Float
 
     Returns:
         Y, shape (..., nv, 10·nb) [columns: m, m·c, I entries per body, see
-        :mod:`~urdfdyn.identification.parameter_vector`].
+        :mod:`~urdfdyn.regressors.parameter_vector`].
 
     Raises:
         InvalidInput: shapes that do not match the robot.

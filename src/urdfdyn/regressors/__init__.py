@@ -1,12 +1,12 @@
-"""Parameter identification: joint-torque regressors, the inertial parameter vector, base parameters.
+"""Parameter identification: torque regressors, the inertial parameter vector, base parameters.
 
-* :mod:`~urdfdyn.identification.parameter_vector`: the parameter vector π of a robot (10 numbers per
+* :mod:`~urdfdyn.regressors.parameter_vector`: the parameter vector π of a robot (10 numbers per
   moving body, Pinocchio's order) and its names (``m_<link>``, ``mcx_<link>``, ...).
-* :mod:`~urdfdyn.identification.reference`: the reference regressor Y(q, dq, ddq) with τ = Y·π
+* :mod:`~urdfdyn.regressors.reference`: the reference regressor Y(q, dq, ddq) with τ = Y·π
   (Pinocchio's ``computeJointTorqueRegressor``, batched, joint angles in).
-* :mod:`~urdfdyn.identification.user_regressor`: a user's regressor object, loaded and called.
-* :mod:`~urdfdyn.identification.planar_regressor`: the planar chain's regressor in sympy.
-* :mod:`~urdfdyn.identification.planar_base`: the planar chain's base parameters (the
+* :mod:`~urdfdyn.regressors.user_regressor`: a user's regressor object, loaded and called.
+* :mod:`~urdfdyn.regressors.planar_regressor`: the planar chain's regressor in sympy.
+* :mod:`~urdfdyn.regressors.planar_base`: the planar chain's base parameters (the
   identifiable combinations), derived exactly with sympy.
 
 Nothing here imports sympy until a symbolic function is called.
@@ -19,8 +19,8 @@ __all__ = ["parameters", "regressor", "base_parameters", "ParameterVector"]
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from .planar_base import base_parameters
     from .parameter_vector import ParameterVector, parameters
+    from .planar_base import base_parameters
     from .reference import regressor
 
 _WHERE = {"parameters": ".parameter_vector", "ParameterVector": ".parameter_vector",

@@ -9,7 +9,7 @@ not the centre of mass). The other six columns of Pinocchio's regressor are zero
 The derivation uses c_i = cos q_i and s_i = sin q_i as polynomial variables (the absolute
 direction of link i is the product of the joint rotations), so every entry of Y is a polynomial
 in (c, s, dq, ddq, l, g): exact, and fast to evaluate at rational points
-(:mod:`~urdfdyn.identification.planar_base` relies on this). The symbols: ``m{i}`` (kg),
+(:mod:`~urdfdyn.regressors.planar_base` relies on this). The symbols: ``m{i}`` (kg),
 ``m{i}·c{i}x``, ``m{i}·c{i}z`` (kg·m), ``I{i}yy`` (kg·m²), ``l{i}`` (m, joint i to joint i+1),
 ``g`` (m/s², along −z).
 """
@@ -56,6 +56,7 @@ class PlanarRegressor:
 def parameter_symbol(kind: str, i: int) -> Any:
     """The sympy Symbol of a planar parameter (``m2``, ``m2·c2x``, ``m2·c2z``, ``I2yy``)."""
     import sympy as sp
+
     from .parameter_vector import label
     if kind == "m":
         return sp.Symbol(f"m{i}", positive=True)
