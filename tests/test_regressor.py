@@ -18,9 +18,9 @@ import urdfdyn as ud
 from urdfdyn.check.regressor import check_regressor
 from urdfdyn.cli.main import main
 from urdfdyn.errors import EngineError, InvalidInput
-from urdfdyn.regressors import base_parameters, parameters, regressor
 from urdfdyn.model.robot import from_text
 from urdfdyn.model.robot_names import is_robot_name
+from urdfdyn.regressors import base_parameters, parameters, regressor
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 URDF2 = str(ROOT / "urdf" / "planar_2dof.urdf")

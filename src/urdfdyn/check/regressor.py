@@ -25,10 +25,10 @@ import numpy as np
 
 from ..engines.pinocchio import PinocchioDynamics
 from ..errors import InvalidInput, UrdfDynError
+from ..model.robot import Robot
 from ..regressors.parameter_vector import ParameterVector, parameters
 from ..regressors.reference import regressor
 from ..regressors.user_regressor import UserRegressor, load_user_regressor
-from ..model.robot import Robot
 from .crosscheck import sample_states
 from .regressor_report import ColumnRow, RegressorReport, TorqueRow
 
