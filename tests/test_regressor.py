@@ -327,3 +327,47 @@ def test_importing_the_check_does_not_import_sympy():
                             env={"PYTHONPATH": str(ROOT / "src"), "PATH": "/usr/bin:/bin"},
                             timeout=120)
     assert result.stdout.strip() == "False", result.stderr
+
+
+@pytest.mark.parametrize("n", [2, 3])
+def test_planar_regressor_agrees_with_the_symbolic_reference(n):
+    """Two independent sympy derivations: Y·π (this module, from the Lagrangian in the
+    regressor's parameters) and M·ddq + C·dq + g of urdfdyn.symbolic (in m, l, r, I)."""
+    symbolic = pytest.importorskip("urdfdyn.symbolic")
+    import sympy as sp
+
+    from urdfdyn.regressors.planar_base import _physical_values
+    from urdfdyn.regressors.planar_regressor import planar_regressor
+    reg, ref = planar_regressor(n), symbolic.planar(n)
+    tau_ref = ref.M * sp.Matrix(ref.ddq) + ref.C * sp.Matrix(ref.dq) + ref.g
+    trig = {**{reg.c[i]: sp.cos(ref.q[i]) for i in range(n)},
+            **{reg.s[i]: sp.sin(ref.q[i]) for i in range(n)},
+            **{reg.dq[i]: ref.dq[i] for i in range(n)},
+            **{reg.ddq[i]: ref.ddq[i] for i in range(n)}}
+    physical = _physical_values(n)
+    tau_mine = (reg.Y * sp.Matrix([physical.get(p, p) for p in reg.params])).xreplace(trig)
+    args = [*ref.q, *ref.dq, *ref.ddq, *ref.parameters()]
+    f_ref, f_mine = sp.lambdify(args, tau_ref, "numpy"), sp.lambdify(args, tau_mine, "numpy")
+    rng = np.random.default_rng(n)
+    for _ in range(5):
+        x = list(rng.uniform(-2, 2, 3 * n)) + list(rng.uniform(0.1, 2.0, len(args) - 3 * n))
+        a, b = np.array(f_mine(*x), dtype=float), np.array(f_ref(*x), dtype=float)
+        # two exact formulas evaluated in floating point: rounding only
+        assert np.allclose(a, b, rtol=1e-12, atol=1e-12 * np.abs(b).max())
+
+
+def test_misnamed_extra_and_wrong_columns_are_told_apart():
+    robot = from_text(_random_arm(np.random.default_rng(5), 2).to_urdf())
+    p = parameters(robot)
+    k = {name: p.index(name) for name in ("mcx_link2", "mcy_link2", "Iyy_link2", "mcz_link2")}
+
+    def damage(Y):
+        Y[..., k["mcx_link2"]] = Y[..., k["Iyy_link2"]]      # misnamed: it is I2yy's column
+        Y[..., k["mcy_link2"]] = 1.0                         # zero in the reference
+        Y[..., k["mcz_link2"]] += 0.5                        # an added constant: just wrong
+    report = check_regressor(_Reference(robot, damage), robot, samples=20, base=False)
+    assert report.failures == [
+        "column m2·c2x (mcx_link2): equals column I2yy (Iyy_link2): swapped or misnamed",
+        "column m2·c2y (mcy_link2): extra (nonzero where the reference is zero)",
+        "column m2·c2z (mcz_link2): wrong"], report.to_text()
+    assert report.base is None

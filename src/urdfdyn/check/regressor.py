@@ -6,8 +6,9 @@ On random states (:func:`~urdfdyn.check.crosscheck.sample_states`, within the jo
 of the user's columns is compared with the reference column of the same parameter
 (:mod:`~urdfdyn.regressors.parameter_vector` names them). A column that differs is
 diagnosed: ``wrong sign`` (it is −1 times the reference), ``scaled by S`` (S times it),
-``missing`` (all zero where the reference is not), ``equals column L (N)`` (it is another
-parameter's column: two columns swapped, or a misnamed one), else ``wrong``.
+``missing`` (all zero where the reference is not), ``swapped with column L (N)`` (two columns
+exchanged), ``equals column L (N)`` (another parameter's column: a misnamed one), ``extra``
+(nonzero where the reference is zero), else ``wrong``.
 
 Then the torques: the reference's own identity Y·π = RNEA (π from the URDF), and the user's Y·π:
 with the URDF's π when the user's columns cover every nonzero reference column; otherwise (a base
@@ -85,6 +86,9 @@ def _column_row(j: int, user: UserRegressor, Yu: np.ndarray, Yr: np.ndarray,
                 verdict = (f"{word} column {ref.labels[other]} ({ref.names[other]}): swapped or "
                            "misnamed")
                 return ColumnRow(name, lab, verdict, err, scale, False, worst)
+    if scale <= floor * tol:
+        return ColumnRow(name, lab, "extra (nonzero where the reference is zero)", err, scale,
+                         False, worst)
     return ColumnRow(name, lab, "wrong", err, scale, False, worst)
 
 

@@ -15,8 +15,10 @@ class ColumnRow:
     Attributes:
         name: the parameter's name (``mcx_link2``); label: its textbook label (``m2·c2x``).
         verdict: ``"ok"``, ``"zero in both"``, ``"wrong sign"``, ``"scaled by S"``,
-            ``"missing"`` (all zero where the reference is not), ``"equals column L (N)"``
-            (another parameter's column: swapped or misnamed), ``"wrong"``.
+            ``"missing"`` (all zero where the reference is not), ``"swapped with column L
+            (N)"``, ``"equals column L (N)"`` / ``"equals minus column L (N)"`` (another
+            parameter's column: misnamed), ``"extra"`` (nonzero where the reference is zero),
+            ``"wrong"``.
         max_error: largest |user − reference| over the samples [column units].
         scale: largest |reference| of the column over the samples (the relative error's
             denominator; see :func:`~urdfdyn.check.regressor.check_regressor`).
