@@ -264,6 +264,9 @@ def test_cli_end_to_end(tmp_path, capsys):
     assert code == 1 and "column m2·c2z (mcz_link2): wrong sign" in capsys.readouterr().out
     assert main(["check", URDF2, "--engine", "lagrangian", "--regressor"]) == 2
     assert "--regressor needs --engine MODULE:ATTR" in capsys.readouterr().err
+    assert main(["check", URDF2, "--engine", f"{EXAMPLE}:PlanarRegressor", "--regressor",
+                 "--derivatives"]) == 2
+    assert "give one" in capsys.readouterr().err
     assert main(["check", URDF2, "--engine", f"{EXAMPLE}:Nope", "--regressor"]) == 2
     assert "has no attribute 'Nope'" in capsys.readouterr().err
 

@@ -25,6 +25,8 @@ def run_regressor(args: Any) -> int:
     if ":" not in args.engine:
         raise InvalidInput(f"--regressor needs --engine MODULE:ATTR (a user's regressor, e.g. "
                            f"examples/regressor_engine.py:PlanarRegressor), got {args.engine!r}")
+    if getattr(args, "derivatives", False):
+        raise InvalidInput("--regressor and --derivatives check different things; give one")
     if args.joint_names:
         raise InvalidInput("--joint-names is not supported with --regressor: the regressor "
                            "takes the URDF's joint order")
