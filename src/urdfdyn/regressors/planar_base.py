@@ -175,16 +175,17 @@ def base_parameters(n: int, links: Sequence[str] | None = None, seed: int = 0
     def rational() -> Any:
         return sp.Rational(int(rng.integers(-9, 10)), int(rng.integers(1, 8)))
 
+    ring_l = sp.polys.rings.ring(list(reg.l), sp.QQ)[0]
     rows = []
     for _ in range(n + _SAMPLES_EXTRA):
-        subs: dict[Any, Any] = {reg.gravity: sp.Rational(981, 100)}
-        for j in range(n):
-            t = rational()
-            subs[reg.c[j]], subs[reg.s[j]] = (1 - t**2) / (1 + t**2), 2 * t / (1 + t**2)
-            subs[reg.dq[j]], subs[reg.ddq[j]] = rational(), rational()
-        block = reg.Y.xreplace(subs)
-        rows.extend([[block[r, k] for k in order] for r in range(n)])
-    matrix = DomainMatrix.from_Matrix(sp.Matrix(rows)).to_field()
+        ts = [rational() for _ in range(n)]
+        point = ([(1 - t**2) / (1 + t**2) for t in ts] + [2 * t / (1 + t**2) for t in ts]
+                 + [rational() for _ in range(2 * n)])
+        values = [sp.QQ.convert(v) for v in point]    # c, s, dq, ddq: the ring's first 4n
+        gravity = sp.QQ(981, 100)                      # any g ≠ 0 gives the same combinations
+        for r in range(n):
+            rows.append([_at(reg.polys[k][r], values, gravity, n, ring_l) for k in order])
+    matrix = DomainMatrix(rows, (len(rows), len(order)), ring_l.to_domain()).to_field()
     echelon, pivots = matrix.rref()
     E = echelon.to_Matrix()
     params = [reg.params[k] for k in order]
@@ -207,6 +208,22 @@ def base_parameters(n: int, links: Sequence[str] | None = None, seed: int = 0
     folded = tuple(f"{kinds[d][0]}_{names[kinds[d][1] - 1]}" for d in dependent)
     return PlanarBaseParameters(n=n, parameters=tuple(p for _, p in out), folded=folded,
                                 links=names)
+
+
+def _at(poly: Any, values: list[Any], gravity: Any, n: int, ring_l: Any) -> Any:
+    """``poly`` (over c, s, dq, ddq, l, g) at the given c, s, dq, ddq and g: a polynomial in l.
+
+    A loop over the terms (sympy's ``evaluate`` builds a ring per variable: 10× slower here).
+    """
+    out: dict[tuple[int, ...], Any] = {}
+    for monom, coeff in poly.terms():
+        value = coeff * gravity ** monom[5 * n]
+        for v, e in zip(values, monom[:4 * n], strict=True):
+            if e:
+                value *= v ** e
+        key = monom[4 * n:5 * n]
+        out[key] = out.get(key, 0) + value
+    return ring_l.from_dict({k: v for k, v in out.items() if v})
 
 
 def _physical_values(n: int) -> dict[Any, Any]:

@@ -39,6 +39,8 @@ class PlanarRegressor:
         c, s: Symbols c1..cn, s1..sn (cos and sin of the joint angles).
         dq, ddq: Symbols dq1.., ddq1..
         l: Symbols l1..ln [m]; gravity: Symbol ``g``.
+        polys: the entries as sparse polynomials of sympy's ``ring`` over (c, s, dq, ddq, l, g)
+            in that order, ``polys[k][r]`` = Y[r, k] (fast exact evaluation).
     """
 
     n: int
@@ -51,6 +53,7 @@ class PlanarRegressor:
     ddq: tuple[Any, ...]
     l: tuple[Any, ...]
     gravity: Any
+    polys: tuple[tuple[Any, ...], ...] = ()
 
 
 def parameter_symbol(kind: str, i: int) -> Any:
@@ -111,17 +114,20 @@ def planar_regressor(n: int) -> PlanarRegressor:
     def d_q(p, j):   # ∂/∂q_j through c_j, s_j
         return p.diff(rs[j]) * rc[j] - p.diff(rc[j]) * rs[j]
 
-    columns = []
+    columns, polys = [], []
     for key in kinds:
         Lp = lagrangians[key].rem(unit)
-        column = []
+        column, poly_column = [], []
         for k in range(n):
             p_k = Lp.diff(rdq[k])
             tau = -d_q(Lp, k)
             for j in range(n):
                 tau += p_k.diff(rdq[j]) * rddq[j] + d_q(p_k, j) * rdq[j]
-            column.append(tau.rem(unit).as_expr(*symbols))
+            tau = tau.rem(unit)
+            poly_column.append(tau)
+            column.append(tau.as_expr(*symbols))
         columns.append(column)
+        polys.append(tuple(poly_column))
     Y = sp.Matrix(n, len(kinds), lambda r, k: columns[k][r])
     return PlanarRegressor(n=n, Y=Y, params=params, kinds=kinds, c=c, s=s, dq=dq,
-                           ddq=ddq, l=ls, gravity=g)
+                           ddq=ddq, l=ls, gravity=g, polys=tuple(polys))
