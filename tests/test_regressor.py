@@ -262,6 +262,8 @@ def test_cli_end_to_end(tmp_path, capsys):
     code = main(["check", URDF2, "--engine", f"{EXAMPLE}:PlanarRegressorWithATypo",
                  "--regressor", "--samples", "40"])
     assert code == 1 and "column m2·c2z (mcz_link2): wrong sign" in capsys.readouterr().out
+    assert main(["check", URDF2, "--regressor", "--samples", "10"]) == 0   # Pinocchio's own
+    assert "Iyy_link1  I1yy + m2·l1²" in capsys.readouterr().out
     assert main(["check", URDF2, "--engine", "lagrangian", "--regressor"]) == 2
     assert "--regressor needs --engine MODULE:ATTR" in capsys.readouterr().err
     assert main(["check", URDF2, "--engine", f"{EXAMPLE}:PlanarRegressor", "--regressor",

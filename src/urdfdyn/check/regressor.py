@@ -130,7 +130,8 @@ def _planar_base(robot: Robot, ref: ParameterVector) -> tuple[Any, np.ndarray] |
 
 
 def check_regressor(user: str | object, robot: Robot, *, samples: int = 200, seed: int = 0,
-                    tol: float = DEFAULT_TOLERANCE, base: bool = True) -> RegressorReport:
+                    tol: float = DEFAULT_TOLERANCE, base: bool = True,
+                    name: str | None = None) -> RegressorReport:
     """Compare a user's regressor with Pinocchio's on random states.
 
     Args:
@@ -141,6 +142,8 @@ def check_regressor(user: str | object, robot: Robot, *, samples: int = 200, see
         seed: seed of the states' generator.
         tol: relative tolerance of every row, in (0, 1).
         base: for a planar chain, add its base parameters (imports sympy; n = 6 takes seconds).
+        name: what to call the user's regressor in the report (default: the spec or the
+            object's class name).
 
     Returns:
         The :class:`~urdfdyn.check.regressor_report.RegressorReport`.
@@ -160,7 +163,8 @@ def check_regressor(user: str | object, robot: Robot, *, samples: int = 200, see
     rng = np.random.default_rng(seed)
     q, dq, ddq = sample_states(robot.nv, samples, rng, reference.limits().position)
     probe = (q[0], dq[0], ddq[0])
-    name = user if isinstance(user, str) else type(user).__name__
+    if name is None:
+        name = user if isinstance(user, str) else type(user).__name__
     wrapped = (load_user_regressor(user, robot, ref, probe) if isinstance(user, str)
                else wrap_regressor(user, robot, ref, name, probe))
     Yr = regressor(reference, q, dq, ddq)

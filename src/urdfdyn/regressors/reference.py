@@ -20,7 +20,7 @@ from .parameter_vector import body_links
 if TYPE_CHECKING:
     from ..model.robot import Robot
 
-__all__ = ["regressor", "reference_model"]
+__all__ = ["regressor", "reference_model", "ReferenceRegressor"]
 
 FloatArray = NDArray[np.float64]
 
@@ -88,3 +88,18 @@ def regressor(source: Any, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike) -> Float
     for k in range(len(Qb)):
         out[k] = pin.computeJointTorqueRegressor(model, data, Qb[k], V[k], A[k])
     return out.reshape(*batch, nv, 10 * nb)
+
+
+class ReferenceRegressor:
+    """Pinocchio's regressor under the user protocol (``check --regressor`` without a user's).
+
+    Args:
+        robot: the robot.
+    """
+
+    def __init__(self, robot: Robot):
+        self.robot = robot
+
+    def regressor(self, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike) -> FloatArray:
+        """Y for joint angles, shape (..., nv, 10·nb) (see :func:`regressor`)."""
+        return regressor(self.robot, q, dq, ddq)
