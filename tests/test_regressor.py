@@ -376,3 +376,21 @@ def test_misnamed_extra_and_wrong_columns_are_told_apart():
         "column m2·c2y (mcy_link2): extra (nonzero where the reference is zero)",
         "column m2·c2z (mcz_link2): wrong"], report.to_text()
     assert report.base is None
+
+
+def test_coupled_mimic_joints_and_failing_user_code_are_clear_errors(tmp_path, capsys):
+    from support.gripper import gripper_urdf
+    from urdfdyn.errors import UnsupportedJoint
+    from urdfdyn.regressors.reference import ReferenceRegressor
+    coupled = from_text(gripper_urdf(), mimic="coupled")
+    with pytest.raises(UnsupportedJoint, match="coupled mimic joint.*--mimic independent") as err:
+        check_regressor(ReferenceRegressor(coupled), coupled, samples=3)
+    assert err.value.joint == "finger_mimic"
+    independent = from_text(gripper_urdf(), mimic="independent")
+    assert check_regressor(ReferenceRegressor(independent), independent, samples=10).passed
+    mine = tmp_path / "broken.py"
+    mine.write_text("class R:\n    def __init__(self, arm):\n        pass\n\n"
+                    "    def regressor(self, q, dq, ddq):\n        return 1 / 0\n")
+    assert main(["check", URDF2, "--engine", f"{mine}:R", "--regressor"]) == 2
+    err_text = capsys.readouterr().err
+    assert "raised ZeroDivisionError" in err_text and f"{mine}:6" in err_text

@@ -96,7 +96,8 @@ def body_links(model: object) -> list[tuple[str, str]]:
         joint = model.joints[j]  # type: ignore[attr-defined]
         if "Mimic" in joint.shortname():
             raise UnsupportedJoint(f"joint {names[j]!r} is a coupled mimic joint; the regressor "
-                                   "needs independent joints (load with mimic='independent')",
+                                   "needs independent joints (load with mimic='independent'; "
+                                   "the CLI's --mimic independent)",
                                    joint=names[j])
         link = next((f.name for f in frames
                      if f.parentJoint == j and f.type == pin.FrameType.BODY), names[j])
