@@ -20,6 +20,7 @@ __all__ = [
     "InvalidUrdf",
     "UnsupportedJoint",
     "InvalidInput",
+    "InvalidFormula",
     "EngineError",
     "InvalidTrajectory",
     "SimulationDiverged",
@@ -88,6 +89,25 @@ class UnsupportedJoint(InvalidUrdf):
 
 class InvalidInput(UrdfDynError, ValueError):
     """An argument has the wrong shape, type or value (e.g. q of the wrong length)."""
+
+
+class InvalidFormula(InvalidInput):
+    """A user's formulas (a ``.py`` or ``.tex`` file, or sympy objects) cannot be used.
+
+    The message starts with ``path:line:`` when they are known and names the entry
+    (``M_{12} (M[0,1])``), the unknown symbols and the accepted names.
+
+    Attributes:
+        entry: the entry's name, or ``None``.
+    """
+
+    def __init__(self, message: str, *, path: str | None = None, line: int | None = None,
+                 entry: str | None = None):
+        where = ""
+        if path is not None:
+            where = f"{path}:{line}: " if line is not None else f"{path}: "
+        super().__init__(where + message, path=path, line=line)
+        self.entry = entry
 
 
 class EngineError(UrdfDynError):
