@@ -86,9 +86,11 @@ class FormulaSet:
         names: the user's notation for each urdfdyn symbol (for reports).
         source: the file the formulas came from (``None`` for Python objects).
         n: number of joints the formulas are written for (from their sizes or symbols).
+        notes: what reading them decided (e.g. ``g = 9.81`` taken as the constant).
     """
 
     quantities: dict[str, Quantity]
     names: Names
     source: str | None = None
     n: int | None = None
+    notes: list[str] = field(default_factory=list)

@@ -34,7 +34,7 @@ def canonical_symbol(name: str) -> Any:
     parts = split_name(name)
     if parts is not None and parts[0] in ("q", "dq"):
         return sympy.Symbol(name, real=True)
-    return sympy.Symbol(name, positive=True)
+    return sympy.Symbol(name, real=True, positive=True)
 
 
 def accepted_names(n: int | None) -> str:
