@@ -22,6 +22,7 @@ from .errors import UrdfDynError
 
 if TYPE_CHECKING:
     from .check.crosscheck import crosscheck
+    from .check.formula_check import check_formula
     from .check.report import CrosscheckReport
     from .engines.base import Engine
     from .engines.base_conventions import in_base_convention
@@ -51,6 +52,7 @@ _LAZY = {
     "NewtonEulerDynamics": "engines.newton_euler", "TreeDynamics": "engines.tree",
     "RobotDescription": "engines.description", "in_base_convention": "engines.base_conventions",
     "crosscheck": "check.crosscheck", "CrosscheckReport": "check.report",
+    "check_formula": "check.formula_check",
     "simulate": "sim.simulator", "simulate_batch": "sim.batch_simulator",
     "Trajectory": "sim.trajectory",
     "compare_controllers": "sim.compare", "controllers": "sim.controllers",
@@ -66,7 +68,7 @@ __all__ = [
     "load", "Robot", "Link", "PlanarArm", "inspect_urdf",
     "Engine", "build_engine", "PinocchioDynamics", "LagrangianDynamics", "NewtonEulerDynamics",
     "TreeDynamics", "RobotDescription", "in_base_convention",
-    "crosscheck", "CrosscheckReport",
+    "crosscheck", "CrosscheckReport", "check_formula",
     "simulate", "simulate_batch", "Trajectory", "compare_controllers", "controllers",
     "export_html", "play",
 ]

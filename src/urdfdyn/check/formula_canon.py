@@ -1,10 +1,10 @@
 """One canonical form for a dynamics formula: a sum of coefficient × monomial × trig atom.
 
-Floats become exact rationals (``0.5`` -> 1/2); products and powers of sines and cosines are turned
-into sums (product-to-sum, sympy's ``fu.TR8``, repeated to a fixed point) and everything is
-expanded, so ``cos(q1)·cos(q2) − sin(q1)·sin(q2)`` becomes the atom ``cos(q1 + q2)``: angle sums stay
-atoms, and two formulas are equal exactly when their term tables are. A term's key is the term
-without its number (``m2*l1*r2*cos(q2)``); its value is the number (``1``).
+Floats become exact rationals (``0.5`` -> 1/2); products and powers of sines and cosines are
+turned into sums (product-to-sum, sympy's ``fu.TR8``, repeated to a fixed point) and everything
+is expanded, so ``cos(q1)·cos(q2) − sin(q1)·sin(q2)`` becomes the atom ``cos(q1 + q2)``: angle
+sums stay atoms, and two formulas are equal exactly when their term tables are. A term's key is the
+term without its number (``m2*l1*r2*cos(q2)``); its value is the number (``1``).
 """
 
 from __future__ import annotations
@@ -57,7 +57,8 @@ def split_term(key: Any) -> tuple[Any, Any]:
     """A term key -> (its non-trig part, its trig part); either may be 1."""
     import sympy
 
-    plain, trig = [], []
+    plain: list[Any] = []
+    trig: list[Any] = []
     for factor in sympy.Mul.make_args(key):
         (trig if factor.atoms(sympy.sin, sympy.cos) else plain).append(factor)
     return sympy.Mul(*plain), sympy.Mul(*trig)
@@ -70,14 +71,14 @@ def _order(factor: Any) -> tuple[int, int, int, str]:
     if name == "g":
         return (1, 0, 0, name)
     if parts is not None and parts[0] in _STEM_ORDER:
-        return (0, parts[1], _STEM_ORDER[parts[0]], name)
+        return (0, _STEM_ORDER[parts[0]], parts[1], name)
     if parts is not None:       # dq before q outside trig
         return (2, parts[1], 0 if parts[0] == "dq" else 1, name)
     return (3, 0, 0, name)
 
 
 def describe(key: Any, names: Names) -> str:
-    """A term key in the user's symbols: ``m_2·L_1·l_{c2}·cos(\\theta_2)``; ``1`` for a constant."""
+    r"""A term key in the user's symbols: ``m_2·L_1·l_{c2}·cos(\theta_2)``."""
     import sympy
 
     if key == 1:

@@ -32,13 +32,15 @@ def check_formula(M: Any = None, C: Any = None, Cdq: Any = None, g: Any = None, 
         C: Coriolis matrix [kg·m²/s], n×n; compared through C·dq and the skew property.
         Cdq: C(q, dq)·dq [N·m], n×1, when given directly.
         g: gravity torques [N·m], n×1.
-        T, V: kinetic and potential energy [J], expressions (V up to a constant).
+        T: kinetic energy [J], an expression.
+        V: potential energy [J], an expression (compared up to a constant).
         arm: a :class:`~urdfdyn.model.arm.PlanarArm` or the path of a planar URDF: the numbers
             come from Pinocchio on it; ``None`` compares with the symbolic reference at random
             parameter values.
         symbols: your symbol names -> urdfdyn's (``{"theta1": "q1", "L1": "l1"}``); urdfdyn's
             names are ``q1.., dq1.., m1.., l1.., r1.., I1.., g``.
-        samples, seed: the random states of the numeric comparison.
+        samples: number of random states of the numeric comparison.
+        seed: their seed.
 
     Returns:
         the :class:`~urdfdyn.check.formula_report.FormulaReport`.
@@ -142,9 +144,11 @@ def check_formula_set(formulas: FormulaSet, arm: Any, robot: Any, where: str, *,
 
     Args:
         formulas: the user's formulas.
-        arm, robot: the PlanarArm and its loaded Robot, or both ``None`` (symbolic reference).
+        arm: the PlanarArm, or ``None`` (symbolic reference at random parameters).
+        robot: its loaded Robot (for Pinocchio), or ``None``.
         where: what the reference is called in the report.
-        samples, seed: the random states.
+        samples: number of random states.
+        seed: their seed.
         source: the report's name for the input (default: the formulas' file).
     """
     from ..symbolic import planar
@@ -186,14 +190,16 @@ def _symbolic(formulas: FormulaSet, ref: dict[str, Any], notes: list[str]) -> li
     findings: list[Finding] = []
     names = formulas.names
     for name, quantity in formulas.quantities.items():
-        reference = {ix: ref[name][ix] for ix in quantity.entries}
+        table = ref[name]
+        reference = {ix: table[ix] for ix in quantity.entries}
         labels = {ix: quantity.label(ix) for ix in quantity.entries}
         if name != "C":
             findings += diff_entries(name, labels, quantity.entries, reference, names)
             continue
         n = quantity.shape[0]
         dq = sympy.Matrix([sympy.Symbol(f"dq{i + 1}", real=True) for i in range(n)])
-        product = sympy.Matrix(n, n, lambda i, j: quantity.entries[(i, j)]) * dq
+        entries = quantity.entries
+        product = sympy.Matrix([[entries[(i, j)] for j in range(n)] for i in range(n)]) * dq
         cdq = Quantity("Cdq", (n, 1), {(i, 0): product[i] for i in range(n)})
         by_product = diff_entries("Cdq", {ix: cdq.label(ix) + " of your C" for ix in cdq.entries},
                                   cdq.entries, {ix: ref["Cdq"][ix] for ix in cdq.entries}, names)

@@ -79,14 +79,13 @@ def diff_entries(quantity: str, labels: dict[tuple[int, int], str],
         missing[index] = {k: v for k, v in ref.items() if k not in mine}
         extra[index] = {k: v for k, v in mine.items() if k not in ref}
         for key in sorted((k for k in mine if k in ref and mine[k] != ref[k]), key=str):
-            what = describe(key, names)
             if mine[key] == -ref[key]:
-                text = (f"wrong sign of {what}: yours is {number_text(mine[key])}·…, the "
-                        f"reference has {number_text(ref[key])}·…")
+                text = (f"wrong sign: your term is {_signed(mine[key], key, names)}, the "
+                        f"reference has {_signed(ref[key], key, names)}")
                 kind = "sign"
             else:
-                text = (f"your coefficient of {what} is {number_text(mine[key])}, the reference "
-                        f"has {number_text(ref[key])}")
+                text = (f"your coefficient of {describe(key, names)} is "
+                        f"{number_text(mine[key])}, the reference has {number_text(ref[key])}")
                 kind = "coefficient"
             findings.append(Finding(quantity, index, labels[index], kind, text))
     findings += _angles(quantity, labels, missing, extra, names)

@@ -19,7 +19,7 @@ from .formula_symbols import Names, accepted_names, canonical_symbol, is_valid_n
 
 __all__ = ["from_objects", "from_python_file"]
 
-_ALIASES = {"G": "g", "Cdq": "Cdq", "C_dq": "Cdq"}
+_ALIASES = {"G": "g", "C_dq": "Cdq"}
 
 
 def from_python_file(path: str | os.PathLike[str], n: int | None = None) -> FormulaSet:
@@ -50,10 +50,17 @@ def from_python_file(path: str | os.PathLike[str], n: int | None = None) -> Form
         line = frames[-1].lineno if frames else None
         raise InvalidFormula(f"running it raised {type(exc).__name__}: {exc}", path=path,
                              line=line) from exc
+    import sympy
+
     given = {}
     for key, value in namespace.items():
         name = _ALIASES.get(key, key)
-        if name in QUANTITIES and not key.startswith("_") and name not in given:
+        if key == "g" and isinstance(value, sympy.Symbol):
+            continue      # the gravity constant g, not the vector (that one may be G)
+        if name in QUANTITIES:
+            if name in given:
+                raise InvalidFormula(f"defines both {name} and {key}: give the gravity vector "
+                                     "once (g or G)", path=path)
             given[name] = value
     if not given:
         raise InvalidFormula("defines none of M, C, Cdq, g (or G), T, V", path=path)

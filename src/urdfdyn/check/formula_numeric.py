@@ -9,7 +9,6 @@ magnitude), while a wrong term is at least a parameter's share of the entry (≳
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -81,12 +80,12 @@ def evaluate(expr: Any, values: dict[Any, float], n: int, q: FloatArray,
 
 
 def _row(name: str, quantity: Quantity, mine: dict[tuple[int, int], FloatArray],
-         ref: Callable[[tuple[int, int]], FloatArray], detail: str,
+         ref: dict[tuple[int, int], FloatArray], detail: str,
          offset: bool = False) -> NumericRow:
-    """Compare the entries in ``mine`` with ``ref(index)``; an offset is removed when asked."""
+    """Compare the entries in ``mine`` with ``ref``'s; an offset is removed when asked."""
     errors, scale = {}, 0.0
     for index, value in mine.items():
-        expected = ref(index)
+        expected = ref[index]
         diff = value - expected
         if offset:   # V: only differences of V matter (its zero is arbitrary)
             diff = diff - np.median(diff)
@@ -111,7 +110,8 @@ def numeric_rows(quantities: dict[str, Quantity], reference: dict[str, Any],
             ``"T"``, ``"V"`` (samples,) at the states ``q``, ``dq``.
         values: the parameter values the user's symbols take.
         n: number of joints.
-        q, dq: the states, (samples, n).
+        q: the joint angles of the states [rad], (samples, n).
+        dq: their rates [rad/s], (samples, n).
         source: what the reference is (``pinocchio`` or ``symbolic``), for the row's detail.
     """
     import sympy
@@ -120,24 +120,26 @@ def numeric_rows(quantities: dict[str, Quantity], reference: dict[str, Any],
     for name, quantity in quantities.items():
         if name == "C":
             dq_vec = sympy.Matrix([sympy.Symbol(f"dq{i + 1}", real=True) for i in range(n)])
-            matrix = sympy.Matrix(n, n, lambda i, j: quantity.entries.get((i, j), 0))
+            given = quantity.entries
+            matrix = sympy.Matrix([[given.get((i, j), 0) for j in range(n)] for i in range(n)])
             product = matrix * dq_vec
             mine = {(i, 0): evaluate(product[i], values, n, q, dq) for i in range(n)}
-            rows.append(_row("C·dq", quantity, mine, lambda ix: reference["Cdq"][:, ix[0]],
+            expected = {ix: reference["Cdq"][:, ix[0]] for ix in mine}
+            rows.append(_row("C·dq", quantity, mine, expected,
                              f"your C times dq vs {source} C(q, dq)·dq"))
             continue
         mine = {ix: evaluate(e, values, n, q, dq) for ix, e in quantity.entries.items()}
         ref = reference[name]
         if name == "M":
-            rows.append(_row(name, quantity, mine, lambda ix: ref[:, ix[0], ix[1]],
-                             f"vs {source} M(q)"))
+            expected = {ix: ref[:, ix[0], ix[1]] for ix in mine}
+            detail = f"vs {source} M(q)"
         elif name in ("g", "Cdq"):
-            rows.append(_row(name, quantity, mine, lambda ix: ref[:, ix[0]],
-                             f"vs {source} {'g(q)' if name == 'g' else 'C(q, dq)·dq'}"))
+            expected = {ix: ref[:, ix[0]] for ix in mine}
+            detail = f"vs {source} {'g(q)' if name == 'g' else 'C(q, dq)·dq'}"
         else:
-            rows.append(_row(name, quantity, mine, lambda ix: ref, f"vs {source} {name}"
-                             + (" (up to a constant)" if name == "V" else ""),
-                             offset=name == "V"))
+            expected = {ix: ref for ix in mine}
+            detail = f"vs {source} {name}" + (" (up to a constant)" if name == "V" else "")
+        rows.append(_row(name, quantity, mine, expected, detail, offset=name == "V"))
     return rows
 
 
@@ -152,7 +154,7 @@ def skew_row(M: Any, C: Any, values: dict[Any, float], n: int, q: FloatArray,
     qs = [sympy.Symbol(f"q{i + 1}", real=True) for i in range(n)]
     dqs = [sympy.Symbol(f"dq{i + 1}", real=True) for i in range(n)]
     Mdot = sympy.zeros(n, n)
-    for qk, dqk in zip(qs, dqs):
+    for qk, dqk in zip(qs, dqs, strict=True):
         Mdot += M.diff(qk) * dqk
     S = Mdot - 2 * C
     worst, scale = 0.0, 0.0

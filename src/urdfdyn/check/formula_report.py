@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from .._util.jsonio import dumps, to_jsonable
-from .._util.tables import text_table
+from .._util.tables import markdown_table, text_table
 from .formula_diff import Finding
 from .formula_numeric import REL_TOL, NumericRow
 
@@ -84,6 +84,21 @@ class FormulaReport:
         if any(not r.required for r in self.rows):
             out += ["rows marked yes/no are properties, reported but not required (C is not "
                     "unique; only C·dq is)."]
+        return "\n".join(out)
+
+    def to_markdown(self) -> str:
+        """The same as :meth:`to_text` in Markdown: a table, then the findings as a list."""
+        verdict = "PASS" if self.passed else "FAIL"
+        out = [f"**{verdict}: formulas in {self.source} vs {self.reference}, {self.n} DOF, "
+               f"{self.samples} random states (seed {self.seed})**", ""]
+        out += markdown_table(("quantity", "status", "max abs err", "max rel err", "tolerance",
+                               "wrong entries"),
+                              [(r.quantity, self._status(r), _num(r.max_abs), _num(r.max_rel),
+                                _num(REL_TOL), ", ".join(r.wrong) or "-") for r in self.rows])
+        if self.findings:
+            out += ["", "Term by term (your symbols):", ""]
+            out += [f"- `{f.label}`: {f.text}" for f in self.findings]
+        out += [""] + [f"Note: {note}" for note in self.notes] if self.notes else []
         return "\n".join(out)
 
     def to_dict(self) -> dict[str, Any]:

@@ -40,11 +40,12 @@ def canonical_symbol(name: str) -> Any:
 def accepted_names(n: int | None) -> str:
     """The accepted urdfdyn names for ``n`` joints, as one line for error messages."""
     last = n if n is not None else "n"
-    return (f"q1..q{last}, dq1..dq{last}, m1..m{last}, l1..l{last}, r1..r{last}, I1..I{last}, g")
+    return (f"q1..q{last}, dq1..dq{last}, m1..m{last}, l1..l{last}, r1..r{last}, "
+            f"I1..I{last}, g")
 
 
 def is_valid_name(name: str, n: int | None) -> bool:
-    """Whether ``name`` is a urdfdyn name for an ``n``-joint chain (any index when ``n`` is None)."""
+    """Whether ``name`` is a urdfdyn name for ``n`` joints (any index when ``n`` is None)."""
     if name == "g":
         return True
     parts = split_name(name)

@@ -138,9 +138,12 @@ def _line(text: str, offset: int) -> int:
 
 
 def _rhs_end(text: str, start: int, stop: int) -> tuple[int, list[int]]:
-    """Where a right-hand side starting at ``start`` ends (before ``stop``), and the offsets of
-    the top-level ``\\\\`` line breaks inside it (continued lines)."""
-    depth, i, breaks = 0, start, []
+    r"""Where a right-hand side starting at ``start`` ends (before ``stop``).
+
+    Also returns the offsets of its top-level ``\\`` line breaks (continued lines).
+    """
+    depth, i = 0, start
+    breaks: list[int] = []
     while i < stop:
         if text.startswith("\\begin{", i):
             depth += 1

@@ -84,10 +84,10 @@ def _token(k: int) -> str:
 
 
 def parse_rhs(text: str, n: int, names: Names) -> Any:
-    """One right-hand side in LaTeX -> a sympy expression in urdfdyn's symbols.
+    r"""One right-hand side in LaTeX -> a sympy expression in urdfdyn's symbols.
 
     Args:
-        text: the LaTeX (no ``=``), e.g. ``m_2 L_1 \\frac{L_2}{2}\\cos\\theta_2``.
+        text: the LaTeX (no ``=``), e.g. ``m_2 L_1 \frac{L_2}{2}\cos\theta_2``.
         n: the number of joints (indices above it are unknown symbols).
         names: records the notation used for each symbol (for reports).
 
@@ -156,7 +156,7 @@ def _check_leftovers(text: str, n: int) -> None:
 
 
 def _functions(text: str, place: Any, n: int) -> str:
-    """Replace every ``\\cos(…)``/``\\sin``/``\\tan`` call by a placeholder, innermost first."""
+    r"""Replace every ``\cos(…)``/``\sin``/``\tan`` call by a placeholder, innermost first."""
     import sympy
 
     funcs = {"cos": sympy.cos, "sin": sympy.sin, "tan": sympy.tan}

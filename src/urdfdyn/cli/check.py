@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from ..engines.registry import engine_help
+from ._check_formula import add_formula_options, run_formula_check, wants_formula_check
 from ._model_options import add_model_options, model_options
 
 
@@ -26,6 +27,7 @@ def register(sub) -> None:
                                          "differs from the URDF's")
     p.add_argument("--json", metavar="PATH", help="also write the report as JSON")
     p.add_argument("--markdown", metavar="PATH", help="also write the report as Markdown")
+    add_formula_options(p)
     p.set_defaults(run=run)
 
 
@@ -40,6 +42,8 @@ def run(args) -> int:
     from ..errors import InvalidInput
     from ..model.robot import load
 
+    if wants_formula_check(args):
+        return run_formula_check(args)
     if args.samples < 1:
         raise InvalidInput(f"--samples must be >= 1, got {args.samples}")
     module = args.engine.partition(":")[0] if ":" in args.engine else None
