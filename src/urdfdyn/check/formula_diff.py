@@ -88,29 +88,45 @@ def diff_entries(quantity: str, labels: dict[tuple[int, int], str],
                         f"{number_text(mine[key])}, the reference has {number_text(ref[key])}")
                 kind = "coefficient"
             findings.append(Finding(quantity, index, labels[index], kind, text))
+    offsets = _constant_offsets(quantity, labels, missing, extra, names)
     findings += _angles(quantity, labels, missing, extra, names)
     findings += _moved(quantity, labels, missing, extra, names)
     for index in sorted(user):
         for key, number in sorted(missing[index].items(), key=lambda kv: str(kv[0])):
-            if quantity == "V" and key == 1:
-                continue
             findings.append(Finding(quantity, index, labels[index], "missing",
                                     f"missing term {_signed(number, key, names)}"))
         for key, number in sorted(extra[index].items(), key=lambda kv: str(kv[0])):
-            if quantity == "V" and key == 1:
-                continue
             findings.append(Finding(quantity, index, labels[index], "extra",
                                     f"extra term {_signed(number, key, names)} (the reference "
                                     "has no such term)"))
-        if quantity == "V":
-            offset = extra[index].get(1, 0) - missing[index].get(1, 0)
-            if offset != 0:
-                findings.append(Finding(quantity, index, labels[index], "constant",
-                                        f"differs by the constant {number_text(offset)}: harmless "
-                                        "(only V's zero moves; g = ∂V/∂q is the same)"))
+    findings += offsets
     order = {index: k for k, index in enumerate(sorted(user))}
     findings.sort(key=lambda f: order[f.index])
     return findings
+
+
+def _constant_offsets(quantity: str, labels: dict[tuple[int, int], str],
+                      missing: dict[tuple[int, int], dict[Any, Any]],
+                      extra: dict[tuple[int, int], dict[Any, Any]], names: Names) -> list[Finding]:
+    """V's terms that do not depend on the angles: one harmless offset (V's zero)."""
+    import sympy
+
+    if quantity != "V":
+        return []
+    found = []
+    for index in sorted(extra):
+        offset = sympy.S.Zero
+        for table, sign in ((extra[index], 1), (missing[index], -1)):
+            for key in [k for k in table if not any(str(s).startswith("q") for s in
+                                                    getattr(k, "free_symbols", ()))]:
+                offset += sign * table.pop(key) * key
+        if offset != 0:
+            text = sympy.sstr(offset.xreplace({s: sympy.Symbol(names.user_name(str(s)))
+                                               for s in offset.free_symbols}))
+            found.append(Finding(quantity, index, labels[index], "constant",
+                                 f"differs by the constant {text}: harmless (only V's zero "
+                                 "moves; g = ∂V/∂q is the same)"))
+    return found
 
 
 def _angles(quantity: str, labels: dict[tuple[int, int], str],

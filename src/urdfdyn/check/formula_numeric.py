@@ -30,7 +30,7 @@ class NumericRow:
     """One quantity's numeric comparison.
 
     Attributes:
-        quantity: ``M``, ``Cdq``, ``g``, ``T``, ``V``; ``C·dq`` for C given as a matrix;
+        quantity: ``M``, ``g``, ``T``, ``V``; ``C·dq`` for C (as a matrix) or C·dq;
             ``Mdot-2C skew`` for the skew property (informational, never fails the check).
         max_abs: largest absolute difference over the states and entries.
         max_rel: ``max_abs`` over the quantity's magnitude.
@@ -94,7 +94,7 @@ def _row(name: str, quantity: Quantity, mine: dict[tuple[int, int], FloatArray],
         scale = max(scale, float(np.max(np.abs(expected))))
     scale = scale or 1.0
     worst = max(errors.values(), default=0.0)
-    wrong = [entry_label(quantity.name, i) if name != "C·dq" else entry_label("Cdq", i)
+    wrong = [entry_label("Cdq" if name == "C·dq" else quantity.name, i)
              for i, e in errors.items() if e / scale > REL_TOL]
     return NumericRow(name, worst, worst / scale, worst / scale <= REL_TOL, wrong, detail)
 
@@ -139,7 +139,8 @@ def numeric_rows(quantities: dict[str, Quantity], reference: dict[str, Any],
         else:
             expected = {ix: ref for ix in mine}
             detail = f"vs {source} {name}" + (" (up to a constant)" if name == "V" else "")
-        rows.append(_row(name, quantity, mine, expected, detail, offset=name == "V"))
+        rows.append(_row("C·dq" if name == "Cdq" else name, quantity, mine, expected, detail,
+                         offset=name == "V"))
     return rows
 
 
