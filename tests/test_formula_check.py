@@ -221,6 +221,7 @@ def test_a_bad_python_file_gives_one_clean_error(tmp_path, body, line, words):
     ("$$M = \\begin{bmatrix} m_1 & 0 \\\\ 0 \\end{bmatrix}$$", 1, ["wrong matrix size"]),
     ("$$\\theta_3 = 1$$ and $V = m_3 g$", 1, ["V: unknown symbol(s) m_3"]),
     ("no formulas at all", None, ["no formula found"]),
+    ("$$M_{11} = m_1$$\n$$C = 0$$", 2, ["C = … must be a \\begin{bmatrix}"]),
     ("$M_{11} = m_1$\n$M_{11} = m_2$", 2, ["M_{11} (M[0,0]) is given twice (lines 1 and 2)"]),
 ])
 def test_a_bad_latex_file_gives_one_clean_error(body, line, words):
@@ -235,7 +236,8 @@ def test_latex_notation_matrices_and_continued_lines():
     text = r"""
     % M_{11} = nonsense in a comment
     \begin{align*}
-      M(q) &= \begin{bmatrix} I_1 + m_1 r_1^2 + J_2 + m_2 (\ell_1^2 + r_{c2}^2 + 2 \ell_1 r_{c2} c_2)
+      M(q) &= \begin{bmatrix}
+              I_1 + m_1 r_1^2 + J_2 + m_2 (\ell_1^2 + r_{c2}^2 + 2 \ell_1 r_{c2} c_2)
               & J_2 + m_2 (r_{c2}^2 + \ell_1 r_{c2} \cos q_2) \\
               J_2 + m_2 (r_{c2}^2 + \ell_1 r_{c2} \cos q_2) & J_2 + m_2 r_{c2}^2 \end{bmatrix} \\
       (C\dot q)_1 &= -m_2 \ell_1 r_{c2} s_2 (2 \dot q_1 \dot q_2 \\
@@ -244,10 +246,20 @@ def test_latex_notation_matrices_and_continued_lines():
     \end{align*}
     """
     formulas = from_latex_text(text, 2, source="mine.tex")
-    assert formulas.quantities["M"].lines[(1, 0)] == 6
+    assert formulas.quantities["M"].lines[(1, 0)] == 7
     arm, robot, where = resolve_arm(URDF[2])
     report = check_formula_set(formulas, arm, robot, where, samples=SAMPLES)
     assert report.passed and report.findings == [], report.to_text()
+
+
+def test_one_right_hand_side_for_two_entries_and_chains_of_equals():
+    text = r"$$M_{12} = M_{21} = m_2 (r_2^2 + l_1 r_2 \cos q_2) + I_2$$" "\n" \
+           r"$$M_{22} = m_2 r_2 r_2 + I_2 = m_2 r_2^2 + I_2$$"
+    formulas = from_latex_text(text, 2, source="mine.tex")
+    M = formulas.quantities["M"]
+    assert set(M.entries) == {(0, 1), (1, 0), (1, 1)} and M.lines[(1, 1)] == 2
+    arm, robot, where = resolve_arm(URDF[2])
+    assert check_formula_set(formulas, arm, robot, where, samples=SAMPLES).passed
 
 
 # ---------------------------------------------------------------------------- command line

@@ -68,6 +68,9 @@ def resolve_arm(arm: Any) -> tuple[Any, Any, str]:
     if arm is None:
         return None, None, "the symbolic reference"
     if isinstance(arm, (str, os.PathLike)):
+        if not os.path.isfile(arm):
+            raise InvalidFormula(f"formulas are checked on a planar chain's URDF file (e.g. "
+                                 f"urdf/planar_2dof.urdf); {os.fspath(arm)!r} is not a file")
         planar_arm = PlanarArm.from_urdf(arm)
         return planar_arm, load(arm, geometry=False), f"pinocchio on {os.fspath(arm)}"
     planar_arm = PlanarArm.from_model(arm)

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from ..errors import InvalidFormula
 from .formula_set import FormulaSet, Quantity, entry_label
 from .formula_symbols import Names
-from .latex_symbols import LatexError, parse_rhs
+from .latex_symbols import parse_rhs
 
 __all__ = ["from_latex_file", "from_latex_text"]
 
@@ -57,6 +57,7 @@ class _Entry:
     index: tuple[int, int]
     text: str
     line: int
+    whole: bool = False     # ``M = <expr>`` without a matrix: only a 1-joint robot's M
 
 
 def from_latex_file(path: str | os.PathLike[str], n: int | None = None) -> FormulaSet:
@@ -95,6 +96,11 @@ def from_latex_text(text: str, n: int | None = None, *, source: str | None = Non
                                                                   _shape(entry.quantity, n)))
         label = entry_label(entry.quantity, entry.index)
         rows, cols = quantity.shape
+        if entry.whole and n > 1:
+            raise InvalidFormula(f"{entry.quantity} = … must be a \\begin{{bmatrix}} … "
+                                 f"\\end{{bmatrix}} for {n} joints (or write its entries "
+                                 f"{entry.quantity}_{{11}} = …)", path=source, line=entry.line,
+                                 entry=entry.quantity)
         if entry.index[0] >= rows or entry.index[1] >= cols:
             raise InvalidFormula(f"wrong matrix size: {label} is outside the {rows}×{cols} "
                                  f"{entry.quantity} of a {n}-joint robot", path=source,
@@ -110,7 +116,7 @@ def from_latex_text(text: str, n: int | None = None, *, source: str | None = Non
             continue
         try:
             quantity.entries[entry.index] = parse_rhs(entry.text, n, names)
-        except LatexError as exc:
+        except InvalidFormula as exc:
             raise InvalidFormula(f"{label}: {exc}", path=source, line=entry.line,
                                  entry=label) from None
     for quantity, entry, other in aliases:
@@ -163,16 +169,22 @@ def _entries(text: str, notes: list[str], source: str | None) -> list[_Entry]:
     out = []
     for span_start, span_end in _spans(text):
         matches = list(_LHS.finditer(text, span_start, span_end))
+        pending: list[re.Match[str]] = []    # M_{12} = M_{21} = …: one right-hand side for both
         for k, match in enumerate(matches):
             stop = matches[k + 1].start() if k + 1 < len(matches) else span_end
+            if k + 1 < len(matches) and not text[match.end():stop].strip():
+                pending.append(match)
+                continue
             end, breaks = _rhs_end(text, match.end(), stop)
             chars = list(text[match.end():end])
             for at in breaks:
                 chars[at - match.end()] = chars[at - match.end() + 1] = " "
             rhs = _DROP.sub(" ", "".join(chars))
             rhs = re.split(r"(?<![<>\\])=", rhs)[-1].strip().rstrip(",.;").strip()
-            line = _line(text, match.start())
-            out += _classify(match, rhs, line, text, match.end(), notes, source)
+            for each in [*pending, match]:
+                line = _line(text, each.start())
+                out += _classify(each, rhs, line, text, match.end(), notes, source)
+            pending = []
     return out
 
 
@@ -201,7 +213,7 @@ def _classify(match: re.Match[str], rhs: str, line: int, text: str, offset: int,
         if quantity in ("g", "Cdq"):
             raise InvalidFormula(f"{name} must be a column \\begin{{bmatrix}} … \\end{{bmatrix}}",
                                  path=source, line=line, entry=name)
-        return [_Entry(quantity, (0, 0), rhs, line)]   # a 1-joint robot's 1×1 matrix
+        return [_Entry(quantity, (0, 0), rhs, line, whole=True)]   # a 1-joint robot's M
     body_start = offset + text[offset:].find(matrix.group("body")[:20]) if matrix.group(
         "body").strip() else offset
     rows = [r for r in re.split(r"\\\\", matrix.group("body")) if r.strip()]

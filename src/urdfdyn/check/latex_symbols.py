@@ -31,6 +31,7 @@ from __future__ import annotations
 import re
 from typing import Any
 
+from ..errors import InvalidFormula
 from .formula_symbols import Names, accepted_names, canonical_symbol
 
 __all__ = ["parse_rhs", "NOTATION"]
@@ -70,10 +71,6 @@ _EXPLICIT = re.compile(r"(\}|\)|\d|\.)\s*(?=Z_\{|\(|\\frac|\\sqrt|\\pi)|"
                        r"(Z_\{[a-z]+\}|\))\s*(?=\d)")
 
 
-class LatexError(ValueError):
-    """Internal: a right-hand side that cannot be read (the caller adds file, line, entry)."""
-
-
 def _token(k: int) -> str:
     letters = ""
     k += 26   # at least two letters
@@ -92,13 +89,13 @@ def parse_rhs(text: str, n: int, names: Names) -> Any:
         names: records the notation used for each symbol (for reports).
 
     Raises:
-        LatexError: unknown symbols or commands (named, with the accepted notation) or a parse
-            error (with the lark message).
+        InvalidFormula: unknown symbols or commands (named, with the accepted notation) or a parse
+            error (with the lark message); without file or line (the caller adds them).
     """
     import sympy
 
     if _PLACEHOLDER.search(text):
-        raise LatexError("Z_{...} with a letter subscript is reserved; rename it")
+        raise InvalidFormula("Z_{...} with a letter subscript is reserved; rename it")
     table: dict[str, Any] = {}
 
     def place(value: Any) -> str:
@@ -151,7 +148,7 @@ def _check_leftovers(text: str, n: int) -> None:
     unknown += re.findall(r"[A-Za-z](?:_\{[^}]*\}|_[A-Za-z0-9])?", rest)
     if unknown:
         seen = list(dict.fromkeys(unknown))
-        raise LatexError(f"unknown symbol(s) {', '.join(seen)}; accepted: {NOTATION} "
+        raise InvalidFormula(f"unknown symbol(s) {', '.join(seen)}; accepted: {NOTATION} "
                          f"(urdfdyn's {accepted_names(n)})")
 
 
@@ -174,12 +171,13 @@ def _functions(text: str, place: Any, n: int) -> str:
                 if depth == 0:
                     break
             if depth != 0:
-                raise LatexError(f"unbalanced {text[start]} after \\{match.group(1)}")
+                raise InvalidFormula(f"unbalanced {text[start]} after \\{match.group(1)}")
             argument, end = text[start + 1:end], end + 1
         else:
             token = re.match(r"(?:\d+(?:\.\d+)?\s*)?Z_\{[a-z]+\}|\d+(?:\.\d+)?", text[start:])
             if token is None:
-                raise LatexError(f"\\{match.group(1)} needs an argument: (…), {{…}} or a symbol")
+                raise InvalidFormula(f"\\{match.group(1)} needs an argument: (…), {{…}} or "
+                                     "a symbol")
             argument, end = token.group(0), start + token.end()
         value = funcs[match.group(1)](_arith(argument))
         power = match.group(2)
@@ -199,15 +197,15 @@ def _arith(text: str) -> Any:
         text = _EXPLICIT.sub(lambda m: (m.group(1) or m.group(2)) + r" \cdot ", text)
     text = re.sub(r"(Z_\{[a-z]+\})\s+(?=Z_\{)", r"\1 \\cdot ", text)
     if not text.strip():
-        raise LatexError("empty right-hand side")
+        raise InvalidFormula("empty right-hand side")
     try:
         expr = parse_latex(text, backend="lark")
     except Exception as exc:  # lark's own errors: keep their first line
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise LatexError(f"cannot parse: {first}") from None
+        raise InvalidFormula(f"cannot parse: {first}") from None
     if not isinstance(expr, sympy.Basic):   # an ambiguous parse (a lark Tree of readings)
         readings = [c for c in getattr(expr, "children", []) if isinstance(c, sympy.Basic)]
         if not readings or any(sympy.expand(r - readings[0]) != 0 for r in readings[1:]):
-            raise LatexError("ambiguous: add \\cdot or parentheses")
+            raise InvalidFormula("ambiguous: add \\cdot or parentheses")
         expr = readings[0]
     return expr
