@@ -139,6 +139,16 @@ def test_an_equivalent_latex_form_passes():
     assert report.passed and report.findings == [], report.to_text()
 
 
+def test_latex_through_the_api_as_a_file_or_as_text():
+    article = ROOT / "examples" / "article_2dof.tex"
+    assert ud.check_formula(latex=article, arm=URDF[2], samples=SAMPLES).passed
+    report = ud.check_formula(latex=r"$G_2 = m_2 g r_2 \cos\theta_2$", arm=URDF[2],
+                              samples=SAMPLES)
+    assert report.source == "LaTeX text" and report.findings[0].kind == "angle"
+    with pytest.raises(InvalidFormula, match="not both"):
+        ud.check_formula(M=planar(2).M, latex=article, arm=URDF[2])
+
+
 def test_another_valid_C_passes_through_C_dq_but_is_not_skew():
     s = planar(2)
     dq1, dq2 = s.dq

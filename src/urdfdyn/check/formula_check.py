@@ -24,7 +24,8 @@ __all__ = ["check_formula", "check_formula_set"]
 
 def check_formula(M: Any = None, C: Any = None, Cdq: Any = None, g: Any = None, T: Any = None,
                   V: Any = None, *, arm: Any = None, symbols: dict[str, str] | None = None,
-                  samples: int = 200, seed: int = 0) -> FormulaReport:
+                  latex: str | os.PathLike[str] | None = None, samples: int = 200,
+                  seed: int = 0) -> FormulaReport:
     """Check sympy formulas of a planar chain against urdfdyn's reference and Pinocchio.
 
     Args:
@@ -39,6 +40,8 @@ def check_formula(M: Any = None, C: Any = None, Cdq: Any = None, g: Any = None, 
             parameter values.
         symbols: your symbol names -> urdfdyn's (``{"theta1": "q1", "L1": "l1"}``); urdfdyn's
             names are ``q1.., dq1.., m1.., l1.., r1.., I1.., g``.
+        latex: instead of sympy objects, LaTeX text or the path of a ``.tex`` file (see
+            :mod:`urdfdyn.check.latex_input`).
         samples: number of random states of the numeric comparison.
         seed: their seed.
 
@@ -52,9 +55,21 @@ def check_formula(M: Any = None, C: Any = None, Cdq: Any = None, g: Any = None, 
 
     planar_arm, robot, where = resolve_arm(arm)
     given = {"M": M, "C": C, "Cdq": Cdq, "g": g, "T": T, "V": V}
-    if all(value is None for value in given.values()):
-        raise InvalidFormula("give at least one of M, C, Cdq, g, T, V")
     n = planar_arm.n_dof if planar_arm is not None else None
+    if latex is not None:
+        from .latex_input import from_latex_file, from_latex_text
+
+        if any(value is not None for value in given.values()):
+            raise InvalidFormula("give the formulas either as sympy objects or as latex=, "
+                                 "not both")
+        text = os.fspath(latex)
+        is_file = not isinstance(latex, str) or (text.endswith(".tex") and "\\" not in text
+                                                 and os.path.isfile(text))
+        formulas = from_latex_file(text, n) if is_file else from_latex_text(text, n)
+        return check_formula_set(formulas, planar_arm, robot, where, samples=samples,
+                                 seed=seed, source=text if is_file else "LaTeX text")
+    if all(value is None for value in given.values()):
+        raise InvalidFormula("give at least one of M, C, Cdq, g, T, V (or latex=)")
     formulas = from_objects(given, symbols=symbols, n=n)
     return check_formula_set(formulas, planar_arm, robot, where, samples=samples, seed=seed,
                              source="Python objects")
@@ -97,12 +112,12 @@ def _fill(formulas: FormulaSet, notes: list[str]) -> None:
 
 
 def _substitutions(formulas: FormulaSet, arm: Any, sym: Any, notes: list[str]) -> dict[Any, Any]:
-    """r_i -> com_ratio_i·l_i for each link whose r_i the user never writes."""
+    """r_i -> com_ratio_i·l_i for each link whose l_i the user writes but never its r_i."""
     import sympy
 
     subs = {}
     for i in range(sym.n):
-        if formulas.names.uses("r", i + 1):
+        if formulas.names.uses("r", i + 1) or not formulas.names.uses("l", i + 1):
             continue
         ratio = 0.5 if arm is None else float(arm.links[i].com_ratio)
         subs[sym.r[i]] = sympy.nsimplify(ratio, rational=True) * sym.l[i]
@@ -112,7 +127,7 @@ def _substitutions(formulas: FormulaSet, arm: Any, sym: Any, notes: list[str]) -
             str(sym.l[sym.r.index(r)]), names.user_name(str(sym.l[sym.r.index(r)])))
             for r, v in subs.items())
         where = "the URDF's com_ratio" if arm is not None else "no arm given: com_ratio 1/2"
-        notes.append(f"your formulas use no COM distance r_i for some links; compared with {text} "
+        notes.append(f"your formulas use lengths but no COM distance r_i; compared with {text} "
                      f"({where})")
     return subs
 
