@@ -262,6 +262,21 @@ def test_latex_notation_matrices_and_continued_lines():
     assert report.passed and report.findings == [], report.to_text()
 
 
+def test_latex_left_hand_sides_brackets_and_units():
+    text = r"""\[ M(\theta) = \begin{pmatrix} m_1 & m_2 \\ m_2 & m_1 \end{pmatrix} \]
+    \[ G(\boldsymbol{q}) = \left[\begin{matrix} m_1 [L_1 + l_{c2}] \\ m_2 \end{matrix}\right] \]
+    \[ C(q, \dot q)\dot q = \begin{bmatrix} 1 \\ \left\{ m_1 + m_2 \right\} g \end{bmatrix} \]
+    \[ T(q, \dot q) = m_1 g \, l_{c1} \cos\theta_1 \text{ [J]} \]"""
+    quantities = from_latex_text(text, 2).quantities
+    assert {k: sorted(v.entries) for k, v in quantities.items()} == {
+        "M": [(0, 0), (0, 1), (1, 0), (1, 1)], "g": [(0, 0), (1, 0)],
+        "Cdq": [(0, 0), (1, 0)], "T": [(0, 0)]}
+    s = planar(2)
+    assert quantities["g"].entries[(0, 0)] == s.m[0] * (s.l[0] + s.r[1])
+    assert quantities["Cdq"].entries[(1, 0)] == (s.m[0] + s.m[1]) * s.gravity
+    assert quantities["T"].entries[(0, 0)] == s.m[0] * s.gravity * s.r[0] * sympy.cos(s.q[0])
+
+
 def test_one_right_hand_side_for_two_entries_and_chains_of_equals():
     text = r"$$M_{12} = M_{21} = m_2 (r_2^2 + l_1 r_2 \cos q_2) + I_2$$" "\n" \
            r"$$M_{22} = m_2 r_2 r_2 + I_2 = m_2 r_2^2 + I_2$$"

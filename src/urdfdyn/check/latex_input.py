@@ -34,7 +34,7 @@ _MATH = re.compile(
     r"(\*?)\}(?P<a>.*?)\\end\{\1\2\}|\$\$(?P<b>.*?)\$\$|\\\[(?P<c>.*?)\\\]|\\\((?P<d>.*?)\\\)|"
     r"(?<!\\)\$(?P<e>[^$]*?)(?<!\\)\$", re.S)
 _DQ = r"\\dot\s*\{?\s*q\s*\}?"
-_ARGS = rf"(?:\s*\(\s*q\s*(?:,\s*{_DQ}\s*)?\))?"
+_ARGS = r"(?:\s*\([^()=$]*\))?"     # (q), (q, \dot q), (\theta), …
 _LHS = re.compile(
     r"(?<![A-Za-z\\{}_^])(?:"
     rf"\(\s*C{_ARGS}\s*{_DQ}\s*\)\s*_\{{?\s*(?P<cdq_i>\d+)\s*\}}?"
@@ -179,7 +179,7 @@ def _entries(text: str, notes: list[str], source: str | None) -> list[_Entry]:
             chars = list(text[match.end():end])
             for at in breaks:
                 chars[at - match.end()] = chars[at - match.end() + 1] = " "
-            rhs = _DROP.sub(" ", "".join(chars))
+            rhs = re.sub(r"\\(left|right)(?![A-Za-z])", "", _DROP.sub(" ", "".join(chars)))
             rhs = re.split(r"(?<![<>\\])=", rhs)[-1].strip().rstrip(",.;").strip()
             for each in [*pending, match]:
                 line = _line(text, each.start())

@@ -63,7 +63,9 @@ _TRIG = re.compile(r"\\(cos|sin|tan)(?![A-Za-z])\s*(?:\^\s*(\{\s*\d+\s*\}|\d))?\
 _PLACEHOLDER = re.compile(r"Z_\{[a-z]+\}")
 _COMMAND = re.compile(r"\\([A-Za-z]+)(?:\s*\{[^{}]*\})?(?:_\{[^{}]*\}|_[A-Za-z0-9])?")
 _ALLOWED_COMMANDS = {"cdot", "frac", "sqrt", "pi"}
-_CLEAN = [(re.compile(r"\\(left|right|big|Big|bigg|Bigg)(?![A-Za-z])"), ""),
+_CLEAN = [(re.compile(r"\\(text|textrm|mathrm|mbox|label|tag)\s*\{[^{}]*\}"), " "),  # units, labels
+          (re.compile(r"\\(left|right|big|Big|bigg|Bigg)(?![A-Za-z])"), ""),
+          (re.compile(r"\\\{|\["), "("), (re.compile(r"\\\}|\]"), ")"),
           (re.compile(r"\\[dt]frac(?![A-Za-z])"), r"\\frac"),
           (re.compile(r"\\times(?![A-Za-z])"), r"\\cdot "),
           (re.compile(r"\\(quad|qquad)(?![A-Za-z])|\\[,;:! ]|~|&"), " ")]
