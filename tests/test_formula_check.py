@@ -149,6 +149,19 @@ def test_latex_through_the_api_as_a_file_or_as_text():
         ud.check_formula(M=planar(2).M, latex=article, arm=URDF[2])
 
 
+def test_absolute_angles_are_recognised():
+    s = planar(3)
+    q1, q2, q3 = s.q
+    # the user's angles measured from the horizontal: relative q2 is their θ2 − θ1, etc.
+    relative = {q2: q2 - q1, q3: q3 - q2}
+    report = ud.check_formula(g=s.g.xreplace(relative), arm=URDF[3], samples=SAMPLES)
+    assert not report.passed
+    assert any("your angles are absolute" in note for note in report.notes), report.to_text()
+    wrong, _ = _angle(s)
+    plain = ud.check_formula(**wrong, arm=URDF[3], samples=SAMPLES)
+    assert not any("absolute" in note for note in plain.notes)
+
+
 def test_another_valid_C_passes_through_C_dq_but_is_not_skew():
     s = planar(2)
     dq1, dq2 = s.dq

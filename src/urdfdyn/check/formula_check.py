@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InvalidFormula
-from .formula_diff import Finding, diff_entries
+from .formula_diff import Finding, absolute_angle_hint, diff_entries
 from .formula_numeric import NumericRow, evaluate, numeric_rows, random_states, skew_row
 from .formula_report import FormulaReport
 from .formula_set import FormulaSet, Quantity
@@ -181,6 +181,11 @@ def check_formula_set(formulas: FormulaSet, arm: Any, robot: Any, where: str, *,
     subs = _substitutions(formulas, arm, sym, notes)
     ref = _reference_entries(sym, subs)
     findings = _symbolic(formulas, ref, notes)
+    if any(f.kind != "constant" for f in findings):
+        given = {name: quantity.entries for name, quantity in formulas.quantities.items()}
+        hint = absolute_angle_hint(given, ref, n, formulas.names)
+        if hint:
+            notes.append(hint)
     values = sym.values(arm) if arm is not None else _random_values(sym, subs, seed)
     values.update({r: float(expr.xreplace(values)) for r, expr in subs.items()})
     q, dq = random_states(n, samples, seed)

@@ -16,7 +16,7 @@ from typing import Any
 from .formula_canon import describe, number_text, split_term, terms
 from .formula_symbols import Names
 
-__all__ = ["Finding", "diff_entries"]
+__all__ = ["Finding", "diff_entries", "absolute_angle_hint"]
 
 
 @dataclass
@@ -103,6 +103,41 @@ def diff_entries(quantity: str, labels: dict[tuple[int, int], str],
     order = {index: k for k, index in enumerate(sorted(user))}
     findings.sort(key=lambda f: order[f.index])
     return findings
+
+
+def absolute_angle_hint(user: dict[str, dict[tuple[int, int], Any]],
+                        reference: dict[str, Any], n: int, names: Names) -> str | None:
+    """A note when the user's formulas are right with absolute link angles.
+
+    Many derivations measure each link's angle from the horizontal (θ_k absolute); urdfdyn's
+    q_k are relative, so θ_k = q_1 + … + q_k (and likewise the rates). When every entry matches
+    the reference after that substitution, the mistake is the angle convention, not the physics.
+
+    Args:
+        user: quantity -> index -> the user's expression.
+        reference: quantity -> the reference Matrix (same substitutions as the comparison).
+        n: number of joints.
+        names: the user's notation (for the note).
+    """
+    import sympy
+
+    from .formula_symbols import canonical_symbol
+
+    if n < 2:
+        return None
+    q = [canonical_symbol(f"q{i + 1}") for i in range(n)]
+    dq = [canonical_symbol(f"dq{i + 1}") for i in range(n)]
+    absolute = {q[k]: sympy.Add(*q[:k + 1]) for k in range(n)}
+    absolute.update({dq[k]: sympy.Add(*dq[:k + 1]) for k in range(n)})
+    for name, entries in user.items():
+        for index, expr in entries.items():
+            mine = terms(sympy.sympify(expr).xreplace(absolute))
+            if mine != terms(reference[name][index]):
+                return None
+    first, second = names.user_name("q1"), names.user_name("q2")
+    return (f"your formulas equal the reference if your angles are absolute (each link's from "
+            f"the horizontal: your {second} = urdfdyn's q1 + q2), but urdfdyn's are relative "
+            f"({second} is link 2's angle from link 1; only {first} is from the horizontal)")
 
 
 def _constant_offsets(quantity: str, labels: dict[tuple[int, int], str],
