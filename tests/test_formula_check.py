@@ -322,12 +322,12 @@ def test_the_command_line_exit_codes_and_json(tmp_path, capsys):
 
 
 def test_the_readme_shows_each_report_as_printed(capsys):
-    """Each ``urdfdyn check … --latex`` block of the README's section is followed by its output
+    """Each ``urdfdyn check …`` block of the README's section is followed by its output
     (numbers at rounding level, ~1e-15, masked: they may differ in the last digit elsewhere)."""
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
     section = readme.split("## Checking formulas", 1)[1].split("\n## ", 1)[0]
     pairs = re.findall(r"```\n(urdfdyn check [^\n]+)\n```\n\n```\n(.*?)\n```", section, re.S)
-    assert len(pairs) == 2
+    assert len(pairs) == 3
 
     def masked(text: str) -> str:
         return re.sub(r"\d\.\d\de[-+]\d\d", "#", text)
