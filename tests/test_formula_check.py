@@ -100,6 +100,17 @@ def test_a_deliberate_mistake_is_named(mistake, n, how):
     assert f"{label}: {hits[0].text}" in report.to_text()
 
 
+def test_a_whole_entry_off_by_a_sign_or_a_factor_is_one_finding():
+    s = planar(3)
+    g = s.g.copy()
+    g[0], g[1] = -g[0], 2 * g[1]
+    report = ud.check_formula(g=g, arm=URDF[3], samples=SAMPLES)
+    assert [(f.label, f.kind) for f in report.findings] == [("g_{1} (g[0])", "sign"),
+                                                            ("g_{2} (g[1])", "coefficient")]
+    assert "the whole entry has the opposite sign" in report.findings[0].text
+    assert "the whole entry is 2 × the reference" in report.findings[1].text
+
+
 def test_the_diagnosis_speaks_the_users_symbols():
     s = planar(2)
     given, _ = _coefficient(s)

@@ -78,6 +78,13 @@ def diff_entries(quantity: str, labels: dict[tuple[int, int], str],
         mine, ref = terms(user[index]), terms(reference[index])
         missing[index] = {k: v for k, v in ref.items() if k not in mine}
         extra[index] = {k: v for k, v in mine.items() if k not in ref}
+        whole = _whole_factor(mine, ref)
+        if whole is not None:      # every term off by one factor: one finding for the entry
+            text = ("the whole entry has the opposite sign (yours = −reference)" if whole == -1
+                    else f"the whole entry is {number_text(whole)} × the reference")
+            findings.append(Finding(quantity, index, labels[index],
+                                    "sign" if whole == -1 else "coefficient", text))
+            continue
         for key in sorted((k for k in mine if k in ref and mine[k] != ref[k]), key=str):
             if mine[key] == -ref[key]:
                 text = (f"wrong sign: your term is {_signed(mine[key], key, names)}, the "
@@ -103,6 +110,15 @@ def diff_entries(quantity: str, labels: dict[tuple[int, int], str],
     order = {index: k for k, index in enumerate(sorted(user))}
     findings.sort(key=lambda f: order[f.index])
     return findings
+
+
+def _whole_factor(mine: dict[Any, Any], ref: dict[Any, Any]) -> Any:
+    """The one factor ≠ 1 relating every term of two tables with the same terms (>= 2), or None."""
+    if set(mine) != set(ref) or len(ref) < 2:
+        return None
+    ratios = {mine[k] / ref[k] for k in ref}
+    factor = ratios.pop() if len(ratios) == 1 else None
+    return factor if factor is not None and factor != 1 else None
 
 
 def absolute_angle_hint(user: dict[str, dict[tuple[int, int], Any]],
