@@ -122,10 +122,11 @@ def _substitutions(formulas: FormulaSet, arm: Any, sym: Any, notes: list[str]) -
         ratio = 0.5 if arm is None else float(arm.links[i].com_ratio)
         subs[sym.r[i]] = sympy.nsimplify(ratio, rational=True) * sym.l[i]
     if subs:
+        from .formula_canon import describe, number_text
+
         names = formulas.names
-        text = ", ".join(f"{names.user_name(str(r))} = {sympy.sstr(v)}".replace(
-            str(sym.l[sym.r.index(r)]), names.user_name(str(sym.l[sym.r.index(r)])))
-            for r, v in subs.items())
+        text = ", ".join(f"{names.user_name(str(r))} = {number_text(v.as_coeff_Mul()[0])}·"
+                         f"{describe(v.as_coeff_Mul()[1], names)}" for r, v in subs.items())
         where = "the URDF's com_ratio" if arm is not None else "no arm given: com_ratio 1/2"
         notes.append(f"your formulas use lengths but no COM distance r_i; compared with {text} "
                      f"({where})")
