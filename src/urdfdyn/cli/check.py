@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from ..engines.registry import engine_help
+from ._check_formula import add_formula_options, run_formula_check, wants_formula_check
 from ._model_options import add_model_options, model_options
 
 
@@ -32,6 +33,7 @@ def register(sub) -> None:
                    help="check a joint-torque regressor instead: --engine MODULE:ATTR has "
                         "regressor(q, dq, ddq) -> Y (n, p), compared column by column with "
                         "Pinocchio's (planar chains: base parameters shown too)")
+    add_formula_options(p)
     p.set_defaults(run=run)
 
 
@@ -46,6 +48,13 @@ def run(args) -> int:
     from ..errors import InvalidInput
     from ..model.robot import load
 
+    modes = [name for name, on in (("--formula/--latex", wants_formula_check(args)),
+                                   ("--regressor", args.regressor),
+                                   ("--derivatives", args.derivatives)) if on]
+    if len(modes) > 1:
+        raise InvalidInput(f"{' and '.join(modes)} are different checks: give one of them")
+    if wants_formula_check(args):
+        return run_formula_check(args)
     if args.samples < 1:
         raise InvalidInput(f"--samples must be >= 1, got {args.samples}")
     if args.regressor:
