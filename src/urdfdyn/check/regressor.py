@@ -13,7 +13,12 @@ exchanged), ``equals column L (N)`` (another parameter's column: a misnamed one)
 Then the torques: the reference's own identity Y·π = RNEA (π from the URDF), and the user's Y·π:
 with the URDF's π when the user's columns cover every nonzero reference column; otherwise (a base
 regressor, or the identifiable columns only) the user's Y must still span the torques: π is
-fitted by least squares over the samples and the residual is the row's error. For a planar chain,
+fitted by least squares over the samples and the residual is the row's error. That fit only sees
+the URDF's π: an omitted column whose URDF value is 0 (a planar arm's m·c_z) leaves no residual.
+So every omitted column that is nonzero on the samples must also lie in the span of the user's
+columns (:func:`unspanned`, a least-squares rank test with :data:`SPAN_TOLERANCE`); one that does
+not is an identifiable parameter the regressor cannot express, and the check FAILs naming it.
+For a planar chain,
 the report shows the base parameters symbolically and their values from the URDF (sympy is
 imported only then).
 """
@@ -33,12 +38,19 @@ from ..regressors.user_regressor import UserRegressor, load_user_regressor
 from .crosscheck import sample_states
 from .regressor_report import ColumnRow, RegressorReport, TorqueRow
 
-__all__ = ["check_regressor", "DEFAULT_TOLERANCE", "ZERO_FLOOR"]
+__all__ = ["check_regressor", "unspanned", "DEFAULT_TOLERANCE", "SPAN_TOLERANCE", "ZERO_FLOOR"]
 
 DEFAULT_TOLERANCE = 1e-9
 """Relative tolerance of every row. Pinocchio's regressor and an exact hand derivation agree to
 ~1e-15 relative; 1e-9 leaves room for rounding in long chains and catches any modelling error
 (a wrong sign, factor, term or column is an O(1) relative error)."""
+
+SPAN_TOLERANCE = 1e-8
+"""An omitted reference column b is in the span of the user's columns A when the least-squares
+residual over all samples is small: ||b − A·x|| <= SPAN_TOLERANCE·||b|| (2-norms over every
+state and joint). A column that is a combination of the user's (a base regressor's folded mass
+m2 = l1·m1c1x-column + l1²·I1yy-column) leaves ~1e-15 relative (rounding, times the condition of
+A, ~1e3 for a 6-link arm); an identifiable direction the user left out leaves O(1)."""
 
 ZERO_FLOOR = 1e-3
 """A column's error is relative to max(its own largest |reference|, ZERO_FLOOR × the largest
@@ -50,6 +62,15 @@ def _worst(err: np.ndarray, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray
            ) -> dict[str, list[float]]:
     b = int(np.unravel_index(np.argmax(err), err.shape)[0])
     return {"q": q[b].tolist(), "dq": dq[b].tolist(), "ddq": ddq[b].tolist()}
+
+
+def _distinct(s: float) -> str:
+    """``s`` with enough digits (6 to 17) that the text is not ``1`` or ``-1`` unless s is."""
+    for digits in range(6, 18):
+        text = f"{s:.{digits}g}"
+        if abs(float(text)) != 1.0 or abs(s) == 1.0:
+            return text
+    return repr(s)
 
 
 def _column_row(j: int, user: UserRegressor, Yu: np.ndarray, Yr: np.ndarray,
@@ -72,7 +93,8 @@ def _column_row(j: int, user: UserRegressor, Yu: np.ndarray, Yr: np.ndarray,
     if scale > floor * tol:
         s = float(np.vdot(u, r) / np.vdot(r, r))
         if float(np.max(np.abs(u - s * r))) <= tol * max(scale, floor) * max(1.0, abs(s)):
-            verdict = "wrong sign" if abs(s + 1.0) <= 1e-6 else f"scaled by {s:.6g}"
+            verdict = ("wrong sign" if abs(s + 1.0) <= max(tol, 1e-12)
+                       else f"scaled by {_distinct(s)}")
             return ColumnRow(name, lab, verdict, err, scale, False, worst)
     for other in range(Yr.shape[-1]):
         if other == k:
@@ -113,6 +135,44 @@ def _torque_row(quantity: str, tau_fit: np.ndarray, tau: np.ndarray, tol: float,
     scale = float(np.max(np.abs(tau)))
     rel = err / scale if scale > 0 else err
     return TorqueRow(quantity, err, rel, tol, bool(rel <= tol), note)
+
+
+def unspanned(Yr: np.ndarray, columns: tuple[int, ...] | list[int], absent: list[int],
+              tol: float = SPAN_TOLERANCE) -> list[int]:
+    """The omitted reference columns that carry directions the user's columns do not span.
+
+    Args:
+        Yr: the reference regressor over the samples, shape (B, n, P).
+        columns: the reference indices of the user's columns (their reference values are used,
+            so a wrong column is reported once, by its own row, not again here).
+        absent: the omitted reference columns that are nonzero on the samples, in reference
+            order.
+        tol: relative residual above which a column is outside the span (see
+            :data:`SPAN_TOLERANCE`).
+
+    Returns:
+        The indices in ``absent``, taken in order, each of whose column is not a combination of
+        the user's columns and of the ones returned before it (relative least-squares residual
+        > tol): as many as the identifiable directions lost (rank([Y_user, Y_absent]) −
+        rank(Y_user)). A column that is a combination of those is not named again (leaving out
+        I1yy makes the mass m2 unexpressible too; only I1yy is named).
+    """
+    flat = Yr.reshape(-1, Yr.shape[-1])
+    A = flat[:, list(columns)]
+    basis = np.zeros((flat.shape[0], 0))
+    if A.shape[1]:
+        u, sv, _ = np.linalg.svd(A, full_matrices=False)
+        basis = u[:, sv > tol * sv[0]] if sv[0] > 0 else basis
+    out = []
+    for k in absent:
+        b = flat[:, k]
+        r = b - basis @ (basis.T @ b)
+        r = r - basis @ (basis.T @ r)        # twice: Gram-Schmidt stays orthogonal to rounding
+        size = float(np.linalg.norm(b))
+        if size > 0 and float(np.linalg.norm(r)) > tol * size:
+            out.append(k)
+            basis = np.hstack([basis, (r / np.linalg.norm(r))[:, None]])
+    return out
 
 
 def _planar_base(robot: Robot, ref: ParameterVector) -> tuple[Any, np.ndarray] | None:
@@ -176,6 +236,7 @@ def check_regressor(user: str | object, robot: Robot, *, samples: int = 200, see
     columns = _swaps(columns)
     nonzero = [k for k in range(len(ref)) if float(np.max(np.abs(Yr[..., k]))) > floor * tol]
     absent = [ref.names[k] for k in nonzero if k not in wrapped.columns]
+    outside = unspanned(Yr, wrapped.columns, [ref.names.index(a) for a in absent])
     tau = reference.inverse_dynamics(q, dq, ddq)
     torques = [_torque_row("reference Y·π (URDF's π) vs RNEA", Yr @ ref.values, tau, tol)]
     if not absent:
@@ -190,7 +251,10 @@ def check_regressor(user: str | object, robot: Robot, *, samples: int = 200, see
             "squares over the samples (a base regressor spans τ): π_fit = "
             + ", ".join(f"{n}={v:.6g}" for n, v in zip(wrapped.names, fit, strict=True))))
     report = RegressorReport(robot=robot.name, regressor=name, samples=samples, seed=seed,
-                             tol=float(tol), columns=columns, absent=absent, torques=torques)
+                             tol=float(tol), columns=columns, absent=absent, torques=torques,
+                             missing=[{"name": ref.names[k], "label": ref.labels[k],
+                                       "urdf_value": float(ref.values[k])} for k in outside],
+                             lost=len(outside))
     planar = _planar_base(robot, ref) if base else None
     if planar is not None:
         info, values = planar

@@ -71,6 +71,10 @@ class RegressorReport:
         base: the planar base parameters as data (``PlanarBaseParameters.to_json_data()``
             plus ``values``), or ``None`` for a robot that is not a planar chain.
         base_text: their text form, or ``""``.
+        missing: the omitted reference columns outside the span of the user's columns
+            (identifiable parameters the regressor cannot express), each ``{"name", "label",
+            "urdf_value"}``; any makes the check fail.
+        lost: how many independent identifiable directions those are (a rank difference).
         causes: exceptions behind failed calls of the user's code (for ``--debug``).
     """
 
@@ -84,17 +88,27 @@ class RegressorReport:
     torques: list[TorqueRow]
     base: dict[str, Any] | None = None
     base_text: str = ""
+    missing: list[dict[str, Any]] = field(default_factory=list)
+    lost: int = 0
     causes: list[BaseException] = field(default_factory=list)
 
     @property
     def passed(self) -> bool:
-        """Every column and every torque row passed."""
-        return all(c.passed for c in self.columns) and all(t.passed for t in self.torques)
+        """Every column and every torque row passed, and no identifiable direction is missing."""
+        return (all(c.passed for c in self.columns) and all(t.passed for t in self.torques)
+                and not self.missing)
 
     @property
     def failures(self) -> list[str]:
-        """One line per failed column (``column m2·c2x (mcx_link2): wrong sign``)."""
-        return [c.text() for c in self.columns if not c.passed]
+        """One line per failed column (``column m2·c2x (mcx_link2): wrong sign``), and one per
+        missing identifiable parameter."""
+        out = [c.text() for c in self.columns if not c.passed]
+        for m in self.missing:
+            hidden = (" (its URDF value is 0, so the fit at the URDF's π cannot see it)"
+                      if m["urdf_value"] == 0.0 else "")
+            out.append(f"missing identifiable parameter {m['label']} ({m['name']}): its column "
+                       f"is not a combination of yours{hidden}")
+        return out
 
     def to_text(self) -> str:
         """The report as plain text: verdict, failed columns, the column table, torques."""
@@ -107,6 +121,10 @@ class RegressorReport:
         if self.absent:
             lines.append(f"  not in the regressor (nonzero in the reference): "
                          f"{', '.join(self.absent)}")
+        if self.missing:
+            lines.append(f"  your columns span {self.lost} identifiable direction(s) fewer than "
+                         "the reference's: a regressor must express every identifiable "
+                         "combination (the base parameters), whatever the URDF's values")
         zero = sum(c.verdict == "zero in both" for c in self.columns)
         good = sum(c.passed for c in self.columns) - zero
         lines.append(f"  columns: agree {good}, zero in both {zero}, differ "
@@ -136,6 +154,7 @@ class RegressorReport:
         return {"robot": self.robot, "regressor": self.regressor, "passed": self.passed,
                 "samples": self.samples, "seed": self.seed, "tolerance": self.tol,
                 "failures": self.failures, "absent": self.absent,
+                "missing_identifiable": self.missing, "lost_directions": self.lost,
                 "columns": [vars(c) for c in self.columns],
                 "torques": [vars(t) for t in self.torques], "base_parameters": self.base}
 

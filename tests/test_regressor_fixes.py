@@ -1,0 +1,147 @@
+"""Review fixes of issue 13 for the regressor check, `derive --dof` and the derivatives' exit code.
+
+Finding 2: a regressor that leaves out an identifiable direction FAILs naming it, even when the
+URDF's value of that parameter is 0 (so the least-squares fit at the URDF's π still reproduces
+τ); a genuine base regressor and the full layout still PASS. Finding 9: a column scaled by a
+factor near 1 prints a factor that is not "1".
+"""
+
+from __future__ import annotations
+
+import pathlib
+
+import numpy as np
+import pytest
+
+import urdfdyn as ud
+from urdfdyn.check.regressor import SPAN_TOLERANCE, check_regressor
+from urdfdyn.model.robot import from_text
+from urdfdyn.model.robot_names import is_robot_name
+from urdfdyn.regressors import base_parameters, parameters, regressor
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+URDF2 = str(ROOT / "urdf" / "planar_2dof.urdf")
+EXAMPLE = str(ROOT / "examples" / "regressor_engine.py")
+needs_ur5 = pytest.mark.skipif(not is_robot_name("ur5"), reason="example-robot-data missing")
+
+
+class _Columns:
+    """Pinocchio's own regressor restricted to named columns (each column exact), optionally
+    with one column scaled."""
+
+    def __init__(self, robot, names, scale=None):
+        self.robot, self.parameter_names = robot, list(names)
+        self.cols = [parameters(robot).index(x) for x in names]
+        self.scale = scale
+
+    def regressor(self, q, dq, ddq):
+        Y = regressor(self.robot, q, dq, ddq)[..., self.cols]
+        if self.scale is not None:
+            Y[..., self.scale[0]] *= self.scale[1]
+        return Y
+
+
+def _arm(rng, n):
+    links = [ud.Link(mass=rng.uniform(0.2, 3.0), length=rng.uniform(0.2, 1.5),
+                     inertia=rng.uniform(0.02, 0.3), com_ratio=rng.uniform(0.1, 0.9))
+             for _ in range(n)]
+    return from_text(ud.PlanarArm(f"arm{n}", links).to_urdf())
+
+
+def _full_minus(robot, omitted):
+    return [x for x in parameters(robot).names if x not in omitted]
+
+
+@pytest.mark.parametrize("n", [2, 3])
+def test_every_omitted_identifiable_planar_column_fails_and_is_named(n):
+    robot = _arm(np.random.default_rng(n), n)
+    base = base_parameters(n).columns      # the identifiable columns: Iyy, mcx, mcz per link
+    ref = parameters(robot)
+    full = check_regressor(_Columns(robot, ref.names), robot, samples=30, base=False)
+    assert full.passed and not full.missing, full.to_text()
+    genuine = check_regressor(_Columns(robot, base), robot, samples=30, base=False)
+    assert genuine.passed and genuine.absent, genuine.to_text()   # masses folded: still spans
+    sets = [(c,) for c in base] + [tuple(c for c in base if c.startswith("mcz_")),
+                                   (base[0], base[-1])]
+    for omitted in sets:
+        report = check_regressor(_Columns(robot, [c for c in base if c not in omitted]), robot,
+                                 samples=30, base=False)
+        assert not report.passed, omitted
+        assert [m["name"] for m in report.missing] == list(omitted), report.to_text()
+        assert report.lost == len(omitted)
+        for name in omitted:
+            assert f"missing identifiable parameter {ref.labels[ref.index(name)]} ({name})" \
+                in report.to_text()
+        if all(c.startswith("mcz_") for c in omitted):
+            # the URDF's m·c_z are 0: the fitted torques alone would have passed (the old hole)
+            assert report.torques[1].passed and "URDF value is 0" in report.to_text()
+    # a mass column is a combination of the others: leaving it out of the full layout is fine
+    masses = [x for x in ref.names if x.startswith("m_")]
+    assert check_regressor(_Columns(robot, _full_minus(robot, masses)), robot, samples=30,
+                           base=False).passed
+
+
+def test_the_reviewers_four_column_regressor_fails_and_the_examples_still_pass():
+    robot = ud.load(URDF2, geometry=False)
+    four = check_regressor(_Columns(robot, ["Iyy_link1", "mcx_link1", "Iyy_link2",
+                                            "mcx_link2"]), robot, samples=40)
+    assert not four.passed and four.torques[1].passed, four.to_text()
+    assert {m["name"] for m in four.missing} == {"mcz_link1", "mcz_link2"}
+    assert {"mcz_link1", "mcz_link2"} <= set(four.base["values"])   # the base table lists them
+    for good in ("PlanarRegressor", "PlanarBaseRegressor"):
+        report = check_regressor(f"{EXAMPLE}:{good}", robot, samples=40)
+        assert report.passed and not report.missing, report.to_text()
+    data = four.to_json_data()
+    assert data["passed"] is False and data["lost_directions"] == 2
+
+
+def _independent(Y):
+    """Greedy: the columns that each raise the rank (numpy's own rank tolerance, not the check's)."""
+    keep: list[int] = []
+    for k in range(Y.shape[1]):
+        if np.linalg.matrix_rank(Y[:, keep + [k]]) > len(keep):
+            keep.append(k)
+    return keep
+
+
+@needs_ur5
+def test_ur5_base_set_passes_and_dropping_any_independent_column_fails():
+    robot = ud.load("ur5", geometry=False)
+    ref = parameters(robot)
+    rng = np.random.default_rng(5)
+    states = (rng.uniform(-np.pi, np.pi, (40, 6)), rng.uniform(-2, 2, (40, 6)),
+              rng.uniform(-5, 5, (40, 6)))
+    Y = regressor(robot, *states).reshape(-1, len(ref))
+    keep = _independent(Y)
+    names = [ref.names[k] for k in keep]
+    assert check_regressor(_Columns(robot, names), robot, samples=40).passed
+    assert check_regressor(_Columns(robot, ref.names), robot, samples=40).passed
+    for drop in (names[0], names[len(names) // 2], names[-1], *names[1:3]):
+        report = check_regressor(_Columns(robot, [x for x in names if x != drop]), robot,
+                                 samples=40)
+        assert not report.passed and report.lost == 1, drop
+        assert drop in {m["name"] for m in report.missing}, report.to_text()
+    two = check_regressor(_Columns(robot, names[2:]), robot, samples=40)
+    assert two.lost == 2 and {names[0], names[1]} <= {m["name"] for m in two.missing}
+
+
+def test_span_tolerance_is_stated_and_between_rounding_and_a_real_direction():
+    # rounding leaves ~1e-15 relative residual, a missing direction O(1): 1e-8 separates them
+    assert 1e-13 < SPAN_TOLERANCE < 1e-3
+
+
+@pytest.mark.parametrize("factor", [1 + 1e-6, 1 - 3e-7, 2.0, -1.0, -1.0 + 1e-6])
+def test_a_scaled_column_prints_a_factor_that_differs_from_one(factor):
+    robot = ud.load(URDF2, geometry=False)
+    names = parameters(robot).names
+    k = names.index("mcx_link2")
+    report = check_regressor(_Columns(robot, names, scale=(k, factor)), robot, samples=30,
+                             base=False)
+    (line,) = report.failures
+    if factor == -1.0:
+        assert line.endswith("wrong sign")
+    else:
+        printed = float(line.rpartition("scaled by ")[2])
+        assert printed != 1.0 and printed != -1.0, line
+        # the printed factor is the fitted one to its printed digits (relative 1e-5 at least)
+        assert abs(printed - factor) <= 1e-5 * abs(factor - round(factor)) + 1e-12, line
