@@ -145,3 +145,48 @@ def test_a_scaled_column_prints_a_factor_that_differs_from_one(factor):
         assert printed != 1.0 and printed != -1.0, line
         # the printed factor is the fitted one to its printed digits (relative 1e-5 at least)
         assert abs(printed - factor) <= 1e-5 * abs(factor - round(factor)) + 1e-12, line
+
+
+# ---- finding 10: `urdfdyn derive` refuses more than MAX_DOF joints unless --force
+
+
+def _run(capsys, *argv):
+    from urdfdyn.cli.main import main
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.mark.parametrize("n", [9, 100000])
+def test_derive_refuses_too_many_joints_at_once(capsys, n):
+    from urdfdyn.cli.derive import MAX_DOF
+    assert n > MAX_DOF
+    code, out, err = _run(capsys, "derive", "--dof", str(n))
+    lines = [x for x in err.splitlines() if x.strip()]
+    assert code == 2 and out == "" and len(lines) == 1, err
+    assert f"--dof {n} is above derive's limit of {MAX_DOF} joints" in lines[0]
+    assert "--force" in lines[0]
+
+
+def test_derive_refuses_a_large_planar_urdf_and_force_or_the_limit_derives(capsys, tmp_path,
+                                                                         monkeypatch):
+    import urdfdyn.symbolic as symbolic
+    from urdfdyn.cli.derive import MAX_DOF
+    from urdfdyn.errors import InvalidInput
+    n = MAX_DOF + 1
+    urdf = tmp_path / "big.urdf"
+    urdf.write_text(ud.PlanarArm("big", [ud.Link(mass=1.0, length=0.3, inertia=0.01)
+                                         for _ in range(n)]).to_urdf())
+    code, _, err = _run(capsys, "derive", str(urdf))
+    assert code == 2 and f"big.urdf is a planar chain of {n} joints, above" in err
+    seen = []
+
+    def stop(k):   # the derivation itself (seconds at these sizes) is not what is tested
+        seen.append(k)
+        raise InvalidInput(f"stopped before planar({k})")
+    monkeypatch.setattr(symbolic, "planar", stop)
+    for argv, k in ((("--dof", str(MAX_DOF)), MAX_DOF), (("--dof", str(n), "--force"), n),
+                    ((str(urdf), "--force"), n)):
+        code, _, err = _run(capsys, "derive", *argv)
+        assert code == 2 and f"stopped before planar({k})" in err, err
+    assert seen == [MAX_DOF, n, n]

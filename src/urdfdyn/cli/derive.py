@@ -4,6 +4,13 @@ from __future__ import annotations
 
 import sys
 
+MAX_DOF = 8
+"""The most joints ``derive`` derives without ``--force``. The derivation's time about doubles per
+joint (``python scripts/bench_symbolic.py --max-dof 9``, one fresh process per n, on the 2-core
+machine of the README: planar(n) 0.9 s at n = 6, 2.1 s at 7, 4.4 s at 8, 6.9 s at 9; plus the
+LaTeX or Python form), and its memory with it: a mistyped ``--dof 100000`` would fill memory
+instead of failing."""
+
 
 def register(sub) -> None:
     """Add the ``derive`` subcommand to the CLI's subparsers ``sub``."""
@@ -23,6 +30,8 @@ def register(sub) -> None:
                       help="LaTeX: the notation table and every entry (M_{11} = ...)")
     form.add_argument("--python", dest="form", action="store_const", const="python",
                       help="a numpy engine class for `urdfdyn check --engine FILE.py:CLASS`")
+    p.add_argument("--force", action="store_true",
+                   help=f"derive more than {MAX_DOF} joints (the time about doubles per joint)")
     p.add_argument("--class-name", help="class name of --python (default Planar<N>Dynamics)")
     p.add_argument("--gravity", type=float,
                    help="gravity along -z of a URDF's arm [m/s^2] (default 9.81; URDF does not "
@@ -44,6 +53,8 @@ def run(args) -> int:
         raise InvalidInput("give --dof N (symbolic parameters) or a planar URDF (its values)")
     if args.dof is not None and args.dof < 1:
         raise InvalidInput(f"--dof must be >= 1, got {args.dof}")
+    if args.dof is not None:
+        _check_size(args.dof, f"--dof {args.dof} is", args.force)
     if args.gravity is not None and args.urdf is None:
         raise InvalidInput("--gravity sets the value of a URDF's arm; with --dof, g stays a "
                            "symbol")
@@ -52,6 +63,9 @@ def run(args) -> int:
     check_outputs([("-o", args.output)], [("the URDF", args.urdf)])   # before any work
     gravity = 9.81 if args.gravity is None else args.gravity
     arm = None if args.urdf is None else _planar_arm(args.urdf, gravity)
+    if arm is not None:
+        _check_size(arm.n_dof, f"{args.urdf} is a planar chain of {arm.n_dof} joints,",
+                    args.force)
     from ..symbolic import planar, to_latex, to_python, to_text
 
     sym = planar(arm.n_dof if arm is not None else args.dof)
@@ -72,6 +86,16 @@ def run(args) -> int:
         source = args.urdf if arm is not None else "URDF"
         print(f"check it: urdfdyn check {source} --engine {args.output}:{name}")
     return 0
+
+
+def _check_size(n: int, what: str, force: bool) -> None:
+    """Refuse more than :data:`MAX_DOF` joints unless ``--force`` (``what`` begins the line)."""
+    from ..errors import InvalidInput
+
+    if n > MAX_DOF and not force:
+        raise InvalidInput(f"{what} above derive's limit of {MAX_DOF} joints: the "
+                           "derivation's time about doubles per joint (4.4 s at 8 joints, 6.9 s "
+                           "at 9, and memory grows with it); add --force to derive it anyway")
 
 
 def _planar_arm(source: str, gravity: float):
