@@ -96,7 +96,7 @@ def test_the_reviewers_four_column_regressor_fails_and_the_examples_still_pass()
 
 
 def _independent(Y):
-    """Greedy: the columns that each raise the rank (numpy's own rank tolerance, not the check's)."""
+    """Greedy: the columns that each raise the rank (numpy's rank tolerance, not the check's)."""
     keep: list[int] = []
     for k in range(Y.shape[1]):
         if np.linalg.matrix_rank(Y[:, keep + [k]]) > len(keep):

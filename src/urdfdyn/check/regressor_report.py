@@ -100,8 +100,11 @@ class RegressorReport:
 
     @property
     def failures(self) -> list[str]:
-        """One line per failed column (``column m2·c2x (mcx_link2): wrong sign``), and one per
-        missing identifiable parameter."""
+        """One line per failed column and per missing identifiable parameter.
+
+        A column's line is ``column m2·c2x (mcx_link2): wrong sign``; a missing one's
+        ``missing identifiable parameter m1·c1z (mcz_link1): ...``.
+        """
         out = [c.text() for c in self.columns if not c.passed]
         for m in self.missing:
             hidden = (" (its URDF value is 0, so the fit at the URDF's π cannot see it)"
