@@ -190,3 +190,70 @@ def test_derive_refuses_a_large_planar_urdf_and_force_or_the_limit_derives(capsy
         code, _, err = _run(capsys, "derive", *argv)
         assert code == 2 and f"stopped before planar({k})" in err, err
     assert seen == [MAX_DOF, n, n]
+
+
+# ---- finding 13: a raising derivative method follows `check`'s convention, as the README says
+
+RAISING = '''import numpy as np
+
+
+class Dyn:
+    def __init__(self, arm):
+        self.n = arm.n_dof
+
+    def gravity_vector(self, q):
+        raise RuntimeError("boom g")
+
+
+class Deriv:
+    def __init__(self, arm):
+        self.n = arm.n_dof
+
+    def rnea_derivatives(self, q, dq, ddq):
+        raise RuntimeError("boom d")
+
+    def dddq_dtau(self, q, dq, tau):
+        raise ValueError("boom inv")
+
+
+class Half(Deriv):
+    def dddq_dtau(self, q, dq, tau):   # M⁻¹ of the engine that is right
+        import urdfdyn as ud
+        return ud.PinocchioDynamics.from_urdf(URDF).aba_derivatives(q, dq, tau)[2]
+
+
+def broken(arm):
+    raise KeyError("no arm for me")
+'''
+
+
+def test_a_raising_derivative_method_is_a_failed_row_exit_1_like_check(capsys, tmp_path):
+    mine = tmp_path / "raising.py"
+    mine.write_text(RAISING.replace("URDF)", repr(URDF2) + ")"))
+    code, out, _ = _run(capsys, "check", URDF2, "--engine", f"{mine}:Dyn", "--samples", "5")
+    assert code == 1 and f"gravity_vector raised RuntimeError: boom g (at {mine}:9)" in out
+    code, out, _ = _run(capsys, "check", URDF2, "--derivatives", "--engine", f"{mine}:Deriv",
+                        "--samples", "5")
+    assert code == 1 and out.startswith("FAIL")
+    assert f"rnea_derivatives[0] (∂τ/∂q) raised RuntimeError: boom d (at {mine}:17)" in out
+    assert f"raised ValueError: boom inv (at {mine}:20)" in out
+    # the methods that work are still compared (and pass): the failure is the raising ones
+    code, out, _ = _run(capsys, "check", URDF2, "--derivatives", "--engine", f"{mine}:Half",
+                        "--samples", "5")
+    assert code == 1
+    assert any(line.startswith("∂ddq/∂τ") and "PASS" in line for line in out.splitlines()), out
+    for flag in ((), ("--derivatives",)):   # the factory raising: exit 2, one line, its place
+        code, out, err = _run(capsys, "check", URDF2, *flag, "--engine", f"{mine}:broken",
+                              "--samples", "5")
+        lines = [x for x in err.splitlines() if x.strip()]
+        assert code == 2 and out == "" and "raised KeyError" in lines[-1], err
+        assert f"{mine}:" in lines[-1]
+
+
+def test_the_readme_states_the_raising_method_convention():
+    text = (ROOT / "README.md").read_text()
+    flat = " ".join(text.split())
+    assert "your engine raised)" not in flat       # the old, wrong claim for methods
+    assert ("A method of your engine that raises during `check` or `check --derivatives` is a "
+            "FAIL row") in flat
+    assert "A derivative method that raises is a FAIL row" in flat
