@@ -135,7 +135,7 @@ def test_an_equivalent_form_passes_and_a_numeric_one_needs_the_numbers():
     numeric = ud.check_formula(g=s.g.subs(s.l[0], arm.links[0].length), arm=URDF[2],
                                samples=SAMPLES)
     assert numeric.passed and numeric.findings
-    assert "cancel with the URDF's parameter values" in numeric.to_text()
+    assert "never write l1" in numeric.to_text()      # and so holds for this arm only
 
 
 def test_an_equivalent_latex_form_passes():
@@ -167,7 +167,7 @@ def test_absolute_angles_are_recognised():
     relative = {q2: q2 - q1, q3: q3 - q2}
     report = ud.check_formula(g=s.g.xreplace(relative), arm=URDF[3], samples=SAMPLES)
     assert not report.passed
-    assert any("your angles are absolute" in note for note in report.notes), report.to_text()
+    assert "your angles are absolute" in (report.convention or ""), report.to_text()
     wrong, _ = _angle(s)
     plain = ud.check_formula(**wrong, arm=URDF[3], samples=SAMPLES)
     assert not any("absolute" in note for note in plain.notes)

@@ -38,3 +38,27 @@ def to_latex(n: int, **quantities) -> str:
                     lhs = name
                 lines.append(f"  {lhs} &= {rhs}")
     return "\\begin{align}\n" + " \\\\\n".join(lines) + "\n\\end{align}\n"
+
+
+def relative_from_absolute(n: int, **quantities):
+    """urdfdyn's (relative-angle) quantities as a derivation in absolute angles writes them.
+
+    The user's θ_k is link k's angle from the horizontal, φ = S·q (S lower-triangular ones), so
+    M_abs = S⁻ᵀ M(S⁻¹φ) S⁻¹, g_abs = S⁻ᵀ g(S⁻¹φ), C_abs = S⁻ᵀ C S⁻¹ (rates likewise), T and V by
+    substitution; the result is in urdfdyn's symbol names standing for the absolute angles.
+    """
+    sym = planar(n)
+    S = sympy.Matrix(n, n, lambda i, j: 1 if j <= i else 0)
+    Si = S.inv()
+    back = {sym.q[k]: sym.q[k] - (sym.q[k - 1] if k else 0) for k in range(n)}
+    back.update({sym.dq[k]: sym.dq[k] - (sym.dq[k - 1] if k else 0) for k in range(n)})
+    out = {}
+    for name, value in quantities.items():
+        moved = sympy.sympify(value).xreplace(back)
+        if name in ("M", "C"):
+            moved = Si.T * moved * Si
+        elif name in ("g", "Cdq"):
+            moved = Si.T * moved
+        out[name] = sympy.Matrix(moved.applyfunc(sympy.expand)) \
+            if isinstance(moved, sympy.MatrixBase) else sympy.expand(moved)
+    return out

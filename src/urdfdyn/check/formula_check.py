@@ -2,7 +2,8 @@
 
 Symbolically against :func:`urdfdyn.symbolic.planar` (term by term, in the user's symbols), then
 numerically against Pinocchio on the URDF at the arm's parameter values, so an equivalent form
-passes. C is compared through C·dq (several C give the same C·dq), and the skew property of
+passes; a quantity that differs term by term but agrees there is compared again at random
+parameter values (:mod:`.formula_general`), so a slip the URDF's numbers hide fails. C is compared through C·dq (several C give the same C·dq), and the skew property of
 Ṁ − 2C is reported alongside.
 """
 
@@ -14,7 +15,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import InvalidFormula
-from .formula_diff import Finding, absolute_angle_hint, diff_entries
+from .formula_angles import absolute_angle_hint
+from .formula_diff import Finding, diff_entries
 from .formula_numeric import NumericRow, evaluate, numeric_rows, random_states, skew_row
 from .formula_report import FormulaReport
 from .formula_set import FormulaSet, Quantity
@@ -121,12 +123,16 @@ def _substitutions(formulas: FormulaSet, arm: Any, sym: Any, notes: list[str]) -
             continue
         ratio = 0.5 if arm is None else float(arm.links[i].com_ratio)
         subs[sym.r[i]] = sympy.nsimplify(ratio, rational=True) * sym.l[i]
-    if subs:
+    full = _reference_entries(sym, {})
+    compared = set().union(*(full[name][ix].free_symbols for name, quantity
+                             in formulas.quantities.items() for ix in quantity.entries))
+    shown = {r: v for r, v in subs.items() if r in compared}   # only the r_i that matter
+    if shown:
         from .formula_canon import describe, number_text
 
         names = formulas.names
         text = ", ".join(f"{names.user_name(str(r))} = {number_text(v.as_coeff_Mul()[0])}·"
-                         f"{describe(v.as_coeff_Mul()[1], names)}" for r, v in subs.items())
+                         f"{describe(v.as_coeff_Mul()[1], names)}" for r, v in shown.items())
         where = "the URDF's com_ratio" if arm is not None else "no arm given: com_ratio 1/2"
         notes.append(f"your formulas use lengths but no COM distance r_i; compared with {text} "
                      f"({where})")
@@ -181,12 +187,15 @@ def check_formula_set(formulas: FormulaSet, arm: Any, robot: Any, where: str, *,
     sym = planar(n)
     subs = _substitutions(formulas, arm, sym, notes)
     ref = _reference_entries(sym, subs)
-    findings = _symbolic(formulas, ref, notes)
-    if any(f.kind != "constant" for f in findings):
-        given = {name: quantity.entries for name, quantity in formulas.quantities.items()}
-        hint = absolute_angle_hint(given, ref, n, formulas.names)
-        if hint:
-            notes.append(hint)
+    undefined = _undefined(formulas)
+    findings = undefined + _symbolic(formulas, ref, notes, {(f.quantity, f.index)
+                                                             for f in undefined})
+    compared = _as_compared(formulas)
+    convention = None
+    if any(f.kind not in ("constant", "undefined") for f in findings) and not undefined:
+        convention = absolute_angle_hint(compared, ref, n, formulas.names)
+        if convention and len(findings) > 1:    # all from the angles: said once, not each
+            findings = []
     values = sym.values(arm) if arm is not None else _random_values(sym, subs, seed)
     values.update({r: float(expr.xreplace(values)) for r, expr in subs.items()})
     q, dq = random_states(n, samples, seed)
@@ -194,6 +203,9 @@ def check_formula_set(formulas: FormulaSet, arm: Any, robot: Any, where: str, *,
                                  gravity=None if arm is None else arm.gravity)
     kind = "pinocchio" if robot is not None else "symbolic"
     rows: list[NumericRow] = numeric_rows(formulas.quantities, numbers, values, n, q, dq, kind)
+    general = _general(findings, compared, rows, ref, sym, values, formulas, seed, arm)
+    if general is not None and general.kind == "coincidence":
+        rows = [_coincidence_row(row, general) for row in rows]
     if "C" in formulas.quantities:
         import sympy
 
@@ -204,21 +216,97 @@ def check_formula_set(formulas: FormulaSet, arm: Any, robot: Any, where: str, *,
             else ref["M"]
         rows.append(skew_row(M, C, values, n, q, dq, "your" if full else "the reference"))
     return FormulaReport(source or formulas.source or "Python objects", n, where, samples, seed,
-                         rows, findings, notes)
+                         rows, findings, notes, convention=convention, generality=general)
 
 
-def _symbolic(formulas: FormulaSet, ref: dict[str, Any], notes: list[str]) -> list[Finding]:
-    """Every symbolic finding; C through C·dq, its entries only when C·dq differs."""
+_ROW_NAME = {"Cdq": "C·dq"}
+
+
+def _as_compared(formulas: FormulaSet) -> dict[str, dict[tuple[int, int], Any]]:
+    """The user's quantities as the numbers compare them: a C matrix as its C·dq."""
+    import sympy
+
+    out = {}
+    for name, quantity in formulas.quantities.items():
+        if name != "C":
+            out[name] = dict(quantity.entries)
+            continue
+        n = quantity.shape[0]
+        dq = sympy.Matrix([sympy.Symbol(f"dq{i + 1}", real=True) for i in range(n)])
+        entries = quantity.entries
+        C = sympy.Matrix([[entries[(i, j)] for j in range(n)] for i in range(n)])
+        product = C * dq
+        out["Cdq"] = {(i, 0): product[i] for i in range(n)}
+    return out
+
+
+def _undefined(formulas: FormulaSet) -> list[Finding]:
+    """An entry that is nan, ±oo or zoo (``0/0``, ``1/0``, a NaN float): one finding."""
+    import sympy
+
+    found = []
+    bad = (sympy.nan, sympy.zoo, sympy.oo, -sympy.oo)
+    for name, quantity in formulas.quantities.items():
+        for index in sorted(quantity.entries):
+            expr = sympy.sympify(quantity.entries[index])
+            if any(expr.has(b) for b in bad) or (expr.is_Float and not expr.is_finite):
+                found.append(Finding(name, index, quantity.label(index), "undefined",
+                                     f"{quantity.where(index)}the entry is undefined "
+                                     f"({sympy.sstr(expr)}: e.g. 0/0, 1/0 or a NaN number)"))
+    return found
+
+
+def _general(findings: list[Finding], compared: dict[str, dict[tuple[int, int], Any]],
+             rows: list[NumericRow], ref: dict[str, Any], sym: Any, values: dict[Any, float],
+             formulas: FormulaSet, seed: int, arm: Any) -> Any:
+    """Random-parameter comparison of the quantities that differ term by term but pass."""
+    from .formula_general import generality
+
+    passed = {row.quantity for row in rows if row.passed}
+    differing = {"Cdq" if f.quantity == "C" else f.quantity for f in findings
+                 if f.kind not in ("constant", "undefined")}
+    chosen = {name: compared[name] for name in compared
+              if name in differing and _ROW_NAME.get(name, name) in passed}
+    if not chosen:
+        return None
+    return generality(chosen, ref, sym, values, formulas.names, seed, arm is not None)
+
+
+def _coincidence_row(row: NumericRow, general: Any) -> NumericRow:
+    """A row that passed only at the URDF's values: FAIL, with the random-parameter numbers."""
+    from dataclasses import replace
+
+    from .formula_set import entry_label
+
+    for name in general.wrong:
+        if _ROW_NAME.get(name, name) == row.quantity:
+            return replace(row, max_abs=general.max_abs[name], max_rel=general.max_rel[name],
+                           passed=False, wrong=[entry_label(name, ix)
+                                                for ix in general.wrong[name]],
+                           detail=row.detail + " at random parameter values (the URDF's "
+                                               "hide the difference)")
+    return row
+
+
+def _symbolic(formulas: FormulaSet, ref: dict[str, Any], notes: list[str],
+              skip: set[tuple[str, tuple[int, int]]]) -> list[Finding]:
+    """Every symbolic finding; C through C·dq, its entries only when C·dq differs.
+
+    ``skip``: (quantity, index) of undefined entries (a C with one is not compared by terms).
+    """
     import sympy
 
     findings: list[Finding] = []
     names = formulas.names
     for name, quantity in formulas.quantities.items():
         table = ref[name]
-        reference = {ix: table[ix] for ix in quantity.entries}
-        labels = {ix: quantity.label(ix) for ix in quantity.entries}
+        given = {ix: e for ix, e in quantity.entries.items() if (name, ix) not in skip}
+        reference = {ix: table[ix] for ix in given}
+        labels = {ix: quantity.label(ix) for ix in given}
         if name != "C":
-            findings += diff_entries(name, labels, quantity.entries, reference, names)
+            findings += diff_entries(name, labels, given, reference, names)
+            continue
+        if len(given) < len(quantity.entries):
             continue
         n = quantity.shape[0]
         dq = sympy.Matrix([sympy.Symbol(f"dq{i + 1}", real=True) for i in range(n)])

@@ -14,9 +14,9 @@ from dataclasses import dataclass
 from typing import Any
 
 from .formula_canon import describe, number_text, split_term, terms
-from .formula_symbols import Names
+from .formula_symbols import Names, split_name
 
-__all__ = ["Finding", "diff_entries", "absolute_angle_hint"]
+__all__ = ["Finding", "diff_entries"]
 
 
 @dataclass
@@ -121,45 +121,19 @@ def _whole_factor(mine: dict[Any, Any], ref: dict[Any, Any]) -> Any:
     return factor if factor is not None and factor != 1 else None
 
 
-def absolute_angle_hint(user: dict[str, dict[tuple[int, int], Any]],
-                        reference: dict[str, Any], n: int, names: Names) -> str | None:
-    """A note when the user's formulas are right with absolute link angles.
-
-    Many derivations measure each link's angle from the horizontal (θ_k absolute); urdfdyn's
-    q_k are relative, so θ_k = q_1 + … + q_k (and likewise the rates). When every entry matches
-    the reference after that substitution, the mistake is the angle convention, not the physics.
-
-    Args:
-        user: quantity -> index -> the user's expression.
-        reference: quantity -> the reference Matrix (same substitutions as the comparison).
-        n: number of joints.
-        names: the user's notation (for the note).
-    """
-    import sympy
-
-    from .formula_symbols import canonical_symbol
-
-    if n < 2:
-        return None
-    q = [canonical_symbol(f"q{i + 1}") for i in range(n)]
-    dq = [canonical_symbol(f"dq{i + 1}") for i in range(n)]
-    absolute = {q[k]: sympy.Add(*q[:k + 1]) for k in range(n)}
-    absolute.update({dq[k]: sympy.Add(*dq[:k + 1]) for k in range(n)})
-    for name, entries in user.items():
-        for index, expr in entries.items():
-            mine = terms(sympy.sympify(expr).xreplace(absolute))
-            if mine != terms(reference[name][index]):
-                return None
-    first, second = names.user_name("q1"), names.user_name("q2")
-    return (f"your formulas equal the reference if your angles are absolute (each link's from "
-            f"the horizontal: your {second} = urdfdyn's q1 + q2), but urdfdyn's are relative "
-            f"({second} is link 2's angle from link 1; only {first} is from the horizontal)")
+def _depends_on_state(key: Any) -> bool:
+    """Whether a term has a joint angle or rate in it (``q_i``, ``dq_i``): not a constant."""
+    for symbol in getattr(key, "free_symbols", ()):
+        parts = split_name(str(symbol))
+        if parts is not None and parts[0] in ("q", "dq"):
+            return True
+    return False
 
 
 def _constant_offsets(quantity: str, labels: dict[tuple[int, int], str],
                       missing: dict[tuple[int, int], dict[Any, Any]],
                       extra: dict[tuple[int, int], dict[Any, Any]], names: Names) -> list[Finding]:
-    """V's terms that do not depend on the angles: one harmless offset (V's zero)."""
+    """V's terms with neither an angle nor a rate in them: one harmless offset (V's zero)."""
     import sympy
 
     if quantity != "V":
@@ -168,8 +142,7 @@ def _constant_offsets(quantity: str, labels: dict[tuple[int, int], str],
     for index in sorted(extra):
         offset = sympy.S.Zero
         for table, sign in ((extra[index], 1), (missing[index], -1)):
-            for key in [k for k in table if not any(str(s).startswith("q") for s in
-                                                    getattr(k, "free_symbols", ()))]:
+            for key in [k for k in table if not _depends_on_state(k)]:
                 offset += sign * table.pop(key) * key
         if offset != 0:
             text = sympy.sstr(offset.xreplace({s: sympy.Symbol(names.user_name(str(s)))

@@ -90,7 +90,8 @@ def _row(name: str, quantity: Quantity, mine: dict[tuple[int, int], FloatArray],
         if offset:   # V: only differences of V matter (its zero is arbitrary)
             diff = diff - np.median(diff)
             expected = expected - np.mean(expected)
-        errors[index] = float(np.max(np.abs(diff)))
+        # an entry that is nan or infinite anywhere (0/0, a NaN number) is wrong: inf
+        errors[index] = float(np.max(np.abs(diff))) if np.all(np.isfinite(diff)) else np.inf
         scale = max(scale, float(np.max(np.abs(expected))))
     scale = scale or 1.0
     worst = max(errors.values(), default=0.0)

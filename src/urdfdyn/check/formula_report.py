@@ -12,6 +12,7 @@ from typing import Any
 from .._util.jsonio import dumps, to_jsonable
 from .._util.tables import markdown_table, text_table
 from .formula_diff import Finding
+from .formula_general import Generality
 from .formula_numeric import REL_TOL, NumericRow
 
 __all__ = ["FormulaReport"]
@@ -33,6 +34,9 @@ class FormulaReport:
         rows: numeric rows, one per quantity (C as C·dq) plus the skew property of C.
         findings: symbolic differences, entry by entry, in the user's symbols.
         notes: how the comparison was set up (substitutions, entries filled by symmetry).
+        convention: set when every difference comes from absolute link angles (said once).
+        generality: the comparison at random parameter values, made when the formulas differ
+            term by term but agree at the URDF's values (an identity, or a coincidence: FAIL).
     """
 
     source: str
@@ -43,6 +47,8 @@ class FormulaReport:
     rows: list[NumericRow] = field(default_factory=list)
     findings: list[Finding] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
+    convention: str | None = None
+    generality: Generality | None = None
 
     @property
     def passed(self) -> bool:
@@ -66,18 +72,19 @@ class FormulaReport:
                f"{self.samples} random states (seed {self.seed})", ""]
         body = [(r.quantity, self._status(r), _num(r.max_abs), _num(r.max_rel), _num(REL_TOL),
                  ", ".join(r.wrong) or "-") for r in self.rows]
+        if self.convention:
+            out += [f"angles: {self.convention}", ""]
         out += text_table(("quantity", "status", "max abs err", "max rel err", "tolerance",
                            "wrong entries"), body)
-        real = [f for f in self.findings if f.kind != "constant"]
+        general = self.generality
+        if general is not None:
+            out += ["", f"parameters: {general.text}"]
         if self.findings:
             out += ["", "term by term (your symbols; entries as name_{row col} (name[row,col]), "
                         "1-based then 0-based):"]
             for finding in self.findings:
                 out.append(f"  - {finding.label}: {finding.text}")
-        if real and self.passed:
-            out += ["", "these differences cancel with the URDF's parameter values (the numbers "
-                        "agree): the formulas are equivalent there."]
-        elif not self.findings and self.rows:
+        if not self.findings and self.rows and not self.convention:
             out += ["", "term by term: every entry you gave equals the reference."]
         for note in self.notes:
             out += [f"note: {note}"]
@@ -95,6 +102,10 @@ class FormulaReport:
                                "wrong entries"),
                               [(r.quantity, self._status(r), _num(r.max_abs), _num(r.max_rel),
                                 _num(REL_TOL), ", ".join(r.wrong) or "-") for r in self.rows])
+        if self.convention:
+            out += ["", f"Angles: {self.convention}"]
+        if self.generality is not None:
+            out += ["", f"Parameters: {self.generality.text}."]
         if self.findings:
             out += ["", "Term by term (your symbols):", ""]
             out += [f"- `{f.label}`: {f.text}" for f in self.findings]
@@ -107,7 +118,9 @@ class FormulaReport:
                             "samples": self.samples, "seed": self.seed, "passed": self.passed,
                             "rows": [r.to_dict() for r in self.rows],
                             "findings": [f.to_dict() for f in self.findings],
-                            "notes": list(self.notes)})
+                            "notes": list(self.notes), "convention": self.convention,
+                            "generality": None if self.generality is None
+                            else self.generality.to_dict()})
 
     def to_json(self, indent: int = 2) -> str:
         """:meth:`to_dict` as JSON text."""
