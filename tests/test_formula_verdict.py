@@ -233,3 +233,14 @@ def test_the_com_note_names_only_the_distances_the_compared_entries_have():
     assert report.passed, report.to_text()
     note = next(note for note in report.notes if "COM distance" in note)
     assert "r2" in note and "r1" not in note, note
+
+
+def test_several_coincidences_are_named_as_one_chain():
+    """Masses 1 on a uniform arm, m1 and m2 forgotten: the fewest relations, merged."""
+    s = planar(3)
+    arm = ud.PlanarArm.uniform(3, mass=1.0, length=0.4)
+    forgot = {s.m[0]: 1, s.m[1]: 1}
+    report = ud.check_formula(M=s.M.subs(forgot), g=s.g.subs(forgot), arm=arm, samples=SAMPLES)
+    assert not report.passed and report.generality is not None
+    assert "only because m1 = m2 = 1 in this URDF" in report.generality.text, report.to_text()
+    assert "M" in report.to_markdown() and "Parameters:" in report.to_markdown()

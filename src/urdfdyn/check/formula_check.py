@@ -3,8 +3,9 @@
 Symbolically against :func:`urdfdyn.symbolic.planar` (term by term, in the user's symbols), then
 numerically against Pinocchio on the URDF at the arm's parameter values, so an equivalent form
 passes; a quantity that differs term by term but agrees there is compared again at random
-parameter values (:mod:`.formula_general`), so a slip the URDF's numbers hide fails. C is compared through C·dq (several C give the same C·dq), and the skew property of
-Ṁ − 2C is reported alongside.
+parameter values (:mod:`.formula_general`), so a slip the URDF's numbers hide fails. C is
+compared through C·dq (several C give the same C·dq), and the skew property of Ṁ − 2C is
+reported alongside.
 """
 
 from __future__ import annotations

@@ -5,7 +5,7 @@ forgotten ``m1`` when the URDF has m1 = 1, ``m2`` for ``m3`` on a uniform arm, `
 ``r1`` when com_ratio is 1/2. So when the term-by-term comparison finds a difference, the user's
 entries and the symbolic reference are compared again at :data:`DRAWS` random parameter draws
 (seeded): equal there too is an identity the term tables do not see; different there is a
-coincidence of the URDF's values, named by the one or two relations (``m1 = 1.0``, ``m2 = m3``,
+coincidence of the URDF's values, named by the fewest relations (``m1 = 1.0``, ``m2 = m3``,
 ``r1 = 1/2·l1``) that make the difference vanish. Tolerance :data:`~.formula_numeric.REL_TOL` of
 the reference's magnitude: an identity agrees to rounding (~1e-15), a slip by a parameter's share.
 """
@@ -29,6 +29,9 @@ DRAWS = 4
 
 STATES = 16
 """Random states per draw."""
+
+_MAX_NAMED = 4
+"""Relations named at most; more read "only at this URDF's values"."""
 
 
 @dataclass
@@ -219,13 +222,43 @@ def generality(user: dict[str, dict[tuple[int, int], Any]], ref: dict[str, Any],
 
 def _explain(functions: Any, states: list[Any], params: list[Any], urdf: dict[Any, float],
              held: set[Any], seed: int, sym: Any, names: Names) -> str | None:
-    """The one or two relations of the URDF's values that make the difference vanish."""
-    relations = _relations([p for p in params if p not in held], urdf, sym)
-    for size in (1, 2):
-        for group in itertools.combinations(relations, size):
-            values = _draws(params, urdf, held, seed)
-            for relation in group:
-                relation.apply(values, urdf)
-            if not _compare(functions, states, values, params)[0]:
-                return " and ".join(r.text(names, urdf) for r in group)
-    return None
+    """The fewest relations of the URDF's values that make the difference vanish (greedy).
+
+    All relations together are the URDF's values themselves; each is dropped in turn (fixed
+    values first, then r = ratio·l, then equal pairs) when the rest still hide the difference.
+    """
+    order = {"value": 0, "ratio": 1, "equal": 2}
+    relations = sorted(_relations([p for p in params if p not in held], urdf, sym),
+                       key=lambda r: order[r.kind])
+
+    def vanishes(group: list[_Relation]) -> bool:
+        values = _draws(params, urdf, held, seed)
+        for relation in sorted(group, key=lambda r: order[r.kind]):
+            relation.apply(values, urdf)
+        return not _compare(functions, states, values, params)[0]
+
+    kept = list(relations)
+    if not vanishes(kept):
+        return None
+    for relation in relations:
+        trial = [r for r in kept if r is not relation]
+        if vanishes(trial):
+            kept = trial
+    return _named(kept, urdf, names)
+
+
+def _named(kept: list[_Relation], urdf: dict[Any, float], names: Names) -> str | None:
+    """The relations as text, chains of equal values merged: ``m1 = m2 = m3 = 1``."""
+    groups: list[list[Any]] = []
+    ratios = [r for r in kept if r.kind == "ratio"]
+    for relation in (r for r in kept if r.kind != "ratio"):
+        members = [relation.a] if relation.b is None else [relation.a, relation.b]
+        hit = [group for group in groups if any(m in group for m in members)]
+        merged = [m for group in hit for m in group]
+        merged += [m for m in members if m not in merged]
+        groups = [group for group in groups if group not in hit] + [merged]
+    if not (groups or ratios) or len(groups) + len(ratios) > _MAX_NAMED:
+        return None
+    texts = [" = ".join(names.user_name(str(p)) for p in group) + f" = {urdf[group[0]]:g}"
+             for group in groups]
+    return " and ".join(texts + [r.text(names, urdf) for r in ratios])
