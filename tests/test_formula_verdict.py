@@ -244,3 +244,13 @@ def test_several_coincidences_are_named_as_one_chain():
     assert not report.passed and report.generality is not None
     assert "only because m1 = m2 = 1 in this URDF" in report.generality.text, report.to_text()
     assert "M" in report.to_markdown() and "Parameters:" in report.to_markdown()
+
+
+def test_the_reviewers_few_absolute_angle_entries_get_the_note():
+    """Entries of M and g alone (not whole matrices): the reference is moved to absolute angles."""
+    text = (r"$$M_{12} = m_2 l_1 l_{c2}\cos(\theta_2-\theta_1)$$" "\n"
+            r"$$g_2 = m_2 l_{c2} g\cos\theta_2$$")
+    report = ud.check_formula(latex=text, arm=URDF[2], samples=SAMPLES)
+    assert not report.passed and report.findings == []
+    assert report.convention and "right in absolute angles" in report.convention
+    assert "missing term" not in report.to_text()
