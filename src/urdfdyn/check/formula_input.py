@@ -5,12 +5,14 @@ expressions or Matrices (nested lists work too) in urdfdyn's names (``q1``, ``dq
 ``r1``, ``I1``, ``g``; see :mod:`.formula_symbols`), or in its own names with a mapping
 ``SYMBOLS = {"theta1": "q1", "L1": "l1", ...}``. Functions of time work as well: ``q1(t)`` is
 ``q1`` and its time derivative is ``dq1`` (sympy.physics.mechanics' ``dynamicsymbols``). The file
-runs in a fresh namespace (``runpy``); an error in it names the file and its line.
+runs in a fresh namespace (``runpy``); an error in it, or a ``sys.exit()`` (any code), names the
+file and its line (Ctrl-C still interrupts).
 """
 
 from __future__ import annotations
 
 import os
+import re
 from typing import Any
 
 from ..errors import InvalidFormula
@@ -20,6 +22,7 @@ from .formula_symbols import Names, accepted_names, canonical_symbol, is_valid_n
 __all__ = ["from_objects", "from_python_file"]
 
 _ALIASES = {"G": "g", "C_dq": "Cdq"}
+_NUMBERED = re.compile(r"^(dq|q|m|l|r|I)[0-9]+$")
 
 
 def from_python_file(path: str | os.PathLike[str], n: int | None = None) -> FormulaSet:
@@ -44,12 +47,17 @@ def from_python_file(path: str | os.PathLike[str], n: int | None = None) -> Form
         namespace = runpy.run_path(path, run_name="__urdfdyn_formula__")
     except SyntaxError as exc:
         raise InvalidFormula(f"syntax error: {exc.msg}", path=path, line=exc.lineno) from None
-    except Exception as exc:  # the user's code raised: say where, never a traceback
+    except KeyboardInterrupt:
+        raise
+    except BaseException as exc:  # the user's code raised or exited: say where, no traceback
         frames = [f for f in traceback.extract_tb(exc.__traceback__)
                   if os.path.abspath(f.filename) == os.path.abspath(path)]
         line = frames[-1].lineno if frames else None
-        raise InvalidFormula(f"running it raised {type(exc).__name__}: {exc}", path=path,
-                             line=line) from exc
+        what = f"running it raised {type(exc).__name__}: {exc}"
+        if isinstance(exc, SystemExit):   # sys.exit(0) would otherwise end urdfdyn silently
+            what = (f"it called sys.exit({exc.code!r}) (SystemExit) while being run; a "
+                    "formula file must define M, C, g, … and not exit the program")
+        raise InvalidFormula(what, path=path, line=line) from exc
     import sympy
 
     given = {}
@@ -211,7 +219,9 @@ def _to_canonical(expr: Any, mapping: dict[str, str], names: Names, n: int, labe
         else:
             unknown.append(user)
     if unknown:
-        raise InvalidFormula(f"{label}: unknown symbol(s) {', '.join(sorted(set(unknown)))}; "
-                             f"accepted: {accepted_names(n)} (or map yours with SYMBOLS = "
-                             "{'theta1': 'q1', ...})", path=source, entry=label)
+        numbered = any(_NUMBERED.match(mapping.get(u, u)) for u in unknown)  # q0, m3 of 2 links
+        hint = f" (indices are 1-based: 1..{n})" if numbered else ""
+        raise InvalidFormula(f"{label}: unknown symbol(s) {', '.join(sorted(set(unknown)))}"
+                             f"{hint}; accepted: {accepted_names(n)} (or map yours with "
+                             "SYMBOLS = {'theta1': 'q1', ...})", path=source, entry=label)
     return expr.xreplace(symbol_map)

@@ -58,9 +58,12 @@ class Names:
 
     Attributes:
         display: urdfdyn name -> the user's name for it (first seen wins), e.g. ``"l1" -> "L_1"``.
+        shorthand: the LaTeX ``c_i``/``s_{ij}`` shorthand as written -> what it was read as, in
+            urdfdyn's names (``"c_2" -> "cos(q2)"``), so a report can say so.
     """
 
     display: dict[str, str] = field(default_factory=dict)
+    shorthand: dict[str, str] = field(default_factory=dict)
 
     def saw(self, canonical: str, user: str) -> None:
         """Record that the user wrote ``user`` for urdfdyn's ``canonical``."""

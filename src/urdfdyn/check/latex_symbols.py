@@ -63,7 +63,11 @@ _TRIG = re.compile(r"\\(cos|sin|tan)(?![A-Za-z])\s*(?:\^\s*(\{\s*\d+\s*\}|\d))?\
 _PLACEHOLDER = re.compile(r"Z_\{[a-z]+\}")
 _COMMAND = re.compile(r"\\([A-Za-z]+)(?:\s*\{[^{}]*\})?(?:_\{[^{}]*\}|_[A-Za-z0-9])?")
 _ALLOWED_COMMANDS = {"cdot", "frac", "sqrt", "pi"}
-_CLEAN = [(re.compile(r"\\(text|textrm|mathrm|mbox|label|tag)\s*\{[^{}]*\}"), " "),  # units, labels
+# a superscript written before the subscript (l^2_{c2}, \dot\theta^2_1) moves after it
+_SUPER_FIRST = re.compile(r"\^(\{[^{}]*\}|[A-Za-z0-9]|\\[A-Za-z]+)\s*(_(?:\{[^{}]*\}|[A-Za-z0-9]))")
+_FONT = r"\\(?:mathrm|mathit|mathsf|mathbf|boldsymbol|bm)\s*\{\s*(\\[A-Za-z]+|[A-Za-z])\s*\}"
+_CLEAN = [(re.compile(_FONT), r"\1"),                       # l_{\mathrm{c}2}: the letter stays
+          (re.compile(r"\\(text|textrm|mathrm|mbox|label|tag)\s*\{[^{}]*\}"), " "),  # units, labels
           (re.compile(r"\\(left|right|big|Big|bigg|Bigg)(?![A-Za-z])"), ""),
           (re.compile(r"\\\{|\["), "("), (re.compile(r"\\\}|\]"), ")"),
           (re.compile(r"\\[dt]frac(?![A-Za-z])"), r"\\frac"),
@@ -107,6 +111,10 @@ def parse_rhs(text: str, n: int, names: Names) -> Any:
 
     for text_rule in _CLEAN:
         text = text_rule[0].sub(text_rule[1], text)
+    for _ in range(text.count("^")):
+        text, swapped = _SUPER_FIRST.subn(r"\2^\1", text)
+        if not swapped:
+            break
     for stem, rule in _RULES:
         def symbol(match: re.Match[str], stem: str = stem) -> str:
             index = int(next(x for x in match.groups() if x))
@@ -122,6 +130,9 @@ def parse_rhs(text: str, n: int, names: Names) -> Any:
         if not all(1 <= j <= n for j in joints):
             return match.group(0).replace("_", "\0")
         angle = sympy.Add(*(canonical_symbol(f"q{j}") for j in joints))
+        names.shorthand.setdefault(" ".join(match.group(0).split()),
+                                   f"{'cos' if match.group(1) == 'c' else 'sin'}("
+                                   + " + ".join(f"q{j}" for j in joints) + ")")
         return place((sympy.cos if match.group(1) == "c" else sympy.sin)(angle))
 
     text = _SHORT.sub(short, text)
@@ -150,8 +161,10 @@ def _check_leftovers(text: str, n: int) -> None:
     unknown += re.findall(r"[A-Za-z](?:_\{[^}]*\}|_[A-Za-z0-9])?", rest)
     if unknown:
         seen = list(dict.fromkeys(unknown))
-        raise InvalidFormula(f"unknown symbol(s) {', '.join(seen)}; accepted: {NOTATION} "
-                         f"(urdfdyn's {accepted_names(n)})")
+        numbered = any(re.search(r"_\{?\s*(?:c\s*,?\s*)?\d", u) for u in seen)  # m_0, l_{c3}
+        hint = f" (indices are 1-based: 1..{n})" if numbered else ""
+        raise InvalidFormula(f"unknown symbol(s) {', '.join(seen)}{hint}; accepted: {NOTATION} "
+                             f"(urdfdyn's {accepted_names(n)})")
 
 
 def _functions(text: str, place: Any, n: int) -> str:
