@@ -88,6 +88,8 @@ LAYOUTS = {
         r"\\" + "\n  G_1", r"\nonumber \\ % gravity: M_{11} = wrong, in a comment" + "\n  G_1"),
     "a line broken after +": CANONICAL.replace(
         r"g \cos\theta_1 + m_2", "g \\cos\\theta_1 + \\\\\n  &\\qquad m_2"),
+    "spaces in a subscript": _align({k.replace("M_{11}", "M_{1 1}").replace("M_{22}", "M_{ 2 2 }"):
+                                     v for k, v in RHS.items()}),
     "a line broken before +": CANONICAL.replace(
         r"g \cos\theta_1 + m_2", "g \\cos\\theta_1 \\\\\n  &\\quad + m_2"),
 }
@@ -235,3 +237,16 @@ def test_a_file_without_math_delimiters_has_one_entry_per_line():
     text += "\n" + r"M(q)\ddot q + C(q, \dot q)\dot q +" + "\n" + r"  G(q) = \tau"
     notes = _same_entries(text)
     assert [n for n in notes if "equation of motion" in n], notes
+
+
+@pytest.mark.parametrize("body, written", [
+    ("$$M_{11} = m_1$$\n$$M_{123} = m_1$$", "M_{123}"),
+    ("$$M_{11} = m_1 \\\\ M_1 = m_1$$", "M_1"),
+    ("\\begin{align} M_{11} &= m_1 \\\\\n C_{1;2} &= 0 \\end{align}", "C_{1;2}"),
+])
+def test_a_line_that_looks_like_an_entry_is_never_dropped(body, written):
+    with pytest.raises(InvalidFormula) as info:
+        from_latex_text(body, 2, source="report.tex")
+    message = str(info.value)
+    line = 1 + body[:body.index(written)].count("\n")
+    assert message.startswith(f"report.tex:{line}: {written} = … is not an entry"), message

@@ -39,13 +39,14 @@ _LHS = re.compile(
     r"(?<![A-Za-z\\{}_^])(?:"
     rf"\(\s*C{_ARGS}\s*{_DQ}\s*\)\s*_\{{?\s*(?P<cdq_i>\d+)\s*\}}?"
     rf"|(?P<cdq>C{_ARGS}\s*{_DQ})"
-    r"|(?P<mat>[MC])_(?:\{\s*(?P<i>\d+)\s*,\s*(?P<j>\d+)\s*\}|\{\s*(?P<i2>\d)(?P<j2>\d)\s*\}"
+    r"|(?P<mat>[MC])_(?:\{\s*(?P<i>\d+)\s*,\s*(?P<j>\d+)\s*\}|\{\s*(?P<i2>\d)\s*(?P<j2>\d)\s*\}"
     r"|(?P<i3>\d)(?P<j3>\d))"
     r"|(?P<vec>[Gg])_\{?\s*(?P<k>\d+)\s*\}?" + _ARGS
     + rf"|(?P<whole>[MCGg]){_ARGS}"
     + rf"|(?P<scalar>[TV]){_ARGS})\s*&?\s*=(?!=)")
 _TRANSPOSE = (r"\^\s*(?:T|\\top|\\intercal|\{\s*(?:T|\\top|\\intercal|\\math(?:sf|rm|it)\s*"
               r"(?:T|\{\s*T\s*\}))\s*\})(?![A-Za-z])")
+_LOOKS = re.compile(r"(?<![A-Za-z\\{}_^])[MCGg]\s*_\s*(?:\{[^{}=$]*\}|[A-Za-z0-9])\s*&?\s*=(?!=)")
 _MATRIX = re.compile(r"^\s*[\[(]?\s*\\begin\{(bmatrix|pmatrix|Bmatrix|vmatrix|matrix|array)\}"
                      r"(?:\{[^}]*\})?(?P<body>.*)\\end\{\1\}\s*[\])]?\s*"
                      rf"(?P<t>{_TRANSPOSE})?\s*$", re.S)
@@ -210,7 +211,8 @@ def _rhs_end(text: str, start: int, stop: int, plain: bool = False) -> tuple[int
     return stop, breaks
 
 
-def _starts(text: str, start: int, end: int) -> list[re.Match[str]]:
+def _starts(text: str, start: int, end: int, lhs: re.Pattern[str] = _LHS
+            ) -> list[re.Match[str]]:
     r"""The left-hand sides that start a line or equation in ``text[start:end]``.
 
     A match counts when only separators (``\\``, ``&``, ``,``, ``\quad``, spaces, a ``\label``; a
@@ -219,7 +221,7 @@ def _starts(text: str, start: int, end: int) -> list[re.Match[str]]:
     ``=`` (``M_{12} = M_{21} = …``); ``+ G(q) = \tau`` inside an equation of motion does not.
     """
     out: list[re.Match[str]] = []
-    for match in _LHS.finditer(text, start, end):
+    for match in lhs.finditer(text, start, end):
         before = text[start:match.start()]
         if out and not text[out[-1].end():match.start()].strip():
             out.append(match)
@@ -255,6 +257,14 @@ def _entries(text: str, notes: list[str], source: str | None) -> list[_Entry]:
     plain = spans == [(0, len(text))] and not _MATH.search(text)
     for span_start, span_end in spans:
         matches = _starts(text, span_start, span_end)
+        read = {m.start() for m in matches}
+        for looks in _starts(text, span_start, span_end, _LOOKS):
+            if looks.start() not in read:      # M_{123} =, C_{1;2} =: never dropped silently
+                written = " ".join(looks.group(0).rstrip("=& ").split())
+                raise InvalidFormula(f"{written} = … is not an entry urdfdyn reads: write "
+                                     "M_{12} or M_{1,2} (1-based row and column), G_1, "
+                                     "(C\\dot q)_1", path=source,
+                                     line=_line(text, looks.start()), entry=written)
         _motion_notes(text, span_start, span_end, [m.start() for m in matches], notes,
                       plain)
         pending: list[re.Match[str]] = []    # M_{12} = M_{21} = …: one right-hand side for both
