@@ -250,3 +250,11 @@ def test_a_line_that_looks_like_an_entry_is_never_dropped(body, written):
     message = str(info.value)
     line = 1 + body[:body.index(written)].count("\n")
     assert message.startswith(f"report.tex:{line}: {written} = … is not an entry"), message
+
+
+@pytest.mark.parametrize("body", ["$$G(q) = \\tau$$", "$$g(q) = \\tau$$",
+                                  "$$C(q, \\dot q)\\dot q = \\tau - G$$"])
+def test_a_piece_of_the_equation_of_motion_is_skipped_with_a_note(body):
+    entries, notes = _read(body + "\n$$M_{11} = m_1$$")
+    assert set(entries) == {("M", (0, 0))}
+    assert len(notes) == 1 and notes[0].startswith("line 1: ") and "equation of motion" in notes[0]

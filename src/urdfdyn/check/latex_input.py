@@ -305,6 +305,10 @@ def _classify(match: re.Match[str], rhs: str, line: int, text: str, offset: int,
     quantity = {"G": "g"}.get(name, name)
     matrix = _MATRIX.match(rhs)
     if matrix is None:
+        if _MOTION.search("= " + rhs):          # G(q) = \tau: a piece of the equation of motion
+            notes.append(f"line {line}: {' '.join(match.group(0).split())} {rhs} is the "
+                         "equation of motion, skipped: give G entry by entry or as a matrix")
+            return []
         if name == "g":
             notes.append(f"line {line}: g = {rhs} read as the gravity constant (the value comes "
                          "from the robot), not as the vector g")
