@@ -15,7 +15,8 @@ from urdfdyn.errors import InvalidInput
 
 __all__ = ["PEERS", "get_peers", "peer_names"]
 
-#: Peer name -> the module that defines its adapter as ``PEER`` (one line per peer).
+#: Peer name -> the module that defines its adapter as ``PEER`` (one line per peer), e.g.
+#: ``"mujoco": "urdfdyn.audit.peers.mujoco",``; ``"module:NAME"`` names another attribute.
 PEERS: dict[str, str] = {
 }
 
@@ -42,4 +43,8 @@ def get_peers(names: Sequence[str] | None = None) -> list[Peer]:
     if unknown:
         valid = ", ".join(PEERS) or "(none registered)"
         raise InvalidInput(f"unknown peer {', '.join(map(repr, unknown))}; valid choices: {valid}")
-    return [importlib.import_module(PEERS[n]).PEER for n in wanted]
+    out = []
+    for name in wanted:
+        module, _, attr = PEERS[name].partition(":")
+        out.append(getattr(importlib.import_module(module), attr or "PEER"))
+    return out

@@ -1,0 +1,305 @@
+"""Each peer and reading against Pinocchio: M, g, C·dq, τ, ddq and total mass over seeded states.
+
+The reference is Pinocchio (:func:`urdfdyn.load` + :class:`~urdfdyn.engines.pinocchio.
+PinocchioDynamics`) on the same file, fixed or floating base as urdfdyn reads it. The states are
+drawn by the checker's :func:`~urdfdyn.check.crosscheck.sample_states` within the joint limits
+(seeded); a floating base adds a random pose (position in [−1, 1] m, a uniformly random unit
+quaternion) and a random twist in [−2, 2].
+
+Errors are relative to the quantity's magnitude over the states: ``max |peer − ref| / scale`` with
+``scale = max |ref|`` over every state and entry. A quantity that is (numerically) zero for the
+reference everywhere (g of joints whose axes are vertical) is judged against the robot's torque
+scale instead (``1e-3`` of the largest of g, C·dq, τ): the rounding of a zero is not a difference.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from urdfdyn.audit.peer import READINGS, Peer, PeerExplanation, peer_explanations
+
+__all__ = ["TOLERANCE", "QUANTITIES", "ReadingResult", "Reference", "reference_for",
+           "compare_peer", "urdf_path_for"]
+
+TOLERANCE = 1e-9
+"""Largest accepted relative error of M, g, C·dq, τ and total mass. Peers loaded as intended agree
+with Pinocchio to ~1e-15 (both evaluate the same rigid-body algorithms in float64); 1e-9 leaves six
+orders of magnitude for rounding in deep trees while every importer behaviour the audit knows
+changes a quantity by far more (PyBullet's Jacobi diagonalisation, the smallest, by up to 1e-6)."""
+
+QUANTITIES = ("M", "g", "Cdq", "tau", "ddq", "mass")
+"""The compared quantities, in report order (``mass``: total mass)."""
+
+
+def ddq_tolerance(condition: float) -> float:
+    """Tolerance of forward dynamics: ddq = M⁻¹(τ − b) loses up to log10 κ(M) digits.
+
+    Args:
+        condition: the largest condition number of the reference's M over the states.
+
+    Returns:
+        ``max(TOLERANCE, 1e-13 · κ)`` (float64 rounding, 1e-16, amplified by κ with a margin).
+    """
+    return max(TOLERANCE, 1e-13 * float(condition))
+
+
+@dataclass
+class ReadingResult:
+    """One peer's one reading compared with Pinocchio.
+
+    Attributes:
+        peer: the peer's name.
+        reading: ``"as-loaded"`` or ``"as-intended"``.
+        floating: whether the base was floating.
+        status: ``"agree"``, ``"disagree"``, ``"joints"`` (the joint sets differ: not compared),
+            ``"failed"`` (the peer refused to load or compute: ``error`` says why) or ``"absent"``.
+        errors: max relative error per quantity (keys of :data:`QUANTITIES`; ``ddq`` missing when
+            the peer has no forward dynamics).
+        tolerances: the tolerance each quantity was judged with.
+        missing_joints: reference joints the peer lacks (by URDF name).
+        extra_joints: joints the peer has that the reference lacks.
+        warnings: the peer's own messages on load.
+        error: why the peer failed, or the install hint of an absent peer.
+        total_mass: ``(peer, reference)`` [kg], or ``None``.
+        explanations: the peer's own explanations of its differences.
+    """
+
+    peer: str
+    reading: str
+    floating: bool
+    status: str
+    errors: dict[str, float] = field(default_factory=dict)
+    tolerances: dict[str, float] = field(default_factory=dict)
+    missing_joints: tuple[str, ...] = ()
+    extra_joints: tuple[str, ...] = ()
+    warnings: tuple[str, ...] = ()
+    error: str = ""
+    total_mass: tuple[float, float] | None = None
+    explanations: tuple[PeerExplanation, ...] = ()
+
+    @property
+    def failing(self) -> tuple[str, ...]:
+        """The quantities above their tolerance."""
+        return tuple(k for k, v in self.errors.items() if not v <= self.tolerances.get(k, TOLERANCE))
+
+    @property
+    def differs(self) -> bool:
+        """Whether this reading disagrees with Pinocchio (a failure or a joint mismatch counts)."""
+        return self.status in ("disagree", "joints", "failed")
+
+
+@dataclass
+class Reference:
+    """Pinocchio's values on the sampled states.
+
+    Attributes:
+        robot: the loaded :class:`~urdfdyn.model.robot.Robot`.
+        joints: the 1-DOF joints the peers must have, by URDF name, in urdfdyn's order.
+        q_peer: the states as the peers get them, shape (B, 7 + n) floating or (B, n) fixed.
+        dq, ddq, tau: velocities, accelerations and Pinocchio's inverse dynamics, shape (B, nv).
+        values: Pinocchio's ``M`` (B, nv, nv), ``g``, ``Cdq``, ``tau``, ``ddq`` (B, nv).
+        condition: the largest condition number of M over the states.
+        total_mass: [kg].
+    """
+
+    robot: Any
+    joints: tuple[str, ...]
+    q_peer: np.ndarray
+    dq: np.ndarray
+    ddq: np.ndarray
+    tau: np.ndarray
+    values: dict[str, np.ndarray]
+    condition: float
+    total_mass: float
+
+
+def _random_quaternions(rng: np.random.Generator, samples: int) -> np.ndarray:
+    """Uniformly random unit quaternions (x, y, z, w), shape (samples, 4)."""
+    quat = rng.normal(size=(samples, 4))
+    return quat / np.linalg.norm(quat, axis=1, keepdims=True)
+
+
+def reference_for(robot: Any, samples: int, seed: int) -> Reference:
+    """Pinocchio's M, g, C·dq, τ and ddq on ``samples`` seeded random states of ``robot``.
+
+    Args:
+        robot: a loaded robot (its floating base as urdfdyn reads it).
+        samples: number of states (>= 1).
+        seed: seed of ``np.random.default_rng``.
+
+    Returns:
+        The reference values and the states in the peers' convention.
+    """
+    from urdfdyn.check.crosscheck import sample_states
+    from urdfdyn.engines.pinocchio import PinocchioDynamics
+
+    engine = PinocchioDynamics(robot)
+    rng = np.random.default_rng(seed)
+    lo, hi = engine.limits().position
+    base = 6 if robot.floating_base else 0
+    n = robot.nv - base
+    q_joints, dq, ddq = sample_states(n, samples, rng, (lo[base:], hi[base:]))
+    if base:
+        pos = rng.uniform(-1.0, 1.0, size=(samples, 3))
+        quat = _random_quaternions(rng, samples)
+        base_dq = rng.uniform(-2.0, 2.0, size=(samples, 6))
+        base_ddq = rng.uniform(-5.0, 5.0, size=(samples, 6))
+        q_peer = np.concatenate([pos, quat, q_joints], axis=1)
+        config = robot.q_from_angles(np.concatenate([np.zeros((samples, 6)), q_joints], axis=1))
+        config[:, :7] = q_peer[:, :7]
+        dq = np.concatenate([base_dq, dq], axis=1)
+        ddq = np.concatenate([base_ddq, ddq], axis=1)
+        q_ref = config
+    else:
+        q_peer = q_ref = q_joints
+    M = engine.mass_matrix(q_ref)
+    engine.check_mass(M)   # the checker's singular-M policy: a joint moving no mass is refused
+    g = engine.gravity_vector(q_ref)
+    Cdq = np.einsum("bij,bj->bi", engine.coriolis_matrix(q_ref, dq), dq)
+    tau = engine.inverse_dynamics(q_ref, dq, ddq)
+    fd = engine.forward_dynamics(q_ref, dq, tau)
+    condition = float(np.max(np.linalg.cond(M))) if M.size else 1.0
+    inertias = robot.model.inertias
+    total = float(sum(inertias[i].mass for i in range(len(inertias))))
+    joints = tuple(name for name in robot.joint_names if name != "root_joint")
+    return Reference(robot=robot, joints=joints, q_peer=q_peer, dq=dq, ddq=ddq, tau=tau,
+                     values={"M": M, "g": g, "Cdq": Cdq, "tau": tau, "ddq": fd},
+                     condition=condition, total_mass=total)
+
+
+def _scale(values: dict[str, np.ndarray], key: str) -> float:
+    """The magnitude a quantity's error is relative to (see the module docstring)."""
+    own = float(np.max(np.abs(values[key]))) if values[key].size else 0.0
+    if key in ("g", "Cdq", "tau"):
+        torque = max(float(np.max(np.abs(values[k]))) if values[k].size else 0.0
+                     for k in ("g", "Cdq", "tau"))
+        own = max(own, 1e-3 * torque)
+    return max(own, 1e-300)
+
+
+def _relative_errors(ref: Reference, got: dict[str, list[np.ndarray]]) -> dict[str, float]:
+    """Max relative error per quantity (``inf`` where the peer gave non-finite numbers)."""
+    out: dict[str, float] = {}
+    for key, rows in got.items():
+        if not rows:
+            continue
+        peer = np.asarray(rows, dtype=float)
+        want = ref.values[key]
+        if peer.shape != want.shape:
+            out[key] = math.inf
+            continue
+        diff = np.abs(peer - want)
+        worst = float(np.max(diff)) if diff.size else 0.0
+        out[key] = math.inf if not np.all(np.isfinite(peer)) else worst / _scale(ref.values, key)
+    return out
+
+
+def _reason(exc: BaseException) -> str:
+    """One line naming an exception from a peer."""
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    return f"{type(exc).__name__}: {text}"[:400]
+
+
+def compare_peer(peer: Peer, ref: Reference, urdf_path: str,
+                 readings: Sequence[str] = READINGS) -> list[ReadingResult]:
+    """Load ``urdf_path`` into ``peer`` in each reading and compare it with ``ref``.
+
+    A peer that is absent, refuses the file or fails at a state gives a result (``"absent"``,
+    ``"failed"``), never an exception; so does a joint set that differs (``"joints"``).
+
+    Args:
+        peer: the adapter.
+        ref: Pinocchio's values (:func:`reference_for`).
+        urdf_path: the URDF file the peer reads (the same text as ``ref.robot``).
+        readings: the readings to compare.
+
+    Returns:
+        One result per reading.
+    """
+    floating = bool(ref.robot.floating_base)
+    missing = peer.available()
+    if missing is not None:
+        return [ReadingResult(peer.name, r, floating, "absent", error=missing) for r in readings]
+    out = []
+    for reading in readings:
+        out.append(_compare_reading(peer, ref, urdf_path, reading, floating))
+    return out
+
+
+def _compare_reading(peer: Peer, ref: Reference, urdf_path: str, reading: str,
+                     floating: bool) -> ReadingResult:
+    """One reading of one peer (see :func:`compare_peer`)."""
+    result = ReadingResult(peer.name, reading, floating, "failed")
+    try:
+        model = peer.load(urdf_path, reading, floating=floating)
+    except Exception as exc:   # a peer that refuses the file is a finding, not a crash
+        result.error = f"{peer.name} refused to load the file: {_reason(exc)}"
+        return result
+    result.warnings = tuple(str(w) for w in getattr(model, "warnings", ()))
+    result.explanations = tuple(peer_explanations(model))
+    peer_mass, ref_mass = float(model.total_mass), ref.total_mass
+    result.total_mass = (peer_mass, ref_mass)
+    names = tuple(model.joint_names)
+    result.missing_joints = tuple(j for j in ref.joints if j not in names)
+    result.extra_joints = tuple(j for j in names if j not in ref.joints)
+    mass_error = abs(peer_mass - ref_mass) / max(abs(ref_mass), 1e-300)
+    if result.missing_joints or result.extra_joints:
+        result.status = "joints"
+        result.errors = {"mass": mass_error}
+        result.tolerances = {"mass": TOLERANCE}
+        return result
+    got: dict[str, list[np.ndarray]] = {k: [] for k in ("M", "g", "Cdq", "tau", "ddq")}
+    try:
+        for i in range(len(ref.q_peer)):
+            values = model.quantities(ref.q_peer[i], ref.dq[i], ref.ddq[i], ref.tau[i])
+            for key in ("M", "g", "Cdq", "tau"):
+                got[key].append(np.asarray(getattr(values, key), dtype=float))
+            if values.ddq is not None:
+                got["ddq"].append(np.asarray(values.ddq, dtype=float))
+    except Exception as exc:   # e.g. PyBullet refusing inverse dynamics
+        result.error = f"{peer.name} failed at a state: {_reason(exc)}"
+        return result
+    if got["ddq"] and len(got["ddq"]) != len(ref.q_peer):
+        got["ddq"] = []
+    result.errors = _relative_errors(ref, got)
+    result.errors["mass"] = mass_error
+    result.tolerances = {k: TOLERANCE for k in result.errors}
+    if "ddq" in result.errors:
+        result.tolerances["ddq"] = ddq_tolerance(ref.condition)
+    result.status = "disagree" if result.failing else "agree"
+    return result
+
+
+def urdf_path_for(robot: Any, folder: str | None = None) -> tuple[str, str | None]:
+    """A file holding exactly ``robot``'s URDF text, for the peers.
+
+    The robot's own file when its text is that file's (a URDF path, most robot names); else (a
+    xacro expansion, a robot cut from another's file) a temporary copy.
+
+    Args:
+        robot: the loaded robot.
+        folder: where a temporary copy goes (default: the system's temporary folder).
+
+    Returns:
+        ``(path, temporary)``: the path, and the same path again when it is a temporary file the
+        caller removes (else ``None``).
+    """
+    path = robot.urdf.path
+    if path and os.path.isfile(path):
+        try:
+            with open(path, encoding="utf-8") as fh:
+                if fh.read() == robot.urdf.text:
+                    return path, None
+        except (OSError, UnicodeDecodeError):
+            pass
+    fd, tmp = tempfile.mkstemp(suffix=".urdf", prefix="urdfdyn-audit-", dir=folder)
+    with os.fdopen(fd, "w", encoding="utf-8") as fh:
+        fh.write(robot.urdf.text)
+    return tmp, tmp

@@ -1,0 +1,344 @@
+"""Static checks of a URDF's text: the known importer behaviours of MuJoCo, PyBullet and Drake.
+
+Each detector reads the URDF (lxml, with line numbers) and returns :class:`Cause` objects: a
+behaviour of one peer in some readings, the quantities it changes, the link or joint and line at
+fault, and the option or file change that removes it. :mod:`urdfdyn.audit.explain` ties them to
+the disagreements the comparison measured; a detector never runs a peer.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+__all__ = ["Cause", "UrdfFacts", "read_facts", "detect", "DETECTORS"]
+
+ALL = ("M", "g", "Cdq", "tau", "ddq", "mass")
+INERTIAL = ("M", "Cdq", "tau", "ddq")        # a rotational inertia change: mass and COM kept
+BOTH = ("as-loaded", "as-intended")
+REFUSE = "refuse"                              # the peer refuses to load or to compute
+JOINTS = "joints"                              # the peer's joint set differs
+
+
+@dataclass(frozen=True)
+class Cause:
+    """A known importer behaviour found in the file.
+
+    Attributes:
+        code: the behaviour's identifier, e.g. ``"drake-zero-mass-sphere"``.
+        peer: the peer it concerns.
+        readings: the readings in which the peer behaves so.
+        quantities: what it changes (keys of :data:`~urdfdyn.audit.compare.QUANTITIES`, or
+            ``"refuse"``: the peer refuses; ``"joints"``: the joint sets differ).
+        message: what the peer does and why it changes the dynamics.
+        link: the link at fault, or ``None``.
+        joint: the joint at fault, or ``None``.
+        line: the URDF line at fault (1-based), or ``None``.
+        remedy: the peer option or file change that removes it.
+    """
+
+    code: str
+    peer: str
+    readings: tuple[str, ...]
+    quantities: tuple[str, ...]
+    message: str
+    link: str | None = None
+    joint: str | None = None
+    line: int | None = None
+    remedy: str = ""
+
+
+@dataclass
+class LinkFacts:
+    """One ``<link>`` as the detectors need it (SI units; lines 1-based)."""
+
+    name: str
+    line: int
+    inertial_line: int | None = None
+    mass: float = 0.0
+    mass_line: int | None = None
+    inertia: np.ndarray | None = None        # (3, 3) about the COM, in the inertial frame
+    inertia_line: int | None = None
+    xyz: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    origin_line: int | None = None
+    collisions: int = 0
+    visuals: int = 0
+
+
+@dataclass
+class JointFacts:
+    """One ``<joint>``: its kind, parent, child and ``<dynamics>``."""
+
+    name: str
+    line: int
+    kind: str
+    parent: str
+    child: str
+    damping: float = 0.0
+    friction: float = 0.0
+    dynamics_line: int | None = None
+
+
+@dataclass
+class UrdfFacts:
+    """What the detectors read from a URDF.
+
+    Attributes:
+        links: by name, in file order.
+        joints: by name, in file order.
+        root: the root link's name.
+        floating: whether urdfdyn reads the robot with a floating base.
+    """
+
+    links: dict[str, LinkFacts]
+    joints: dict[str, JointFacts]
+    root: str
+    floating: bool
+
+
+def _floats(text: str | None, n: int) -> tuple[float, ...]:
+    """``n`` numbers from an attribute (zeros when absent or unreadable)."""
+    try:
+        values = tuple(float(v) for v in (text or "").split())
+    except ValueError:
+        values = ()
+    return values if len(values) == n else (0.0,) * n
+
+
+def _num(text: str | None) -> float:
+    try:
+        return float(text) if text is not None else 0.0
+    except ValueError:
+        return 0.0
+
+
+def _link(el: Any) -> LinkFacts:
+    link = LinkFacts(name=el.get("name", ""), line=el.sourceline or 0)
+    link.collisions = len(el.findall("collision"))
+    link.visuals = len(el.findall("visual"))
+    inertial = el.find("inertial")
+    if inertial is None:
+        return link
+    link.inertial_line = inertial.sourceline
+    mass = inertial.find("mass")
+    if mass is not None:
+        link.mass, link.mass_line = _num(mass.get("value")), mass.sourceline
+    origin = inertial.find("origin")
+    if origin is not None:
+        link.origin_line = origin.sourceline
+        link.xyz = _floats(origin.get("xyz"), 3)  # type: ignore[assignment]
+        link.rpy = _floats(origin.get("rpy"), 3)  # type: ignore[assignment]
+    inertia = inertial.find("inertia")
+    if inertia is not None:
+        v = {k: _num(inertia.get(k)) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
+        link.inertia = np.array([[v["ixx"], v["ixy"], v["ixz"]], [v["ixy"], v["iyy"], v["iyz"]],
+                                 [v["ixz"], v["iyz"], v["izz"]]])
+        link.inertia_line = inertia.sourceline
+    return link
+
+
+def read_facts(root: Any, floating: bool) -> UrdfFacts:
+    """The links, joints and root of a parsed ``<robot>`` element.
+
+    Args:
+        root: the lxml ``<robot>`` element (``Robot.urdf.root``), with source lines.
+        floating: whether urdfdyn reads the robot with a floating base.
+    """
+    links = {el.get("name", ""): _link(el) for el in root.findall("link")}
+    joints: dict[str, JointFacts] = {}
+    for el in root.findall("joint"):
+        parent, child = el.find("parent"), el.find("child")
+        joint = JointFacts(name=el.get("name", ""), line=el.sourceline or 0,
+                           kind=el.get("type", ""),
+                           parent="" if parent is None else parent.get("link", ""),
+                           child="" if child is None else child.get("link", ""))
+        dyn = el.find("dynamics")
+        if dyn is not None:
+            joint.damping, joint.friction = _num(dyn.get("damping")), _num(dyn.get("friction"))
+            joint.dynamics_line = dyn.sourceline
+        joints[joint.name] = joint
+    children = {j.child for j in joints.values()}
+    roots = [name for name in links if name not in children]
+    return UrdfFacts(links=links, joints=joints, root=roots[0] if roots else "",
+                     floating=floating)
+
+
+def _where(link: LinkFacts) -> int:
+    return link.inertia_line or link.mass_line or link.inertial_line or link.line
+
+
+def _principal(link: LinkFacts) -> np.ndarray:
+    return np.linalg.eigvalsh(link.inertia if link.inertia is not None else np.zeros((3, 3)))
+
+
+def _zero_mass_tensor(f: UrdfFacts) -> list[Cause]:
+    out = []
+    fused = {j.child for j in f.joints.values() if j.kind == "fixed"}
+    for link in f.links.values():
+        if link.inertial_line is None or link.mass != 0.0 or link.inertia is None \
+                or not np.any(link.inertia):
+            continue
+        out.append(Cause(
+            "drake-zero-mass-sphere", "drake", BOTH, ALL,
+            f"link {link.name!r} has mass 0 and a non-zero inertia tensor; Drake replaces it "
+            "with a 1 kg sphere of water density (with a warning)", link=link.name,
+            line=_where(link), remedy="zero the tensor where the mass is 0 (--fix-for drake)"))
+        if link.name in fused:
+            out.append(Cause(
+                "mujoco-fusestatic-drops-tensor", "mujoco", ("as-loaded",), INERTIAL,
+                f"link {link.name!r} (mass 0, non-zero tensor) hangs on a fixed joint; MuJoCo's "
+                "default fusestatic merges it into its parent and drops the tensor",
+                link=link.name, line=_where(link),
+                remedy='<compiler fusestatic="false"/> or zero the tensor (--fix-for mujoco)'))
+    return out
+
+
+def _triangle(f: UrdfFacts) -> list[Cause]:
+    out = []
+    for link in f.links.values():
+        if link.inertia is None or not np.any(link.inertia):
+            continue
+        a, b, c = _principal(link)
+        tol = 1e-12 * max(abs(c), 1e-300)
+        if a >= -tol and a + b >= c - tol:
+            continue
+        where = dict(link=link.name, line=_where(link))
+        what = f"link {link.name!r}'s inertia violates the triangle inequality " \
+               f"(principal moments {a:.6g}, {b:.6g}, {c:.6g})"
+        fix = "a physical tensor (principal moments with I1 + I2 >= I3) in the file"
+        out += [Cause("drake-triangle-sphere", "drake", BOTH, INERTIAL,
+                      f"{what}; Drake replaces it with a solid sphere of the same mass",
+                      remedy=fix, **where),  # type: ignore[arg-type]
+                Cause("pybullet-triangle-zero", "pybullet", BOTH, INERTIAL,
+                      f"{what}; PyBullet sets the tensor to zero", remedy=fix,
+                      **where),  # type: ignore[arg-type]
+                Cause("mujoco-triangle-refuses", "mujoco", BOTH, (REFUSE,),
+                      f"{what}; MuJoCo refuses to compile the model", remedy=fix,
+                      **where)]  # type: ignore[arg-type]
+    return out
+
+
+def _missing_inertial(f: UrdfFacts) -> list[Cause]:
+    out = []
+    for link in f.links.values():
+        if link.inertial_line is not None:
+            continue
+        if f.floating or link.name != f.root:
+            out.append(Cause(
+                "pybullet-default-inertial", "pybullet", BOTH, ALL,
+                f"link {link.name!r} has no <inertial> (the URDF spec: massless); PyBullet gives "
+                "it 1 kg and a unit inertia", link=link.name, line=link.line,
+                remedy="an explicit zero <inertial> (--fix-for pybullet)"))
+        if link.collisions or link.visuals:
+            out.append(Cause(
+                "mujoco-inertiafromgeom", "mujoco", ("as-loaded",), ALL,
+                f"link {link.name!r} has no <inertial> but has geometry; MuJoCo's default "
+                "inertiafromgeom computes its mass and inertia from the geometry",
+                link=link.name, line=link.line,
+                remedy='<compiler inertiafromgeom="false"/>'))
+    return out
+
+
+def _products(f: UrdfFacts) -> list[Cause]:
+    out = []
+    for link in f.links.values():
+        if link.inertia is None or link.mass == 0.0:
+            continue
+        off = link.inertia[np.triu_indices(3, 1)]
+        if not np.any(off):
+            continue
+        out.append(Cause(
+            "pybullet-jacobi-diagonalisation", "pybullet", BOTH, INERTIAL,
+            f"link {link.name!r}'s inertia has products of inertia; PyBullet diagonalises it by "
+            "Jacobi sweeps that stop at off-diagonal <= 1e-6 x trace (up to 1e-6 relative error)",
+            link=link.name, line=_where(link),
+            remedy="pre-diagonalised tensors (principal axes in the inertial rpy): "
+                   "--fix-for pybullet"))
+    return out
+
+
+def _root_rotation(f: UrdfFacts) -> list[Cause]:
+    root = f.links.get(f.root)
+    if f.floating or root is None or root.inertial_line is None or not any(root.rpy):
+        return []
+    return [Cause(
+        "pybullet-root-inertial-rotation", "pybullet", BOTH, ("g", "tau", "ddq"),
+        f"the fixed root link {root.name!r} has an inertial rotation rpy={list(root.rpy)}; "
+        "PyBullet takes it as the base orientation, so the whole robot tilts",
+        link=root.name, line=root.origin_line or root.inertial_line,
+        remedy="a massless root link above it (--fix-for pybullet)")]
+
+
+def _refusals(f: UrdfFacts) -> list[Cause]:
+    out = []
+    for link in f.links.values():
+        if link.inertia is None or link.mass <= 0.0:
+            continue
+        if sum(1 for v in link.xyz if v != 0.0) >= 2:
+            out.append(Cause(
+                "pybullet-asymmetric-inertia", "pybullet", BOTH, (REFUSE,) + INERTIAL,
+                f"link {link.name!r} has an off-axis COM {list(link.xyz)}; the parallel-axis "
+                "shift can leave a 1e-15 asymmetry that makes PyBullet refuse inverse dynamics",
+                link=link.name, line=link.origin_line or _where(link),
+                remedy="pre-diagonalised tensors (--fix-for pybullet)"))
+        a, b, c = _principal(link)
+        if a <= 1e-12 * max(c, 1e-300):
+            out.append(Cause(
+                "mujoco-singular-inertia", "mujoco", BOTH, (REFUSE,) + INERTIAL,
+                f"link {link.name!r} has a singular inertia (principal moments {a:.3g}, {b:.3g}, "
+                f"{c:.3g}: a rod or point mass); MuJoCo refuses it or inflates it (mjMINVAL)",
+                link=link.name, line=_where(link),
+                remedy="a small positive principal moment in the file (--fix-for mujoco)"))
+    return out
+
+
+def _mujoco_passive(f: UrdfFacts) -> list[Cause]:
+    out = []
+    for joint in f.joints.values():
+        if joint.damping or joint.friction:
+            out.append(Cause(
+                "mujoco-damping-friction", "mujoco", ("as-loaded",), ("tau", "ddq"),
+                f"joint {joint.name!r} has <dynamics damping={joint.damping:g} "
+                f"friction={joint.friction:g}>; MuJoCo turns them into joint damping and "
+                "frictionloss, which enter mj_inverse and mj_forward", joint=joint.name,
+                line=joint.dynamics_line or joint.line,
+                remedy="passive forces off (option flag passive/frictionloss disable)"))
+    colliding = [link for link in f.links.values() if link.collisions]
+    if len(colliding) >= 2:
+        out.append(Cause(
+            "mujoco-contacts", "mujoco", ("as-loaded",), ("tau", "ddq"),
+            f"{len(colliding)} links have collision geometry; MuJoCo adds contacts between "
+            "non-adjacent links, whose forces change mj_inverse and mj_forward",
+            link=colliding[0].name, line=colliding[0].line,
+            remedy='contacts off (<option><flag contact="disable"/></option>)'))
+    return out
+
+
+def _drake_free_root(f: UrdfFacts) -> list[Cause]:
+    if f.floating or f.root == "world":
+        return []
+    root = f.links.get(f.root)
+    return [Cause(
+        "drake-free-root", "drake", ("as-loaded",), ALL + (JOINTS,),
+        f"the root link {f.root!r} is not welded; Drake leaves it free (a 6-DOF floating "
+        "base), while urdfdyn reads this file with a fixed base",
+        link=f.root, line=None if root is None else root.line,
+        remedy="weld the root (plant.WeldFrames) or add a 'world' link with a fixed joint")]
+
+
+DETECTORS: tuple[Callable[[UrdfFacts], list[Cause]], ...] = (
+    _zero_mass_tensor, _triangle, _missing_inertial, _products, _root_rotation, _refusals,
+    _mujoco_passive, _drake_free_root)
+"""Every detector, in report order."""
+
+
+def detect(facts: UrdfFacts) -> list[Cause]:
+    """Every known behaviour every detector finds in ``facts``."""
+    out: list[Cause] = []
+    for detector in DETECTORS:
+        out += detector(facts)
+    return out

@@ -1,0 +1,110 @@
+"""``urdfdyn audit``: how MuJoCo, PyBullet and Drake read a URDF, compared with Pinocchio."""
+
+from __future__ import annotations
+
+from ._model_options import add_model_options, model_options
+
+
+def register(sub) -> None:
+    """Add the ``audit`` subcommand to the CLI's subparsers ``sub``."""
+    p = sub.add_parser(
+        "audit", help="how MuJoCo, PyBullet and Drake read a URDF, vs Pinocchio",
+        description="Load the URDF into every installed peer (MuJoCo, PyBullet, Drake), as a "
+                    "user would (as-loaded) and as the file says (as-intended), and compare M, "
+                    "g, C·dq, tau, ddq and the total mass with Pinocchio on random states; "
+                    "every disagreement is explained by a known importer behaviour (with the "
+                    "URDF line and the remedy) or reported as UNEXPLAINED. Exit 0 when every "
+                    "as-intended reading agrees and nothing is unexplained, 1 otherwise, 2 on "
+                    "bad input. Peers: pip install urdfdyn[peers].")
+    p.add_argument("urdf", metavar="SOURCE",
+                   help="URDF file or example-robot-data robot name (see `urdfdyn robots`)")
+    p.add_argument("--peers", metavar="NAMES",
+                   help="comma-separated peers (default: every registered peer)")
+    add_model_options(p)
+    p.add_argument("--samples", type=int, default=None, help="random states (default 20)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--json", metavar="PATH", help="also write the report as JSON")
+    p.add_argument("--markdown", metavar="PATH", help="also write the report as Markdown")
+    p.add_argument("--fix-for", metavar="PEER",
+                   help="write (-o) a copy of the URDF that PEER reads as urdfdyn does, then "
+                        "audit the copy with PEER")
+    p.add_argument("-o", "--output", metavar="OUT", help="the fixed copy (with --fix-for)")
+    p.set_defaults(run=run)
+
+
+def _peer_names(text: str | None) -> list[str] | None:
+    from ..errors import InvalidInput
+
+    if text is None:
+        return None
+    names = [x.strip() for x in text.split(",") if x.strip()]
+    if not names:
+        raise InvalidInput("--peers needs at least one peer name")
+    return names
+
+
+def run(args) -> int:
+    """Run ``urdfdyn audit``; returns the exit code (0 pass, 1 a disagreement)."""
+    import os
+
+    from .._util.files import atomic_write_text, check_outputs
+    from ..audit.run import DEFAULT_SAMPLES, audit_urdf
+    from ..errors import InvalidInput
+
+    samples = DEFAULT_SAMPLES if args.samples is None else args.samples
+    if samples < 1:
+        raise InvalidInput(f"--samples must be >= 1, got {samples}")
+    if (args.fix_for is None) != (args.output is None):
+        raise InvalidInput("--fix-for PEER and -o OUT go together: give both")
+    peers = _peer_names(args.peers)
+    inputs = [("the URDF", args.urdf if os.path.exists(args.urdf) else None)]
+    outputs = [("--json", args.json), ("--markdown", args.markdown), ("-o", args.output)]
+    check_outputs(outputs, inputs)   # before any work
+    options = model_options(args)
+    if args.fix_for is not None:
+        return _fix(args, options, samples)
+    report = audit_urdf(args.urdf, peers, samples=samples, seed=args.seed, load_options=options)
+    if args.json:      # the files first, then the words
+        atomic_write_text(args.json, report.to_json() + "\n")
+    if args.markdown:
+        atomic_write_text(args.markdown, report.to_markdown())
+    print(report.to_text(), end="")
+    return report.exit_code()
+
+
+def _fix(args, options: dict, samples: int) -> int:
+    """``--fix-for PEER -o OUT``: write the peer's copy, print the changes, audit the copy."""
+    import os
+
+    from .._util.files import atomic_write_text
+    from ..audit.peers import get_peers
+    from ..audit.run import audit_urdf
+    from ..model.robot import load
+
+    peer = get_peers([args.fix_for])[0]
+    robot = load(args.urdf, geometry=False, **{"mimic": "independent", **options})
+    text, changes = peer.fix(robot.urdf.text)
+    atomic_write_text(args.output, text)
+    print(f"wrote {args.output}: a copy of {args.urdf} for {peer.name} "
+          f"({len(changes)} change{'s' if len(changes) != 1 else ''})")
+    for change in changes:
+        print(f"  {change}")
+    folder = os.path.dirname(robot.urdf.path) if robot.urdf.path else None
+    fixed_options = {k: v for k, v in options.items() if k not in ("xacro", "xacro_args")}
+    fixed_options["package_dirs"] = list(options.get("package_dirs", [])) + \
+        ([folder] if folder else []) + list(robot.package_dirs)
+    fixed_options["floating_base"] = bool(robot.floating_base)
+    report = audit_urdf(args.output, [peer], samples=samples, seed=args.seed,
+                        load_options=fixed_options)
+    if args.json:
+        atomic_write_text(args.json, report.to_json() + "\n")
+    if args.markdown:
+        atomic_write_text(args.markdown, report.to_markdown())
+    print()
+    print(report.to_text(), end="")
+    if report.absent:
+        print(f"the copy was not audited: {report.absent[0].error}")
+        return 0
+    ok = report.passed and all(r.status == "agree" for r in report.results)
+    print(f"{peer.name} reads {args.output} as urdfdyn does: {'yes' if ok else 'NO'}")
+    return 0 if ok else 1
