@@ -87,7 +87,8 @@ class ReadingResult:
     @property
     def failing(self) -> tuple[str, ...]:
         """The quantities above their tolerance."""
-        return tuple(k for k, v in self.errors.items() if not v <= self.tolerances.get(k, TOLERANCE))
+        tol = self.tolerances
+        return tuple(k for k, v in self.errors.items() if not v <= tol.get(k, TOLERANCE))
 
     @property
     def differs(self) -> bool:

@@ -17,6 +17,8 @@ __all__ = ["AuditReport", "INSTALL_HINT"]
 INSTALL_HINT = "pip install urdfdyn[peers]"
 """How a user installs every peer."""
 
+NO_PEER = "no peer compared (none installed or registered)"
+
 
 def _cell(result: ReadingResult, key: str) -> str:
     """A table cell: the max relative error, ``-`` when not compared."""
@@ -131,7 +133,7 @@ class AuditReport:
         if rows:
             lines += text_table(header, rows)
         else:
-            lines.append("no peer compared (none installed or registered)")
+            lines.append(NO_PEER)
         findings = self._finding_lines()
         if findings:
             lines += ["", "findings:"] + ["  " + line for line in findings]
@@ -147,7 +149,7 @@ class AuditReport:
         header = ["peer", "reading", *QUANTITIES, "status"]
         lines = [f"**{self._headline()}**", "", self._summary(), ""]
         rows = self._rows()
-        lines += markdown_table(header, rows) if rows else ["no peer compared (none installed or registered)"]
+        lines += markdown_table(header, rows) if rows else [NO_PEER]
         if self.findings:
             lines += ["", "### Findings", ""]
             for f in self.findings:

@@ -1,4 +1,4 @@
-"""audit_urdf: load a URDF, compare every peer and reading with Pinocchio, explain the differences."""
+"""audit_urdf: load a URDF, compare each peer and reading with Pinocchio, explain differences."""
 
 from __future__ import annotations
 
