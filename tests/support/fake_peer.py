@@ -113,3 +113,9 @@ class FakePeer:
                                  iyz="0", izz="0")
                 changes.append(f"link {link.get('name')!r}: explicit zero <inertial>")
         return etree.tostring(root, encoding="unicode"), changes
+
+
+# registry targets for CLI tests ("support.fake_peer:EXPLAINED" in urdfdyn.audit.peers.PEERS)
+EXPLAINED = FakePeer(name="pybullet", behaviour="default-inertial")
+UNEXPLAINED = FakePeer(name="mujoco", behaviour="gravity")
+ABSENT = FakePeer(name="drake", missing="drake not installed: pip install urdfdyn[peers]")

@@ -1,0 +1,204 @@
+"""The import audit's core with a fake peer (tests/support/fake_peer.py): findings, UNEXPLAINED
+disagreements, absent peers, the CLI's exit codes and JSON. The real peers have their own tests."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import os
+import textwrap
+
+import pytest
+
+from support.fake_peer import FakePeer
+from urdfdyn.audit.detectors import detect, read_facts
+from urdfdyn.audit.run import audit_urdf
+from urdfdyn.cli.main import main
+from urdfdyn.model.urdf_text import parse_urdf_text
+
+INERTIA = '<inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.02"/>'
+
+
+def arm_urdf(tool_inertial: bool = False, *, l1_inertia: str = INERTIA, base: str = "",
+             dynamics: str = "") -> str:
+    """A 2-joint arm with a fixed tool link (no <inertial> unless ``tool_inertial``)."""
+    tool = ('<inertial><mass value="0.5"/>' + INERTIA + "</inertial>") if tool_inertial else ""
+    return textwrap.dedent(f"""\
+        <?xml version="1.0"?>
+        <robot name="arm">
+          <link name="base">{base}</link>
+          <link name="l1">
+            <inertial><origin xyz="0 0 0.2"/><mass value="2"/>
+              {l1_inertia}</inertial>
+          </link>
+          <link name="l2">
+            <inertial><origin xyz="0.1 0 0"/><mass value="1"/>
+              <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.05" iyz="0" izz="0.05"/></inertial>
+          </link>
+          <link name="tool">{tool}</link>
+          <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
+            <axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="10" velocity="1"/>{dynamics}
+          </joint>
+          <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
+            <origin xyz="0 0 0.4"/><axis xyz="1 0 0"/>
+            <limit lower="-2" upper="2" effort="10" velocity="1"/></joint>
+          <joint name="tool_joint" type="fixed"><parent link="l2"/><child link="tool"/>
+            <origin xyz="0.3 0 0"/></joint>
+        </robot>
+        """)
+
+
+def line_of(text: str, needle: str) -> int:
+    """1-based line of the first line containing ``needle``."""
+    return next(i for i, line in enumerate(text.splitlines(), 1) if needle in line)
+
+
+@pytest.fixture
+def write(tmp_path):
+    def _write(text: str, name: str = "arm.urdf") -> str:
+        path = tmp_path / name
+        path.write_text(text, encoding="utf-8")
+        return str(path)
+    return _write
+
+
+def test_explained_difference_names_link_line_and_remedy(write):
+    text = arm_urdf()
+    report = audit_urdf(write(text), [FakePeer("pybullet", "default-inertial")], samples=5)
+    loaded, intended = report.results
+    assert loaded.status == "disagree" and intended.status == "agree"
+    # 1 kg on a link the file says is massless changes the total mass by 1/3 of 3 kg: far above
+    # the 1e-9 tolerance, while the as-intended reading is Pinocchio itself (~1e-15)
+    assert loaded.errors["mass"] > 1e-3 and intended.errors["mass"] <= 1e-9
+    codes = {f.code for f in report.findings}
+    assert codes == {"pybullet-default-inertial"}
+    finding = report.findings[0]
+    assert finding.link == "tool" and finding.line == line_of(text, '<link name="tool">')
+    assert "--fix-for pybullet" in finding.remedy
+    assert report.passed and report.exit_code() == 0
+    assert report.to_text().startswith("PASS")
+
+
+def test_unexplained_difference_is_the_first_line(write):
+    text = arm_urdf(tool_inertial=True)      # nothing any detector knows for this file
+    report = audit_urdf(write(text), [FakePeer("mujoco", "gravity")], samples=5)
+    assert [f.code for f in report.findings] == ["unexplained"]
+    assert set(report.findings[0].quantities) == {"g", "tau", "ddq"}
+    assert report.to_text().splitlines()[0].startswith("UNEXPLAINED")
+    assert report.to_markdown().splitlines()[0].startswith("**UNEXPLAINED")
+    assert not report.passed and report.exit_code() == 1
+
+
+def test_as_intended_disagreement_fails_even_when_explained(write):
+    peer = FakePeer("pybullet", "default-inertial", intended_too=True)
+    report = audit_urdf(write(arm_urdf()), [peer], samples=3)
+    assert not report.unexplained and not report.passed
+    assert report.to_text().startswith("FAIL")
+
+
+def test_missing_joint_and_refusal_are_findings_not_crashes(write):
+    path = write(arm_urdf(tool_inertial=True))
+    report = audit_urdf(path, [FakePeer("mujoco", "drop-joint"), FakePeer("drake", "refuse")],
+                        samples=3)
+    status = {(r.peer, r.reading): r for r in report.results}
+    assert status["mujoco", "as-loaded"].status == "joints"
+    assert status["mujoco", "as-loaded"].missing_joints == ("j2",)
+    assert status["drake", "as-loaded"].status == "failed"
+    assert "fake peer refuses" in status["drake", "as-loaded"].error
+    assert {(f.peer, f.code) for f in report.unexplained} == {("mujoco", "unexplained"),
+                                                              ("drake", "unexplained")}
+
+
+def test_absent_peer_is_reported_with_the_install_hint(write):
+    hint = "drake not installed: pip install urdfdyn[peers]"
+    report = audit_urdf(write(arm_urdf()), [FakePeer("drake", missing=hint)], samples=2)
+    assert [r.status for r in report.results] == ["absent", "absent"]
+    assert report.passed and hint in report.to_text()
+    assert json.loads(report.to_json())["absent"] == [{"peer": "drake", "hint": hint}]
+
+
+def test_floating_base_states_reach_the_peer_in_pinocchios_convention(write):
+    body = '<inertial><mass value="3"/>' + INERTIA + "</inertial>"
+    path = write(arm_urdf(tool_inertial=True, base=body))
+    report = audit_urdf(path, [FakePeer("mujoco")], samples=4,
+                        load_options={"floating_base": True})
+    assert report.floating and all(r.status == "agree" for r in report.results)
+    # the fake computes with Pinocchio on the same file: only rounding may differ (1e-9)
+    assert max(max(r.errors.values()) for r in report.results) <= 1e-9
+
+
+def _codes(text: str, floating: bool = False) -> dict[str, object]:
+    causes = detect(read_facts(parse_urdf_text(text).root, floating))
+    return {c.code: c for c in causes}
+
+
+def test_detectors_find_each_known_behaviour():
+    zero = '<inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/>'
+    text = arm_urdf().replace('<mass value="1"/>', '<mass value="0"/>')   # l2: mass 0, tensor
+    assert "drake-zero-mass-sphere" in _codes(text)
+    triangle = '<inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.5"/>'
+    codes = _codes(arm_urdf(l1_inertia=triangle))
+    assert {"drake-triangle-sphere", "pybullet-triangle-zero",
+            "mujoco-triangle-refuses"} <= set(codes)
+    products = '<inertia ixx="0.1" ixy="0.01" ixz="0" iyy="0.1" iyz="0" izz="0.02"/>'
+    cause = _codes(arm_urdf(l1_inertia=products))["pybullet-jacobi-diagonalisation"]
+    assert cause.link == "l1"     # type: ignore[attr-defined]
+    rotated = '<inertial><origin rpy="0 0 0.5"/><mass value="1"/>' + zero + "</inertial>"
+    assert "pybullet-root-inertial-rotation" in _codes(arm_urdf(base=rotated))
+    assert "pybullet-root-inertial-rotation" not in _codes(arm_urdf(base=rotated), True)
+    damped = arm_urdf(dynamics='<dynamics damping="0.5" friction="0.1"/>')
+    cause = _codes(damped)["mujoco-damping-friction"]
+    assert cause.joint == "j1"    # type: ignore[attr-defined]
+    assert cause.line == line_of(damped, "<dynamics")   # type: ignore[attr-defined]
+    assert "drake-free-root" in _codes(arm_urdf())
+    assert "drake-free-root" not in _codes(arm_urdf(), True)
+    rod = '<inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0"/>'
+    assert "mujoco-singular-inertia" in _codes(arm_urdf(l1_inertia=rod))
+
+
+@pytest.fixture
+def fake_registry(monkeypatch):
+    from urdfdyn.audit import peers
+
+    monkeypatch.setattr(peers, "PEERS", {"pybullet": "support.fake_peer:EXPLAINED",
+                                         "mujoco": "support.fake_peer:UNEXPLAINED",
+                                         "drake": "support.fake_peer:ABSENT"})
+
+
+def test_cli_exit_codes_and_json(write, tmp_path, capsys, fake_registry):
+    path = write(arm_urdf())
+    out = tmp_path / "audit.json"
+    assert main(["audit", path, "--peers", "pybullet,drake", "--samples", "3",
+                 "--json", str(out), "--markdown", str(tmp_path / "a.md")]) == 0
+    text = capsys.readouterr().out
+    assert text.startswith("PASS") and "drake not installed" in text
+    data = json.loads(out.read_text())
+    assert data["passed"] is True and data["findings"][0]["link"] == "tool"
+    assert main(["audit", path, "--peers", "mujoco", "--samples", "3"]) == 1
+    assert capsys.readouterr().out.startswith("UNEXPLAINED")
+    assert main(["audit", path, "--peers", "bullet"]) == 2
+    assert "valid choices: pybullet, mujoco, drake" in capsys.readouterr().err
+    assert main(["audit", path, "--samples", "0"]) == 2
+    assert main(["audit", path, "--fix-for", "pybullet"]) == 2
+
+
+def test_cli_fix_for_writes_a_copy_that_passes(write, tmp_path, capsys, fake_registry):
+    path = write(arm_urdf())
+    fixed = tmp_path / "arm.pybullet.urdf"
+    assert main(["audit", path, "--fix-for", "pybullet", "-o", str(fixed),
+                 "--samples", "3"]) == 0
+    text = capsys.readouterr().out
+    assert "link 'tool': explicit zero <inertial>" in text
+    assert "reads " + str(fixed) + " as urdfdyn does: yes" in text
+    assert "<inertial>" in fixed.read_text().split('name="tool"')[1]
+
+
+PEER_PACKAGES = {"mujoco": "mujoco", "pybullet": "pybullet", "drake": "pydrake"}
+
+
+@pytest.mark.skipif(os.environ.get("URDFDYN_REQUIRE_PEERS") != "1",
+                    reason="the peers are required only where URDFDYN_REQUIRE_PEERS=1 (.ci/run)")
+def test_ci_has_every_peer():
+    missing = [name for name, module in PEER_PACKAGES.items()
+               if importlib.util.find_spec(module) is None]
+    assert missing == [], f"URDFDYN_REQUIRE_PEERS=1 but not installed: {missing}"
