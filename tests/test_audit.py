@@ -64,7 +64,8 @@ def write(tmp_path):
 
 def test_explained_difference_names_link_line_and_remedy(write):
     text = arm_urdf()
-    report = audit_urdf(write(text), [FakePeer("pybullet", "default-inertial")], samples=5)
+    report = audit_urdf(write(text), [FakePeer("pybullet", "default-inertial")], samples=5,
+                        isolate=False)
     loaded, intended = report.results
     assert loaded.status == "disagree" and intended.status == "agree"
     # 1 kg on a link the file says is massless changes the total mass by 1/3 of 3 kg: far above
@@ -81,7 +82,7 @@ def test_explained_difference_names_link_line_and_remedy(write):
 
 def test_unexplained_difference_is_the_first_line(write):
     text = arm_urdf(tool_inertial=True)      # nothing any detector knows for this file
-    report = audit_urdf(write(text), [FakePeer("mujoco", "gravity")], samples=5)
+    report = audit_urdf(write(text), [FakePeer("mujoco", "gravity")], samples=5, isolate=False)
     assert [f.code for f in report.findings] == ["unexplained"]
     assert set(report.findings[0].quantities) == {"g", "tau", "ddq"}
     assert report.to_text().splitlines()[0].startswith("UNEXPLAINED")
@@ -91,7 +92,7 @@ def test_unexplained_difference_is_the_first_line(write):
 
 def test_as_intended_disagreement_fails_even_when_explained(write):
     peer = FakePeer("pybullet", "default-inertial", intended_too=True)
-    report = audit_urdf(write(arm_urdf()), [peer], samples=3)
+    report = audit_urdf(write(arm_urdf()), [peer], samples=3, isolate=False)
     assert not report.unexplained and not report.passed
     assert report.to_text().startswith("FAIL")
 
@@ -99,7 +100,7 @@ def test_as_intended_disagreement_fails_even_when_explained(write):
 def test_missing_joint_and_refusal_are_findings_not_crashes(write):
     path = write(arm_urdf(tool_inertial=True))
     report = audit_urdf(path, [FakePeer("mujoco", "drop-joint"), FakePeer("drake", "refuse")],
-                        samples=3)
+                        samples=3, isolate=False)
     status = {(r.peer, r.reading): r for r in report.results}
     assert status["mujoco", "as-loaded"].status == "joints"
     assert status["mujoco", "as-loaded"].missing_joints == ("j2",)
@@ -111,7 +112,8 @@ def test_missing_joint_and_refusal_are_findings_not_crashes(write):
 
 def test_absent_peer_is_reported_with_the_install_hint(write):
     hint = "drake not installed: pip install urdfdyn[peers]"
-    report = audit_urdf(write(arm_urdf()), [FakePeer("drake", missing=hint)], samples=2)
+    report = audit_urdf(write(arm_urdf()), [FakePeer("drake", missing=hint)], samples=2,
+                        isolate=False)
     assert [r.status for r in report.results] == ["absent", "absent"]
     assert report.passed and hint in report.to_text()
     assert json.loads(report.to_json())["absent"] == [{"peer": "drake", "hint": hint}]
@@ -121,10 +123,21 @@ def test_floating_base_states_reach_the_peer_in_pinocchios_convention(write):
     body = '<inertial><mass value="3"/>' + INERTIA + "</inertial>"
     path = write(arm_urdf(tool_inertial=True, base=body))
     report = audit_urdf(path, [FakePeer("mujoco")], samples=4,
-                        load_options={"floating_base": True})
+                        load_options={"floating_base": True}, isolate=False)
     assert report.floating and all(r.status == "agree" for r in report.results)
     # the fake computes with Pinocchio on the same file: only rounding may differ (1e-9)
     assert max(max(r.errors.values()) for r in report.results) <= 1e-9
+
+
+def test_a_peer_that_crashes_is_a_failed_reading_not_the_end(write):
+    path = write(arm_urdf())
+    report = audit_urdf(path, [FakePeer("mujoco", "crash"), FakePeer("pybullet")], samples=2)
+    status = {(r.peer, r.reading): r for r in report.results}
+    assert status["mujoco", "as-loaded"].status == "failed"
+    assert "crashed (SIGSEGV)" in status["mujoco", "as-loaded"].error
+    assert status["mujoco", "as-intended"].status == "agree"   # its own process: unaffected
+    assert status["pybullet", "as-loaded"].status == "agree"
+    assert report.unexplained[0].peer == "mujoco"
 
 
 def _codes(text: str, floating: bool = False) -> dict[str, object]:

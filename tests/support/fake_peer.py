@@ -9,6 +9,7 @@ the *as-loaded* reading (the as-intended reading reads the file literally unless
 * ``"gravity"``: gravity 1 % stronger (no detector knows this: UNEXPLAINED);
 * ``"drop-joint"``: the last joint is missing from ``joint_names``;
 * ``"refuse"``: loading raises;
+* ``"crash"``: loading kills the process with SIGSEGV (a peer's C++ crash);
 * ``"none"``: no change.
 """
 
@@ -84,6 +85,9 @@ class FakePeer:
         behaviour = self.behaviour if changed else "none"
         if behaviour == "refuse":
             raise RuntimeError("fake peer refuses this file")
+        if behaviour == "crash":
+            import signal
+            os.kill(os.getpid(), signal.SIGSEGV)
         with open(urdf_path, encoding="utf-8") as fh:
             text = _changed_text(fh.read(), behaviour)
         fd, tmp = tempfile.mkstemp(suffix=".urdf")

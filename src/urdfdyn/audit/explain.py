@@ -71,7 +71,8 @@ def _peer_causes(result: ReadingResult) -> list[Cause]:
     for e in result.explanations:
         quantities = e.quantities or ("M", "g", "Cdq", "tau", "ddq", "mass", REFUSE, JOINTS)
         out.append(Cause(e.code, result.peer, (result.reading,), tuple(quantities), e.message,
-                         link=e.link, joint=e.joint, line=None, remedy=e.remedy))
+                         link=e.link, joint=e.joint, line=getattr(e, "line", None),
+                         remedy=e.remedy))
     return out
 
 

@@ -50,6 +50,7 @@ class PeerExplanation:
         joint: the joint concerned, or ``None``.
         remedy: the peer option or file change that removes it.
         quantities: the quantities it explains (``"M"``, ``"g"``, ...); empty means all.
+        line: the URDF line at fault (1-based), or ``None``.
     """
 
     code: str
@@ -58,6 +59,7 @@ class PeerExplanation:
     joint: str | None = None
     remedy: str = ""
     quantities: tuple[str, ...] = field(default_factory=tuple)
+    line: int | None = None
 
 
 @runtime_checkable

@@ -28,7 +28,7 @@ def _peers(peers: Sequence[str | Peer] | None) -> list[Peer]:
 def audit_urdf(source: str | os.PathLike, peers: Sequence[str | Peer] | None = None, *,
                samples: int = DEFAULT_SAMPLES, seed: int = 0,
                load_options: Mapping[str, Any] | None = None,
-               readings: Sequence[str] = READINGS) -> AuditReport:
+               readings: Sequence[str] = READINGS, isolate: bool = True) -> AuditReport:
     """The import audit of ``source``: each peer in each reading vs Pinocchio, with findings.
 
     Args:
@@ -40,6 +40,8 @@ def audit_urdf(source: str | os.PathLike, peers: Sequence[str | Peer] | None = N
             ``package_dirs``, ``xacro``...); mimic joints are read as independent unless told
             (the peers do not couple them).
         readings: the readings to compare (default both).
+        isolate: run each peer's reading in its own process (a peer that crashes the
+            interpreter is then a ``"failed"`` result; see :mod:`urdfdyn.audit.isolate`).
 
     Returns:
         The report (absent peers listed with their install hint).
@@ -51,6 +53,7 @@ def audit_urdf(source: str | os.PathLike, peers: Sequence[str | Peer] | None = N
     from urdfdyn.audit.compare import compare_peer, reference_for, urdf_path_for
     from urdfdyn.audit.detectors import detect, read_facts
     from urdfdyn.audit.explain import explain
+    from urdfdyn.audit.isolate import compare_isolated
     from urdfdyn.model.robot import load
 
     if samples < 1:
@@ -68,7 +71,13 @@ def audit_urdf(source: str | os.PathLike, peers: Sequence[str | Peer] | None = N
     ref = reference_for(robot, samples, seed)
     path, temporary = urdf_path_for(robot)
     try:
-        results = [r for peer in chosen for r in compare_peer(peer, ref, path, readings)]
+        results = []
+        for peer in chosen:
+            if isolate:
+                for reading in readings:
+                    results += compare_isolated(peer, ref, path, [reading])
+            else:
+                results += compare_peer(peer, ref, path, readings)
     finally:
         if temporary:
             os.unlink(temporary)

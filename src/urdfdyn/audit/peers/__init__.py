@@ -2,7 +2,8 @@
 
 Each adapter module ``urdfdyn.audit.peers.<name>`` defines ``PEER``, an object implementing
 :class:`urdfdyn.audit.peer.Peer`. Importing an adapter module imports no peer package (that
-happens in its ``available``/``load``); an adapter registers by one line in :data:`PEERS`.
+happens in its ``available``/``load``); an adapter registers by one line in :data:`PEERS`,
+e.g. ``"mujoco": "urdfdyn.audit.peers.mujoco",`` (``"module:NAME"`` names another attribute).
 """
 
 from __future__ import annotations
@@ -15,8 +16,7 @@ from urdfdyn.errors import InvalidInput
 
 __all__ = ["PEERS", "get_peers", "peer_names"]
 
-#: Peer name -> the module that defines its adapter as ``PEER`` (one line per peer), e.g.
-#: ``"mujoco": "urdfdyn.audit.peers.mujoco",``; ``"module:NAME"`` names another attribute.
+#: Peer name -> the module that defines its adapter as ``PEER`` (one line per peer).
 PEERS: dict[str, str] = {
 }
 
