@@ -261,6 +261,20 @@ def _products(f: UrdfFacts) -> list[Cause]:
     return out
 
 
+def _pybullet_collision_inertia(f: UrdfFacts) -> list[Cause]:
+    links = [link for link in f.links.values() if link.inertia is not None and link.mass > 0.0]
+    if not links:
+        return []
+    first = links[0]
+    names = ", ".join(repr(link.name) for link in links[:4]) + (", ..." if len(links) > 4 else "")
+    return [Cause(
+        "pybullet-inertia-from-collision", "pybullet", ("as-loaded",), INERTIAL,
+        f"PyBullet's default loadURDF ignores the <inertia> tensors ({len(links)} links: "
+        f"{names}) and computes each from the link's collision shape (its bounding box); the "
+        "masses and COMs are kept", link=first.name, line=_where(first),
+        remedy="loadURDF(..., flags=p.URDF_USE_INERTIA_FROM_FILE)")]
+
+
 def _root_rotation(f: UrdfFacts) -> list[Cause]:
     root = f.links.get(f.root)
     if f.floating or root is None or root.inertial_line is None or not any(root.rpy):
@@ -331,7 +345,8 @@ def _drake_free_root(f: UrdfFacts) -> list[Cause]:
 
 
 DETECTORS: tuple[Callable[[UrdfFacts], list[Cause]], ...] = (
-    _zero_mass_tensor, _triangle, _missing_inertial, _products, _root_rotation, _refusals,
+    _zero_mass_tensor, _triangle, _missing_inertial, _products, _pybullet_collision_inertia,
+    _root_rotation, _refusals,
     _mujoco_passive, _drake_free_root)
 """Every detector, in report order."""
 
