@@ -167,7 +167,9 @@ def test_detectors_find_each_known_behaviour():
     assert "drake-free-root" not in _codes(arm_urdf(), True)
     rod = '<inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0"/>'
     assert "mujoco-singular-inertia" in _codes(arm_urdf(l1_inertia=rod))
-    cause = _codes(arm_urdf())["pybullet-inertia-from-collision"]
+    assert "pybullet-inertia-from-collision" not in _codes(arm_urdf())   # no <collision>
+    box = '<collision><geometry><box size="0.1 0.1 0.4"/></geometry></collision></link>'
+    cause = _codes(arm_urdf().replace("</link>", box, 2))["pybullet-inertia-from-collision"]
     assert cause.readings == ("as-loaded",) and "URDF_USE_INERTIA_FROM_FILE" in cause.remedy
 
 

@@ -262,7 +262,8 @@ def _products(f: UrdfFacts) -> list[Cause]:
 
 
 def _pybullet_collision_inertia(f: UrdfFacts) -> list[Cause]:
-    links = [link for link in f.links.values() if link.inertia is not None and link.mass > 0.0]
+    links = [link for link in f.links.values()
+             if link.inertia is not None and link.mass > 0.0 and link.collisions]
     if not links:
         return []
     first = links[0]
