@@ -76,6 +76,20 @@ def _peer_causes(result: ReadingResult) -> list[Cause]:
     return out
 
 
+def _superseded(cause: Cause, own: Sequence[Cause], differing: Sequence[str]) -> bool:
+    """Whether the peer's own explanations of the same link or joint cover what ``cause`` would.
+
+    The peer saw the behaviour happen; the detector's static guess about the same link is then
+    the same finding twice.
+    """
+    if cause.link is None and cause.joint is None:
+        return False
+    mine = {q for q in differing if q in cause.quantities}
+    theirs = {q for c in own if (c.link, c.joint) == (cause.link, cause.joint)
+              for q in c.quantities}
+    return bool(mine) and mine <= theirs
+
+
 def _unexplained(result: ReadingResult, left: Sequence[str]) -> Finding:
     """The loud finding for what no cause covers."""
     if REFUSE in left:
@@ -107,8 +121,9 @@ def explain(results: Sequence[ReadingResult], causes: Sequence[Cause]) -> list[F
         if not result.differs:
             continue
         differing = _differing(result)
-        candidates = [c for c in causes if c.peer == result.peer and result.reading in c.readings]
-        candidates += _peer_causes(result)
+        own = _peer_causes(result)
+        candidates = [c for c in causes if c.peer == result.peer and result.reading in c.readings
+                      and not _superseded(c, own, differing)] + own
         covered: set[str] = set()
         for cause in candidates:
             hit = tuple(q for q in differing if q in cause.quantities)
