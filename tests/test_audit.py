@@ -206,7 +206,7 @@ def test_cli_fix_for_writes_a_copy_that_passes(write, tmp_path, capsys, fake_reg
                  "--samples", "3"]) == 0
     text = capsys.readouterr().out
     assert "link 'tool': explicit zero <inertial>" in text
-    assert "reads " + str(fixed) + " as urdfdyn does: yes" in text
+    assert f"reads {fixed} as urdfdyn does: as intended yes, with its defaults yes" in text
     assert "<inertial>" in fixed.read_text().split('name="tool"')[1]
 
 

@@ -73,7 +73,11 @@ def run(args) -> int:
 
 
 def _fix(args, options: dict, samples: int) -> int:
-    """``--fix-for PEER -o OUT``: write the peer's copy, print the changes, audit the copy."""
+    """``--fix-for PEER -o OUT``: write the peer's copy, print the changes, audit the copy.
+
+    The exit code is the copy's audit's: 0 when the peer's as-intended reading agrees and nothing
+    is unexplained (its default reading is reported too).
+    """
     import os
 
     from .._util.files import atomic_write_text
@@ -105,6 +109,7 @@ def _fix(args, options: dict, samples: int) -> int:
     if report.absent:
         print(f"the copy was not audited: {report.absent[0].error}")
         return 0
-    ok = report.passed and all(r.status == "agree" for r in report.results)
-    print(f"{peer.name} reads {args.output} as urdfdyn does: {'yes' if ok else 'NO'}")
-    return 0 if ok else 1
+    verdict = {r.reading: "yes" if r.status == "agree" else "NO" for r in report.results}
+    print(f"{peer.name} reads {args.output} as urdfdyn does: as intended "
+          f"{verdict.get('as-intended', '-')}, with its defaults {verdict.get('as-loaded', '-')}")
+    return report.exit_code()
