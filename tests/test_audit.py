@@ -171,6 +171,11 @@ def test_detectors_find_each_known_behaviour():
     box = '<collision><geometry><box size="0.1 0.1 0.4"/></geometry></collision></link>'
     cause = _codes(arm_urdf().replace("</link>", box, 2))["pybullet-inertia-from-collision"]
     assert cause.readings == ("as-loaded",) and "URDF_USE_INERTIA_FROM_FILE" in cause.remedy
+    heavy_root = arm_urdf(base='<inertial><mass value="3"/>' + INERTIA + "</inertial>")
+    assert "pybullet-fixed-base-mass" in _codes(heavy_root)
+    assert "pybullet-fixed-base-mass" not in _codes(heavy_root, True)
+    mesh = '<visual><geometry><mesh filename="l1.stl"/></geometry></visual></link>'
+    assert _codes(arm_urdf().replace("</link>", mesh, 2))["mujoco-mesh-compile"].link == "l1"
 
 
 @pytest.fixture

@@ -67,6 +67,7 @@ class LinkFacts:
     origin_line: int | None = None
     collisions: int = 0
     visuals: int = 0
+    meshes: int = 0
 
 
 @dataclass
@@ -120,6 +121,8 @@ def _link(el: Any) -> LinkFacts:
     link = LinkFacts(name=el.get("name", ""), line=el.sourceline or 0)
     link.collisions = len(el.findall("collision"))
     link.visuals = len(el.findall("visual"))
+    link.meshes = len(el.findall("./collision/geometry/mesh")) + \
+        len(el.findall("./visual/geometry/mesh"))
     inertial = el.find("inertial")
     if inertial is None:
         return link
@@ -276,6 +279,30 @@ def _pybullet_collision_inertia(f: UrdfFacts) -> list[Cause]:
         remedy="loadURDF(..., flags=p.URDF_USE_INERTIA_FROM_FILE)")]
 
 
+def _pybullet_fixed_base_mass(f: UrdfFacts) -> list[Cause]:
+    root = f.links.get(f.root)
+    if f.floating or root is None or root.mass <= 0.0:
+        return []
+    return [Cause(
+        "pybullet-fixed-base-mass", "pybullet", BOTH, ("mass",),
+        f"PyBullet's useFixedBase gives the base mass 0: the root link {root.name!r}'s "
+        f"{root.mass:g} kg are missing from its masses (no effect on a fixed base's dynamics)",
+        link=root.name, line=root.mass_line or root.line,
+        remedy="none needed (only the total mass reads differently)")]
+
+
+def _mujoco_meshes(f: UrdfFacts) -> list[Cause]:
+    meshed = [link for link in f.links.values() if link.meshes]
+    if not meshed:
+        return []
+    return [Cause(
+        "mujoco-mesh-compile", "mujoco", ("as-loaded",), (REFUSE, "mass") + INERTIAL,
+        f"{len(meshed)} links have mesh geometry; MuJoCo's default reading compiles every mesh "
+        "(volume, inertia) and refuses a thin or open one ('mesh volume is too small')",
+        link=meshed[0].name, line=meshed[0].line,
+        remedy='<compiler inertiafromgeom="false"/> and discardvisual (--fix-for mujoco)')]
+
+
 def _root_rotation(f: UrdfFacts) -> list[Cause]:
     root = f.links.get(f.root)
     if f.floating or root is None or root.inertial_line is None or not any(root.rpy):
@@ -347,7 +374,7 @@ def _drake_free_root(f: UrdfFacts) -> list[Cause]:
 
 DETECTORS: tuple[Callable[[UrdfFacts], list[Cause]], ...] = (
     _zero_mass_tensor, _triangle, _missing_inertial, _products, _pybullet_collision_inertia,
-    _root_rotation, _refusals,
+    _pybullet_fixed_base_mass, _root_rotation, _refusals, _mujoco_meshes,
     _mujoco_passive, _drake_free_root)
 """Every detector, in report order."""
 
