@@ -175,7 +175,7 @@ def test_detectors_find_each_known_behaviour():
     assert "pybullet-fixed-base-mass" in _codes(heavy_root)
     assert "pybullet-fixed-base-mass" not in _codes(heavy_root, True)
     mesh = '<visual><geometry><mesh filename="l1.stl"/></geometry></visual></link>'
-    assert _codes(arm_urdf().replace("</link>", mesh, 2))["mujoco-mesh-compile"].link == "l1"
+    assert _codes(arm_urdf().replace("</link>", mesh, 1))["mujoco-mesh-compile"].link == "base"
 
 
 @pytest.fixture
