@@ -176,6 +176,10 @@ def test_detectors_find_each_known_behaviour():
     assert "pybullet-fixed-base-mass" not in _codes(heavy_root, True)
     mesh = '<visual><geometry><mesh filename="l1.stl"/></geometry></visual></link>'
     assert _codes(arm_urdf().replace("</link>", mesh, 1))["mujoco-mesh-compile"].link == "base"
+    mimic = arm_urdf().replace('<origin xyz="0 0 0.4"/>',
+                               '<origin xyz="0 0 0.4"/><mimic joint="j1"/>')
+    cause = _codes(mimic)["pybullet-mimic-independent"]
+    assert cause.joint == "j2" and "--mimic independent" in cause.remedy  # type: ignore
 
 
 @pytest.fixture

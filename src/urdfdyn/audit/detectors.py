@@ -10,9 +10,10 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
+
+from urdfdyn.audit.facts import LinkFacts, UrdfFacts, read_facts
 
 __all__ = ["Cause", "UrdfFacts", "read_facts", "detect", "DETECTORS"]
 
@@ -49,125 +50,6 @@ class Cause:
     joint: str | None = None
     line: int | None = None
     remedy: str = ""
-
-
-@dataclass
-class LinkFacts:
-    """One ``<link>`` as the detectors need it (SI units; lines 1-based)."""
-
-    name: str
-    line: int
-    inertial_line: int | None = None
-    mass: float = 0.0
-    mass_line: int | None = None
-    inertia: np.ndarray | None = None        # (3, 3) about the COM, in the inertial frame
-    inertia_line: int | None = None
-    xyz: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    origin_line: int | None = None
-    collisions: int = 0
-    visuals: int = 0
-    meshes: int = 0
-
-
-@dataclass
-class JointFacts:
-    """One ``<joint>``: its kind, parent, child and ``<dynamics>``."""
-
-    name: str
-    line: int
-    kind: str
-    parent: str
-    child: str
-    damping: float = 0.0
-    friction: float = 0.0
-    dynamics_line: int | None = None
-
-
-@dataclass
-class UrdfFacts:
-    """What the detectors read from a URDF.
-
-    Attributes:
-        links: by name, in file order.
-        joints: by name, in file order.
-        root: the root link's name.
-        floating: whether urdfdyn reads the robot with a floating base.
-    """
-
-    links: dict[str, LinkFacts]
-    joints: dict[str, JointFacts]
-    root: str
-    floating: bool
-
-
-def _floats(text: str | None, n: int) -> tuple[float, ...]:
-    """``n`` numbers from an attribute (zeros when absent or unreadable)."""
-    try:
-        values = tuple(float(v) for v in (text or "").split())
-    except ValueError:
-        values = ()
-    return values if len(values) == n else (0.0,) * n
-
-
-def _num(text: str | None) -> float:
-    try:
-        return float(text) if text is not None else 0.0
-    except ValueError:
-        return 0.0
-
-
-def _link(el: Any) -> LinkFacts:
-    link = LinkFacts(name=el.get("name", ""), line=el.sourceline or 0)
-    link.collisions = len(el.findall("collision"))
-    link.visuals = len(el.findall("visual"))
-    link.meshes = len(el.findall("./collision/geometry/mesh")) + \
-        len(el.findall("./visual/geometry/mesh"))
-    inertial = el.find("inertial")
-    if inertial is None:
-        return link
-    link.inertial_line = inertial.sourceline
-    mass = inertial.find("mass")
-    if mass is not None:
-        link.mass, link.mass_line = _num(mass.get("value")), mass.sourceline
-    origin = inertial.find("origin")
-    if origin is not None:
-        link.origin_line = origin.sourceline
-        link.xyz = _floats(origin.get("xyz"), 3)  # type: ignore[assignment]
-        link.rpy = _floats(origin.get("rpy"), 3)  # type: ignore[assignment]
-    inertia = inertial.find("inertia")
-    if inertia is not None:
-        v = {k: _num(inertia.get(k)) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
-        link.inertia = np.array([[v["ixx"], v["ixy"], v["ixz"]], [v["ixy"], v["iyy"], v["iyz"]],
-                                 [v["ixz"], v["iyz"], v["izz"]]])
-        link.inertia_line = inertia.sourceline
-    return link
-
-
-def read_facts(root: Any, floating: bool) -> UrdfFacts:
-    """The links, joints and root of a parsed ``<robot>`` element.
-
-    Args:
-        root: the lxml ``<robot>`` element (``Robot.urdf.root``), with source lines.
-        floating: whether urdfdyn reads the robot with a floating base.
-    """
-    links = {el.get("name", ""): _link(el) for el in root.findall("link")}
-    joints: dict[str, JointFacts] = {}
-    for el in root.findall("joint"):
-        parent, child = el.find("parent"), el.find("child")
-        joint = JointFacts(name=el.get("name", ""), line=el.sourceline or 0,
-                           kind=el.get("type", ""),
-                           parent="" if parent is None else parent.get("link", ""),
-                           child="" if child is None else child.get("link", ""))
-        dyn = el.find("dynamics")
-        if dyn is not None:
-            joint.damping, joint.friction = _num(dyn.get("damping")), _num(dyn.get("friction"))
-            joint.dynamics_line = dyn.sourceline
-        joints[joint.name] = joint
-    children = {j.child for j in joints.values()}
-    roots = [name for name in links if name not in children]
-    return UrdfFacts(links=links, joints=joints, root=roots[0] if roots else "",
-                     floating=floating)
 
 
 def _where(link: LinkFacts) -> int:
@@ -360,6 +242,23 @@ def _mujoco_passive(f: UrdfFacts) -> list[Cause]:
     return out
 
 
+def _mimic(f: UrdfFacts) -> list[Cause]:
+    out = []
+    for joint in f.joints.values():
+        if joint.mimic is None:
+            continue
+        for peer, how in (("mujoco", "ignores <mimic>: the joint moves freely"),
+                          ("pybullet", "ignores <mimic>: the joint moves freely"),
+                          ("drake", "keeps the joint as a free degree of freedom (the coupling "
+                                    "is a constraint, outside M, g and inverse dynamics)")):
+            out.append(Cause(
+                f"{peer}-mimic-independent", peer, BOTH, ALL + (JOINTS, REFUSE),
+                f"joint {joint.name!r} mimics {joint.mimic!r}; urdfdyn couples it (one degree "
+                f"of freedom fewer) while {peer} {how}", joint=joint.name, line=joint.line,
+                remedy="compare the joints as free: --mimic independent"))
+    return out
+
+
 def _drake_free_root(f: UrdfFacts) -> list[Cause]:
     if f.floating or f.root == "world":
         return []
@@ -375,7 +274,7 @@ def _drake_free_root(f: UrdfFacts) -> list[Cause]:
 DETECTORS: tuple[Callable[[UrdfFacts], list[Cause]], ...] = (
     _zero_mass_tensor, _triangle, _missing_inertial, _products, _pybullet_collision_inertia,
     _pybullet_fixed_base_mass, _root_rotation, _refusals, _mujoco_meshes,
-    _mujoco_passive, _drake_free_root)
+    _mujoco_passive, _mimic, _drake_free_root)
 """Every detector, in report order."""
 
 

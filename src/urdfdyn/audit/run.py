@@ -37,8 +37,7 @@ def audit_urdf(source: str | os.PathLike, peers: Sequence[str | Peer] | None = N
         samples: random states (>= 1).
         seed: their seed.
         load_options: keyword arguments of :func:`urdfdyn.load` (``floating_base``,
-            ``package_dirs``, ``xacro``...); mimic joints are read as independent unless told
-            (the peers do not couple them).
+            ``package_dirs``, ``xacro``, ``mimic``...).
         readings: the readings to compare (default both).
         isolate: run each peer's reading in its own process (a peer that crashes the
             interpreter is then a ``"failed"`` result; see :mod:`urdfdyn.audit.isolate`).
@@ -62,12 +61,12 @@ def audit_urdf(source: str | os.PathLike, peers: Sequence[str | Peer] | None = N
     if bad:
         raise InvalidInput(f"unknown reading {bad[0]!r}; valid choices: {', '.join(READINGS)}")
     chosen = _peers(peers)
-    options = {"mimic": "independent", **dict(load_options or {}), "geometry": False}
+    options = {**dict(load_options or {}), "geometry": False}
     robot = load(source, **options)
     notes = []
-    if robot.mimic_joints and options["mimic"] == "independent":
-        notes.append("mimic joints are compared as independent joints (the peers do not couple "
-                     "them)")
+    if robot.mimic_joints:
+        notes.append(f"mimic joints read {robot.mimic} (urdfdyn's --mimic); the peers load the "
+                     "file with urdfdyn's default reading of them")
     ref = reference_for(robot, samples, seed)
     path, temporary = urdf_path_for(robot)
     try:
