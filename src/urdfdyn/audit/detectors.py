@@ -248,9 +248,7 @@ def _mimic(f: UrdfFacts) -> list[Cause]:
         if joint.mimic is None:
             continue
         for peer, how in (("mujoco", "ignores <mimic>: the joint moves freely"),
-                          ("pybullet", "ignores <mimic>: the joint moves freely"),
-                          ("drake", "keeps the joint as a free degree of freedom (the coupling "
-                                    "is a constraint, outside M, g and inverse dynamics)")):
+                          ("pybullet", "ignores <mimic>: the joint moves freely")):
             out.append(Cause(
                 f"{peer}-mimic-independent", peer, BOTH, ALL + (JOINTS, REFUSE),
                 f"joint {joint.name!r} mimics {joint.mimic!r}; urdfdyn couples it (one degree "
