@@ -71,9 +71,12 @@ def test_explained_difference_names_link_line_and_remedy(write):
     # 1 kg on a link the file says is massless changes the total mass by 1/3 of 3 kg: far above
     # the 1e-9 tolerance, while the as-intended reading is Pinocchio itself (~1e-15)
     assert loaded.errors["mass"] > 1e-3 and intended.errors["mass"] <= 1e-9
-    codes = {f.code for f in report.findings}
-    assert codes == {"pybullet-default-inertial"}
-    finding = report.findings[0]
+    by_code = {f.code: f for f in report.findings}
+    # the 1 kg explains the mass; PyBullet's default inertia (from collision shapes) could also
+    # explain M, so both are listed; nothing is left unexplained
+    assert {"pybullet-default-inertial", "pybullet-inertia-from-collision"} == set(by_code)
+    assert {"M", "g", "mass"} <= set(by_code["pybullet-default-inertial"].quantities)
+    finding = by_code["pybullet-default-inertial"]
     assert finding.link == "tool" and finding.line == line_of(text, '<link name="tool">')
     assert "--fix-for pybullet" in finding.remedy
     assert report.passed and report.exit_code() == 0
@@ -167,9 +170,7 @@ def test_detectors_find_each_known_behaviour():
     assert "drake-free-root" not in _codes(arm_urdf(), True)
     rod = '<inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0"/>'
     assert "mujoco-singular-inertia" in _codes(arm_urdf(l1_inertia=rod))
-    assert "pybullet-inertia-from-collision" not in _codes(arm_urdf())   # no <collision>
-    box = '<collision><geometry><box size="0.1 0.1 0.4"/></geometry></collision></link>'
-    cause = _codes(arm_urdf().replace("</link>", box, 2))["pybullet-inertia-from-collision"]
+    cause = _codes(arm_urdf())["pybullet-inertia-from-collision"]
     assert cause.readings == ("as-loaded",) and "URDF_USE_INERTIA_FROM_FILE" in cause.remedy
     heavy_root = arm_urdf(base='<inertial><mass value="3"/>' + INERTIA + "</inertial>")
     assert "pybullet-fixed-base-mass" in _codes(heavy_root)
@@ -228,3 +229,25 @@ def test_ci_has_every_peer():
     missing = [name for name, module in PEER_PACKAGES.items()
                if importlib.util.find_spec(module) is None]
     assert missing == [], f"URDFDYN_REQUIRE_PEERS=1 but not installed: {missing}"
+
+
+def test_cli_bad_source_is_exit_2(tmp_path, capsys):
+    assert main(["audit", str(tmp_path / "missing.urdf")]) == 2
+    assert "no such file" in capsys.readouterr().err
+
+
+def _registered():
+    from urdfdyn.audit.peers import peer_names
+    return list(peer_names())
+
+
+@pytest.mark.parametrize("name", _registered())
+def test_every_registered_peer_reads_a_plain_arm_as_intended(name, write):
+    """End to end with the real peers (after the merge): a file no detector flags (every link
+    has an <inertial>, diagonal tensors, no geometry, no <dynamics>) agrees as intended and
+    leaves nothing unexplained."""
+    pytest.importorskip(PEER_PACKAGES[name])
+    report = audit_urdf(write(arm_urdf(tool_inertial=True)), [name], samples=4)
+    intended = [r for r in report.results if r.reading == "as-intended"]
+    assert [r.status for r in intended] == ["agree"], report.to_text()
+    assert not report.unexplained, report.to_text()

@@ -147,8 +147,7 @@ def _products(f: UrdfFacts) -> list[Cause]:
 
 
 def _pybullet_collision_inertia(f: UrdfFacts) -> list[Cause]:
-    links = [link for link in f.links.values()
-             if link.inertia is not None and link.mass > 0.0 and link.collisions]
+    links = [link for link in f.links.values() if link.inertia is not None and link.mass > 0.0]
     if not links:
         return []
     first = links[0]
@@ -156,8 +155,9 @@ def _pybullet_collision_inertia(f: UrdfFacts) -> list[Cause]:
     return [Cause(
         "pybullet-inertia-from-collision", "pybullet", ("as-loaded",), INERTIAL,
         f"PyBullet's default loadURDF ignores the <inertia> tensors ({len(links)} links: "
-        f"{names}) and computes each from the link's collision shape (its bounding box); the "
-        "masses and COMs are kept", link=first.name, line=_where(first),
+        f"{names}) and computes each from the link's collision shape (its bounding box; a "
+        "default for a link without one); the masses and COMs are kept", link=first.name,
+        line=_where(first),
         remedy="loadURDF(..., flags=p.URDF_USE_INERTIA_FROM_FILE)")]
 
 
