@@ -286,7 +286,8 @@ def urdf_path_for(robot: Any, folder: str | None = None) -> tuple[str, str | Non
 
     Args:
         robot: the loaded robot.
-        folder: where a temporary copy goes (default: the system's temporary folder).
+        folder: where a temporary copy goes (default: next to the robot's file, so its
+            relative mesh paths resolve, else the system's temporary folder).
 
     Returns:
         ``(path, temporary)``: the path, and the same path again when it is a temporary file the
@@ -300,7 +301,16 @@ def urdf_path_for(robot: Any, folder: str | None = None) -> tuple[str, str | Non
                     return path, None
         except (OSError, UnicodeDecodeError):
             pass
-    fd, tmp = tempfile.mkstemp(suffix=".urdf", prefix="urdfdyn-audit-", dir=folder)
-    with os.fdopen(fd, "w", encoding="utf-8") as fh:
-        fh.write(robot.urdf.text)
-    return tmp, tmp
+    # next to the original first: its relative mesh paths then resolve for the peers too
+    places: list[str | None] = [folder] if folder else []
+    places += [os.path.dirname(path)] if path else []
+    places.append(None)
+    for place in places:
+        try:
+            fd, tmp = tempfile.mkstemp(suffix=".urdf", prefix=".urdfdyn-audit-", dir=place)
+        except OSError:   # a read-only folder: the next place
+            continue
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(robot.urdf.text)
+        return tmp, tmp
+    raise OSError("no folder to write the URDF copy for the peers")
