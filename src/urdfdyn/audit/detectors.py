@@ -92,7 +92,7 @@ def _triangle(f: UrdfFacts) -> list[Cause]:
         if a >= -tol and a + b >= c - tol:
             continue
         where = dict(link=link.name, line=_where(link))
-        what = f"link {link.name!r}'s inertia violates the triangle inequality " \
+        what = f"the inertia of link {link.name!r} violates the triangle inequality " \
                f"(principal moments {a:.6g}, {b:.6g}, {c:.6g})"
         fix = "a physical tensor (principal moments with I1 + I2 >= I3) in the file"
         out += [Cause("drake-triangle-sphere", "drake", BOTH, INERTIAL,
@@ -138,7 +138,7 @@ def _products(f: UrdfFacts) -> list[Cause]:
             continue
         out.append(Cause(
             "pybullet-jacobi-diagonalisation", "pybullet", BOTH, INERTIAL,
-            f"link {link.name!r}'s inertia has products of inertia; PyBullet diagonalises it by "
+            f"the inertia of link {link.name!r} has products of inertia; PyBullet diagonalises it by "
             "Jacobi sweeps that stop at off-diagonal <= 1e-6 x trace (up to 1e-6 relative error)",
             link=link.name, line=_where(link),
             remedy="pre-diagonalised tensors (principal axes in the inertial rpy): "
@@ -167,8 +167,8 @@ def _pybullet_fixed_base_mass(f: UrdfFacts) -> list[Cause]:
         return []
     return [Cause(
         "pybullet-fixed-base-mass", "pybullet", BOTH, ("mass",),
-        f"PyBullet's useFixedBase gives the base mass 0: the root link {root.name!r}'s "
-        f"{root.mass:g} kg are missing from its masses (no effect on a fixed base's dynamics)",
+        f"PyBullet's useFixedBase gives the base mass 0: the {root.mass:g} kg of the root "
+        f"link {root.name!r} are missing from its masses (no effect on a fixed base's dynamics)",
         link=root.name, line=root.mass_line or root.line,
         remedy="none needed (only the total mass reads differently)")]
 
