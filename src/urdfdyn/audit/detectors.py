@@ -138,8 +138,9 @@ def _products(f: UrdfFacts) -> list[Cause]:
             continue
         out.append(Cause(
             "pybullet-jacobi-diagonalisation", "pybullet", BOTH, INERTIAL,
-            f"the inertia of link {link.name!r} has products of inertia; PyBullet diagonalises it by "
-            "Jacobi sweeps that stop at off-diagonal <= 1e-6 x trace (up to 1e-6 relative error)",
+            f"the inertia of link {link.name!r} has products of inertia; PyBullet diagonalises "
+            "it by Jacobi sweeps that stop at off-diagonal <= 1e-6 x trace (up to 1e-6 relative "
+            "error)",
             link=link.name, line=_where(link),
             remedy="pre-diagonalised tensors (principal axes in the inertial rpy): "
                    "--fix-for pybullet"))
