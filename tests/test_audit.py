@@ -231,9 +231,14 @@ def test_ci_has_every_peer():
     assert missing == [], f"URDFDYN_REQUIRE_PEERS=1 but not installed: {missing}"
 
 
-def test_cli_bad_source_is_exit_2(tmp_path, capsys):
+def test_cli_bad_source_is_exit_2(tmp_path, write, capsys):
     assert main(["audit", str(tmp_path / "missing.urdf")]) == 2
     assert "no such file" in capsys.readouterr().err
+    rigid = write('<robot name="rigid"><link name="a"/></robot>', "rigid.urdf")
+    assert main(["audit", rigid]) == 2
+    assert "no movable joint: nothing to audit" in capsys.readouterr().err
+    assert main(["audit", write(arm_urdf()), "--samples", str(10**12)]) == 2
+    assert "budget" in capsys.readouterr().err
 
 
 def _registered():

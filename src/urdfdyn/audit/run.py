@@ -53,6 +53,7 @@ def audit_urdf(source: str | os.PathLike, peers: Sequence[str | Peer] | None = N
     from urdfdyn.audit.detectors import detect, read_facts
     from urdfdyn.audit.explain import explain
     from urdfdyn.audit.isolate import compare_isolated
+    from urdfdyn.model.limits import check_crosscheck_memory, require_movable
     from urdfdyn.model.robot import load
 
     if samples < 1:
@@ -67,6 +68,8 @@ def audit_urdf(source: str | os.PathLike, peers: Sequence[str | Peer] | None = N
     if robot.mimic_joints:
         notes.append(f"mimic joints read {robot.mimic} (urdfdyn's --mimic); the peers load the "
                      "file with urdfdyn's default reading of them")
+    require_movable(robot.nv, robot.name, "audit")
+    check_crosscheck_memory(robot.nv, samples)   # the checker's budget: (samples, nv, nv) arrays
     ref = reference_for(robot, samples, seed)
     path, temporary = urdf_path_for(robot)
     try:
