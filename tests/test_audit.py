@@ -175,6 +175,8 @@ def test_detectors_find_each_known_behaviour():
     heavy_root = arm_urdf(base='<inertial><mass value="3"/>' + INERTIA + "</inertial>")
     assert "pybullet-fixed-base-mass" in _codes(heavy_root)
     assert "pybullet-fixed-base-mass" not in _codes(heavy_root, True)
+    assert "pybullet-floating-gravity" in _codes(heavy_root, True)
+    assert "pybullet-floating-gravity" not in _codes(heavy_root)
     mesh = '<visual><geometry><mesh filename="l1.stl"/></geometry></visual></link>'
     assert _codes(arm_urdf().replace("</link>", mesh, 1))["mujoco-mesh-compile"].link == "base"
     mimic = arm_urdf().replace('<origin xyz="0 0 0.4"/>',

@@ -186,6 +186,19 @@ def _mujoco_meshes(f: UrdfFacts) -> list[Cause]:
         remedy='<compiler inertiafromgeom="false"/> and discardvisual (--fix-for mujoco)')]
 
 
+def _pybullet_floating_gravity(f: UrdfFacts) -> list[Cause]:
+    if not f.floating:
+        return []
+    root = f.links.get(f.root)
+    return [Cause(
+        "pybullet-floating-gravity", "pybullet", ("as-loaded",), ("g", "tau", "ddq"),
+        "PyBullet's floating-base calculateInverseDynamics does not turn gravity with the base "
+        "orientation it is given: with the world's setGravity, the gravity torques are those of "
+        "an upright base, not Pinocchio's", link=f.root, line=None if root is None else root.line,
+        remedy="pass the identity orientation and setGravity(R^T g) per state (the as-intended "
+               "reading)")]
+
+
 def _root_rotation(f: UrdfFacts) -> list[Cause]:
     root = f.links.get(f.root)
     if f.floating or root is None or root.inertial_line is None or not any(root.rpy):
@@ -272,8 +285,8 @@ def _drake_free_root(f: UrdfFacts) -> list[Cause]:
 
 DETECTORS: tuple[Callable[[UrdfFacts], list[Cause]], ...] = (
     _zero_mass_tensor, _triangle, _missing_inertial, _products, _pybullet_collision_inertia,
-    _pybullet_fixed_base_mass, _root_rotation, _refusals, _mujoco_meshes,
-    _mujoco_passive, _mimic, _drake_free_root)
+    _pybullet_fixed_base_mass, _pybullet_floating_gravity, _root_rotation, _refusals,
+    _mujoco_meshes, _mujoco_passive, _mimic, _drake_free_root)
 """Every detector, in report order."""
 
 
