@@ -87,8 +87,10 @@ class PeerModel(Protocol):
         """The peer's dynamics at one state.
 
         Args:
-            q: configuration in urdfdyn/Pinocchio order (``Robot.dof_names``), shape (nq,); a
-                floating base: Pinocchio's (x y z, quaternion x y z w, joints).
+            q: joint angles in urdfdyn/Pinocchio order (``Robot.dof_names``), shape (n,); a
+                floating base: (x y z, quaternion x y z w, joint angles), shape (7 + n,), which
+                is Pinocchio's configuration unless a joint is continuous (the audit passes
+                angles, never Pinocchio's (cos θ, sin θ)).
             dq: velocities [rad/s], shape (nv,); a floating base: (v, ω) in the root frame.
             ddq: accelerations for inverse dynamics [rad/s²], shape (nv,).
             tau: torques for forward dynamics [N·m], shape (nv,).
