@@ -183,6 +183,9 @@ def test_detectors_find_each_known_behaviour():
                                '<origin xyz="0 0 0.4"/><mimic joint="j1"/>')
     cause = _codes(mimic)["pybullet-mimic-independent"]
     assert cause.joint == "j2" and "--mimic independent" in cause.remedy  # type: ignore
+    fixed_mimic = arm_urdf().replace('<origin xyz="0.3 0 0"/>',
+                                     '<origin xyz="0.3 0 0"/><mimic joint="j1"/>')
+    assert _codes(fixed_mimic)["drake-fixed-mimic-refuses"].joint == "tool_joint"  # type: ignore
 
 
 @pytest.fixture

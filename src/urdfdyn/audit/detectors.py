@@ -261,6 +261,13 @@ def _mimic(f: UrdfFacts) -> list[Cause]:
     for joint in f.joints.values():
         if joint.mimic is None:
             continue
+        if joint.kind == "fixed":
+            out.append(Cause(
+                "drake-fixed-mimic-refuses", "drake", BOTH, (REFUSE,),
+                f"fixed joint {joint.name!r} has a <mimic> of {joint.mimic!r}; Drake refuses a "
+                "mimic on a joint without degrees of freedom (urdfdyn and the others ignore it)",
+                joint=joint.name, line=joint.line, remedy="remove that <mimic> element"))
+            continue
         for peer, how in (("mujoco", "ignores <mimic>: the joint moves freely"),
                           ("pybullet", "ignores <mimic>: the joint moves freely")):
             out.append(Cause(
