@@ -254,3 +254,39 @@ def test_the_reviewers_few_absolute_angle_entries_get_the_note():
     assert not report.passed and report.findings == []
     assert report.convention and "right in absolute angles" in report.convention
     assert "missing term" not in report.to_text()
+
+
+_G = {"G_1": r"m_1 r_1 g \cos\theta_1 + m_2 g (l_1 \cos\theta_1 + r_2 \cos(\theta_1+\theta_2))",
+      "G_2": r"m_2 r_2 g \cos(\theta_1 + \theta_2)"}
+
+
+@pytest.mark.parametrize(("lhs", "rhs"), [
+    ("G_2", r"0.2\, g\cos(\theta_1+\theta_2)"),          # 0.2 = m2·r2 = 0.8·0.25, multiplied
+    ("G_2", r"0.8 \cdot 0.25 \cdot g \cos(\theta_1 + \theta_2)"),
+    ("G_1", r"(1.0\cdot 0.3 + 0.8\cdot 0.6)\cdot 9.81\cos\theta_1 "
+            r"+ 0.8 \cdot 0.25 \cdot 9.81 \cos(\theta_1+\theta_2)")])
+def test_products_of_the_urdfs_numbers_typed_in_hold_for_this_arm(lhs, rhs):
+    """Second review: decimals that are products of the URDF's values (sympy multiplies them out
+    before anything sees them) are this arm's numbers, not a slip: PASS, "not in general"."""
+    arm = ud.PlanarArm.from_urdf(URDF[2])
+    links = arm.links
+    typed = (links[0].mass, links[0].length, links[0].com_ratio * links[0].length,
+             links[1].mass, links[1].com_ratio * links[1].length, arm.gravity)
+    assert np.allclose(typed, (1.0, 0.6, 0.3, 0.8, 0.25, 9.81), rtol=0, atol=1e-12)  # as typed
+    other = "G_1" if lhs == "G_2" else "G_2"
+    report = ud.check_formula(latex=f"$${lhs} = {rhs}$$\n$${other} = {_G[other]}$$",
+                              arm=URDF[2], samples=SAMPLES)
+    assert report.passed, report.to_text()
+    assert "not in general" in report.to_text()
+    slipped = rhs.replace(r"\cos(\theta_1", r"\cos(2\theta_1")   # the same numbers, one slip
+    assert slipped != rhs
+    assert not ud.check_formula(latex=f"$${lhs} = {slipped}$$\n$${other} = {_G[other]}$$",
+                                arm=URDF[2], samples=SAMPLES).passed
+
+
+def test_derives_own_latex_passes_with_no_equation_of_motion_note():
+    """Second review: the notation table's q, \\dot q, \\ddot q line is no equation (no '=')."""
+    from urdfdyn.symbolic import to_latex as derive_latex
+    report = ud.check_formula(latex=derive_latex(planar(2)), arm=URDF[2], samples=SAMPLES)
+    assert report.passed, report.to_text()
+    assert "equation of motion" not in report.to_text()

@@ -95,6 +95,22 @@ def _nice(x: float) -> Any:
     return sympy.nsimplify(x, rational=True, tolerance=1e-12)
 
 
+def _typed_number(x: Any) -> bool:
+    """Whether a number in a formula reads as typed from data (a float, or an odd fraction).
+
+    A fraction counts when its denominator has a prime factor other than 2 and 3 (0.2 = 1/5,
+    0.48 = 12/25, 9.81 = 981/100; a derivation's own fractions are ½, ⅓, ¼, 1/12, ...). Input
+    readers turn decimals into exact fractions, so the float may already be a Rational here.
+    """
+    import sympy
+
+    if isinstance(x, sympy.Float):
+        return True
+    if not isinstance(x, sympy.Rational) or x.q == 1:
+        return False
+    return any(p not in (2, 3) for p in sympy.primefactors(int(x.q)))
+
+
 def _relations(params: list[Any], urdf: dict[Any, float], sym: Any) -> list[_Relation]:
     """Every coincidence the URDF's values hold: each value, equal values, r_i = ratio·l_i."""
     found = [_Relation("value", p) for p in params]
@@ -185,11 +201,18 @@ def generality(user: dict[str, dict[tuple[int, int], Any]], ref: dict[str, Any],
                             for e in entries.values()))
     params = [p for p in sym.parameters() if any(p in ref[k][ix].free_symbols or p in written
                                                  for k in user for ix in user[k])]
-    # a parameter the formulas never write while a number of theirs is its value: written in
-    numbers = [float(a) for entries in user.values() for e in entries.values()
-               for a in sympy.sympify(e).atoms(sympy.Float)]
-    held = {p for p in params if has_arm and p not in written
-            and any(np.isclose(x, urdf[p], rtol=1e-9, atol=0.0) for x in numbers)}
+    # an entry with typed-in decimals (0.2 for m2·r2 = 0.8·0.25, already multiplied out;
+    # see _typed_number): each parameter of the reference's entry it does not write may be
+    # among those numbers, so it is held at the URDF's value (the verdict then says "for this
+    # arm's numbers, not in general", naming each). Without decimals a parameter never written
+    # is drawn: a forgotten m1 with m1 = 1 in the URDF fails.
+    held: set[Any] = set()
+    for name, entries in user.items():
+        for index, e in entries.items():
+            expr = sympy.sympify(e)
+            if has_arm and any(_typed_number(x) for x in expr.atoms(sympy.Number)):
+                held |= ref[name][index].free_symbols - expr.free_symbols
+    held &= set(params)
     functions = _differences(user, ref, sym, params)
     rng = np.random.default_rng(seed + 11)
     n = sym.n

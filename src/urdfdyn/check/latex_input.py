@@ -237,12 +237,14 @@ def _motion_notes(text: str, start: int, end: int, starts: list[int], notes: lis
                   plain: bool) -> None:
     r"""A note for each line of ``text[start:end]`` that is the equation of motion (skipped).
 
-    A line (between ``\\\\``) with ``\ddot`` or ``= \tau`` and no left-hand side in ``starts``.
+    A line (between ``\\\\``) with ``=``, with ``\ddot`` or ``= \tau``, and no left-hand side in
+    ``starts``.
     """
     offset = start
     for piece in re.split(r"(\\\\|\n(?!\s*[+\-]))" if plain else r"(\\\\)", text[start:end]):
         inside = any(offset <= at < offset + len(piece) for at in starts)
-        if piece not in ("\\\\", "\n") and _MOTION.search(piece) and not inside:
+        if (piece not in ("\\\\", "\n") and "=" in piece and _MOTION.search(piece)
+                and not inside):   # an equation: a notation table's \ddot{q} is none
             shown = " ".join(piece.replace("&", " ").split())
             shown = shown if len(shown) <= 60 else shown[:57] + "…"
             notes.append(f"line {_line(text, offset + len(piece) - len(piece.lstrip()))}: "
