@@ -43,10 +43,14 @@ def diff_urdfs(a: Any, b: Any, *, samples: int = DEFAULT_SAMPLES, seed: int = 0,
     """The dynamics difference from robot ``a`` to robot ``b``.
 
     Args:
-        a, b: URDF or xacro files, robot names or :class:`~urdfdyn.model.robot.Robot` objects.
+        a: the old version: a URDF or xacro file, a robot name or a
+            :class:`~urdfdyn.model.robot.Robot`.
+        b: the new version (the same kinds).
         samples: how many random states [count, >= 0].
         seed: the seed of ``numpy.random.default_rng``.
-        package_dirs, floating_base, mimic: as in :func:`urdfdyn.load`, for both.
+        package_dirs: as in :func:`urdfdyn.load`, for both.
+        floating_base: as in :func:`urdfdyn.load`, for both.
+        mimic: as in :func:`urdfdyn.load`, for both.
         xacro: read both as xacro (``None``: a file whose name ends in ``.xacro``).
         xacro_args: xacro arguments, given to the side(s) read as xacro.
 

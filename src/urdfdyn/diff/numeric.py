@@ -94,7 +94,8 @@ def quantities(robot: Robot, index: np.ndarray, q: np.ndarray, dq: np.ndarray) -
     Args:
         robot: the robot.
         index: where the common DOFs are in its velocity vector, shape (k,).
-        q, dq: the common DOFs' positions and velocities, shape (k,); the others are 0.
+        q: the common DOFs' positions [rad or m], shape (k,); the others are 0.
+        dq: their velocities [rad/s or m/s], shape (k,); the others are 0.
 
     Returns:
         ``{"M": (k, k), "g": (k,), "C·dq": (k,), "COM": (3,), "reach": float}`` [SI units];
@@ -130,12 +131,12 @@ def numeric_rows(a: Robot, b: Robot, common: Common, q: np.ndarray,
     """The largest change of each quantity over the states ``(q, dq)`` (see :class:`NumericRow`).
 
     Args:
-        a, b: the two robots.
+        a: robot A.
+        b: robot B.
         common: their common DOFs (:func:`common_dofs`).
-        q, dq: states of the common DOFs, shape (samples, k).
+        q: positions of the common DOFs [rad or m], shape (samples, k).
+        dq: their velocities [rad/s or m/s], shape (samples, k).
     """
-    import pinocchio as pin
-
     best = {k: (-1.0, 0) for k in _UNITS}
     scale = dict.fromkeys(_UNITS, 0.0)
     for s in range(len(q)):
@@ -166,8 +167,11 @@ def numeric_rows(a: Robot, b: Robot, common: Common, q: np.ndarray,
 
 
 def total_mass(robot: Robot) -> float:
-    """Every link's mass [kg]: Pinocchio's moving bodies plus the root link welded to the world
-    (``model.inertias[0]``, which ``pinocchio.computeTotalMass`` leaves out)."""
+    """Every link's mass [kg], the root link of a fixed base included.
+
+    Pinocchio's moving bodies plus the root link welded to the world (``model.inertias[0]``,
+    which ``pinocchio.computeTotalMass`` leaves out).
+    """
     return float(sum(inertia.mass for inertia in robot.model.inertias))
 
 

@@ -164,8 +164,8 @@ def _joint(read: _Reader, el: Any) -> JointProps:
     norm = float(np.linalg.norm(raw_axis))
     props.axis = raw_axis / norm if norm > 0 else raw_axis
     if limit is not None:
-        props.limit = {k: read.number(limit, k, 0.0) for k in ("lower", "upper", "velocity",
-                                                               "effort") if limit.get(k) is not None}
+        keys = ("lower", "upper", "velocity", "effort")
+        props.limit = {k: read.number(limit, k, 0.0) for k in keys if limit.get(k) is not None}
     props.dynamics = {k: read.number(dynamics, k, 0.0) for k in ("damping", "friction")}
     if mimic is not None:
         props.mimic = {"joint": mimic.get("joint"),

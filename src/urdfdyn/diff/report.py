@@ -140,8 +140,9 @@ class DiffReport:
         """The report :meth:`to_json` wrote."""
         data = json.loads(text)
         data["changes"] = [Change(**c) for c in data["changes"]]
-        data["rows"] = [NumericRow(**{k: _number(v) if k in ("absolute", "relative", "scale")
-                                      else v for k, v in r.items()}) for r in data["rows"]]
+        data["rows"] = [NumericRow(r["quantity"], r["unit"], _number(r["absolute"]),
+                                   _number(r["relative"]), _number(r["scale"]), r["state"])
+                        for r in data["rows"]]
         return cls(**data)
 
     def _summary(self) -> str:

@@ -116,14 +116,16 @@ def structural_changes(a: UrdfProps, b: UrdfProps) -> list[Change]:
         one file only is one ``removed`` or ``added`` change (a renamed link is both).
     """
     out: list[Change] = []
-    for element, table_a, table_b, compare in (("link", a.links, b.links, _links),
-                                               ("joint", a.joints, b.joints, _joints)):
-        for name, pa in table_a.items():
-            pb = table_b.get(name)
-            if pb is None:
-                out.append(Change(element, name, "removed", line_a=pa.line))
-            else:
-                out += compare(name, pa, pb)   # type: ignore[operator]
-        out += [Change(element, name, "added", line_b=pb.line)
-                for name, pb in table_b.items() if name not in table_a]
+    for name, la in a.links.items():
+        lb = b.links.get(name)
+        out += [Change("link", name, "removed", line_a=la.line)] if lb is None else \
+            _links(name, la, lb)
+    out += [Change("link", name, "added", line_b=lb.line)
+            for name, lb in b.links.items() if name not in a.links]
+    for name, ja in a.joints.items():
+        jb = b.joints.get(name)
+        out += [Change("joint", name, "removed", line_a=ja.line)] if jb is None else \
+            _joints(name, ja, jb)
+    out += [Change("joint", name, "added", line_b=jb.line)
+            for name, jb in b.joints.items() if name not in a.joints]
     return out
