@@ -385,3 +385,47 @@ def test_readme_commands_run_as_pasted(tmp_path, monkeypatch, capsys):
     assert shown and outputs[0].strip() == shown[0]
     assert (tmp_path / "diff.json").is_file()
     assert "no structural change" in outputs[2]
+
+
+def test_equal_spellings_are_no_change(tmp_path):
+    """One rotation written two ways, a scaled axis, and 0 written as 1e-17: no change."""
+    text = BASE.replace(J2_ORIGIN, f'<origin xyz="0 0 0.4" rpy="0 0 {2 * np.pi!r}"/>').replace(
+        '<axis xyz="1 0 0"/>', '<axis xyz="2 0 0"/>').replace(
+        L1_TENSOR, L1_TENSOR.replace('ixz="0"', 'ixz="1e-17"'))
+    assert pair(tmp_path, text).changes == []
+
+
+def test_an_inertial_removed_from_a_massless_link_is_named_once(tmp_path):
+    zero = ('<inertial>\n      <origin xyz="0.05 0 0"/>\n      <mass value="0.5"/>\n'
+            '      <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.002" iyz="0" izz="0.002"/>\n'
+            '    </inertial>')
+    assert zero in BASE
+    massless = BASE.replace(zero, '<inertial>\n      <mass value="0"/>\n      <inertia ixx="0" '
+                                  'ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>\n    </inertial>')
+    gone = BASE.replace(zero, "")
+    changes = pair(tmp_path, gone, text_a=massless).changes
+    assert [(c.name, c.field, c.a, c.b) for c in changes] == [("l3", "inertial", True, False)]
+    changes = pair(tmp_path, gone).changes       # a real mass removed: mass, com and inertia
+    assert [(c.name, c.field) for c in changes] == [("l3", "mass"), ("l3", "com"),
+                                                   ("l3", "inertia")]
+    assert changes[0].line_a == line_of(BASE, '<mass value="0.5"/>')
+    assert changes[0].line_b == line_of(gone, '<link name="l3">')
+
+
+def test_diff_imports_no_heavy_optional_package_nor_a_peer(tmp_path):
+    import os
+    import subprocess
+    import sys
+    planar = str(ROOT / "urdf" / "planar_3dof.urdf")
+    code = ("import json, sys\nfrom urdfdyn.cli import main\n"
+            f"rc = main(['diff', {planar!r}, {planar!r}, '--samples', '3'])\n"
+            "print('\\nMODULES=' + json.dumps(sorted({m.split('.')[0] for m in sys.modules})))\n"
+            "sys.exit(rc)\n")
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          cwd=tmp_path, env=env, timeout=300)
+    assert done.returncode == 0, done.stderr
+    modules = set(json.loads(done.stdout.rsplit("MODULES=", 1)[1]))
+    heavy = {"yourdfpy", "trimesh", "scipy", "matplotlib", "meshcat", "xacro", "sympy",
+             "numba", "dask", "mujoco", "pybullet", "pydrake"}
+    assert heavy & modules == set()

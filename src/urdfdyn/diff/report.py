@@ -171,7 +171,7 @@ class DiffReport:
         lines += ["  " + c.describe() for c in self.changes]
         lines += [f"note: {n}" for n in self.notes]
         lines.append(f"largest change over {self.samples} random states (seed {self.seed}), "
-                     f"{len(self.common)} common joint(s):")
+                     f"{len(self.common)} common DOF(s):")
         lines += text_table(self._HEADER, self._rows(), indent="  ")
         lines.append(f"largest relative change of {', '.join(GATED)}: "
                      f"{self.largest_relative:.3e}")
