@@ -200,13 +200,24 @@ def _number(value: Any) -> float:
     return float(value)   # "nan" / "inf" strings of the JSON rule read back as floats
 
 
-def _value(value: Any) -> str:
+def _scalar(value: Any) -> str:
     if value is None:
         return "none"
     if isinstance(value, float):
         return f"{value + 0.0:.6g}"   # + 0.0: no "-0"
-    if isinstance(value, dict):
-        return "{" + ", ".join(f"{k}: {_value(v)}" for k, v in value.items()) + "}"
-    if isinstance(value, list):
-        return "[" + " ".join(_value(v) for v in value) + "]"
     return str(value)
+
+
+def _vector(value: Any) -> str:
+    """A scalar, a vector ``[x y z]`` or a matrix ``[[..] [..]]`` (no deeper nesting)."""
+    if not isinstance(value, list):
+        return _scalar(value)
+    rows = ["[" + " ".join(map(_scalar, v)) + "]" if isinstance(v, list) else _scalar(v)
+            for v in value]
+    return "[" + " ".join(rows) + "]"
+
+
+def _value(value: Any) -> str:
+    if isinstance(value, dict):   # an origin {xyz, rpy} or a mimic {joint, multiplier, offset}
+        return "{" + ", ".join(f"{k}: {_vector(v)}" for k, v in value.items()) + "}"
+    return _vector(value)
