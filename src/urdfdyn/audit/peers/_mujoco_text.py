@@ -1,0 +1,212 @@
+"""URDF text for MuJoCo: the two readings' copies of a URDF and the ``--fix-for mujoco`` copy.
+
+MuJoCo's URDF importer (checked on MuJoCo 4.1):
+
+- ``package://`` mesh paths are not resolved (``Error opening file 'package:/...'``); only STL,
+  OBJ and MSH meshes load. A user has to make the paths absolute; both readings here resolve them
+  as urdfdyn does (:func:`urdfdyn.model.meshes.resolve_mesh`) and drop geometry MuJoCo cannot read,
+  with a warning. The as-intended reading drops every ``<visual>`` and ``<collision>``: with
+  ``inertiafromgeom="false"`` and contacts off, geometry has no effect on the dynamics.
+- The root link is welded to the world (a floating base needs a free joint, added through
+  ``MjSpec``); ``fusestatic`` (on by default) fuses every body without a joint into its parent,
+  dropping the tensor of a mass-0 body; ``inertiafromgeom="auto"`` gives a link without
+  ``<inertial>`` the mass of its collision geometry (density 1000 kg/m³); ``<dynamics damping
+  friction>`` become ``damping`` and ``frictionloss``; a moving body must have mass and every
+  principal inertia >= mjMINVAL (1e-15), an inertia must satisfy A + B >= C.
+"""
+
+from __future__ import annotations
+
+import copy
+import os
+from typing import Any
+
+import numpy as np
+from lxml import etree
+
+__all__ = ["INTENDED_COMPILER", "prepared_text", "fix_text", "REGULARISE"]
+
+#: The compiler options of the as-intended reading and of ``fix()``.
+INTENDED_COMPILER = {"inertiafromgeom": "false", "fusestatic": "false",
+                     "balanceinertia": "false", "discardvisual": "true"}
+
+#: The mass [kg] and principal moment [kg·m²] ``fix()`` gives a moving body MuJoCo would refuse
+#: (mass or a principal moment below mjMINVAL = 1e-15): M changes by at most
+#: REGULARISE * (1 + r²) per entry (r: the distance [m] of the body's COM from the joint axes).
+REGULARISE = 1e-12
+
+_READABLE_MESHES = (".stl", ".obj", ".msh")
+
+
+def _parse(text: str, path: str | None = None) -> Any:
+    """A private copy of the screened URDF's parsed root (source lines kept)."""
+    from ...model.urdf_text import parse_urdf_text
+    return copy.deepcopy(parse_urdf_text(text, path=path).root)
+
+
+def _set_compiler(root: Any, options: dict[str, str]) -> None:
+    """Put one ``<mujoco><compiler .../></mujoco>`` extension with ``options`` into ``root``."""
+    for old in root.findall("mujoco"):
+        root.remove(old)
+    ext = etree.SubElement(root, "mujoco")
+    ext.tail = "\n"
+    etree.SubElement(ext, "compiler", {k: options[k] for k in sorted(options)})
+
+
+def prepared_text(text: str, urdf_path: str | None, reading: str,
+                  package_dirs=()) -> tuple[str, list[str]]:
+    """The URDF text handed to MuJoCo for ``reading``, and what was changed (warnings).
+
+    Args:
+        text: the URDF text.
+        urdf_path: its file (mesh paths are relative to it), or ``None``.
+        reading: ``"as-loaded"`` (meshes resolved, MuJoCo's defaults) or ``"as-intended"``
+            (geometry dropped, :data:`INTENDED_COMPILER`).
+        package_dirs: extra folders holding ``package://`` packages.
+    """
+    from ...model.meshes import package_dirs_for, resolve_mesh
+    root = _parse(text, urdf_path)
+    notes: list[str] = []
+    if reading == "as-intended":
+        dropped = 0
+        for link in root.iterchildren("link"):
+            for element in list(link.iterchildren("visual", "collision")):
+                link.remove(element)
+                dropped += 1
+        if dropped:
+            notes.append(f"as-intended: {dropped} <visual>/<collision> elements dropped (no "
+                         "contacts, inertia from <inertial> only: geometry cannot change the "
+                         "dynamics)")
+        _set_compiler(root, INTENDED_COMPILER)
+        return etree.tostring(root, encoding="unicode"), notes
+    dirs = package_dirs_for(urdf_path, package_dirs)
+    resolved = visuals = 0
+    for link in root.iterchildren("link"):
+        for element in list(link.iterchildren("visual", "collision")):
+            for mesh in element.iter("mesh"):
+                name = mesh.get("filename") or ""
+                found = resolve_mesh(name, urdf_path, dirs) if name else None
+                if found is None or os.path.splitext(found)[1].lower() not in _READABLE_MESHES:
+                    why = "not found" if found is None else "a format MuJoCo cannot read"
+                    link.remove(element)
+                    if element.tag == "visual":   # MuJoCo's URDF default: discardvisual="true"
+                        visuals += 1
+                        break
+                    notes.append(f"link {link.get('name')!r}: {element.tag} mesh {name!r} "
+                                 f"(line {mesh.sourceline}) is {why}; that {element.tag} was "
+                                 "dropped so MuJoCo compiles")
+                    break
+                if found != name:
+                    mesh.set("filename", os.path.abspath(found))
+                    resolved += 1
+    if visuals:
+        notes.append(f"{visuals} <visual> meshes MuJoCo cannot read or find dropped (no effect: "
+                     "MuJoCo discards URDF visuals by default)")
+    if resolved:
+        notes.append(f"{resolved} mesh paths resolved to files as urdfdyn resolves them "
+                     "(MuJoCo does not resolve package://)")
+    return etree.tostring(root, encoding="unicode"), notes
+
+
+def _inertia_matrix(inertia: Any) -> np.ndarray:
+    get = {k: float(inertia.get(k, "0") or 0) for k in ("ixx", "ixy", "ixz", "iyy", "iyz",
+                                                          "izz")}
+    return np.array([[get["ixx"], get["ixy"], get["ixz"]], [get["ixy"], get["iyy"], get["iyz"]],
+                     [get["ixz"], get["iyz"], get["izz"]]])
+
+
+def _moving_links(root: Any) -> set[str]:
+    """Links that are the child of a moving joint (MuJoCo bodies with degrees of freedom)."""
+    return {j.find("child").get("link") for j in root.iterchildren("joint")
+            if j.get("type") != "fixed" and j.find("child") is not None}
+
+
+def _regularise(link: Any, inertial: Any, moving: bool) -> list[str]:
+    """Raise a too-small mass or principal moment of a moving link to :data:`REGULARISE`."""
+    name, changes = link.get("name"), []
+    mass_el = inertial.find("mass")
+    mass = float(mass_el.get("value", "0")) if mass_el is not None else 0.0
+    tensor = inertial.find("inertia")
+    I = _inertia_matrix(tensor) if tensor is not None else np.zeros((3, 3))
+    line = inertial.sourceline
+    if moving and mass < 1e-15:
+        if mass_el is None:
+            mass_el = etree.SubElement(inertial, "mass")
+        mass_el.set("value", repr(REGULARISE))
+        changes.append(f"link {name!r} (line {line}): mass {mass:g} -> {REGULARISE:g} kg (MuJoCo "
+                       "refuses a moving body with mass < 1e-15; M changes by <= 1e-12·(1 + r²))")
+    if not moving:
+        return changes
+    w, V = np.linalg.eigh(I)
+    if w.min() >= 1e-15:
+        return changes
+    w2 = np.maximum(w, REGULARISE)
+    I2 = V @ np.diag(w2) @ V.T
+    if tensor is None:
+        tensor = etree.SubElement(inertial, "inertia")
+    for key, (a, b) in {"ixx": (0, 0), "ixy": (0, 1), "ixz": (0, 2), "iyy": (1, 1),
+                        "iyz": (1, 2), "izz": (2, 2)}.items():
+        tensor.set(key, repr(float(I2[a, b])))
+    changes.append(f"link {name!r} (line {line}): principal moments {np.round(w, 15).tolist()} "
+                   f"raised to >= {REGULARISE:g} kg·m² (MuJoCo refuses singular inertias of moving "
+                   "bodies: rods, point masses; M changes by <= 1e-12 per entry)")
+    return changes
+
+
+def fix_text(text: str) -> tuple[str, list[str]]:
+    """A copy of ``text`` MuJoCo reads as urdfdyn does, and the changes made (link and line).
+
+    - the ``<mujoco><compiler inertiafromgeom="false" fusestatic="false" balanceinertia="false"
+      discardvisual="true"/></mujoco>`` extension (a mass-0 link keeps its tensor, as in
+      Pinocchio; no inertia from geometry);
+    - ``<dynamics damping friction>`` set to 0 (MuJoCo's damping and frictionloss are forces
+      urdfdyn's rigid-body dynamics does not have);
+    - a link without ``<inertial>`` on a moving joint, mass or principal moments below 1e-15 of
+      a moving link: raised to :data:`REGULARISE` (MuJoCo refuses them; URDF and Pinocchio read a
+      massless link);
+    - ``<collision>`` removed (MuJoCo adds contacts between the collision geometry of
+      non-adjacent links, which change ``mj_inverse`` and ``mj_forward``).
+
+    Inertias violating A + B >= C are reported, not changed (no physical body has them: fix the
+    URDF).
+    """
+    root = _parse(text)
+    changes: list[str] = []
+    moving = _moving_links(root)
+    for link in root.iterchildren("link"):
+        name = link.get("name")
+        for col in list(link.iterchildren("collision")):
+            changes.append(f"link {name!r} (line {col.sourceline}): <collision> removed (MuJoCo "
+                           "would add contacts between non-adjacent links)")
+            link.remove(col)
+        inertial = link.find("inertial")
+        if inertial is None and name in moving:
+            inertial = etree.SubElement(link, "inertial")
+            inertial.sourceline = link.sourceline
+            changes.append(f"link {name!r} (line {link.sourceline}): no <inertial>: an explicit "
+                           "one added (MuJoCo refuses a massless moving body)")
+        if inertial is not None:
+            changes += _regularise(link, inertial, name in moving)
+            tensor = inertial.find("inertia")
+            if tensor is not None:
+                w = np.linalg.eigvalsh(_inertia_matrix(tensor))
+                if w.min() >= 0 and w[0] + w[1] < w[2] * (1 - 1e-12):
+                    changes.append(f"link {name!r} (line {tensor.sourceline}): principal moments "
+                                   f"{w.tolist()} violate A + B >= C; MuJoCo refuses them and no "
+                                   "body has them: NOT changed, fix the inertia")
+    for joint in root.iterchildren("joint"):
+        dyn = joint.find("dynamics")
+        if dyn is None:
+            continue
+        for key in ("damping", "friction"):
+            if float(dyn.get(key, "0") or 0) != 0.0:
+                changes.append(f"joint {joint.get('name')!r} (line {dyn.sourceline}): <dynamics "
+                               f"{key}={dyn.get(key)!r}> -> 0 (MuJoCo's "
+                               f"{'damping' if key == 'damping' else 'frictionloss'})")
+                dyn.set(key, "0")
+    _set_compiler(root, INTENDED_COMPILER)
+    changes.append('<mujoco><compiler inertiafromgeom="false" fusestatic="false" '
+                   'balanceinertia="false" discardvisual="true"/></mujoco> added')
+    out = etree.tostring(root, encoding="unicode")
+    head = '<?xml version="1.0"?>\n' if text.lstrip().startswith("<?xml") else ""
+    return head + out + "\n", changes
