@@ -116,9 +116,14 @@ def _inertia_matrix(inertia: Any) -> np.ndarray:
 
 
 def _moving_links(root: Any) -> set[str]:
-    """Links that are the child of a moving joint (MuJoCo bodies with degrees of freedom)."""
-    return {j.find("child").get("link") for j in root.iterchildren("joint")
-            if j.get("type") != "fixed" and j.find("child") is not None}
+    """Links that are the child of a moving joint, and the root link (free with a floating
+    base): the MuJoCo bodies that may have degrees of freedom."""
+    children = {j.find("child").get("link") for j in root.iterchildren("joint")
+                if j.find("child") is not None}
+    roots = [link.get("name") for link in root.iterchildren("link")
+             if link.get("name") not in children][:1]
+    return set(roots) | {j.find("child").get("link") for j in root.iterchildren("joint")
+                         if j.get("type") != "fixed" and j.find("child") is not None}
 
 
 def _regularise(link: Any, inertial: Any, moving: bool) -> list[str]:

@@ -67,9 +67,9 @@ class MujocoModel:
         self._notes, self._explanations = list(notes), list(explanations)
         self._seen: set[str] = set()
         obj = mujoco.mjtObj.mjOBJ_JOINT
-        kinds = (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE)
+        kinds = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
         self.joint_names = tuple(mujoco.mj_id2name(model, obj, j) for j in range(model.njnt)
-                                 if model.jnt_type[j] in kinds)
+                                 if int(model.jnt_type[j]) in kinds)
         self.total_mass = float(np.sum(model.body_mass))
         # urdfdyn's 1-DOF joints -> (Pinocchio idx_q, its nq, MuJoCo qpos address, dof address)
         self._map: list[tuple[int, int, int, int]] = []
@@ -87,7 +87,7 @@ class MujocoModel:
                               int(model.jnt_dofadr[jid])))
         self._free = None
         if floating:
-            free = [j for j in range(model.njnt) if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE]
+            free = [j for j in range(model.njnt) if int(model.jnt_type[j]) == int(mujoco.mjtJoint.mjJNT_FREE)]
             self._free = (int(model.jnt_qposadr[free[0]]), int(model.jnt_dofadr[free[0]]))
         extra = [n for n in self.joint_names if n not in robot.joint_names]
         for name in self.missing:
