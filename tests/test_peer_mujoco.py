@@ -171,10 +171,12 @@ TWO = """<?xml version="1.0"?>
   <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
     <axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="10" velocity="5"/>{dyn}</joint>
   <joint name="j2" type="{j2}"><parent link="l1"/><child link="l2"/>
-    <origin xyz="{off} 0 0"/><axis xyz="1 0 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/>
+    <origin xyz="{off} 0 0"/><axis xyz="1 0 0"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/>
   </joint>
   <joint name="j3" type="revolute"><parent link="l2"/><child link="l3"/>
-    <origin xyz="{off} 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/>
+    <origin xyz="{off} 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/>
   </joint>
 </robot>
 """

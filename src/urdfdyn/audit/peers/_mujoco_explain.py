@@ -39,7 +39,8 @@ def _links(root: Any) -> dict[str, dict[str, Any]]:
 
 def _welded(root: Any) -> set[str]:
     """Links joined to the root link by fixed joints only (MuJoCo fuses them into the world)."""
-    children, fixed = set(), {}
+    children: set[str] = set()
+    fixed: dict[str, list[str]] = {}
     for j in root.iterchildren("joint"):
         parent, child = j.find("parent"), j.find("child")
         if parent is None or child is None:

@@ -116,8 +116,10 @@ def _inertia_matrix(inertia: Any) -> np.ndarray:
 
 
 def _moving_links(root: Any) -> set[str]:
-    """Links that are the child of a moving joint, and the root link (free with a floating
-    base): the MuJoCo bodies that may have degrees of freedom."""
+    """The MuJoCo bodies that may have degrees of freedom.
+
+    The children of moving joints, and the root link (free with a floating base).
+    """
     children = {j.find("child").get("link") for j in root.iterchildren("joint")
                 if j.find("child") is not None}
     roots = [link.get("name") for link in root.iterchildren("link")

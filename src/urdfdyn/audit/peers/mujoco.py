@@ -44,8 +44,9 @@ def _rotation_xyzw(quat: np.ndarray) -> np.ndarray:
 
 
 class MujocoModel:
-    """One URDF loaded one way by MuJoCo (see the module docstring); a
-    :class:`~urdfdyn.audit.peer.PeerModel`.
+    """One URDF loaded one way by MuJoCo: a :class:`~urdfdyn.audit.peer.PeerModel`.
+
+    See the module docstring for the readings and the conversions.
 
     Attributes:
         peer: ``"mujoco"``.
@@ -87,7 +88,8 @@ class MujocoModel:
                               int(model.jnt_dofadr[jid])))
         self._free = None
         if floating:
-            free = [j for j in range(model.njnt) if int(model.jnt_type[j]) == int(mujoco.mjtJoint.mjJNT_FREE)]
+            kind = int(mujoco.mjtJoint.mjJNT_FREE)
+            free = [j for j in range(model.njnt) if int(model.jnt_type[j]) == kind]
             self._free = (int(model.jnt_qposadr[free[0]]), int(model.jnt_dofadr[free[0]]))
         extra = [n for n in self.joint_names if n not in robot.joint_names]
         for name in self.missing:
@@ -103,8 +105,10 @@ class MujocoModel:
 
     @property
     def explanations(self) -> tuple[PeerExplanation, ...]:
-        """MuJoCo behaviours found in this model that change its dynamics (at load, and the
-        constraints seen active at the states asked for so far)."""
+        """MuJoCo behaviours found in this model that change its dynamics.
+
+        Those found at load, and the constraints seen active at the states asked for so far.
+        """
         return tuple(self._explanations) + tuple(state_explanation(n) for n in sorted(self._seen))
 
     def _operator(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
@@ -122,9 +126,9 @@ class MujocoModel:
         elif q.shape == (robot.nq,):
             cfg = robot.configuration(q)
         else:
-            raise InvalidInput(f"q must have shape ({angles_len},) (joint angles"
-                               f"{', after x y z and a quaternion x y z w' if self.floating else ''}"
-                               f") or ({robot.nq},) (Pinocchio's configuration), got {q.shape}")
+            base = ", after x y z and a quaternion x y z w" if self.floating else ""
+            raise InvalidInput(f"q must have shape ({angles_len},) (joint angles{base}) or "
+                               f"({robot.nq},) (Pinocchio's configuration), got {q.shape}")
         if self.missing:
             raise EngineError(f"MuJoCo has no joint {self.missing[0]!r} of the URDF: its "
                               "quantities cannot be mapped", joint=self.missing[0])
@@ -147,7 +151,7 @@ class MujocoModel:
         return qpos, A, R
 
     def _drift(self, A: np.ndarray, R: np.ndarray | None, dq: np.ndarray) -> np.ndarray:
-        """c = d(A)/dt·dq in MuJoCo's qvel order: (R (ω × v), 0) at the free joint, else 0."""
+        """The drift c = d(A)/dt·dq (MuJoCo qvel order): (R (ω × v), 0) at a free joint, else 0."""
         c = np.zeros(self.model.nv)
         if self._free is not None and R is not None:
             av = self._free[1]
