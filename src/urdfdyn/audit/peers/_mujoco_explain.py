@@ -107,6 +107,31 @@ def explain(mujoco: Any, model: Any, root: Any, reading: str) -> list[PeerExplan
                     joint=name, remedy="friction 0 in the URDF or mjDSBL_FRICTIONLOSS",
                     quantities=("tau", "ddq")))
             break
+    out += _equalities(mujoco, model, reading)
+    return out
+
+
+def _equalities(mujoco: Any, model: Any, reading: str) -> list[PeerExplanation]:
+    """Joint equality constraints MuJoCo's importer made of ``<mimic>`` elements.
+
+    They act in the as-loaded reading (the as-intended one disables constraints).
+    """
+    if reading != "as-loaded":
+        return []
+    out = []
+    joint = mujoco.mjtObj.mjOBJ_JOINT
+    for e in range(model.neq):
+        if int(model.eq_type[e]) != int(mujoco.mjtEq.mjEQ_JOINT):
+            continue
+        a, b = (mujoco.mj_id2name(model, joint, int(i)) for i in (model.eq_obj1id[e],
+                                                                   model.eq_obj2id[e]))
+        out.append(PeerExplanation(
+            "mujoco-mimic-equality",
+            f"MuJoCo turned the <mimic> of joint {a!r} into an equality constraint coupling it to "
+            f"{b!r}; compared with independent joints, its force changes mj_inverse and "
+            "mj_forward", joint=a,
+            remedy="mjDSBL_EQUALITY (the mimic joint then moves freely)",
+            quantities=("tau", "ddq")))
     return out
 
 

@@ -211,6 +211,12 @@ def fix_text(text: str) -> tuple[str, list[str]]:
                                f"{key}={dyn.get(key)!r}> -> 0 (MuJoCo's "
                                f"{'damping' if key == 'damping' else 'frictionloss'})")
                 dyn.set(key, "0")
+    for joint in root.iterchildren("joint"):
+        mimic = joint.find("mimic")
+        if mimic is not None:
+            changes.append(f"joint {joint.get('name')!r} (line {mimic.sourceline}): <mimic> kept; "
+                           "MuJoCo couples it by an equality constraint (Pinocchio's coupled "
+                           "reading), not as the independent joint the audit compares by default")
     _set_compiler(root, INTENDED_COMPILER)
     changes.append('<mujoco><compiler inertiafromgeom="false" fusestatic="false" '
                    'balanceinertia="false" discardvisual="true"/></mujoco> added')

@@ -127,8 +127,10 @@ class MujocoModel:
             cfg = robot.configuration(q)
         else:
             base = ", after x y z and a quaternion x y z w" if self.floating else ""
-            raise InvalidInput(f"q must have shape ({angles_len},) (joint angles{base}) or "
-                               f"({robot.nq},) (Pinocchio's configuration), got {q.shape}")
+            pin = f" or ({robot.nq},) (Pinocchio's configuration)" if robot.nq != angles_len \
+                else ""
+            raise InvalidInput(f"q must have shape ({angles_len},) (joint angles{base}){pin}, "
+                               f"got {q.shape}")
         if self.missing:
             raise EngineError(f"MuJoCo has no joint {self.missing[0]!r} of the URDF: its "
                               "quantities cannot be mapped", joint=self.missing[0])
@@ -246,7 +248,8 @@ class MujocoPeer:
         import mujoco
 
         from ...model.robot import load
-        robot = load(urdf_path, floating_base=floating, geometry=False,
+        # mimic joints independent: MuJoCo keeps a joint per URDF joint (the audit's default)
+        robot = load(urdf_path, floating_base=floating, geometry=False, mimic="independent",
                      package_dirs=list(package_dirs) or None)
         text, notes = prepared_text(robot.urdf.text, robot.urdf.path, reading,
                                     robot.package_dirs)
