@@ -237,12 +237,14 @@ def test_inertia_from_geometry_for_a_link_without_inertial_until_fixed(tmp_path)
     assert any("'l2'" in c and "<inertial>" in c for c in changes)
 
 
-@pytest.mark.parametrize("moments", ["0 0.01 0.01", "0 0 0"], ids=["rod", "point"])
-def test_singular_inertia_refused_then_regularised(tmp_path, moments):
+@pytest.mark.parametrize("moments, j2", [("0 0.01 0.01", "revolute"), ("0 0 0", "revolute"),
+                                         ("0 0.01 0.01", "fixed")],
+                         ids=["rod", "point", "welded-rod"])
+def test_singular_inertia_refused_then_regularised(tmp_path, moments, j2):
     ixx, iyy, izz = moments.split()
     l2 = (f'\n    <inertial><origin xyz="0.05 0 0"/><mass value="0.8"/><inertia ixx="{ixx}" '
           f'ixy="0" ixz="0" iyy="{iyy}" iyz="0" izz="{izz}"/></inertial>')
-    path = _write(tmp_path, _tiny(l2=l2))
+    path = _write(tmp_path, _tiny(l2=l2, j2=j2))
     with pytest.raises(EngineError, match="MuJoCo refused") as info:
         PEER.load(str(path), "as-intended", floating=False)
     assert info.value.link == "l2"
@@ -273,3 +275,23 @@ def test_fixed_copy_keeps_urdfdyn_dynamics(tmp_path):
     assert a.joint_names == b.joint_names
     np.testing.assert_allclose(engines[0].mass_matrix(q), engines[1].mass_matrix(q),
                                rtol=0, atol=1e-12)   # same numbers in the text, same model
+
+
+def test_mimic_becomes_an_equality_constraint_as_loaded(tmp_path):
+    """MuJoCo couples a <mimic> joint by an equality; the audit compares independent joints."""
+    text = _tiny().replace('<axis xyz="0 0 1"/>',
+                           '<axis xyz="0 0 1"/><mimic joint="j2" multiplier="1"/>')
+    path = _write(tmp_path, text)
+    model = PEER.load(str(path), "as-loaded", floating=False)
+    assert ("mujoco-mimic-equality", "j3") in {(e.code, e.joint) for e in model.explanations}
+    assert set(model.joint_names) == {"j1", "j2", "j3"}
+    robot = ud.load(path, geometry=False, mimic="independent")
+    engine = PinocchioDynamics(robot)
+    q, dq, ddq = np.array([0.3, -0.2, 0.5]), np.array([0.1, 0.4, -0.3]), np.ones(3)
+    tau = engine.inverse_dynamics(q, dq, ddq)
+    loaded = model.quantities(q, dq, ddq, tau)
+    intended = PEER.load(str(path), "as-intended", floating=False).quantities(q, dq, ddq, tau)
+    assert np.max(np.abs(loaded.tau - tau)) > 1e-3 * np.max(np.abs(tau))   # the equality force
+    np.testing.assert_allclose(intended.tau, tau, rtol=0, atol=TOL * max(1, np.abs(tau).max()))
+    _, changes = PEER.fix(text)
+    assert any("'j3'" in c and "<mimic> kept" in c for c in changes)

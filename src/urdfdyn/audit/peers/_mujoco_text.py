@@ -142,10 +142,9 @@ def _regularise(link: Any, inertial: Any, moving: bool) -> list[str]:
         mass_el.set("value", repr(REGULARISE))
         changes.append(f"link {name!r} (line {line}): mass {mass:g} -> {REGULARISE:g} kg (MuJoCo "
                        "refuses a moving body with mass < 1e-15; M changes by <= 1e-12·(1 + r²))")
-    if not moving:
-        return changes
     w, V = np.linalg.eigh(I)
-    if w.min() >= 1e-15:
+    # a static body may keep an all-zero tensor; any body's non-zero tensor must be definite
+    if w.min() >= 1e-15 or not (moving or np.any(I != 0)) or w.min() < -1e-12 * max(w.max(), 1):
         return changes
     w2 = np.maximum(w, REGULARISE)
     I2 = V @ np.diag(w2) @ V.T
@@ -155,8 +154,8 @@ def _regularise(link: Any, inertial: Any, moving: bool) -> list[str]:
                         "iyz": (1, 2), "izz": (2, 2)}.items():
         tensor.set(key, repr(float(I2[a, b])))
     changes.append(f"link {name!r} (line {line}): principal moments {np.round(w, 15).tolist()} "
-                   f"raised to >= {REGULARISE:g} kg·m² (MuJoCo refuses singular inertias of moving "
-                   "bodies: rods, point masses; M changes by <= 1e-12 per entry)")
+                   f"raised to >= {REGULARISE:g} kg·m² (MuJoCo refuses singular inertias: rods, "
+                   "point masses of moving bodies; M changes by <= 1e-12 per entry)")
     return changes
 
 
@@ -169,8 +168,8 @@ def fix_text(text: str) -> tuple[str, list[str]]:
     - ``<dynamics damping friction>`` set to 0 (MuJoCo's damping and frictionloss are forces
       urdfdyn's rigid-body dynamics does not have);
     - a link without ``<inertial>`` on a moving joint, mass or principal moments below 1e-15 of
-      a moving link: raised to :data:`REGULARISE` (MuJoCo refuses them; URDF and Pinocchio read a
-      massless link);
+      a moving link (or the root), a singular non-zero tensor of any link (a rod): raised to
+      :data:`REGULARISE` (MuJoCo refuses them; URDF and Pinocchio read a massless link);
     - ``<collision>`` removed (MuJoCo adds contacts between the collision geometry of
       non-adjacent links, which change ``mj_inverse`` and ``mj_forward``).
 
@@ -197,7 +196,12 @@ def fix_text(text: str) -> tuple[str, list[str]]:
             tensor = inertial.find("inertia")
             if tensor is not None:
                 w = np.linalg.eigvalsh(_inertia_matrix(tensor))
-                if w.min() >= 0 and w[0] + w[1] < w[2] * (1 - 1e-12):
+                if w.min() < -1e-12 * max(w.max(), 1.0):
+                    changes.append(f"link {name!r} (line {tensor.sourceline}): principal moments "
+                                   f"{w.tolist()}: the tensor is not positive semi-definite; "
+                                   "MuJoCo refuses it and no body has it: NOT changed, fix the "
+                                   "inertia")
+                elif w[0] + w[1] < w[2] * (1 - 1e-12):
                     changes.append(f"link {name!r} (line {tensor.sourceline}): principal moments "
                                    f"{w.tolist()} violate A + B >= C; MuJoCo refuses them and no "
                                    "body has them: NOT changed, fix the inertia")

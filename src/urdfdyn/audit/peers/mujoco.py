@@ -205,11 +205,18 @@ class MujocoModel:
                               tau=A.T @ tau_mj, ddq=ddq_out)
 
 
-def _compile_error(exc: Exception) -> EngineError:
+def _compile_error(exc: Exception, root: Any) -> EngineError:
+    """MuJoCo's compile error as one line naming the link (and why, when urdfdyn knows)."""
     text = " ".join(str(exc).split())
     found = re.search(r"Element name '([^']*)'", text)
-    return EngineError(f"MuJoCo refused the model: {text}",
-                       link=found.group(1) if found else None)
+    link = found.group(1) if found else None
+    why = ""
+    element = next((el for el in root.iterchildren("link") if el.get("name") == link), None)
+    if element is not None and element.find("inertial") is None:
+        why = (f"; link {link!r} (line {element.sourceline}) has no <inertial>: MuJoCo "
+               "computes one from its geometry (inertiafromgeom) or refuses a massless moving "
+               "body; --fix-for mujoco")
+    return EngineError(f"MuJoCo refused the model: {text}{why}", link=link)
 
 
 class MujocoPeer:
@@ -262,7 +269,7 @@ class MujocoPeer:
                 spec.worldbody.first_body().add_freejoint()
             model = spec.compile()
         except ValueError as exc:
-            raise _compile_error(exc) from exc
+            raise _compile_error(exc, robot.urdf.root) from exc
         finally:
             mujoco.set_mju_user_warning(previous)
         notes += [f"MuJoCo: {m}" for m in messages]
