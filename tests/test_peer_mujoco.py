@@ -295,3 +295,14 @@ def test_mimic_becomes_an_equality_constraint_as_loaded(tmp_path):
     np.testing.assert_allclose(intended.tau, tau, rtol=0, atol=TOL * max(1, np.abs(tau).max()))
     _, changes = PEER.fix(text)
     assert any("'j3'" in c and "<mimic> kept" in c for c in changes)
+
+
+def test_readme_section_runs():
+    """The README's "MuJoCo as an audit peer" python block runs (mujoco installed)."""
+    from pathlib import Path
+    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text(encoding="utf-8")
+    section = readme.split("## MuJoCo as an audit peer", 1)[1].split("\n## ", 1)[0]
+    blocks = [b.split("\n", 1)[1] for b in section.split("```")[1::2] if b.startswith("python")]
+    assert blocks
+    for block in blocks:
+        exec(compile(block, "README.md", "exec"), {})
