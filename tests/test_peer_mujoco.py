@@ -263,6 +263,16 @@ def test_triangle_violation_is_reported_not_changed(tmp_path):
     assert 'izz="0.05"' in text
 
 
+def test_singular_tensor_violating_the_triangle_is_reported_not_regularised():
+    """All six entries 1e-6 (anymal's, hyq's base): principal moments (0, 0, 3e-6), no body."""
+    l2 = ('\n    <inertial><mass value="1e-6"/><inertia ixx="1e-6" ixy="1e-6" ixz="1e-6" '
+          'iyy="1e-6" iyz="1e-6" izz="1e-6"/></inertial>')
+    text, changes = PEER.fix(_tiny(l2=l2))
+    assert any("A + B >= C" in c and "'l2'" in c and "NOT changed" in c for c in changes)
+    assert not any("raised" in c and "'l2'" in c for c in changes)
+    assert 'ixy="1e-6"' in text
+
+
 def test_fixed_copy_keeps_urdfdyn_dynamics(tmp_path):
     """fix() changes nothing Pinocchio reads beyond the stated regularisation."""
     rng = np.random.default_rng(4)

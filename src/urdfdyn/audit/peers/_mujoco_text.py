@@ -147,6 +147,8 @@ def _regularise(link: Any, inertial: Any, moving: bool) -> list[str]:
     if w.min() >= 1e-15 or not (moving or np.any(I != 0)) or w.min() < -1e-12 * max(w.max(), 1):
         return changes
     w2 = np.maximum(w, REGULARISE)
+    if w2[0] + w2[1] < w2[2] * (1 - 1e-12):
+        return changes   # not a rod or point mass: A + B < C, reported by fix_text, not changed
     I2 = V @ np.diag(w2) @ V.T
     if tensor is None:
         tensor = etree.SubElement(inertial, "inertia")
