@@ -248,6 +248,7 @@ def test_singular_inertia_refused_then_regularised(tmp_path, moments, j2):
     with pytest.raises(EngineError, match="MuJoCo refused") as info:
         PEER.load(str(path), "as-intended", floating=False)
     assert info.value.link == "l2"
+    assert "(line " in str(info.value) and "--fix-for mujoco" in str(info.value)
     fixed, changes = _fixed(tmp_path, path)
     assert any("'l2'" in c and "1e-12" in c for c in changes)
     for reading in ("as-loaded", "as-intended"):

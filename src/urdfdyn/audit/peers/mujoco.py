@@ -91,6 +91,9 @@ class MujocoModel:
             kind = int(mujoco.mjtJoint.mjJNT_FREE)
             free = [j for j in range(model.njnt) if int(model.jnt_type[j]) == kind]
             self._free = (int(model.jnt_qposadr[free[0]]), int(model.jnt_dofadr[free[0]]))
+        if reading == "as-loaded":   # contacts and constraints already active at q = 0
+            mujoco.mj_forward(model, self.data)
+            self._seen.update(state_notes(mujoco, model, self.data))
         extra = [n for n in self.joint_names if n not in robot.joint_names]
         for name in self.missing:
             self._notes.append(f"joint {name!r} of the URDF is not a MuJoCo joint (dropped or "
@@ -205,17 +208,33 @@ class MujocoModel:
                               tau=A.T @ tau_mj, ddq=ddq_out)
 
 
+_REFUSALS = (
+    ("mjMINVAL", "MuJoCo refuses a moving body with mass or a principal moment below 1e-15 "
+     "(URDF and Pinocchio accept a massless link); --fix-for mujoco raises them to 1e-12"),
+    ("positive eigenvalues", "MuJoCo refuses a singular or indefinite inertia tensor; "
+     "--fix-for mujoco regularises a rod or point mass (1e-12 kg·m²), an indefinite one must be "
+     "fixed in the URDF"),
+    ("A + B >= C", "the principal moments violate the triangle inequality (no rigid body has "
+     "them); MuJoCo's balanceinertia would change them: fix the URDF's inertia"),
+    ("mesh volume", "the link has no <inertial>, so MuJoCo computes one from its mesh "
+     "(inertiafromgeom); --fix-for mujoco drops the collision geometry"),
+)
+
+
 def _compile_error(exc: Exception, root: Any) -> EngineError:
-    """MuJoCo's compile error as one line naming the link (and why, when urdfdyn knows)."""
+    """MuJoCo's compile error as one line naming the link, its line and why, when known."""
     text = " ".join(str(exc).split())
     found = re.search(r"Element name '([^']*)'", text)
     link = found.group(1) if found else None
-    why = ""
     element = next((el for el in root.iterchildren("link") if el.get("name") == link), None)
-    if element is not None and element.find("inertial") is None:
-        why = (f"; link {link!r} (line {element.sourceline}) has no <inertial>: MuJoCo "
-               "computes one from its geometry (inertiafromgeom) or refuses a massless moving "
-               "body; --fix-for mujoco")
+    why = next((w for key, w in _REFUSALS if key in text), "")
+    if element is not None:
+        where = element.find("inertial")
+        where = element if where is None else where
+        bare = " (no <inertial>)" if element.find("inertial") is None else ""
+        why = f"; link {link!r} (line {where.sourceline}){bare}: {why or 'see the message'}"
+    elif why:
+        why = f"; {why}"
     return EngineError(f"MuJoCo refused the model: {text}{why}", link=link)
 
 
