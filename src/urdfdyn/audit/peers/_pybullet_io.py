@@ -1,0 +1,85 @@
+"""PyBullet's imports and loads with its C-level chatter on file descriptors 1 and 2 captured.
+
+PyBullet prints from C (``pybullet build time: ...``, ``b3Warning[...]: Bad inertia tensor
+properties ...``) straight to the process's stdout and stderr, below Python's ``sys.stdout``.
+:func:`quiet` points both descriptors at a temporary file for a ``with`` block (``os.dup2``,
+restored in ``finally``) and hands the lines back, so the adapter reports them as the peer's
+warnings instead of printing. Every import of ``pybullet`` happens inside a function.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import sys
+import tempfile
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
+from typing import Any
+
+__all__ = ["quiet", "import_pybullet", "INSTALL_HINT", "messages"]
+
+INSTALL_HINT = "pybullet not installed: pip install urdfdyn[peers]"
+_LOCK = threading.RLock()
+_LIMIT = 64 * 1024  # bytes of captured text kept [bytes]
+_NOISE = ("pybullet build time", "argv[0]=")
+_HEADER = re.compile(r"b3(?:Warning|Error|Printf)\[[^]]*\]:")
+
+
+def messages(text: str) -> tuple[str, ...]:
+    """PyBullet's printed text as messages, one per ``b3Warning[file,line]:`` chunk.
+
+    PyBullet prints a header line then the message without a newline, and names a link in a
+    chunk of its own (``No inertial data for link, ...`` then ``base_link``): a chunk without
+    spaces is joined to the message before it (``...: base_link``). The build-time banner and
+    blank lines are left out.
+    """
+    out: list[str] = []
+    for chunk in _HEADER.split(text):
+        for raw in chunk.splitlines():
+            line = " ".join(raw.split())
+            if not line or line.startswith(_NOISE):
+                continue
+            if out and " " not in line and not out[-1].endswith(")"):
+                out[-1] = f"{out[-1]} (link {line})"
+            else:
+                out.append(line)
+    return tuple(out)
+
+
+@contextmanager
+def quiet() -> Iterator[list[str]]:
+    """Capture file descriptors 1 and 2; the yielded list receives the messages on exit."""
+    found: list[str] = []
+    with _LOCK:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        saved = (os.dup(1), os.dup(2))
+        with tempfile.TemporaryFile() as sink:
+            try:
+                os.dup2(sink.fileno(), 1)
+                os.dup2(sink.fileno(), 2)
+                yield found
+            finally:
+                try:
+                    sys.stdout.flush()
+                    sys.stderr.flush()
+                finally:
+                    for fd, old in zip((1, 2), saved):
+                        os.dup2(old, fd)
+                        os.close(old)
+                sink.seek(0)
+                found.extend(messages(sink.read(_LIMIT).decode("utf-8", "replace")))
+
+
+def import_pybullet() -> tuple[Any, Any]:
+    """``(pybullet, BulletClient)``, imported quietly.
+
+    Raises:
+        ImportError: pybullet is not installed.
+    """
+    with quiet():
+        import pybullet
+        from pybullet_utils.bullet_client import BulletClient
+    return pybullet, BulletClient
