@@ -8,10 +8,11 @@ Readings:
 
 * ``"as-loaded"``: ``loadURDF`` with the default flags (PyBullet then computes link inertias
   from the collision shapes), ``setGravity(0, 0, -9.81)`` in the world, as a user would.
-* ``"as-intended"``: ``URDF_USE_INERTIA_FROM_FILE | URDF_MAINTAIN_LINK_ORDER``, and gravity
+* ``"as-intended"``: ``URDF_USE_INERTIA_FROM_FILE``, and gravity
   given in the root's inertial frame (PyBullet's inverse dynamics and mass matrix take the
   root's inertial frame as the world frame: a fixed root whose ``<inertial>`` is rotated tilts
-  the robot otherwise).
+  the robot otherwise). Not ``URDF_MAINTAIN_LINK_ORDER``: PyBullet 3.2.7 segfaults with it on
+  example-robot-data's ur5 (joints are mapped by name, so the order does not matter).
 
 Quantities come from ``calculateMassMatrix`` and ``calculateInverseDynamics`` (g at zero
 velocity and acceleration, C·dq = ID(q, dq, 0) − g). PyBullet has no forward-dynamics call
@@ -82,6 +83,13 @@ def _quaternion(R: np.ndarray) -> np.ndarray:
     return np.array(q)
 
 
+def _refused(call: str, exc: BaseException, printed: list[str]) -> str:
+    cause = exc.__cause__ or exc
+    return (f"PyBullet's {call} failed ({cause}; {'; '.join(printed) or 'no message'}); a "
+            f"heavy link with a rotated inertia makes its inverse dynamics refuse the rounding "
+            f"asymmetry of its own parallel-axis shift: try --fix-for pybullet")
+
+
 class PyBulletModel:
     """One URDF loaded by PyBullet in one reading (see the module docstring).
 
@@ -91,7 +99,8 @@ class PyBulletModel:
         joint_names: urdfdyn's 1-DOF joints (``Robot.dof_names`` without the base), the order
             of ``q``, ``dq``, ... in :meth:`quantities`.
         warnings: what PyBullet printed while loading.
-        total_mass: the sum of ``getDynamicsInfo`` masses, base and links [kg].
+        total_mass: the sum of ``getDynamicsInfo`` masses, root and links [kg] (a fixed
+            root's as PyBullet read it: it reports 0 for a fixed base).
         floating: whether the root is free.
     """
 
@@ -111,8 +120,9 @@ class PyBulletModel:
                     for i in range(1, model.njoints)
                     if model.joints[i].nq == 2 and model.joints[i].nv == 1}
         self._nq_pin = model.nq
-        flags = 0 if reading == "as-loaded" else \
-            pb.URDF_USE_INERTIA_FROM_FILE | pb.URDF_MAINTAIN_LINK_ORDER
+        # not URDF_MAINTAIN_LINK_ORDER: PyBullet 3.2.7 segfaults with it on ur5 (joints are
+        # mapped by name anyway)
+        flags = 0 if reading == "as-loaded" else pb.URDF_USE_INERTIA_FROM_FILE
         self._pb = pb
         with quiet() as printed:
             self._client = BulletClient(connection_mode=pb.DIRECT)
@@ -142,12 +152,31 @@ class PyBulletModel:
         for k, name in enumerate(self.joint_names):
             self._P[self._nb + order[name], self._nb + k] = 1.0
         self.total_mass = float(sum(c.getDynamicsInfo(body, j)[0]
-                                    for j in range(-1, c.getNumJoints(body))))
+                                    for j in range(c.getNumJoints(body))))
+        self.total_mass += self._root_mass(urdf_path, flags)
         info = c.getDynamicsInfo(body, -1)
+        if floating and info[0] == 0.0:
+            root = c.getBodyInfo(body)[0].decode()
+            self.close()
+            raise EngineError(f"{urdf_path}: PyBullet makes a root link of mass 0 static, so "
+                              f"it has no floating base; give the root a mass (or audit the "
+                              f"fixed base)", link=root)
         self._com, self._Ri = np.array(info[3]), _rotation(np.array(info[4]))
         if floating:
             Z, Rt = np.zeros((3, 3)), self._Ri.T
             self._P[:6, :6] = np.block([[Z, Rt], [Rt, -Rt @ _skew(self._com)]])
+
+    def _root_mass(self, urdf_path: str, flags: int) -> float:
+        """The root's mass as PyBullet read it [kg]. A fixed base reports mass 0 (PyBullet
+        makes it static), so the file is loaded once more, free, to read it."""
+        c = self._client
+        if self.floating:
+            return float(c.getDynamicsInfo(self._body, -1)[0])
+        with quiet():
+            free = c.loadURDF(urdf_path, useFixedBase=False, flags=flags)
+            mass = float(c.getDynamicsInfo(free, -1)[0])
+            c.removeBody(free)
+        return mass
 
     def close(self) -> None:
         """Disconnect the model's PyBullet client (idempotent)."""
@@ -212,9 +241,8 @@ class PyBulletModel:
             try:
                 out = np.array(self._client.calculateInverseDynamics(self._body, id_q, list(v),
                                                                      list(a)))
-            except self._pb.error as exc:
-                raise EngineError(f"PyBullet refused inverse dynamics ({exc}): "
-                                  f"{'; '.join(printed) or 'no message'}") from exc
+            except (self._pb.error, SystemError) as exc:
+                raise EngineError(_refused("calculateInverseDynamics", exc, printed)) from exc
         if self.floating:
             out = np.concatenate([out[3:6], out[:3], out[6:]])
         return self._P.T @ out
@@ -244,8 +272,11 @@ class PyBulletModel:
         dq, ddq, tau = (np.asarray(x, dtype=float).reshape(-1) for x in (dq, ddq, tau))
         id_q, joints = self._setup(base, angles)
         zero = np.zeros_like(dq)
-        with quiet():
-            M_pb = np.array(self._client.calculateMassMatrix(self._body, joints))
+        with quiet() as printed:
+            try:
+                M_pb = np.array(self._client.calculateMassMatrix(self._body, joints))
+            except (self._pb.error, SystemError) as exc:
+                raise EngineError(_refused("calculateMassMatrix", exc, printed)) from exc
         M = self._P.T @ M_pb @ self._P
         M = 0.5 * (M + M.T)
         g = self._inverse(id_q, zero, zero)
@@ -288,8 +319,8 @@ class PyBulletPeer:
     def describe(self) -> dict[str, Any]:
         """The readings in words (for reports)."""
         return {"as-loaded": "loadURDF default flags, setGravity(0, 0, -9.81)",
-                "as-intended": "URDF_USE_INERTIA_FROM_FILE | URDF_MAINTAIN_LINK_ORDER, gravity "
-                               "in the root's inertial frame"}
+                "as-intended": "URDF_USE_INERTIA_FROM_FILE, gravity in the root's inertial "
+                               "frame"}
 
 
 PEER = PyBulletPeer()
