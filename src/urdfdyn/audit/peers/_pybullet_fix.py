@@ -79,9 +79,11 @@ def principal_axes(inertia: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _well_posed(moments: np.ndarray, frame: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The principal frame (columns permuted and signed, still a proper rotation) farthest from
-    rpy's gimbal lock (pitch ±π/2, where rpy loses digits), the closest to the original frame
-    among equals; the moments permuted with it."""
+    """The principal frame least near rpy's gimbal lock, and the moments permuted with it.
+
+    Columns permuted and signed (still a proper rotation) to keep the pitch away from ±π/2,
+    where rpy loses digits; among equals the frame closest to the link frame.
+    """
     best: tuple[float, float] | None = None
     chosen = (moments, frame)
     for perm in itertools.permutations(range(3)):
@@ -108,7 +110,7 @@ def _tensor(el: etree._Element) -> np.ndarray:
 def _set_tensor(el: etree._Element, moments: np.ndarray) -> None:
     for k in _NAMES:
         el.set(k, "0")
-    for k, m in zip(("ixx", "iyy", "izz"), moments):
+    for k, m in zip(("ixx", "iyy", "izz"), moments, strict=True):
         el.set(k, f"{m:.17g}")
 
 

@@ -66,7 +66,7 @@ def quiet() -> Iterator[list[str]]:
                     sys.stdout.flush()
                     sys.stderr.flush()
                 finally:
-                    for fd, old in zip((1, 2), saved):
+                    for fd, old in zip((1, 2), saved, strict=True):
                         os.dup2(old, fd)
                         os.close(old)
                 sink.seek(0)

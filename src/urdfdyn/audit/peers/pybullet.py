@@ -167,8 +167,11 @@ class PyBulletModel:
             self._P[:6, :6] = np.block([[Z, Rt], [Rt, -Rt @ _skew(self._com)]])
 
     def _root_mass(self, urdf_path: str, flags: int) -> float:
-        """The root's mass as PyBullet read it [kg]. A fixed base reports mass 0 (PyBullet
-        makes it static), so the file is loaded once more, free, to read it."""
+        """The root's mass as PyBullet read it [kg].
+
+        A fixed base reports mass 0 (PyBullet makes it static), so the file is loaded once
+        more, free, to read it.
+        """
         c = self._client
         if self.floating:
             return float(c.getDynamicsInfo(self._body, -1)[0])
