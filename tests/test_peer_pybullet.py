@@ -95,8 +95,9 @@ def test_planar_after_fix_equals_pinocchio(tmp_path, path):
     with PEER.load(str(path), "as-intended", floating=False) as raw:
         assert sum("No inertial data" in w for w in raw.warnings) == missing > 0
         want = reference(path, False, *random_state(path, False, rng))["mass"]
-        # 1 kg per missing <inertial>, to the rounding of a sum of masses
-        assert raw.total_mass == pytest.approx(want + missing, abs=1e-12)
+        # 1 kg per missing <inertial> but the fixed root's (PyBullet reports a fixed root's
+        # mass as 0), to the rounding of a sum of masses
+        assert raw.total_mass == pytest.approx(want + missing - 1, abs=1e-12)
     fixed, changes = fixed_copy(tmp_path, text)
     assert sum("no <inertial>" in c for c in changes) == missing
     worst = errors(fixed, "as-intended", False, rng)
@@ -114,8 +115,7 @@ def test_random_tree_as_intended(tmp_path, seed):
     # every link has products of inertia and a rotated inertial origin: PyBullet's Jacobi
     # diagonalisation stops early; measured <= 2e-11 relative on seeds 0-4 (it converges
     # quadratically, so the last sweep leaves far less than its 1e-6·trace stop), 1e-8 allowed
-    assert max(raw[k] for k in ("M", "g", "Cdq", "tau", "ddq")) < 1e-8, raw
-    assert raw["mass"] > 1e-3      # the root "base" has no <inertial>: 1 kg in PyBullet
+    assert max(raw.values()) < 1e-8, raw    # the fixed root "base" (no <inertial>) counts 0
     fixed, _ = fixed_copy(tmp_path, path.read_text())
     worst = errors(fixed, "as-intended", False, rng)
     # pre-diagonalised: rounding of eigh and of the rpy round trip (~1e-15), ddq with cond(M)
@@ -191,15 +191,30 @@ ROOT_INERTIAL = """
   """
 
 
+TOOL = """  <link name="tool"/>
+  <joint name="tool_mount" type="fixed">
+    <parent link="arm"/>
+    <child link="tool"/>
+    <origin xyz="0.4 0 0"/>
+  </joint>
+</robot>"""
+
+
 def test_missing_inertial_is_one_kilogram_until_fixed(tmp_path):
-    path = write(tmp_path, one_link(DIAGONAL))            # "base" has no <inertial>
+    # "base" (the fixed root) and "tool" have no <inertial>; the tool's 1 kg hangs at 0.4 m
+    path = write(tmp_path, one_link(DIAGONAL).replace("</robot>", TOOL))
     with PEER.load(str(path), "as-loaded", floating=False) as peer:
-        assert peer.total_mass == 2.0 + 1.0               # exact: masses as given
-        assert any("No inertial data" in w and "base" in w for w in peer.warnings)
+        assert peer.total_mass == 2.0 + 1.0               # exact: masses as given, root 0
+        assert any("No inertial data" in w and "tool" in w for w in peer.warnings)
+    raw = errors(path, "as-loaded", False, np.random.default_rng(2), n_states=2)
+    assert raw["g"] > 1e-2                                # g: masses and COMs only
     fixed, changes = fixed_copy(tmp_path, path.read_text())
-    assert any(c.startswith("link 'base' (line 3): no <inertial>") for c in changes)
+    line = path.read_text().splitlines().index('  <link name="tool"/>') + 1
+    assert any(c.startswith(f"link 'tool' (line {line}): no <inertial>") for c in changes)
     with PEER.load(str(fixed), "as-loaded", floating=False) as peer:
         assert peer.total_mass == 2.0 and not peer.warnings
+    worst = errors(fixed, "as-loaded", False, np.random.default_rng(2), n_states=2)
+    assert worst["g"] < 1e-14 and worst["mass"] == 0.0
 
 
 def test_products_of_inertia_jacobi_error_until_fixed(tmp_path):
@@ -225,7 +240,10 @@ def test_fixed_root_inertial_rotation_tilts_until_fixed(tmp_path):
     worst = errors(fixed, "as-loaded", False, np.random.default_rng(5), n_states=2)
     assert worst["g"] < 1e-14 and worst["mass"] < 1e-15
     intended = errors(path, "as-intended", False, np.random.default_rng(5), n_states=2)
-    assert max(intended.values()) < 1e-10                 # the adapter's gravity in that frame
+    # the adapter's gravity in that frame: the dynamics agree; the mass lacks the root's 3 kg
+    # (PyBullet reports a fixed root's mass as 0), 3/5 of the total
+    assert max(intended[k] for k in ("M", "g", "Cdq", "tau", "ddq")) < 1e-10, intended
+    assert intended["mass"] == pytest.approx(3.0 / 5.0, abs=1e-15)
 
 
 def test_triangle_inequality_zero_tensor_cannot_be_fixed(tmp_path):
@@ -249,6 +267,20 @@ def test_heavy_rotated_link_refused_until_fixed(tmp_path):
     assert any("link 'arm'" in c and "arm_inertia" in c for c in changes)
     worst = errors(fixed, "as-intended", False, np.random.default_rng(9))
     assert max(worst[k] for k in ("M", "g", "Cdq", "tau", "mass")) < 1e-12, worst
+
+
+def test_readme_block_runs_and_prints_its_output():
+    import subprocess
+    import sys
+
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = readme.split("## Import audit: the PyBullet peer", 1)[1].split("\n## ", 1)[0]
+    code, shown = re.findall(r"```python\n(.*?)\n```\n```\n(.*?)\n```", section, re.S)[0]
+    result = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
+                            text=True, timeout=300, env={"PYTHONPATH": str(ROOT / "src"),
+                                                         "PATH": "/usr/bin:/bin"})
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == shown.strip()
 
 
 def test_load_prints_nothing(tmp_path, capfd):

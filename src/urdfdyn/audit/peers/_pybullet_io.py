@@ -48,6 +48,20 @@ def messages(text: str) -> tuple[str, ...]:
     return tuple(out)
 
 
+def _flush_c_stdio() -> None:
+    """Flush every C stdio stream (``fflush(NULL)``).
+
+    C's stdout is block-buffered on a pipe: without this, PyBullet's lines would reach the
+    real descriptor after it is restored (at exit).
+    """
+    import ctypes
+
+    try:
+        ctypes.CDLL(None).fflush(None)
+    except (OSError, AttributeError):  # no C library to ask (not Linux/macOS)
+        pass
+
+
 @contextmanager
 def quiet() -> Iterator[list[str]]:
     """Capture file descriptors 1 and 2; the yielded list receives the messages on exit."""
@@ -65,6 +79,7 @@ def quiet() -> Iterator[list[str]]:
                 try:
                     sys.stdout.flush()
                     sys.stderr.flush()
+                    _flush_c_stdio()
                 finally:
                     for fd, old in zip((1, 2), saved, strict=True):
                         os.dup2(old, fd)

@@ -99,8 +99,9 @@ class PyBulletModel:
         joint_names: urdfdyn's 1-DOF joints (``Robot.dof_names`` without the base), the order
             of ``q``, ``dq``, ... in :meth:`quantities`.
         warnings: what PyBullet printed while loading.
-        total_mass: the sum of ``getDynamicsInfo`` masses, root and links [kg] (a fixed
-            root's as PyBullet read it: it reports 0 for a fixed base).
+        total_mass: the sum of ``getDynamicsInfo`` masses, root and links [kg], as PyBullet
+            reports them: a fixed root has mass 0 there (PyBullet makes it static; its mass
+            does not enter a fixed base's dynamics).
         floating: whether the root is free.
     """
 
@@ -152,8 +153,7 @@ class PyBulletModel:
         for k, name in enumerate(self.joint_names):
             self._P[self._nb + order[name], self._nb + k] = 1.0
         self.total_mass = float(sum(c.getDynamicsInfo(body, j)[0]
-                                    for j in range(c.getNumJoints(body))))
-        self.total_mass += self._root_mass(urdf_path, flags)
+                                    for j in range(-1, c.getNumJoints(body))))
         info = c.getDynamicsInfo(body, -1)
         if floating and info[0] == 0.0:
             root = c.getBodyInfo(body)[0].decode()
@@ -165,21 +165,6 @@ class PyBulletModel:
         if floating:
             Z, Rt = np.zeros((3, 3)), self._Ri.T
             self._P[:6, :6] = np.block([[Z, Rt], [Rt, -Rt @ _skew(self._com)]])
-
-    def _root_mass(self, urdf_path: str, flags: int) -> float:
-        """The root's mass as PyBullet read it [kg].
-
-        A fixed base reports mass 0 (PyBullet makes it static), so the file is loaded once
-        more, free, to read it.
-        """
-        c = self._client
-        if self.floating:
-            return float(c.getDynamicsInfo(self._body, -1)[0])
-        with quiet():
-            free = c.loadURDF(urdf_path, useFixedBase=False, flags=flags)
-            mass = float(c.getDynamicsInfo(free, -1)[0])
-            c.removeBody(free)
-        return mass
 
     def close(self) -> None:
         """Disconnect the model's PyBullet client (idempotent)."""
