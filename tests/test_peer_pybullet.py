@@ -250,6 +250,8 @@ def test_triangle_inequality_zero_tensor_cannot_be_fixed(tmp_path):
     path = write(tmp_path, one_link((0.3, 0.0, 0.0, 0.1, 0.0, 0.15)))   # 0.1 + 0.15 < 0.3
     with PEER.load(str(path), "as-intended", floating=False) as peer:
         assert any("Bad inertia tensor" in w and "arm" in w for w in peer.warnings)
+        assert [(e.code, e.link) for e in peer.explanations] == \
+            [("pybullet-default-inertial", "base"), ("pybullet-triangle-zero", "arm")]
     raw = errors(path, "as-intended", False, np.random.default_rng(6), n_states=1)
     assert raw["M"] > 1e-2                                # the tensor became zero
     fixed, changes = fixed_copy(tmp_path, path.read_text())

@@ -39,12 +39,13 @@ to ``R_Iᵀ g`` (exact); the as-loaded reading passes the root's pose as a user 
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 import numpy as np
 
 from ...errors import EngineError, InvalidInput
-from ..peer import READINGS, PeerQuantities
+from ..peer import READINGS, PeerExplanation, PeerQuantities
 from ._pybullet_io import INSTALL_HINT, import_pybullet, quiet
 
 __all__ = ["PEER", "PyBulletPeer", "PyBulletModel", "GRAVITY"]
@@ -90,6 +91,29 @@ def _refused(call: str, exc: BaseException, printed: list[str]) -> str:
             f"asymmetry of its own parallel-axis shift: try --fix-for pybullet")
 
 
+_KNOWN = (
+    ("No inertial data for link", "pybullet-default-inertial",
+     "PyBullet gave link {link!r} (no <inertial>) 1 kg and a unit inertia",
+     "an explicit zero <inertial> (--fix-for pybullet)", ()),
+    ("Bad inertia tensor properties", "pybullet-triangle-zero",
+     "PyBullet set link {link!r}'s inertia to zero (it violates the triangle inequality)",
+     "a physical tensor in the file", ("M", "Cdq", "tau", "ddq")),
+)
+
+
+def explain_warnings(warnings: tuple[str, ...]) -> tuple[PeerExplanation, ...]:
+    """PyBullet's own load messages as explanations, once each (the audit merges them in)."""
+    out = []
+    for line in warnings:
+        for start, code, what, remedy, quantities in _KNOWN:
+            if start in line:
+                found = re.search(r"\(link ([^)]+)\)|for link: (\S+)", line)
+                link = next((g for g in found.groups() if g), None) if found else None
+                out.append(PeerExplanation(code, what.format(link=link), link=link,
+                                           remedy=remedy, quantities=quantities))
+    return tuple(dict.fromkeys(out))     # PyBullet repeats some messages
+
+
 class PyBulletModel:
     """One URDF loaded by PyBullet in one reading (see the module docstring).
 
@@ -103,6 +127,8 @@ class PyBulletModel:
             reports them: a fixed root has mass 0 there (PyBullet makes it static; its mass
             does not enter a fixed base's dynamics).
         floating: whether the root is free.
+        explanations: PyBullet's load messages as :class:`PeerExplanation` (missing inertial,
+            zeroed inertia), naming the link.
     """
 
     peer = "pybullet"
@@ -135,6 +161,7 @@ class PyBulletModel:
                 raise EngineError(f"{urdf_path}: PyBullet cannot load the URDF ({exc}): "
                                   f"{'; '.join(printed) or 'no message'}") from exc
         self.warnings = tuple(printed)
+        self.explanations = explain_warnings(self.warnings)
         c, body = self._client, self._body
         order: dict[str, int] = {}
         for j in range(c.getNumJoints(body)):
