@@ -67,8 +67,8 @@ def errors(path, reading, floating, rng, n_states=3):
     return worst
 
 
-def fixed_copy(tmp_path, text, name="fixed.urdf"):
-    fixed, changes = PEER.fix(text)
+def fixed_copy(tmp_path, text, name="fixed.urdf", floating=False):
+    fixed, changes = PEER.fix(text, floating=floating)
     out = tmp_path / name
     out.write_text(fixed)
     return out, changes
@@ -144,6 +144,12 @@ def test_floating_base_converted_exactly(tmp_path, which):
     # first, classical base acceleration) converted exactly; what is left is PyBullet's
     # diagonalisation of tilted tensors (<= 2e-11 measured) and ddq's conditioning
     assert max(worst.values()) < 1e-9, worst
+    fixed, changes = fixed_copy(tmp_path, text, floating=True)
+    root = "torso" if which == "floater" else "base"
+    assert not any(f"{root}_inertia" in c for c in changes)   # the free root keeps its mass
+    after = errors(fixed, "as-intended", True, rng)
+    # pre-diagonalised: rounding (~1e-15) and ddq's conditioning
+    assert max(after[k] for k in ("M", "g", "Cdq", "tau", "mass")) < 1e-12, after
 
 
 def test_as_loaded_floating_differs_and_massless_root_refused(tmp_path):

@@ -16,8 +16,9 @@ Changes (each listed with its link and line):
   link's (principal-axes) inertial frame as the world frame, so a fixed root whose inertial
   frame is rotated tilts the robot under gravity. The copy moves the root's inertia to a new
   link ``<root>_inertia`` on a fixed joint placed at the principal frame (the root keeps a zero
-  ``<inertial>``): exact for a fixed base (PyBullet makes the massless root static, so this
-  copy is for a fixed base; the adapter converts a floating root's frame itself).
+  ``<inertial>``): exact for a fixed base. With ``floating=True`` the root keeps its inertia
+  (PyBullet would make a massless root static) and is pre-diagonalised like any link: a free
+  root's pose comes from the state, and the adapter converts its inertial frame exactly.
 * **heavy rotated inertias**: PyBullet's inverse dynamics refuses a link whose tensor about the
   link frame (its own rotation and parallel-axis shift, in floating point) is asymmetric by
   more than ~1e-15 — an absolute test that heavy links with an off-axis COM fail by rounding
@@ -163,11 +164,14 @@ def _carry(root: etree._Element, link: etree._Element, inertial: etree._Element,
                      rpy=" ".join(f"{x:.17g}" for x in matrix_rpy(frame)))
 
 
-def fix_for_pybullet(urdf_text: str) -> tuple[str, list[str]]:
+def fix_for_pybullet(urdf_text: str, *, floating: bool = False) -> tuple[str, list[str]]:
     """A copy of ``urdf_text`` that PyBullet reads as urdfdyn does (see the module docstring).
 
     Args:
         urdf_text: the URDF text (screened and parsed strictly).
+        floating: the copy is for a floating base: the root keeps its inertia (a massless root
+            would be static in PyBullet) and is only pre-diagonalised like any link; PyBullet
+            takes a floating root's pose from the state, so its inertial rotation tilts nothing.
 
     Returns:
         The fixed URDF text and one line per change or note (``link 'x' (line n): ...``).
@@ -188,8 +192,9 @@ def fix_for_pybullet(urdf_text: str) -> tuple[str, list[str]]:
             changes.append(f"{where}: no <inertial> (PyBullet: 1 kg, unit inertia): an explicit "
                            f"zero <inertial> added")
             if name == base:
-                changes.append(f"{where}: note: PyBullet makes a massless root static; use "
-                               f"this copy with a fixed base")
+                changes.append(f"{where}: note: PyBullet makes a massless root static"
+                               + ("; this floating-base copy cannot be read free: give the root "
+                                  "a mass" if floating else "; use this copy with a fixed base"))
             continue
         tensor_el = inertial.find("inertia")
         if tensor_el is None:
@@ -213,13 +218,14 @@ def fix_for_pybullet(urdf_text: str) -> tuple[str, list[str]]:
         rotated = bool(np.any(frame != np.eye(3)))
         com = _floats(origin.get("xyz"), 3)
         about_frame = max(moments) + mass * float(com @ com)   # [kg·m²]
-        if name == base and rotated:
+        if name == base and rotated and not floating and (mass != 0.0 or np.any(tensor != 0)):
             _carry(root, link, inertial, com, frame, moments, mass)
             changes.append(f"{where}: root inertial frame rotated (PyBullet takes it as the "
                            f"world frame: the robot tilts under gravity): the inertia moved to "
                            f"a new link {name + '_inertia'!r} on a fixed joint (for a fixed base; "
                            f"PyBullet makes the now massless root static)")
-        elif rotated and about_frame >= HEAVY:
+        elif rotated and about_frame >= HEAVY and not (floating and name == base):
+            # (a free root's tensor is used about its own inertial frame: nothing to round)
             _carry(root, link, inertial, com, frame, moments, mass)
             changes.append(f"{where}: heavy rotated inertia ({about_frame:.3g} kg·m² about the "
                            f"link frame: PyBullet's inverse dynamics refuses the rounding "

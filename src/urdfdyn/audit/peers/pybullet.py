@@ -325,11 +325,14 @@ class PyBulletPeer:
             raise InvalidInput(f"unknown reading {reading!r}; valid: {', '.join(READINGS)}")
         return PyBulletModel(urdf_path, reading, floating=floating)
 
-    def fix(self, urdf_text: str) -> tuple[str, list[str]]:
-        """A copy PyBullet reads as urdfdyn does; see :mod:`._pybullet_fix`."""
+    def fix(self, urdf_text: str, *, floating: bool = False) -> tuple[str, list[str]]:
+        """A copy PyBullet reads as urdfdyn does; see :mod:`._pybullet_fix`.
+
+        ``floating``: the copy is for a floating base, whose root must keep its mass.
+        """
         from ._pybullet_fix import fix_for_pybullet
 
-        return fix_for_pybullet(urdf_text)
+        return fix_for_pybullet(urdf_text, floating=floating)
 
     def describe(self) -> dict[str, Any]:
         """The readings in words (for reports)."""
