@@ -297,3 +297,55 @@ def test_load_prints_nothing(tmp_path, capfd):
         assert peer.warnings
     out, err = capfd.readouterr()
     assert out == "" and err == ""
+
+
+MIMIC = """<?xml version="1.0"?>
+<robot name="gripper">
+  <link name="base"/>
+  <link name="palm">
+    <inertial><origin xyz="0.05 0 0.02"/><mass value="1.5"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.015"/></inertial>
+  </link>
+  <link name="left">
+    <inertial><origin xyz="0 0.02 0.05"/><mass value="0.4"/>
+      <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.002" iyz="0" izz="0.0015"/></inertial>
+  </link>
+  <link name="right">
+    <inertial><origin xyz="0 -0.02 0.05"/><mass value="0.3"/>
+      <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.002" iyz="0" izz="0.0012"/></inertial>
+  </link>
+  <joint name="wrist" type="revolute">
+    <parent link="base"/><child link="palm"/><origin xyz="0 0 0.1" rpy="0.3 0 0"/>
+    <axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/>
+  </joint>
+  <joint name="finger" type="prismatic">
+    <parent link="palm"/><child link="left"/><origin xyz="0.1 0.03 0"/>
+    <axis xyz="0 1 0"/><limit lower="-0.1" upper="0.1" effort="1" velocity="1"/>
+  </joint>
+  <joint name="finger_mimic" type="prismatic">
+    <parent link="palm"/><child link="right"/><origin xyz="0.1 -0.03 0"/>
+    <axis xyz="0 1 0.2"/><limit lower="-0.1" upper="0.1" effort="1" velocity="1"/>
+    <mimic joint="finger" multiplier="-0.7" offset="0.01"/>
+  </joint>
+</robot>
+"""
+
+
+def test_coupled_mimic_joint_follows_its_master(tmp_path):
+    from urdfdyn.engines.pinocchio import PinocchioDynamics
+
+    path = write(tmp_path, MIMIC)
+    robot = urdfdyn.load(str(path), geometry=False)       # coupled: nv = 2
+    engine = PinocchioDynamics(robot)
+    rng = np.random.default_rng(11)
+    with PEER.load(str(path), "as-intended", floating=False) as peer:
+        assert peer.joint_names == robot.dof_names == ("wrist", "finger")
+        for _ in range(3):
+            q, dq, ddq, tau = rng.uniform(-1, 1, (4, 2)) * [1.0, 0.1]
+            got = peer.quantities(q, dq, ddq, tau)
+            # diagonal tensors, unrotated: rounding of two recursions and of Pᵀ M P
+            np.testing.assert_allclose(got.M, engine.mass_matrix(q), rtol=0, atol=1e-14)
+            np.testing.assert_allclose(got.tau, engine.inverse_dynamics(q, dq, ddq), rtol=0,
+                                       atol=1e-13)
+            np.testing.assert_allclose(got.ddq, engine.forward_dynamics(q, dq, tau), rtol=0,
+                                       atol=1e-11)

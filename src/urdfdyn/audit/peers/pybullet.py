@@ -114,6 +114,17 @@ def explain_warnings(warnings: tuple[str, ...]) -> tuple[PeerExplanation, ...]:
     return tuple(dict.fromkeys(out))     # PyBullet repeats some messages
 
 
+def _mimics(root: Any) -> dict[str, tuple[str, float, float]]:
+    """Each ``<mimic>`` joint of the URDF: (master, multiplier, offset [rad or m])."""
+    out = {}
+    for joint in root.iter("joint"):
+        mimic = joint.find("mimic")
+        if mimic is not None and mimic.get("joint"):
+            out[joint.get("name")] = (mimic.get("joint"), float(mimic.get("multiplier", "1")),
+                                      float(mimic.get("offset", "0")))
+    return out
+
+
 class PyBulletModel:
     """One URDF loaded by PyBullet in one reading (see the module docstring).
 
@@ -168,17 +179,29 @@ class PyBulletModel:
             info = c.getJointInfo(body, j)
             if info[2] != pb.JOINT_FIXED:
                 order[info[1].decode()] = len(order)
+        mimics = _mimics(robot.urdf.root)
         missing = [n for n in self.joint_names if n not in order]
-        extra = [n for n in order if n not in self.joint_names]
+        extra = [n for n in order if n not in self.joint_names
+                 and mimics.get(n, ("",))[0] not in self.joint_names]
         if missing or extra:
             name = (missing or extra)[0]
             raise EngineError(f"{urdf_path}: PyBullet's movable joints differ from urdfdyn's "
-                              f"(only in urdfdyn: {missing}; only in PyBullet: {extra}; a "
-                              f"mimic joint is independent in PyBullet)", joint=name)
-        n = len(self.joint_names)
-        self._P = np.zeros((self._nb + n, self._nb + n))  # x_pb = P x (joint part)
-        for k, name in enumerate(self.joint_names):
-            self._P[self._nb + order[name], self._nb + k] = 1.0
+                              f"(only in urdfdyn: {missing}; only in PyBullet: {extra})",
+                              joint=name)
+        n, nb = len(self.joint_names), self._nb
+        # x_pb = P x + offset: a permutation, and each coupled mimic joint (PyBullet moves it
+        # freely) follows its master: q = multiplier·q_master + offset; then M = Pᵀ M_pb P
+        # and τ = Pᵀ τ_pb, which is Pinocchio's coupled mimic model
+        self._P = np.zeros((nb + len(order), nb + n))
+        self._offset = np.zeros(len(order))
+        column = {name: k for k, name in enumerate(self.joint_names)}
+        for name, row in order.items():
+            if name in column:
+                self._P[nb + row, nb + column[name]] = 1.0
+            else:
+                master, multiplier, offset = mimics[name]
+                self._P[nb + row, nb + column[master]] = multiplier
+                self._offset[row] = offset
         self.total_mass = float(sum(c.getDynamicsInfo(body, j)[0]
                                     for j in range(-1, c.getNumJoints(body))))
         info = c.getDynamicsInfo(body, -1)
@@ -235,7 +258,7 @@ class PyBulletModel:
     def _setup(self, base: np.ndarray | None, angles: np.ndarray) -> tuple[list, list]:
         """Gravity for this state; PyBullet's positions for ID and for the mass matrix."""
         Pj = self._P[self._nb:, self._nb:]
-        joints = list(Pj @ angles)
+        joints = list(Pj @ angles + self._offset)
         if base is None:
             R_I = self._Ri
             id_q = joints
