@@ -338,7 +338,7 @@ def test_coupled_mimic_joint_follows_its_master(tmp_path):
     robot = urdfdyn.load(str(path), geometry=False)       # coupled: nv = 2
     engine = PinocchioDynamics(robot)
     rng = np.random.default_rng(11)
-    with PEER.load(str(path), "as-intended", floating=False) as peer:
+    with PEER.load(str(path), "as-intended", floating=False, mimic="coupled") as peer:
         assert peer.joint_names == robot.dof_names == ("wrist", "finger")
         for _ in range(3):
             q, dq, ddq, tau = rng.uniform(-1, 1, (4, 2)) * [1.0, 0.1]
@@ -349,3 +349,17 @@ def test_coupled_mimic_joint_follows_its_master(tmp_path):
                                        atol=1e-13)
             np.testing.assert_allclose(got.ddq, engine.forward_dynamics(q, dq, tau), rtol=0,
                                        atol=1e-11)
+
+
+def test_mimic_joint_independent_by_default(tmp_path):
+    from urdfdyn.engines.pinocchio import PinocchioDynamics
+
+    path = write(tmp_path, MIMIC)
+    robot = urdfdyn.load(str(path), geometry=False, mimic="independent")
+    engine = PinocchioDynamics(robot)
+    q = np.random.default_rng(12).uniform(-0.1, 0.1, 3)
+    with PEER.load(str(path), "as-intended", floating=False) as peer:
+        assert peer.joint_names == ("wrist", "finger", "finger_mimic")
+        # diagonal tensors, unrotated: rounding of two recursions
+        np.testing.assert_allclose(peer.quantities(q, q, q, q).M, engine.mass_matrix(q),
+                                   rtol=0, atol=1e-14)

@@ -144,11 +144,12 @@ class PyBulletModel:
 
     peer = "pybullet"
 
-    def __init__(self, urdf_path: str, reading: str, *, floating: bool) -> None:
+    def __init__(self, urdf_path: str, reading: str, *, floating: bool,
+                 mimic: str = "independent") -> None:
         from ...model.robot import load
 
         pb, BulletClient = import_pybullet()
-        robot = load(urdf_path, floating_base=floating, geometry=False)
+        robot = load(urdf_path, floating_base=floating, geometry=False, mimic=mimic)
         self.reading, self.floating = reading, floating
         self._nb = 6 if floating else 0
         self.joint_names = tuple(robot.dof_names[self._nb:])
@@ -337,8 +338,13 @@ class PyBulletPeer:
             return INSTALL_HINT
         return None
 
-    def load(self, urdf_path: str, reading: str, *, floating: bool) -> PyBulletModel:
+    def load(self, urdf_path: str, reading: str, *, floating: bool,
+             mimic: str = "independent") -> PyBulletModel:
         """Load ``urdf_path`` in ``reading``, fixed base unless ``floating``.
+
+        ``mimic``: ``"independent"`` (PyBullet's own reading, and the audit's: each mimic joint
+        is a joint of its own) or ``"coupled"`` (each follows its master, as urdfdyn's default
+        ``load``; the adapter projects PyBullet's dynamics onto the masters).
 
         Raises:
             InvalidInput: an unknown reading (the message lists the valid ones).
@@ -346,7 +352,7 @@ class PyBulletPeer:
         """
         if reading not in READINGS:
             raise InvalidInput(f"unknown reading {reading!r}; valid: {', '.join(READINGS)}")
-        return PyBulletModel(urdf_path, reading, floating=floating)
+        return PyBulletModel(urdf_path, reading, floating=floating, mimic=mimic)
 
     def fix(self, urdf_text: str, *, floating: bool = False) -> tuple[str, list[str]]:
         """A copy PyBullet reads as urdfdyn does; see :mod:`._pybullet_fix`.
