@@ -363,3 +363,38 @@ def test_mimic_joint_independent_by_default(tmp_path):
         # diagonal tensors, unrotated: rounding of two recursions
         np.testing.assert_allclose(peer.quantities(q, q, q, q).M, engine.mass_matrix(q),
                                    rtol=0, atol=1e-14)
+
+
+CUBE_STL = """solid cube
+""" + "".join(f"facet normal 0 0 0\n outer loop\n  vertex {a}\n  vertex {b}\n  vertex {c}\n "
+              f"endloop\nendfacet\n" for a, b, c in [("0 0 0", "0.1 0 0", "0 0.1 0"),
+                                                      ("0 0 0", "0 0 0.1", "0.1 0 0"),
+                                                      ("0 0 0", "0 0.1 0", "0 0 0.1"),
+                                                      ("0.1 0 0", "0 0 0.1", "0 0.1 0")]) + \
+    "endsolid cube\n"
+
+
+def test_package_meshes_resolved_for_pybullet(tmp_path):
+    # a package:// mesh in a package folder PyBullet's own search (the folders above the URDF)
+    # does not reach: PyBullet fails to load the file unless it reads the resolved copy
+    mesh = tmp_path / "share" / "pkg" / "meshes" / "box.stl"
+    mesh.parent.mkdir(parents=True)
+    mesh.write_text(CUBE_STL)
+    (tmp_path / "robot").mkdir()
+    geometry = ('<collision><geometry><mesh filename="package://pkg/meshes/box.stl"/>'
+                '</geometry></collision>')
+    text = one_link(DIAGONAL).replace("</inertial>\n  </link>", f"</inertial>\n{geometry}</link>")
+    path = write(tmp_path / "robot", text)
+    import pybullet
+
+    with PEER.load(str(path), "as-intended", floating=False,
+                   package_dirs=(str(tmp_path / "share"),)) as peer:
+        assert peer.joint_names == ("j",)
+    from urdfdyn.audit.peers._pybullet_io import quiet
+
+    client = pybullet.connect(pybullet.DIRECT)
+    try:
+        with quiet(), pytest.raises(pybullet.error):      # PyBullet alone cannot find it
+            pybullet.loadURDF(str(path), useFixedBase=True, physicsClientId=client)
+    finally:
+        pybullet.disconnect(client)

@@ -18,7 +18,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
 
-__all__ = ["quiet", "import_pybullet", "INSTALL_HINT", "messages"]
+__all__ = ["quiet", "import_pybullet", "INSTALL_HINT", "messages", "meshes_pinned"]
 
 INSTALL_HINT = "pybullet not installed: pip install urdfdyn[peers]"
 _LOCK = threading.RLock()
@@ -98,3 +98,33 @@ def import_pybullet() -> tuple[Any, Any]:
         import pybullet
         from pybullet_utils.bullet_client import BulletClient
     return pybullet, BulletClient
+
+
+@contextmanager
+def meshes_pinned(robot: Any) -> Iterator[str]:
+    """The path PyBullet should read for ``robot`` (a :class:`~urdfdyn.model.robot.Robot`).
+
+    PyBullet resolves ``package://`` by searching the folders above the URDF: a copy elsewhere
+    (the audit's temporary files) or a package found through ``package_dirs`` makes
+    ``loadURDF`` fail ("Cannot load URDF file"). When urdfdyn resolves the meshes, PyBullet
+    reads a temporary copy whose ``<mesh filename>`` are those files (removed on exit);
+    otherwise the file itself.
+    """
+    from ...errors import InvalidUrdf
+    from ...model.meshes import check_meshes, pinned_mesh_text
+
+    try:
+        found = check_meshes(robot, allow_outside=True)
+    except InvalidUrdf:
+        found = {}
+    found = {name: path for name, path in found.items() if name != path}
+    if not found:
+        yield robot.urdf.path
+        return
+    fd, tmp = tempfile.mkstemp(suffix=".urdf", prefix="urdfdyn-pybullet-")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(pinned_mesh_text(robot.urdf, found))
+        yield tmp
+    finally:
+        os.unlink(tmp)

@@ -46,7 +46,7 @@ import numpy as np
 
 from ...errors import EngineError, InvalidInput
 from ..peer import READINGS, PeerExplanation, PeerQuantities
-from ._pybullet_io import INSTALL_HINT, import_pybullet, quiet
+from ._pybullet_io import INSTALL_HINT, import_pybullet, meshes_pinned, quiet
 
 __all__ = ["PEER", "PyBulletPeer", "PyBulletModel", "GRAVITY"]
 
@@ -145,11 +145,12 @@ class PyBulletModel:
     peer = "pybullet"
 
     def __init__(self, urdf_path: str, reading: str, *, floating: bool,
-                 mimic: str = "independent") -> None:
+                 mimic: str = "independent", package_dirs: tuple[str, ...] = ()) -> None:
         from ...model.robot import load
 
         pb, BulletClient = import_pybullet()
-        robot = load(urdf_path, floating_base=floating, geometry=False, mimic=mimic)
+        robot = load(urdf_path, floating_base=floating, geometry=False, mimic=mimic,
+                     package_dirs=list(package_dirs))
         self.reading, self.floating = reading, floating
         self._nb = 6 if floating else 0
         self.joint_names = tuple(robot.dof_names[self._nb:])
@@ -163,15 +164,18 @@ class PyBulletModel:
         # mapped by name anyway)
         flags = 0 if reading == "as-loaded" else pb.URDF_USE_INERTIA_FROM_FILE
         self._pb = pb
-        with quiet() as printed:
+        failure: BaseException | None = None
+        with meshes_pinned(robot) as readable, quiet() as printed:
             self._client = BulletClient(connection_mode=pb.DIRECT)
             try:
-                self._body = self._client.loadURDF(urdf_path, useFixedBase=not floating,
+                self._body = self._client.loadURDF(readable, useFixedBase=not floating,
                                                    flags=flags)
             except pb.error as exc:
-                self._client.disconnect()
-                raise EngineError(f"{urdf_path}: PyBullet cannot load the URDF ({exc}): "
-                                  f"{'; '.join(printed) or 'no message'}") from exc
+                failure = exc
+        if failure is not None:
+            self.close()
+            raise EngineError(f"{urdf_path}: PyBullet cannot load the URDF ({failure}): "
+                              f"{'; '.join(printed) or 'no message'}") from failure
         self.warnings = tuple(printed)
         self.explanations = explain_warnings(self.warnings)
         c, body = self._client, self._body
@@ -339,12 +343,14 @@ class PyBulletPeer:
         return None
 
     def load(self, urdf_path: str, reading: str, *, floating: bool,
-             mimic: str = "independent") -> PyBulletModel:
+             mimic: str = "independent", package_dirs: tuple[str, ...] = ()) -> PyBulletModel:
         """Load ``urdf_path`` in ``reading``, fixed base unless ``floating``.
 
         ``mimic``: ``"independent"`` (PyBullet's own reading, and the audit's: each mimic joint
         is a joint of its own) or ``"coupled"`` (each follows its master, as urdfdyn's default
         ``load``; the adapter projects PyBullet's dynamics onto the masters).
+        ``package_dirs``: folders holding the packages of ``package://`` meshes (PyBullet then
+        reads a copy with the meshes resolved, see :func:`._pybullet_io.meshes_pinned`).
 
         Raises:
             InvalidInput: an unknown reading (the message lists the valid ones).
@@ -352,7 +358,8 @@ class PyBulletPeer:
         """
         if reading not in READINGS:
             raise InvalidInput(f"unknown reading {reading!r}; valid: {', '.join(READINGS)}")
-        return PyBulletModel(urdf_path, reading, floating=floating, mimic=mimic)
+        return PyBulletModel(urdf_path, reading, floating=floating, mimic=mimic,
+                             package_dirs=tuple(package_dirs))
 
     def fix(self, urdf_text: str, *, floating: bool = False) -> tuple[str, list[str]]:
         """A copy PyBullet reads as urdfdyn does; see :mod:`._pybullet_fix`.
