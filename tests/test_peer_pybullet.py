@@ -162,6 +162,11 @@ def test_as_loaded_floating_differs_and_massless_root_refused(tmp_path):
                      "massless.urdf")
     with pytest.raises(EngineError, match="root link of mass 0 static"):
         PEER.load(str(massless), "as-intended", floating=True)
+    start, end = FLOATING_URDF.index("    <inertial>"), FLOATING_URDF.index("</inertial>") + 11
+    bare = FLOATING_URDF[:start] + FLOATING_URDF[end:]      # the torso without <inertial>
+    text, changes = PEER.fix(bare, floating=True)
+    assert any(c.startswith("link 'torso'") and "cannot fix" in c for c in changes)
+    assert text.count("<inertial>") == bare.count("<inertial>")   # left as it was
 
 
 def one_link(inertia, rpy="0 0 0", root="", mass=2.0, com="0.1 0.05 0.02"):

@@ -187,6 +187,11 @@ def fix_for_pybullet(urdf_text: str, *, floating: bool = False) -> tuple[str, li
         name, line = link.get("name"), link.sourceline
         where = f"link {name!r} (line {line})"
         inertial = link.find("inertial")
+        if inertial is None and floating and name == base:
+            changes.append(f"{where}: cannot fix: a floating root without <inertial> gets 1 kg "
+                           f"in PyBullet, and a massless root would be static; give the root "
+                           f"its mass (or merge it with the link fixed to it)")
+            continue
         if inertial is None:
             _zero_inertial(link)
             changes.append(f"{where}: no <inertial> (PyBullet: 1 kg, unit inertia): an explicit "
@@ -206,7 +211,8 @@ def fix_for_pybullet(urdf_text: str, *, floating: bool = False) -> tuple[str, li
         tensor = _tensor(tensor_el)
         moments, axes = principal_axes(tensor)
         a, b, c = moments
-        if min(a + b - c, a + c - b, b + c - a) < 0 or moments.min() < 0:
+        slack = 1e-12 * max(abs(moments).max(), 1e-300)   # rounding of eigh [kg·m²]
+        if min(a + b - c, a + c - b, b + c - a) < -slack or moments.min() < -slack:
             changes.append(f"{where}: cannot fix: the inertia violates the triangle inequality "
                            f"(principal moments {a:.6g}, {b:.6g}, {c:.6g}); PyBullet sets it to "
                            f"zero, and no physical tensor equals it")
