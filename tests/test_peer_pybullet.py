@@ -1,7 +1,8 @@
 """The PyBullet peer: both readings against Pinocchio, PyBullet's behaviours, ``fix()``.
 
 Reference: Pinocchio through urdfdyn's loader (``urdfdyn.load(path, geometry=False)``). States
-are Pinocchio configurations (continuous joints as (cos, sin); a floating base as
+are Pinocchio configurations (mimic joints independent, as PyBullet reads them; continuous joints
+as (cos, sin); a floating base as
 ``(x y z, qx qy qz qw)``), velocities in Pinocchio's convention.
 """
 
@@ -30,7 +31,7 @@ def reference(path, floating, q, dq, ddq, tau):
     """Pinocchio's M, g, C·dq, τ, ddq and total mass at one state."""
     import pinocchio as pin
 
-    robot = urdfdyn.load(str(path), floating_base=floating, geometry=False)
+    robot = urdfdyn.load(str(path), floating_base=floating, geometry=False, mimic="independent")
     model = robot.model
     model.gravity.linear[:] = GRAVITY
     data = model.createData()
@@ -45,7 +46,8 @@ def reference(path, floating, q, dq, ddq, tau):
 def random_state(path, floating, rng):
     import pinocchio as pin
 
-    model = urdfdyn.load(str(path), floating_base=floating, geometry=False).model
+    model = urdfdyn.load(str(path), floating_base=floating, geometry=False,
+                          mimic="independent").model
     lo, hi = -np.ones(model.nq), np.ones(model.nq)
     q = pin.randomConfiguration(model, lo, hi)
     return q, *rng.uniform(-2, 2, (3, model.nv))
@@ -131,6 +133,28 @@ def test_ur5_as_intended():
     # so the two recursions agree to rounding; 1e-10 for ddq (cond(M) of the wrist)
     assert max(worst[k] for k in ("M", "g", "Cdq", "tau", "mass")) < 1e-12, worst
     assert worst["ddq"] < 1e-10, worst
+
+
+def test_panda_products_of_inertia_until_fixed(tmp_path):
+    robot = urdfdyn.load("panda", geometry=False, mimic="independent")
+    path = Path(robot.urdf.path)
+    raw = errors(path, "as-intended", False, np.random.default_rng(3))
+    # every panda link has products of inertia: PyBullet's Jacobi diagonalisation leaves
+    # 3e-11 to 5e-11 relative in M (measured); far below its 1e-6·trace stop because the last
+    # sweep converges quadratically; 1e-9 allowed. The fixed root's 0.63 kg read as 0 (mass).
+    assert 1e-13 < raw["M"] < 1e-9, raw
+    fixed = tmp_path / "panda.urdf"
+    fixed.write_text(PEER.fix(robot.urdf.text)[0])
+    worst = {}
+    with PEER.load(str(fixed), "as-intended", floating=False,
+                   package_dirs=robot.package_dirs) as peer:
+        q = np.random.default_rng(4).uniform(-1, 1, robot.nv)
+        want = reference(path, False, q, q, q, q)
+        got = peer.quantities(q, q, q, q)
+        for key in ("M", "g", "Cdq", "tau"):
+            worst[key] = np.abs(getattr(got, key) - want[key]).max() / np.abs(want[key]).max()
+    # principal axes in the file: rounding only
+    assert max(worst.values()) < 1e-13, worst
 
 
 @pytest.mark.parametrize("which", ["floater", "tree"])
