@@ -143,8 +143,8 @@ def test_a_peer_that_crashes_is_a_failed_reading_not_the_end(write):
     assert report.unexplained[0].peer == "mujoco"
 
 
-def _codes(text: str, floating: bool = False) -> dict[str, object]:
-    causes = detect(read_facts(parse_urdf_text(text).root, floating))
+def _codes(text: str, floating: bool = False, coupled: bool = True) -> dict[str, object]:
+    causes = detect(read_facts(parse_urdf_text(text).root, floating, coupled=coupled))
     return {c.code: c for c in causes}
 
 
@@ -183,6 +183,7 @@ def test_detectors_find_each_known_behaviour():
                                '<origin xyz="0 0 0.4"/><mimic joint="j1"/>')
     cause = _codes(mimic)["pybullet-mimic-independent"]
     assert cause.joint == "j2" and "--mimic independent" in cause.remedy  # type: ignore
+    assert "pybullet-mimic-independent" not in _codes(mimic, coupled=False)
     fixed_mimic = arm_urdf().replace('<origin xyz="0.3 0 0"/>',
                                      '<origin xyz="0.3 0 0"/><mimic joint="j1"/>')
     assert _codes(fixed_mimic)["drake-fixed-mimic-refuses"].joint == "tool_joint"  # type: ignore

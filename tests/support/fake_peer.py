@@ -94,7 +94,7 @@ class FakePeer:
         with os.fdopen(fd, "w", encoding="utf-8") as fh:
             fh.write(text)
         try:
-            robot = ud.load(tmp, floating_base=floating, geometry=False)
+            robot = ud.load(tmp, floating_base=floating, geometry=False, mimic="independent")
         finally:
             os.unlink(tmp)
         names = tuple(n for n in robot.joint_names if n != "root_joint")

@@ -268,6 +268,8 @@ def _mimic(f: UrdfFacts) -> list[Cause]:
                 "mimic on a joint without degrees of freedom (urdfdyn and the others ignore it)",
                 joint=joint.name, line=joint.line, remedy="remove that <mimic> element"))
             continue
+        if not f.coupled:   # compared as independent joints: as the peers read them
+            continue
         for peer, how in (("mujoco", "ignores <mimic>: the joint moves freely"),
                           ("pybullet", "ignores <mimic>: the joint moves freely")):
             out.append(Cause(

@@ -57,12 +57,14 @@ class UrdfFacts:
         joints: by name, in file order.
         root: the root link's name.
         floating: whether urdfdyn reads the robot with a floating base.
+        coupled: whether urdfdyn couples the mimic joints (``--mimic coupled``).
     """
 
     links: dict[str, LinkFacts]
     joints: dict[str, JointFacts]
     root: str
     floating: bool
+    coupled: bool = False
 
 
 def _floats(text: str | None, n: int) -> tuple[float, ...]:
@@ -108,12 +110,13 @@ def _link(el: Any) -> LinkFacts:
     return link
 
 
-def read_facts(root: Any, floating: bool) -> UrdfFacts:
+def read_facts(root: Any, floating: bool, *, coupled: bool = False) -> UrdfFacts:
     """The links, joints and root of a parsed ``<robot>`` element.
 
     Args:
         root: the lxml ``<robot>`` element (``Robot.urdf.root``), with source lines.
         floating: whether urdfdyn reads the robot with a floating base.
+        coupled: whether urdfdyn couples the mimic joints.
     """
     links = {el.get("name", ""): _link(el) for el in root.findall("link")}
     joints: dict[str, JointFacts] = {}
@@ -134,4 +137,4 @@ def read_facts(root: Any, floating: bool) -> UrdfFacts:
     children = {j.child for j in joints.values()}
     roots = [name for name in links if name not in children]
     return UrdfFacts(links=links, joints=joints, root=roots[0] if roots else "",
-                     floating=floating)
+                     floating=floating, coupled=coupled)

@@ -37,7 +37,8 @@ def audit_urdf(source: str | os.PathLike, peers: Sequence[str | Peer] | None = N
         samples: random states (>= 1).
         seed: their seed.
         load_options: keyword arguments of :func:`urdfdyn.load` (``floating_base``,
-            ``package_dirs``, ``xacro``, ``mimic``...).
+            ``package_dirs``, ``xacro``...); mimic joints are independent unless told (the
+            peers read them so: MuJoCo and PyBullet ignore ``<mimic>``).
         readings: the readings to compare (default both).
         isolate: run each peer's reading in its own process (a peer that crashes the
             interpreter is then a ``"failed"`` result; see :mod:`urdfdyn.audit.isolate`).
@@ -62,12 +63,12 @@ def audit_urdf(source: str | os.PathLike, peers: Sequence[str | Peer] | None = N
     if bad:
         raise InvalidInput(f"unknown reading {bad[0]!r}; valid choices: {', '.join(READINGS)}")
     chosen = _peers(peers)
-    options = {**dict(load_options or {}), "geometry": False}
+    options = {"mimic": "independent", **dict(load_options or {}), "geometry": False}
     robot = load(source, **options)
     notes = []
     if robot.mimic_joints:
-        notes.append(f"mimic joints read {robot.mimic} (urdfdyn's --mimic); the peers load the "
-                     "file with urdfdyn's default reading of them")
+        notes.append(f"mimic joints read {robot.mimic} (--mimic); the peers read them as "
+                     "independent joints, as MuJoCo and PyBullet do")
     require_movable(robot.nv, robot.name, "audit")
     check_crosscheck_memory(robot.nv, samples)   # the checker's budget: (samples, nv, nv) arrays
     ref = reference_for(robot, samples, seed)
@@ -83,7 +84,8 @@ def audit_urdf(source: str | os.PathLike, peers: Sequence[str | Peer] | None = N
     finally:
         if temporary:
             os.unlink(temporary)
-    causes = detect(read_facts(robot.urdf.root, bool(robot.floating_base)))
+    causes = detect(read_facts(robot.urdf.root, bool(robot.floating_base),
+                               coupled=robot.mimic == "coupled"))
     return AuditReport(source=os.fspath(source), floating=bool(robot.floating_base),
                        samples=samples, seed=seed, results=results,
                        findings=explain(results, causes), notes=notes)

@@ -86,7 +86,7 @@ def _fix(args, options: dict, samples: int) -> int:
     from ..model.robot import load
 
     peer = get_peers([args.fix_for])[0]
-    robot = load(args.urdf, geometry=False, **options)
+    robot = load(args.urdf, geometry=False, **{"mimic": "independent", **options})
     text, changes = peer.fix(robot.urdf.text)
     atomic_write_text(args.output, text)
     print(f"wrote {args.output}: a copy of {args.urdf} for {peer.name} "
