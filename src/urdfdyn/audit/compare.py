@@ -39,15 +39,16 @@ QUANTITIES = ("M", "g", "Cdq", "tau", "ddq", "mass")
 
 
 def ddq_tolerance(condition: float) -> float:
-    """Tolerance of forward dynamics: ddq = M⁻¹(τ − b) loses up to log10 κ(M) digits.
+    """Tolerance of forward dynamics: ddq = M⁻¹(τ − b) amplifies relative errors by κ(M).
+
+    A peer whose M and τ agree within :data:`TOLERANCE` can differ in ddq by up to κ times that
+    (PyBullet's Jacobi error of 3e-11 in panda's M shows as 1.5e-9 in ddq), so ddq is held to
+    ``TOLERANCE · max(1, κ)``; M itself is compared directly.
 
     Args:
         condition: the largest condition number of the reference's M over the states.
-
-    Returns:
-        ``max(TOLERANCE, 1e-13 · κ)`` (float64 rounding, 1e-16, amplified by κ with a margin).
     """
-    return max(TOLERANCE, 1e-13 * float(condition))
+    return TOLERANCE * max(1.0, float(condition))
 
 
 @dataclass
@@ -108,6 +109,9 @@ class Reference:
         values: Pinocchio's ``M`` (B, nv, nv), ``g``, ``Cdq``, ``tau``, ``ddq`` (B, nv).
         condition: the largest condition number of M over the states.
         total_mass: [kg].
+        static_mass: of a fixed base, the mass of the links welded to the world [kg] (it does
+            not enter the dynamics: a peer that leaves it out, as PyBullet's massless fixed base
+            and MuJoCo's world body do, agrees); 0 for a floating base.
     """
 
     robot: Any
@@ -119,6 +123,7 @@ class Reference:
     values: dict[str, np.ndarray]
     condition: float
     total_mass: float
+    static_mass: float = 0.0
 
 
 def _random_quaternions(rng: np.random.Generator, samples: int) -> np.ndarray:
@@ -172,7 +177,8 @@ def reference_for(robot: Any, samples: int, seed: int) -> Reference:
     joints = tuple(name for name in robot.joint_names if name != "root_joint")
     return Reference(robot=robot, joints=joints, q_peer=q_peer, dq=dq, ddq=ddq, tau=tau,
                      values={"M": M, "g": g, "Cdq": Cdq, "tau": tau, "ddq": fd},
-                     condition=condition, total_mass=total)
+                     condition=condition, total_mass=total,
+                     static_mass=0.0 if base else float(inertias[0].mass))
 
 
 def _scale(values: dict[str, np.ndarray], key: str) -> float:
@@ -250,7 +256,8 @@ def _compare_reading(peer: Peer, ref: Reference, urdf_path: str, reading: str,
     names = tuple(model.joint_names)
     result.missing_joints = tuple(j for j in ref.joints if j not in names)
     result.extra_joints = tuple(j for j in names if j not in ref.joints)
-    mass_error = abs(peer_mass - ref_mass) / max(abs(ref_mass), 1e-300)
+    off = min(abs(peer_mass - ref_mass), abs(peer_mass - (ref_mass - ref.static_mass)))
+    mass_error = off / max(abs(ref_mass), 1e-300)
     if result.missing_joints or result.extra_joints:
         result.status = "joints"
         result.errors = {"mass": mass_error}
