@@ -17,6 +17,7 @@ __all__ = ["PEERS", "get_peers", "peer_names"]
 
 #: Peer name -> the module that defines its adapter as ``PEER`` (one line per peer).
 PEERS: dict[str, str] = {
+    "drake": "urdfdyn.audit.peers.drake",
 }
 
 

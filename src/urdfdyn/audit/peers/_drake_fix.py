@@ -1,0 +1,190 @@
+"""What Drake 1.51 does to URDF inertias; the copy (``--fix-for drake``) it reads as urdfdyn does.
+
+Drake's URDF parser (checked on 1.51):
+
+* mass 0 with a non-zero inertia tensor: Drake cannot hold rotational inertia without mass; it
+  warns (``condition 'mass > 0' failed``) and substitutes a 1 kg solid sphere of water density
+  (radius 6.2 cm) at the ``<origin>``. Pinocchio keeps the tensor on a massless body.
+* principal moments violating the triangle inequality (A + B < C): Drake warns
+  (``did not pass the test CouldBePhysicallyValid()``) and substitutes a solid sphere of the same
+  mass and water density.
+* a link without ``<inertial>``: massless, no rotational inertia, as the URDF spec and urdfdyn say
+  (no change needed).
+* the root link is left free unless welded; a URDF link named ``world`` joined to the root by a
+  fixed joint is welded by Drake's parser itself.
+"""
+
+from __future__ import annotations
+
+import re
+from typing import Any
+
+import numpy as np
+
+from urdfdyn.audit.peer import PeerExplanation
+
+__all__ = ["explain_warnings", "fix_for_drake", "root_link", "MOMENTS"]
+
+MOMENTS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+"""The six attributes of a URDF ``<inertia>``."""
+
+_TRIANGLE_SLACK = 64 * np.finfo(float).eps
+"""Relative rounding accepted in A + B >= C (below Drake's own tolerance of a few eps, so a tensor
+this accepts is one Drake accepts; a fixed tensor sits this far inside, surviving its rewrite)."""
+
+_WARNING = re.compile(r":(\d+): warning: ")
+
+
+def _link_lines(root: Any) -> list[tuple[int, int, str]]:
+    """``(first line, last line, link name)`` per ``<link>`` of a parsed URDF."""
+    out = []
+    for link in root.iterchildren("link"):
+        lines = [e.sourceline for e in link.iter() if isinstance(e.sourceline, int)]
+        if lines:
+            out.append((min(lines), max(lines), link.get("name") or ""))
+    return out
+
+
+def explain_warnings(urdf: Any, messages: list[str]) -> list[PeerExplanation]:
+    """The Drake inertia substitutions behind ``messages``, each naming its link and line.
+
+    Args:
+        urdf: the :class:`~urdfdyn.model.urdf_text.UrdfText` Drake read.
+        messages: Drake's logged messages while parsing it.
+    """
+    spans = _link_lines(urdf.root)
+    out = []
+    for message in messages:
+        found = _WARNING.search(message)
+        if not found:
+            continue
+        line = int(found.group(1))
+        link = next((name for lo, hi, name in spans if lo <= line <= hi), None)
+        where = f"link {link!r} (line {line})"
+        if "'mass > 0' failed" in message:
+            out.append(PeerExplanation(
+                "drake-mass0-sphere", f"{where}: mass 0 with a non-zero inertia tensor; Drake "
+                "substituted a 1 kg solid sphere of water density", link=link,
+                remedy="zero the tensor, or give the link its real mass "
+                "(urdfdyn audit --fix-for drake)"))
+        elif "triangle inequality" in message or "CouldBePhysicallyValid" in message:
+            out.append(PeerExplanation(
+                "drake-triangle-sphere", f"{where}: principal moments violate the triangle "
+                "inequality; Drake substituted a solid sphere of the same mass", link=link,
+                remedy="correct the tensor so that A + B >= C (urdfdyn audit --fix-for drake "
+                "lowers the largest moment to the sum of the other two)"))
+    return out
+
+
+def _tensor(inertia: Any) -> np.ndarray:
+    v = {k: float(inertia.get(k, "0")) for k in MOMENTS}
+    return np.array([[v["ixx"], v["ixy"], v["ixz"]],
+                     [v["ixy"], v["iyy"], v["iyz"]],
+                     [v["ixz"], v["iyz"], v["izz"]]])
+
+
+def _write_tensor(inertia: Any, tensor: np.ndarray) -> None:
+    values = {"ixx": tensor[0, 0], "ixy": tensor[0, 1], "ixz": tensor[0, 2],
+              "iyy": tensor[1, 1], "iyz": tensor[1, 2], "izz": tensor[2, 2]}
+    for key, value in values.items():
+        inertia.set(key, repr(float(value)) if value != 0 else "0")
+
+
+def _fix_inertial(link: Any, changes: list[str]) -> None:
+    name = link.get("name")
+    inertial = link.find("inertial")
+    if inertial is None:
+        return
+    mass_element, inertia = inertial.find("mass"), inertial.find("inertia")
+    if mass_element is None or inertia is None:
+        return
+    mass = float(mass_element.get("value", "0"))
+    tensor = _tensor(inertia)
+    line = inertial.sourceline   # the line Drake names in its warning
+    if mass == 0 and np.any(tensor != 0):
+        _write_tensor(inertia, np.zeros((3, 3)))
+        changes.append(f"line {line}: link {name!r}: mass 0 with a non-zero inertia tensor: "
+                       "tensor set to zero (Drake would substitute a 1 kg water-density sphere; "
+                       "Pinocchio keeps the tensor, so this drops that rotational inertia for "
+                       "every reader: give the link its real mass if it has one)")
+        return
+    moments, axes = np.linalg.eigh(tensor)
+    slack = _TRIANGLE_SLACK * max(float(moments[2]), 0.0)
+    if mass > 0 and moments[0] >= 0 and moments[0] + moments[1] < moments[2] - slack:
+        fixed = moments.copy()
+        fixed[2] = (moments[0] + moments[1]) * (1 - slack / moments[2])
+        _write_tensor(inertia, axes @ np.diag(fixed) @ axes.T)
+        changes.append(f"line {line}: link {name!r}: principal moments {moments[0]:.6g}, "
+                       f"{moments[1]:.6g}, {moments[2]:.6g} violate the triangle inequality: the "
+                       f"largest lowered to {fixed[2]:.6g} (Drake would substitute a sphere of "
+                       "the same mass; this changes the link's inertia for every reader)")
+
+
+def _link_of(joint: Any, tag: str) -> str:
+    element = joint.find(tag)
+    return "" if element is None else element.get("link") or ""
+
+
+def root_link(root: Any) -> str | None:
+    """The root link of a parsed URDF ``<robot>`` element (``None`` for a loop)."""
+    from urdfdyn.model.urdf_tree import UrdfTree
+
+    links = [e.get("name") or "" for e in root.iterchildren("link")]
+    joints = [(e.get("name") or "", _link_of(e, "parent"), _link_of(e, "child"))
+              for e in root.iterchildren("joint")]
+    return UrdfTree.build(links, joints).root
+
+
+def _unique(name: str, taken: set[str]) -> str:
+    out, k = name, 1
+    while out in taken:
+        k += 1
+        out = f"{name}_{k}"
+    return out
+
+
+def fix_for_drake(urdf_text: str, *, floating: bool = False) -> tuple[str, list[str]]:
+    """A copy of ``urdf_text`` that Drake reads as urdfdyn does, and the changes made.
+
+    Changes: the tensor of a mass-0 link zeroed; a tensor violating the triangle inequality made
+    valid (its largest principal moment lowered to the sum of the other two, axes kept); for a
+    fixed-base robot (``floating=False``) a ``world`` link and a fixed joint from it to the root
+    link, so Drake welds the root without code (urdfdyn and Pinocchio read the same robot).
+
+    Args:
+        urdf_text: the URDF.
+        floating: whether the robot is meant to have a free-flyer root (no ``world`` link added).
+
+    Returns:
+        ``(fixed text, changes)``; each change names its line and link. Unchanged text when
+        nothing needed fixing.
+
+    Raises:
+        InvalidUrdf: the text is not a screened, well-formed URDF.
+    """
+    from lxml import etree
+
+    from urdfdyn.model.urdf_text import parse_urdf_text
+
+    urdf = parse_urdf_text(urdf_text)
+    root = urdf.root
+    changes: list[str] = []
+    for link in root.iterchildren("link"):
+        _fix_inertial(link, changes)
+    top = root_link(root)
+    if not floating and top is not None and top != "world":
+        joint_name = _unique("world_joint", {e.get("name") or "" for e in root.iter("joint")})
+        first = next(root.iterchildren("link"))
+        world = etree.Element("link", name="world")
+        joint = etree.fromstring(f'<joint name="{joint_name}" type="fixed"><parent link="world"/>'
+                                 f'<child link="{top}"/></joint>')
+        previous = first.getprevious()
+        world.tail = joint.tail = (root.text if previous is None else previous.tail) or "\n"
+        first.addprevious(world)
+        first.addprevious(joint)
+        line = root.find(f"link[@name='{top}']").sourceline
+        changes.append(f"line {line}: root link {top!r}: added a `world` link and fixed joint "
+                       f"{joint_name!r} to it (Drake leaves an unwelded root free)")
+    if not changes:
+        return urdf_text, []
+    return etree.tostring(root, encoding="unicode") + "\n", changes
