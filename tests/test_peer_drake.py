@@ -71,6 +71,7 @@ def line_of(text, needle):
 
 MASS0_LINE = line_of(BAD_URDF, '<inertial><origin xyz="0.1 0 0"/><mass value="0"/>')
 TRIANGLE_LINE = line_of(BAD_URDF, '<inertial><origin xyz="0.2 0.05 0"')
+DAMPING_LINE = line_of(BAD_URDF, '<dynamics damping="0.7"/>')
 BASE_LINE = line_of(BAD_URDF, '<link name="base">')
 
 
@@ -173,7 +174,7 @@ def test_example_robot_data(name, floating):
 def test_as_loaded_leaves_the_root_free(bad):
     loaded, robot = bad["loaded"], bad["robot"]
     assert loaded.floating and loaded.root_left_free and loaded.root_link == "base"
-    assert "drake-root-free" in {e.code for e in loaded.explanations}
+    assert "drake-free-root" in {e.code for e in loaded.explanations}
     assert not bad["intended"].floating
     # held at the origin, the joint block is the welded one; forward dynamics lets it fall
     intended = bad["intended"]
@@ -203,7 +204,7 @@ def test_mass_zero_with_tensor_becomes_a_1kg_sphere(bad, reading):
     assert mass == pytest.approx(1.0, rel=1e-12)   # Drake's 1 kg, to rounding
     want = _water_sphere_moment(1.0) * np.eye(3)
     assert np.allclose(central.CopyToFullMatrix3(), want, rtol=1e-9, atol=1e-15)
-    found = [e for e in model.explanations if e.code == "drake-mass0-sphere"]
+    found = [e for e in model.explanations if e.code == "drake-zero-mass-sphere"]
     assert [e.link for e in found] == ["massless"] and f"line {MASS0_LINE})" in found[0].message
     assert any("mass > 0" in w for w in model.warnings)
 
@@ -239,14 +240,14 @@ def test_damping_is_kept_as_loaded_and_dropped_as_intended(bad):
 def test_fix_removes_every_behaviour(bad):
     changes = bad["changes"]
     assert [c.split(":")[0] for c in changes] == \
-        [f"line {MASS0_LINE}", f"line {TRIANGLE_LINE}", f"line {BASE_LINE}"]
-    assert "'massless'" in changes[0] and "'flat'" in changes[1] and "'base'" in changes[2]
+        [f"line {MASS0_LINE}", f"line {TRIANGLE_LINE}", f"line {DAMPING_LINE}", f"line {BASE_LINE}"]
+    for change, name in zip(changes, ("'massless'", "'flat'", "'j3'", "'base'"), strict=True):
+        assert name in change
     fixed = bad["fixed"]
-    assert not fixed.floating and not fixed.warnings
-    assert {e.code for e in fixed.explanations} == {"drake-joint-damping"}
+    assert not fixed.floating and not fixed.warnings and not fixed.explanations
     # as loaded (no weld, no option), Drake now reads the copy as Pinocchio reads it
     assert fixed.total_mass == pytest.approx(2 + 1.5 + 0.5, rel=1e-12)
-    assert_matches(fixed, bad["fixed_robot"], np.random.default_rng(9), skip=("tau", "ddq"))
+    assert_matches(fixed, bad["fixed_robot"], np.random.default_rng(9))
 
 
 def test_fix_keeps_a_clean_or_floating_file(bad):

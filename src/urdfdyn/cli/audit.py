@@ -83,7 +83,8 @@ def _fix(args, options: dict, samples: int) -> int:
 
     peer = get_peers([args.fix_for])[0]
     robot = load(args.urdf, geometry=False, **{"mimic": "independent", **options})
-    text, changes = peer.fix(robot.urdf.text)
+    floating = {"floating": bool(robot.floating_base)} if peer.name == "drake" else {}
+    text, changes = peer.fix(robot.urdf.text, **floating)   # Drake's adds a world link if fixed
     atomic_write_text(args.output, text)
     print(f"wrote {args.output}: a copy of {args.urdf} for {peer.name} "
           f"({len(changes)} change{'s' if len(changes) != 1 else ''})")

@@ -10,6 +10,8 @@ Drake's URDF parser (checked on 1.51):
   mass and water density.
 * a link without ``<inertial>``: massless, no rotational inertia, as the URDF spec and urdfdyn say
   (no change needed).
+* ``<dynamics damping>``: Drake's joint damping, in its forward and (through the force
+  elements) inverse dynamics; urdfdyn's dynamics have none.
 * the root link is left free unless welded; a URDF link named ``world`` joined to the root by a
   fixed joint is welded by Drake's parser itself.
 """
@@ -63,7 +65,7 @@ def explain_warnings(urdf: Any, messages: list[str]) -> list[PeerExplanation]:
         where = f"link {link!r} (line {line})"
         if "'mass > 0' failed" in message:
             out.append(PeerExplanation(
-                "drake-mass0-sphere", f"{where}: mass 0 with a non-zero inertia tensor; Drake "
+                "drake-zero-mass-sphere", f"{where}: mass 0 with a non-zero inertia tensor; Drake "
                 "substituted a 1 kg solid sphere of water density", link=link,
                 remedy="zero the tensor, or give the link its real mass "
                 "(urdfdyn audit --fix-for drake)"))
@@ -120,6 +122,17 @@ def _fix_inertial(link: Any, changes: list[str]) -> None:
                        "the same mass; this changes the link's inertia for every reader)")
 
 
+def _fix_damping(joint: Any, changes: list[str]) -> None:
+    dynamics = joint.find("dynamics")
+    if dynamics is None or float(dynamics.get("damping", "0") or 0) == 0:
+        return
+    value = dynamics.get("damping")
+    dynamics.set("damping", "0")
+    changes.append(f"line {dynamics.sourceline}: joint {joint.get('name')!r}: <dynamics "
+                   f"damping=\"{value}\"> set to 0 (Drake applies it as joint damping in τ and "
+                   "ddq; urdfdyn's dynamics have none: keep it for a damped Drake simulation)")
+
+
 def _link_of(joint: Any, tag: str) -> str:
     element = joint.find(tag)
     return "" if element is None else element.get("link") or ""
@@ -147,7 +160,8 @@ def fix_for_drake(urdf_text: str, *, floating: bool = False) -> tuple[str, list[
     """A copy of ``urdf_text`` that Drake reads as urdfdyn does, and the changes made.
 
     Changes: the tensor of a mass-0 link zeroed; a tensor violating the triangle inequality made
-    valid (its largest principal moment lowered to the sum of the other two, axes kept); for a
+    valid (its largest principal moment lowered to the sum of the other two, axes kept); joint
+    damping set to 0; for a
     fixed-base robot (``floating=False``) a ``world`` link and a fixed joint from it to the root
     link, so Drake welds the root without code (urdfdyn and Pinocchio read the same robot).
 
@@ -171,6 +185,8 @@ def fix_for_drake(urdf_text: str, *, floating: bool = False) -> tuple[str, list[
     changes: list[str] = []
     for link in root.iterchildren("link"):
         _fix_inertial(link, changes)
+    for joint in root.iterchildren("joint"):
+        _fix_damping(joint, changes)
     top = root_link(root)
     if not floating and top is not None and top != "world":
         joint_name = _unique("world_joint", {e.get("name") or "" for e in root.iter("joint")})

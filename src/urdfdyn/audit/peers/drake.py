@@ -227,7 +227,7 @@ class DrakePeer:
         explanations = explain_warnings(robot.urdf, messages)
         if left_free:
             explanations.append(PeerExplanation(
-                "drake-root-free", f"Drake left the root link {root!r} free (a quaternion floating "
+                "drake-free-root", f"Drake left the root link {root!r} free (a quaternion floating "
                 "joint): the fixed-base robot floats and falls in forward dynamics", link=root,
                 remedy=f"plant.WeldFrames(plant.world_frame(), plant.GetFrameByName({root!r})) "
                 "before Finalize(), or a `world` link with a fixed joint to the root "
