@@ -262,7 +262,13 @@ def test_mimic_joints_are_coupled(folder):
                             '<mimic joint="j1" multiplier="-1.5" offset="0.2"/>')
     fixed, _ = PEER.fix(text)
     path = write(folder, "mimic.urdf", fixed)
-    model = PEER.load(path, "as-intended", floating=False)
+    model = PEER.load(path, "as-intended", floating=False, mimic="coupled")
     robot = ud.load(path, geometry=False)
     assert "j3" not in model.joint_names and any("j3" in n for n in model.notes)
     assert_matches(model, robot, np.random.default_rng(10))
+    # the audit's default: every mimic joint a joint of its own, in Drake as in urdfdyn
+    model = PEER.load(path, "as-intended", floating=False)
+    robot = ud.load(path, geometry=False, mimic="independent")
+    assert model.joint_names == robot.joint_names and model.constrained
+    assert "drake-mimic-continuous" in {e.code for e in model.explanations}
+    assert_matches(model, robot, np.random.default_rng(11))

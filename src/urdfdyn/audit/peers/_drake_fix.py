@@ -112,9 +112,9 @@ def _fix_inertial(link: Any, changes: list[str]) -> None:
         return
     moments, axes = np.linalg.eigh(tensor)
     slack = _TRIANGLE_SLACK * max(float(moments[2]), 0.0)
-    if mass > 0 and moments[0] >= 0 and moments[0] + moments[1] < moments[2] - slack:
-        fixed = moments.copy()
-        fixed[2] = (moments[0] + moments[1]) * (1 - slack / moments[2])
+    if mass > 0 and moments[0] >= -slack and moments[0] + moments[1] < moments[2] - slack:
+        fixed = np.maximum(moments, 0.0)   # eigen-noise of a rod-like tensor: -1e-22 -> 0
+        fixed[2] = (fixed[0] + fixed[1]) * (1 - _TRIANGLE_SLACK)
         _write_tensor(inertia, axes @ np.diag(fixed) @ axes.T)
         changes.append(f"line {line}: link {name!r}: principal moments {moments[0]:.6g}, "
                        f"{moments[1]:.6g}, {moments[2]:.6g} violate the triangle inequality: the "

@@ -81,6 +81,8 @@ class DrakeModel:
         root_left_free: Drake left the root free while urdfdyn's robot is fixed-base.
         notes: what the adapter did that the user should know (mimic joints solved, ...).
         explanations: the Drake behaviours seen on load (:class:`PeerExplanation`).
+        constrained: the plant has constraints (``<mimic>`` couplers), which a continuous
+            plant's forward dynamics refuses: ``ddq`` is then solved from Drake's M and h.
         refusals: what Drake refused while computing quantities (then ``ddq`` is ``None``), e.g.
             forward dynamics of a tree whose articulated inertia is singular.
         coordinates: where urdfdyn's coordinates sit in Drake's.
@@ -102,6 +104,7 @@ class DrakeModel:
     notes: tuple[str, ...] = ()
     explanations: tuple[PeerExplanation, ...] = ()
     refusals: list[str] = field(default_factory=list)
+    constrained: bool = False
     peer: str = "drake"
 
     def quantities(self, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray,
@@ -136,11 +139,11 @@ class DrakeModel:
         tau_id = J.T @ plant.CalcInverseDynamics(ctx, J @ ddq + c, forces)
         acc: np.ndarray | None = None
         try:
-            if cmap.orthonormal_columns:   # Drake's own forward dynamics, forces mapped by J
+            if cmap.orthonormal_columns and not self.constrained:   # Drake's own, forces by J
                 plant.get_applied_generalized_force_input_port().FixValue(ctx, J @ tau)
                 derivatives = plant.EvalTimeDerivatives(ctx).get_vector().CopyToVector()
                 acc = J.T @ (derivatives[plant.num_positions():] - c)
-            else:                          # mimic joints: Drake's h, solved in urdfdyn's q
+            else:   # mimic joints (constraints): Drake's M and h, solved in urdfdyn's q
                 h = J.T @ plant.CalcInverseDynamics(ctx, c, forces)
                 acc = np.linalg.solve(M, tau - h)
         except (RuntimeError, np.linalg.LinAlgError) as exc:   # Drake refuses a singular tree
@@ -184,7 +187,8 @@ class DrakePeer:
             return f"{_INSTALL} ({exc})"
         return None
 
-    def load(self, urdf_path: str, reading: str, *, floating: bool) -> DrakeModel:
+    def load(self, urdf_path: str, reading: str, *, floating: bool,
+             mimic: str = "independent") -> DrakeModel:
         """Read ``urdf_path`` into a Drake plant.
 
         Args:
@@ -192,6 +196,9 @@ class DrakePeer:
             reading: ``"as-loaded"`` or ``"as-intended"``.
             floating: whether urdfdyn's robot has a free-flyer root (then Drake's root stays free
                 in both readings).
+            mimic: how urdfdyn's reference reads ``<mimic>`` joints: ``"independent"`` (the
+                audit's choice: each is a joint of its own, as in Drake's continuous plant) or
+                ``"coupled"`` (the adapter couples Drake's follower joints to their masters).
 
         Raises:
             InvalidInput: an unknown reading.
@@ -204,7 +211,7 @@ class DrakePeer:
 
         import urdfdyn as ud
 
-        robot = ud.load(urdf_path, floating_base=floating, geometry=False)
+        robot = ud.load(urdf_path, floating_base=floating, geometry=False, mimic=mimic)
         root = _root_link(robot)
         plant = MultibodyPlant(time_step=0.0)
         with _drake_messages() as messages:
@@ -238,6 +245,16 @@ class DrakePeer:
                 f"{joint!r} as joint damping (τ and ddq change with the joint velocity)",
                 joint=joint, remedy="joint.SetDampingVector(context, [0]) (urdfdyn ignores "
                 "damping)", quantities=("tau", "ddq")))
+        constrained = plant.num_constraints() > 0
+        if constrained:
+            notes.append(f"{plant.num_constraints()} constraint(s) (<mimic> couplers): a "
+                         "continuous plant's forward dynamics refuses them; ddq solved from "
+                         "Drake's M and h, which ignore them")
+            explanations.append(PeerExplanation(
+                "drake-mimic-continuous", "Drake turns <mimic> into coupler constraints, which "
+                "a continuous MultibodyPlant refuses in forward dynamics (and its M, h ignore)",
+                remedy="a discrete plant with the SAP solver to couple the joints",
+                quantities=("ddq",)))
         if reading == "as-intended" and not floating and not welded_by_file:
             notes.append(f"root link {root!r} welded to the world (plant.WeldFrames)")
         return DrakeModel(
@@ -245,7 +262,7 @@ class DrakePeer:
             joint_names=tuple(robot.dof_names[6 if floating else 0:]), warnings=tuple(messages),
             total_mass=float(plant.CalcTotalMass(context)), floating=free, root_link=root,
             root_left_free=left_free, coordinates=cmap, plant=plant, context=context, robot=robot,
-            notes=tuple(notes), explanations=tuple(explanations))
+            notes=tuple(notes), explanations=tuple(explanations), constrained=constrained)
 
     def fix(self, urdf_text: str, *, floating: bool = False) -> tuple[str, list[str]]:
         """A copy of ``urdf_text`` Drake reads as urdfdyn does, and the changes (with lines).
