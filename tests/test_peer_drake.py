@@ -272,3 +272,37 @@ def test_mimic_joints_are_coupled(folder):
     assert model.joint_names == robot.joint_names and model.constrained
     assert "drake-mimic-continuous" in {e.code for e in model.explanations}
     assert_matches(model, robot, np.random.default_rng(11))
+
+
+ROD_URDF = BAD_URDF.replace(
+    '<inertia ixx="0.01" iyy="0.01" izz="0.05" ixy="0.001" ixz="0" iyz="0"/>',
+    '<inertia ixx="1.5e-6" iyy="1.5e-6" izz="0" ixy="1.5e-6" ixz="0" iyz="0"/>')
+"""`flat` made rod-like (principal moments 0, 0, 3e-6 up to eigen-noise): A + B < C too."""
+
+
+def test_rod_like_tensor_is_fixed(folder):
+    path = write(folder, "rod.urdf", ROD_URDF)
+    loaded = PEER.load(path, "as-intended", floating=False)
+    assert [e.link for e in loaded.explanations if e.code == "drake-triangle-sphere"] == ["flat"]
+    text, changes = PEER.fix(ROD_URDF)
+    assert any("'flat'" in c and "triangle" in c for c in changes)
+    fixed = write(folder, "rod.drake.urdf", text)
+    model = PEER.load(fixed, "as-loaded", floating=False)
+    assert not model.warnings and not model.explanations
+    assert_matches(model, ud.load(fixed, geometry=False), np.random.default_rng(12))
+
+
+def test_a_world_link_in_the_file_is_welded_by_drake(bad, folder):
+    path = write(folder, "world.urdf", bad["text"])   # the fixed copy has a world link
+    model = PEER.load(path, "as-loaded", floating=False)
+    assert not model.floating and not model.root_left_free
+    again, changes = PEER.fix(bad["text"])
+    assert changes == [] and again.count('name="world"') == 1
+
+
+def test_an_absent_drake_is_reported_not_raised(monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "pydrake.multibody.plant", None)   # import now fails
+    reason = PEER.available()
+    assert reason is not None and "pip install urdfdyn[peers]" in reason
