@@ -306,3 +306,41 @@ def test_an_absent_drake_is_reported_not_raised(monkeypatch):
     monkeypatch.setitem(sys.modules, "pydrake.multibody.plant", None)   # import now fails
     reason = PEER.available()
     assert reason is not None and "pip install urdfdyn[peers]" in reason
+
+
+REFUSED_URDF = BAD_URDF.replace(
+    '<origin xyz="0.1 0 0"/></joint>',
+    '<origin xyz="0.1 0 0"/>\n    <mimic joint="j1"/></joint>\n'
+    '  <transmission name="t_gone"><type>transmission_interface/SimpleTransmission</type>\n'
+    '    <joint name="gone"/><actuator name="m"/></transmission>')
+"""A <mimic> on the fixed joint j4 and a <transmission> of an undefined joint: Drake refuses."""
+
+
+def test_elements_drake_refuses(folder):
+    from urdfdyn.errors import InvalidModel
+
+    assert REFUSED_URDF.count("<mimic") == 1 and "t_gone" in REFUSED_URDF
+    path = write(folder, "refused.urdf", REFUSED_URDF)
+    with pytest.raises(InvalidModel, match="Drake cannot read it"):
+        PEER.load(path, "as-loaded", floating=False)
+    robot = ud.load(path, geometry=False, mimic="independent")
+    intended = PEER.load(path, "as-intended", floating=False)
+    assert sum("removed" in n for n in intended.notes) == 2
+    assert {e.link for e in intended.explanations} == {"massless", "flat"}
+    # the dropped elements leave every other line where it was
+    from lxml import etree
+
+    from urdfdyn.audit.peers._drake_fix import drop_refused_elements
+    from urdfdyn.model.urdf_text import parse_urdf_text
+
+    marked = REFUSED_URDF.replace("</robot>", '<material name="end"/>\n</robot>')
+    root = parse_urdf_text(marked).root
+    drop_refused_elements(root)
+    after = '<?xml version="1.0"?>\n' + etree.tostring(root, encoding="unicode")
+    assert "t_gone" not in after and line_of(after, '"end"') == line_of(marked, '"end"')
+    text, changes = PEER.fix(REFUSED_URDF)
+    assert sum("removed" in c for c in changes) == 2
+    fixed = write(folder, "refused.drake.urdf", text)
+    model = PEER.load(fixed, "as-loaded", floating=False)
+    assert_matches(model, ud.load(fixed, geometry=False), np.random.default_rng(13))
+    assert robot.joint_names == model.joint_names

@@ -12,6 +12,8 @@ Drake's URDF parser (checked on 1.51):
   (no change needed).
 * ``<dynamics damping>``: Drake's joint damping, in its forward and (through the force
   elements) inverse dynamics; urdfdyn's dynamics have none.
+* a ``<mimic>`` on a fixed joint or naming an undefined joint, a ``<transmission>`` naming an
+  undefined joint: the whole file is refused.
 * the root link is left free unless welded; a URDF link named ``world`` joined to the root by a
   fixed joint is welded by Drake's parser itself.
 """
@@ -25,7 +27,7 @@ import numpy as np
 
 from urdfdyn.audit.peer import PeerExplanation
 
-__all__ = ["explain_warnings", "fix_for_drake", "root_link", "MOMENTS"]
+__all__ = ["explain_warnings", "fix_for_drake", "drop_refused_elements", "root_link", "MOMENTS"]
 
 MOMENTS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
 """The six attributes of a URDF ``<inertia>``."""
@@ -133,6 +135,54 @@ def _fix_damping(joint: Any, changes: list[str]) -> None:
                    "ddq; urdfdyn's dynamics have none: keep it for a damped Drake simulation)")
 
 
+def drop_refused_elements(root: Any) -> list[str]:
+    """Remove the elements for which Drake's parser refuses the whole file.
+
+    Drake 1.51 refuses a ``<mimic>`` on a joint without degrees of freedom (``fixed``), one
+    naming a joint the file does not define, and a ``<transmission>`` naming an undefined joint;
+    urdfdyn (mimic joints independent, transmissions unused) ignores all three. Each is replaced
+    by a comment of as many lines, so the rest keeps its line numbers.
+
+    Args:
+        root: the parsed ``<robot>`` element, changed in place.
+
+    Returns:
+        The changes, each naming its line and joint.
+    """
+    names = {e.get("name") for e in root.iterchildren("joint")}
+    changes = []
+    for joint in root.iterchildren("joint"):
+        for mimic in joint.findall("mimic"):
+            master = mimic.get("joint")
+            if joint.get("type") == "fixed":
+                why = "a fixed joint cannot mimic"
+            elif master not in names:
+                why = f"it names joint {master!r}, which the file does not define"
+            else:
+                continue
+            changes.append(f"line {mimic.sourceline}: joint {joint.get('name')!r}: <mimic> "
+                           f"removed (Drake refuses the whole file: {why}; urdfdyn ignores it)")
+            _replace_by_comment(mimic, "a <mimic> Drake refuses")
+    for transmission in root.iterchildren("transmission"):
+        missing = [j.get("name") for j in transmission.iter("joint") if j.get("name") not in names]
+        if missing:
+            changes.append(f"line {transmission.sourceline}: transmission "
+                           f"{transmission.get('name')!r}: removed (it names joint "
+                           f"{missing[0]!r}, which the file does not define: Drake refuses the "
+                           "whole file; urdfdyn does not use transmissions)")
+            _replace_by_comment(transmission, "a <transmission> Drake refuses")
+    return changes
+
+
+def _replace_by_comment(element: Any, what: str) -> None:
+    from lxml import etree
+
+    lines = etree.tostring(element, encoding="unicode", with_tail=False).count("\n")
+    comment = etree.Comment(f" {what}, removed " + "\n" * lines)
+    comment.tail = element.tail
+    element.getparent().replace(element, comment)
+
+
 def _link_of(joint: Any, tag: str) -> str:
     element = joint.find(tag)
     return "" if element is None else element.get("link") or ""
@@ -161,7 +211,7 @@ def fix_for_drake(urdf_text: str, *, floating: bool = False) -> tuple[str, list[
 
     Changes: the tensor of a mass-0 link zeroed; a tensor violating the triangle inequality made
     valid (its largest principal moment lowered to the sum of the other two, axes kept); joint
-    damping set to 0; for a
+    damping set to 0; the ``<mimic>`` and ``<transmission>`` elements Drake refuses removed; for a
     fixed-base robot (``floating=False``) a ``world`` link and a fixed joint from it to the root
     link, so Drake welds the root without code (urdfdyn and Pinocchio read the same robot).
 
@@ -187,6 +237,7 @@ def fix_for_drake(urdf_text: str, *, floating: bool = False) -> tuple[str, list[
         _fix_inertial(link, changes)
     for joint in root.iterchildren("joint"):
         _fix_damping(joint, changes)
+    changes += drop_refused_elements(root)
     top = root_link(root)
     if not floating and top is not None and top != "world":
         joint_name = _unique("world_joint", {e.get("name") or "" for e in root.iter("joint")})

@@ -34,7 +34,12 @@ import numpy as np
 
 from urdfdyn.audit.peer import READINGS, PeerExplanation, PeerQuantities
 from urdfdyn.audit.peers._drake_convert import CoordinateMap
-from urdfdyn.audit.peers._drake_fix import explain_warnings, fix_for_drake, root_link
+from urdfdyn.audit.peers._drake_fix import (
+    drop_refused_elements,
+    explain_warnings,
+    fix_for_drake,
+    root_link,
+)
 from urdfdyn.errors import InvalidInput, InvalidModel
 
 __all__ = ["DrakePeer", "DrakeModel", "PEER"]
@@ -213,10 +218,16 @@ class DrakePeer:
 
         robot = ud.load(urdf_path, floating_base=floating, geometry=False, mimic=mimic)
         root = _root_link(robot)
+        urdf, dropped = robot.urdf, list[str]()
+        if reading == "as-intended":   # elements Drake refuses, which urdfdyn ignores
+            urdf, dropped = _without_refused_elements(robot.urdf)
         plant = MultibodyPlant(time_step=0.0)
         with _drake_messages() as messages:
             try:
-                instances = Parser(plant).AddModels(Path(urdf_path))
+                if dropped:
+                    instances = Parser(plant).AddModelsFromString(urdf.text, "urdf")
+                else:
+                    instances = Parser(plant).AddModels(Path(urdf_path))
             except RuntimeError as exc:
                 raise InvalidModel(f"{urdf_path}: Drake cannot read it: "
                                    f"{str(exc).splitlines()[0]}") from None
@@ -231,7 +242,8 @@ class DrakePeer:
         cmap, notes = _coordinates(plant, robot, instance, root_body, floating)
         free = cmap.base is not None
         left_free = free and not floating
-        explanations = explain_warnings(robot.urdf, messages)
+        notes += dropped
+        explanations = explain_warnings(urdf, messages)
         if left_free:
             explanations.append(PeerExplanation(
                 "drake-free-root", f"Drake left the root link {root!r} free (a quaternion floating "
@@ -270,6 +282,19 @@ class DrakePeer:
         See :func:`urdfdyn.audit.peers._drake_fix.fix_for_drake`.
         """
         return fix_for_drake(urdf_text, floating=floating)
+
+
+def _without_refused_elements(urdf: Any) -> tuple[Any, list[str]]:
+    """``urdf`` without the elements Drake refuses (``<mimic>``, ``<transmission>``), and what."""
+    from lxml import etree
+
+    from urdfdyn.model.urdf_text import parse_urdf_text
+
+    copy = parse_urdf_text(urdf.text, path=urdf.path)
+    dropped = drop_refused_elements(copy.root)
+    if not dropped:
+        return urdf, []
+    return parse_urdf_text(etree.tostring(copy.root, encoding="unicode"), path=urdf.path), dropped
 
 
 def _root_link(robot: Any) -> str:
