@@ -64,15 +64,19 @@ def write(tmp_path):
 
 def test_explained_difference_names_link_line_and_remedy(write):
     text = arm_urdf()
-    report = audit_urdf(write(text), [FakePeer("pybullet", "default-inertial")], samples=5)
+    report = audit_urdf(write(text), [FakePeer("pybullet", "default-inertial")], samples=5,
+                        isolate=False)
     loaded, intended = report.results
     assert loaded.status == "disagree" and intended.status == "agree"
     # 1 kg on a link the file says is massless changes the total mass by 1/3 of 3 kg: far above
     # the 1e-9 tolerance, while the as-intended reading is Pinocchio itself (~1e-15)
     assert loaded.errors["mass"] > 1e-3 and intended.errors["mass"] <= 1e-9
-    codes = {f.code for f in report.findings}
-    assert codes == {"pybullet-default-inertial"}
-    finding = report.findings[0]
+    by_code = {f.code: f for f in report.findings}
+    # the 1 kg explains the mass; PyBullet's default inertia (from collision shapes) could also
+    # explain M, so both are listed; nothing is left unexplained
+    assert {"pybullet-default-inertial", "pybullet-inertia-from-collision"} == set(by_code)
+    assert {"M", "g", "mass"} <= set(by_code["pybullet-default-inertial"].quantities)
+    finding = by_code["pybullet-default-inertial"]
     assert finding.link == "tool" and finding.line == line_of(text, '<link name="tool">')
     assert "--fix-for pybullet" in finding.remedy
     assert report.passed and report.exit_code() == 0
@@ -81,7 +85,7 @@ def test_explained_difference_names_link_line_and_remedy(write):
 
 def test_unexplained_difference_is_the_first_line(write):
     text = arm_urdf(tool_inertial=True)      # nothing any detector knows for this file
-    report = audit_urdf(write(text), [FakePeer("mujoco", "gravity")], samples=5)
+    report = audit_urdf(write(text), [FakePeer("mujoco", "gravity")], samples=5, isolate=False)
     assert [f.code for f in report.findings] == ["unexplained"]
     assert set(report.findings[0].quantities) == {"g", "tau", "ddq"}
     assert report.to_text().splitlines()[0].startswith("UNEXPLAINED")
@@ -91,7 +95,7 @@ def test_unexplained_difference_is_the_first_line(write):
 
 def test_as_intended_disagreement_fails_even_when_explained(write):
     peer = FakePeer("pybullet", "default-inertial", intended_too=True)
-    report = audit_urdf(write(arm_urdf()), [peer], samples=3)
+    report = audit_urdf(write(arm_urdf()), [peer], samples=3, isolate=False)
     assert not report.unexplained and not report.passed
     assert report.to_text().startswith("FAIL")
 
@@ -99,7 +103,7 @@ def test_as_intended_disagreement_fails_even_when_explained(write):
 def test_missing_joint_and_refusal_are_findings_not_crashes(write):
     path = write(arm_urdf(tool_inertial=True))
     report = audit_urdf(path, [FakePeer("mujoco", "drop-joint"), FakePeer("drake", "refuse")],
-                        samples=3)
+                        samples=3, isolate=False)
     status = {(r.peer, r.reading): r for r in report.results}
     assert status["mujoco", "as-loaded"].status == "joints"
     assert status["mujoco", "as-loaded"].missing_joints == ("j2",)
@@ -111,7 +115,8 @@ def test_missing_joint_and_refusal_are_findings_not_crashes(write):
 
 def test_absent_peer_is_reported_with_the_install_hint(write):
     hint = "drake not installed: pip install urdfdyn[peers]"
-    report = audit_urdf(write(arm_urdf()), [FakePeer("drake", missing=hint)], samples=2)
+    report = audit_urdf(write(arm_urdf()), [FakePeer("drake", missing=hint)], samples=2,
+                        isolate=False)
     assert [r.status for r in report.results] == ["absent", "absent"]
     assert report.passed and hint in report.to_text()
     assert json.loads(report.to_json())["absent"] == [{"peer": "drake", "hint": hint}]
@@ -121,10 +126,21 @@ def test_floating_base_states_reach_the_peer_in_pinocchios_convention(write):
     body = '<inertial><mass value="3"/>' + INERTIA + "</inertial>"
     path = write(arm_urdf(tool_inertial=True, base=body))
     report = audit_urdf(path, [FakePeer("mujoco")], samples=4,
-                        load_options={"floating_base": True})
+                        load_options={"floating_base": True}, isolate=False)
     assert report.floating and all(r.status == "agree" for r in report.results)
     # the fake computes with Pinocchio on the same file: only rounding may differ (1e-9)
     assert max(max(r.errors.values()) for r in report.results) <= 1e-9
+
+
+def test_a_peer_that_crashes_is_a_failed_reading_not_the_end(write):
+    path = write(arm_urdf())
+    report = audit_urdf(path, [FakePeer("mujoco", "crash"), FakePeer("pybullet")], samples=2)
+    status = {(r.peer, r.reading): r for r in report.results}
+    assert status["mujoco", "as-loaded"].status == "failed"
+    assert "crashed (SIGSEGV)" in status["mujoco", "as-loaded"].error
+    assert status["mujoco", "as-intended"].status == "agree"   # its own process: unaffected
+    assert status["pybullet", "as-loaded"].status == "agree"
+    assert report.unexplained[0].peer == "mujoco"
 
 
 def _codes(text: str, floating: bool = False) -> dict[str, object]:
@@ -154,6 +170,17 @@ def test_detectors_find_each_known_behaviour():
     assert "drake-free-root" not in _codes(arm_urdf(), True)
     rod = '<inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0"/>'
     assert "mujoco-singular-inertia" in _codes(arm_urdf(l1_inertia=rod))
+    cause = _codes(arm_urdf())["pybullet-inertia-from-collision"]
+    assert cause.readings == ("as-loaded",) and "URDF_USE_INERTIA_FROM_FILE" in cause.remedy
+    heavy_root = arm_urdf(base='<inertial><mass value="3"/>' + INERTIA + "</inertial>")
+    assert "pybullet-fixed-base-mass" in _codes(heavy_root)
+    assert "pybullet-fixed-base-mass" not in _codes(heavy_root, True)
+    mesh = '<visual><geometry><mesh filename="l1.stl"/></geometry></visual></link>'
+    assert _codes(arm_urdf().replace("</link>", mesh, 1))["mujoco-mesh-compile"].link == "base"
+    mimic = arm_urdf().replace('<origin xyz="0 0 0.4"/>',
+                               '<origin xyz="0 0 0.4"/><mimic joint="j1"/>')
+    cause = _codes(mimic)["pybullet-mimic-independent"]
+    assert cause.joint == "j2" and "--mimic independent" in cause.remedy  # type: ignore
 
 
 @pytest.fixture
@@ -189,7 +216,7 @@ def test_cli_fix_for_writes_a_copy_that_passes(write, tmp_path, capsys, fake_reg
                  "--samples", "3"]) == 0
     text = capsys.readouterr().out
     assert "link 'tool': explicit zero <inertial>" in text
-    assert "reads " + str(fixed) + " as urdfdyn does: yes" in text
+    assert f"reads {fixed} as urdfdyn does: as intended yes, with its defaults yes" in text
     assert "<inertial>" in fixed.read_text().split('name="tool"')[1]
 
 
@@ -202,3 +229,30 @@ def test_ci_has_every_peer():
     missing = [name for name, module in PEER_PACKAGES.items()
                if importlib.util.find_spec(module) is None]
     assert missing == [], f"URDFDYN_REQUIRE_PEERS=1 but not installed: {missing}"
+
+
+def test_cli_bad_source_is_exit_2(tmp_path, write, capsys):
+    assert main(["audit", str(tmp_path / "missing.urdf")]) == 2
+    assert "no such file" in capsys.readouterr().err
+    rigid = write('<robot name="rigid"><link name="a"/></robot>', "rigid.urdf")
+    assert main(["audit", rigid]) == 2
+    assert "no movable joint: nothing to audit" in capsys.readouterr().err
+    assert main(["audit", write(arm_urdf()), "--samples", str(10**12)]) == 2
+    assert "budget" in capsys.readouterr().err
+
+
+def _registered():
+    from urdfdyn.audit.peers import peer_names
+    return list(peer_names())
+
+
+@pytest.mark.parametrize("name", _registered())
+def test_every_registered_peer_reads_a_plain_arm_as_intended(name, write):
+    """End to end with the real peers (after the merge): a file no detector flags (every link
+    has an <inertial>, diagonal tensors, no geometry, no <dynamics>) agrees as intended and
+    leaves nothing unexplained."""
+    pytest.importorskip(PEER_PACKAGES[name])
+    report = audit_urdf(write(arm_urdf(tool_inertial=True)), [name], samples=4)
+    intended = [r for r in report.results if r.reading == "as-intended"]
+    assert [r.status for r in intended] == ["agree"], report.to_text()
+    assert not report.unexplained, report.to_text()

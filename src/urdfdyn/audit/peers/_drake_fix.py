@@ -68,13 +68,14 @@ def explain_warnings(urdf: Any, messages: list[str]) -> list[PeerExplanation]:
         if "'mass > 0' failed" in message:
             out.append(PeerExplanation(
                 "drake-zero-mass-sphere", f"{where}: mass 0 with a non-zero inertia tensor; Drake "
-                "substituted a 1 kg solid sphere of water density", link=link,
+                "substituted a 1 kg solid sphere of water density", link=link, line=line,
                 remedy="zero the tensor, or give the link its real mass "
                 "(urdfdyn audit --fix-for drake)"))
         elif "triangle inequality" in message or "CouldBePhysicallyValid" in message:
             out.append(PeerExplanation(
                 "drake-triangle-sphere", f"{where}: principal moments violate the triangle "
                 "inequality; Drake substituted a solid sphere of the same mass", link=link,
+                line=line,
                 remedy="correct the tensor so that A + B >= C (urdfdyn audit --fix-for drake "
                 "lowers the largest moment to the sum of the other two)"))
     return out

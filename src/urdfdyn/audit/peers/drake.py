@@ -250,13 +250,14 @@ class DrakePeer:
                 "joint): the fixed-base robot floats and falls in forward dynamics", link=root,
                 remedy=f"plant.WeldFrames(plant.world_frame(), plant.GetFrameByName({root!r})) "
                 "before Finalize(), or a `world` link with a fixed joint to the root "
-                "(urdfdyn audit --fix-for drake)", quantities=("ddq",)))
+                "(urdfdyn audit --fix-for drake)", quantities=("ddq",),
+                line=robot.urdf.line_of("link", root)))
         for joint, value in damped:
             explanations.append(PeerExplanation(
                 "drake-joint-damping", f"Drake applies <dynamics damping=\"{value:g}\"> of joint "
                 f"{joint!r} as joint damping (τ and ddq change with the joint velocity)",
                 joint=joint, remedy="joint.SetDampingVector(context, [0]) (urdfdyn ignores "
-                "damping)", quantities=("tau", "ddq")))
+                "damping)", quantities=("tau", "ddq"), line=robot.urdf.line_of("joint", joint)))
         constrained = plant.num_constraints() > 0
         if constrained:
             notes.append(f"{plant.num_constraints()} constraint(s) (<mimic> couplers): a "
