@@ -26,6 +26,9 @@ from urdfdyn.audit.peers.drake import PEER  # noqa: E402
 REL = 1e-9
 """Relative tolerance of Drake vs Pinocchio (see the module docstring)."""
 
+CONVERSION_REL = 1e-10
+"""The floating-base conversion's tolerance: exact up to rounding (~1e-14 seen), so 1e-10."""
+
 WATER = 1000.0
 """Drake's substitute density [kg/m³]."""
 
@@ -90,8 +93,8 @@ def states(robot, rng, n=4):
         yield (q, *(rng.uniform(-2.0, 2.0, robot.nv) for _ in range(3)))
 
 
-def assert_matches(model, robot, rng, *, skip=()):
-    """Every quantity of ``model`` equals Pinocchio's to REL, at random states."""
+def assert_matches(model, robot, rng, *, skip=(), rel=REL):
+    """Every quantity of ``model`` equals Pinocchio's to ``rel``, at random states."""
     for q, dq, ddq, tau in states(robot, rng):
         got = model.quantities(q, dq, ddq, tau)
         want = reference(robot, q, dq, ddq, tau)
@@ -100,7 +103,7 @@ def assert_matches(model, robot, rng, *, skip=()):
                 continue
             value = getattr(got, name)
             scale = max(1.0, float(np.abs(expected).max()))
-            assert np.abs(value - expected).max() <= REL * scale, (name, value, expected)
+            assert np.abs(value - expected).max() <= rel * scale, (name, value, expected)
 
 
 def write(folder, name, text):
@@ -147,7 +150,7 @@ def test_random_tree_equals_pinocchio(folder, floating):
     model = PEER.load(path, "as-intended", floating=floating)
     robot = ud.load(path, geometry=False, floating_base=floating)
     assert model.floating is floating
-    assert_matches(model, robot, np.random.default_rng(2))
+    assert_matches(model, robot, np.random.default_rng(2), rel=CONVERSION_REL)
 
 
 def test_floating_robot_equals_pinocchio(folder):
@@ -155,7 +158,7 @@ def test_floating_robot_equals_pinocchio(folder):
     path = write(folder, "floater.urdf", FLOATING_URDF)
     model = PEER.load(path, "as-intended", floating=True)
     robot = ud.load(path, geometry=False, floating_base=True)
-    assert_matches(model, robot, np.random.default_rng(3))
+    assert_matches(model, robot, np.random.default_rng(3), rel=CONVERSION_REL)
     # the interface's own form: (x y z qx qy qz qw, joint angles) gives the same numbers
     q, dq, ddq, tau = next(states(robot, np.random.default_rng(4), 1))
     short = np.concatenate([q[:7], robot.angles_from_q(q)[6:]])
@@ -168,7 +171,7 @@ def test_example_robot_data(name, floating):
     robot = ud.load(name, geometry=False)
     assert robot.floating_base is floating
     model = PEER.load(robot.urdf.path, "as-intended", floating=floating)
-    assert_matches(model, robot, np.random.default_rng(5))
+    assert_matches(model, robot, np.random.default_rng(5), rel=CONVERSION_REL)
 
 
 def test_as_loaded_leaves_the_root_free(bad):
@@ -344,3 +347,19 @@ def test_elements_drake_refuses(folder):
     model = PEER.load(fixed, "as-loaded", floating=False)
     assert_matches(model, ud.load(fixed, geometry=False), np.random.default_rng(13))
     assert robot.joint_names == model.joint_names
+
+
+def test_base_velocity_map_is_a_rotation_per_block():
+    """J maps (v, ω) in the root frame to (ω, v) in the world: orthogonal, det +1 per block."""
+    from urdfdyn.audit.peers._drake_convert import CoordinateMap
+
+    rng = np.random.default_rng(14)
+    cmap = CoordinateMap(nq=9, nv=8, joints=((7, 6), (8, 7)), base=(0, 0), urdfdyn_floating=True)
+    quat = rng.normal(size=4)
+    q = np.concatenate([rng.normal(size=3), quat / np.linalg.norm(quat), rng.normal(size=2)])
+    J = cmap.jacobian(q)
+    assert np.allclose(J.T @ J, np.eye(8), atol=1e-14)   # orthogonal to rounding
+    R = J[0:3, 3:6]
+    assert np.array_equal(R, J[3:6, 0:3]) and np.isclose(np.linalg.det(R), 1.0, atol=1e-14)
+    drake_q = cmap.positions(q)
+    assert np.array_equal(drake_q[:4], q[[6, 3, 4, 5]]) and np.array_equal(drake_q[4:7], q[:3])
