@@ -363,3 +363,16 @@ def test_base_velocity_map_is_a_rotation_per_block():
     assert np.array_equal(R, J[3:6, 0:3]) and np.isclose(np.linalg.det(R), 1.0, atol=1e-14)
     drake_q = cmap.positions(q)
     assert np.array_equal(drake_q[:4], q[[6, 3, 4, 5]]) and np.array_equal(drake_q[4:7], q[:3])
+
+
+@pytest.mark.parametrize("floating", [False, True])
+def test_cli_fix_for_drake_keeps_the_base(folder, capsys, floating):
+    """A fixed base gains a welded `world` link; a floating one (--floating-base) does not."""
+    from urdfdyn.cli.main import main
+
+    path = write(folder, f"cli_{floating}.urdf", FLOATING_URDF)
+    out = folder / f"cli_{floating}.drake.urdf"
+    base = ["--floating-base"] if floating else []
+    assert main(["audit", path, *base, "--fix-for", "drake", "-o", str(out), "--samples", "3"]) == 0
+    assert ('name="world"' in out.read_text()) is not floating   # exit 0: the copy's audit passed
+    assert str(out) in capsys.readouterr().out
