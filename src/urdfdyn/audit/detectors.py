@@ -10,9 +10,10 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
+
+from urdfdyn.audit.facts import LinkFacts, UrdfFacts, read_facts
 
 __all__ = ["Cause", "UrdfFacts", "read_facts", "detect", "DETECTORS"]
 
@@ -49,122 +50,6 @@ class Cause:
     joint: str | None = None
     line: int | None = None
     remedy: str = ""
-
-
-@dataclass
-class LinkFacts:
-    """One ``<link>`` as the detectors need it (SI units; lines 1-based)."""
-
-    name: str
-    line: int
-    inertial_line: int | None = None
-    mass: float = 0.0
-    mass_line: int | None = None
-    inertia: np.ndarray | None = None        # (3, 3) about the COM, in the inertial frame
-    inertia_line: int | None = None
-    xyz: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    origin_line: int | None = None
-    collisions: int = 0
-    visuals: int = 0
-
-
-@dataclass
-class JointFacts:
-    """One ``<joint>``: its kind, parent, child and ``<dynamics>``."""
-
-    name: str
-    line: int
-    kind: str
-    parent: str
-    child: str
-    damping: float = 0.0
-    friction: float = 0.0
-    dynamics_line: int | None = None
-
-
-@dataclass
-class UrdfFacts:
-    """What the detectors read from a URDF.
-
-    Attributes:
-        links: by name, in file order.
-        joints: by name, in file order.
-        root: the root link's name.
-        floating: whether urdfdyn reads the robot with a floating base.
-    """
-
-    links: dict[str, LinkFacts]
-    joints: dict[str, JointFacts]
-    root: str
-    floating: bool
-
-
-def _floats(text: str | None, n: int) -> tuple[float, ...]:
-    """``n`` numbers from an attribute (zeros when absent or unreadable)."""
-    try:
-        values = tuple(float(v) for v in (text or "").split())
-    except ValueError:
-        values = ()
-    return values if len(values) == n else (0.0,) * n
-
-
-def _num(text: str | None) -> float:
-    try:
-        return float(text) if text is not None else 0.0
-    except ValueError:
-        return 0.0
-
-
-def _link(el: Any) -> LinkFacts:
-    link = LinkFacts(name=el.get("name", ""), line=el.sourceline or 0)
-    link.collisions = len(el.findall("collision"))
-    link.visuals = len(el.findall("visual"))
-    inertial = el.find("inertial")
-    if inertial is None:
-        return link
-    link.inertial_line = inertial.sourceline
-    mass = inertial.find("mass")
-    if mass is not None:
-        link.mass, link.mass_line = _num(mass.get("value")), mass.sourceline
-    origin = inertial.find("origin")
-    if origin is not None:
-        link.origin_line = origin.sourceline
-        link.xyz = _floats(origin.get("xyz"), 3)  # type: ignore[assignment]
-        link.rpy = _floats(origin.get("rpy"), 3)  # type: ignore[assignment]
-    inertia = inertial.find("inertia")
-    if inertia is not None:
-        v = {k: _num(inertia.get(k)) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
-        link.inertia = np.array([[v["ixx"], v["ixy"], v["ixz"]], [v["ixy"], v["iyy"], v["iyz"]],
-                                 [v["ixz"], v["iyz"], v["izz"]]])
-        link.inertia_line = inertia.sourceline
-    return link
-
-
-def read_facts(root: Any, floating: bool) -> UrdfFacts:
-    """The links, joints and root of a parsed ``<robot>`` element.
-
-    Args:
-        root: the lxml ``<robot>`` element (``Robot.urdf.root``), with source lines.
-        floating: whether urdfdyn reads the robot with a floating base.
-    """
-    links = {el.get("name", ""): _link(el) for el in root.findall("link")}
-    joints: dict[str, JointFacts] = {}
-    for el in root.findall("joint"):
-        parent, child = el.find("parent"), el.find("child")
-        joint = JointFacts(name=el.get("name", ""), line=el.sourceline or 0,
-                           kind=el.get("type", ""),
-                           parent="" if parent is None else parent.get("link", ""),
-                           child="" if child is None else child.get("link", ""))
-        dyn = el.find("dynamics")
-        if dyn is not None:
-            joint.damping, joint.friction = _num(dyn.get("damping")), _num(dyn.get("friction"))
-            joint.dynamics_line = dyn.sourceline
-        joints[joint.name] = joint
-    children = {j.child for j in joints.values()}
-    roots = [name for name in links if name not in children]
-    return UrdfFacts(links=links, joints=joints, root=roots[0] if roots else "",
-                     floating=floating)
 
 
 def _where(link: LinkFacts) -> int:
@@ -207,7 +92,7 @@ def _triangle(f: UrdfFacts) -> list[Cause]:
         if a >= -tol and a + b >= c - tol:
             continue
         where = dict(link=link.name, line=_where(link))
-        what = f"link {link.name!r}'s inertia violates the triangle inequality " \
+        what = f"the inertia of link {link.name!r} violates the triangle inequality " \
                f"(principal moments {a:.6g}, {b:.6g}, {c:.6g})"
         fix = "a physical tensor (principal moments with I1 + I2 >= I3) in the file"
         out += [Cause("drake-triangle-sphere", "drake", BOTH, INERTIAL,
@@ -253,8 +138,9 @@ def _products(f: UrdfFacts) -> list[Cause]:
             continue
         out.append(Cause(
             "pybullet-jacobi-diagonalisation", "pybullet", BOTH, INERTIAL,
-            f"link {link.name!r}'s inertia has products of inertia; PyBullet diagonalises it by "
-            "Jacobi sweeps that stop at off-diagonal <= 1e-6 x trace (up to 1e-6 relative error)",
+            f"the inertia of link {link.name!r} has products of inertia; PyBullet diagonalises "
+            "it by Jacobi sweeps that stop at off-diagonal <= 1e-6 x trace (up to 1e-6 relative "
+            "error)",
             link=link.name, line=_where(link),
             remedy="pre-diagonalised tensors (principal axes in the inertial rpy): "
                    "--fix-for pybullet"))
@@ -262,8 +148,7 @@ def _products(f: UrdfFacts) -> list[Cause]:
 
 
 def _pybullet_collision_inertia(f: UrdfFacts) -> list[Cause]:
-    links = [link for link in f.links.values()
-             if link.inertia is not None and link.mass > 0.0 and link.collisions]
+    links = [link for link in f.links.values() if link.inertia is not None and link.mass > 0.0]
     if not links:
         return []
     first = links[0]
@@ -271,9 +156,34 @@ def _pybullet_collision_inertia(f: UrdfFacts) -> list[Cause]:
     return [Cause(
         "pybullet-inertia-from-collision", "pybullet", ("as-loaded",), INERTIAL,
         f"PyBullet's default loadURDF ignores the <inertia> tensors ({len(links)} links: "
-        f"{names}) and computes each from the link's collision shape (its bounding box); the "
-        "masses and COMs are kept", link=first.name, line=_where(first),
+        f"{names}) and computes each from the link's collision shape (its bounding box; a "
+        "default for a link without one); the masses and COMs are kept", link=first.name,
+        line=_where(first),
         remedy="loadURDF(..., flags=p.URDF_USE_INERTIA_FROM_FILE)")]
+
+
+def _pybullet_fixed_base_mass(f: UrdfFacts) -> list[Cause]:
+    root = f.links.get(f.root)
+    if f.floating or root is None or root.mass <= 0.0:
+        return []
+    return [Cause(
+        "pybullet-fixed-base-mass", "pybullet", BOTH, ("mass",),
+        f"PyBullet's useFixedBase gives the base mass 0: the {root.mass:g} kg of the root "
+        f"link {root.name!r} are missing from its masses (no effect on a fixed base's dynamics)",
+        link=root.name, line=root.mass_line or root.line,
+        remedy="none needed (only the total mass reads differently)")]
+
+
+def _mujoco_meshes(f: UrdfFacts) -> list[Cause]:
+    meshed = [link for link in f.links.values() if link.meshes]
+    if not meshed:
+        return []
+    return [Cause(
+        "mujoco-mesh-compile", "mujoco", ("as-loaded",), (REFUSE, "mass") + INERTIAL,
+        f"{len(meshed)} links have mesh geometry; MuJoCo's default reading compiles every mesh "
+        "(volume, inertia) and refuses a thin or open one ('mesh volume is too small')",
+        link=meshed[0].name, line=meshed[0].line,
+        remedy='<compiler inertiafromgeom="false"/> and discardvisual (--fix-for mujoco)')]
 
 
 def _root_rotation(f: UrdfFacts) -> list[Cause]:
@@ -333,6 +243,21 @@ def _mujoco_passive(f: UrdfFacts) -> list[Cause]:
     return out
 
 
+def _mimic(f: UrdfFacts) -> list[Cause]:
+    out = []
+    for joint in f.joints.values():
+        if joint.mimic is None:
+            continue
+        for peer, how in (("mujoco", "ignores <mimic>: the joint moves freely"),
+                          ("pybullet", "ignores <mimic>: the joint moves freely")):
+            out.append(Cause(
+                f"{peer}-mimic-independent", peer, BOTH, ALL + (JOINTS, REFUSE),
+                f"joint {joint.name!r} mimics {joint.mimic!r}; urdfdyn couples it (one degree "
+                f"of freedom fewer) while {peer} {how}", joint=joint.name, line=joint.line,
+                remedy="compare the joints as free: --mimic independent"))
+    return out
+
+
 def _drake_free_root(f: UrdfFacts) -> list[Cause]:
     if f.floating or f.root == "world":
         return []
@@ -347,8 +272,8 @@ def _drake_free_root(f: UrdfFacts) -> list[Cause]:
 
 DETECTORS: tuple[Callable[[UrdfFacts], list[Cause]], ...] = (
     _zero_mass_tensor, _triangle, _missing_inertial, _products, _pybullet_collision_inertia,
-    _root_rotation, _refusals,
-    _mujoco_passive, _drake_free_root)
+    _pybullet_fixed_base_mass, _root_rotation, _refusals, _mujoco_meshes,
+    _mujoco_passive, _mimic, _drake_free_root)
 """Every detector, in report order."""
 
 

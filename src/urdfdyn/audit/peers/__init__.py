@@ -20,6 +20,7 @@ __all__ = ["PEERS", "get_peers", "peer_names"]
 PEERS: dict[str, str] = {
     "mujoco": "urdfdyn.audit.peers.mujoco",
     "pybullet": "urdfdyn.audit.peers.pybullet",
+    "drake": "urdfdyn.audit.peers.drake",
 }
 
 
