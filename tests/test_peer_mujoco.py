@@ -309,10 +309,10 @@ def test_mimic_becomes_an_equality_constraint_as_loaded(tmp_path):
 
 
 def test_readme_section_runs():
-    """The README's "MuJoCo as an audit peer" python block runs (mujoco installed)."""
+    """The README's "The MuJoCo peer" python block runs (mujoco installed)."""
     from pathlib import Path
     readme = (Path(__file__).resolve().parent.parent / "README.md").read_text(encoding="utf-8")
-    section = readme.split("## MuJoCo as an audit peer", 1)[1].split("\n## ", 1)[0]
+    section = readme.split("### The MuJoCo peer", 1)[1].split("\n### ", 1)[0]
     blocks = [b.split("\n", 1)[1] for b in section.split("```")[1::2] if b.startswith("python")]
     assert blocks
     for block in blocks:

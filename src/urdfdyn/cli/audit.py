@@ -78,6 +78,7 @@ def _fix(args, options: dict, samples: int) -> int:
     The exit code is the copy's audit's: 0 when the peer's as-intended reading agrees and nothing
     is unexplained (its default reading is reported too).
     """
+    import inspect
     import os
 
     from .._util.files import atomic_write_text
@@ -87,7 +88,10 @@ def _fix(args, options: dict, samples: int) -> int:
 
     peer = get_peers([args.fix_for])[0]
     robot = load(args.urdf, geometry=False, **{"mimic": "independent", **options})
-    text, changes = peer.fix(robot.urdf.text)
+    # a fix that depends on the base (Drake's world link, PyBullet's free root) is told it
+    accepts = inspect.signature(peer.fix).parameters
+    floating = {"floating": bool(robot.floating_base)} if "floating" in accepts else {}
+    text, changes = peer.fix(robot.urdf.text, **floating)
     atomic_write_text(args.output, text)
     print(f"wrote {args.output}: a copy of {args.urdf} for {peer.name} "
           f"({len(changes)} change{'s' if len(changes) != 1 else ''})")
