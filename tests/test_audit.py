@@ -187,6 +187,8 @@ def test_detectors_find_each_known_behaviour():
     fixed_mimic = arm_urdf().replace('<origin xyz="0.3 0 0"/>',
                                      '<origin xyz="0.3 0 0"/><mimic joint="j1"/>')
     assert _codes(fixed_mimic)["drake-fixed-mimic-refuses"].joint == "tool_joint"  # type: ignore
+    unknown = mimic.replace('<mimic joint="j1"/>', '<mimic joint="j9"/>')
+    assert _codes(unknown)["drake-unknown-mimic-refuses"].joint == "j2"  # type: ignore
 
 
 @pytest.fixture

@@ -261,6 +261,14 @@ def _mimic(f: UrdfFacts) -> list[Cause]:
     for joint in f.joints.values():
         if joint.mimic is None:
             continue
+        if joint.mimic not in f.joints:
+            out.append(Cause(
+                "drake-unknown-mimic-refuses", "drake", ("as-loaded",), (REFUSE,),
+                f"joint {joint.name!r} mimics {joint.mimic!r}, which is not a joint of the file; "
+                "Drake refuses the file (urdfdyn reads the joints as independent)",
+                joint=joint.name, line=joint.line,
+                remedy="name an existing joint in <mimic joint=...> or remove the element"))
+            continue
         if joint.kind == "fixed":
             out.append(Cause(
                 "drake-fixed-mimic-refuses", "drake", BOTH, (REFUSE,),
