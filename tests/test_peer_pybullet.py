@@ -55,15 +55,18 @@ def random_state(path, floating, rng):
 
 def errors(path, reading, floating, rng, n_states=3):
     """Largest error of each quantity relative to the larger of 1 (in its unit) and the largest
-    entry of Pinocchio's (a 1-DOF arm's C·dq is 0: then the error is absolute)."""
+    entry of Pinocchio's (a 1-DOF arm's C·dq is 0: then the error is absolute); ddq's also
+    divided by κ(M), since it is solved through M (the audit judges ddq at 1e-9·κ(M) too: a
+    random floating tree's κ(M) ~ 1e2 turned a 1e-11 error in M into 1.2e-9 in ddq on CI)."""
     worst = dict.fromkeys(("M", "g", "Cdq", "tau", "ddq", "mass"), 0.0)
     with PEER.load(str(path), reading, floating=floating) as peer:
         for _ in range(n_states):
             state = random_state(path, floating, rng)
             got = peer.quantities(*state)
             want = reference(path, floating, *state)
+            kappa = float(np.linalg.cond(want["M"]))
             for key in ("M", "g", "Cdq", "tau", "ddq"):
-                scale = max(np.abs(want[key]).max(), 1.0)
+                scale = max(np.abs(want[key]).max(), 1.0) * (kappa if key == "ddq" else 1.0)
                 worst[key] = max(worst[key], np.abs(getattr(got, key) - want[key]).max() / scale)
             worst["mass"] = abs(peer.total_mass - want["mass"]) / want["mass"]
     return worst
