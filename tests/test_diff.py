@@ -395,7 +395,7 @@ def test_equal_spellings_are_no_change(tmp_path):
     assert pair(tmp_path, text).changes == []
 
 
-def test_an_inertial_removed_from_a_massless_link_is_named_once(tmp_path):
+def test_an_inertial_removed_from_a_massless_link_is_no_change(tmp_path):
     zero = ('<inertial>\n      <origin xyz="0.05 0 0"/>\n      <mass value="0.5"/>\n'
             '      <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.002" iyz="0" izz="0.002"/>\n'
             '    </inertial>')
@@ -404,7 +404,7 @@ def test_an_inertial_removed_from_a_massless_link_is_named_once(tmp_path):
                                   'ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>\n    </inertial>')
     gone = BASE.replace(zero, "")
     changes = pair(tmp_path, gone, text_a=massless).changes
-    assert [(c.name, c.field, c.a, c.b) for c in changes] == [("l3", "inertial", True, False)]
+    assert changes == []   # both massless (the URDF spec): no dynamics changed (review, issue 14)
     changes = pair(tmp_path, gone).changes       # a real mass removed: mass, com and inertia
     assert [(c.name, c.field) for c in changes] == [("l3", "mass"), ("l3", "com"),
                                                    ("l3", "inertia")]
@@ -429,3 +429,32 @@ def test_diff_imports_no_heavy_optional_package_nor_a_peer(tmp_path):
     heavy = {"yourdfpy", "trimesh", "scipy", "matplotlib", "meshcat", "xacro", "sympy",
              "numba", "dask", "mujoco", "pybullet", "pydrake"}
     assert heavy & modules == set()
+
+
+MASSLESS = '''<robot name="m">
+  <link name="base"/>
+  <link name="a">
+    <inertial><mass value="1"/><origin xyz="0.1 0 0"/>
+      <inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
+  </link>
+  <link name="tool">{tool}</link>
+  <joint name="j" type="revolute"><parent link="base"/><child link="a"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="t" type="fixed"><parent link="a"/><child link="tool"/></joint>
+</robot>
+'''
+
+
+@pytest.mark.parametrize("tool", [
+    '<inertial><mass value="0"/><inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/>'
+    '</inertial>',                                                  # explicit zero: massless too
+    '<inertial><mass value="0"/><origin xyz="0.5 0 0"/>'
+    '<inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/></inertial>'])   # COM moved
+def test_a_massless_link_written_another_way_is_no_change(tmp_path, tool):
+    """Review of issue 14: an explicit zero <inertial> against none, or a massless link's COM
+    moved, changes no dynamics (the URDF spec: no <inertial> is massless)."""
+    a, b = tmp_path / "a.urdf", tmp_path / "b.urdf"
+    a.write_text(MASSLESS.format(tool=""))
+    b.write_text(MASSLESS.format(tool=tool))
+    report = diff_urdfs(str(a), str(b), samples=5)
+    assert [c for c in report.changes if c.name == "tool"] == []

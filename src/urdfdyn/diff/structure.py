@@ -55,16 +55,15 @@ def _links(name: str, a: LinkProps, b: LinkProps) -> list[Change]:
     if not _close(a.mass, b.mass):
         add("mass", a.mass, b.mass, abs(b.mass - a.mass))
     scale = max(float(np.max(np.abs(a.com))), float(np.max(np.abs(b.com))))
-    if not all(_close(x, y, scale) for x, y in zip(a.com, b.com, strict=True)):
+    massless = a.mass == 0.0 and b.mass == 0.0   # a massless link's COM moves nothing
+    if not massless and not all(_close(x, y, scale) for x, y in zip(a.com, b.com, strict=True)):
         add("com", a.com.tolist(), b.com.tolist(), float(np.linalg.norm(b.com - a.com)))
     scale = max(float(np.max(np.abs(a.inertia))), float(np.max(np.abs(b.inertia))))
     if not all(_close(x, y, scale) for x, y in zip(a.inertia.ravel(), b.inertia.ravel(),
                                                    strict=True)):
         add("inertia", a.inertia.tolist(), b.inertia.tolist(),
             float(np.max(np.abs(b.inertia - a.inertia))))
-    if a.has_inertial != b.has_inertial and not out:   # massless either way: say so once
-        out.append(Change("link", name, "inertial", a.has_inertial, b.has_inertial,
-                          a.line, b.line, None))
+    # an explicit zero <inertial> against none is no change: both are massless (the URDF spec)
     return out
 
 
