@@ -75,8 +75,8 @@ def _write(tmp_path, text, name="robot.urdf"):
     return path
 
 
-def _fixed(tmp_path, path):
-    text, changes = PEER.fix(path.read_text())
+def _fixed(tmp_path, path, floating=False):
+    text, changes = PEER.fix(path.read_text(), floating=floating)
     return _write(tmp_path, text, "fixed.urdf"), changes
 
 
@@ -123,8 +123,10 @@ def test_massless_floating_root_refused_then_regularised(tmp_path):
     with pytest.raises(EngineError, match="moving bodies") as info:
         PEER.load(str(path), "as-intended", floating=True)
     assert info.value.link == "base"
-    fixed, changes = _fixed(tmp_path, path)
+    fixed, changes = _fixed(tmp_path, path, floating=True)
     assert any("'base'" in c and "1e-12" in c for c in changes)
+    # with a fixed base the same root is welded: left massless (review of issue 14)
+    assert not any("'base'" in c and "1e-12" in c for c in PEER.fix(path.read_text())[1])
     worst, _ = _errors(fixed, "as-intended", rng, floating=True, ref_path=path)
     assert max(worst.values()) < TOL, worst
 

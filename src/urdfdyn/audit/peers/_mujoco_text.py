@@ -115,15 +115,16 @@ def _inertia_matrix(inertia: Any) -> np.ndarray:
                      [get["ixz"], get["iyz"], get["izz"]]])
 
 
-def _moving_links(root: Any) -> set[str]:
+def _moving_links(root: Any, floating: bool) -> set[str]:
     """The MuJoCo bodies that may have degrees of freedom.
 
-    The children of moving joints, and the root link (free with a floating base).
+    The children of moving joints, and with a floating base the root link (free then; a fixed
+    base's root, or a ``world`` link, is welded and may stay massless).
     """
     children = {j.find("child").get("link") for j in root.iterchildren("joint")
                 if j.find("child") is not None}
     roots = [link.get("name") for link in root.iterchildren("link")
-             if link.get("name") not in children][:1]
+             if link.get("name") not in children][:1] if floating else []
     return set(roots) | {j.find("child").get("link") for j in root.iterchildren("joint")
                          if j.get("type") != "fixed" and j.find("child") is not None}
 
@@ -161,8 +162,10 @@ def _regularise(link: Any, inertial: Any, moving: bool) -> list[str]:
     return changes
 
 
-def fix_text(text: str) -> tuple[str, list[str]]:
+def fix_text(text: str, floating: bool = False) -> tuple[str, list[str]]:
     """A copy of ``text`` MuJoCo reads as urdfdyn does, and the changes made (link and line).
+
+    ``floating``: the robot has a floating base (its root link is then a moving body).
 
     - the ``<mujoco><compiler inertiafromgeom="false" fusestatic="false" balanceinertia="false"
       discardvisual="true"/></mujoco>`` extension (a mass-0 link keeps its tensor, as in
@@ -170,7 +173,7 @@ def fix_text(text: str) -> tuple[str, list[str]]:
     - ``<dynamics damping friction>`` set to 0 (MuJoCo's damping and frictionloss are forces
       urdfdyn's rigid-body dynamics does not have);
     - a link without ``<inertial>`` on a moving joint, mass or principal moments below 1e-15 of
-      a moving link (or the root), a singular non-zero tensor of any link (a rod): raised to
+      a moving link (or a floating root), a singular non-zero tensor of any link (a rod): raised to
       :data:`REGULARISE` (MuJoCo refuses them; URDF and Pinocchio read a massless link);
     - ``<collision>`` removed (MuJoCo adds contacts between the collision geometry of
       non-adjacent links, which change ``mj_inverse`` and ``mj_forward``).
@@ -180,7 +183,7 @@ def fix_text(text: str) -> tuple[str, list[str]]:
     """
     root = _parse(text)
     changes: list[str] = []
-    moving = _moving_links(root)
+    moving = _moving_links(root, floating)
     for link in root.iterchildren("link"):
         name = link.get("name")
         for col in list(link.iterchildren("collision")):

@@ -303,12 +303,13 @@ class MujocoPeer:
         found = explain(mujoco, model, robot.urdf.root, reading)
         return MujocoModel(mujoco, model, robot, reading, floating, notes, found)
 
-    def fix(self, urdf_text: str) -> tuple[str, list[str]]:
+    def fix(self, urdf_text: str, floating: bool = False) -> tuple[str, list[str]]:
         """A copy of ``urdf_text`` MuJoCo reads as urdfdyn does, and the changes (link, line).
 
-        See :func:`urdfdyn.audit.peers._mujoco_text.fix_text`.
+        ``floating``: a floating base (its root is then a moving body). See
+        :func:`urdfdyn.audit.peers._mujoco_text.fix_text`.
         """
-        return fix_text(urdf_text)
+        return fix_text(urdf_text, floating)
 
 
 PEER = MujocoPeer()
