@@ -236,7 +236,9 @@ class LiveViewer:
         count = len(frames.times)
         moving = frames.moving_nodes()
         nodes = [self.visualizer[frames.node_paths[n]] for n in moving]
-        start, last = time.monotonic(), -1
+        # send_scene already placed the robot at frame 0: stream from frame 1, so a browser that
+        # connects before the first tick never receives frame 0 twice (scene, then stream)
+        start, last = time.monotonic(), 0
         try:
             while not self._stop_event.is_set():
                 elapsed = time.monotonic() - start
