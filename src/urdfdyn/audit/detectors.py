@@ -14,6 +14,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from urdfdyn.audit.facts import LinkFacts, UrdfFacts, read_facts
+from urdfdyn.audit.peers._mujoco_rules import (
+    contact_cover,
+    contact_pairs,
+    mj_setting,
+    user_settings,
+)
 
 __all__ = ["Cause", "UrdfFacts", "read_facts", "detect", "DETECTORS"]
 
@@ -72,7 +78,7 @@ def _zero_mass_tensor(f: UrdfFacts) -> list[Cause]:
             f"link {link.name!r} has mass 0 and a non-zero inertia tensor; Drake replaces it "
             "with a 1 kg sphere of water density (with a warning)", link=link.name,
             line=_where(link), remedy="zero the tensor where the mass is 0 (--fix-for drake)"))
-        if link.name in fused:
+        if link.name in fused and mj_setting(f, "compiler.fusestatic", "true") != "false":
             out.append(Cause(
                 "mujoco-fusestatic-drops-tensor", "mujoco", ("as-loaded",), INERTIAL,
                 f"link {link.name!r} (mass 0, non-zero tensor) hangs on a fixed joint; MuJoCo's "
@@ -118,11 +124,11 @@ def _missing_inertial(f: UrdfFacts) -> list[Cause]:
                 f"link {link.name!r} has no <inertial> (the URDF spec: massless); PyBullet gives "
                 "it 1 kg and a unit inertia", link=link.name, line=link.line,
                 remedy="an explicit zero <inertial> (--fix-for pybullet)"))
-        if link.collisions or link.visuals:
+        if link.collisions and mj_setting(f, "compiler.inertiafromgeom", "auto") == "auto":
             out.append(Cause(
                 "mujoco-inertiafromgeom", "mujoco", ("as-loaded",), ALL,
-                f"link {link.name!r} has no <inertial> but has geometry; MuJoCo's default "
-                "inertiafromgeom computes its mass and inertia from the geometry",
+                f"link {link.name!r} has no <inertial> but has collision geometry; MuJoCo's "
+                "default inertiafromgeom=\"auto\" computes its mass and inertia from it",
                 link=link.name, line=link.line,
                 remedy='<compiler inertiafromgeom="false"/>'))
     return out
@@ -236,8 +242,12 @@ def _refusals(f: UrdfFacts) -> list[Cause]:
 
 def _mujoco_passive(f: UrdfFacts) -> list[Cause]:
     out = []
+    off = {k for k in ("passive", "damper", "frictionloss", "constraint")
+           if mj_setting(f, f"flag.{k}", "enable") == "disable"}
     for joint in f.joints.values():
-        if joint.damping or joint.friction:
+        damping = joint.damping if not off & {"passive", "damper"} else 0.0
+        friction = joint.friction if not off & {"frictionloss", "constraint"} else 0.0
+        if damping or friction:
             out.append(Cause(
                 "mujoco-damping-friction", "mujoco", ("as-loaded",), ("tau", "ddq"),
                 f"joint {joint.name!r} has <dynamics damping={joint.damping:g} "
@@ -245,14 +255,32 @@ def _mujoco_passive(f: UrdfFacts) -> list[Cause]:
                 "frictionloss, which enter mj_inverse and mj_forward", joint=joint.name,
                 line=joint.dynamics_line or joint.line,
                 remedy="passive forces off (option flag passive/frictionloss disable)"))
-    colliding = [link for link in f.links.values() if link.collisions]
-    if len(colliding) >= 2:
+    pairs = contact_pairs(f)
+    if pairs:
+        first = f.links[pairs[0][0]]
+        shown = "; ".join(f"{a!r}-{b!r} ({why})" for a, b, why in pairs[:4])
+        more = f"; and {len(pairs) - 4} more" if len(pairs) > 4 else ""
+        cover = ", ".join(repr(n) for n in contact_cover(f, pairs))
         out.append(Cause(
             "mujoco-contacts", "mujoco", ("as-loaded",), ("tau", "ddq"),
-            f"{len(colliding)} links have collision geometry; MuJoCo adds contacts between "
-            "non-adjacent links, whose forces change mj_inverse and mj_forward",
-            link=colliding[0].name, line=colliding[0].line,
-            remedy='contacts off (<option><flag contact="disable"/></option>)'))
+            f"MuJoCo can collide {len(pairs)} link pairs: {shown}{more}; where their collision "
+            "geometry touches, the contact force changes mj_inverse and mj_forward",
+            link=first.name, line=first.line,
+            remedy=f"drop the <collision> of {cover} (--fix-for mujoco), or "
+                   '<mujoco><option><flag contact="disable"/></option></mujoco>'))
+    return out
+
+
+def _mujoco_user(f: UrdfFacts) -> list[Cause]:
+    out = []
+    for key, value, line, quantities, what, fixed in user_settings(f):
+        tag, attr = key.split(".")
+        element = "<option><flag" if tag == "flag" else f"<{tag}"
+        todo = f"{attr}={fixed!r}" if fixed is not None else f"remove {attr}"
+        out.append(Cause(
+            "mujoco-user-setting", "mujoco", ("as-loaded",), quantities,
+            f"the URDF's own <mujoco> element sets {element} {attr}={value!r}> (line {line}): "
+            f"{what}", line=line, remedy=f"{todo} (--fix-for mujoco merges it)"))
     return out
 
 
@@ -303,7 +331,7 @@ def _drake_free_root(f: UrdfFacts) -> list[Cause]:
 DETECTORS: tuple[Callable[[UrdfFacts], list[Cause]], ...] = (
     _zero_mass_tensor, _triangle, _missing_inertial, _products, _pybullet_collision_inertia,
     _pybullet_fixed_base_mass, _pybullet_floating_gravity, _root_rotation, _refusals,
-    _mujoco_meshes, _mujoco_passive, _mimic, _drake_free_root)
+    _mujoco_meshes, _mujoco_passive, _mujoco_user, _mimic, _drake_free_root)
 """Every detector, in report order."""
 
 

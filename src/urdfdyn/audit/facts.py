@@ -1,17 +1,22 @@
 """What the detectors read from a URDF: links (mass, tensor, inertial frame, geometry) and joints.
 
 Read from the parsed ``<robot>`` element (lxml) with 1-based source lines, so every finding can
-name the line at fault.
+name the line at fault; also the user's own ``<mujoco>`` element (the ``<compiler>`` and
+``<option>`` settings MuJoCo's URDF importer reads) and the rigid groups of links (links joined
+by fixed joints move as one body).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-__all__ = ["LinkFacts", "JointFacts", "UrdfFacts", "read_facts"]
+__all__ = ["LinkFacts", "JointFacts", "UrdfFacts", "read_facts", "read_mujoco", "WORLD"]
+
+#: The rigid group of links welded to the world (a fixed base's root and its fixed children).
+WORLD = "world"
 
 
 @dataclass
@@ -58,6 +63,9 @@ class UrdfFacts:
         root: the root link's name.
         floating: whether urdfdyn reads the robot with a floating base.
         coupled: whether urdfdyn couples the mimic joints (``--mimic coupled``).
+        mujoco: the user's ``<mujoco>`` settings, ``"compiler.fusestatic"``,
+            ``"option.gravity"``, ``"flag.contact"``, ... -> (value, line); see
+            :func:`read_mujoco`.
     """
 
     links: dict[str, LinkFacts]
@@ -65,6 +73,35 @@ class UrdfFacts:
     root: str
     floating: bool
     coupled: bool = False
+    mujoco: dict[str, tuple[str, int]] = field(default_factory=dict)
+
+    def group(self) -> dict[str, str]:
+        """Link -> the head of its rigid group (the links MuJoCo moves as one weld body).
+
+        The head is the child link of the nearest moving joint above the link (itself
+        included), or :data:`WORLD` for a fixed base's root and the links fixed to it (a
+        floating root heads its own group).
+        """
+        parent = {j.child: j for j in self.joints.values()}
+        out: dict[str, str] = {}
+        for name in self.links:
+            link, steps = name, 0
+            joint = parent.get(link)
+            while joint is not None and joint.kind == "fixed" and steps <= len(parent):
+                link, steps = joint.parent, steps + 1
+                joint = parent.get(link)
+            out[name] = link if joint is not None or self.floating else WORLD
+        return out
+
+    def group_parent(self) -> dict[str, str | None]:
+        """Group head -> the head of its parent's group.
+
+        ``None`` for :data:`WORLD` and a floating root.
+        """
+        group = self.group()
+        parent = {j.child: j.parent for j in self.joints.values()}
+        heads = set(group.values())
+        return {h: (group.get(parent[h]) if h in parent else None) for h in heads}
 
 
 def _floats(text: str | None, n: int) -> tuple[float, ...]:
@@ -110,6 +147,30 @@ def _link(el: Any) -> LinkFacts:
     return link
 
 
+def read_mujoco(root: Any) -> dict[str, tuple[str, int]]:
+    """The user's ``<mujoco>`` element as MuJoCo's URDF importer reads it.
+
+    Only the first ``<mujoco>`` child of ``<robot>`` and its first ``<compiler>``, ``<option>``
+    and ``<option><flag>`` count (MuJoCo reads no other section of it).
+
+    Returns:
+        ``"compiler.ATTR"``, ``"option.ATTR"``, ``"flag.ATTR"`` -> (value, 1-based line).
+    """
+    out: dict[str, tuple[str, int]] = {}
+    ext = root.find("mujoco")
+    if ext is None:
+        return out
+    for tag, el in (("compiler", ext.find("compiler")), ("option", ext.find("option"))):
+        if el is None:
+            continue
+        out.update({f"{tag}.{k}": (str(v), el.sourceline or 0) for k, v in el.attrib.items()})
+        flag = el.find("flag") if tag == "option" else None
+        if flag is not None:
+            out.update({f"flag.{k}": (str(v), flag.sourceline or 0)
+                        for k, v in flag.attrib.items()})
+    return out
+
+
 def read_facts(root: Any, floating: bool, *, coupled: bool = False) -> UrdfFacts:
     """The links, joints and root of a parsed ``<robot>`` element.
 
@@ -137,4 +198,4 @@ def read_facts(root: Any, floating: bool, *, coupled: bool = False) -> UrdfFacts
     children = {j.child for j in joints.values()}
     roots = [name for name in links if name not in children]
     return UrdfFacts(links=links, joints=joints, root=roots[0] if roots else "",
-                     floating=floating, coupled=coupled)
+                     floating=floating, coupled=coupled, mujoco=read_mujoco(root))

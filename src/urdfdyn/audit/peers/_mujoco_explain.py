@@ -3,17 +3,22 @@
 At load (:func:`explain`): links fused by ``fusestatic`` (a mass-0 link's tensor dropped, the
 welded root's mass leaving ``body_mass``), inertia from geometry for links without
 ``<inertial>``, ``<dynamics>`` turned into damping and frictionloss. At a state
-(:func:`state_notes`): active contacts (with the bodies in contact), joint-limit and frictionloss
-constraints, which change ``mj_inverse`` and ``mj_forward``.
+(:func:`state_notes`): active contacts, joint-limit and frictionloss constraints, which change
+``mj_inverse`` and ``mj_forward``. A contact is named by the URDF links of its two geoms
+(:func:`name_geoms` names each geom after its link before ``fusestatic`` moves it into the parent
+body) and by why MuJoCo's filters let the pair through
+(:func:`~urdfdyn.audit.peers._mujoco_rules.contact_pairs`).
 """
 
 from __future__ import annotations
 
 from typing import Any
 
+from ..facts import read_facts
 from ..peer import PeerExplanation
+from ._mujoco_rules import contact_pairs, mj_setting
 
-__all__ = ["explain", "state_notes", "state_explanation"]
+__all__ = ["explain", "state_notes", "state_explanation", "name_geoms", "contact_reasons"]
 
 _FIX = "urdfdyn audit FILE --fix-for mujoco -o FIXED.urdf"
 
@@ -58,8 +63,35 @@ def _welded(root: Any) -> set[str]:
     return out
 
 
+def name_geoms(spec: Any) -> dict[str, str]:
+    """Name every unnamed geom of ``spec`` (before compiling) after its URDF link.
+
+    Returns:
+        geom name -> URDF link (the body holding it before ``fusestatic`` moves it).
+    """
+    out: dict[str, str] = {}
+    taken = {g.name for b in spec.bodies for g in b.geoms if g.name}
+    for body in spec.bodies:
+        for k, geom in enumerate(body.geoms):
+            if not geom.name:
+                name, n = f"{body.name}/geom{k}", 0
+                while name in taken:
+                    name, n = f"{body.name}/geom{k}.{n}", n + 1
+                geom.name = name
+                taken.add(name)
+            out[geom.name] = body.name
+    return out
+
+
+def contact_reasons(root: Any, floating: bool) -> dict[frozenset[str], str]:
+    """{link a, link b} -> why MuJoCo's filters let the pair collide (the URDF ``root``)."""
+    return {frozenset((a, b)): why for a, b, why in contact_pairs(read_facts(root, floating))}
+
+
 def explain(mujoco: Any, model: Any, root: Any, reading: str) -> list[PeerExplanation]:
     """The load-time explanations for ``model`` (compiled from the URDF ``root``)."""
+    geometry = mj_setting(read_facts(root, False), "compiler.inertiafromgeom", "auto") \
+        if reading == "as-loaded" else "false"
     bodies = {mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, b) for b in range(model.nbody)}
     out: list[PeerExplanation] = []
     world = _welded(root)
@@ -82,12 +114,15 @@ def explain(mujoco: Any, model: Any, root: Any, reading: str) -> list[PeerExplan
                     "fixed base's dynamics)", link=name,
                     remedy='<mujoco><compiler fusestatic="false"/></mujoco>',
                     quantities=("mass",)))
-        if reading == "as-loaded" and not info["inertial"] and info["collision"]:
+        if info["collision"] and (geometry == "true" or (geometry == "auto"
+                                                         and not info["inertial"])):
+            what = "has no <inertial> (massless in URDF)" if not info["inertial"] else \
+                "has an <inertial> that the user's inertiafromgeom=\"true\" ignores"
             out.append(PeerExplanation(
                 "mujoco-inertiafromgeom",
-                f"link {name!r} (line {line}) has no <inertial> (massless in URDF): MuJoCo's "
-                "inertiafromgeom=\"auto\" gives it the mass and inertia of its collision geometry "
-                "at 1000 kg/m³", link=name,
+                f"link {name!r} (line {line}) {what}: MuJoCo's inertiafromgeom="
+                f"\"{geometry}\" gives it the mass and inertia of its collision geometry at "
+                "1000 kg/m³", link=name,
                 remedy=f'<mujoco><compiler inertiafromgeom="false"/></mujoco> ({_FIX})',
                 quantities=("M", "g", "Cdq", "tau", "ddq", "mass")))
     for j in range(model.njnt):
@@ -141,15 +176,31 @@ def _ndof(mujoco: Any, model: Any, j: int) -> int:
                                                                                          1)
 
 
-def state_notes(mujoco: Any, model: Any, data: Any) -> set[str]:
-    """Constraints active after ``mj_forward``/``mj_inverse`` (contacts, limits, frictionloss)."""
+def state_notes(mujoco: Any, model: Any, data: Any, geom_links: dict[int, str] | None = None,
+                reasons: dict[frozenset[str], str] | None = None) -> set[str]:
+    """Constraints active after ``mj_forward``/``mj_inverse`` (contacts, limits, frictionloss).
+
+    Args:
+        mujoco: the ``mujoco`` module.
+        model: the ``MjModel``.
+        data: its ``MjData`` after ``mj_forward`` or ``mj_inverse``.
+        geom_links: geom id -> URDF link (:func:`name_geoms`); without it, MuJoCo's bodies.
+        reasons: {link a, link b} -> why the pair collides (:func:`contact_reasons`).
+    """
     notes = set()
     body = mujoco.mjtObj.mjOBJ_BODY
+    links, reasons = geom_links or {}, reasons or {}
     for i in range(data.ncon):
         con = data.contact[i]
-        a = mujoco.mj_id2name(model, body, model.geom_bodyid[con.geom[0]])
-        b = mujoco.mj_id2name(model, body, model.geom_bodyid[con.geom[1]])
-        notes.add(f"contact between {a!r} and {b!r}")
+        names = []
+        for g in con.geom[:2]:
+            mj_body = mujoco.mj_id2name(model, body, model.geom_bodyid[g])
+            link = links.get(int(g), mj_body)
+            names.append(f"{link!r}" + (f" (in MuJoCo's body {mj_body!r})" if link != mj_body
+                                        else ""))
+        pair = frozenset(links.get(int(g), "") for g in con.geom[:2])
+        why = reasons.get(pair, "a pair MuJoCo's filters let through")
+        notes.add(f"contact between links {names[0]} and {names[1]}: {why}")
     kinds = {int(mujoco.mjtConstraint.mjCNSTR_LIMIT_JOINT): "joint limit",
              int(mujoco.mjtConstraint.mjCNSTR_FRICTION_DOF): "frictionloss"}
     for i in range(data.nefc):
@@ -163,13 +214,15 @@ def state_notes(mujoco: Any, model: Any, data: Any) -> set[str]:
     return notes
 
 
-def state_explanation(note: str) -> PeerExplanation:
-    """The explanation of a :func:`state_notes` line."""
+def state_explanation(note: str, lines: dict[str, int] | None = None) -> PeerExplanation:
+    """The explanation of a :func:`state_notes` line (``lines``: link -> its collision's line)."""
     if note.startswith("contact"):
+        first = note.split("'")[1] if note.count("'") >= 2 else None
         return PeerExplanation(
-            "mujoco-contacts", f"MuJoCo {note} (collision geometry of non-adjacent links): the "
-            "contact force enters mj_inverse and mj_forward",
-            remedy=f"mjDSBL_CONTACT, contype/conaffinity 0, or drop <collision> ({_FIX})",
+            "mujoco-contacts", f"MuJoCo {note}; the contact force enters mj_inverse and "
+            "mj_forward", link=first, line=(lines or {}).get(first or ""),
+            remedy=f'<mujoco><option><flag contact="disable"/></option></mujoco>, or drop the '
+                   f"<collision> of one link of each pair ({_FIX})",
             quantities=("tau", "ddq"))
     joint = note.rsplit("'", 2)[-2] if note.endswith("'") else None
     if note.startswith("joint limit"):

@@ -24,7 +24,10 @@ from typing import Any
 import numpy as np
 from lxml import etree
 
-__all__ = ["INTENDED_COMPILER", "prepared_text", "fix_text", "REGULARISE"]
+from ..facts import read_facts
+from ._mujoco_rules import contact_cover, contact_pairs, user_settings
+
+__all__ = ["INTENDED_COMPILER", "FIX_COMPILER", "prepared_text", "fix_text", "REGULARISE"]
 
 #: The compiler options of the as-intended reading and of ``fix()``.
 INTENDED_COMPILER = {"inertiafromgeom": "false", "fusestatic": "false",
@@ -51,6 +54,47 @@ def _set_compiler(root: Any, options: dict[str, str]) -> None:
     ext = etree.SubElement(root, "mujoco")
     ext.tail = "\n"
     etree.SubElement(ext, "compiler", {k: options[k] for k in sorted(options)})
+
+
+#: The compiler settings the ``--fix-for mujoco`` copy needs, and why.
+FIX_COMPILER = {"inertiafromgeom": ("false", "no mass or inertia from geometry"),
+                "fusestatic": ("false", "a mass-0 link fused away loses its tensor")}
+
+
+def _merge_settings(root: Any, facts: Any) -> list[str]:
+    """Merge what the copy needs into the user's ``<mujoco>`` element (or a new one).
+
+    Only :data:`FIX_COMPILER` and the user's settings that change the dynamics are changed.
+    """
+    changes = []
+    ext = root.find("mujoco")
+    if ext is None:
+        ext = etree.SubElement(root, "mujoco")
+        ext.tail = "\n"
+        changes.append("<mujoco> element added")
+    compiler = ext.find("compiler")
+    if compiler is None:
+        compiler = etree.SubElement(ext, "compiler")
+    for key, (want, why) in FIX_COMPILER.items():
+        have = compiler.get(key)
+        if (have or "").strip().lower() != want:
+            compiler.set(key, want)
+            was = "" if have is None else f" (was {have!r}, line {compiler.sourceline})"
+            changes.append(f'<mujoco><compiler {key}="{want}">{was}: {why}')
+    for key, value, line, _, what, fixed in user_settings(facts):
+        tag, attr = key.split(".")
+        if tag == "compiler" and attr in FIX_COMPILER:
+            continue
+        element = compiler if tag == "compiler" else ext.find("option")
+        if tag == "flag":
+            element = element.find("flag")
+        if fixed is None:
+            del element.attrib[attr]
+        else:
+            element.set(attr, fixed)
+        todo = "removed" if fixed is None else f"-> {fixed!r}"
+        changes.append(f"<mujoco> (line {line}): {tag} {attr}={value!r} {todo} ({what})")
+    return changes
 
 
 def prepared_text(text: str, urdf_path: str | None, reading: str,
@@ -167,16 +211,23 @@ def fix_text(text: str, floating: bool = False) -> tuple[str, list[str]]:
 
     ``floating``: the robot has a floating base (its root link is then a moving body).
 
-    - the ``<mujoco><compiler inertiafromgeom="false" fusestatic="false" balanceinertia="false"
-      discardvisual="true"/></mujoco>`` extension (a mass-0 link keeps its tensor, as in
-      Pinocchio; no inertia from geometry);
+    - ``inertiafromgeom="false" fusestatic="false"`` in the ``<mujoco><compiler>`` element (a
+      mass-0 link keeps its tensor, as in Pinocchio; no inertia from geometry);
     - ``<dynamics damping friction>`` set to 0 (MuJoCo's damping and frictionloss are forces
       urdfdyn's rigid-body dynamics does not have);
     - a link without ``<inertial>`` on a moving joint, mass or principal moments below 1e-15 of
       a moving link (or a floating root), a singular non-zero tensor of any link (a rod): raised to
       :data:`REGULARISE` (MuJoCo refuses them; URDF and Pinocchio read a massless link);
-    - ``<collision>`` removed (MuJoCo adds contacts between the collision geometry of
-      non-adjacent links, which change ``mj_inverse`` and ``mj_forward``).
+    - ``<collision>`` removed only from the few links that break every pair MuJoCo can collide
+      (:func:`~urdfdyn.audit.peers._mujoco_rules.contact_pairs`: parent-child pairs are
+      filtered unless one is welded to the world); none when the user's ``<mujoco>`` turns
+      contacts off. MuJoCo's URDF importer reads no ``<contact><exclude>`` or contype, so a pair
+      cannot be excluded in the file; the other way, ``<flag contact="disable"/>``, would also
+      drop every contact with the environment.
+
+    The user's own ``<mujoco>`` element is kept: only the settings that change the dynamics are
+    changed (:func:`~urdfdyn.audit.peers._mujoco_rules.user_settings`), each listed; their
+    other settings (``<option timestep>``, flags, ...) stay.
 
     Inertias violating A + B >= C are reported, not changed (no physical body has them: fix the
     URDF).
@@ -184,12 +235,20 @@ def fix_text(text: str, floating: bool = False) -> tuple[str, list[str]]:
     root = _parse(text)
     changes: list[str] = []
     moving = _moving_links(root, floating)
+    facts = read_facts(root, floating)
+    pairs = contact_pairs(facts)
+    cover = set(contact_cover(facts, pairs))
     for link in root.iterchildren("link"):
         name = link.get("name")
-        for col in list(link.iterchildren("collision")):
-            changes.append(f"link {name!r} (line {col.sourceline}): <collision> removed (MuJoCo "
-                           "would add contacts between non-adjacent links)")
-            link.remove(col)
+        if name in cover:
+            cols = list(link.iterchildren("collision"))
+            others = "; ".join(f"{b if a == name else a!r} ({why})" for a, b, why in pairs
+                               if name in (a, b))
+            changes.append(f"link {name!r} (line {cols[0].sourceline}): {len(cols)} <collision> "
+                           f"removed: MuJoCo can collide it with {others} (a URDF's <mujoco> "
+                           "cannot exclude a pair)")
+            for col in cols:
+                link.remove(col)
         inertial = link.find("inertial")
         if inertial is None and name in moving:
             inertial = etree.SubElement(link, "inertial")
@@ -226,9 +285,7 @@ def fix_text(text: str, floating: bool = False) -> tuple[str, list[str]]:
             changes.append(f"joint {joint.get('name')!r} (line {mimic.sourceline}): <mimic> kept; "
                            "MuJoCo couples it by an equality constraint (Pinocchio's coupled "
                            "reading), not as the independent joint the audit compares by default")
-    _set_compiler(root, INTENDED_COMPILER)
-    changes.append('<mujoco><compiler inertiafromgeom="false" fusestatic="false" '
-                   'balanceinertia="false" discardvisual="true"/></mujoco> added')
+    changes += _merge_settings(root, facts)
     out = etree.tostring(root, encoding="unicode")
     head = '<?xml version="1.0"?>\n' if text.lstrip().startswith("<?xml") else ""
     return head + out + "\n", changes

@@ -27,7 +27,7 @@ import numpy as np
 
 from ...errors import EngineError, InvalidInput
 from ..peer import READINGS, PeerExplanation, PeerQuantities
-from ._mujoco_explain import explain, state_explanation, state_notes
+from ._mujoco_explain import contact_reasons, explain, name_geoms, state_explanation, state_notes
 from ._mujoco_text import fix_text, prepared_text
 
 __all__ = ["MujocoPeer", "MujocoModel", "PEER"]
@@ -61,8 +61,15 @@ class MujocoModel:
     peer = "mujoco"
 
     def __init__(self, mujoco: Any, model: Any, robot: Any, reading: str, floating: bool,
-                 notes: list[str], explanations: list[PeerExplanation]):
+                 notes: list[str], explanations: list[PeerExplanation],
+                 geoms: dict[str, str] | None = None):
         self._mj, self.model, self.robot = mujoco, model, robot
+        self._geom_links = {int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, g)): link
+                            for g, link in (geoms or {}).items()}
+        self._reasons = contact_reasons(robot.urdf.root, floating)
+        self._lines = {link.get("name"): link.find("collision").sourceline
+                       for link in robot.urdf.root.iterchildren("link")
+                       if link.find("collision") is not None}
         self.data = mujoco.MjData(model)
         self.reading, self.floating = reading, floating
         self._notes, self._explanations = list(notes), list(explanations)
@@ -93,13 +100,16 @@ class MujocoModel:
             self._free = (int(model.jnt_qposadr[free[0]]), int(model.jnt_dofadr[free[0]]))
         if reading == "as-loaded":   # contacts and constraints already active at q = 0
             mujoco.mj_forward(model, self.data)
-            self._seen.update(state_notes(mujoco, model, self.data))
+            self._seen.update(self._state_notes())
         extra = [n for n in self.joint_names if n not in robot.joint_names]
         for name in self.missing:
             self._notes.append(f"joint {name!r} of the URDF is not a MuJoCo joint (dropped or "
                                "renamed by MuJoCo's importer)")
         for name in extra:
             self._notes.append(f"MuJoCo joint {name!r} is not one of urdfdyn's joints")
+
+    def _state_notes(self) -> set[str]:
+        return state_notes(self._mj, self.model, self.data, self._geom_links, self._reasons)
 
     @property
     def warnings(self) -> tuple[str, ...]:
@@ -112,7 +122,8 @@ class MujocoModel:
 
         Those found at load, and the constraints seen active at the states asked for so far.
         """
-        return tuple(self._explanations) + tuple(state_explanation(n) for n in sorted(self._seen))
+        return tuple(self._explanations) + tuple(state_explanation(n, self._lines)
+                                                  for n in sorted(self._seen))
 
     def _operator(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         """(MuJoCo qpos, A with qvel = A dq, R of the root or None) at urdfdyn's ``q``."""
@@ -193,7 +204,7 @@ class MujocoModel:
         mj.mj_fullM(m, d, M_mj)
         g_mj = np.array(d.qfrc_bias)
         self._run(qpos, A @ dq)
-        self._seen.update(state_notes(mj, m, d))
+        self._seen.update(self._state_notes())
         Cdq_mj = np.array(d.qfrc_bias) - g_mj + M_mj @ c
         mj.mj_resetData(m, d)
         d.qpos[:], d.qvel[:], d.qacc[:] = qpos, A @ dq, A @ ddq + c
@@ -202,7 +213,7 @@ class MujocoModel:
         self._run(qpos, A @ dq)
         d.qfrc_applied[:] = A @ tau
         mj.mj_forward(m, d)
-        self._seen.update(state_notes(mj, m, d))
+        self._seen.update(self._state_notes())
         ddq_out = A.T @ (np.array(d.qacc) - c)
         return PeerQuantities(M=A.T @ M_mj @ A, g=A.T @ g_mj, Cdq=A.T @ Cdq_mj,
                               tau=A.T @ tau_mj, ddq=ddq_out)
@@ -284,6 +295,7 @@ class MujocoPeer:
         mujoco.set_mju_user_warning(lambda msg: messages.append(" ".join(str(msg).split())))
         try:
             spec = mujoco.MjSpec.from_string(text)
+            geoms = name_geoms(spec)
             if floating:
                 spec.worldbody.first_body().add_freejoint()
             model = spec.compile()
@@ -301,7 +313,7 @@ class MujocoPeer:
                 getattr(model, field)[:] = 0.0
             model.jnt_stiffness[:] = 0.0
         found = explain(mujoco, model, robot.urdf.root, reading)
-        return MujocoModel(mujoco, model, robot, reading, floating, notes, found)
+        return MujocoModel(mujoco, model, robot, reading, floating, notes, found, geoms)
 
     def fix(self, urdf_text: str, floating: bool = False) -> tuple[str, list[str]]:
         """A copy of ``urdf_text`` MuJoCo reads as urdfdyn does, and the changes (link, line).
