@@ -234,3 +234,26 @@ def test_rigid_groups():
     facts = _facts(_chain())
     assert facts.group() == {"base": "world", "l1": "l1", "s": "l1", "l2": "l2"}
     assert facts.group_parent() == {"world": None, "l1": "world", "l2": "l1"}
+
+
+def test_user_flags_turning_damping_off_keep_the_dynamics_element(tmp_path):
+    """<flag damper/frictionloss="disable"/>: MuJoCo applies no damping or frictionloss, so no
+    finding and the fix leaves <dynamics> as it is (other tools read it)."""
+    flags = ('\n  <mujoco><option><flag damper="disable" frictionloss="disable" '
+             'contact="disable"/></option></mujoco>')
+    text = _chain(mujoco=flags).replace('<limit lower="-2" upper="2" effort="5" velocity="2"/>'
+                                        '</joint>\n  <joint name="mount"',
+                                        '<limit lower="-2" upper="2" effort="5" velocity="2"/>'
+                                        '<dynamics damping="2" friction="1"/></joint>\n'
+                                        '  <joint name="mount"', 1)
+    assert 'damping="2"' in text
+    assert not _causes(text, "mujoco-damping-friction")
+    assert _causes(text.replace(flags, ""), "mujoco-damping-friction")
+    fixed_text, changes = PEER.fix(text)
+    assert 'damping="2" friction="1"' in fixed_text and not any("dynamics" in c for c in changes)
+    path = _write(tmp_path, text)
+    worst, model = _errors(path, "as-loaded", np.random.default_rng(4))
+    assert not {"mujoco-damping", "mujoco-frictionloss"} & {e.code for e in model.explanations}
+    fixed = _write(tmp_path, fixed_text, "fixed.urdf")
+    worst, _ = _errors(fixed, "as-loaded", np.random.default_rng(4), ref_path=path)
+    assert max(worst.values()) < TOL, worst

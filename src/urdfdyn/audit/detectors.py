@@ -242,10 +242,10 @@ def _refusals(f: UrdfFacts) -> list[Cause]:
 
 def _mujoco_passive(f: UrdfFacts) -> list[Cause]:
     out = []
-    off = {k for k in ("passive", "damper", "frictionloss", "constraint")
+    off = {k for k in ("damper", "frictionloss", "constraint")
            if mj_setting(f, f"flag.{k}", "enable") == "disable"}
     for joint in f.joints.values():
-        damping = joint.damping if not off & {"passive", "damper"} else 0.0
+        damping = joint.damping if "damper" not in off else 0.0
         friction = joint.friction if not off & {"frictionloss", "constraint"} else 0.0
         if damping or friction:
             out.append(Cause(
@@ -254,7 +254,8 @@ def _mujoco_passive(f: UrdfFacts) -> list[Cause]:
                 f"friction={joint.friction:g}>; MuJoCo turns them into joint damping and "
                 "frictionloss, which enter mj_inverse and mj_forward", joint=joint.name,
                 line=joint.dynamics_line or joint.line,
-                remedy="passive forces off (option flag passive/frictionloss disable)"))
+                remedy='<mujoco><option><flag damper="disable" frictionloss="disable"/>'
+                       "</option></mujoco>, or zero them (--fix-for mujoco)"))
     pairs = contact_pairs(f)
     if pairs:
         first = f.links[pairs[0][0]]

@@ -14,9 +14,9 @@ from __future__ import annotations
 
 from typing import Any
 
-from ..facts import read_facts
+from ..facts import read_facts, read_mujoco
 from ..peer import PeerExplanation
-from ._mujoco_rules import contact_pairs, mj_setting
+from ._mujoco_rules import contact_pairs
 
 __all__ = ["explain", "state_notes", "state_explanation", "name_geoms", "contact_reasons"]
 
@@ -90,8 +90,8 @@ def contact_reasons(root: Any, floating: bool) -> dict[frozenset[str], str]:
 
 def explain(mujoco: Any, model: Any, root: Any, reading: str) -> list[PeerExplanation]:
     """The load-time explanations for ``model`` (compiled from the URDF ``root``)."""
-    geometry = mj_setting(read_facts(root, False), "compiler.inertiafromgeom", "auto") \
-        if reading == "as-loaded" else "false"
+    user = read_mujoco(root).get("compiler.inertiafromgeom", ("auto", 0))[0].strip().lower()
+    geometry = user if reading == "as-loaded" else "false"
     bodies = {mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, b) for b in range(model.nbody)}
     out: list[PeerExplanation] = []
     world = _welded(root)
@@ -125,17 +125,20 @@ def explain(mujoco: Any, model: Any, root: Any, reading: str) -> list[PeerExplan
                 "1000 kg/m³", link=name,
                 remedy=f'<mujoco><compiler inertiafromgeom="false"/></mujoco> ({_FIX})',
                 quantities=("M", "g", "Cdq", "tau", "ddq", "mass")))
+    bit, flags = mujoco.mjtDisableBit, int(model.opt.disableflags)
+    damper = not flags & int(bit.mjDSBL_DAMPER)   # the user's flags
+    friction = not flags & int(bit.mjDSBL_FRICTIONLOSS | bit.mjDSBL_CONSTRAINT)
     for j in range(model.njnt):
         name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j)
         for dof in range(model.jnt_dofadr[j], model.jnt_dofadr[j] + _ndof(mujoco, model, j)):
-            if model.dof_damping[dof] > 0:
+            if damper and model.dof_damping[dof] > 0:
                 out.append(PeerExplanation(
                     "mujoco-damping", f"joint {name!r}: <dynamics damping> became MuJoCo damping "
                     f"{model.dof_damping[dof]:g} N·m·s/rad, a passive force in mj_inverse and "
                     "mj_forward", joint=name,
                     remedy="damping 0 in the URDF or model.dof_damping[:] = 0",
                     quantities=("tau", "ddq")))
-            if model.dof_frictionloss[dof] > 0:
+            if friction and model.dof_frictionloss[dof] > 0:
                 out.append(PeerExplanation(
                     "mujoco-frictionloss", f"joint {name!r}: <dynamics friction> became MuJoCo "
                     f"frictionloss {model.dof_frictionloss[dof]:g} N·m (a constraint force)",

@@ -25,7 +25,7 @@ import numpy as np
 from lxml import etree
 
 from ..facts import read_facts
-from ._mujoco_rules import contact_cover, contact_pairs, user_settings
+from ._mujoco_rules import contact_cover, contact_pairs, mj_setting, user_settings
 
 __all__ = ["INTENDED_COMPILER", "FIX_COMPILER", "prepared_text", "fix_text", "REGULARISE"]
 
@@ -269,12 +269,16 @@ def fix_text(text: str, floating: bool = False) -> tuple[str, list[str]]:
                     changes.append(f"link {name!r} (line {tensor.sourceline}): principal moments "
                                    f"{w.tolist()} violate A + B >= C; MuJoCo refuses them and no "
                                    "body has them: NOT changed, fix the inertia")
+    off = {k for k in ("damper", "frictionloss", "constraint")
+           if mj_setting(facts, f"flag.{k}", "enable") == "disable"}
+    acting = {"damping": "damper" not in off,
+              "friction": not off & {"frictionloss", "constraint"}}   # the user's flags
     for joint in root.iterchildren("joint"):
         dyn = joint.find("dynamics")
         if dyn is None:
             continue
         for key in ("damping", "friction"):
-            if float(dyn.get(key, "0") or 0) != 0.0:
+            if acting[key] and float(dyn.get(key, "0") or 0) != 0.0:
                 changes.append(f"joint {joint.get('name')!r} (line {dyn.sourceline}): <dynamics "
                                f"{key}={dyn.get(key)!r}> -> 0 (MuJoCo's "
                                f"{'damping' if key == 'damping' else 'frictionloss'})")
