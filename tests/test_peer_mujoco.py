@@ -230,7 +230,10 @@ def test_damping_and_friction_enter_inverse_dynamics_until_fixed(tmp_path):
 def test_contacts_between_non_adjacent_links_until_fixed(tmp_path):
     text = _tiny(l1=BOX, l3=BOX, off="0.05")
     changes = _behaviour(tmp_path, text, "mujoco-contacts", ("tau",))
-    assert any("<collision> removed" in c and "'l1'" in c for c in changes)
+    # moving links l1 and l3 collide: contacts off, every <collision> kept (test_peer_mujoco_rules
+    # has a base welded to the world, whose geometry alone is removed)
+    assert any('contact="disable"' in c and "'l1'-'l3'" in c for c in changes), changes
+    assert PEER.fix(text)[0].count("<collision>") == 2
 
 
 def test_inertia_from_geometry_for_a_link_without_inertial_until_fixed(tmp_path):

@@ -257,3 +257,24 @@ def test_user_flags_turning_damping_off_keep_the_dynamics_element(tmp_path):
     fixed = _write(tmp_path, fixed_text, "fixed.urdf")
     worst, _ = _errors(fixed, "as-loaded", np.random.default_rng(4), ref_path=path)
     assert max(worst.values()) < TOL, worst
+
+
+def test_moving_pairs_turn_contacts_off_in_the_users_option(tmp_path):
+    """A floating root and its grandchild collide: no link welded to the world breaks the pair,
+    so the fix merges <flag contact="disable"/> into the user's <option> and keeps every
+    <collision> (and the user's timestep)."""
+    text = _chain(mujoco='\n  <mujoco><option timestep="0.004"/></mujoco>')
+    text = text.replace('<link name="base">', '<link name="base"><inertial><mass value="2"/>'
+                        '<inertia ixx="0.02" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.02"/>'
+                        '</inertial>', 1)
+    assert [(a, b) for a, b, _ in contact_pairs(_facts(text, True))] == [("base", "l2")]
+    fixed_text, changes = PEER.fix(text, floating=True)
+    assert fixed_text.count("<collision>") == 3 and fixed_text.count("<option") == 1
+    assert 'timestep="0.004"' in fixed_text and 'contact="disable"' in fixed_text
+    assert any("'base'-'l2'" in c and "every <collision> kept" in c for c in changes)
+    path = _write(tmp_path, text)
+    fixed = _write(tmp_path, fixed_text, "fixed.urdf")
+    worst, model = _errors(fixed, "as-loaded", np.random.default_rng(5), floating=True,
+                           ref_path=path)
+    assert max(worst.values()) < TOL, worst
+    assert not _mujoco_pairs(model)

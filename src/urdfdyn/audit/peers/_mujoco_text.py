@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 from lxml import etree
 
-from ..facts import read_facts
+from ..facts import WORLD, read_facts
 from ._mujoco_rules import contact_cover, contact_pairs, mj_setting, user_settings
 
 __all__ = ["INTENDED_COMPILER", "FIX_COMPILER", "prepared_text", "fix_text", "REGULARISE"]
@@ -61,10 +61,11 @@ FIX_COMPILER = {"inertiafromgeom": ("false", "no mass or inertia from geometry")
                 "fusestatic": ("false", "a mass-0 link fused away loses its tensor")}
 
 
-def _merge_settings(root: Any, facts: Any) -> list[str]:
+def _merge_settings(root: Any, facts: Any, *, contacts_off: bool = False) -> list[str]:
     """Merge what the copy needs into the user's ``<mujoco>`` element (or a new one).
 
-    Only :data:`FIX_COMPILER` and the user's settings that change the dynamics are changed.
+    Only :data:`FIX_COMPILER`, the user's settings that change the dynamics and, with
+    ``contacts_off``, ``<option><flag contact="disable"/>`` are changed.
     """
     changes = []
     ext = root.find("mujoco")
@@ -94,6 +95,14 @@ def _merge_settings(root: Any, facts: Any) -> list[str]:
             element.set(attr, fixed)
         todo = "removed" if fixed is None else f"-> {fixed!r}"
         changes.append(f"<mujoco> (line {line}): {tag} {attr}={value!r} {todo} ({what})")
+    if contacts_off:
+        option = ext.find("option")
+        if option is None:
+            option = etree.SubElement(ext, "option")
+        flag = option.find("flag")
+        if flag is None:
+            flag = etree.SubElement(option, "flag")
+        flag.set("contact", "disable")
     return changes
 
 
@@ -218,12 +227,15 @@ def fix_text(text: str, floating: bool = False) -> tuple[str, list[str]]:
     - a link without ``<inertial>`` on a moving joint, mass or principal moments below 1e-15 of
       a moving link (or a floating root), a singular non-zero tensor of any link (a rod): raised to
       :data:`REGULARISE` (MuJoCo refuses them; URDF and Pinocchio read a massless link);
-    - ``<collision>`` removed only from the few links that break every pair MuJoCo can collide
+    - self-contacts, only if MuJoCo can collide a pair
       (:func:`~urdfdyn.audit.peers._mujoco_rules.contact_pairs`: parent-child pairs are
-      filtered unless one is welded to the world); none when the user's ``<mujoco>`` turns
+      filtered unless one is welded to the world) and the user's ``<mujoco>`` does not turn
       contacts off. MuJoCo's URDF importer reads no ``<contact><exclude>`` or contype, so a pair
-      cannot be excluded in the file; the other way, ``<flag contact="disable"/>``, would also
-      drop every contact with the environment.
+      cannot be excluded in the file. When links welded to the world break every pair (a base
+      touching the first link), their ``<collision>`` is removed: the moving links keep all
+      their geometry and contacts. Otherwise ``<option><flag contact="disable"/>`` is merged
+      in and every ``<collision>`` kept (the change names the links whose geometry would have to
+      go instead, for a model that must keep contacts with other objects).
 
     The user's own ``<mujoco>`` element is kept: only the settings that change the dynamics are
     changed (:func:`~urdfdyn.audit.peers._mujoco_rules.user_settings`), each listed; their
@@ -238,6 +250,17 @@ def fix_text(text: str, floating: bool = False) -> tuple[str, list[str]]:
     facts = read_facts(root, floating)
     pairs = contact_pairs(facts)
     cover = set(contact_cover(facts, pairs))
+    group = facts.group()
+    flag = bool(cover) and not all(group[n] == WORLD for n in cover)
+    if flag:
+        names = ", ".join(repr(n) for n in contact_cover(facts, pairs))
+        shown = "; ".join(f"{a!r}-{b!r}" for a, b, _ in pairs[:3])
+        changes.append(f'<mujoco><option><flag contact="disable"/>: MuJoCo can collide '
+                       f"{len(pairs)} link pairs ({shown}{', ...' if len(pairs) > 3 else ''}) "
+                       f"whose contacts change mj_inverse and mj_forward; every <collision> kept "
+                       f"(to keep contacts with other objects instead, remove the <collision> of "
+                       f"{names}: a URDF's <mujoco> cannot exclude a pair)")
+        cover = set()
     for link in root.iterchildren("link"):
         name = link.get("name")
         if name in cover:
@@ -289,7 +312,7 @@ def fix_text(text: str, floating: bool = False) -> tuple[str, list[str]]:
             changes.append(f"joint {joint.get('name')!r} (line {mimic.sourceline}): <mimic> kept; "
                            "MuJoCo couples it by an equality constraint (Pinocchio's coupled "
                            "reading), not as the independent joint the audit compares by default")
-    changes += _merge_settings(root, facts)
+    changes += _merge_settings(root, facts, contacts_off=flag)
     out = etree.tostring(root, encoding="unicode")
     head = '<?xml version="1.0"?>\n' if text.lstrip().startswith("<?xml") else ""
     return head + out + "\n", changes
