@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from urdfdyn.audit.facts import LinkFacts, UrdfFacts, read_facts
+from urdfdyn.audit.facts import WORLD, LinkFacts, UrdfFacts, read_facts
 from urdfdyn.audit.peers._mujoco_rules import (
     contact_cover,
     contact_pairs,
@@ -261,14 +261,19 @@ def _mujoco_passive(f: UrdfFacts) -> list[Cause]:
         first = f.links[pairs[0][0]]
         shown = "; ".join(f"{a!r}-{b!r} ({why})" for a, b, why in pairs[:4])
         more = f"; and {len(pairs) - 4} more" if len(pairs) > 4 else ""
-        cover = ", ".join(repr(n) for n in contact_cover(f, pairs))
+        links = contact_cover(f, pairs)
+        cover = ", ".join(repr(n) for n in links)
+        group = f.group()
+        remedy = (f"drop the <collision> of {cover}, welded to the world (--fix-for mujoco)"
+                  if all(group[n] == WORLD for n in links) else
+                  '<mujoco><option><flag contact="disable"/></option></mujoco> (--fix-for '
+                  f"mujoco), or drop the <collision> of {cover}")
         out.append(Cause(
             "mujoco-contacts", "mujoco", ("as-loaded",), ("tau", "ddq"),
             f"MuJoCo can collide {len(pairs)} link pairs: {shown}{more}; where their collision "
             "geometry touches, the contact force changes mj_inverse and mj_forward",
             link=first.name, line=first.line,
-            remedy=f"drop the <collision> of {cover} (--fix-for mujoco), or "
-                   '<mujoco><option><flag contact="disable"/></option></mujoco>'))
+            remedy=remedy))
     return out
 
 
