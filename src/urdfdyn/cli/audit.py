@@ -15,7 +15,8 @@ def register(sub) -> None:
                     "every disagreement is explained by a known importer behaviour (with the "
                     "URDF line and the remedy) or reported as UNEXPLAINED. Exit 0 when every "
                     "as-intended reading agrees and nothing is unexplained, 1 otherwise, 2 on "
-                    "bad input. Peers: pip install urdfdyn[peers].")
+                    "bad input (with --fix-for: see there). Peers: pip install "
+                    "urdfdyn[peers].")
     p.add_argument("urdf", metavar="SOURCE",
                    help="URDF file or example-robot-data robot name (see `urdfdyn robots`)")
     p.add_argument("--peers", metavar="NAMES",
@@ -26,8 +27,14 @@ def register(sub) -> None:
     p.add_argument("--json", metavar="PATH", help="also write the report as JSON")
     p.add_argument("--markdown", metavar="PATH", help="also write the report as Markdown")
     p.add_argument("--fix-for", metavar="PEER",
-                   help="write (-o) a copy of the URDF that PEER reads as urdfdyn does, then "
-                        "audit the copy with PEER")
+                   help="write (-o) a copy of the URDF that PEER reads as urdfdyn does; then "
+                        "say whether urdfdyn reads the copy as the original (max relative "
+                        "change of M, g, C·dq, total mass, COM; a different robot names each "
+                        "changed link and why) and audit the copy with PEER in both readings: "
+                        "PASS, or each finding left with why no file change can remove it. "
+                        "Exit 0 then, 1 when something unexplained (or a behaviour the copy "
+                        "should have removed) is left, 2 on bad input; --json writes this "
+                        "result (the copy's audit inside), --markdown the copy's audit")
     p.add_argument("-o", "--output", metavar="OUT", help="the fixed copy (with --fix-for)")
     p.set_defaults(run=run)
 
@@ -73,47 +80,29 @@ def run(args) -> int:
 
 
 def _fix(args, options: dict, samples: int) -> int:
-    """``--fix-for PEER -o OUT``: write the peer's copy, print the changes, audit the copy.
+    """``--fix-for PEER -o OUT``: write the copy, print the changes, what the copy is, its audit.
 
-    The exit code is the copy's audit's: 0 when the peer's as-intended reading agrees and nothing
-    is unexplained (its default reading is reported too).
+    Exit 0 when the copy passes (or everything left cannot be fixed in the file, or the peer is
+    not installed), 1 when something unexplained or fixable is left (see
+    :mod:`urdfdyn.audit.fixcheck`).
     """
-    import inspect
-    import os
-
     from .._util.files import atomic_write_text
-    from ..audit.peers import get_peers
-    from ..audit.run import audit_urdf
-    from ..model.robot import load
+    from ..audit.fixcheck import fix_copy
 
-    peer = get_peers([args.fix_for])[0]
-    robot = load(args.urdf, geometry=False, **{"mimic": "independent", **options})
-    # a fix that depends on the base (Drake's world link, PyBullet's free root) is told it
-    accepts = inspect.signature(peer.fix).parameters
-    floating = {"floating": bool(robot.floating_base)} if "floating" in accepts else {}
-    text, changes = peer.fix(robot.urdf.text, **floating)
-    atomic_write_text(args.output, text)
-    print(f"wrote {args.output}: a copy of {args.urdf} for {peer.name} "
-          f"({len(changes)} change{'s' if len(changes) != 1 else ''})")
-    for change in changes:
-        print(f"  {change}")
-    folder = os.path.dirname(robot.urdf.path) if robot.urdf.path else None
-    fixed_options = {k: v for k, v in options.items() if k not in ("xacro", "xacro_args")}
-    fixed_options["package_dirs"] = list(options.get("package_dirs", [])) + \
-        ([folder] if folder else []) + list(robot.package_dirs)
-    fixed_options["floating_base"] = bool(robot.floating_base)
-    report = audit_urdf(args.output, [peer], samples=samples, seed=args.seed,
-                        load_options=fixed_options)
-    if args.json:
+    report = fix_copy(args.urdf, args.fix_for, args.output, samples=samples, seed=args.seed,
+                      load_options=options)
+    if args.json:      # the files first, then the words
         atomic_write_text(args.json, report.to_json() + "\n")
-    if args.markdown:
-        atomic_write_text(args.markdown, report.to_markdown())
-    print()
+    if args.markdown and report.audit is not None:
+        atomic_write_text(args.markdown, report.audit.to_markdown())
+    count = len(report.changes)
+    print(f"wrote {args.output}: a copy of {args.urdf} for {report.peer} "
+          f"({count} change{'s' if count != 1 else ''})")
+    for change in report.changes:
+        print(f"  {change}")
+    if report.audit is not None:
+        print()
+        print(report.audit.to_text(), end="")
+        print()
     print(report.to_text(), end="")
-    if report.absent:
-        print(f"the copy was not audited: {report.absent[0].error}")
-        return 0
-    verdict = {r.reading: "yes" if r.status == "agree" else "NO" for r in report.results}
-    print(f"{peer.name} reads {args.output} as urdfdyn does: as intended "
-          f"{verdict.get('as-intended', '-')}, with its defaults {verdict.get('as-loaded', '-')}")
-    return report.exit_code()
+    return report.exit_code
