@@ -32,7 +32,7 @@ from urdfdyn.audit.compare import TOLERANCE
 from urdfdyn.audit.explain import Finding
 from urdfdyn.audit.report import AuditReport
 
-__all__ = ["FixReport", "Left", "fix_copy", "DIFF_SAMPLES"]
+__all__ = ["FixReport", "Left", "classify", "fix_copy", "DIFF_SAMPLES"]
 
 DIFF_SAMPLES = 50
 """Random states of the original-vs-copy comparison (every change a fix makes to a link's mass
@@ -45,16 +45,47 @@ class Left:
 
     Attributes:
         finding: the audit's finding.
-        unfixable: why no file change removes it; ``""`` when one could (or nothing explains
-            it): a failure.
+        kind: ``"cannot"`` (no file change removes it: :attr:`reason` says why), ``"covered"``
+            (a behaviour a file change would remove, but every quantity it names is already
+            accounted for by a ``"cannot"`` finding of the same reading: the audit matches
+            findings to quantities, not to effect sizes) or ``"failure"`` (UNEXPLAINED, or a
+            behaviour the copy should have removed).
+        reason: why no file change removes it (``"cannot"`` only).
     """
 
     finding: Finding
-    unfixable: str = ""
+    kind: str
+    reason: str = ""
 
     def as_dict(self) -> dict[str, object]:
         """JSON-ready values."""
-        return {**self.finding.as_dict(), "unfixable": self.unfixable or None}
+        return {**self.finding.as_dict(), "kind": self.kind, "reason": self.reason or None}
+
+
+def classify(findings: list[Finding], *, floating: bool, root: str | None) -> list[Left]:
+    """Each finding left on a copy's audit as ``"cannot"``, ``"covered"`` or ``"failure"``.
+
+    Args:
+        findings: the copy's findings.
+        floating: whether the base is floating.
+        root: the copy's root link.
+    """
+    from urdfdyn.audit.unfixable import why_unfixable
+
+    reasons = [why_unfixable(f, floating=floating, root=root) for f in findings]
+    excused: dict[str, set[str]] = {}
+    for f, why in zip(findings, reasons, strict=True):
+        if why:
+            excused.setdefault(f.reading, set()).update(f.quantities)
+    out = []
+    for f, why in zip(findings, reasons, strict=True):
+        if why:
+            out.append(Left(f, "cannot", why))
+        elif f.explained and f.quantities and set(f.quantities) <= excused.get(f.reading, set()):
+            out.append(Left(f, "covered"))
+        else:
+            out.append(Left(f, "failure"))
+    return out
 
 
 @dataclass
@@ -107,17 +138,14 @@ class FixReport:
         mine = [x for x in self.left if x.finding.reading == reading]
         if all(r.status == "agree" for r in results) and not mine:
             return "pass"
-        if mine and all(x.unfixable for x in mine):
+        if mine and all(x.kind != "failure" for x in mine):
             return "cannot"
         return "FAIL"
 
     @property
     def failures(self) -> list[Left]:
         """What is left that no known reason excuses."""
-        return [x for x in self.left if not x.unfixable] + (
-            [] if self.audit is None or self.left or self.audit.passed else
-            [Left(Finding(self.peer, "as-intended", "unexplained", (), "the copy's audit fails "
-                          "with no finding"))])
+        return [x for x in self.left if x.kind == "failure"]
 
     @property
     def exit_code(self) -> int:
@@ -145,8 +173,10 @@ class FixReport:
             f = x.finding
             where = f" link {f.link!r}" if f.link else (f" joint {f.joint!r}" if f.joint else "")
             head = f"[{f.reading}] {f.code} ({', '.join(f.quantities)}){where}"
-            if x.unfixable:
-                lines.append(f"  {head}: cannot be fixed in the file: {x.unfixable}")
+            if x.kind == "cannot":
+                lines.append(f"  {head}: cannot be fixed in the file: {x.reason}")
+            elif x.kind == "covered":
+                lines.append(f"  {head}: also named; what it names is accounted for above")
             else:
                 lines.append(f"  {head}: NOT FIXED: {' '.join(f.message.split())}")
         return lines
@@ -188,6 +218,31 @@ class FixReport:
         from urdfdyn._util.jsonio import dumps
 
         return dumps(self.as_dict())
+
+
+@dataclass(frozen=True)
+class _PackagedPeer:
+    """A peer that reads the copy with the original's package folders (a copy written elsewhere
+    still finds its ``package://`` meshes); picklable, for the audit's spawned children."""
+
+    peer: Any
+    package_dirs: tuple[str, ...]
+
+    @property
+    def name(self) -> str:
+        return str(self.peer.name)
+
+    def available(self) -> str | None:
+        return self.peer.available()
+
+    def load(self, urdf_path: str, reading: str, *, floating: bool) -> Any:
+        if "package_dirs" in inspect.signature(self.peer.load).parameters:
+            return self.peer.load(urdf_path, reading, floating=floating,
+                                  package_dirs=self.package_dirs)
+        return self.peer.load(urdf_path, reading, floating=floating)
+
+    def fix(self, urdf_text: str, **options: Any) -> tuple[str, list[str]]:
+        return self.peer.fix(urdf_text, **options)
 
 
 _NAMED = re.compile(r"link '([^']+)'")
@@ -249,7 +304,6 @@ def fix_copy(source: str, peer_name: str, output: str, *, samples: int, seed: in
     from urdfdyn.audit.peers import get_peers
     from urdfdyn.audit.peers._drake_fix import root_link
     from urdfdyn.audit.run import audit_urdf
-    from urdfdyn.audit.unfixable import why_unfixable
     from urdfdyn.model.robot import load
     from urdfdyn.model.urdf_text import parse_urdf_text
 
@@ -277,8 +331,8 @@ def fix_copy(source: str, peer_name: str, output: str, *, samples: int, seed: in
     if hint is not None:
         report.absent = hint
         return report
-    report.audit = audit_urdf(output, [peer], samples=samples, seed=seed, load_options=fixed)
+    packaged = _PackagedPeer(peer, tuple(fixed["package_dirs"]))
+    report.audit = audit_urdf(output, [packaged], samples=samples, seed=seed, load_options=fixed)
     root = root_link(parse_urdf_text(text).root)
-    report.left = [Left(f, why_unfixable(f, floating=floating, root=root) or "")
-                   for f in report.audit.findings]
+    report.left = classify(list(report.audit.findings), floating=floating, root=root)
     return report
