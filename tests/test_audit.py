@@ -224,7 +224,8 @@ def test_cli_fix_for_writes_a_copy_that_passes(write, tmp_path, capsys, fake_reg
                  "--samples", "3"]) == 0
     text = capsys.readouterr().out
     assert "link 'tool': explicit zero <inertial>" in text
-    assert f"reads {fixed} as urdfdyn does: as intended yes, with its defaults yes" in text
+    assert f"pybullet reading {fixed}: as-loaded (its defaults) PASS; as-intended PASS" in text
+    assert "the copy reads as the original: max change" in text
     assert "<inertial>" in fixed.read_text().split('name="tool"')[1]
 
 

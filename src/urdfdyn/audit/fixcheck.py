@@ -128,8 +128,12 @@ class FixReport:
         return self.largest_change <= TOLERANCE and not self.diff_notes
 
     def reading_verdict(self, reading: str) -> str:
-        """``"pass"``, ``"cannot"`` (only what no file change removes is left), ``"FAIL"``, or
-        ``"-"`` (not audited)."""
+        """The verdict of one reading of the copy.
+
+        Returns:
+            ``"pass"``, ``"cannot"`` (only what no file change removes is left), ``"FAIL"``, or
+            ``"-"`` (not audited).
+        """
         if self.audit is None:
             return "-"
         results = [r for r in self.audit.results if r.reading == reading]
@@ -220,17 +224,16 @@ class FixReport:
         return dumps(self.as_dict())
 
 
-@dataclass(frozen=True)
 class _PackagedPeer:
-    """A peer that reads the copy with the original's package folders (a copy written elsewhere
-    still finds its ``package://`` meshes); picklable, for the audit's spawned children."""
+    """A peer that reads the copy with the original's package folders.
 
-    peer: Any
-    package_dirs: tuple[str, ...]
+    A copy written elsewhere then still finds its ``package://`` meshes; picklable, for the
+    audit's spawned children.
+    """
 
-    @property
-    def name(self) -> str:
-        return str(self.peer.name)
+    def __init__(self, peer: Any, package_dirs: tuple[str, ...]):
+        self.peer, self.package_dirs = peer, package_dirs
+        self.name: str = str(peer.name)
 
     def available(self) -> str | None:
         return self.peer.available()
@@ -273,9 +276,9 @@ def _compare(original: Any, output: str, options: Mapping[str, Any], samples: in
                       package_dirs=options.get("package_dirs"),
                       floating_base=bool(original.floating_base),
                       mimic=original.mimic)
-    rows = [{"quantity": r.quantity, "relative": r.relative, "absolute": r.absolute,
-             "unit": r.unit} for r in diff.rows]
-    return max((r["relative"] for r in rows), default=0.0), rows, diff
+    rows: list[dict[str, Any]] = [{"quantity": r.quantity, "relative": r.relative,
+                                   "absolute": r.absolute, "unit": r.unit} for r in diff.rows]
+    return max((float(r.relative) for r in diff.rows), default=0.0), rows, diff
 
 
 def fix_copy(source: str, peer_name: str, output: str, *, samples: int, seed: int = 0,
