@@ -27,8 +27,8 @@ def register(sub) -> None:
     p.add_argument("--json", metavar="PATH", help="also write the report as JSON")
     p.add_argument("--markdown", metavar="PATH", help="also write the report as Markdown")
     p.add_argument("--fix-for", metavar="PEER",
-                   help="write (-o) a copy of the URDF that PEER reads as urdfdyn does; then "
-                        "say whether urdfdyn reads the copy as the original (max relative "
+                   help="write (-o) a copy of the URDF rewritten for PEER (each change listed); "
+                        "then say whether urdfdyn reads the copy as the original (max relative "
                         "change of M, g, C·dq, total mass, COM; a different robot names each "
                         "changed link and why) and audit the copy with PEER in both readings: "
                         "PASS, or each finding left with why no file change can remove it. "
