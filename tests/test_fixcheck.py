@@ -76,6 +76,9 @@ def test_drake_same_robot_passes(tmp_path):
     assert report.reading_verdict("as-intended") == "pass"
     assert report.exit_code == 0 and not report.left
     assert "the copy reads as the original" in report.to_text()
+    # what M, g, C·dq do not show is still said: the damping urdfdyn simulate --damping uses
+    assert any("'j1': dynamics.damping 0.3 -> 0" in x for x in report.other)
+    assert any("link 'world'" in x for x in report.other)
 
 
 def test_drake_different_robot_names_the_link(tmp_path):

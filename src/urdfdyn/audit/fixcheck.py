@@ -104,6 +104,8 @@ class FixReport:
         reasons: when the copy is a different robot: per changed link, what changed and the
             fix's line that changed it.
         diff_notes: the comparison's notes (e.g. different degrees of freedom).
+        other: what the copy changes outside M, g, C·dq (a joint's damping, friction, limits
+            or mimic; links and joints added or removed), one line each.
         audit: the copy's audit, ``None`` when the peer is not installed.
         absent: the install hint of an absent peer (else ``""``).
         left: the findings left on the copy's audit.
@@ -118,6 +120,7 @@ class FixReport:
     rows: list[dict[str, Any]]
     reasons: list[str]
     diff_notes: list[str] = field(default_factory=list)
+    other: list[str] = field(default_factory=list)
     audit: AuditReport | None = None
     absent: str = ""
     left: list[Left] = field(default_factory=list)
@@ -171,6 +174,11 @@ class FixReport:
         lines += [f"  {reason}" for reason in self.reasons]
         return lines
 
+    def _other_lines(self) -> list[str]:
+        if not self.other:
+            return []
+        return ["outside M, g and C·dq the copy changes:"] + [f"  {x}" for x in self.other]
+
     def _left_lines(self) -> list[str]:
         lines = []
         for x in self.left:
@@ -187,7 +195,7 @@ class FixReport:
 
     def to_text(self) -> str:
         """The summary ``--fix-for`` prints after the copy's audit."""
-        lines = self._robot_lines()
+        lines = self._robot_lines() + self._other_lines()
         if self.audit is None:
             lines.append(f"the copy was not audited: {self.absent}")
             return "\n".join(lines) + "\n"
@@ -211,7 +219,7 @@ class FixReport:
                 "floating": self.floating, "changes": list(self.changes),
                 "same_robot": self.same_robot, "largest_change": self.largest_change,
                 "tolerance": TOLERANCE, "rows": list(self.rows), "reasons": list(self.reasons),
-                "diff_notes": list(self.diff_notes),
+                "diff_notes": list(self.diff_notes), "other": list(self.other),
                 "readings": {r: self.reading_verdict(r) for r in ("as-loaded", "as-intended")},
                 "left": [x.as_dict() for x in self.left], "absent": self.absent or None,
                 "exit_code": self.exit_code,
@@ -265,6 +273,27 @@ def _reasons(diff: Any, changes: list[str]) -> list[str]:
         unit = {"mass": "kg", "com": "m", "inertia": "kg·m² (largest entry)"}[change.field]
         size = "" if change.size is None else f" changes by {change.size:.3g} {unit}"
         out.append(f"link {change.name!r}: {change.field}{size}: {why[0]}")
+    return out
+
+
+_JOINT_WHY = {"dynamics.damping": "urdfdyn simulate --damping applies it",
+              "dynamics.friction": "urdfdyn simulate --damping applies it",
+              "mimic": "urdfdyn --mimic coupled reads it"}
+
+
+def _other(diff: Any, changes: list[str]) -> list[str]:
+    """What the copy changes outside M, g, C·dq (see :attr:`FixReport.other`)."""
+    out = []
+    added = [f"{c.element} {c.name!r}" for c in diff.changes if c.field in ("added", "removed")]
+    if added:
+        out.append(f"{len(added)} link(s)/joint(s) added or removed ({', '.join(added[:4])}"
+                   f"{', ...' if len(added) > 4 else ''}): links on fixed joints, which urdfdyn "
+                   "merges into their body: the comparison above includes them")
+    for c in diff.changes:
+        if c.element != "joint" or c.field in ("added", "removed"):
+            continue
+        why = _JOINT_WHY.get(c.field, "")
+        out.append(c.describe("original", "copy") + (f" ({why})" if why else ""))
     return out
 
 
@@ -330,6 +359,7 @@ def fix_copy(source: str, peer_name: str, output: str, *, samples: int, seed: in
                        rows=rows, reasons=[], diff_notes=list(diff.notes))
     if not report.same_robot:
         report.reasons = _reasons(diff, report.changes)
+    report.other = _other(diff, report.changes)
     hint = peer.available()
     if hint is not None:
         report.absent = hint
