@@ -13,9 +13,10 @@ from urdfdyn.audit.explain import Finding
 
 __all__ = ["why_unfixable", "UNFIXABLE"]
 
-_TRIANGLE = ("the file's principal moments violate A + B >= C: no physical body has them, so "
-             "every file the peer accepts is a different robot (correct the inertia; "
-             "--fix-for drake lowers the largest moment to the sum of the other two)")
+_TRIANGLE = ("the file's inertia is not physical (principal moments violating A + B >= C, or a "
+             "negative one): no body has it, so every tensor the peer accepts is a different "
+             "robot (correct the inertia; --fix-for drake lowers a violating largest moment to "
+             "the sum of the other two)")
 _COUPLING = ("keeping the <mimic> keeps the coupling the file states; removing it would make "
              "the joint free in the file too")
 
