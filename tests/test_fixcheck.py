@@ -23,7 +23,7 @@ BOX = '<inertia ixx="0.02" ixy="0" ixz="0" iyy="0.03" iyz="0" izz="0.04"/>'
 SAMPLES = 3   # every behaviour here moves a quantity at every state: 3 states find it
 
 
-def arm(*, tip: str = "", l2_inertia: str = BOX, dynamics: str = "") -> str:
+def arm(*, tip: str = "", l2_inertia: str = BOX, dynamics: str = "", base: str = "") -> str:
     """A 2-joint arm; ``tip`` is the body of a link fixed to l2 (none: no <inertial>).
 
     l2's COM is off j2's axis, so M stays regular when a peer zeroes l2's tensor.
@@ -31,7 +31,7 @@ def arm(*, tip: str = "", l2_inertia: str = BOX, dynamics: str = "") -> str:
     return textwrap.dedent(f"""\
         <?xml version="1.0"?>
         <robot name="arm">
-          <link name="base"/>
+          <link name="base">{base}</link>
           <link name="l1">
             <inertial><origin xyz="0 0 0.2"/><mass value="2"/>{BOX}</inertial>
           </link>
@@ -129,6 +129,17 @@ def test_mujoco_mass0_tensor_same_robot_passes(tmp_path):
     assert report.same_robot and report.exit_code == 0
     assert report.reading_verdict("as-loaded") == "pass"
     assert report.reading_verdict("as-intended") == "pass"
+
+
+def test_pybullet_fixed_root_mass_moves_to_a_carrier(tmp_path):
+    """PyBullet's fixed base drops the root's mass (and keeps the welded tip's): the copy moves
+    the root's inertia to a welded carrier link, so even the total mass agrees."""
+    heavy = f'<inertial><mass value="3"/>{BOX}</inertial>'
+    report = _run(tmp_path, arm(base=heavy, tip=f'<inertial><mass value="0.5"/>{BOX}'
+                                                '</inertial>'), "pybullet")
+    assert any("root mass 3 kg" in c for c in report.changes)
+    assert report.same_robot and report.reading_verdict("as-intended") == "pass"
+    assert not any(x.finding.code == "pybullet-fixed-base-mass" for x in report.left)
 
 
 def test_a_fix_that_leaves_a_behaviour_fails(tmp_path, monkeypatch):

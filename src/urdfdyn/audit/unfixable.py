@@ -28,9 +28,6 @@ UNFIXABLE: dict[str, str] = {
     "pybullet-floating-gravity": (
         "PyBullet's floating-base inverse dynamics ignores the base orientation for gravity: a "
         "simulation setting (setGravity per state), not something the file says"),
-    "pybullet-fixed-base-mass": (
-        "PyBullet's useFixedBase drops the base link's mass from its masses; it never enters a "
-        "fixed base's dynamics (only the total mass reads differently)"),
     "pybullet-triangle-zero": _TRIANGLE,
     "mujoco-triangle-refuses": _TRIANGLE,
     "drake-triangle-sphere": _TRIANGLE,

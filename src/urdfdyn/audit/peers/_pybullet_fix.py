@@ -19,6 +19,9 @@ Changes (each listed with its link and line):
   ``<inertial>``): exact for a fixed base. With ``floating=True`` the root keeps its inertia
   (PyBullet would make a massless root static) and is pre-diagonalised like any link: a free
   root's pose comes from the state, and the adapter converts its inertial frame exactly.
+* **a fixed root's mass**: PyBullet's ``useFixedBase`` gives the base mass 0, so its total
+  mass leaves the root's out (no effect on the dynamics); the copy moves a fixed root's inertia
+  to the same carrier link, whose mass PyBullet keeps.
 * **heavy rotated inertias**: PyBullet's inverse dynamics refuses a link whose tensor about the
   link frame (its own rotation and parallel-axis shift, in floating point) is asymmetric by
   more than ~1e-15 — an absolute test that heavy links with an off-axis COM fail by rounding
@@ -230,6 +233,12 @@ def fix_for_pybullet(urdf_text: str, *, floating: bool = False) -> tuple[str, li
                            f"world frame: the robot tilts under gravity): the inertia moved to "
                            f"a new link {name + '_inertia'!r} on a fixed joint (for a fixed base; "
                            f"PyBullet makes the now massless root static)")
+        elif name == base and not floating and mass != 0.0:
+            _carry(root, link, inertial, com, frame, moments, mass)
+            changes.append(f"{where}: root mass {mass:g} kg (PyBullet's useFixedBase drops the "
+                           f"base's mass from its total; it never enters a fixed base's "
+                           f"dynamics): the inertia moved to a new link {name + '_inertia'!r} on "
+                           f"a fixed joint, whose mass PyBullet keeps")
         elif rotated and about_frame >= HEAVY and not (floating and name == base):
             # (a free root's tensor is used about its own inertial frame: nothing to round)
             _carry(root, link, inertial, com, frame, moments, mass)
