@@ -72,9 +72,11 @@ def test_explained_difference_names_link_line_and_remedy(write):
     # the 1e-9 tolerance, while the as-intended reading is Pinocchio itself (~1e-15)
     assert loaded.errors["mass"] > 1e-3 and intended.errors["mass"] <= 1e-9
     by_code = {f.code: f for f in report.findings}
-    # the 1 kg explains the mass; PyBullet's default inertia (from collision shapes) could also
-    # explain M, so both are listed; nothing is left unexplained
-    assert {"pybullet-default-inertial", "pybullet-inertia-from-collision"} == set(by_code)
+    # the 1 kg, emulated, accounts for every differing quantity: PyBullet's default inertia (from
+    # collision shapes), which the fake does not do, is left with nothing to explain and is not
+    # listed (issue 14's review: an explanation is checked against the size of the effect)
+    assert {"pybullet-default-inertial"} == set(by_code)
+    assert by_code["pybullet-default-inertial"].check == "emulated"
     assert {"M", "g", "mass"} <= set(by_code["pybullet-default-inertial"].quantities)
     finding = by_code["pybullet-default-inertial"]
     assert finding.link == "tool" and finding.line == line_of(text, '<link name="tool">')

@@ -101,8 +101,11 @@ class FakePeer:
         if behaviour == "drop-joint":
             names = names[:-1]
         inertias = robot.model.inertias
+        # as PyBullet's useFixedBase: the links welded to the world (Pinocchio's body 0) massless
+        first = 0 if floating else 1
         return FakeModel(peer=self.name, reading=reading, joint_names=names, warnings=(),
-                         total_mass=float(sum(inertias[i].mass for i in range(len(inertias)))),
+                         total_mass=float(sum(inertias[i].mass
+                                              for i in range(first, len(inertias)))),
                          floating=floating, robot=robot, engine=ud.PinocchioDynamics(robot),
                          gravity_scale=1.01 if behaviour == "gravity" else 1.0)
 

@@ -26,7 +26,7 @@ import numpy as np
 from urdfdyn.audit.peer import READINGS, Peer, PeerExplanation, peer_explanations
 
 __all__ = ["TOLERANCE", "QUANTITIES", "ReadingResult", "Reference", "reference_for",
-           "compare_peer", "urdf_path_for"]
+           "compare_peer", "urdf_path_for", "evaluate", "errors_against"]
 
 TOLERANCE = 1e-9
 """Largest accepted relative error of M, g, C·dq, τ and total mass. Peers loaded as intended agree
@@ -70,6 +70,8 @@ class ReadingResult:
         error: why the peer failed, or the install hint of an absent peer.
         total_mass: ``(peer, reference)`` [kg], or ``None``.
         explanations: the peer's own explanations of its differences.
+        values: the peer's own ``M``, ``g``, ``Cdq``, ``tau`` (and ``ddq``) on the states, for
+            checking an explanation's size (:mod:`urdfdyn.audit.effects`); not in the JSON.
     """
 
     peer: str
@@ -84,6 +86,7 @@ class ReadingResult:
     error: str = ""
     total_mass: tuple[float, float] | None = None
     explanations: tuple[PeerExplanation, ...] = ()
+    values: dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
     def failing(self) -> tuple[str, ...]:
@@ -112,6 +115,7 @@ class Reference:
         static_mass: of a fixed base, the mass of the links welded to the world [kg] (it does
             not enter the dynamics: a peer that leaves it out, as PyBullet's massless fixed base
             and MuJoCo's world body do, agrees); 0 for a floating base.
+        q_ref: the states as Pinocchio gets them (configurations), shape (B, nq).
     """
 
     robot: Any
@@ -124,6 +128,7 @@ class Reference:
     condition: float
     total_mass: float
     static_mass: float = 0.0
+    q_ref: np.ndarray | None = None
 
 
 def _random_quaternions(rng: np.random.Generator, samples: int) -> np.ndarray:
@@ -178,7 +183,53 @@ def reference_for(robot: Any, samples: int, seed: int) -> Reference:
     return Reference(robot=robot, joints=joints, q_peer=q_peer, dq=dq, ddq=ddq, tau=tau,
                      values={"M": M, "g": g, "Cdq": Cdq, "tau": tau, "ddq": fd},
                      condition=condition, total_mass=total,
-                     static_mass=0.0 if base else float(inertias[0].mass))
+                     static_mass=0.0 if base else float(inertias[0].mass), q_ref=q_ref)
+
+
+def evaluate(robot: Any, ref: Reference) -> tuple[dict[str, np.ndarray], float, float]:
+    """Pinocchio's quantities of another reading of the file on ``ref``'s very states.
+
+    Args:
+        robot: the robot as a peer reads it (an emulated URDF, same joints as ``ref.robot``).
+        ref: the reference whose states (and torques, for ddq) are used.
+
+    Returns:
+        ``(values, total_mass, static_mass)``: ``M``, ``g``, ``Cdq``, ``tau`` (inverse dynamics
+        at ``ref.ddq``) and ``ddq`` (forward dynamics at ``ref.tau``; left out when M is
+        singular), and the masses [kg] as in :class:`Reference`.
+    """
+    from urdfdyn.engines.pinocchio import PinocchioDynamics
+
+    engine = PinocchioDynamics(robot)
+    q = ref.q_ref if ref.q_ref is not None else ref.q_peer
+    M = engine.mass_matrix(q)
+    values = {"M": M, "g": engine.gravity_vector(q),
+              "Cdq": np.einsum("bij,bj->bi", engine.coriolis_matrix(q, ref.dq), ref.dq),
+              "tau": engine.inverse_dynamics(q, ref.dq, ref.ddq)}
+    if M.size and np.all(np.linalg.eigvalsh(M)[:, 0] > 0.0):
+        values["ddq"] = engine.forward_dynamics(q, ref.dq, ref.tau)
+    inertias = robot.model.inertias
+    total = float(sum(inertias[i].mass for i in range(len(inertias))))
+    return values, total, 0.0 if robot.floating_base else float(inertias[0].mass)
+
+
+def errors_against(values: dict[str, np.ndarray], peer: dict[str, np.ndarray],
+                   masses: tuple[float, float, float]) -> dict[str, float]:
+    """The relative errors of a peer's ``values`` against other reference ``values``.
+
+    Args:
+        values: reference quantities (as :attr:`Reference.values`).
+        peer: the peer's (as :attr:`ReadingResult.values`).
+        masses: ``(peer total, reference total, reference static)`` [kg].
+
+    Returns:
+        Max relative error per quantity both have, and ``mass``, as :func:`compare_peer` does.
+    """
+    got = {k: list(v) for k, v in peer.items() if k in values}
+    out = _relative_errors(values, got)
+    off = min(abs(masses[0] - masses[1]), abs(masses[0] - (masses[1] - masses[2])))
+    out["mass"] = off / max(abs(masses[1]), 1e-300)
+    return out
 
 
 def _scale(values: dict[str, np.ndarray], key: str) -> float:
@@ -191,20 +242,21 @@ def _scale(values: dict[str, np.ndarray], key: str) -> float:
     return max(own, 1e-300)
 
 
-def _relative_errors(ref: Reference, got: dict[str, list[np.ndarray]]) -> dict[str, float]:
+def _relative_errors(values: dict[str, np.ndarray],
+                     got: dict[str, list[np.ndarray]]) -> dict[str, float]:
     """Max relative error per quantity (``inf`` where the peer gave non-finite numbers)."""
     out: dict[str, float] = {}
     for key, rows in got.items():
         if not rows:
             continue
         peer = np.asarray(rows, dtype=float)
-        want = ref.values[key]
+        want = values[key]
         if peer.shape != want.shape:
             out[key] = math.inf
             continue
         diff = np.abs(peer - want)
         worst = float(np.max(diff)) if diff.size else 0.0
-        out[key] = math.inf if not np.all(np.isfinite(peer)) else worst / _scale(ref.values, key)
+        out[key] = math.inf if not np.all(np.isfinite(peer)) else worst / _scale(values, key)
     return out
 
 
@@ -276,7 +328,8 @@ def _compare_reading(peer: Peer, ref: Reference, urdf_path: str, reading: str,
         return result
     if got["ddq"] and len(got["ddq"]) != len(ref.q_peer):
         got["ddq"] = []
-    result.errors = _relative_errors(ref, got)
+    result.errors = _relative_errors(ref.values, got)
+    result.values = {k: np.asarray(v, dtype=float) for k, v in got.items() if v}
     result.errors["mass"] = mass_error
     result.tolerances = {k: TOLERANCE for k in result.errors}
     if "ddq" in result.errors:

@@ -1,9 +1,12 @@
 """Findings: each measured disagreement tied to the known importer behaviours that explain it.
 
-A reading that disagrees (a quantity above tolerance, a refusal, a different joint set) is
-explained by the :class:`~urdfdyn.audit.detectors.Cause` objects of the same peer and reading
-whose quantities cover what differs, and by the peer's own explanations. Whatever no cause covers
-is an UNEXPLAINED finding: the audit knows no reason for it.
+A reading that disagrees (a quantity above tolerance, a refusal, a different joint set) has as
+candidates the :class:`~urdfdyn.audit.detectors.Cause` objects of the same peer and reading and
+the peer's own explanations (one finding per behaviour and link or joint: a detector's cause and
+the peer's report of the same behaviour are merged). A candidate explains only what its effect
+accounts for, checked by :mod:`urdfdyn.audit.effects` (the file emulated as the peer reads it, the
+as-intended reading, the refusal's error text). Whatever is left is an UNEXPLAINED finding with
+the residual's size.
 """
 
 from __future__ import annotations
@@ -11,8 +14,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from urdfdyn.audit.compare import ReadingResult
+from urdfdyn.audit.compare import ReadingResult, Reference
 from urdfdyn.audit.detectors import JOINTS, REFUSE, Cause
+from urdfdyn.audit.effects import Checked, canonical, check_refusal, check_values, describe_residual
 
 __all__ = ["Finding", "explain"]
 
@@ -31,6 +35,8 @@ class Finding:
         joint: the joint at fault, or ``None``.
         line: the URDF line at fault, or ``None``.
         remedy: the peer option or file change that removes it.
+        check: how its size was checked (``"emulated"``, ``"as-intended reading agrees"``,
+            ``"error text"``, ``"not measured"``; empty for an unexplained finding).
     """
 
     peer: str
@@ -42,6 +48,7 @@ class Finding:
     joint: str | None = None
     line: int | None = None
     remedy: str = ""
+    check: str = ""
 
     @property
     def explained(self) -> bool:
@@ -53,7 +60,7 @@ class Finding:
         return {"peer": self.peer, "reading": self.reading, "code": self.code,
                 "quantities": list(self.quantities), "message": self.message,
                 "link": self.link, "joint": self.joint, "line": self.line,
-                "remedy": self.remedy, "explained": self.explained}
+                "remedy": self.remedy, "check": self.check, "explained": self.explained}
 
 
 def _differing(result: ReadingResult) -> tuple[str, ...]:
@@ -90,50 +97,140 @@ def _superseded(cause: Cause, own: Sequence[Cause], differing: Sequence[str]) ->
     return bool(mine) and mine <= theirs
 
 
-def _unexplained(result: ReadingResult, left: Sequence[str]) -> Finding:
+def _merged(detected: Sequence[Cause], own: Sequence[Cause],
+            differing: Sequence[str]) -> list[Cause]:
+    """The candidates, one per behaviour and link or joint.
+
+    A detector's cause and the peer's own report of the same behaviour on the same element are
+    one finding: the peer's words (it saw it happen), the union of the quantities, and the
+    detector's line (the element the remedy changes: the ``<inertia>`` of a mass-0 link, not its
+    ``<mass>`` one line above). A peer's report of the behaviour without an element (a contact
+    pair) absorbs the detector's. A detector cause of another behaviour on an element the peer
+    explains is dropped (:func:`_superseded`).
+    """
+    out: list[Cause] = []
+    index: dict[tuple[str, str | None, str | None], int] = {}
+    for cause in own:   # the peer's reports of one behaviour on one element: the first one
+        key = (canonical(cause.code), cause.link, cause.joint)
+        if key not in index or (cause.link is None and cause.joint is None):
+            index.setdefault(key, len(out))
+            out.append(cause)
+    bare = {canonical(c.code) for c in own if c.link is None and c.joint is None}
+    for cause in detected:
+        key = (canonical(cause.code), cause.link, cause.joint)
+        if key[0] in bare:
+            continue
+        if key not in index:
+            if not _superseded(cause, own, differing):
+                out.append(cause)
+            continue
+        first = out[index[key]]
+        quantities = first.quantities + tuple(q for q in cause.quantities
+                                              if q not in first.quantities)
+        line = cause.line or first.line
+        message = first.message.replace(f"(line {first.line})", f"(line {line})") \
+            if first.line else first.message
+        out[index[key]] = Cause(first.code, first.peer, first.readings, quantities, message,
+                                link=first.link, joint=first.joint, line=line,
+                                remedy=first.remedy or cause.remedy)
+    return out
+
+
+def _unexplained(result: ReadingResult, left: Sequence[str], residual: str = "") -> Finding:
     """The loud finding for what no cause covers."""
     if REFUSE in left:
-        what = f"{result.error or 'the peer failed'}"
+        what = f"the peer's error: {result.error or 'the peer failed'}"
     elif JOINTS in left:
         what = (f"the joint sets differ (missing {list(result.missing_joints)}, extra "
                 f"{list(result.extra_joints)})")
+    elif residual:
+        what = residual
     else:
         worst = ", ".join(f"{k} {result.errors[k]:.2e}" for k in left if k in result.errors)
         what = f"{', '.join(left)} differ from Pinocchio (max relative error {worst})"
     return Finding(result.peer, result.reading, "unexplained", tuple(left),
                    f"UNEXPLAINED: {result.peer} ({result.reading}): {what}; no known importer "
-                   "behaviour of this file explains it")
+                   "behaviour of this file accounts for it")
 
 
-def explain(results: Sequence[ReadingResult], causes: Sequence[Cause]) -> list[Finding]:
+def _finding(result: ReadingResult, cause: Cause, hit: tuple[str, ...], how: str) -> Finding:
+    note = {"emulated": "checked: Pinocchio on the file as the peer reads it agrees",
+            "as-intended reading agrees": "checked: the as-intended reading, without this "
+                                          "option, agrees",
+            "error text": "checked: the peer's error text",
+            "not measured": "size not measured"}.get(how, how)
+    return Finding(result.peer, result.reading, cause.code, hit, f"{cause.message} [{note}]",
+                   link=cause.link, joint=cause.joint, line=cause.line, remedy=cause.remedy,
+                   check=how)
+
+
+def _matched(result: ReadingResult, candidates: Sequence[Cause],
+             differing: Sequence[str], how: str) -> tuple[list[Finding], list[str]]:
+    """Findings by quantity alone (joint sets, or no values to check): the old rule."""
+    findings: list[Finding] = []
+    covered: set[str] = set()
+    for cause in candidates:
+        hit = tuple(q for q in differing if q in cause.quantities)
+        if hit:
+            covered.update(hit)
+            findings.append(_finding(result, cause, hit, how))
+    return findings, [q for q in differing if q not in covered]
+
+
+def _one(result: ReadingResult, candidates: list[Cause], ref: Reference | None,
+         intended_agrees: bool) -> tuple[list[Finding], bool]:
+    """The findings of one disagreeing reading and whether all of it is accounted for."""
+    differing = _differing(result)
+    if result.status == "failed":
+        matched = check_refusal(result, [c for c in candidates if REFUSE in c.quantities])
+        if not matched:
+            return [_unexplained(result, [REFUSE])], False
+        return [_finding(result, c, (REFUSE,), "error text") for c in matched], True
+    if result.status == "joints" or ref is None or not result.values:
+        how = "joint names compared" if result.status == "joints" else "not measured"
+        findings, left = _matched(result, candidates, differing, how)
+        if left:
+            findings.append(_unexplained(result, left))
+        return findings, not left
+    checked: Checked = check_values(result, ref, candidates, intended_agrees)
+    findings = [_finding(result, c, hit, how) for c, hit, how in checked.explained]
+    if checked.residual:
+        findings.append(_unexplained(result, list(checked.residual),
+                                     describe_residual(checked, checked.residual)))
+    return findings, not checked.residual
+
+
+def explain(results: Sequence[ReadingResult], causes: Sequence[Cause],
+            ref: Reference | None = None) -> list[Finding]:
     """The findings of every disagreeing reading.
 
     Args:
         results: the comparison's results (every peer and reading).
         causes: what the detectors found in the URDF.
+        ref: the reference the results were compared with (its file and states are used to
+            check each explanation's size); without it (or without a result's values) the
+            findings say their size was not measured.
 
     Returns:
-        One finding per cause that covers a differing quantity of a reading, and one
-        ``"unexplained"`` finding per reading for the quantities no cause covers.
+        One finding per behaviour that accounts for a differing quantity of a reading (merged
+        per behaviour and element), and one ``"unexplained"`` finding per reading for what none
+        accounts for.
     """
-    findings: list[Finding] = []
-    for result in results:
+    by_reading: dict[int, list[Finding]] = {}
+    intended: dict[str, bool] = {}
+    order = sorted(range(len(results)), key=lambda i: results[i].reading != "as-intended")
+    for i in order:
+        result = results[i]
         if not result.differs:
+            if result.reading == "as-intended":
+                intended[result.peer] = True
             continue
         differing = _differing(result)
         own = _peer_causes(result)
-        candidates = [c for c in causes if c.peer == result.peer and result.reading in c.readings
-                      and not _superseded(c, own, differing)] + own
-        covered: set[str] = set()
-        for cause in candidates:
-            hit = tuple(q for q in differing if q in cause.quantities)
-            if not hit:
-                continue
-            covered.update(hit)
-            findings.append(Finding(result.peer, result.reading, cause.code, hit, cause.message,
-                                    link=cause.link, joint=cause.joint, line=cause.line,
-                                    remedy=cause.remedy))
-        left = [q for q in differing if q not in covered]
-        if left:
-            findings.append(_unexplained(result, left))
-    return findings
+        detected = [c for c in causes if c.peer == result.peer and result.reading in c.readings]
+        findings, whole = _one(result, _merged(detected, own, differing), ref,
+                               intended.get(result.peer, False))
+        if result.reading == "as-intended":
+            intended[result.peer] = whole
+        by_reading[i] = findings
+    return [f for i in range(len(results)) for f in by_reading.get(i, [])]

@@ -88,4 +88,4 @@ def audit_urdf(source: str | os.PathLike, peers: Sequence[str | Peer] | None = N
                                coupled=robot.mimic == "coupled"))
     return AuditReport(source=os.fspath(source), floating=bool(robot.floating_base),
                        samples=samples, seed=seed, results=results,
-                       findings=explain(results, causes), notes=notes)
+                       findings=explain(results, causes, ref), notes=notes)
