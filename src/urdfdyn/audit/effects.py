@@ -40,19 +40,21 @@ __all__ = ["REFUSALS", "Checked", "check_values", "check_refusal", "canonical", 
 
 REFUSALS: dict[str, str] = {
     "pybullet-asymmetric-inertia": r"PyBullet's calculate\w+ failed \(Internal error",
-    "mujoco-triangle-refuses": r"A \+ B >= C",
-    "mujoco-singular-inertia": r"mjMINVAL|moving bodies",
+    "mujoco-triangle-refuses": r"A \+ B >= C|positive eigenvalues",
+    "mujoco-singular-inertia": r"mjMINVAL|moving bodies|positive eigenvalues",
     "mujoco-mesh-compile": r"mesh",
     "drake-unknown-mimic-refuses": r"mimic",
     "drake-fixed-mimic-refuses": r"mimic",
 }
-"""What each refusing behaviour's error text contains (a regular expression, case-insensitive)."""
+"""What each refusing behaviour's error text contains (a regular expression, case-insensitive).
+When the text names the element at fault (MuJoCo's ``Element name 'x'``, an adapter's ``link
+'x'``), the behaviour must concern that link too."""
 
 
-COMPARED = frozenset({"pybullet-fixed-base-mass"})
-"""Behaviours the comparison itself already allows for (a fixed base's welded mass is left out of
-the total mass when a peer leaves it out): a residual is never theirs."""
-
+REFUSE_ONLY = frozenset(REFUSALS) - {"mujoco-mesh-compile"}
+"""Refusals and nothing else: a peer that computed did not do them (MuJoCo's inflation of a
+singular inertia to mjMINVAL = 1e-15 is below any tolerance); MuJoCo's mesh compile also
+recomputes inertias (an as-loaded option)."""
 
 def canonical(code: str) -> str:
     """The behaviour's code, a peer's own name for a detector's behaviour mapped to it."""
@@ -88,7 +90,7 @@ def errors_with(result: ReadingResult, ref: Reference, causes: Sequence[Cause]) 
         return dict(result.errors)
     from urdfdyn.model.robot import from_text
 
-    text, _ = emulate(ref.robot.urdf.root, list(causes))
+    text, _ = emulate(ref.robot.urdf.root, list(causes), floating=bool(ref.robot.floating_base))
     robot = from_text(text, floating_base=bool(ref.robot.floating_base), geometry=False,
                       mimic=getattr(ref.robot, "mimic", "independent"))
     values, total, static = evaluate(robot, ref)
@@ -129,7 +131,9 @@ def check_values(result: ReadingResult, ref: Reference, candidates: Sequence[Cau
     """
     tol = _tolerances(result, ref)
     differing = set(result.failing)
-    groups = _groups(candidates)
+    _, applied = emulate(ref.robot.urdf.root, list(candidates),
+                         floating=bool(ref.robot.floating_base))
+    groups = _groups([c for c in candidates if any(c is a for a in applied)])
     errors = errors_with(result, ref, _flatten(groups))
     improved = True
     while improved and groups:   # backward elimination: drop what makes the prediction worse
@@ -150,7 +154,9 @@ def check_values(result: ReadingResult, ref: Reference, candidates: Sequence[Cau
             continue
         for cause in groups[code]:
             out.explained.append((cause, needed, "emulated"))
-    out.applied = [f"{causes[0].code} on " + ", ".join(repr(c.link or c.joint) for c in causes)
+    out.applied = [f"{causes[0].code} on " + ", ".join(repr(c.link or c.joint)
+                                                        for c in causes[:4])
+                   + (f" and {len(causes) - 4} more" if len(causes) > 4 else "")
                    for causes in groups.values()]
     if agree and not out.explained:   # redundant emulations: together they are needed
         for causes in groups.values():
@@ -159,7 +165,7 @@ def check_values(result: ReadingResult, ref: Reference, candidates: Sequence[Cau
                                       "emulated"))
     left = [q for q in result.errors if q in now_failing]
     options = [c for c in candidates if canonical(c.code) not in EMULATORS
-               and c.code not in COMPARED]
+               and c.code not in REFUSE_ONLY]
     for cause in options:
         hit = tuple(q for q in left if q in cause.quantities)
         if not hit:
@@ -177,9 +183,11 @@ def check_values(result: ReadingResult, ref: Reference, candidates: Sequence[Cau
 def check_refusal(result: ReadingResult, candidates: Sequence[Cause]) -> list[Cause]:
     """The refusing behaviours whose error text matches what the peer said."""
     text = result.error or ""
+    named = {a or b for a, b in re.findall(r"Element name '([^']+)'|link '([^']+)'", text)}
     return [c for c in candidates
             if canonical(c.code) in REFUSALS
-            and re.search(REFUSALS[canonical(c.code)], text, re.IGNORECASE)]
+            and re.search(REFUSALS[canonical(c.code)], text, re.IGNORECASE)
+            and (not named or c.link is None or c.link in named)]
 
 
 def describe_residual(checked: Checked, errors: dict[str, Any]) -> str:

@@ -17,7 +17,9 @@ The rules, checked against the peers:
 * PyBullet, products of inertia: Bullet's ``btMatrix3x3::diagonalize`` (Jacobi sweeps, threshold
   1e-6·trace, at most 30 steps, as its URDF importer calls it) reproduced step by step; the
   tensor becomes ``R·diag(d)·Rᵀ`` with Bullet's approximate ``R`` and ``d``;
-* MuJoCo's fusestatic, a mass-0 link with a tensor fused into its parent: the tensor dropped.
+* MuJoCo's fusestatic, a mass-0 link with a tensor fused into its parent: the tensor dropped;
+* PyBullet's fixed base: the root link massless (welded: only the total mass changes; links
+  welded to it keep theirs).
 """
 
 from __future__ import annotations
@@ -171,6 +173,17 @@ def _jacobi(root: Any, link_name: str | None) -> bool:
     return True
 
 
+def _massless(root: Any, link_name: str | None) -> bool:
+    """PyBullet's useFixedBase: the root link massless (it is welded: only the total changes)."""
+    link = _link(root, link_name)
+    mass_el = None if link is None else _mass(link)
+    if mass_el is None or float(mass_el.get("value", "0") or 0.0) == 0.0:
+        return False
+    mass_el.set("value", "0")
+    _zero_tensor(root, link_name)
+    return True
+
+
 Emulator = Callable[[Any, Any], bool]
 """``emulator(robot_element, cause) -> changed``: rewrites the tree in place."""
 
@@ -181,16 +194,26 @@ EMULATORS: dict[str, Emulator] = {
     "pybullet-default-inertial": lambda root, c: _default_inertial(root, c.link),
     "mujoco-fusestatic-drops-tensor": lambda root, c: _zero_tensor(root, c.link),
     "pybullet-jacobi-diagonalisation": lambda root, c: _jacobi(root, c.link),
+    "pybullet-fixed-base-mass": lambda root, c: _massless(root, c.link),
 }
 """Every behaviour that a URDF change reproduces, by code (see :data:`ALIASES`)."""
 
 
-def emulate(root: Any, causes: list[Any]) -> tuple[str, list[Any]]:
+def _root_name(root: Any) -> str | None:
+    children = {j.find("child").get("link") for j in root.findall("joint")
+                if j.find("child") is not None}
+    names = [el.get("name") for el in root.findall("link") if el.get("name") not in children]
+    return names[0] if names else None
+
+
+def emulate(root: Any, causes: list[Any], *, floating: bool = False) -> tuple[str, list[Any]]:
     """The URDF text of ``root`` as a peer with ``causes`` reads it.
 
     Args:
         root: the parsed ``<robot>`` element (not changed: a copy is rewritten).
         causes: objects with ``code`` and ``link`` (causes or peer explanations).
+        floating: whether the base floats (PyBullet's fixed base is massless whatever its
+            ``<inertial>``: its 1 kg default does not apply to a fixed root).
 
     Returns:
         ``(text, applied)``: the rewritten URDF text and the causes that changed it.
@@ -201,7 +224,10 @@ def emulate(root: Any, causes: list[Any]) -> tuple[str, list[Any]]:
 
     tree = copy.deepcopy(root)
     applied = []
+    fixed_root = None if floating else _root_name(tree)
     for cause in causes:
+        if cause.code == "pybullet-default-inertial" and cause.link == fixed_root:
+            continue
         emulator = EMULATORS.get(ALIASES.get(cause.code, cause.code))
         if emulator is not None and emulator(tree, cause):
             applied.append(cause)
