@@ -221,3 +221,36 @@ def test_pybullet_jacobi_diagonalisation_is_emulated_exactly(write):
     # of M's entries over the states)
     assert plain > 1e-12, plain
     assert emulated <= 1e-14, (plain, emulated)
+
+
+def test_a_refusal_naming_another_link_is_not_this_behaviour():
+    """MuJoCo's refusal names the element at fault: a singular link elsewhere does not explain
+    it, the link it names does."""
+    from urdfdyn.audit.compare import ReadingResult
+    from urdfdyn.audit.detectors import Cause
+    from urdfdyn.audit.effects import check_refusal
+
+    error = ("MuJoCo refused the model: Error: error 'inertia must have positive eigenvalues' "
+             "in fullinertia Element name 'l2', id 5")
+    result = ReadingResult("mujoco", "as-intended", False, "failed", error=error)
+    causes = [Cause("mujoco-singular-inertia", "mujoco", ("as-intended",), ("refuse",), "rod",
+                    link=name) for name in ("l1", "l2")]
+    assert [c.link for c in check_refusal(result, causes)] == ["l2"]
+    other = ReadingResult("mujoco", "as-intended", False, "failed",
+                          error="MuJoCo refused the model: Error: mesh volume is too small")
+    assert check_refusal(other, causes) == []
+
+
+def test_every_behaviour_is_one_finding_per_element():
+    """Review finding 7 on the README's example: a detector's cause and the peer's own report
+    of the same behaviour on the same link or joint are one finding, at the element's line."""
+    for module in ("mujoco", "pybullet", "pydrake"):
+        pytest.importorskip(module)
+    report = audit_urdf("examples/audit_arm.urdf", samples=3, isolate=False)
+    keys = [(f.peer, f.reading, f.code, f.link, f.joint) for f in report.findings]
+    assert len(keys) == len(set(keys)), keys
+    text = open("examples/audit_arm.urdf", encoding="utf-8").read().splitlines()
+    for finding in report.findings:
+        if finding.code in ("drake-zero-mass-sphere", "mujoco-fusestatic-mass0"):
+            assert "<inertia " in text[finding.line - 1]          # the tensor the fix zeroes
+            assert f"(line {finding.line})" in finding.message

@@ -56,6 +56,11 @@ REFUSE_ONLY = frozenset(REFUSALS) - {"mujoco-mesh-compile"}
 singular inertia to mjMINVAL = 1e-15 is below any tolerance); MuJoCo's mesh compile also
 recomputes inertias (an as-loaded option)."""
 
+FILE_WIDE = frozenset({"mujoco-mesh-compile"})
+"""Behaviours found once for the whole file (the cause names the first link concerned): the
+element a refusal names need not be that link."""
+
+
 def canonical(code: str) -> str:
     """The behaviour's code, a peer's own name for a detector's behaviour mapped to it."""
     return ALIASES.get(code, code)
@@ -187,7 +192,7 @@ def check_refusal(result: ReadingResult, candidates: Sequence[Cause]) -> list[Ca
     return [c for c in candidates
             if canonical(c.code) in REFUSALS
             and re.search(REFUSALS[canonical(c.code)], text, re.IGNORECASE)
-            and (not named or c.link is None or c.link in named)]
+            and (not named or c.link is None or c.link in named or c.code in FILE_WIDE)]
 
 
 def describe_residual(checked: Checked, errors: dict[str, Any]) -> str:

@@ -11,6 +11,7 @@ the residual's size.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -128,8 +129,8 @@ def _merged(detected: Sequence[Cause], own: Sequence[Cause],
         quantities = first.quantities + tuple(q for q in cause.quantities
                                               if q not in first.quantities)
         line = cause.line or first.line
-        message = first.message.replace(f"(line {first.line})", f"(line {line})") \
-            if first.line else first.message
+        message = re.sub(r"\(line \d+\)", f"(line {line})", first.message) if line \
+            else first.message
         out[index[key]] = Cause(first.code, first.peer, first.readings, quantities, message,
                                 link=first.link, joint=first.joint, line=line,
                                 remedy=first.remedy or cause.remedy)
