@@ -154,6 +154,9 @@ def test_a_wrongly_sized_emulation_leaves_a_residual(write, monkeypatch):
     left = report.unexplained
     assert left and {"g", "mass"} <= set(left[0].quantities) and "differs by" in left[0].message
     assert "pybullet-default-inertial" not in {f.code for f in report.findings}
+    # the residual names the (wrong) emulation it is left after, or that it was dropped
+    assert "pybullet-default-inertial on 'sensor'" in left[0].message or \
+        "emulation of pybullet-default-inertial does not reproduce it" in left[0].message
 
 
 @pytest.mark.parametrize("peer, module, extra, code, reading", [

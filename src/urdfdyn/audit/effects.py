@@ -76,11 +76,13 @@ class Checked:
             ``"not measured"``, ``"error text"``).
         residual: the quantities still off and their relative error after the emulations.
         applied: the emulated behaviours, in words (for the residual's message).
+        rejected: the behaviours whose emulation made the prediction worse (dropped).
     """
 
     explained: list[tuple[Cause, tuple[str, ...], str]] = field(default_factory=list)
     residual: dict[str, float] = field(default_factory=dict)
     applied: list[str] = field(default_factory=list)
+    rejected: list[str] = field(default_factory=list)
 
 
 def _tolerances(result: ReadingResult, ref: Reference) -> dict[str, float]:
@@ -140,18 +142,18 @@ def check_values(result: ReadingResult, ref: Reference, candidates: Sequence[Cau
                          floating=bool(ref.robot.floating_base))
     groups = _groups([c for c in candidates if any(c is a for a in applied)])
     errors = errors_with(result, ref, _flatten(groups))
-    improved = True
+    improved, rejected = True, []
     while improved and groups:   # backward elimination: drop what makes the prediction worse
         improved = False
         for code in list(groups):
             trial = errors_with(result, ref, _flatten(groups, code))
             if len(_failing(trial, tol)) < len(_failing(errors, tol)):
-                del groups[code]
+                rejected.append(groups.pop(code)[0].code)
                 errors, improved = trial, True
                 break
     now_failing = _failing(errors, tol)
     agree = differing - now_failing
-    out = Checked()
+    out = Checked(rejected=rejected)
     for code in list(groups):
         without = _failing(errors_with(result, ref, _flatten(groups, code)), tol)
         needed = tuple(q for q in result.errors if q in agree and q in without)
@@ -198,6 +200,10 @@ def check_refusal(result: ReadingResult, candidates: Sequence[Cause]) -> list[Ca
 def describe_residual(checked: Checked, errors: dict[str, Any]) -> str:
     """E.g. ``"after drake-zero-mass-sphere on 'x', M still differs by 6.9e+02"``."""
     what = ", ".join(f"{q} still differs by {v:.2e}" for q, v in errors.items())
-    if checked.applied:
-        return f"after emulating {'; '.join(checked.applied)}, {what}"
-    return what.replace("still differs", "differs")
+    if not checked.applied:
+        what = what.replace("still differs", "differs")
+    else:
+        what = f"after emulating {'; '.join(checked.applied)}, {what}"
+    if checked.rejected:
+        what += f" (the emulation of {', '.join(checked.rejected)} does not reproduce it)"
+    return what
