@@ -257,3 +257,18 @@ def test_every_behaviour_is_one_finding_per_element():
         if finding.code in ("drake-zero-mass-sphere", "mujoco-fusestatic-mass0"):
             assert "<inertia " in text[finding.line - 1]          # the tensor the fix zeroes
             assert f"(line {finding.line})" in finding.message
+
+
+def test_pybullet_tilted_fixed_root_is_emulated(write):
+    """A fixed root with an inertial rotation: PyBullet turns the robot by its transpose."""
+    pytest.importorskip("pybullet")
+    text = arm(MASS0.replace("0.0001", "0")).replace('<link name="world"/>', "").replace(
+        '<joint name="weld" type="fixed"><parent link="world"/><child link="base"/></joint>', "")
+    text = text.replace('<link name="base"><inertial><mass value="1"/>',
+                        '<link name="base"><inertial><origin rpy="0.3 -0.2 0.1"/>'
+                        '<mass value="1"/>')
+    report = audit_urdf(write(text), ["pybullet"], samples=3, isolate=False)
+    assert not report.unexplained, [f.message for f in report.unexplained]
+    tilt = [f for f in report.findings if f.code == "pybullet-root-inertial-rotation"]
+    assert [(f.reading, f.check) for f in tilt] == [("as-loaded", "emulated")]
+    assert "g" in tilt[0].quantities

@@ -18,6 +18,8 @@ The rules, checked against the peers:
   1e-6·trace, at most 30 steps, as its URDF importer calls it) reproduced step by step; the
   tensor becomes ``R·diag(d)·Rᵀ`` with Bullet's approximate ``R`` and ``d``;
 * MuJoCo's fusestatic, a mass-0 link with a tensor fused into its parent: the tensor dropped;
+* PyBullet's fixed root with an inertial rotation R: the robot turned by Rᵀ (a welded world
+  link above the root);
 * PyBullet's fixed base: the root link massless (welded: only the total mass changes; links
   welded to it keep theirs).
 """
@@ -184,6 +186,50 @@ def _massless(root: Any, link_name: str | None) -> bool:
     return True
 
 
+def _rpy_matrix(rpy: np.ndarray) -> np.ndarray:
+    """URDF's ``Rz(yaw)·Ry(pitch)·Rx(roll)`` [rad] as a (3, 3) matrix."""
+    r, p, y = rpy
+    Rx = np.array([[1, 0, 0], [0, math.cos(r), -math.sin(r)], [0, math.sin(r), math.cos(r)]])
+    Ry = np.array([[math.cos(p), 0, math.sin(p)], [0, 1, 0], [-math.sin(p), 0, math.cos(p)]])
+    Rz = np.array([[math.cos(y), -math.sin(y), 0], [math.sin(y), math.cos(y), 0], [0, 0, 1]])
+    return Rz @ Ry @ Rx
+
+
+def _matrix_rpy(R: np.ndarray) -> np.ndarray:
+    """The URDF ``rpy`` [rad] of a rotation (the inverse of :func:`_rpy_matrix`)."""
+    pitch = math.atan2(-R[2, 0], math.hypot(R[0, 0], R[1, 0]))
+    if math.hypot(R[0, 0], R[1, 0]) < 1e-12:   # gimbal lock: roll carries the rotation
+        return np.array([math.atan2(-R[1, 2], R[1, 1]), pitch, 0.0])
+    return np.array([math.atan2(R[2, 1], R[2, 2]), pitch, math.atan2(R[1, 0], R[0, 0])])
+
+
+def _tilted(root: Any, link_name: str | None) -> bool:
+    """PyBullet's fixed root with an inertial rotation R: the whole robot turned by Rᵀ.
+
+    Written as a new world link above the root, welded with ``rpy`` of Rᵀ (checked against
+    PyBullet 3.2.7: g then agrees exactly).
+    """
+    from lxml import etree
+
+    link = _link(root, link_name)
+    inertial = None if link is None else link.find("inertial")
+    origin = None if inertial is None else inertial.find("origin")
+    rpy = [float(v) for v in (origin.get("rpy") or "0 0 0").split()] if origin is not None \
+        else [0.0, 0.0, 0.0]
+    if len(rpy) != 3 or not any(rpy):
+        return False
+    tilt = _matrix_rpy(_rpy_matrix(np.array(rpy)).T)
+    names = {el.get("name") for el in root.iter("link")}
+    world = next(n for n in (f"urdfdyn_tilt_{i}" for i in range(len(names) + 1))
+                 if n not in names)
+    root.insert(0, etree.Element("link", name=world))
+    joint = etree.SubElement(root, "joint", name=world, type="fixed")
+    etree.SubElement(joint, "parent", link=world)
+    etree.SubElement(joint, "child", link=link_name or "")
+    etree.SubElement(joint, "origin", xyz="0 0 0", rpy=" ".join(f"{v:.17g}" for v in tilt))
+    return True
+
+
 Emulator = Callable[[Any, Any], bool]
 """``emulator(robot_element, cause) -> changed``: rewrites the tree in place."""
 
@@ -195,6 +241,7 @@ EMULATORS: dict[str, Emulator] = {
     "mujoco-fusestatic-drops-tensor": lambda root, c: _zero_tensor(root, c.link),
     "pybullet-jacobi-diagonalisation": lambda root, c: _jacobi(root, c.link),
     "pybullet-fixed-base-mass": lambda root, c: _massless(root, c.link),
+    "pybullet-root-inertial-rotation": lambda root, c: _tilted(root, c.link),
 }
 """Every behaviour that a URDF change reproduces, by code (see :data:`ALIASES`)."""
 
