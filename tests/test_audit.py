@@ -172,6 +172,10 @@ def test_detectors_find_each_known_behaviour():
     assert "drake-free-root" not in _codes(arm_urdf(), True)
     rod = '<inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0"/>'
     assert "mujoco-singular-inertia" in _codes(arm_urdf(l1_inertia=rod))
+    # an indefinite tensor (tiago's antennas: a moment of -3.5e-8) is not a rod: not physical
+    indefinite = '<inertia ixx="-3.5e-8" ixy="0" ixz="0" iyy="3.5e-8" iyz="0" izz="9e-8"/>'
+    found = _codes(arm_urdf(l1_inertia=indefinite))
+    assert "mujoco-singular-inertia" not in found and "mujoco-triangle-refuses" in found
     cause = _codes(arm_urdf())["pybullet-inertia-from-collision"]
     assert cause.readings == ("as-loaded",) and "URDF_USE_INERTIA_FROM_FILE" in cause.remedy
     heavy_root = arm_urdf(base='<inertial><mass value="3"/>' + INERTIA + "</inertial>")
@@ -179,8 +183,13 @@ def test_detectors_find_each_known_behaviour():
     assert "pybullet-fixed-base-mass" not in _codes(heavy_root, True)
     assert "pybullet-floating-gravity" in _codes(heavy_root, True)
     assert "pybullet-floating-gravity" not in _codes(heavy_root)
-    mesh = '<visual><geometry><mesh filename="l1.stl"/></geometry></visual></link>'
+    mesh = '<collision><geometry><mesh filename="l1.stl"/></geometry></collision></link>'
     assert _codes(arm_urdf().replace("</link>", mesh, 1))["mujoco-mesh-compile"].link == "base"
+    # MuJoCo's URDF default discards visuals: a visual mesh is compiled only if told not to
+    visual = '<visual><geometry><mesh filename="l1.stl"/></geometry></visual></link>'
+    assert "mujoco-mesh-compile" not in _codes(arm_urdf().replace("</link>", visual, 1))
+    keep = visual + '<mujoco><compiler discardvisual="false"/></mujoco>'
+    assert "mujoco-mesh-compile" in _codes(arm_urdf().replace("</link>", keep, 1))
     mimic = arm_urdf().replace('<origin xyz="0 0 0.4"/>',
                                '<origin xyz="0 0 0.4"/><mimic joint="j1"/>')
     cause = _codes(mimic)["pybullet-mimic-independent"]

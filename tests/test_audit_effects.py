@@ -272,3 +272,23 @@ def test_pybullet_tilted_fixed_root_is_emulated(write):
     tilt = [f for f in report.findings if f.code == "pybullet-root-inertial-rotation"]
     assert [(f.reading, f.check) for f in tilt] == [("as-loaded", "emulated")]
     assert "g" in tilt[0].quantities
+
+
+def test_an_inertia_behaviour_is_not_credited_with_a_force_difference(write, tmp_path):
+    """MuJoCo's mesh compile could change inertias (inertiafromgeom="auto"), but here every link
+    has an <inertial>, so M agrees; the τ difference is the joint's damping alone. A behaviour that
+    lists M must change M to explain anything (the old matching credited it with τ and ddq)."""
+    pytest.importorskip("mujoco")
+    import trimesh
+
+    trimesh.creation.box(extents=(0.1, 0.1, 0.4)).export(tmp_path / "arm.stl")
+    head = '<collision><geometry><mesh filename="arm.stl"/></geometry></collision>'
+    sensor = ('<inertial><mass value="0.2"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" '
+              'iyz="0" izz="0.001"/></inertial>')
+    text = arm(sensor, head=head).replace(
+        '<axis xyz="0 1 1"/>', '<axis xyz="0 1 1"/><dynamics damping="0.3"/>')
+    report = audit_urdf(write(text), ["mujoco"], samples=3, isolate=False)
+    loaded = {f.code: f for f in _findings(report, "as-loaded")}
+    assert "mujoco-damping" in loaded and set(loaded["mujoco-damping"].quantities) >= {"tau"}
+    assert "mujoco-mesh-compile" not in loaded, loaded
+    assert not [f for f in report.findings if not f.explained]

@@ -160,13 +160,15 @@ def _finding(code: str, quantities: tuple[str, ...], reading: str = "as-loaded",
     return Finding("pybullet", reading, code, quantities, "m", link=link)
 
 
-def test_classify_cannot_covered_failure():
+def test_classify_cannot_or_failure():
+    """A fixable behaviour left on the copy fails even beside an unfixable one that names the
+    same quantity: the audit lists a behaviour only when its measured effect needs it."""
     found = classify([
         _finding("pybullet-inertia-from-collision", ("M", "tau")),
-        _finding("pybullet-jacobi-diagonalisation", ("M",)),           # covered by the above
-        _finding("pybullet-jacobi-diagonalisation", ("M",), "as-intended"),   # not covered there
+        _finding("pybullet-jacobi-diagonalisation", ("M",)),           # same quantity: no excuse
+        _finding("pybullet-jacobi-diagonalisation", ("M",), "as-intended"),
         _finding("unexplained", ("g",))], floating=False, root="base")
-    assert [x.kind for x in found] == ["cannot", "covered", "failure", "failure"]
+    assert [x.kind for x in found] == ["cannot", "failure", "failure", "failure"]
 
 
 def test_why_unfixable_floating_root_only():

@@ -75,6 +75,10 @@ def line_of(text, needle):
 MASS0_LINE = line_of(BAD_URDF, '<inertial><origin xyz="0.1 0 0"/><mass value="0"/>')
 TRIANGLE_LINE = line_of(BAD_URDF, '<inertial><origin xyz="0.2 0.05 0"')
 DAMPING_LINE = line_of(BAD_URDF, '<dynamics damping="0.7"/>')
+# the fix names the <inertia> element it rewrites (the audit's findings name the same line);
+# Drake's own warnings name the <inertial> line above it
+MASS0_TENSOR_LINE = line_of(BAD_URDF, '<inertia ixx="0.01" iyy="0.02"')
+TRIANGLE_TENSOR_LINE = line_of(BAD_URDF, '<inertia ixx="0.01" iyy="0.01" izz="0.05"')
 BASE_LINE = line_of(BAD_URDF, '<link name="base">')
 
 
@@ -243,7 +247,8 @@ def test_damping_is_kept_as_loaded_and_dropped_as_intended(bad):
 def test_fix_removes_every_behaviour(bad):
     changes = bad["changes"]
     assert [c.split(":")[0] for c in changes] == \
-        [f"line {MASS0_LINE}", f"line {TRIANGLE_LINE}", f"line {DAMPING_LINE}", f"line {BASE_LINE}"]
+        [f"line {MASS0_TENSOR_LINE}", f"line {TRIANGLE_TENSOR_LINE}", f"line {DAMPING_LINE}",
+         f"line {BASE_LINE}"]
     for change, name in zip(changes, ("'massless'", "'flat'", "'j3'", "'base'"), strict=True):
         assert name in change
     fixed = bad["fixed"]

@@ -271,10 +271,28 @@ def test_moving_pairs_turn_contacts_off_in_the_users_option(tmp_path):
     fixed_text, changes = PEER.fix(text, floating=True)
     assert fixed_text.count("<collision>") == 3 and fixed_text.count("<option") == 1
     assert 'timestep="0.004"' in fixed_text and 'contact="disable"' in fixed_text
-    assert any("'base'-'l2'" in c and "every <collision> kept" in c for c in changes)
+    assert any("'base'-'l2'" in c and "primitive <collision> shapes kept" in c for c in changes)
     path = _write(tmp_path, text)
     fixed = _write(tmp_path, fixed_text, "fixed.urdf")
     worst, model = _errors(fixed, "as-loaded", np.random.default_rng(5), floating=True,
                            ref_path=path)
     assert max(worst.values()) < TOL, worst
     assert not _mujoco_pairs(model)
+
+
+def test_contacts_off_copy_drops_collision_meshes_keeps_primitives():
+    """With contacts off in the copy, a collision <mesh> changes no dynamics but MuJoCo still
+    compiles it (and refuses a thin one: "mesh volume is too small"), so the copy drops the
+    collision meshes and keeps the primitive shapes and every <visual>."""
+    text = _chain(mujoco='\n  <mujoco><option><flag contact="disable"/></option></mujoco>')
+    mesh = ('<collision><geometry><mesh filename="package://x/thin.stl"/></geometry></collision>'
+            '<visual><geometry><mesh filename="package://x/thin.stl"/></geometry></visual>')
+    text = text.replace('<link name="l2">', '<link name="l2">' + mesh, 1)
+    before = text.count("<collision>")
+    fixed, changes = PEER.fix(text)
+    assert fixed.count("<collision>") == before - 1 and "thin.stl" in fixed   # the visual stays
+    assert fixed.count("<visual>") == text.count("<visual>")
+    assert any("1 <collision> mesh(es) removed" in c and "'l2'" in c for c in changes)
+    # contacts on and no pair MuJoCo can collide: the meshes stay (contacts with other objects)
+    kept, _ = PEER.fix(_chain(base=False).replace('<link name="l2">', '<link name="l2">' + mesh))
+    assert kept.count("thin.stl") == 2

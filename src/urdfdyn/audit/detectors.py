@@ -181,15 +181,27 @@ def _pybullet_fixed_base_mass(f: UrdfFacts) -> list[Cause]:
 
 
 def _mujoco_meshes(f: UrdfFacts) -> list[Cause]:
-    meshed = [link for link in f.links.values() if link.meshes]
+    """MuJoCo compiles the meshes it keeps and refuses a thin or open one.
+
+    It keeps collision meshes, and visual ones only with ``discardvisual="false"`` (its URDF
+    default discards visuals); the meshes change the inertia only where ``inertiafromgeom`` lets
+    geometry give it (not ``"false"``).
+    """
+    visuals = mj_setting(f, "compiler.discardvisual", "true") == "false"
+    meshed = [link for link in f.links.values()
+              if (link.meshes if visuals else link.collision_meshes)]
     if not meshed:
         return []
+    inertial = mj_setting(f, "compiler.inertiafromgeom", "auto") != "false"
+    which = "mesh" if visuals else "collision mesh"
     return [Cause(
-        "mujoco-mesh-compile", "mujoco", ("as-loaded",), (REFUSE, "mass") + INERTIAL,
-        f"{len(meshed)} links have mesh geometry; MuJoCo's default reading compiles every mesh "
-        "(volume, inertia) and refuses a thin or open one ('mesh volume is too small')",
-        link=meshed[0].name, line=meshed[0].line,
-        remedy='<compiler inertiafromgeom="false"/> and discardvisual (--fix-for mujoco)')]
+        "mujoco-mesh-compile", "mujoco", ("as-loaded",),
+        (REFUSE,) + (("mass",) + INERTIAL if inertial else ()),
+        f"{len(meshed)} links have {which} geometry; MuJoCo's default reading compiles every "
+        "mesh it keeps (volume, inertia) and refuses a thin or open one ('mesh volume is too "
+        "small')", link=meshed[0].name, line=meshed[0].line,
+        remedy='<compiler inertiafromgeom="false"/>, and no collision meshes with contacts off '
+               '(--fix-for mujoco)')]
 
 
 def _pybullet_floating_gravity(f: UrdfFacts) -> list[Cause]:
@@ -230,7 +242,10 @@ def _refusals(f: UrdfFacts) -> list[Cause]:
                 link=link.name, line=link.origin_line or _where(link),
                 remedy="pre-diagonalised tensors (--fix-for pybullet)"))
         a, b, c = _principal(link)
-        if a <= 1e-12 * max(c, 1e-300):
+        tol = 1e-12 * max(c, 1e-300)
+        # singular but physical (a rod, a point mass); a negative moment is not physical at all:
+        # that is the triangle detector's finding, which no file change of the peer's fixes
+        if -tol <= a <= tol:
             out.append(Cause(
                 "mujoco-singular-inertia", "mujoco", BOTH, (REFUSE,) + INERTIAL,
                 f"link {link.name!r} has a singular inertia (principal moments {a:.3g}, {b:.3g}, "

@@ -51,6 +51,10 @@ When the text names the element at fault (MuJoCo's ``Element name 'x'``, an adap
 'x'``), the behaviour must concern that link too."""
 
 
+PRIMARY = frozenset({"M", "g", "mass"})
+"""Quantities a model change shows in first: an inertia change in M, gravity in g, a mass in mass
+(C·dq, τ and ddq follow from them; a behaviour listing one of these must change it)."""
+
 REFUSE_ONLY = frozenset(REFUSALS) - {"mujoco-mesh-compile"}
 """Refusals and nothing else: a peer that computed did not do them (MuJoCo's inflation of a
 singular inertia to mjMINVAL = 1e-15 is below any tolerance); MuJoCo's mesh compile also
@@ -175,7 +179,10 @@ def check_values(result: ReadingResult, ref: Reference, candidates: Sequence[Cau
                and c.code not in REFUSE_ONLY]
     for cause in options:
         hit = tuple(q for q in left if q in cause.quantities)
-        if not hit:
+        # a behaviour that changes the model's inertia, gravity or mass shows in M, g or the
+        # total mass: where none of those of its own differs, it explains no force difference
+        primary = set(cause.quantities) & PRIMARY
+        if not hit or (primary and not primary & differing):
             continue
         if result.reading == "as-loaded" and intended_agrees and \
                 tuple(cause.readings) == ("as-loaded",):

@@ -36,6 +36,7 @@ class LinkFacts:
     collisions: int = 0
     visuals: int = 0
     meshes: int = 0
+    collision_meshes: int = 0
 
 
 @dataclass
@@ -124,8 +125,8 @@ def _link(el: Any) -> LinkFacts:
     link = LinkFacts(name=el.get("name", ""), line=el.sourceline or 0)
     link.collisions = len(el.findall("collision"))
     link.visuals = len(el.findall("visual"))
-    link.meshes = len(el.findall("./collision/geometry/mesh")) + \
-        len(el.findall("./visual/geometry/mesh"))
+    link.collision_meshes = len(el.findall("./collision/geometry/mesh"))
+    link.meshes = link.collision_meshes + len(el.findall("./visual/geometry/mesh"))
     inertial = el.find("inertial")
     if inertial is None:
         return link

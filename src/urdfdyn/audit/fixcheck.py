@@ -45,11 +45,10 @@ class Left:
 
     Attributes:
         finding: the audit's finding.
-        kind: ``"cannot"`` (no file change removes it: :attr:`reason` says why), ``"covered"``
-            (a behaviour a file change would remove, but every quantity it names is already
-            accounted for by a ``"cannot"`` finding of the same reading: the audit matches
-            findings to quantities, not to effect sizes) or ``"failure"`` (UNEXPLAINED, or a
-            behaviour the copy should have removed).
+        kind: ``"cannot"`` (no file change removes it: :attr:`reason` says why) or
+            ``"failure"`` (UNEXPLAINED, or a behaviour the copy should have removed: the audit
+            lists a behaviour only when its measured effect needs it, so none is excused by
+            another).
         reason: why no file change removes it (``"cannot"`` only).
     """
 
@@ -63,7 +62,7 @@ class Left:
 
 
 def classify(findings: list[Finding], *, floating: bool, root: str | None) -> list[Left]:
-    """Each finding left on a copy's audit as ``"cannot"``, ``"covered"`` or ``"failure"``.
+    """Each finding left on a copy's audit as ``"cannot"`` or ``"failure"``.
 
     Args:
         findings: the copy's findings.
@@ -73,16 +72,10 @@ def classify(findings: list[Finding], *, floating: bool, root: str | None) -> li
     from urdfdyn.audit.unfixable import why_unfixable
 
     reasons = [why_unfixable(f, floating=floating, root=root) for f in findings]
-    excused: dict[str, set[str]] = {}
-    for f, why in zip(findings, reasons, strict=True):
-        if why:
-            excused.setdefault(f.reading, set()).update(f.quantities)
     out = []
     for f, why in zip(findings, reasons, strict=True):
         if why:
             out.append(Left(f, "cannot", why))
-        elif f.explained and f.quantities and set(f.quantities) <= excused.get(f.reading, set()):
-            out.append(Left(f, "covered"))
         else:
             out.append(Left(f, "failure"))
     return out
@@ -187,8 +180,6 @@ class FixReport:
             head = f"[{f.reading}] {f.code} ({', '.join(f.quantities)}){where}"
             if x.kind == "cannot":
                 lines.append(f"  {head}: cannot be fixed in the file: {x.reason}")
-            elif x.kind == "covered":
-                lines.append(f"  {head}: also named; what it names is accounted for above")
             else:
                 lines.append(f"  {head}: NOT FIXED: {' '.join(f.message.split())}")
         return lines

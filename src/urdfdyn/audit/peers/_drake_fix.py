@@ -105,7 +105,7 @@ def _fix_inertial(link: Any, changes: list[str]) -> None:
         return
     mass = float(mass_element.get("value", "0"))
     tensor = _tensor(inertia)
-    line = inertial.sourceline   # the line Drake names in its warning
+    line = inertia.sourceline   # the element changed (the audit's finding names this line too)
     if mass == 0 and np.any(tensor != 0):
         _write_tensor(inertia, np.zeros((3, 3)))
         changes.append(f"line {line}: link {name!r}: mass 0 with a non-zero inertia tensor: "

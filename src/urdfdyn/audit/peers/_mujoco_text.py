@@ -215,6 +215,30 @@ def _regularise(link: Any, inertial: Any, moving: bool) -> list[str]:
     return changes
 
 
+def _drop_collision_meshes(root: Any) -> list[str]:
+    """Remove the ``<collision>`` elements with a ``<mesh>`` of a copy whose contacts are off.
+
+    MuJoCo compiles every mesh (volume, inertia) even with ``inertiafromgeom="false"`` and
+    refuses a thin or open one ("mesh volume is too small"); with contacts off a collision mesh
+    changes nothing else, so the copy drops them (primitive shapes are kept).
+    """
+    links = []
+    count = 0
+    for link in root.iterchildren("link"):
+        meshes = [c for c in link.iterchildren("collision") if c.find(".//mesh") is not None]
+        for col in meshes:
+            link.remove(col)
+        if meshes:
+            links.append(f"{link.get('name')!r} (line {meshes[0].sourceline})")
+            count += len(meshes)
+    if not count:
+        return []
+    shown = ", ".join(links[:4]) + (", ..." if len(links) > 4 else "")
+    return [f"{count} <collision> mesh(es) removed from {len(links)} link(s) ({shown}): with "
+            "contacts off they change no dynamics, and MuJoCo compiles every mesh (volume, "
+            "inertia) and refuses a thin or open one"]
+
+
 def fix_text(text: str, floating: bool = False) -> tuple[str, list[str]]:
     """A copy of ``text`` MuJoCo reads as urdfdyn does, and the changes made (link and line).
 
@@ -234,8 +258,10 @@ def fix_text(text: str, floating: bool = False) -> tuple[str, list[str]]:
       cannot be excluded in the file. When links welded to the world break every pair (a base
       touching the first link), their ``<collision>`` is removed: the moving links keep all
       their geometry and contacts. Otherwise ``<option><flag contact="disable"/>`` is merged
-      in and every ``<collision>`` kept (the change names the links whose geometry would have to
-      go instead, for a model that must keep contacts with other objects).
+      in and every primitive ``<collision>`` kept (the change names the links whose geometry
+      would have to go instead, for a model that must keep contacts with other objects); with
+      contacts off (by the copy or the user), collision meshes are removed
+      (:func:`_drop_collision_meshes`).
 
     The user's own ``<mujoco>`` element is kept: only the settings that change the dynamics are
     changed (:func:`~urdfdyn.audit.peers._mujoco_rules.user_settings`), each listed; their
@@ -257,10 +283,15 @@ def fix_text(text: str, floating: bool = False) -> tuple[str, list[str]]:
         shown = "; ".join(f"{a!r}-{b!r}" for a, b, _ in pairs[:3])
         changes.append(f'<mujoco><option><flag contact="disable"/>: MuJoCo can collide '
                        f"{len(pairs)} link pairs ({shown}{', ...' if len(pairs) > 3 else ''}) "
-                       f"whose contacts change mj_inverse and mj_forward; every <collision> kept "
+                       f"whose contacts change mj_inverse and mj_forward; primitive <collision> "
+                       f"shapes kept "
                        f"(to keep contacts with other objects instead, remove the <collision> of "
                        f"{names}: a URDF's <mujoco> cannot exclude a pair)")
         cover = set()
+    contacts_off = flag or any(mj_setting(facts, f"flag.{k}", "enable") == "disable"
+                               for k in ("contact", "constraint"))
+    if contacts_off:
+        changes += _drop_collision_meshes(root)
     for link in root.iterchildren("link"):
         name = link.get("name")
         if name in cover:
