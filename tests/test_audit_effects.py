@@ -292,3 +292,16 @@ def test_an_inertia_behaviour_is_not_credited_with_a_force_difference(write, tmp
     assert "mujoco-damping" in loaded and set(loaded["mujoco-damping"].quantities) >= {"tau"}
     assert "mujoco-mesh-compile" not in loaded, loaded
     assert not [f for f in report.findings if not f.explained]
+
+
+def test_drakes_free_root_explains_ddq_without_an_unexplained_rest(write):
+    """A root without a `world` link floats in Drake's default reading: joint-space M, g and τ
+    stay the fixed base's, ddq differs (the robot falls). The behaviour accounts for exactly that
+    (regression: it once claimed M and g, so the effect check rejected it where they agree)."""
+    pytest.importorskip("pydrake")
+    text = arm("").replace('<link name="world"/>', "").replace(
+        '<joint name="weld" type="fixed"><parent link="world"/><child link="base"/></joint>', "")
+    report = audit_urdf(write(text), ["drake"], samples=3, isolate=False)
+    loaded = {f.code: f for f in _findings(report, "as-loaded")}
+    assert "drake-free-root" in loaded and "ddq" in loaded["drake-free-root"].quantities
+    assert not [f for f in report.findings if not f.explained], report.to_text()

@@ -342,7 +342,8 @@ def _drake_free_root(f: UrdfFacts) -> list[Cause]:
         return []
     root = f.links.get(f.root)
     return [Cause(
-        "drake-free-root", "drake", ("as-loaded",), ALL + (JOINTS,),
+        # the joint-space M, g and τ are the fixed base's; the free root shows in ddq (it falls)
+        "drake-free-root", "drake", ("as-loaded",), ("tau", "ddq", JOINTS),
         f"the root link {f.root!r} is not welded; Drake leaves it free (a 6-DOF floating "
         "base), while urdfdyn reads this file with a fixed base",
         link=f.root, line=None if root is None else root.line,
