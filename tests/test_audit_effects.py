@@ -89,21 +89,20 @@ def test_bullet_diagonalize_is_a_rotation_of_the_tensor():
                            atol=1e-6 * np.trace(tensor))
 
 
-def test_drake_rotor_inertia_behind_a_mass0_sphere_is_unexplained(write):
-    """Review finding 1, first case: the sphere cannot account for the reflected rotor inertia."""
+def test_drake_rotor_inertia_behind_a_mass0_sphere_is_explained(write):
+    """Review 14b finding 2: the reflected rotor inertia is emulated (it was UNEXPLAINED)."""
     pytest.importorskip("pydrake")
-    report = audit_urdf(write(arm(MASS0, tail=ROTOR)), ["drake"], samples=3, isolate=False)
+    text = arm(MASS0, tail=ROTOR)
+    report = audit_urdf(write(text), ["drake"], samples=3, isolate=False)
+    assert not report.unexplained, [f.message for f in report.unexplained]
     for reading in ("as-loaded", "as-intended"):
-        findings = _findings(report, reading)
-        codes = [f.code for f in findings]
-        assert "unexplained" in codes, codes
-        left = next(f for f in findings if f.code == "unexplained")
-        # the rotor's 0.5·20² = 200 kg·m² against an arm of ~0.1 kg·m²: M off by ~1e3
-        assert "M" in left.quantities and "M still differs by" in left.message
-        assert "drake-zero-mass-sphere on 'sensor'" in left.message
-        sphere = [f for f in findings if f.code == "drake-zero-mass-sphere"]
-        assert all("M" not in f.quantities for f in sphere)   # it does not account for M
-    assert not report.passed
+        findings = {f.code: f for f in _findings(report, reading)}
+        assert {"drake-zero-mass-sphere", "drake-rotor-inertia"} <= set(findings), findings
+        rotor = findings["drake-rotor-inertia"]
+        # the rotor's 0.5·20² = 200 kg·m² against an arm of ~0.1 kg·m²: it alone accounts for M
+        assert "M" in rotor.quantities and rotor.joint == "j1"
+        assert rotor.line == _line(text, "drake:rotor_inertia")
+        assert "200 kg·m²" in rotor.message
 
 
 def test_pybullet_load_refusal_is_not_the_asymmetric_inertia(write):

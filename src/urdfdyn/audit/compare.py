@@ -326,9 +326,14 @@ def _compare_reading(peer: Peer, ref: Reference, urdf_path: str, reading: str,
     except Exception as exc:   # e.g. PyBullet refusing inverse dynamics
         result.error = f"{peer.name} failed at a state: {_reason(exc)}"
         return result
-    if got["ddq"] and len(got["ddq"]) != len(ref.q_peer):
+    refused = tuple(getattr(model, "refusals", ()) or ())   # what the peer could not compute
+    if got["ddq"] and len(got["ddq"]) != len(ref.q_peer) or refused:
         got["ddq"] = []
+    result.explanations = tuple(peer_explanations(model))   # those found while computing too
+    result.warnings += refused
     result.errors = _relative_errors(ref.values, got)
+    if refused:   # never a silent "-": a quantity the peer refuses is an infinite difference
+        result.errors["ddq"] = math.inf
     result.values = {k: np.asarray(v, dtype=float) for k, v in got.items() if v}
     result.errors["mass"] = mass_error
     result.tolerances = {k: TOLERANCE for k in result.errors}

@@ -101,10 +101,11 @@ def _triangle(f: UrdfFacts) -> list[Cause]:
         what = f"the inertia of link {link.name!r} violates the triangle inequality " \
                f"(principal moments {a:.6g}, {b:.6g}, {c:.6g})"
         fix = "a physical tensor (principal moments with I1 + I2 >= I3) in the file"
-        out += [Cause("drake-triangle-sphere", "drake", BOTH, INERTIAL,
-                      f"{what}; Drake replaces it with a solid sphere of the same mass",
-                      remedy=fix, **where),  # type: ignore[arg-type]
-                Cause("pybullet-triangle-zero", "pybullet", BOTH, INERTIAL,
+        if link.mass != 0.0:   # mass 0: drake-zero-mass-sphere (1 kg) takes precedence
+            out.append(Cause("drake-triangle-sphere", "drake", BOTH, INERTIAL,
+                             f"{what}; Drake replaces it with a solid sphere of the same mass",
+                             remedy=fix, **where))  # type: ignore[arg-type]
+        out += [Cause("pybullet-triangle-zero", "pybullet", BOTH, INERTIAL,
                       f"{what}; PyBullet sets the tensor to zero", remedy=fix,
                       **where),  # type: ignore[arg-type]
                 Cause("mujoco-triangle-refuses", "mujoco", BOTH, (REFUSE,),
@@ -350,10 +351,22 @@ def _drake_free_root(f: UrdfFacts) -> list[Cause]:
         remedy="weld the root (plant.WeldFrames) or add a 'world' link with a fixed joint")]
 
 
+def _drake_rotor_inertia(f: UrdfFacts) -> list[Cause]:
+    return [Cause(
+        "drake-rotor-inertia", "drake", BOTH, INERTIAL,
+        f"transmission {r.transmission!r} (line {r.transmission_line}) gives joint {r.joint!r} <drake:rotor_inertia "
+        f"value={r.inertia:g}> and gear ratio {r.gear_ratio:g}; Drake adds the reflected rotor "
+        f"inertia {r.inertia:g}·{r.gear_ratio:g}² = {r.reflected:g} kg·m² to that joint's "
+        "diagonal of M (urdfdyn ignores transmissions)", joint=r.joint, line=r.line,
+        remedy="remove the <drake:rotor_inertia> (--fix-for drake), or model the motors as "
+               "armature in urdfdyn") for r in f.rotors if r.joint in f.joints]
+
+
 DETECTORS: tuple[Callable[[UrdfFacts], list[Cause]], ...] = (
     _zero_mass_tensor, _triangle, _missing_inertial, _products, _pybullet_collision_inertia,
     _pybullet_fixed_base_mass, _pybullet_floating_gravity, _root_rotation, _refusals,
-    _mujoco_meshes, _mujoco_passive, _mujoco_user, _mimic, _drake_free_root)
+    _mujoco_meshes, _mujoco_passive, _mujoco_user, _mimic, _drake_free_root,
+    _drake_rotor_inertia)
 """Every detector, in report order."""
 
 

@@ -34,7 +34,7 @@ from urdfdyn.audit.compare import (
     evaluate,
 )
 from urdfdyn.audit.detectors import Cause
-from urdfdyn.audit.emulate import ALIASES, EMULATORS, emulate
+from urdfdyn.audit.emulate import ALIASES, EMULATORS, emulate, set_armature
 
 __all__ = ["REFUSALS", "Checked", "check_values", "check_refusal", "canonical", "errors_with"]
 
@@ -104,10 +104,12 @@ def errors_with(result: ReadingResult, ref: Reference, causes: Sequence[Cause]) 
     text, _ = emulate(ref.robot.urdf.root, list(causes), floating=bool(ref.robot.floating_base))
     robot = from_text(text, floating_base=bool(ref.robot.floating_base), geometry=False,
                       mimic=getattr(ref.robot, "mimic", "independent"))
+    set_armature(robot)   # Drake's reflected rotor inertia (the only non-URDF emulation)
     values, total, static = evaluate(robot, ref)
     peer_mass = result.total_mass[0] if result.total_mass else total
     out = errors_against(values, result.values, (peer_mass, total, static))
-    return {k: v for k, v in out.items() if k in result.errors}
+    # a quantity the peer refused (no values) stays as measured: no emulation computes it
+    return {k: out.get(k, v) for k, v in result.errors.items()}
 
 
 def _failing(errors: dict[str, float], tol: dict[str, float]) -> set[str]:

@@ -12,7 +12,8 @@ The rules, checked against the peers:
 * Drake, mass 0 with a non-zero tensor: a 1 kg solid sphere of water density (1000 kg/m³) at the
   file's COM, ``I = 2/5·m·r²`` with ``r = (3m / (4π·1000))^(1/3)`` (pydrake 1.51's spatial
   inertia of such a body matches this to 1e-16);
-* Drake, a tensor violating the triangle inequality: the same rule with the file's mass;
+* Drake, a tensor violating the triangle inequality: the same rule with the file's mass (1 kg
+  where that is 0: the mass-0 rule takes precedence, as pydrake 1.51 shows on such a link);
 * PyBullet, triangle violation: the tensor set to zero; no ``<inertial>``: 1 kg, unit inertia;
 * PyBullet, products of inertia: Bullet's ``btMatrix3x3::diagonalize`` (Jacobi sweeps, threshold
   1e-6·trace, at most 30 steps, as its URDF importer calls it) reproduced step by step; the
@@ -20,6 +21,9 @@ The rules, checked against the peers:
 * MuJoCo's fusestatic, a mass-0 link with a tensor fused into its parent: the tensor dropped;
 * PyBullet's fixed root with an inertial rotation R: the robot turned by Rᵀ (a welded world
   link above the root);
+* Drake's ``<drake:rotor_inertia>``: the reflected inertia ``I·N²`` added to the joint's diagonal
+  of M, written as a ``urdfdyn_armature`` attribute of the ``<joint>`` that :func:`set_armature`
+  turns into Pinocchio's ``model.armature`` (which its crba, rnea and aba include);
 * PyBullet's fixed base: the root link massless (welded: only the total mass changes; links
   welded to it keep theirs).
 """
@@ -32,7 +36,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["EMULATORS", "ALIASES", "emulate", "bullet_diagonalize", "water_sphere"]
+__all__ = ["EMULATORS", "ALIASES", "emulate", "set_armature", "ARMATURE", "bullet_diagonalize", "water_sphere"]
 
 _NAMES = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
 WATER = 1000.0
@@ -140,6 +144,7 @@ def _sphere(root: Any, link_name: str | None, kilograms: float | None) -> bool:
     if el is None or mass_el is None:
         return False
     mass = float(mass_el.get("value", "0") or 0.0) if kilograms is None else kilograms
+    mass = mass or 1.0   # the mass-0 rule first: Drake's sphere of a massless link has 1 kg
     mass_el.set("value", f"{mass:.17g}")
     _set(el, water_sphere(mass) * np.eye(3))
     return True
@@ -230,6 +235,45 @@ def _tilted(root: Any, link_name: str | None) -> bool:
     return True
 
 
+ARMATURE = "urdfdyn_armature"
+"""The ``<joint>`` attribute an emulation adds the reflected rotor inertia to [kg·m²]."""
+
+
+def _rotor(root: Any, joint_name: str | None) -> bool:
+    """Drake's reflected rotor inertia of the joint, as a ``urdfdyn_armature`` attribute."""
+    from urdfdyn.audit.peers._drake_fix import rotor_inertias
+
+    added = sum(r.reflected for r in rotor_inertias(root) if r.joint == joint_name)
+    joint = next((j for j in root.findall("joint") if j.get("name") == joint_name), None)
+    if joint is None or added == 0.0:
+        return False
+    joint.set(ARMATURE, f"{float(joint.get(ARMATURE, '0')) + added:.17g}")
+    return True
+
+
+def set_armature(robot: Any) -> bool:
+    """Pinocchio's ``model.armature`` from the ``urdfdyn_armature`` of ``robot``'s URDF joints.
+
+    Args:
+        robot: a :class:`~urdfdyn.model.robot.Robot` loaded from an emulated text (changed in
+            place, before any engine is built on it).
+
+    Returns:
+        Whether any armature was set.
+    """
+    model = robot.model
+    changed = False
+    for joint in robot.urdf.root.iter("joint"):
+        value = joint.get(ARMATURE)
+        name = joint.get("name")
+        if value is None or not model.existJointName(name):
+            continue
+        index = model.joints[model.getJointId(name)].idx_v
+        model.armature[index] += float(value)
+        changed = True
+    return changed
+
+
 Emulator = Callable[[Any, Any], bool]
 """``emulator(robot_element, cause) -> changed``: rewrites the tree in place."""
 
@@ -242,6 +286,7 @@ EMULATORS: dict[str, Emulator] = {
     "pybullet-jacobi-diagonalisation": lambda root, c: _jacobi(root, c.link),
     "pybullet-fixed-base-mass": lambda root, c: _massless(root, c.link),
     "pybullet-root-inertial-rotation": lambda root, c: _tilted(root, c.link),
+    "drake-rotor-inertia": lambda root, c: _rotor(root, c.joint),
 }
 """Every behaviour that a URDF change reproduces, by code (see :data:`ALIASES`)."""
 

@@ -64,6 +64,8 @@ class UrdfFacts:
         root: the root link's name.
         floating: whether urdfdyn reads the robot with a floating base.
         coupled: whether urdfdyn couples the mimic joints (``--mimic coupled``).
+        rotors: the ``<drake:rotor_inertia>`` of the file's transmissions
+            (:class:`~urdfdyn.audit.peers._drake_fix.Rotor`).
         mujoco: the user's ``<mujoco>`` settings, ``"compiler.fusestatic"``,
             ``"option.gravity"``, ``"flag.contact"``, ... -> (value, line); see
             :func:`read_mujoco`.
@@ -75,6 +77,7 @@ class UrdfFacts:
     floating: bool
     coupled: bool = False
     mujoco: dict[str, tuple[str, int]] = field(default_factory=dict)
+    rotors: tuple[Any, ...] = ()
 
     def group(self) -> dict[str, str]:
         """Link -> the head of its rigid group (the links MuJoCo moves as one weld body).
@@ -180,6 +183,8 @@ def read_facts(root: Any, floating: bool, *, coupled: bool = False) -> UrdfFacts
         floating: whether urdfdyn reads the robot with a floating base.
         coupled: whether urdfdyn couples the mimic joints.
     """
+    from urdfdyn.audit.peers._drake_fix import rotor_inertias
+
     links = {el.get("name", ""): _link(el) for el in root.findall("link")}
     joints: dict[str, JointFacts] = {}
     for el in root.findall("joint"):
@@ -199,4 +204,5 @@ def read_facts(root: Any, floating: bool, *, coupled: bool = False) -> UrdfFacts
     children = {j.child for j in joints.values()}
     roots = [name for name in links if name not in children]
     return UrdfFacts(links=links, joints=joints, root=roots[0] if roots else "",
-                     floating=floating, coupled=coupled, mujoco=read_mujoco(root))
+                     floating=floating, coupled=coupled, mujoco=read_mujoco(root),
+                     rotors=tuple(rotor_inertias(root)))

@@ -16,7 +16,10 @@ Two checks of the copy, each by a machinery the project already has:
 
 Exit code (:attr:`FixReport.exit_code`): 0 when nothing is left or everything left cannot be
 fixed in the file (also when the peer is not installed: the copy is written, not audited), 1
-when a failure is left.
+when a failure is left, or when the copy's M is singular (a fix left a joint that moves no mass,
+e.g. Drake's zeroed tensor of a mass-0 link that was its joint's only inertia): the copy is
+written and reported as *a different robot whose M is singular: not audited* (not exit 2: the
+input was read; it is the copy that no audit can read).
 """
 
 from __future__ import annotations
@@ -31,6 +34,7 @@ from typing import Any
 from urdfdyn.audit.compare import TOLERANCE
 from urdfdyn.audit.explain import Finding
 from urdfdyn.audit.report import AuditReport
+from urdfdyn.errors import InvalidModel
 
 __all__ = ["FixReport", "Left", "classify", "fix_copy", "DIFF_SAMPLES"]
 
@@ -102,6 +106,8 @@ class FixReport:
         audit: the copy's audit, ``None`` when the peer is not installed.
         absent: the install hint of an absent peer (else ``""``).
         left: the findings left on the copy's audit.
+        singular: when the copy's M is singular: urdfdyn's message naming the joints that move
+            no mass (the copy is then not audited); else ``""``.
     """
 
     source: str
@@ -117,11 +123,12 @@ class FixReport:
     audit: AuditReport | None = None
     absent: str = ""
     left: list[Left] = field(default_factory=list)
+    singular: str = ""
 
     @property
     def same_robot(self) -> bool:
         """The copy reads, in urdfdyn, as the original (within the audit's tolerance)."""
-        return self.largest_change <= TOLERANCE and not self.diff_notes
+        return self.largest_change <= TOLERANCE and not self.diff_notes and not self.singular
 
     def reading_verdict(self, reading: str) -> str:
         """The verdict of one reading of the copy.
@@ -149,8 +156,9 @@ class FixReport:
 
     @property
     def exit_code(self) -> int:
-        """0: the copy passes, or only what no file change can remove is left; 1: a failure."""
-        return 1 if self.failures else 0
+        """0: the copy passes, or only what no file change can remove is left; 1: a failure,
+        or the copy's M is singular (not audited)."""
+        return 1 if self.failures or self.singular else 0
 
     def _robot_lines(self) -> list[str]:
         worst = max(self.rows, key=lambda r: r["relative"], default=None)
@@ -187,6 +195,10 @@ class FixReport:
     def to_text(self) -> str:
         """The summary ``--fix-for`` prints after the copy's audit."""
         lines = self._robot_lines() + self._other_lines()
+        if self.singular:
+            lines.append(f"FAIL: the copy is a different robot whose M is singular: not audited "
+                         f"({self.singular})")
+            return "\n".join(lines) + "\n"
         if self.audit is None:
             lines.append(f"the copy was not audited: {self.absent}")
             return "\n".join(lines) + "\n"
@@ -213,7 +225,7 @@ class FixReport:
                 "diff_notes": list(self.diff_notes), "other": list(self.other),
                 "readings": {r: self.reading_verdict(r) for r in ("as-loaded", "as-intended")},
                 "left": [x.as_dict() for x in self.left], "absent": self.absent or None,
-                "exit_code": self.exit_code,
+                "singular": self.singular or None, "exit_code": self.exit_code,
                 "audit": None if self.audit is None else self.audit.as_dict()}
 
     def to_json(self) -> str:
@@ -298,7 +310,7 @@ def _compare(original: Any, output: str, options: Mapping[str, Any], samples: in
                       mimic=original.mimic)
     rows: list[dict[str, Any]] = [{"quantity": r.quantity, "relative": r.relative,
                                    "absolute": r.absolute, "unit": r.unit} for r in diff.rows]
-    return max((float(r.relative) for r in diff.rows), default=0.0), rows, diff
+    return float(diff.largest_relative), rows, diff   # diff --fail-above's quantities (GATED)
 
 
 def fix_copy(source: str, peer_name: str, output: str, *, samples: int, seed: int = 0,
@@ -356,7 +368,14 @@ def fix_copy(source: str, peer_name: str, output: str, *, samples: int, seed: in
         report.absent = hint
         return report
     packaged = _PackagedPeer(peer, tuple(fixed["package_dirs"]))
-    report.audit = audit_urdf(output, [packaged], samples=samples, seed=seed, load_options=fixed)
+    try:
+        report.audit = audit_urdf(output, [packaged], samples=samples, seed=seed,
+                                  load_options=fixed)
+    except InvalidModel as exc:   # the original was read: a fix left a joint moving no mass
+        if "singular" not in str(exc):
+            raise
+        report.singular = str(exc)
+        return report
     root = root_link(parse_urdf_text(text).root)
     report.left = classify(list(report.audit.findings), floating=floating, root=root)
     return report

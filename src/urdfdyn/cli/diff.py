@@ -41,6 +41,7 @@ def run(args) -> int:
 
     from .._util.files import atomic_write_text, check_outputs
     from ..diff import diff_urdfs
+    from ..diff.report import GATED
     from ..errors import InvalidInput
 
     if args.samples < 1:
@@ -62,7 +63,7 @@ def run(args) -> int:
         atomic_write_text(args.markdown, report.to_markdown() + "\n")
     print(report.to_text())
     if report.fails(args.fail_above):
-        print(f"FAIL: largest relative change {report.largest_relative:.3e} of M, g, total mass "
-              f"is above --fail-above {args.fail_above:g}")
+        print(f"FAIL: largest relative change {report.largest_relative:.3e} of "
+              f"{', '.join(GATED)} is above --fail-above {args.fail_above:g}")
         return 1
     return 0

@@ -7,6 +7,10 @@ within both files' position limits (their intersection; ``[−π, π]`` for a co
 unlimited joint, ``[−1, 1]`` for a free flyer's coordinates), each velocity uniformly within
 ``±min(velocity limit, 2π)`` (``±1`` without a positive limit).
 
+The relative change divides by the quantity's size in A; for g and C·dq that size is at least
+:data:`TORQUE_FLOOR` (1e-3) of the larger of the two, so a torque zero in A (C·dq of a robot whose
+only moving link sits on its axis) does not turn a rounding change into ``inf``.
+
 The total mass and the centre of mass are the whole robot's: every link, the root link of a
 fixed base (welded to the world, which ``pinocchio.computeTotalMass`` and
 ``pinocchio.centerOfMass`` leave out) included, in the root (world) frame.
@@ -123,6 +127,11 @@ def quantities(robot: Robot, index: np.ndarray, q: np.ndarray, dq: np.ndarray) -
             "COM": com, "reach": reach}
 
 
+TORQUE_FLOOR = 1e-3
+"""The smallest scale of g and C·dq, as a fraction of the larger of their scales in A: a torque
+that is (almost) zero in A is judged against the robot's torques, not against itself (the
+audit's rule, :mod:`urdfdyn.audit.compare`); else a 1e-13 N·m rounding change reads as ``inf``."""
+
 _UNITS = {"M": "kg·m²", "g": "N·m", "C·dq": "N·m", "COM": "m"}
 
 
@@ -150,6 +159,9 @@ def numeric_rows(a: Robot, b: Robot, common: Common, q: np.ndarray,
                 best[key] = (size, s)
             scale[key] = max(scale[key], qa["reach"] if key == "COM" else float(
                 np.max(np.abs(qa[key]), initial=0.0)))
+    torque = max(scale["g"], scale["C·dq"])
+    for key in ("g", "C·dq"):   # a torque zero in A (C·dq at rest, g of a level arm): judged
+        scale[key] = max(scale[key], TORQUE_FLOOR * torque)   # against the larger one, as the audit
     rows = []
     mass_a, mass_b = total_mass(a), total_mass(b)
     rows.append(NumericRow("total mass", "kg", abs(mass_b - mass_a),

@@ -16,8 +16,9 @@ from .._util.tables import markdown_table, text_table
 
 __all__ = ["Change", "NumericRow", "DiffReport", "GATED"]
 
-GATED = ("M", "g", "total mass")
-"""The quantities ``--fail-above`` gates: the largest relative change of any of them."""
+GATED = ("M", "g", "C·dq", "total mass", "COM")
+"""The quantities ``--fail-above`` gates, and ``audit --fix-for``'s "reads as the original" judges:
+the largest relative change of any of them (one definition for both)."""
 
 
 @dataclass(frozen=True)
@@ -71,7 +72,8 @@ class NumericRow:
         relative: ``absolute / scale``.
         scale: the size of the quantity in A: max over states of max |A| over entries (for
             the COM: the robot's reach, the largest distance of a joint frame or the COM from the
-            root frame over the states) [unit].
+            root frame over the states; for g and C·dq at least 1e-3 of the larger of the two,
+            as the audit floors a torque that is zero in its reference) [unit].
         state: where the change is largest: ``{"q": {joint: value}, "dq": {joint: value}}`` in
             the common joints (empty for the total mass).
     """
@@ -114,7 +116,7 @@ class DiffReport:
 
     @property
     def largest_relative(self) -> float:
-        """The largest relative change of the quantities in :data:`GATED` (M, g, total mass)."""
+        """The largest relative change of the quantities in :data:`GATED` (all the rows)."""
         values = [row.relative for row in self.rows if row.quantity in GATED]
         return max(values, default=0.0)
 

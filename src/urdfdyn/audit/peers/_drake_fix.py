@@ -14,6 +14,10 @@ Drake's URDF parser (checked on 1.51):
   elements) inverse dynamics; urdfdyn's dynamics have none.
 * a ``<mimic>`` on a fixed joint or naming an undefined joint, a ``<transmission>`` naming an
   undefined joint: the whole file is refused.
+* ``<transmission>`` with ``<drake:rotor_inertia value="I">`` (and ``<drake:gear_ratio value="N">``,
+  default 1): Drake adds the reflected rotor inertia ``I·N²`` to the joint's diagonal of M (so to
+  τ and ddq too); urdfdyn ignores transmissions. pydrake 1.51's CalcMassMatrix differs by exactly
+  ``I·N²`` there.
 * the root link is left free unless welded; a URDF link named ``world`` joined to the root by a
   fixed joint is welded by Drake's parser itself.
 """
@@ -21,13 +25,14 @@ Drake's URDF parser (checked on 1.51):
 from __future__ import annotations
 
 import re
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from urdfdyn.audit.peer import PeerExplanation
 
-__all__ = ["explain_warnings", "fix_for_drake", "drop_refused_elements", "root_link", "MOMENTS"]
+__all__ = ["Rotor", "rotor_inertias", "explain_warnings", "fix_for_drake", "drop_refused_elements", "root_link", "MOMENTS"]
 
 MOMENTS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
 """The six attributes of a URDF ``<inertia>``."""
@@ -37,6 +42,80 @@ _TRIANGLE_SLACK = 64 * np.finfo(float).eps
 this accepts is one Drake accepts; a fixed tensor sits this far inside, surviving its rewrite)."""
 
 _WARNING = re.compile(r":(\d+): warning: ")
+
+
+@dataclass(frozen=True)
+class Rotor:
+    """One ``<drake:rotor_inertia>`` of a ``<transmission>``.
+
+    Attributes:
+        transmission: the transmission's name.
+        joint: the joint it drives.
+        inertia: the rotor inertia [kg·m²].
+        gear_ratio: Drake's ``<drake:gear_ratio>`` (1 when absent).
+        line: the ``<drake:rotor_inertia>`` element's line (1-based).
+        transmission_line: the ``<transmission>``'s line.
+    """
+
+    transmission: str
+    joint: str
+    inertia: float
+    gear_ratio: float
+    line: int
+    transmission_line: int
+
+    @property
+    def reflected(self) -> float:
+        """What Drake adds to the joint's diagonal of M: ``inertia·gear_ratio²`` [kg·m²]."""
+        return self.inertia * self.gear_ratio ** 2
+
+
+def _local(element: Any) -> str:
+    tag = element.tag if isinstance(element.tag, str) else ""
+    return tag.rsplit("}", 1)[-1].rsplit(":", 1)[-1]
+
+
+def _rotor_elements(transmission: Any) -> tuple[Any, Any]:
+    rotor = gear = None
+    for element in transmission.iter():
+        if _local(element) == "rotor_inertia":
+            rotor = element
+        elif _local(element) == "gear_ratio":
+            gear = element
+    return rotor, gear
+
+
+def rotor_inertias(root: Any) -> list[Rotor]:
+    """The non-zero ``<drake:rotor_inertia>`` of a parsed URDF's transmissions, by joint."""
+    out = []
+    for transmission in root.iterchildren("transmission"):
+        rotor, gear = _rotor_elements(transmission)
+        joint = transmission.find("joint")
+        try:
+            inertia = float(rotor.get("value", "0")) if rotor is not None else 0.0
+            ratio = float(gear.get("value", "1")) if gear is not None else 1.0
+        except ValueError:
+            continue
+        if inertia == 0.0 or joint is None:
+            continue
+        out.append(Rotor(transmission.get("name") or "", joint.get("name") or "", inertia,
+                         ratio, rotor.sourceline or 0, transmission.sourceline or 0))
+    return out
+
+
+def _fix_rotors(root: Any, changes: list[str]) -> None:
+    for transmission in root.iterchildren("transmission"):
+        rotor, _ = _rotor_elements(transmission)
+        found = {r.line: r for r in rotor_inertias(root)}
+        if rotor is None or rotor.sourceline not in found:
+            continue
+        what = found[rotor.sourceline]
+        changes.append(f"line {rotor.sourceline}: transmission {what.transmission!r}: "
+                       f"<drake:rotor_inertia value=\"{rotor.get('value')}\"> removed (Drake adds "
+                       f"the reflected rotor inertia {what.inertia:g}·{what.gear_ratio:g}² = "
+                       f"{what.reflected:g} kg·m² to joint {what.joint!r}'s diagonal of M; "
+                       "urdfdyn ignores transmissions: keep it for a Drake model with its motors)")
+        _replace_by_comment(rotor, "a <drake:rotor_inertia> urdfdyn does not model")
 
 
 def _link_lines(root: Any) -> list[tuple[int, int, str]]:
@@ -57,6 +136,9 @@ def explain_warnings(urdf: Any, messages: list[str]) -> list[PeerExplanation]:
         messages: Drake's logged messages while parsing it.
     """
     spans = _link_lines(urdf.root)
+    massless = {link.get("name") for link in urdf.root.iterchildren("link")
+                if link.find("inertial/mass") is not None
+                and float(link.find("inertial/mass").get("value", "0") or 0) == 0.0}
     out = []
     for message in messages:
         found = _WARNING.search(message)
@@ -70,6 +152,13 @@ def explain_warnings(urdf: Any, messages: list[str]) -> list[PeerExplanation]:
                 "drake-zero-mass-sphere", f"{where}: mass 0 with a non-zero inertia tensor; Drake "
                 "substituted a 1 kg solid sphere of water density", link=link, line=line,
                 remedy="zero the tensor, or give the link its real mass "
+                "(urdfdyn audit --fix-for drake)"))
+        elif ("triangle inequality" in message or "CouldBePhysicallyValid" in message) \
+                and link in massless:   # Drake's 1 kg sphere: the mass-0 rule comes first
+            out.append(PeerExplanation(
+                "drake-zero-mass-sphere", f"{where}: mass 0 with an inertia tensor violating the "
+                "triangle inequality; Drake substituted a 1 kg solid sphere of water density",
+                link=link, line=line, remedy="zero the tensor, or give the link its real mass "
                 "(urdfdyn audit --fix-for drake)"))
         elif "triangle inequality" in message or "CouldBePhysicallyValid" in message:
             out.append(PeerExplanation(
@@ -123,6 +212,47 @@ def _fix_inertial(link: Any, changes: list[str]) -> None:
                        f"{moments[1]:.6g}, {moments[2]:.6g} violate the triangle inequality: the "
                        f"largest lowered to {fixed[2]:.6g} (Drake would substitute a sphere of "
                        "the same mass; this changes the link's inertia for every reader)")
+
+
+def _has_inertia(link: Any) -> bool:
+    inertial = link.find("inertial")
+    if inertial is None:
+        return False
+    mass, inertia = inertial.find("mass"), inertial.find("inertia")
+    try:
+        weight = float(mass.get("value", "0") or 0) if mass is not None else 0.0
+    except ValueError:
+        return True
+    return weight != 0.0 or (inertia is not None and bool(np.any(_tensor(inertia))))
+
+
+def massless_joints(root: Any) -> list[str]:
+    """The moving joints of a parsed URDF whose subtree has no mass and no inertia at all.
+
+    Such a joint moves nothing: M is singular (urdfdyn's dynamics and the audit refuse it).
+    """
+    links = {e.get("name"): e for e in root.iterchildren("link")}
+    below: dict[str, list[str]] = {}
+    joints = []
+    for joint in root.iterchildren("joint"):
+        parent, child = _link_of(joint, "parent"), _link_of(joint, "child")
+        below.setdefault(parent, []).append(child)
+        joints.append((joint.get("name") or "", joint.get("type"), child))
+    out = []
+    for name, kind, child in joints:
+        if kind == "fixed":
+            continue
+        todo, seen, heavy = [child], set(), False
+        while todo and not heavy:
+            link = todo.pop()
+            if link in seen:
+                continue
+            seen.add(link)
+            heavy = link in links and _has_inertia(links[link])
+            todo += below.get(link, [])
+        if not heavy:
+            out.append(name)
+    return out
 
 
 def _fix_damping(joint: Any, changes: list[str]) -> None:
@@ -234,11 +364,21 @@ def fix_for_drake(urdf_text: str, *, floating: bool = False) -> tuple[str, list[
     urdf = parse_urdf_text(urdf_text)
     root = urdf.root
     changes: list[str] = []
+    massless = set(massless_joints(root))
     for link in root.iterchildren("link"):
         _fix_inertial(link, changes)
+    for name in massless_joints(root):
+        if name not in massless:
+            joint = root.find(f"joint[@name='{name}']")
+            changes.append(
+                f"line {joint.sourceline}: joint {name!r}: now moves no mass (the zeroed tensor "
+                "was the only inertia of its subtree): the copy's M is singular, so neither "
+                "urdfdyn's forward dynamics nor the audit can read it; give the link its real "
+                "mass and inertia instead")
     for joint in root.iterchildren("joint"):
         _fix_damping(joint, changes)
     changes += drop_refused_elements(root)
+    _fix_rotors(root, changes)
     top = root_link(root)
     if not floating and top is not None and top != "world":
         joint_name = _unique("world_joint", {e.get("name") or "" for e in root.iter("joint")})

@@ -155,6 +155,7 @@ class DrakeModel:
             message = f"forward dynamics refused: {str(exc).splitlines()[0]}"
             if message not in self.refusals:
                 self.refusals.append(message)
+                self.explanations = _refusal_explained(self.explanations, message)
         return PeerQuantities(M=M, g=g, Cdq=Cdq, tau=tau_id, ddq=acc)
 
     def _urdfdyn_q(self, q: np.ndarray) -> np.ndarray:
@@ -283,6 +284,22 @@ class DrakePeer:
         See :func:`urdfdyn.audit.peers._drake_fix.fix_for_drake`.
         """
         return fix_for_drake(urdf_text, floating=floating)
+
+
+def _refusal_explained(explanations: tuple[PeerExplanation, ...],
+                       message: str) -> tuple[PeerExplanation, ...]:
+    """The free root's explanation (if any) saying that Drake's forward dynamics refused it.
+
+    A free root with no mass or inertia of its own (urdfdyn's massless fixed root) has a
+    singular articulated inertia: Drake's forward dynamics refuses it, so ddq is not computed.
+    """
+    import dataclasses
+
+    short = message.split(". ")[0]
+    return tuple(dataclasses.replace(
+        e, message=f"{e.message}; with this massless free root Drake cannot compute ddq at all "
+                   f"({short})") if e.code == "drake-free-root" and short not in e.message
+        else e for e in explanations)
 
 
 def _without_refused_elements(urdf: Any) -> tuple[Any, list[str]]:
