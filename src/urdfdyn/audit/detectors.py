@@ -354,10 +354,11 @@ def _drake_free_root(f: UrdfFacts) -> list[Cause]:
 def _drake_rotor_inertia(f: UrdfFacts) -> list[Cause]:
     return [Cause(
         "drake-rotor-inertia", "drake", BOTH, INERTIAL,
-        f"transmission {r.transmission!r} (line {r.transmission_line}) gives joint {r.joint!r} <drake:rotor_inertia "
-        f"value={r.inertia:g}> and gear ratio {r.gear_ratio:g}; Drake adds the reflected rotor "
-        f"inertia {r.inertia:g}·{r.gear_ratio:g}² = {r.reflected:g} kg·m² to that joint's "
-        "diagonal of M (urdfdyn ignores transmissions)", joint=r.joint, line=r.line,
+        f"transmission {r.transmission!r} (line {r.transmission_line}) gives joint "
+        f"{r.joint!r} <drake:rotor_inertia value={r.inertia:g}> and gear ratio "
+        f"{r.gear_ratio:g}; Drake adds the reflected rotor inertia "
+        f"{r.inertia:g}·{r.gear_ratio:g}² = {r.reflected:g} kg·m² to that joint's diagonal "
+        "of M (urdfdyn ignores transmissions)", joint=r.joint, line=r.line,
         remedy="remove the <drake:rotor_inertia> (--fix-for drake), or model the motors as "
                "armature in urdfdyn") for r in f.rotors if r.joint in f.joints]
 

@@ -36,7 +36,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["EMULATORS", "ALIASES", "emulate", "set_armature", "ARMATURE", "bullet_diagonalize", "water_sphere"]
+__all__ = ["EMULATORS", "ALIASES", "emulate", "set_armature", "ARMATURE", "bullet_diagonalize",
+           "water_sphere"]
 
 _NAMES = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
 WATER = 1000.0

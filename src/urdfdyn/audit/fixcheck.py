@@ -156,8 +156,10 @@ class FixReport:
 
     @property
     def exit_code(self) -> int:
-        """0: the copy passes, or only what no file change can remove is left; 1: a failure,
-        or the copy's M is singular (not audited)."""
+        """0: the copy passes, or only what no file change can remove is left; else 1.
+
+        1: a failure, or the copy's M is singular (not audited).
+        """
         return 1 if self.failures or self.singular else 0
 
     def _robot_lines(self) -> list[str]:

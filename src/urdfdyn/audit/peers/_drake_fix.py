@@ -32,7 +32,8 @@ import numpy as np
 
 from urdfdyn.audit.peer import PeerExplanation
 
-__all__ = ["Rotor", "rotor_inertias", "explain_warnings", "fix_for_drake", "drop_refused_elements", "root_link", "MOMENTS"]
+__all__ = ["Rotor", "rotor_inertias", "massless_joints", "explain_warnings", "fix_for_drake",
+           "drop_refused_elements", "root_link", "MOMENTS"]
 
 MOMENTS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
 """The six attributes of a URDF ``<inertia>``."""
