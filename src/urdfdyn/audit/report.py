@@ -26,7 +26,7 @@ def _cell(result: ReadingResult, key: str) -> str:
     if value is None:
         return "-"
     if math.isinf(value):
-        return "inf"
+        return "inf !"   # the peer could not compute it (a finding says why)
     mark = "" if value <= result.tolerances.get(key, TOLERANCE) else " !"
     return f"{value:.1e}{mark}"
 
