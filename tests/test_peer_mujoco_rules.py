@@ -47,7 +47,8 @@ def _with_balls(text, links, radius=5.0, floating=False):
 
 
 _IN = r"(?: \(in MuJoCo's body '[^']+'\))?"
-_PAIR = re.compile(rf"contact between links '([^']+)'{_IN} and '([^']+)'{_IN}: (.*)")
+_PAIR = re.compile(rf"contact between links '([^']+)'{_IN} and '([^']+)'{_IN}: (.*) "
+                   r"\(sampled state\(s\) [^)]*\)$")
 
 
 def _mujoco_pairs(model):
@@ -73,6 +74,10 @@ def test_predicted_pairs_are_the_pairs_mujoco_collides(tmp_path):
         text = _with_balls(text, chosen, floating=floating)
         path = _write(tmp_path, text, f"tree{seed}.urdf")
         model = PEER.load(str(path), "as-loaded", floating=floating)
+        nv = 6 * floating + len(model.joint_names)   # one state: q = 0 (contacts seen there)
+        model.quantities(np.r_[np.zeros(3 * floating), [0.0, 0, 0, 1][:4 * floating],
+                               np.zeros(len(model.joint_names))],
+                         np.zeros(nv), np.zeros(nv), np.zeros(nv))
         predicted = {frozenset((a, b)): why
                      for a, b, why in contact_pairs(_facts(text, floating))}
         seen = _mujoco_pairs(model)
@@ -154,8 +159,12 @@ def test_peer_names_the_links_in_contact_and_fix_removes_only_the_base(tmp_path)
     """base and l1 touch at q = 0 (joined by 'shoulder'; base fused into MuJoCo's world)."""
     path = _write(tmp_path, _chain())
     model = PEER.load(str(path), "as-loaded", floating=False)
+    assert not [e for e in model.explanations if e.code == "mujoco-contacts"]  # none asked yet
+    n = len(model.joint_names)
+    model.quantities(np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n))   # sampled state 0
     found = [e for e in model.explanations if e.code == "mujoco-contacts"]
-    assert found and found[0].link == "base", found
+    assert len(found) == 1 and found[0].link is None, found     # one finding: all pairs seen
+    assert "(state(s) 0)" in found[0].message
     assert "'base' (in MuJoCo's body 'world') and 'l1'" in found[0].message
     assert "joined by joint 'shoulder'" in found[0].message
     assert "non-adjacent" not in found[0].message

@@ -72,6 +72,8 @@ class ReadingResult:
         explanations: the peer's own explanations of its differences.
         values: the peer's own ``M``, ``g``, ``Cdq``, ``tau`` (and ``ddq``) on the states, for
             checking an explanation's size (:mod:`urdfdyn.audit.effects`); not in the JSON.
+        uncomputed: quantity -> why the peer could not compute it at some states (the others
+            are still compared; e.g. ``ddq`` where PyBullet's M is singular).
     """
 
     peer: str
@@ -87,6 +89,7 @@ class ReadingResult:
     total_mass: tuple[float, float] | None = None
     explanations: tuple[PeerExplanation, ...] = ()
     values: dict[str, np.ndarray] = field(default_factory=dict)
+    uncomputed: dict[str, str] = field(default_factory=dict)
 
     @property
     def failing(self) -> tuple[str, ...]:
@@ -326,15 +329,21 @@ def _compare_reading(peer: Peer, ref: Reference, urdf_path: str, reading: str,
     except Exception as exc:   # e.g. PyBullet refusing inverse dynamics
         result.error = f"{peer.name} failed at a state: {_reason(exc)}"
         return result
-    if got["ddq"] and len(got["ddq"]) != len(ref.q_peer):
+    finally:   # what the peer saw at the sampled states (MuJoCo's contacts and limits)
+        result.warnings = tuple(str(w) for w in getattr(model, "warnings", ()))
+        result.explanations = tuple(peer_explanations(model))
+    missing = getattr(model, "uncomputed", {}).get("ddq")   # the peer says why (PyBullet)
+    if missing or (got["ddq"] and len(got["ddq"]) != len(ref.q_peer)):
         got["ddq"] = []
+    if missing:
+        result.uncomputed = {"ddq": missing}
     result.errors = _relative_errors(ref.values, got)
     result.values = {k: np.asarray(v, dtype=float) for k, v in got.items() if v}
     result.errors["mass"] = mass_error
     result.tolerances = {k: TOLERANCE for k in result.errors}
     if "ddq" in result.errors:
         result.tolerances["ddq"] = ddq_tolerance(ref.condition)
-    result.status = "disagree" if result.failing else "agree"
+    result.status = "disagree" if result.failing or result.uncomputed else "agree"
     return result
 
 

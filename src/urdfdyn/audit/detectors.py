@@ -255,6 +255,33 @@ def _refusals(f: UrdfFacts) -> list[Cause]:
     return out
 
 
+def _mujoco_massless(f: UrdfFacts) -> list[Cause]:
+    """A moving body of MuJoCo's (a joint's child and the links welded to it) without mass."""
+    welded: dict[str, list[str]] = {}
+    for j in f.joints.values():
+        if j.kind == "fixed":
+            welded.setdefault(j.parent, []).append(j.child)
+    movers = [j.child for j in f.joints.values() if j.kind != "fixed"]
+    out = []
+    for name in ([f.root] if f.floating else []) + movers:
+        group, todo = [], [name]
+        while todo:
+            group.append(todo.pop())
+            todo += welded.get(group[-1], [])
+        if name not in f.links or sum(f.links[n].mass for n in group if n in f.links) > 0.0:
+            continue
+        link = f.links[name]
+        what = "has no <inertial>" if link.inertial_line is None else "has mass 0"
+        out.append(Cause(
+            "mujoco-massless-body", "mujoco", BOTH, (REFUSE,),
+            f"link {name!r} moves (a joint's child) and {what}, and no link welded to it has "
+            "mass: MuJoCo refuses a moving body with mass or inertia below mjMINVAL (URDF and "
+            "Pinocchio accept it; as-loaded, inertiafromgeom may give it its geometry's)",
+            link=name, line=link.mass_line or link.line,
+            remedy="a small mass and inertia in the file (--fix-for mujoco raises them)"))
+    return out
+
+
 def _mujoco_passive(f: UrdfFacts) -> list[Cause]:
     out = []
     off = {k for k in ("damper", "frictionloss", "constraint")
@@ -353,7 +380,7 @@ def _drake_free_root(f: UrdfFacts) -> list[Cause]:
 DETECTORS: tuple[Callable[[UrdfFacts], list[Cause]], ...] = (
     _zero_mass_tensor, _triangle, _missing_inertial, _products, _pybullet_collision_inertia,
     _pybullet_fixed_base_mass, _pybullet_floating_gravity, _root_rotation, _refusals,
-    _mujoco_meshes, _mujoco_passive, _mujoco_user, _mimic, _drake_free_root)
+    _mujoco_meshes, _mujoco_massless, _mujoco_passive, _mujoco_user, _mimic, _drake_free_root)
 """Every detector, in report order."""
 
 

@@ -42,6 +42,7 @@ REFUSALS: dict[str, str] = {
     "pybullet-asymmetric-inertia": r"PyBullet's calculate\w+ failed \(Internal error",
     "mujoco-triangle-refuses": r"A \+ B >= C|positive eigenvalues",
     "mujoco-singular-inertia": r"mjMINVAL|moving bodies|positive eigenvalues",
+    "mujoco-massless-body": r"mjMINVAL|moving bodies",
     "mujoco-mesh-compile": r"mesh",
     "drake-unknown-mimic-refuses": r"mimic",
     "drake-fixed-mimic-refuses": r"mimic",

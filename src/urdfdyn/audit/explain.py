@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from urdfdyn.audit.compare import ReadingResult, Reference
 from urdfdyn.audit.detectors import JOINTS, REFUSE, Cause
@@ -120,6 +120,7 @@ def _merged(detected: Sequence[Cause], own: Sequence[Cause],
     for cause in detected:
         key = (canonical(cause.code), cause.link, cause.joint)
         if key[0] in bare:
+            _absorb(out, key[0], cause)
             continue
         if key not in index:
             if not _superseded(cause, own, differing):
@@ -135,6 +136,20 @@ def _merged(detected: Sequence[Cause], own: Sequence[Cause],
                                 link=first.link, joint=first.joint, line=line,
                                 remedy=first.remedy or cause.remedy)
     return out
+
+
+def _absorb(out: list[Cause], code: str, cause: Cause) -> None:
+    """The peer's bare report of ``code`` (pairs it saw) absorbs the detector's static count."""
+    total = re.search(r"can collide (\d+) link pairs", cause.message)
+    for k, own in enumerate(out):
+        seen = re.search(r"between (\d+) link pair", own.message)
+        if canonical(own.code) != code or own.link or own.joint or not (total and seen):
+            continue
+        more = int(total.group(1)) - int(seen.group(1))
+        if more > 0 and "more possible" not in own.message:
+            out[k] = Cause(own.code, own.peer, own.readings, own.quantities,
+                           f"{own.message}; and {more} more possible pair(s) the file allows",
+                           line=own.line, remedy=cause.remedy or own.remedy)
 
 
 def _unexplained(result: ReadingResult, left: Sequence[str], residual: str = "") -> Finding:
@@ -159,6 +174,7 @@ def _finding(result: ReadingResult, cause: Cause, hit: tuple[str, ...], how: str
             "as-intended reading agrees": "checked: the as-intended reading, without this "
                                           "option, agrees",
             "error text": "checked: the peer's error text",
+            "peer's own computation": "checked: the peer's own computation failed so",
             "not measured": "size not measured"}.get(how, how)
     return Finding(result.peer, result.reading, cause.code, hit, f"{cause.message} [{note}]",
                    link=cause.link, joint=cause.joint, line=cause.line, remedy=cause.remedy,
@@ -178,9 +194,27 @@ def _matched(result: ReadingResult, candidates: Sequence[Cause],
     return findings, [q for q in differing if q not in covered]
 
 
+def _uncomputed(result: ReadingResult, candidates: Sequence[Cause]) -> list[Finding]:
+    """A finding per quantity the peer could not compute: the cause it names, else loud."""
+    out = []
+    for q, why in result.uncomputed.items():
+        named = [c for c in candidates if tuple(c.quantities) == (q,)]
+        out += [_finding(result, c, (q,), "peer's own computation") for c in named[:1]] or \
+            [Finding(result.peer, result.reading, "unexplained", (q,),
+                     f"UNEXPLAINED: {result.peer} ({result.reading}): {q} not computable: {why}")]
+    return out
+
+
 def _one(result: ReadingResult, candidates: list[Cause], ref: Reference | None,
          intended_agrees: bool) -> tuple[list[Finding], bool]:
     """The findings of one disagreeing reading and whether all of it is accounted for."""
+    if result.uncomputed and result.status != "failed":
+        found = _uncomputed(result, candidates)
+        rest = [c for c in candidates if not set(c.quantities) <= set(result.uncomputed)]
+        if not result.failing:
+            return found, all(f.explained for f in found)
+        more, whole = _one(replace(result, uncomputed={}), rest, ref, intended_agrees)
+        return found + more, whole and all(f.explained for f in found)
     differing = _differing(result)
     if result.status == "failed":
         matched = check_refusal(result, [c for c in candidates if REFUSE in c.quantities])

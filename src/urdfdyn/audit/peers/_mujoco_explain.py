@@ -18,7 +18,7 @@ from ..facts import read_facts, read_mujoco
 from ..peer import PeerExplanation
 from ._mujoco_rules import contact_pairs
 
-__all__ = ["explain", "state_notes", "state_explanation", "name_geoms", "contact_reasons"]
+__all__ = ["explain", "state_notes", "state_explanations", "states_text", "name_geoms", "contact_reasons"]
 
 _FIX = "urdfdyn audit FILE --fix-for mujoco -o FIXED.urdf"
 
@@ -217,21 +217,48 @@ def state_notes(mujoco: Any, model: Any, data: Any, geom_links: dict[int, str] |
     return notes
 
 
-def state_explanation(note: str, lines: dict[str, int] | None = None) -> PeerExplanation:
-    """The explanation of a :func:`state_notes` line (``lines``: link -> its collision's line)."""
-    if note.startswith("contact"):
-        first = note.split("'")[1] if note.count("'") >= 2 else None
-        return PeerExplanation(
-            "mujoco-contacts", f"MuJoCo {note}; the contact force enters mj_inverse and "
-            "mj_forward", link=first, line=(lines or {}).get(first or ""),
+def states_text(states: list[int]) -> str:
+    """E.g. ``"0, 3, 7"`` (the first six, then ``"and N more"``)."""
+    shown = ", ".join(str(i) for i in states[:6])
+    return shown + (f" and {len(states) - 6} more" if len(states) > 6 else "")
+
+
+def state_explanations(seen: dict[str, list[int]],
+                       lines: dict[str, int] | None = None) -> tuple[PeerExplanation, ...]:
+    """The explanations of the :func:`state_notes` seen at the sampled states.
+
+    Args:
+        seen: note -> the sampled states (0-based, in the order asked) it was seen at.
+        lines: link -> its collision's line (unused: a contact finding names its pairs).
+
+    Returns:
+        One ``mujoco-contacts`` explanation for all the pairs seen (naming no element: the
+        pairs are in its message), and one per joint limit or frictionloss seen.
+    """
+    out = []
+    contacts = {n: s for n, s in sorted(seen.items()) if n.startswith("contact")}
+    if contacts:
+        pairs = "; ".join(f"{n.removeprefix('contact between links ')} (state(s) "
+                          f"{states_text(s)})" for n, s in contacts.items())
+        out.append(PeerExplanation(
+            "mujoco-contacts", f"MuJoCo saw contact at the sampled states between "
+            f"{len(contacts)} link pair(s): {pairs}; the contact force enters mj_inverse and "
+            "mj_forward",
             remedy=f'<mujoco><option><flag contact="disable"/></option></mujoco>, or drop the '
                    f"<collision> of one link of each pair ({_FIX})",
-            quantities=("tau", "ddq"))
-    joint = note.rsplit("'", 2)[-2] if note.endswith("'") else None
-    if note.startswith("joint limit"):
-        return PeerExplanation(
-            "mujoco-limit", f"MuJoCo {note}: the state is outside the URDF <limit>, MuJoCo "
-            "pushes back", joint=joint, remedy="mjDSBL_LIMIT", quantities=("tau", "ddq"))
-    return PeerExplanation("mujoco-frictionloss", f"MuJoCo {note}", joint=joint,
-                           remedy="friction 0 in the URDF or mjDSBL_FRICTIONLOSS",
-                           quantities=("tau", "ddq"))
+            quantities=("tau", "ddq")))
+    for note, states in sorted(seen.items()):
+        if note.startswith("contact"):
+            continue
+        joint = note.rsplit("'", 2)[-2] if note.endswith("'") else None
+        at = f"at sampled state(s) {states_text(states)}"
+        if note.startswith("joint limit"):
+            out.append(PeerExplanation(
+                "mujoco-limit", f"MuJoCo {note} {at}: the state is at or past the URDF <limit> "
+                "(within MuJoCo's margin), MuJoCo pushes back", joint=joint,
+                remedy="mjDSBL_LIMIT", quantities=("tau", "ddq")))
+        else:
+            out.append(PeerExplanation("mujoco-frictionloss", f"MuJoCo {note} {at}", joint=joint,
+                                       remedy="friction 0 in the URDF or mjDSBL_FRICTIONLOSS",
+                                       quantities=("tau", "ddq")))
+    return tuple(out)

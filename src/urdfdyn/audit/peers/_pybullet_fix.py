@@ -207,6 +207,7 @@ def fix_for_pybullet(urdf_text: str, *, floating: bool = False) -> tuple[str, li
         tensor_el = inertial.find("inertia")
         if tensor_el is None:
             continue
+        where = f"link {name!r} (line {tensor_el.sourceline})"   # the <inertia> it changes
         mass = float(inertial.find("mass").get("value", "0")) if inertial.find("mass") \
             is not None else 0.0
         origin = _origin(inertial)

@@ -27,7 +27,14 @@ import numpy as np
 
 from ...errors import EngineError, InvalidInput
 from ..peer import READINGS, PeerExplanation, PeerQuantities
-from ._mujoco_explain import contact_reasons, explain, name_geoms, state_explanation, state_notes
+from ._mujoco_explain import (
+    contact_reasons,
+    explain,
+    name_geoms,
+    state_explanations,
+    state_notes,
+)
+from ._mujoco_explain import states_text as _states
 from ._mujoco_text import fix_text, prepared_text
 
 __all__ = ["MujocoPeer", "MujocoModel", "PEER"]
@@ -73,7 +80,8 @@ class MujocoModel:
         self.data = mujoco.MjData(model)
         self.reading, self.floating = reading, floating
         self._notes, self._explanations = list(notes), list(explanations)
-        self._seen: set[str] = set()
+        self._seen: dict[str, list[int]] = {}   # note -> the sampled states it was seen at
+        self._state = 0
         obj = mujoco.mjtObj.mjOBJ_JOINT
         kinds = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
         self.joint_names = tuple(mujoco.mj_id2name(model, obj, j) for j in range(model.njnt)
@@ -98,9 +106,6 @@ class MujocoModel:
             kind = int(mujoco.mjtJoint.mjJNT_FREE)
             free = [j for j in range(model.njnt) if int(model.jnt_type[j]) == kind]
             self._free = (int(model.jnt_qposadr[free[0]]), int(model.jnt_dofadr[free[0]]))
-        if reading == "as-loaded":   # contacts and constraints already active at q = 0
-            mujoco.mj_forward(model, self.data)
-            self._seen.update(self._state_notes())
         extra = [n for n in self.joint_names if n not in robot.joint_names]
         for name in self.missing:
             self._notes.append(f"joint {name!r} of the URDF is not a MuJoCo joint (dropped or "
@@ -108,22 +113,28 @@ class MujocoModel:
         for name in extra:
             self._notes.append(f"MuJoCo joint {name!r} is not one of urdfdyn's joints")
 
-    def _state_notes(self) -> set[str]:
-        return state_notes(self._mj, self.model, self.data, self._geom_links, self._reasons)
+    def _observe(self) -> None:
+        """Record the constraints active now, at the current sampled state."""
+        for note in state_notes(self._mj, self.model, self.data, self._geom_links,
+                                self._reasons):
+            states = self._seen.setdefault(note, [])
+            if not states or states[-1] != self._state:
+                states.append(self._state)
 
     @property
     def warnings(self) -> tuple[str, ...]:
         """What loading changed and what MuJoCo said (compile messages, per-state notes)."""
-        return tuple(self._notes) + tuple(sorted(self._seen))
+        return tuple(self._notes) + tuple(f"{n} (sampled state(s) {_states(s)})"
+                                          for n, s in sorted(self._seen.items()))
 
     @property
     def explanations(self) -> tuple[PeerExplanation, ...]:
         """MuJoCo behaviours found in this model that change its dynamics.
 
-        Those found at load, and the constraints seen active at the states asked for so far.
+        Those found at load, and the constraints seen active at the states asked for so far
+        (:meth:`quantities`; the states counted from 0 in the order asked).
         """
-        return tuple(self._explanations) + tuple(state_explanation(n, self._lines)
-                                                  for n in sorted(self._seen))
+        return tuple(self._explanations) + state_explanations(self._seen, self._lines)
 
     def _operator(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         """(MuJoCo qpos, A with qvel = A dq, R of the root or None) at urdfdyn's ``q``."""
@@ -204,7 +215,7 @@ class MujocoModel:
         mj.mj_fullM(m, d, M_mj)
         g_mj = np.array(d.qfrc_bias)
         self._run(qpos, A @ dq)
-        self._seen.update(self._state_notes())
+        self._observe()
         Cdq_mj = np.array(d.qfrc_bias) - g_mj + M_mj @ c
         mj.mj_resetData(m, d)
         d.qpos[:], d.qvel[:], d.qacc[:] = qpos, A @ dq, A @ ddq + c
@@ -213,7 +224,8 @@ class MujocoModel:
         self._run(qpos, A @ dq)
         d.qfrc_applied[:] = A @ tau
         mj.mj_forward(m, d)
-        self._seen.update(self._state_notes())
+        self._observe()
+        self._state += 1
         ddq_out = A.T @ (np.array(d.qacc) - c)
         return PeerQuantities(M=A.T @ M_mj @ A, g=A.T @ g_mj, Cdq=A.T @ Cdq_mj,
                               tau=A.T @ tau_mj, ddq=ddq_out)
@@ -232,6 +244,13 @@ _REFUSALS = (
 )
 
 
+def _float(text: str | None) -> float:
+    try:
+        return float(text or 0.0)
+    except ValueError:
+        return 0.0
+
+
 def _compile_error(exc: Exception, root: Any) -> EngineError:
     """MuJoCo's compile error as one line naming the link, its line and why, when known."""
     text = " ".join(str(exc).split())
@@ -239,8 +258,10 @@ def _compile_error(exc: Exception, root: Any) -> EngineError:
     link = found.group(1) if found else None
     element = next((el for el in root.iterchildren("link") if el.get("name") == link), None)
     why = next((w for key, w in _REFUSALS if key in text), "")
-    if element is not None:
-        where = element.find("inertial")
+    if element is not None:   # the element at fault: the <inertia>, a 0 <mass>, the <link>
+        mass = element.find("inertial/mass")
+        massless = mass is not None and _float(mass.get("value")) <= 0.0
+        where = (mass if massless and "mjMINVAL" in text else element.find("inertial/inertia"))
         where = element if where is None else where
         bare = " (no <inertial>)" if element.find("inertial") is None else ""
         why = f"; link {link!r} (line {where.sourceline}){bare}: {why or 'see the message'}"

@@ -1,0 +1,85 @@
+"""The review of issue 14 (b): findings from the sampled states, refusals and singular M tied
+to their cause, no quantity discarded for another's failure."""
+
+from __future__ import annotations
+
+import pytest
+
+from urdfdyn.audit.run import audit_urdf
+
+INERTIAL = ('<inertial><origin xyz="0 0 0.1"/><mass value="{m}"/>\n'
+            '      <inertia ixx="{a}" iyy="{a}" izz="{c}" ixy="0" ixz="0" iyz="0"/></inertial>')
+
+
+def two_links(l1: str, l2: str, lower: float = -2.0, upper: float = 2.0) -> str:
+    """A base and two revolute links; ``l1``/``l2`` are the links' bodies."""
+    base = INERTIAL.format(m=1, a=0.01, c=0.01)
+    limit = f'<limit lower="{lower}" upper="{upper}" effort="10" velocity="2"/>'
+    return f"""<?xml version="1.0"?>
+<robot name="t">
+  <link name="base">
+    {base}
+  </link>
+  <link name="l1">
+    {l1}
+  </link>
+  <link name="l2">
+    {l2}
+  </link>
+  <joint name="j1" type="revolute">
+    <parent link="base"/><child link="l1"/><origin xyz="0 0 0.2"/>
+    <axis xyz="0 1 0"/>{limit}
+  </joint>
+  <joint name="j2" type="revolute">
+    <parent link="l1"/><child link="l2"/><origin xyz="0 0 0.2"/>
+    <axis xyz="0 1 0"/>{limit}
+  </joint>
+</robot>
+"""
+
+
+def _line(text: str, needle: str) -> int:
+    return next(i for i, line in enumerate(text.splitlines(), 1) if needle in line)
+
+
+def test_mujoco_limits_are_observed_at_the_sampled_states_not_at_zero(tmp_path):
+    pytest.importorskip("mujoco")
+    body = INERTIAL.format(m=1, a=0.01, c=0.01)
+    path = tmp_path / "r.urdf"
+    path.write_text(two_links(body, body, lower=-3.0, upper=-0.1), encoding="utf-8")  # 0 outside
+    report = audit_urdf(str(path), ["mujoco"], samples=6)
+    codes = {f.code for f in report.findings}
+    assert "mujoco-limit" not in codes, [f.message for f in report.findings]
+    assert "unexplained" not in codes, [f.message for f in report.findings]
+
+
+def test_mujoco_massless_moving_body_refusal_is_explained_with_link_and_line(tmp_path):
+    pytest.importorskip("mujoco")
+    body = INERTIAL.format(m=1, a=0.01, c=0.01)
+    text = two_links("", body)       # l1: no <inertial>, no geometry: refused in both readings
+    path = tmp_path / "c.urdf"
+    path.write_text(text, encoding="utf-8")
+    report = audit_urdf(str(path), ["mujoco"], samples=3)
+    refusals = [f for f in report.findings if "refuse" in f.quantities]
+    assert refusals and all(f.code == "mujoco-massless-body" for f in refusals), \
+        [f.message for f in refusals]
+    assert {(f.link, f.line) for f in refusals} == {("l1", _line(text, '<link name="l1"'))}
+
+
+def test_pybullet_singular_mass_matrix_keeps_the_other_quantities(tmp_path):
+    pytest.importorskip("pybullet")
+    body = INERTIAL.format(m=1, a=0.01, c=0.01)
+    bad = INERTIAL.format(m=0, a=0.001, c=0.01)   # mass 0, triangle-violating: PyBullet zeroes it
+    text = two_links(body, bad)
+    path = tmp_path / "a.urdf"
+    path.write_text(text, encoding="utf-8")
+    report = audit_urdf(str(path), ["pybullet"], samples=4)
+    for result in report.results:
+        assert result.status == "disagree", result.error
+        assert {"M", "g", "Cdq", "tau"} <= set(result.errors)   # compared despite ddq
+        assert "ddq" in result.uncomputed and "ddq" not in result.errors
+    singular = [f for f in report.findings if f.code == "pybullet-singular-mass-matrix"]
+    assert {f.reading for f in singular} == {"as-loaded", "as-intended"}
+    assert all(f.link == "l2" and f.joint == "j2" and f.quantities == ("ddq",)
+               and f.line == _line(text, 'ixx="0.001"') for f in singular)
+    assert not [f for f in report.findings if not f.explained and "ddq" in f.quantities]
