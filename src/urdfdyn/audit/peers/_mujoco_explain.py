@@ -18,7 +18,8 @@ from ..facts import read_facts, read_mujoco
 from ..peer import PeerExplanation
 from ._mujoco_rules import contact_pairs
 
-__all__ = ["explain", "state_notes", "state_explanations", "states_text", "name_geoms", "contact_reasons"]
+__all__ = ["explain", "state_notes", "state_explanations", "states_text", "name_geoms",
+           "contact_reasons"]
 
 _FIX = "urdfdyn audit FILE --fix-for mujoco -o FIXED.urdf"
 
