@@ -1,4 +1,5 @@
-"""PyBullet's imports and loads with its C-level chatter on file descriptors 1 and 2 captured.
+"""PyBullet's imports and loads with its C-level chatter on file descriptors 1 and 2 captured
+(and the explanation of a singular joint-space inertia).
 
 PyBullet prints from C (``pybullet build time: ...``, ``b3Warning[...]: Bad inertia tensor
 properties ...``) straight to the process's stdout and stderr, below Python's ``sys.stdout``.
@@ -18,7 +19,12 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
 
-__all__ = ["quiet", "import_pybullet", "INSTALL_HINT", "messages", "meshes_pinned"]
+import numpy as np
+
+from ..peer import PeerExplanation
+
+__all__ = ["quiet", "import_pybullet", "INSTALL_HINT", "messages", "meshes_pinned",
+           "singular_explanation"]
 
 INSTALL_HINT = "pybullet not installed: pip install urdfdyn[peers]"
 _LOCK = threading.RLock()
@@ -128,3 +134,38 @@ def meshes_pinned(robot: Any) -> Iterator[str]:
         yield tmp
     finally:
         os.unlink(tmp)
+
+
+def singular_explanation(M: np.ndarray, nb: int, joint_names: tuple[str, ...],
+                         root: Any) -> PeerExplanation:
+    """Why ``ddq`` cannot be solved from PyBullet's singular joint-space inertia ``M``.
+
+    Args:
+        M: PyBullet's M in urdfdyn's order, shape (nv, nv) [kg·m²].
+        nb: the base's velocities first (6 floating, else 0).
+        joint_names: the joints after them.
+        root: the URDF's lxml root (for the links and their ``<inertia>`` lines).
+
+    Returns:
+        A ``pybullet-singular-mass-matrix`` explanation of ``ddq`` naming the joints along M's
+        null direction and the first one's child link (its ``<inertia>`` line).
+    """
+    w, V = np.linalg.eigh(M)
+    names = ["base"] * nb + list(joint_names)
+    joints = [names[k] for k in np.flatnonzero(np.abs(V[:, 0]) > 1e-6) if k >= nb]
+    child = {j.get("name"): j.find("child").get("link")
+             for j in root.iterchildren("joint") if j.find("child") is not None}
+    links = [child[j] for j in joints if child.get(j)]
+    line = next((el.find("inertial/inertia").sourceline for el in root.iterchildren("link")
+                 if links and el.get("name") == links[0]
+                 and el.find("inertial/inertia") is not None), None)
+    at = (f"link {links[0]!r}" + (f" (<inertia> line {line})" if line else "")) if links \
+        else "the model"
+    why = (f"PyBullet's joint-space inertia is singular (smallest eigenvalue {w[0]:.2g}, along "
+           f"joint(s) {', '.join(repr(j) for j in joints) or 'the base'}): nothing PyBullet "
+           f"moves there has mass or inertia, from {at}; ddq = M⁻¹(τ − h) cannot be computed "
+           "(M, g, C·dq and τ are still compared)")
+    return PeerExplanation("pybullet-singular-mass-matrix", why, link=links[0] if links else None,
+                           joint=joints[0] if joints else None, line=line,
+                           remedy="mass and inertia on the link that moves with that joint",
+                           quantities=("ddq",))

@@ -46,7 +46,13 @@ import numpy as np
 
 from ...errors import EngineError, InvalidInput
 from ..peer import READINGS, PeerExplanation, PeerQuantities
-from ._pybullet_io import INSTALL_HINT, import_pybullet, meshes_pinned, quiet
+from ._pybullet_io import (
+    INSTALL_HINT,
+    import_pybullet,
+    meshes_pinned,
+    quiet,
+    singular_explanation,
+)
 
 __all__ = ["PEER", "PyBulletPeer", "PyBulletModel", "GRAVITY"]
 
@@ -335,31 +341,11 @@ class PyBulletModel:
         return PeerQuantities(M=M, g=g, Cdq=h - g, tau=tau_id, ddq=ddq_out)
 
     def _singular(self, M: np.ndarray) -> None:
-        """Record why ddq is not computable: the joints M has no inertia along."""
-        if "ddq" in self.uncomputed:
-            return
-        w, V = np.linalg.eigh(M)
-        null = np.abs(V[:, 0]) > 1e-6
-        names = list(self._nb * ("base",)) + list(self.joint_names)
-        joints = [names[k] for k in np.flatnonzero(null) if k >= self._nb]
-        child = {j.get("name"): j.find("child").get("link")
-                 for j in self._root.iterchildren("joint") if j.find("child") is not None}
-        links = [child.get(j) for j in joints if child.get(j)]
-        line = next((el.find("inertial/inertia").sourceline for el in
-                     self._root.iterchildren("link") if links and el.get("name") == links[0]
-                     and el.find("inertial/inertia") is not None), None)
-        at = f"link {links[0]!r}" + (f" (<inertia> line {line})" if line else "") if links \
-            else "the model"
-        why = (f"PyBullet's joint-space inertia is singular (smallest eigenvalue {w[0]:.2g}, "
-               f"along joint(s) {', '.join(repr(j) for j in joints) or 'the base'}): nothing "
-               f"PyBullet moves there has mass or inertia, from {at}; ddq = M⁻¹(τ − h) cannot be "
-               "computed (M, g, C·dq and τ are still compared)")
-        self.uncomputed["ddq"] = why
-        self.explanations = self.explanations + (PeerExplanation(
-            "pybullet-singular-mass-matrix", why, link=links[0] if links else None,
-            joint=joints[0] if joints else None, line=line,
-            remedy="mass and inertia on the link that moves with that joint",
-            quantities=("ddq",)),)
+        """Record why ddq is not computable (once): the joints M has no inertia along."""
+        if "ddq" not in self.uncomputed:
+            found = singular_explanation(M, self._nb, self.joint_names, self._root)
+            self.uncomputed["ddq"] = found.message
+            self.explanations = self.explanations + (found,)
 
 
 class PyBulletPeer:
