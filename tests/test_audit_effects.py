@@ -113,9 +113,9 @@ def test_pybullet_load_refusal_is_not_the_asymmetric_inertia(write):
     report = audit_urdf(write(arm(MASS0, com="0.2 0.1 0", head=mesh)), ["pybullet"],
                         samples=2, isolate=False)
     assert [r.status for r in report.results] == ["failed", "failed"]
-    for finding in report.findings:
-        assert finding.code == "unexplained"
-        assert "missing_mesh.stl" in finding.message   # the peer's own words, quoted
+    for finding in report.findings:   # the mesh PyBullet names, not the asymmetric inertia
+        assert finding.code == "pybullet-missing-mesh", finding.message
+        assert "missing_mesh.stl" in finding.message and finding.line is not None
 
 
 def test_refusal_with_other_words_is_unexplained(write, monkeypatch):

@@ -83,3 +83,49 @@ def test_pybullet_singular_mass_matrix_keeps_the_other_quantities(tmp_path):
     assert all(f.link == "l2" and f.joint == "j2" and f.quantities == ("ddq",)
                and f.line == _line(text, 'ixx="0.001"') for f in singular)
     assert not [f for f in report.findings if not f.explained and "ddq" in f.quantities]
+
+
+def test_pybullet_missing_mesh_refusal_names_link_element_and_line(tmp_path):
+    pytest.importorskip("pybullet")
+    body = INERTIAL.format(m=1, a=0.01, c=0.01)
+    mesh = '<collision><geometry><mesh filename="nope/missing.stl"/></geometry></collision>'
+    text = two_links(body + "\n    " + mesh, body)
+    path = tmp_path / "f.urdf"
+    path.write_text(text, encoding="utf-8")
+    report = audit_urdf(str(path), ["pybullet"], samples=2)
+    assert all(r.status == "failed" for r in report.results)
+    assert not report.unexplained, [f.message for f in report.unexplained]
+    found = [f for f in report.findings if f.code == "pybullet-missing-mesh"]
+    assert {f.reading for f in found} == {"as-loaded", "as-intended"}
+    assert all(f.link == "l1" and f.line == _line(text, "missing.stl") for f in found)
+
+
+def test_mujoco_refusal_text_and_finding_name_the_same_line(tmp_path):
+    pytest.importorskip("mujoco")
+    body = INERTIAL.format(m=1, a=0.01, c=0.01)
+    bad = INERTIAL.format(m=1, a=0.001, c=0.01)       # triangle inequality violated
+    text = two_links(body, bad)
+    path = tmp_path / "b.urdf"
+    path.write_text(text, encoding="utf-8")
+    report = audit_urdf(str(path), ["mujoco"], samples=2)
+    line = _line(text, 'ixx="0.001"')                 # the <inertia> element at fault
+    assert all(f"link 'l2' (line {line})" in r.error for r in report.results)
+    assert {f.line for f in report.findings} == {line}
+
+
+def test_users_inertiafromgeom_and_what_mujoco_did_per_link_are_one_finding(tmp_path):
+    pytest.importorskip("mujoco")
+    body = INERTIAL.format(m=1, a=0.01, c=0.01)
+    box = '<collision><geometry><box size="0.1 0.1 0.2"/></geometry></collision>'
+    text = two_links(body + "\n    " + box, body).replace(
+        '<robot name="t">', '<robot name="t">\n  <mujoco><compiler inertiafromgeom="true"/>'
+        "</mujoco>")
+    path = tmp_path / "k.urdf"
+    path.write_text(text, encoding="utf-8")
+    report = audit_urdf(str(path), ["mujoco"], samples=3)
+    loaded = [f for f in report.findings if f.reading == "as-loaded"]
+    setting = [f for f in loaded if "inertiafromgeom=" in f.message]
+    assert len(setting) == 1 and setting[0].code == "mujoco-user-setting", \
+        [f.message for f in loaded]
+    assert setting[0].line == _line(text, "inertiafromgeom") and "'l1'" in setting[0].message
+    assert not report.unexplained, [f.message for f in report.unexplained]

@@ -43,6 +43,7 @@ REFUSALS: dict[str, str] = {
     "mujoco-triangle-refuses": r"A \+ B >= C|positive eigenvalues",
     "mujoco-singular-inertia": r"mjMINVAL|moving bodies|positive eigenvalues",
     "mujoco-massless-body": r"mjMINVAL|moving bodies",
+    "pybullet-missing-mesh": r"PyBullet cannot find the mesh",
     "mujoco-mesh-compile": r"mesh",
     "drake-unknown-mimic-refuses": r"mimic",
     "drake-fixed-mimic-refuses": r"mimic",

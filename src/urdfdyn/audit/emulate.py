@@ -38,7 +38,8 @@ _NAMES = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
 WATER = 1000.0
 """Drake's density of its substitute sphere [kg/m³]."""
 
-ALIASES = {"mujoco-fusestatic-mass0": "mujoco-fusestatic-drops-tensor"}
+ALIASES = {"mujoco-fusestatic-mass0": "mujoco-fusestatic-drops-tensor",
+           "mujoco-damping": "mujoco-damping-friction"}
 """A peer's own code for a behaviour a detector also names: the same finding."""
 
 

@@ -135,7 +135,31 @@ def _merged(detected: Sequence[Cause], own: Sequence[Cause],
         out[index[key]] = Cause(first.code, first.peer, first.readings, quantities, message,
                                 link=first.link, joint=first.joint, line=line,
                                 remedy=first.remedy or cause.remedy)
-    return out
+    return _setting_absorbs(out)
+
+
+def _setting_absorbs(out: list[Cause]) -> list[Cause]:
+    """The user's own ``<compiler inertiafromgeom>`` and what MuJoCo did per link: one finding.
+
+    The setting (its line, its remedy) is the behaviour; the links it reached join its message.
+    """
+    setting = next((k for k, c in enumerate(out) if c.code == "mujoco-user-setting"
+                    and "inertiafromgeom=" in c.message), None)
+    if setting is None:
+        return out
+    reached = [c for c in out if canonical(c.code) == "mujoco-inertiafromgeom"
+               and "user's inertiafromgeom" in c.message]
+    if not reached:
+        return out
+    first = out[setting]
+    names = ", ".join(repr(c.link) for c in reached[:6]) + \
+        (f" and {len(reached) - 6} more" if len(reached) > 6 else "")
+    quantities = first.quantities + tuple(dict.fromkeys(
+        q for c in reached for q in c.quantities if q not in first.quantities))
+    out[setting] = Cause(first.code, first.peer, first.readings, quantities,
+                         f"{first.message} (MuJoCo did so for link(s) {names})", line=first.line,
+                         remedy=first.remedy)
+    return [c for c in out if not any(c is r for r in reached)]
 
 
 def _absorb(out: list[Cause], code: str, cause: Cause) -> None:
@@ -205,6 +229,20 @@ def _uncomputed(result: ReadingResult, candidates: Sequence[Cause]) -> list[Find
     return out
 
 
+def _said(result: ReadingResult) -> list[Cause]:
+    """Refusals the peer's own error text names with their element (a missing mesh)."""
+    found = re.search(r"link '([^']+)' (<\w+> <mesh filename='[^']*'>) \(line (\d+)\): "
+                      r"PyBullet cannot find the mesh", result.error or "")
+    if result.peer != "pybullet" or not found:
+        return []
+    link, element, line = found.group(1), found.group(2), int(found.group(3))
+    return [Cause("pybullet-missing-mesh", "pybullet", (result.reading,), (REFUSE,),
+                  f"link {link!r} {element} (line {line}): PyBullet cannot find the mesh and "
+                  "refuses the whole file; urdfdyn (and the dynamics) read no geometry",
+                  link=link, line=line,
+                  remedy="the mesh at that path, or package_dirs for its package")]
+
+
 def _one(result: ReadingResult, candidates: list[Cause], ref: Reference | None,
          intended_agrees: bool) -> tuple[list[Finding], bool]:
     """The findings of one disagreeing reading and whether all of it is accounted for."""
@@ -217,6 +255,7 @@ def _one(result: ReadingResult, candidates: list[Cause], ref: Reference | None,
         return found + more, whole and all(f.explained for f in found)
     differing = _differing(result)
     if result.status == "failed":
+        candidates = candidates + _said(result)
         matched = check_refusal(result, [c for c in candidates if REFUSE in c.quantities])
         if not matched:
             return [_unexplained(result, [REFUSE])], False

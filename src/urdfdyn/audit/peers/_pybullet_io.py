@@ -1,5 +1,4 @@
-"""PyBullet's imports and loads with its C-level chatter on file descriptors 1 and 2 captured
-(and the explanation of a singular joint-space inertia).
+"""PyBullet's imports and loads with its C output captured; its singular M and missing meshes.
 
 PyBullet prints from C (``pybullet build time: ...``, ``b3Warning[...]: Bad inertia tensor
 properties ...``) straight to the process's stdout and stderr, below Python's ``sys.stdout``.
@@ -24,7 +23,7 @@ import numpy as np
 from ..peer import PeerExplanation
 
 __all__ = ["quiet", "import_pybullet", "INSTALL_HINT", "messages", "meshes_pinned",
-           "singular_explanation"]
+           "singular_explanation", "missing_mesh"]
 
 INSTALL_HINT = "pybullet not installed: pip install urdfdyn[peers]"
 _LOCK = threading.RLock()
@@ -169,3 +168,31 @@ def singular_explanation(M: np.ndarray, nb: int, joint_names: tuple[str, ...],
                            joint=joints[0] if joints else None, line=line,
                            remedy="mass and inertia on the link that moves with that joint",
                            quantities=("ddq",))
+
+
+def missing_mesh(said: str, root: Any) -> tuple[str | None, str]:
+    """The link and element of a mesh PyBullet said it cannot find, from its own text.
+
+    Args:
+        said: PyBullet's messages (``FILE:LINE: cannot find 'x' in any directory...``).
+        root: the URDF's lxml root (the element is found by its file name: PyBullet may have
+            read a copy with other lines).
+
+    Returns:
+        ``(link, "link 'l' <collision> <mesh filename='x'> (line n): PyBullet cannot find
+        the mesh ...; ")``, or ``(None, "")`` when the text names no missing mesh.
+    """
+    found = re.search(r":(\d+): cannot find '([^']+)'", said)
+    if not found:
+        return None, ""
+    name = os.path.basename(found.group(2))
+    for link in root.iterchildren("link"):
+        for kind in ("collision", "visual"):
+            for mesh in link.iterfind(f"{kind}/geometry/mesh"):
+                if os.path.basename(mesh.get("filename", "")) == name:
+                    return link.get("name"), (
+                        f"link {link.get('name')!r} <{kind}> <mesh filename="
+                        f"{mesh.get('filename')!r}> (line {mesh.sourceline}): PyBullet cannot "
+                        "find the mesh and refuses the whole file (urdfdyn reads no geometry "
+                        "for dynamics); ")
+    return None, ""

@@ -46,13 +46,8 @@ import numpy as np
 
 from ...errors import EngineError, InvalidInput
 from ..peer import READINGS, PeerExplanation, PeerQuantities
-from ._pybullet_io import (
-    INSTALL_HINT,
-    import_pybullet,
-    meshes_pinned,
-    quiet,
-    singular_explanation,
-)
+from . import _pybullet_io as io
+from ._pybullet_io import INSTALL_HINT, import_pybullet, meshes_pinned, quiet
 
 __all__ = ["PEER", "PyBulletPeer", "PyBulletModel", "GRAVITY"]
 
@@ -180,8 +175,10 @@ class PyBulletModel:
                 failure = exc
         if failure is not None:
             self.close()
-            raise EngineError(f"{urdf_path}: PyBullet cannot load the URDF ({failure}): "
-                              f"{'; '.join(printed) or 'no message'}") from failure
+            said = "; ".join(printed) or "no message"
+            link, where = io.missing_mesh(said, robot.urdf.root)
+            raise EngineError(f"{where}{urdf_path}: PyBullet cannot load the URDF "
+                              f"({failure}): {said}", link=link) from failure
         self.warnings = tuple(printed)
         self.explanations = explain_warnings(self.warnings)
         self.uncomputed: dict[str, str] = {}
@@ -337,15 +334,11 @@ class PyBulletModel:
             ddq_out: np.ndarray | None = np.linalg.solve(M, tau - h)
         except np.linalg.LinAlgError:   # M singular here: the other quantities still count
             ddq_out = None
-            self._singular(M)
+            if "ddq" not in self.uncomputed:   # why, once: the joints M has no inertia along
+                found = io.singular_explanation(M, self._nb, self.joint_names, self._root)
+                self.uncomputed["ddq"] = found.message
+                self.explanations = self.explanations + (found,)
         return PeerQuantities(M=M, g=g, Cdq=h - g, tau=tau_id, ddq=ddq_out)
-
-    def _singular(self, M: np.ndarray) -> None:
-        """Record why ddq is not computable (once): the joints M has no inertia along."""
-        if "ddq" not in self.uncomputed:
-            found = singular_explanation(M, self._nb, self.joint_names, self._root)
-            self.uncomputed["ddq"] = found.message
-            self.explanations = self.explanations + (found,)
 
 
 class PyBulletPeer:
