@@ -3,6 +3,7 @@ to their cause, no quantity discarded for another's failure."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from urdfdyn.audit.run import audit_urdf
@@ -44,13 +45,23 @@ def _line(text: str, needle: str) -> int:
 
 def test_mujoco_limits_are_observed_at_the_sampled_states_not_at_zero(tmp_path):
     pytest.importorskip("mujoco")
+    from urdfdyn.audit.peers.mujoco import PEER
+
     body = INERTIAL.format(m=1, a=0.01, c=0.01)
     path = tmp_path / "r.urdf"
     path.write_text(two_links(body, body, lower=-3.0, upper=-0.1), encoding="utf-8")  # 0 outside
-    report = audit_urdf(str(path), ["mujoco"], samples=6)
+    model = PEER.load(str(path), "as-loaded", floating=False)
+    zero = np.zeros(2)
+    model.quantities(np.array([-1.0, -2.0]), zero, zero, zero)     # inside the range
+    assert not [e for e in model.explanations if e.code == "mujoco-limit"], model.explanations
+    model.quantities(zero, zero, zero, zero)                       # state 1: outside
+    limits = [e for e in model.explanations if e.code == "mujoco-limit"]
+    assert {e.joint for e in limits} == {"j1", "j2"}
+    assert all("sampled state(s) 1:" in e.message for e in limits), limits
+    report = audit_urdf(str(path), ["mujoco"], samples=6)            # the audit's own states
     codes = {f.code for f in report.findings}
-    assert "mujoco-limit" not in codes, [f.message for f in report.findings]
-    assert "unexplained" not in codes, [f.message for f in report.findings]
+    assert "mujoco-limit" not in codes and "unexplained" not in codes, \
+        [f.message for f in report.findings]
 
 
 def test_mujoco_massless_moving_body_refusal_is_explained_with_link_and_line(tmp_path):
