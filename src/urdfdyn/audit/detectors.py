@@ -9,62 +9,28 @@ the disagreements the comparison measured; a detector never runs a peer.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import numpy as np
 
-from urdfdyn.audit.facts import WORLD, LinkFacts, UrdfFacts, read_facts
-from urdfdyn.audit.peers._mujoco_rules import (
-    contact_cover,
-    contact_pairs,
-    mj_setting,
-    user_settings,
+from urdfdyn.audit.cause import (
+    ALL,
+    BOTH,
+    INERTIAL,
+    JOINTS,
+    REFUSE,
+    Cause,
 )
+from urdfdyn.audit.cause import principal as _principal
+from urdfdyn.audit.cause import where as _where
+from urdfdyn.audit.detectors_mujoco import mujoco_massless as _mujoco_massless
+from urdfdyn.audit.detectors_mujoco import mujoco_meshes as _mujoco_meshes
+from urdfdyn.audit.detectors_mujoco import mujoco_passive as _mujoco_passive
+from urdfdyn.audit.detectors_mujoco import mujoco_user as _mujoco_user
+from urdfdyn.audit.facts import UrdfFacts, read_facts
+from urdfdyn.audit.peers._mujoco_rules import mj_setting
 
-__all__ = ["Cause", "UrdfFacts", "read_facts", "detect", "DETECTORS"]
-
-ALL = ("M", "g", "Cdq", "tau", "ddq", "mass")
-INERTIAL = ("M", "Cdq", "tau", "ddq")        # a rotational inertia change: mass and COM kept
-BOTH = ("as-loaded", "as-intended")
-REFUSE = "refuse"                              # the peer refuses to load or to compute
-JOINTS = "joints"                              # the peer's joint set differs
-
-
-@dataclass(frozen=True)
-class Cause:
-    """A known importer behaviour found in the file.
-
-    Attributes:
-        code: the behaviour's identifier, e.g. ``"drake-zero-mass-sphere"``.
-        peer: the peer it concerns.
-        readings: the readings in which the peer behaves so.
-        quantities: what it changes (keys of :data:`~urdfdyn.audit.compare.QUANTITIES`, or
-            ``"refuse"``: the peer refuses; ``"joints"``: the joint sets differ).
-        message: what the peer does and why it changes the dynamics.
-        link: the link at fault, or ``None``.
-        joint: the joint at fault, or ``None``.
-        line: the URDF line at fault (1-based), or ``None``.
-        remedy: the peer option or file change that removes it.
-    """
-
-    code: str
-    peer: str
-    readings: tuple[str, ...]
-    quantities: tuple[str, ...]
-    message: str
-    link: str | None = None
-    joint: str | None = None
-    line: int | None = None
-    remedy: str = ""
-
-
-def _where(link: LinkFacts) -> int:
-    return link.inertia_line or link.mass_line or link.inertial_line or link.line
-
-
-def _principal(link: LinkFacts) -> np.ndarray:
-    return np.linalg.eigvalsh(link.inertia if link.inertia is not None else np.zeros((3, 3)))
-
+__all__ = ["Cause", "UrdfFacts", "read_facts", "detect", "DETECTORS", "ALL", "INERTIAL", "BOTH",
+           "REFUSE", "JOINTS"]
 
 def _zero_mass_tensor(f: UrdfFacts) -> list[Cause]:
     out = []
@@ -181,30 +147,6 @@ def _pybullet_fixed_base_mass(f: UrdfFacts) -> list[Cause]:
         remedy="none needed (only the total mass reads differently)")]
 
 
-def _mujoco_meshes(f: UrdfFacts) -> list[Cause]:
-    """MuJoCo compiles the meshes it keeps and refuses a thin or open one.
-
-    It keeps collision meshes, and visual ones only with ``discardvisual="false"`` (its URDF
-    default discards visuals); the meshes change the inertia only where ``inertiafromgeom`` lets
-    geometry give it (not ``"false"``).
-    """
-    visuals = mj_setting(f, "compiler.discardvisual", "true") == "false"
-    meshed = [link for link in f.links.values()
-              if (link.meshes if visuals else link.collision_meshes)]
-    if not meshed:
-        return []
-    inertial = mj_setting(f, "compiler.inertiafromgeom", "auto") != "false"
-    which = "mesh" if visuals else "collision mesh"
-    return [Cause(
-        "mujoco-mesh-compile", "mujoco", ("as-loaded",),
-        (REFUSE,) + (("mass",) + INERTIAL if inertial else ()),
-        f"{len(meshed)} links have {which} geometry; MuJoCo's default reading compiles every "
-        "mesh it keeps (volume, inertia) and refuses a thin or open one ('mesh volume is too "
-        "small')", link=meshed[0].name, line=meshed[0].line,
-        remedy='<compiler inertiafromgeom="false"/>, and no collision meshes with contacts off '
-               '(--fix-for mujoco)')]
-
-
 def _pybullet_floating_gravity(f: UrdfFacts) -> list[Cause]:
     if not f.floating:
         return []
@@ -253,56 +195,6 @@ def _refusals(f: UrdfFacts) -> list[Cause]:
                 f"{c:.3g}: a rod or point mass); MuJoCo refuses it or inflates it (mjMINVAL)",
                 link=link.name, line=_where(link),
                 remedy="a small positive principal moment in the file (--fix-for mujoco)"))
-    return out
-
-
-def _mujoco_passive(f: UrdfFacts) -> list[Cause]:
-    out = []
-    off = {k for k in ("damper", "frictionloss", "constraint")
-           if mj_setting(f, f"flag.{k}", "enable") == "disable"}
-    for joint in f.joints.values():
-        damping = joint.damping if "damper" not in off else 0.0
-        friction = joint.friction if not off & {"frictionloss", "constraint"} else 0.0
-        if damping or friction:
-            out.append(Cause(
-                "mujoco-damping-friction", "mujoco", ("as-loaded",), ("tau", "ddq"),
-                f"joint {joint.name!r} has <dynamics damping={joint.damping:g} "
-                f"friction={joint.friction:g}>; MuJoCo turns them into joint damping and "
-                "frictionloss, which enter mj_inverse and mj_forward", joint=joint.name,
-                line=joint.dynamics_line or joint.line,
-                remedy='<mujoco><option><flag damper="disable" frictionloss="disable"/>'
-                       "</option></mujoco>, or zero them (--fix-for mujoco)"))
-    pairs = contact_pairs(f)
-    if pairs:
-        first = f.links[pairs[0][0]]
-        shown = "; ".join(f"{a!r}-{b!r} ({why})" for a, b, why in pairs[:4])
-        more = f"; and {len(pairs) - 4} more" if len(pairs) > 4 else ""
-        links = contact_cover(f, pairs)
-        cover = ", ".join(repr(n) for n in links)
-        group = f.group()
-        remedy = (f"drop the <collision> of {cover}, welded to the world (--fix-for mujoco)"
-                  if all(group[n] == WORLD for n in links) else
-                  '<mujoco><option><flag contact="disable"/></option></mujoco> (--fix-for '
-                  f"mujoco), or drop the <collision> of {cover}")
-        out.append(Cause(
-            "mujoco-contacts", "mujoco", ("as-loaded",), ("tau", "ddq"),
-            f"MuJoCo can collide {len(pairs)} link pairs: {shown}{more}; where their collision "
-            "geometry touches, the contact force changes mj_inverse and mj_forward",
-            link=first.name, line=first.line,
-            remedy=remedy))
-    return out
-
-
-def _mujoco_user(f: UrdfFacts) -> list[Cause]:
-    out = []
-    for key, value, line, quantities, what, fixed in user_settings(f):
-        tag, attr = key.split(".")
-        element = "<option><flag" if tag == "flag" else f"<{tag}"
-        todo = f"{attr}={fixed!r}" if fixed is not None else f"remove {attr}"
-        out.append(Cause(
-            "mujoco-user-setting", "mujoco", ("as-loaded",), quantities,
-            f"the URDF's own <mujoco> element sets {element} {attr}={value!r}> (line {line}): "
-            f"{what}", line=line, remedy=f"{todo} (--fix-for mujoco merges it)"))
     return out
 
 
@@ -366,7 +258,7 @@ def _drake_rotor_inertia(f: UrdfFacts) -> list[Cause]:
 DETECTORS: tuple[Callable[[UrdfFacts], list[Cause]], ...] = (
     _zero_mass_tensor, _triangle, _missing_inertial, _products, _pybullet_collision_inertia,
     _pybullet_fixed_base_mass, _pybullet_floating_gravity, _root_rotation, _refusals,
-    _mujoco_meshes, _mujoco_passive, _mujoco_user, _mimic, _drake_free_root,
+    _mujoco_meshes, _mujoco_massless, _mujoco_passive, _mujoco_user, _mimic, _drake_free_root,
     _drake_rotor_inertia)
 """Every detector, in report order."""
 

@@ -42,6 +42,8 @@ REFUSALS: dict[str, str] = {
     "pybullet-asymmetric-inertia": r"PyBullet's calculate\w+ failed \(Internal error",
     "mujoco-triangle-refuses": r"A \+ B >= C|positive eigenvalues",
     "mujoco-singular-inertia": r"mjMINVAL|moving bodies|positive eigenvalues",
+    "mujoco-massless-body": r"mjMINVAL|moving bodies",
+    "pybullet-missing-mesh": r"PyBullet cannot find the mesh",
     "mujoco-mesh-compile": r"mesh",
     "drake-unknown-mimic-refuses": r"mimic",
     "drake-fixed-mimic-refuses": r"mimic",

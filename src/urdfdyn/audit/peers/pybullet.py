@@ -46,6 +46,7 @@ import numpy as np
 
 from ...errors import EngineError, InvalidInput
 from ..peer import READINGS, PeerExplanation, PeerQuantities
+from . import _pybullet_io as io
 from ._pybullet_io import INSTALL_HINT, import_pybullet, meshes_pinned, quiet
 
 __all__ = ["PEER", "PyBulletPeer", "PyBulletModel", "GRAVITY"]
@@ -174,10 +175,14 @@ class PyBulletModel:
                 failure = exc
         if failure is not None:
             self.close()
-            raise EngineError(f"{urdf_path}: PyBullet cannot load the URDF ({failure}): "
-                              f"{'; '.join(printed) or 'no message'}") from failure
+            said = "; ".join(printed) or "no message"
+            link, where = io.missing_mesh(said, robot.urdf.root)
+            raise EngineError(f"{where}{urdf_path}: PyBullet cannot load the URDF "
+                              f"({failure}): {said}", link=link) from failure
         self.warnings = tuple(printed)
         self.explanations = explain_warnings(self.warnings)
+        self.uncomputed: dict[str, str] = {}
+        self._root = robot.urdf.root
         c, body = self._client, self._body
         order: dict[str, int] = {}
         for j in range(c.getNumJoints(body)):
@@ -325,8 +330,15 @@ class PyBulletModel:
         g = self._inverse(id_q, zero, zero)
         h = self._inverse(id_q, dq, zero)
         tau_id = self._inverse(id_q, dq, ddq)
-        return PeerQuantities(M=M, g=g, Cdq=h - g, tau=tau_id,
-                              ddq=np.linalg.solve(M, tau - h))
+        try:
+            ddq_out: np.ndarray | None = np.linalg.solve(M, tau - h)
+        except np.linalg.LinAlgError:   # M singular here: the other quantities still count
+            ddq_out = None
+            if "ddq" not in self.uncomputed:   # why, once: the joints M has no inertia along
+                found = io.singular_explanation(M, self._nb, self.joint_names, self._root)
+                self.uncomputed["ddq"] = found.message
+                self.explanations = self.explanations + (found,)
+        return PeerQuantities(M=M, g=g, Cdq=h - g, tau=tau_id, ddq=ddq_out)
 
 
 class PyBulletPeer:
