@@ -166,6 +166,19 @@ def test_a_fix_leaving_a_massless_joint_says_so_and_exits_1(write, tmp_path):
     assert main(["audit", path, "--fix-for", "drake", "-o", str(tmp_path / "b.urdf")]) == 1
 
 
+def test_fix_of_a_robot_already_singular_says_the_copy_is_the_same_robot(write, tmp_path):
+    """The original's j2 moves no mass already (l2 massless, zero tensor; the world weld is
+    removed so the fix has a change to make): the copy is the same robot, singular like it."""
+    pytest.importorskip("pydrake")
+    from urdfdyn.audit.fixcheck import fix_copy
+
+    text = two_link(l2_mass="0", l2=("0", "0", "0"), world=False)
+    report = fix_copy(write(text), "drake", str(tmp_path / "s.drake.urdf"), samples=3)
+    assert report.singular and report.same_robot and report.exit_code == 1
+    assert "the copy reads as the original, whose M is singular too: not audited" in \
+        report.to_text()
+
+
 # 4. diff: the torque floor, one set of quantities ----------------------------------------------
 
 def test_diff_floors_a_torque_that_is_zero_in_a(write):

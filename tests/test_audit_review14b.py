@@ -140,3 +140,33 @@ def test_users_inertiafromgeom_and_what_mujoco_did_per_link_are_one_finding(tmp_
         [f.message for f in loaded]
     assert setting[0].line == _line(text, "inertiafromgeom") and "'l1'" in setting[0].message
     assert not report.unexplained, [f.message for f in report.unexplained]
+
+
+def test_a_peer_returning_ddq_at_some_states_only_is_loud(tmp_path):
+    """A peer that returns no ddq at some states without saying why: the column is not silently
+    blank, the reading disagrees and an UNEXPLAINED finding says how many states it computed."""
+    import dataclasses
+
+    from support.fake_peer import FakePeer
+
+    class Partial(FakePeer):
+        def load(self, urdf_path, reading, *, floating):
+            model = super().load(urdf_path, reading, floating=floating)
+            inner, calls = model.quantities, []
+
+            def quantities(q, dq, ddq, tau):
+                calls.append(1)
+                got = inner(q, dq, ddq, tau)
+                return dataclasses.replace(got, ddq=None) if len(calls) % 2 else got
+
+            model.quantities = quantities
+            return model
+
+    body = INERTIAL.format(m=1, a=0.01, c=0.01)
+    path = tmp_path / "p.urdf"
+    path.write_text(two_links(body, body), encoding="utf-8")
+    report = audit_urdf(str(path), [Partial("pybullet", "none")], samples=4, isolate=False)
+    result = next(r for r in report.results if r.reading == "as-intended")
+    assert result.status == "disagree" and "ddq" in result.uncomputed
+    assert "returned ddq at 2 of 4 states" in result.uncomputed["ddq"]
+    assert any(not f.explained and "ddq" in f.quantities for f in report.findings)

@@ -334,7 +334,11 @@ def _compare_reading(peer: Peer, ref: Reference, urdf_path: str, reading: str,
         result.explanations = tuple(peer_explanations(model))
     refused = tuple(getattr(model, "refusals", ()) or ())   # what the peer could not compute
     missing = getattr(model, "uncomputed", {}).get("ddq")   # the peer says why (PyBullet)
-    if missing or refused or (got["ddq"] and len(got["ddq"]) != len(ref.q_peer)):
+    partial = bool(got["ddq"]) and len(got["ddq"]) != len(ref.q_peer)
+    if partial and not (missing or refused):   # never silent: say it was not computed
+        missing = (f"{peer.name} returned ddq at {len(got['ddq'])} of {len(ref.q_peer)} states "
+                   "without saying why")
+    if missing or refused or partial:
         got["ddq"] = []
     if missing:
         result.uncomputed = {"ddq": missing}

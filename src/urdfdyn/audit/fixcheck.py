@@ -128,7 +128,7 @@ class FixReport:
     @property
     def same_robot(self) -> bool:
         """The copy reads, in urdfdyn, as the original (within the audit's tolerance)."""
-        return self.largest_change <= TOLERANCE and not self.diff_notes and not self.singular
+        return self.largest_change <= TOLERANCE and not self.diff_notes
 
     def reading_verdict(self, reading: str) -> str:
         """The verdict of one reading of the copy.
@@ -198,8 +198,9 @@ class FixReport:
         """The summary ``--fix-for`` prints after the copy's audit."""
         lines = self._robot_lines() + self._other_lines()
         if self.singular:
-            lines.append(f"FAIL: the copy is a different robot whose M is singular: not audited "
-                         f"({self.singular})")
+            what = ("the copy reads as the original, whose M is singular too" if self.same_robot
+                    else "the copy is a different robot whose M is singular")
+            lines.append(f"FAIL: {what}: not audited ({self.singular})")
             return "\n".join(lines) + "\n"
         if self.audit is None:
             lines.append(f"the copy was not audited: {self.absent}")
