@@ -3,14 +3,14 @@
 from __future__ import annotations
 
 import base64
+import json
 import os
 import pathlib
-import re
 from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Traj", "sine", "commands", "gone", "ERD"]
+__all__ = ["Traj", "sine", "commands", "packed_commands", "gone", "ERD"]
 
 
 @dataclass
@@ -28,12 +28,23 @@ def sine(nv, duration=2.0, rate=100.0, amplitude=0.8, t0=0.0):
                 {"controller": "sine", "integrator": "analytic"})
 
 
+def packed_commands(html: str) -> list:
+    """The packed meshcat commands an exported page runs (shared meshes spliced back in), as
+    the page's script does before ``handle_command_bytearray``."""
+    meshes = json.loads(html.split("var meshes = ", 1)[1].split(";\n", 1)[0])
+    listed = json.loads(html.split("var commands = ", 1)[1].split(";\n", 1)[0])
+    out = []
+    for command in listed:
+        pieces = [command] if isinstance(command, str) else command
+        out.append(b"".join(base64.b64decode(meshes[p] if i % 2 else p)
+                            for i, p in enumerate(pieces)))
+    return out
+
+
 def commands(html: str) -> list:
     """The meshcat commands an exported page runs, decoded."""
     import umsgpack
-    block = html.split("var commands = [", 1)[1].split("];", 1)[0]
-    return [umsgpack.unpackb(base64.b64decode(b)) for b in re.findall(r'"([A-Za-z0-9+/=]+)"',
-                                                                       block)]
+    return [umsgpack.unpackb(c) for c in packed_commands(html)]
 
 
 def gone(pid: int) -> bool:

@@ -5,15 +5,20 @@ from __future__ import annotations
 import os
 
 from .frames import MAX_FRAMES, Frames, build_frames
-from .scene import RecordingWindow, legend_html, send_animation, send_scene
+from .page import RecordingWindow, static_page
+from .scene import legend_html, send_animation, send_scene
 
 __all__ = ["export_html", "build_html"]
 
 
 def build_html(robot, frames: Frames, *, title: str | None = None, play: bool = True,
                loop: bool = True, robot_visible: bool = True, traces: bool = True,
-               legend: bool = True) -> str:
-    """The HTML document of ``frames`` (see :func:`export_html` for the options)."""
+               legend: bool = True, share_meshes: bool = True) -> str:
+    """The HTML document of ``frames`` (see :func:`export_html` for the options).
+
+    ``share_meshes=False`` inlines each mesh file once per run that draws it (meshcat's own
+    format, for comparison; by default each distinct file is stored once in the page).
+    """
     import meshcat
 
     window = RecordingWindow()
@@ -22,8 +27,8 @@ def build_html(robot, frames: Frames, *, title: str | None = None, play: bool = 
     send_animation(vis, frames, play=play, loop=loop)
     overlay = legend_html(robot.name, frames, title) if legend else ""
     heading = title or f"{robot.name} playback"
-    from .scene import static_page
-    return static_page(window.commands, title=heading, overlay=overlay)
+    return static_page(window.commands, title=heading, overlay=overlay,
+                       share_meshes=share_meshes)
 
 
 def export_html(robot, trajectories, path, fps: float = 30.0, title: str | None = None, *,

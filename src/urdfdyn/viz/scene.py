@@ -8,15 +8,13 @@ camera looks at; meshcat 0.3.2's orbit controls always look at the world origin)
                                              (or the cylinder axis fix z -> meshcat's y)
     /urdfdyn/<run>/trace                     end-effector path (a line)
 
-:class:`RecordingWindow` stands in for meshcat's ``ViewerWindow``: ``meshcat.Visualizer``
-sends its commands to it, and :func:`static_page` packs them into one offline HTML document with
-meshcat's own ``main.min.js`` inlined (the same page meshcat's server would produce, but the
-commands run synchronously in order, not through ``fetch`` of data URLs).
+:class:`RecordingWindow` and :func:`static_page` (re-exported here) live in
+:mod:`urdfdyn.viz.page`: the offline page, with each distinct mesh file stored once however many
+runs draw it.
 """
 
 from __future__ import annotations
 
-import base64
 import html as _html
 import math
 import os
@@ -24,7 +22,8 @@ import os
 import numpy as np
 
 from ..errors import InvalidInput, InvalidUrdf
-from .frames import FLOAT32_MAX, ROOT, Frames, _node_name, check_float32
+from .frames import ROOT, Frames, _node_name, check_float32
+from .page import RecordingWindow, static_page
 
 __all__ = ["RecordingWindow", "geometry_object", "RUN_COLOURS", "send_scene", "send_animation",
            "camera_pose", "legend_html", "static_page"]
@@ -40,39 +39,6 @@ _CYLINDER_FIX = np.array([[1.0, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0,
 """meshcat/three.js cylinders run along y; coal/URDF cylinders along z."""
 
 MESH_FORMATS = (".stl", ".dae", ".obj")
-
-
-class RecordingWindow:
-    """A meshcat ``ViewerWindow`` without a server: records the packed commands in order."""
-
-    def __init__(self):
-        self.commands: list[bytes] = []
-
-    def send(self, command) -> None:
-        """Record a meshcat command, packed as meshcat's server would send it.
-
-        Raises:
-            InvalidInput: a number beyond float32's range (naming the meshcat path: the run and
-                geometry); poses are checked earlier by :func:`check_float32`.
-        """
-        import umsgpack
-        # float32 is what three.js uses anyway; halves the animation's size.
-        try:
-            self.commands.append(umsgpack.packb(command.lower(), force_float_precision="single"))
-        except OverflowError:   # struct.pack("f", 1e39)
-            path = getattr(command, "path", None)
-            where = path.lower() if path is not None else "the scene"   # meshcat Path
-            raise InvalidInput(f"meshcat node {where}: a size or position "
-                               f"beyond the {FLOAT32_MAX:.3g} the viewer's float32 numbers "
-                               "hold (a mesh scale, a primitive's size or the camera distance); "
-                               "fix the URDF's numbers") from None
-
-    def get_scene(self) -> str:
-        """The recorded commands as a self-contained HTML page."""
-        return static_page(self.commands)
-
-    def __repr__(self) -> str:
-        return f"<RecordingWindow: {len(self.commands)} commands>"
 
 
 def _hex_to_int(colour: str) -> int:
@@ -313,39 +279,3 @@ def legend_html(robot_name: str, frames: Frames, title: str | None) -> str:
         + "".join(rows) +
         '<style>.urdfdyn-swatch{display:inline-block;width:10px;height:10px;margin-right:5px;'
         'border-radius:2px}</style></div>')
-
-
-def static_page(commands, *, title: str = "MeshCat", overlay: str = "") -> str:
-    """One self-contained HTML document: meshcat's ``main.min.js`` inlined, then the commands."""
-    from meshcat.servers.zmqserver import VIEWER_ROOT
-
-    with open(os.path.join(VIEWER_ROOT, "main.min.js"), encoding="utf-8") as handle:
-        script = handle.read().replace("</script", "<\\/script")
-    blobs = ",\n".join(f'"{base64.b64encode(c).decode("ascii")}"' for c in commands)
-    return f"""<!DOCTYPE html>
-<html>
-<head><meta charset="utf-8"><title>{_html.escape(title)}</title>
-<style>body {{margin: 0;}} #meshcat-pane {{width: 100vw; height: 100vh; overflow: hidden;}}</style>
-</head>
-<body>
-{overlay}
-<div id="meshcat-pane"></div>
-<script>
-{script}
-</script>
-<script>
-var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
-(function () {{
-  var commands = [
-{blobs}
-  ];
-  for (var i = 0; i < commands.length; i++) {{
-    var text = atob(commands[i]), bytes = new Uint8Array(text.length);
-    for (var j = 0; j < text.length; j++) bytes[j] = text.charCodeAt(j);
-    viewer.handle_command_bytearray(bytes);
-  }}
-}})();
-</script>
-</body>
-</html>
-"""
