@@ -1,9 +1,14 @@
-"""Benchmark the HTML export: time and size for planar_6dof at 30 fps, 10 s and 60 s.
+"""Benchmark the HTML export: time and size for planar_6dof at 30 fps, 10 s and 60 s; overlays.
 
-Usage: python scripts/bench_playback.py [--repeat 3]
+Usage: python scripts/bench_playback.py [--repeat 3] [--fps 30] [--overlay-seconds 10]
+       [--only growth|overlay]
 
 Prints export time (best of --repeat), file size, and the size that grows with the playback:
 bytes per frame and per animated node-frame (fixed part = meshcat's inlined viewer + the scene).
+Then the overlay sizes: one run and four overlaid runs of the same length, for planar_2dof and
+the UR5 of example-robot-data (DAE meshes; skipped if it is not installed), with each mesh file
+stored once in the page (the default) and inlined once per run (``share_meshes=False``), and the
+ratio four runs / one run (issue 15 asks <= 1.3 for the UR5).
 Motion is synthetic (a sum of sines per joint), which is what a simulated run looks like to the
 exporter: it only sees (t, q).
 """
@@ -23,12 +28,12 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "src"))
 
 import urdfdyn as ud  # noqa: E402
-from urdfdyn.viz import build_frames, export_html  # noqa: E402
+from urdfdyn.viz import build_frames, build_html, export_html  # noqa: E402
 
 
-def motion(duration: float, nv: int, rate: float = 1000.0):
+def motion(duration: float, nv: int, rate: float = 1000.0, phase_shift: float = 0.0):
     t = np.arange(int(duration * rate) + 1) / rate
-    phase = np.linspace(0, np.pi, nv)
+    phase = np.linspace(0, np.pi, nv) + phase_shift
     return t, 0.8 * np.sin(1.3 * t[:, None] + phase) + 0.3 * np.sin(3.1 * t[:, None])
 
 
@@ -36,7 +41,19 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--fps", type=float, default=30.0)
+    parser.add_argument("--overlay-seconds", type=float, default=10.0,
+                        help="length of each run of the overlay sizes [s]")
+    parser.add_argument("--only", choices=("growth", "overlay"))
     args = parser.parse_args()
+    if args.only != "overlay":
+        growth(args)
+    if args.only != "growth":
+        overlay_sizes(args.overlay_seconds, args.fps)
+    return 0
+
+
+def growth(args) -> None:
+    """Export time and size of planar_6dof at 1, 10 and 60 s."""
     robot = ud.load(ROOT / "urdf" / "planar_6dof.urdf")
     rows = []
     with tempfile.TemporaryDirectory() as folder:
@@ -64,7 +81,36 @@ def main() -> int:
           f"{per_frame / n1:.1f} bytes per animated node per frame "
           f"(position + quaternion as float32 msgpack, base64 in the page)")
     print(f"fixed part (viewer JS + scene): ~{s1 - per_frame * f1:.0f} bytes")
-    return 0
+
+
+def _ur5():
+    try:
+        import example_robot_data
+    except ImportError:
+        return None
+    rel = "ur_description/urdf/ur5_robot.urdf"
+    urdf = pathlib.Path(example_robot_data.getModelPath(rel)) / rel
+    return ud.load(urdf, package_dirs=[str(urdf.parents[2].parent.parent)])
+
+
+def overlay_sizes(duration: float, fps: float) -> None:
+    """Page bytes of one run and of four overlaid runs (same length), meshes shared or not."""
+    robots = [("planar_2dof", ud.load(ROOT / "urdf" / "planar_2dof.urdf")), ("ur5", _ur5())]
+    print(f"\noverlays: runs of {duration:g} s at {fps:g} fps, legend and traces on")
+    print(f"{'robot':>12} {'runs':>4} {'shared MB':>9} {'inline MB':>9} {'x one run':>9}")
+    for name, robot in robots:
+        if robot is None:
+            print(f"{name:>12}  skipped: example-robot-data is not installed")
+            continue
+        one = None
+        for count in (1, 4):
+            runs = {f"run{i}": motion(duration, robot.nv, phase_shift=i) for i in range(count)}
+            frames = build_frames(robot, runs, fps=fps)
+            shared = len(build_html(robot, frames).encode("utf-8"))
+            inline = len(build_html(robot, frames, share_meshes=False).encode("utf-8"))
+            one = one or shared
+            print(f"{name:>12} {count:4d} {shared / 1e6:9.2f} {inline / 1e6:9.2f} "
+                  f"{shared / one:9.3f}")
 
 
 def _timed(fn) -> float:
