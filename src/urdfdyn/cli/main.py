@@ -16,7 +16,7 @@ from typing import Sequence, TextIO, cast
 __all__ = ["build_parser", "main", "entry_point", "COMMANDS"]
 
 COMMANDS = ("emit", "check", "inspect", "expand", "robots", "simulate", "demo", "play", "bench",
-            "derive", "diff", "audit")
+            "derive", "diff", "audit", "report")
 """Sub-command modules under :mod:`urdfdyn.cli`, in help order."""
 
 
