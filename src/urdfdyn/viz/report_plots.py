@@ -1,11 +1,11 @@
 """The lab report's plots: one matplotlib figure as inline SVG, with its axes' boxes for scrubbing.
 
-:func:`report_figure` draws, for every run in its own colour (:data:`~urdfdyn.viz.scene.RUN_COLOURS`,
-the playback's colours), one row per joint (angle q, velocity dq, torque τ, with the position,
-velocity and torque limits drawn and named in the legend, and the commanded torque where
-saturation clipped it) and a last row of energies (kinetic, total, and the energy-balance drift).
-The legend sits above the axes, outside the data. Time is each run's ``t − t[0]`` [s]: the
-playback's time.
+:func:`report_figure` draws, for every run in its own colour (the playback's
+:data:`~urdfdyn.viz.scene.RUN_COLOURS`), one row per joint (angle q, velocity dq, torque τ, with
+the position, velocity and torque limits drawn and named in the legend, and the commanded torque
+where saturation clipped it) and a last row of energies (kinetic, total, and the energy-balance
+drift). The legend sits above the axes, outside the data. Time is each run's ``t − t[0]`` [s]:
+the playback's time.
 
 The SVG comes with :class:`PlotMap`: each axes' box in the SVG's own units (its ``viewBox``) and
 its time limits, so a few lines of JavaScript map a playback time to an x position (the cursor)

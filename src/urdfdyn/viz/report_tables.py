@@ -137,7 +137,8 @@ def _limits_line(audit) -> str:
     if audit.limits_ok:
         return '<span class="ok">torque, velocity and position limits held</span>'
     lines = "<br>".join(_esc(line) for line in audit.limit_report().splitlines())
-    return f'<span class="bad">{_esc(", ".join(audit.failed_limits))} limit broken</span><br>{lines}'
+    failed = _esc(", ".join(audit.failed_limits))
+    return f'<span class="bad">{failed} limit broken</span><br>{lines}'
 
 
 def _torque_rows(audit) -> list:
