@@ -145,6 +145,19 @@ def test_single_run_report_without_check(files, tmp_path, capsys):
     assert 'id="urdfdyn-check"' not in html and 'id="urdfdyn-meta"' in html
 
 
+def test_batch_file_shows_its_first_runs(tmp_path, capsys):
+    batch = str(tmp_path / "batch.npz")
+    assert main(["simulate", str(ROOT / "urdf" / "planar_2dof.urdf"), "--samples", "3",
+                 "--duration", "0.2", "-o", batch]) == 0
+    capsys.readouterr()
+    out = tmp_path / "batch.html"
+    assert main(["report", batch, "--max-runs", "2", "-o", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "showing the first 2" in printed and "2 runs of planar_2dof" in printed
+    html = out.read_text(encoding="utf-8")
+    assert "batch_run0" in html and "batch_run1" in html and "batch_run2" not in html
+
+
 def _one_error_line(capsys) -> str:
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1, err
@@ -179,6 +192,17 @@ def test_missing_check_file_exits_2(files, tmp_path, capsys):
     assert main(["report", files["pd"], "--check", str(tmp_path / "none.json"), "-o",
                  str(tmp_path / "r.html")]) == 2
     assert "none.json" in _one_error_line(capsys)
+
+
+def test_check_of_another_robot_exits_2(files, tmp_path, capsys):
+    check = json.loads(open(files["check"], encoding="utf-8").read())
+    check["joint_names"] = ["joint1", "joint2", "joint3"]
+    other = tmp_path / "check3.json"
+    other.write_text(json.dumps(check), encoding="utf-8")
+    assert main(["report", files["pd"], "--check", str(other), "-o",
+                 str(tmp_path / "r.html")]) == 2
+    line = _one_error_line(capsys)
+    assert "check3.json" in line and "joint3" in line and "the runs have joint1, joint2" in line
 
 
 def test_runs_of_different_robots_exit_2(files, tmp_path, capsys):

@@ -57,6 +57,17 @@ def _one_robot(paths, trajectories) -> None:
                                "runs of one robot; write one report per robot", path=path)
 
 
+def _check_fits_runs(path: str, check: dict, joint_names) -> None:
+    """Refuse a check report of other joints than the runs' (``joint_names`` in its JSON)."""
+    from ..errors import InvalidInput
+
+    checked = check.get("joint_names")
+    if isinstance(checked, list) and checked and list(checked) != list(joint_names):
+        raise InvalidInput(f"{path} checks the joints {', '.join(map(str, checked))}, but the "
+                           f"runs have {', '.join(joint_names)}: check the runs' robot "
+                           "(`urdfdyn check URDF --json FILE`)", path=path)
+
+
 def run(args) -> int:
     """Run ``urdfdyn report``; returns the exit code."""
     from .._util.files import check_outputs
@@ -76,6 +87,9 @@ def run(args) -> int:
     check = read_check_json(args.check) if args.check else None
     trajectories = [load_trajectory(p) for p in args.trajectories]
     _one_robot(args.trajectories, trajectories)
+    if check is not None:
+        first = trajectories[0][0] if hasattr(trajectories[0], "status") else trajectories[0]
+        _check_fits_runs(args.check, check, first.joint_names)
     robot = _robot_for(args, trajectories)
     for path, traj in zip(args.trajectories, trajectories, strict=True):
         _check_fits(args, path, traj[0] if hasattr(traj, "status") else traj, robot)
