@@ -137,6 +137,23 @@ def test_audits_check_table_and_metadata(page, files, trajectories):
     assert "PD + gravity" in meta
 
 
+def test_a_runs_warnings_are_in_its_audit(tmp_path):
+    """An undriven explicit-Euler run drifts: its energy warning is shown (and only once)."""
+    import urdfdyn as ud
+    from urdfdyn.sim.sanity import run_warnings
+    from urdfdyn.viz.report_page import write_report
+    robot = ud.load(str(ROOT / "urdf" / "planar_2dof.urdf"))
+    traj = ud.simulate(ud.PinocchioDynamics(robot), [0.5, 0.8], None, duration=1.0, dt=1e-2,
+                       integrator="explicit_euler")
+    warnings = [w for w in run_warnings(traj) if w.kind == "energy_drift"]
+    assert len(warnings) == 1
+    html = open(write_report(robot, {"euler": traj}, tmp_path / "w.html"),
+                encoding="utf-8").read()
+    audits = html.split('id="urdfdyn-audits"', 1)[1].split("</section>", 1)[0]
+    from html import escape
+    assert audits.count(escape(warnings[0].message)) == 1
+
+
 def test_single_run_report_without_check(files, tmp_path, capsys):
     out = tmp_path / "one.html"
     assert main(["report", files["zero"], "-o", str(out)]) == 0

@@ -156,13 +156,22 @@ def _torque_rows(audit) -> list:
 
 
 def audits_html(runs: dict, colours: dict) -> str:
-    """Per run: the energy audit line, the limits verdict and the per-joint torque table."""
+    """Per run: energy (and momentum) audits, warnings, limits verdict and torque table.
+
+    The momentum audit is a floating base's only; the position and velocity warnings are part
+    of the limits verdict.
+    """
+    from ..sim.sanity import run_warnings
+
     out = ["<h2>Audits</h2>"]
     for name, traj in runs.items():
         energy, torque = traj.energy_audit(), traj.torque_audit()
-        warnings = [w.message for w in (*energy.warnings,)]
+        momentum = traj.momentum_audit()
+        warnings = [w.message for w in run_warnings(traj)   # limits: in their own line below
+                    if w.kind not in ("position_limit", "velocity_limit")]
         out.append(f'<div class="run"><h3>{_swatch(colours[name])}{_esc(name)}</h3>'
                    f"<p>{_esc(energy.to_text())}</p>"
+                   + (f"<p>{_esc(momentum.to_text())}</p>" if momentum is not None else "")
                    + "".join(f'<p class="warning">warning: {_esc(w)}</p>' for w in warnings)
                    + f"<p>limits: {_limits_line(torque)}</p>"
                    + _table(("joint", "max|τ| asked", "max|τ| applied", "limit", "within",
