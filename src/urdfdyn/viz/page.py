@@ -24,7 +24,8 @@ import os
 from ..errors import InvalidInput
 from .frames import FLOAT32_MAX
 
-__all__ = ["RecordingWindow", "PackedCommand", "static_page", "SHARED_MIN_BYTES", "page_parts"]
+__all__ = ["RecordingWindow", "PackedCommand", "static_page", "SHARED_MIN_BYTES", "page_parts",
+           "runner_script"]
 
 SHARED_MIN_BYTES = 256
 """Mesh blobs (packed) of at least this many bytes go to the page's shared table; smaller ones
@@ -173,6 +174,16 @@ _RUNNER = """var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pa
 })();"""
 
 
+def runner_script(commands, *, share_meshes: bool = True) -> str:
+    """The page script that creates ``viewer`` in ``#meshcat-pane`` and runs ``commands``.
+
+    Each distinct mesh file is stored once (see :func:`page_parts`); the script rebuilds every
+    command's exact bytes before meshcat's ``handle_command_bytearray``.
+    """
+    table, packed = page_parts(commands, share_meshes=share_meshes)
+    return _RUNNER % (json.dumps(table, indent=0), json.dumps(packed, indent=0))
+
+
 def static_page(commands, *, title: str = "MeshCat", overlay: str = "",
                 share_meshes: bool = True) -> str:
     """One self-contained HTML document: meshcat's ``main.min.js`` inlined, then the commands.
@@ -189,8 +200,7 @@ def static_page(commands, *, title: str = "MeshCat", overlay: str = "",
 
     with open(os.path.join(VIEWER_ROOT, "main.min.js"), encoding="utf-8") as handle:
         script = handle.read().replace("</script", "<\\/script")
-    table, packed = page_parts(commands, share_meshes=share_meshes)
-    runner = _RUNNER % (json.dumps(table, indent=0), json.dumps(packed, indent=0))
+    runner = runner_script(commands, share_meshes=share_meshes)
     return f"""<!DOCTYPE html>
 <html>
 <head><meta charset="utf-8"><title>{_html.escape(title)}</title>
