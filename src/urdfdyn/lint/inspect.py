@@ -15,7 +15,10 @@ Codes: ``duplicate-link``, ``duplicate-joint``, ``missing-name``, ``missing-elem
 ``missing-mesh``, ``mesh-outside``, ``no-moving-joints``, ``root-inertia``,
 ``massless-floating-base``, ``size-limit``,
 ``pinocchio-rejects``, ``pinocchio-differs``, ``yourdfpy-rejects``, ``unknown-element``,
-``unknown-attribute``, ``extra-shape``, ``version-feature``.
+``unknown-attribute``, ``extra-shape``, ``version-feature``; the plausibility estimates
+(:mod:`urdfdyn.lint.rules_plausibility`): ``com-outside-geometry``, ``inertia-box-too-large``,
+``implausible-density``, ``inertia-vs-geometry``, ``twin-links-differ``,
+``geometry-volume-unknown``, ``plausibility-skipped``.
 """
 
 from __future__ import annotations
@@ -28,7 +31,8 @@ from ..model.robot_names import is_robot_name, read_entry_urdf, robot_entry
 from ..model.urdf_text import UrdfText, read_urdf
 
 # the rule families: importing one registers its rules (registry.ordered() sets the run order)
-from . import rules_files, rules_joints, rules_links, rules_names, rules_schema, rules_tree  # noqa: F401
+from . import (rules_files, rules_joints, rules_links, rules_names, rules_plausibility,  # noqa: F401
+               rules_schema, rules_tree)
 from .context import LintContext
 from .findings import INERTIA_ATOL, INERTIA_RTOL, Finding, InspectReport
 from .registry import ordered

@@ -16,7 +16,7 @@ from .context import LintContext
 
 __all__ = ["Rule", "RULES", "FAMILIES", "rule", "ordered"]
 
-FAMILIES = ("schema", "names", "links", "joints", "tree", "files")
+FAMILIES = ("schema", "names", "links", "joints", "tree", "plausibility", "files")
 """The rule families in run order; family ``x`` lives in ``urdfdyn.lint.rules_x``."""
 
 
