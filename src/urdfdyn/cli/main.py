@@ -15,8 +15,8 @@ from typing import Sequence, TextIO, cast
 
 __all__ = ["build_parser", "main", "entry_point", "COMMANDS"]
 
-COMMANDS = ("emit", "check", "inspect", "expand", "robots", "simulate", "demo", "play", "bench",
-            "derive", "diff", "audit")
+COMMANDS = ("emit", "check", "inspect", "expand", "robots", "simulate", "demo", "play", "view",
+            "bench", "derive", "diff", "audit")
 """Sub-command modules under :mod:`urdfdyn.cli`, in help order."""
 
 
