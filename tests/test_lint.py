@@ -177,7 +177,10 @@ def test_mirrored_mesh_scale_is_fine(tmp_path):
     path.write_text(VALID_URDF.replace('<link name="l2">', '<link name="l2"><visual><geometry>'
                                        '<mesh filename="m.stl" scale="1 -1 1"/></geometry>'
                                        '</visual>'))
-    assert inspect_urdf(str(path)).findings == []
+    found = inspect_urdf(str(path)).findings
+    # the empty mesh cannot be judged for plausibility (an info saying so); nothing else
+    assert [(f.severity, f.code) for f in found] == [("info", "plausibility-skipped")]
+    assert "no triangles" in found[0].message
 
 
 @settings(max_examples=30, deadline=None)

@@ -31,8 +31,15 @@ from ..model.robot_names import is_robot_name, read_entry_urdf, robot_entry
 from ..model.urdf_text import UrdfText, read_urdf
 
 # the rule families: importing one registers its rules (registry.ordered() sets the run order)
-from . import (rules_files, rules_joints, rules_links, rules_names, rules_plausibility,  # noqa: F401
-               rules_schema, rules_tree)
+from . import (  # noqa: F401
+    rules_files,
+    rules_joints,
+    rules_links,
+    rules_names,
+    rules_plausibility,
+    rules_schema,
+    rules_tree,
+)
 from .context import LintContext
 from .findings import INERTIA_ATOL, INERTIA_RTOL, Finding, InspectReport
 from .registry import ordered

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -86,13 +87,15 @@ class LinkGeometry:
         Parallel-axis sum of the parts; ``None`` when a volume is unknown or the total is 0.
         """
         total = self.volume
-        if total is None or total <= 0:
+        known = [(p.volume, p.centroid, p.inertia) for p in self.parts
+                 if p.volume is not None and p.centroid is not None and p.inertia is not None]
+        if total is None or total <= 0 or len(known) != len(self.parts):
             return None
-        centroid = sum(p.volume * p.centroid for p in self.parts) / total
+        centroid = np.sum([v * c for v, c, _ in known], axis=0) / total
         inertia = np.zeros((3, 3))
-        for p in self.parts:
-            d = p.centroid - centroid
-            inertia += p.inertia + p.volume * (d @ d * np.eye(3) - np.outer(d, d))
+        for v, c, i in known:
+            d = c - centroid
+            inertia += i + v * (d @ d * np.eye(3) - np.outer(d, d))
         return centroid, inertia
 
 
@@ -141,15 +144,17 @@ def _mesh_part(path: str, scale, cache: dict) -> tuple:
     if key not in cache:
         import trimesh
 
-        mesh = trimesh.load(path, force="mesh")
+        mesh: Any = trimesh.load(path, force="mesh")
+        if len(mesh.faces) == 0:
+            raise ValueError("it has no triangles")
         mesh.apply_transform(np.diag([*key[1], 1.0]))
         low, high = mesh.bounds
         centre, half = (low + high) / 2, (high - low) / 2
         if mesh.is_watertight and abs(mesh.volume) > 0:
             sign = 1.0 if mesh.volume > 0 else -1.0   # inverted winding (a mirrored mesh)
             cache[key] = (centre, half, abs(float(mesh.volume)),
-                          np.asarray(mesh.center_mass, float),
-                          sign * np.asarray(mesh.moment_inertia, float))
+                          np.array(mesh.center_mass, dtype=float),
+                          sign * np.array(mesh.moment_inertia, dtype=float))
         else:
             cache[key] = (centre, half, None, None, None)
     return cache[key]
@@ -193,7 +198,8 @@ def link_geometry(element, resolve, numbers, cache: dict | None = None) -> LinkG
             try:
                 centre, half, volume, centroid, inertia = _mesh_part(path, scale, cache)
             except Exception as exc:   # trimesh raises many kinds on a file it cannot read
-                out.skipped.append(f"{what}: trimesh cannot read it ({type(exc).__name__})")
+                out.skipped.append(f"{what}: trimesh cannot read it ({type(exc).__name__}: "
+                                   f"{' '.join(str(exc).split())[:80]})")
                 continue
             if volume is None:
                 out.unknown_volume.append(what)

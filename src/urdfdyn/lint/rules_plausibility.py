@@ -34,7 +34,7 @@ import re
 import numpy as np
 
 from ..model.meshes import locate_mesh, mesh_roots, package_dirs_for
-from .context import LintContext
+from .context import LintContext, Row
 from .plausibility_geometry import box_distance, equivalent_box, link_geometry
 from .registry import rule
 
@@ -100,8 +100,8 @@ def _numbers(ctx: LintContext):
 
 def _judged(row) -> bool:
     moments = row.parsed.get("moments")
-    return (moments is not None and row.parsed["mass"] > 0 and float(np.min(moments)) >= 0
-            and np.all(np.isfinite(moments)))
+    return bool(moments is not None and row.parsed["mass"] > 0
+                and float(np.min(moments)) >= 0 and np.all(np.isfinite(moments)))
 
 
 def _fmt(values) -> str:
@@ -112,7 +112,8 @@ def _fmt(values) -> str:
       "inertia-vs-geometry", "geometry-volume-unknown", "plausibility-skipped", needs="meshes")
 def plausible_inertials(ctx: LintContext) -> None:
     """Each link's mass, COM and inertia against its geometry (see the module)."""
-    resolve, numbers, cache = _resolver(ctx), _numbers(ctx), {}
+    resolve, numbers = _resolver(ctx), _numbers(ctx)
+    cache: dict = {}
     for row in ctx.links:
         if not _judged(row):
             continue
@@ -203,7 +204,7 @@ def twin_key(name: str) -> tuple[str, str] | None:
 @rule("twin-links-differ", needs="meshes")
 def twin_links(ctx: LintContext) -> None:
     """Left/right twins with different masses or principal moments (see the module)."""
-    sides: dict[str, dict[str, object]] = {}
+    sides: dict[str, dict[str, Row]] = {}
     for row in ctx.links:
         key = twin_key(row.info["name"])
         if key is not None and _judged(row):
@@ -216,7 +217,8 @@ def twin_links(ctx: LintContext) -> None:
         il, ir = np.sort(left.parsed["moments"]), np.sort(right.parsed["moments"])
         floor = MOMENT_FLOOR * max(float(il.max()), float(ir.max()))
         mass_gap = abs(ml - mr) / max(ml, mr)
-        moment_gap = float(np.max(np.abs(il - ir) / (np.maximum(il, ir) + floor)))
+        moment_gap = float(np.max(np.abs(il - ir) / np.maximum(np.maximum(il, ir) + floor,
+                                                                1e-300)))
         if max(mass_gap, moment_gap) > TWIN_RTOL:
             ln, rn = left.info["name"], right.info["name"]
             ctx.add("warning", "twin-links-differ", f"estimate: {ln!r} and {rn!r} look like "

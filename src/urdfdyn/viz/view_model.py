@@ -31,8 +31,11 @@ LIMITLESS = (math.pi, 1.0)
 
 @dataclass(frozen=True)
 class Slider:
-    """One slider: a joint's value [rad or m] between ``lower`` and ``upper``; starts at
-    ``value`` (0, or the nearest limit when 0 is outside them)."""
+    """One slider of a joint [rad or m].
+
+    It runs from ``lower`` to ``upper`` and starts at ``value`` (0, or the nearest limit when 0
+    is outside them).
+    """
 
     name: str
     lower: float
@@ -67,9 +70,12 @@ class ViewJoint:
 
 @dataclass(frozen=True)
 class ViewNode:
-    """A meshcat node fixed in one joint's frame: ``path``, ``joint`` (-1: the world) and its
-    ``placement`` (4, 4) in that frame; ``what`` says what it shows (``geometry``, ``com``,
-    ``inertia``, ``joint_frames``, ``joint_axes``) and ``name`` of which link or joint."""
+    """A meshcat node fixed in one joint's frame.
+
+    ``path``, ``joint`` (-1: the world) and its ``placement`` (4, 4) in that frame; ``what``
+    says what it shows (``geometry``, ``com``, ``inertia``, ``joint_frames``, ``joint_axes``)
+    and ``name`` of which link or joint.
+    """
 
     path: str
     joint: int
@@ -96,7 +102,7 @@ class ViewModel:
                         "mimic": list(j.mimic) if j.mimic else None} for j in self.joints],
             "sliders": [{"name": s.name, "lower": s.lower, "upper": s.upper,
                          "value": s.value, "unit": s.unit} for s in self.sliders],
-            "nodes": [{"path": n.path, "joint": n.joint,
+            "nodes": [{"path": n.path, "joint": n.joint, "what": n.what, "name": n.name,
                        "placement": np.asarray(n.placement, float).ravel().tolist()}
                       for n in self.nodes]}
 
@@ -138,7 +144,10 @@ def _joints(robot) -> tuple[list[ViewJoint], list[Slider], list[str]]:
     pin.forwardKinematics(model, data, pin.neutral(model))
     mimics = {m.name: m for m in robot.mimic_joints}
     names = list(model.names)
-    joints, sliders, held, slider_of = [], [], [], {}
+    joints: list[ViewJoint] = []
+    sliders: list[Slider] = []
+    held: list[str] = []
+    slider_of: dict[str, int] = {}
     for i in range(1, model.njoints):
         joint, name = model.joints[i], names[i]
         placement = model.jointPlacements[i].homogeneous
@@ -169,8 +178,10 @@ def _joints(robot) -> tuple[list[ViewJoint], list[Slider], list[str]]:
 
 
 def principal_frame(inertia) -> tuple[np.ndarray, np.ndarray]:
-    """(principal moments ascending (3,), rotation (3, 3) whose columns are the principal axes,
-    a proper rotation) of a symmetric 3×3 inertia."""
+    """Principal moments and axes of a symmetric 3×3 inertia.
+
+    Returns (moments ascending (3,), a proper rotation (3, 3) whose columns are the axes).
+    """
     moments, axes = np.linalg.eigh(np.asarray(inertia, float))
     if np.linalg.det(axes) < 0:
         axes[:, 2] *= -1
