@@ -164,3 +164,52 @@ def test_cli_refusals_exit_2(argv, message, capsys, tmp_path, monkeypatch):
     assert main(argv) == 2
     assert message in capsys.readouterr().err
     assert pathlib.Path(URDF2).read_text().startswith("<?xml")   # the URDF is untouched
+
+
+def _with_visuals(text: str, rng) -> str:
+    """Every link of a random tree gets a box visual at a random origin."""
+    def box():
+        xyz = " ".join(f"{v:.6f}" for v in rng.uniform(-0.2, 0.2, 3))
+        rpy = " ".join(f"{v:.6f}" for v in rng.uniform(-3, 3, 3))
+        return (f'    <visual><origin xyz="{xyz}" rpy="{rpy}"/><geometry><box size="0.05 0.1 '
+                f'0.02"/></geometry></visual>\n  </link>')
+    parts = text.split("  </link>")
+    return "".join(p + box() for p in parts[:-1]) + parts[-1]
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_random_trees_move_like_pinocchio(seed, tmp_path):
+    """Random trees (support.urdfgen: revolute, continuous, prismatic, fixed joints at random
+    origins, non-unit axes): every geometry and centre of mass where Pinocchio puts it."""
+    import pinocchio as pin
+
+    from support.urdfgen import random_tree_urdf
+    from urdfdyn.lint.inspect import inspect_urdf
+    rng = np.random.default_rng(seed)
+    path = tmp_path / "tree.urdf"
+    path.write_text(_with_visuals(random_tree_urdf(rng, n_moving=5, n_fixed=2), rng))
+    robot = ud.load(path)
+    view = view_data(build_view_html(robot, inertia=True))
+    rows = {r["name"]: r for r in inspect_urdf(str(path)).links}
+    paths = [n["path"] for n in view["nodes"] if "/robot/" in n["path"]]
+    for _ in range(3):
+        q = [rng.uniform(s["lower"], s["upper"]) for s in view["sliders"]]
+        poses = fk(view, q)
+        expected, data = pinocchio_poses(robot, view, q)
+        pin.updateFramePlacements(robot.model, data)
+        for p, e in zip(paths, expected, strict=True):
+            assert np.abs(poses[p] - e).max() < TOL
+        for n in view["nodes"]:
+            if n["what"] == "com":
+                frame = robot.model.getFrameId(n["name"], pin.BODY)
+                where = data.oMf[frame].act(np.asarray(rows[n["name"]]["com"], float))
+                assert np.abs(poses[n["path"]][:3, 3] - where).max() < TOL
+            if n["what"] == "inertia":   # the box's axes are the principal axes, in the world
+                frame = robot.model.getFrameId(n["name"], pin.BODY)
+                turn = data.oMf[frame].rotation
+                world = turn @ np.asarray(rows[n["name"]]["inertia"]) @ turn.T
+                axes = poses[n["path"]][:3, :3]
+                local = axes.T @ world @ axes
+                moments = np.sort(rows[n["name"]]["principal_moments"])
+                scale = moments.max()
+                assert np.abs(local - np.diag(moments)).max() < 1e-9 * scale   # eigh rounding

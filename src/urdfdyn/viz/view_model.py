@@ -212,6 +212,7 @@ def view_model(robot, node_paths, node_geometry, *, links=(),
                       objects[int(g)].placement.homogeneous)
              for path, g in zip(node_paths, node_geometry, strict=True)]
     model = robot.model
+    used: set[str] = set()
     for row in links:
         if not row.get("has_inertial", True) or not row["mass"] > 0 or \
                 not model.existFrame(row["name"], pin.BODY):
@@ -222,6 +223,9 @@ def view_model(robot, node_paths, node_geometry, *, links=(),
         place = np.eye(4)
         place[:3, 3] = com[:3]
         name = _node_name(row["name"])
+        while name in used:   # two names that sanitise alike stay two nodes
+            name += "_"
+        used.add(name)
         nodes.append(ViewNode(f"/urdfdyn/view/com/{name}", int(frame.parentJoint) - 1,
                               place.copy(), "com", row["name"]))
         place[:3, :3] = at[:3, :3] @ principal_frame(row["inertia"])[1]
@@ -231,7 +235,11 @@ def view_model(robot, node_paths, node_geometry, *, links=(),
         for index, joint in enumerate(joints):
             if joint.kind == "fixed":
                 continue
+            name = _node_name(joint.name)
+            while name in used:
+                name += "_"
+            used.add(name)
             for folder in ("joint_frames", "joint_axes"):
-                nodes.append(ViewNode(f"/urdfdyn/view/{folder}/{_node_name(joint.name)}",
+                nodes.append(ViewNode(f"/urdfdyn/view/{folder}/{name}",
                                       index, np.eye(4), folder, joint.name))
     return ViewModel(joints, sliders, nodes, held)
