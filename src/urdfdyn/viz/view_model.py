@@ -232,6 +232,7 @@ def view_model(robot, node_paths, node_geometry, *, links=(),
         nodes.append(ViewNode(f"/urdfdyn/view/inertia/{name}", int(frame.parentJoint) - 1,
                               place, "inertia", row["name"]))
     if frames:
+        used = set()   # joints have folders of their own
         for index, joint in enumerate(joints):
             if joint.kind == "fixed":
                 continue
