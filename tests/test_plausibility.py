@@ -189,3 +189,14 @@ def test_panda_links():
     found = [f for f in report.findings if f.code in CODES]
     assert {f.code for f in found} == {"inertia-box-too-large", "inertia-vs-geometry"}
     assert {f.link for f in found} == {"panda_link1", "panda_link2", "panda_link7"}
+
+
+@pytest.mark.filterwarnings("error")    # no overflow or NaN warning either
+@pytest.mark.parametrize("shape, skipped", [
+    ('<box size="1e300 1e300 1e300"/>', True), ('<sphere radius="1e200"/>', True),
+    ('<box size="-1 1 1"/>', True), ('<cylinder radius="-1" length="1"/>', True),
+    ('<box size="0 0 0"/>', False), ('<box size="1e-300 1e-300 1e-300"/>', False)])
+def test_absurd_sizes_are_skipped_not_crashed_on(shape, skipped):
+    report = lint_urdf(parse_urdf_text(robot(body("b", 1.0, 1.0, geometry=shape))),
+                       parsers=False)
+    assert ("plausibility-skipped" in report.codes()) == skipped

@@ -209,17 +209,36 @@ def link_geometry(element, resolve, numbers, cache: dict | None = None) -> LinkG
             if any(v is None for v in sizes.values()):
                 out.skipped.append(f"{what}: unreadable size")
                 continue
-            found = _primitive(shape.tag, {k: [float(x) for x in v] for k, v in sizes.items()})
+            try:
+                with np.errstate(all="ignore"):   # overflowing sizes are refused below
+                    found = _primitive(shape.tag, {k: [float(x) for x in v]
+                                                   for k, v in sizes.items()})
+            except OverflowError:   # r ** 3 of a huge radius
+                found = (np.full(3, np.inf), np.inf, np.full((3, 3), np.inf))
             if found is None:
                 out.skipped.append(f"{what}: a shape urdfdyn cannot measure")
                 continue
             half, volume, inertia = found
             centre = centroid = np.zeros(3)
-        out.parts.append(Part(
-            what, rotation, rotation @ centre + xyz, np.asarray(half, float),
-            volume, None if centroid is None else rotation @ centroid + xyz,
-            None if inertia is None else rotation @ inertia @ rotation.T))
+        with np.errstate(all="ignore"):   # overflowing sizes are refused just below
+            made = Part(what, rotation, rotation @ centre + xyz, np.asarray(half, float),
+                        volume, None if centroid is None else rotation @ centroid + xyz,
+                        None if inertia is None else rotation @ inertia @ rotation.T)
+        if not _measurable(made):
+            out.skipped.append(f"{what}: sizes that are not positive finite numbers (or "
+                               "too large to measure)")
+            continue
+        out.parts.append(made)
     return out
+
+
+def _measurable(part: Part) -> bool:
+    """Every number finite, sizes >= 0, and products far from float64 overflow."""
+    values = [part.centre, part.half] + [v for v in (part.centroid, part.inertia) if v is not None]
+    if part.volume is not None:
+        values.append(np.array([part.volume]))
+    finite = all(np.all(np.isfinite(v)) and np.all(np.abs(v) < 1e100) for v in values)
+    return bool(finite and np.all(part.half >= 0) and (part.volume is None or part.volume >= 0))
 
 
 def box_distance(point, part: Part) -> float:
