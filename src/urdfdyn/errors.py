@@ -26,6 +26,7 @@ __all__ = [
     "SimulationDiverged",
     "OutputError",
     "ViewerError",
+    "MissingDependency",
 ]
 
 
@@ -153,4 +154,12 @@ class ViewerError(UrdfDynError, RuntimeError):
     """The meshcat server could not be started or stopped answering.
 
     The message includes the server's own log.
+    """
+
+
+class MissingDependency(UrdfDynError, ImportError):
+    """An optional part is not installed (e.g. the ``video`` extra, or a Chromium executable).
+
+    The message says what to install: ``pip install "urdfdyn[video]"``, ``apt-get install
+    chromium``.
     """

@@ -14,7 +14,9 @@ def register(sub) -> None:
                        description="Play one or more trajectories saved by `urdfdyn simulate -o "
                                    "run.npz`: --html writes one self-contained HTML file (opens "
                                    "offline, plays in real time, loops); --live starts a meshcat "
-                                   "server on 127.0.0.1 and prints its URL (Ctrl-C stops it). "
+                                   "server on 127.0.0.1 and prints its URL (Ctrl-C stops it); "
+                                   "--mp4/--gif record a video, each frame drawn by headless "
+                                   "Chromium (pip install \"urdfdyn[video]\"). "
                                    "Several files are overlaid, one colour each; a batch "
                                    "file (simulate --samples) overlays its first --max-runs "
                                    "runs.")
@@ -26,7 +28,12 @@ def register(sub) -> None:
     p.add_argument("--html", metavar="PATH", help="write a self-contained HTML playback")
     p.add_argument("--live", action="store_true", help="serve a live viewer on 127.0.0.1")
     p.add_argument("--open", action="store_true", help="with --live, open the default browser")
-    p.add_argument("--fps", type=float, default=30.0, help="frames per second (default 30)")
+    p.add_argument("--mp4", metavar="PATH", help="record an MP4 video (H.264) of the playback")
+    p.add_argument("--gif", metavar="PATH", help="record a looping GIF of the playback")
+    p.add_argument("--width", type=int, default=960, help="video width [px] (default 960)")
+    p.add_argument("--height", type=int, default=540, help="video height [px] (default 540)")
+    p.add_argument("--fps", type=float, default=30.0,
+                   help="frames per second of the playback and of a video (default 30)")
     p.add_argument("--max-frames", type=int, default=None, metavar="N",
                    help="most frames of the playback (default 100000: 55 min at 30 fps; the "
                         "animation is also bounded to 128 MiB); lower --fps for long runs")
@@ -120,11 +127,13 @@ def _robot_for(args, trajectories):
         package_dirs += [d for d in meta.get("package_dirs") or [] if os.path.isdir(d)]
     robot = load(urdf, package_dirs=package_dirs or None,
                  allow_outside_meshes=args.allow_outside_meshes, **options)
+    from ._play_urdf import refusal, warning
     for path, traj in zip(args.trajectories, trajectories, strict=True):
         sha = (getattr(traj, "metadata", None) or {}).get("urdf_sha256")
         if sha and sha != robot.sha256:
-            raise InvalidInput(f"{path} was simulated with a different URDF than {urdf} "
-                               "(sha256 differs); overlays need one robot")
+            if args.urdf is None:
+                raise InvalidInput(refusal(path, urdf, len(args.trajectories)), path=path)
+            print(warning(traj, path, robot, urdf), file=sys.stderr)
     return robot
 
 
@@ -187,15 +196,19 @@ def run(args) -> int:
     from ..errors import InvalidInput
     from ..viz import export_html, play
 
-    if not args.html and not args.live and not args.plot:
-        raise InvalidInput("give --html PATH, --live, --plot PNG (a batch file), or several")
+    videos = [(flag, path) for flag, path in (("--mp4", args.mp4), ("--gif", args.gif)) if path]
+    if not args.html and not args.live and not args.plot and not videos:
+        raise InvalidInput("give --html PATH, --live, --mp4 PATH, --gif PATH, --plot PNG (a "
+                           "batch file), or several")
     if args.max_runs < 1:
         raise InvalidInput(f"--max-runs must be >= 1, got {args.max_runs}")
     if not (args.fps > 0):
         raise InvalidInput(f"--fps must be > 0, got {args.fps}")
-    outputs = [("--html", args.html), ("--plot", args.plot)]
+    outputs = [("--html", args.html), ("--plot", args.plot), *videos]
     inputs = [("a trajectory", p) for p in args.trajectories] + [("the URDF", args.urdf)]
     check_outputs(outputs, inputs)     # before any work
+    if videos:
+        _check_video(args, videos)
     from ..viz.frames import MAX_FRAMES
     max_frames = MAX_FRAMES if args.max_frames is None else args.max_frames
     if max_frames < 1:
@@ -203,7 +216,7 @@ def run(args) -> int:
     trajectories = [load_trajectory(p) for p in args.trajectories]
     if args.plot:
         _plot_batches(args, trajectories)
-        if not args.html and not args.live:
+        if not args.html and not args.live and not videos:
             return 0
     robot = _robot_for(args, trajectories)
     for path, traj in zip(args.trajectories, trajectories, strict=True):
@@ -218,7 +231,9 @@ def run(args) -> int:
     if args.html:
         export_html(robot, runs, args.html, fps=args.fps, title=args.title,
                     ee_frame=args.ee_frame, max_frames=max_frames)
-        print(f"wrote {args.html}: {len(runs)} run(s) of {robot.name}, open it in a browser")
+        print(f"wrote {args.html}: {_what(runs)} of {robot.name}, open it in a browser")
+    for flag, path in videos:
+        _record(args, robot, runs, flag[2:], path, max_frames)
     if args.live:
         viewer = play(robot, runs, fps=args.fps, open_browser=args.open,
                       ee_frame=args.ee_frame, max_frames=max_frames)
@@ -231,6 +246,35 @@ def run(args) -> int:
         if viewer.error is not None:
             raise InvalidInput(f"the live viewer stopped: {viewer.error}")
     return 0
+
+
+def _check_video(args, videos) -> None:
+    """Before any work: the video's format and size, its encoder, Playwright and Chromium."""
+    from ..viz._chromium import require_browser
+    from ..viz.video import check_size, require_encoder, video_format
+    for flag, path in videos:
+        kind = video_format(path, flag[2:])
+        check_size((args.width, args.height), kind)
+        require_encoder(kind)
+    require_browser()
+
+
+def _record(args, robot, runs, kind: str, path: str, max_frames: int) -> None:
+    """``--mp4``/``--gif`` (``kind`` "mp4"/"gif"): record the video, a progress bar on a
+    terminal."""
+    from ..viz.video import record_video
+    from ._options import Progress
+    with Progress(unit="frame", description=f"recording {os.path.basename(path)}") as bar:
+        record_video(robot, runs, path, fps=args.fps, size=(args.width, args.height),
+                     format=kind, title=args.title, ee_frame=args.ee_frame,
+                     max_frames=max_frames, progress=bar)
+    print(f"wrote {path}: {kind.upper()}, {args.width}x{args.height} px at {args.fps:g} fps, "
+          f"{_what(runs)} of {robot.name}")
+
+
+def _what(runs) -> str:
+    """``the trajectory`` for one run, ``an overlay of K runs`` for several."""
+    return "the trajectory" if len(runs) == 1 else f"an overlay of {len(runs)} runs"
 
 
 def _plot_batches(args, loaded) -> None:
