@@ -126,3 +126,88 @@ def test_fps_is_bounded(tmp_path, capsys):
     run = save(tmp_path / "a.npz")
     assert main(["play", run, "--html", str(tmp_path / "x.html"), "--fps", "1e6"]) == 2
     assert "fps must be a number in (0, 240]" in capsys.readouterr().err
+
+
+def _edited(tmp_path, name, old, new):
+    """planar_2dof.urdf with ``old`` replaced by ``new`` (checked to occur), written to ``name``."""
+    text = pathlib.Path(URDF2).read_text()
+    assert old in text
+    path = tmp_path / name
+    path.write_text(text.replace(old, new, 1))
+    return str(path)
+
+
+def _warned(capsys) -> str:
+    err = capsys.readouterr().err
+    lines = [line for line in err.splitlines() if "urdfdyn play: warning:" in line]
+    assert len(lines) == 1, err
+    return lines[0]
+
+
+def test_urdf_option_plays_a_comment_edit_and_says_only_the_bytes_differ(tmp_path, capsys, ref):
+    run = save(tmp_path / "a.npz", ref=ref)                       # recorded with URDF2
+    other = _edited(tmp_path, "commented.urdf", "<robot", "<!-- a comment -->\n<robot")
+    assert main(["play", run, "--urdf", other, "--html", str(tmp_path / "x.html")]) == 0
+    line = _warned(capsys)
+    assert "sha256 differs" in line and other in line
+    assert "only the bytes differ (comments/whitespace/formatting), the dynamics are the same" \
+        in line
+
+
+def test_urdf_option_names_a_dynamics_change(tmp_path, capsys, ref):
+    run = save(tmp_path / "a.npz", ref=ref)
+    other = _edited(tmp_path, "heavier.urdf", '<mass value="1', '<mass value="7')
+    assert main(["play", run, "--urdf", other, "--html", str(tmp_path / "x.html")]) == 0
+    line = _warned(capsys)
+    assert "the dynamics differ (1 change(s)" in line and "'link1': mass" in line
+
+
+def test_urdf_option_names_renamed_joints(tmp_path, capsys, ref):
+    run = save(tmp_path / "a.npz", ref=ref)
+    other = _edited(tmp_path, "renamed.urdf", 'name="joint2"', 'name="elbow"')
+    assert main(["play", run, "--urdf", other, "--html", str(tmp_path / "x.html")]) == 0
+    assert "the joint names differ: 1 of 2, 'joint2' recorded is 'elbow' here" in _warned(capsys)
+
+
+def test_urdf_option_names_a_joint_count_change_then_refuses(tmp_path, capsys, ref):
+    run = save(tmp_path / "a.npz", ref=ref)
+    three = str(ROOT / "urdf" / "planar_3dof.urdf")
+    assert main(["play", run, "--urdf", three, "--html", str(tmp_path / "x.html")]) == 2
+    err = capsys.readouterr().err
+    assert "the joint count differs: 2 recorded (joint1, joint2), 3 in" in err
+    assert "2 velocities per sample" in err and not (tmp_path / "x.html").exists()
+
+
+def test_edited_recorded_urdf_refused_naming_the_option_then_played_with_it(tmp_path, capsys):
+    """The issue's case: the run's own URDF gained a comment since. Refused without --urdf (the
+    message names it and says "trajectory"); with --urdf the joints are compared, and the old
+    text being gone, the dynamics are said to be unknown."""
+    import shutil
+    urdf = tmp_path / "arm.urdf"
+    shutil.copy(URDF2, urdf)
+    import urdfdyn as ud
+    run = save(tmp_path / "a.npz", ref=ud.PinocchioDynamics(ud.load(urdf)))
+    urdf.write_text(urdf.read_text().replace("<robot", "<!-- edited -->\n<robot", 1))
+    out = str(tmp_path / "x.html")
+    assert main(["play", run, "--html", out]) == 2
+    err = capsys.readouterr().err
+    assert f"pass --urdf {urdf}" in err and "to play the trajectory" in err
+    assert "overlay" not in err and len(err.strip().splitlines()) == 1
+    assert main(["play", run, "--urdf", str(urdf), "--html", out]) == 0
+    line = _warned(capsys)
+    assert "the joints are the same (count and names)" in line and "has changed since" in line
+
+
+def test_messages_say_trajectory_for_one_run_and_overlay_for_several(tmp_path, capsys, ref):
+    one = save(tmp_path / "one.npz", ref=ref)
+    two = save(tmp_path / "two.npz", 0.2, ref=ref)
+    assert main(["play", one, "--html", str(tmp_path / "a.html")]) == 0
+    out = capsys.readouterr().out
+    assert "the trajectory of planar_2dof" in out and "overlay" not in out
+    assert main(["play", one, two, "--html", str(tmp_path / "b.html")]) == 0
+    assert "an overlay of 2 runs of planar_2dof" in capsys.readouterr().out
+    other = save(tmp_path / "other.npz", ref=ref, urdf_sha256="0" * 64)
+    assert main(["play", one, other, "--html", str(tmp_path / "c.html")]) == 2
+    err = capsys.readouterr().err
+    assert "an overlay shows one robot" in err and "--urdf" in err
+    assert "play the trajectory" not in err

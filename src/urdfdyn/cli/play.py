@@ -260,8 +260,7 @@ def _check_video(args, videos) -> None:
 
 
 def _record(args, robot, runs, kind: str, path: str, max_frames: int) -> None:
-    """``--mp4``/``--gif`` (``kind`` "mp4"/"gif"): record the video, a progress bar on a
-    terminal."""
+    """``--mp4``/``--gif`` (``kind`` "mp4"/"gif"): record the video, a bar on a terminal."""
     from ..viz.video import record_video
     from ._options import Progress
     with Progress(unit="frame", description=f"recording {os.path.basename(path)}") as bar:

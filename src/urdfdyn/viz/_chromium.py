@@ -30,8 +30,10 @@ INSTALL_VIDEO = 'pip install "urdfdyn[video]"'
 
 
 def chromium_path() -> str | None:
-    """The Chromium executable: $URDFDYN_CHROMIUM if set (only that), else /usr/bin/chromium or
-    ``chromium`` on PATH; ``None`` if there is none."""
+    """The Chromium executable, or ``None`` if there is none.
+
+    ``$URDFDYN_CHROMIUM`` if set (only that), else ``/usr/bin/chromium`` or ``chromium`` on PATH.
+    """
     override = os.environ.get("URDFDYN_CHROMIUM")
     candidates = [override] if override else [CHROMIUM, shutil.which("chromium")]
     for candidate in candidates:
@@ -79,7 +81,8 @@ def open_playback(browser, html_path: str, *, width: int = 900, height: int = 60
     Args:
         browser: a Playwright browser (:func:`launch`).
         html_path: the page written by :func:`urdfdyn.viz.export_html`.
-        width, height: the viewport [px].
+        width: the viewport's width [px].
+        height: the viewport's height [px].
         timeout_ms: how long to wait for meshcat's animation to be loaded [ms].
     """
     page = browser.new_page(viewport={"width": int(width), "height": int(height)})

@@ -120,12 +120,16 @@ class _Mp4:
 
 
 class _Gif:
-    """Frames kept, then written by Pillow: ``1000 / fps`` ms each (GIF stores 10 ms steps),
-    looping forever. Pillow merges a frame identical to the one before into it (their
-    durations add up), so a still stretch is one GIF frame."""
+    """Frames kept, then written by Pillow, looping forever.
+
+    Each frame lasts ``1000 / fps`` ms (GIF stores 10 ms steps). Pillow merges a frame
+    identical to the one before into it (their durations add up), so a still stretch is one GIF
+    frame.
+    """
 
     def __init__(self, path: str, size: tuple[int, int], fps: float):
-        self.path, self.fps, self.images = path, fps, []
+        self.path, self.fps = path, fps
+        self.images: list[np.ndarray] = []
 
     def add(self, image: np.ndarray) -> None:
         self.images.append(image)
