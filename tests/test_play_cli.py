@@ -180,12 +180,13 @@ def test_urdf_option_names_a_joint_count_change_then_refuses(tmp_path, capsys, r
 
 def test_edited_recorded_urdf_refused_naming_the_option_then_played_with_it(tmp_path, capsys):
     """The issue's case: the run's own URDF gained a comment since. Refused without --urdf (the
-    message names it and says "trajectory"); with --urdf the joints are compared, and the old
-    text being gone, the dynamics are said to be unknown."""
+    message names it and says "trajectory"); with --urdf the old text is gone, and the run's
+    recorded dynamics hash says the dynamics are the same."""
     import shutil
+
+    import urdfdyn as ud
     urdf = tmp_path / "arm.urdf"
     shutil.copy(URDF2, urdf)
-    import urdfdyn as ud
     run = save(tmp_path / "a.npz", ref=ud.PinocchioDynamics(ud.load(urdf)))
     urdf.write_text(urdf.read_text().replace("<robot", "<!-- edited -->\n<robot", 1))
     out = str(tmp_path / "x.html")
@@ -193,6 +194,18 @@ def test_edited_recorded_urdf_refused_naming_the_option_then_played_with_it(tmp_
     err = capsys.readouterr().err
     assert f"pass --urdf {urdf}" in err and "to play the trajectory" in err
     assert "overlay" not in err and len(err.strip().splitlines()) == 1
+    assert main(["play", run, "--urdf", str(urdf), "--html", out]) == 0
+    line = _warned(capsys)
+    assert "only the bytes differ (comments/whitespace/formatting), the dynamics are the same" \
+        in line and "recorded dynamics hash" in line
+    # an edit of the dynamics in the same file: the hash says they differ
+    urdf.write_text(urdf.read_text().replace('<mass value="1', '<mass value="7', 1))
+    assert main(["play", run, "--urdf", str(urdf), "--html", out]) == 0
+    assert "the dynamics differ (by the run's recorded dynamics hash" in _warned(capsys)
+    # a run recorded before the hash existed: it cannot be told
+    traj = ud.Trajectory.load(run)
+    del traj.metadata["urdf_dynamics_sha256"]
+    traj.save(run)
     assert main(["play", run, "--urdf", str(urdf), "--html", out]) == 0
     line = _warned(capsys)
     assert "the joints are the same (count and names)" in line and "has changed since" in line

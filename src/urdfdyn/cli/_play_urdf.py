@@ -1,10 +1,11 @@
 """``urdfdyn play``: a trajectory recorded with another version of its URDF (sha256 differs).
 
 Without ``--urdf`` the run is refused, naming the option; with ``--urdf PATH`` it is played with
-that file and a warning says what changed: the joint count, the joint names, or (when the URDF
-the run was simulated with is still at hand, unchanged) whether the dynamics differ, from
-urdfdyn's diff machinery (:func:`urdfdyn.diff.diff_urdfs`, structure only: links and joints
-matched by name, within its tolerances).
+that file and a warning says what changed: the joint count, the joint names, or whether the
+dynamics differ: from urdfdyn's diff machinery (:func:`urdfdyn.diff.diff_urdfs`, structure only:
+links and joints matched by name, within its tolerances) when the URDF the run was simulated with
+is still at hand, unchanged; else from the dynamics hash the run recorded
+(:func:`urdfdyn.diff.fingerprint.dynamics_sha256`: comments and formatting do not change it).
 """
 
 from __future__ import annotations
@@ -49,34 +50,61 @@ def _recorded_urdf(meta: dict, trajectory_path: str) -> str | None:
     return None
 
 
+SAME = "only the bytes differ (comments/whitespace/formatting), the dynamics are the same"
+
+
 def _dynamics(meta: dict, trajectory_path: str, robot, urdf: str) -> str:
-    """Same joints: do the dynamics differ? Only if the recorded URDF is still that file."""
+    """Same joints: do the dynamics differ?
+
+    The recorded URDF, if it is still that file, is diffed link by link; else the run's
+    recorded dynamics hash (``urdf_dynamics_sha256``, see :mod:`urdfdyn.diff.fingerprint`) is
+    compared with ``robot``'s; a run without that hash cannot tell.
+    """
+    detailed, why = _diffed(meta, trajectory_path, robot, urdf)
+    if detailed is not None:
+        return detailed
+    recorded_hash = meta.get("urdf_dynamics_sha256")
+    if isinstance(recorded_hash, str):
+        from ..diff.fingerprint import dynamics_sha256
+        if dynamics_sha256(robot.urdf) == recorded_hash:
+            return (f"{SAME} (links and joints as urdfdyn diff compares them, by the run's "
+                    "recorded dynamics hash)")
+        return ("the dynamics differ (by the run's recorded dynamics hash: a mass, inertia, "
+                "centre of mass, joint origin, axis, limit, damping or friction changed; the old "
+                "text is gone, so urdfdyn diff cannot say which)")
+    return ("the joints are the same (count and names); whether the dynamics changed cannot be "
+            f"told here: the URDF it was simulated with ({meta.get('urdf') or 'not recorded'}) "
+            f"{why} and the run records no dynamics hash")
+
+
+def _diffed(meta: dict, trajectory_path: str, robot, urdf: str) -> tuple[str | None, str]:
+    """What urdfdyn diff says from the recorded URDF to ``robot``'s.
+
+    Returns:
+        ``(clause, "")`` when the recorded file is found unchanged (its sha256 is the run's),
+        else ``(None, why not)``.
+    """
     from ..errors import UrdfDynError
     from ..model.robot import load
 
     recorded = _recorded_urdf(meta, trajectory_path)
-    unknown = ("the joints are the same (count and names); whether the dynamics changed "
-               "cannot be told here: the URDF it was simulated with "
-               f"({meta.get('urdf') or 'not recorded'}) {{}} (urdfdyn diff OLD NEW compares "
-               "two versions)")
     if recorded is None:
-        return unknown.format("is not found here")
+        return None, "is not found here"
     try:
         old = load(recorded, geometry=False, floating_base=robot.floating_base,
                    mimic=robot.mimic, package_dirs=list(robot.package_dirs) or None)
     except UrdfDynError:
-        return unknown.format("no longer loads")
+        return None, "no longer loads"
     if old.sha256 != meta.get("urdf_sha256"):
-        return unknown.format("has changed since the run")
+        return None, "has changed since the run"
     from ..diff import diff_urdfs
     report = diff_urdfs(old, robot, samples=0)
     if not report.changes:
-        return ("only the bytes differ (comments/whitespace/formatting), the dynamics are the "
-                f"same (urdfdyn diff {recorded} {urdf}: no link or joint change)")
+        return f"{SAME} (urdfdyn diff {recorded} {urdf}: no link or joint change)", ""
     shown = "; ".join(c.describe("recorded", "here") for c in report.changes[:SHOWN])
     more = f"; and {len(report.changes) - SHOWN} more" if len(report.changes) > SHOWN else ""
     return (f"the dynamics differ ({len(report.changes)} change(s), urdfdyn diff {recorded} "
-            f"{urdf} for all): {shown}{more}")
+            f"{urdf} for all): {shown}{more}"), ""
 
 
 def what_changed(trajectory, trajectory_path: str, robot, urdf: str) -> str:

@@ -44,6 +44,7 @@ METADATA_TYPES = {
     "record_every": _INT, "package_dirs": _STRS, "joint_units": _STRS,
     "floating_base": _BOOL, "gravity": _NUM, "total_mass": _NUM, "inertia_bound": _NUM,
     "mimic": _STR, "xacro_args": _STRS, "xacro": _BOOL, "nq": _INT,
+    "urdf_dynamics_sha256": _STR,
 }
 """Every metadata key urdfdyn reads from a loaded trajectory and the JSON type it must have
 (``null`` is allowed for each: "not recorded")."""

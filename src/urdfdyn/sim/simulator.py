@@ -274,6 +274,12 @@ def simulate(dynamics: Engine, q0: ArrayLike, dq0: ArrayLike | None = None,
                                                   None if fric is None else fric.tolist()})
     meta["duration"] = duration   # as asked (steps * dt may differ): the sanity warnings read it
     meta.update(_floating_metadata(engine, space, robot, q0))
+    source = robot if robot is not None else getattr(engine, "robot", None)
+    if source is not None and engine.identity.urdf_sha256 and \
+            getattr(source, "sha256", None) == engine.identity.urdf_sha256:
+        # what play --urdf compares
+        from ..diff.fingerprint import dynamics_sha256
+        meta["urdf_dynamics_sha256"] = dynamics_sha256(source.urdf)
     meta.update(metadata or {})
     recorder = Recorder(settings, q0, dq0, stats=plant.stats, space=space, fields=dict(
         torque_limits=tau_lim, lower=limits.lower, upper=limits.upper,
