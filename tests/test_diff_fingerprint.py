@@ -44,3 +44,10 @@ def test_simulate_records_it():
     robot = ud.load(ROOT / "urdf" / "planar_2dof.urdf")
     traj = ud.simulate(ud.PinocchioDynamics(robot), [0.1, 0.2], duration=0.01, dt=1e-3)
     assert traj.metadata["urdf_dynamics_sha256"] == dynamics_sha256(robot.urdf)
+
+
+def test_simulate_batch_records_it():
+    robot = ud.load(ROOT / "urdf" / "planar_2dof.urdf")
+    batch = ud.simulate_batch(ud.PinocchioDynamics(robot), [[0.1, 0.2], [0.3, 0.4]],
+                              duration=0.01, dt=1e-3)
+    assert batch.metadata["urdf_dynamics_sha256"] == dynamics_sha256(robot.urdf)

@@ -223,6 +223,12 @@ def simulate_batch(dynamics: Any, q0: ArrayLike, dq0: ArrayLike | None = None,
                                                   None if fric is None else fric.tolist()})
     meta.update(duration=duration, floating_base=False, gravity=_gravity(engine),
                 batch_runs=len(Q0))
+    source = getattr(engine, "robot", None)
+    if source is not None and engine.identity.urdf_sha256 and \
+            getattr(source, "sha256", None) == engine.identity.urdf_sha256:
+        # what play --urdf compares
+        from ..diff.fingerprint import dynamics_sha256
+        meta["urdf_dynamics_sha256"] = dynamics_sha256(source.urdf)
     meta.update(metadata or {})
     return _run(engine, integ, rule, Q0, V0, steps, dt, every, controller, tau_lim, damp, fric,
                 float(t0), float(max_state), progress, meta)
