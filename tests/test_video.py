@@ -97,8 +97,12 @@ def test_library_call_and_atomic_overwrite(videos, run, tmp_path):
     _, traj = run
     out = tmp_path / "clip.mp4"
     out.write_bytes(b"old")
-    record_video(ud.load(URDF2), traj, out, fps=FPS, size=(WIDTH, HEIGHT))
-    assert read(out).shape == read(videos["mp4"]).shape
+    calls = []
+    record_video(ud.load(URDF2), traj, out, fps=FPS, size=(WIDTH, HEIGHT),
+                 progress=lambda done, total: calls.append((done, total)))
+    frames = read(out)
+    assert frames.shape == read(videos["mp4"]).shape
+    assert calls == [(k + 1, len(frames)) for k in range(len(frames))]   # one call per frame
     assert [p.name for p in tmp_path.iterdir()] == ["clip.mp4"]          # no temporary left
 
 
@@ -151,3 +155,22 @@ def test_library_refuses_an_unknown_format(run, tmp_path):
     from urdfdyn.viz.video import record_video
     with pytest.raises(ud.errors.InvalidInput, match=r"\.mp4, \.gif"):
         record_video(ud.load(URDF2), run[1], tmp_path / "x.avi")
+
+
+def test_play_html_imports_no_video_package(run, tmp_path):
+    """The video packages are imported only when a video is recorded."""
+    import json
+    import subprocess
+    code = ("import json, sys\n"
+            "from urdfdyn.cli.main import main\n"
+            f"main(['play', {str(run[0])!r}, '--html', {str(tmp_path / 'x.html')!r}])\n"
+            "print('MODULES=' + json.dumps(sorted({m.split('.')[0] for m in sys.modules})))\n")
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+        p for p in (str(ROOT / "src"), os.environ.get("PYTHONPATH")) if p))
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          env=env, cwd=tmp_path, timeout=300)
+    line = [x for x in done.stdout.splitlines() if x.startswith("MODULES=")]
+    assert line, done.stderr[-2000:]
+    modules = set(json.loads(line[-1].removeprefix("MODULES=")))
+    assert (tmp_path / "x.html").exists()
+    assert modules & {"playwright", "imageio", "imageio_ffmpeg"} == set()
