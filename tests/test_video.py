@@ -142,6 +142,7 @@ def test_missing_chromium_says_what_to_install(run, tmp_path, capsys, monkeypatc
     (["--mp4", "x.mp4", "--width", "321"], "width must be even"),
     (["--gif", "x.gif", "--height", "8"], "height must be a whole number of pixels in [16, 4096]"),
     (["--mp4", "x.mp4", "--gif", "x.mp4"], "name the same file"),
+    (["--mp4", "x.gif"], "the name ends in .gif but --mp4 writes MP4"),
 ])
 def test_bad_video_options_are_one_line_exit_2(run, tmp_path, capsys, monkeypatch, argv,
                                                message):
@@ -174,3 +175,19 @@ def test_play_html_imports_no_video_package(run, tmp_path):
     modules = set(json.loads(line[-1].removeprefix("MODULES=")))
     assert (tmp_path / "x.html").exists()
     assert modules & {"playwright", "imageio", "imageio_ffmpeg"} == set()
+
+
+@pytest.mark.browser
+def test_records_inside_an_asyncio_event_loop(videos, run, tmp_path):
+    """As in a Jupyter kernel: Playwright's sync API refuses a running loop; the recorder then
+    works from a thread of its own."""
+    import asyncio
+
+    from urdfdyn.viz.video import record_video
+    out = tmp_path / "loop.gif"
+
+    async def inside() -> None:
+        record_video(ud.load(URDF2), run[1], out, fps=5, size=(64, 48))
+
+    asyncio.run(inside())
+    assert read(out).shape[1:] == (48, 64, 3)

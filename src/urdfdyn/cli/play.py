@@ -250,10 +250,16 @@ def run(args) -> int:
 
 def _check_video(args, videos) -> None:
     """Before any work: the video's format and size, its encoder, Playwright and Chromium."""
+    from ..errors import InvalidInput
     from ..viz._chromium import require_browser
     from ..viz.video import check_size, require_encoder, video_format
     for flag, path in videos:
         kind = video_format(path, flag[2:])
+        ext = os.path.splitext(path)[1].lower()
+        if ext in (".mp4", ".gif") and ext != f".{kind}":
+            raise InvalidInput(f"{flag} {path}: the name ends in {ext} but {flag} writes "
+                               f"{kind.upper()}; use {flag} {os.path.splitext(path)[0]}.{kind}"
+                               f" (or --{ext[1:]} {path})")
         check_size((args.width, args.height), kind)
         require_encoder(kind)
     require_browser()

@@ -213,11 +213,39 @@ def record_video(robot, trajectories, path, fps: float = 30.0,
         with open(page_path, "w", encoding="utf-8") as handle:
             handle.write(page_text)
         encoded = os.path.join(folder, f"video.{kind}")
-        _render(page_path, frames, encoded, kind, (width, height), executable,
-                progress, timeout)
+        _outside_event_loop(_render, page_path, frames, encoded, kind, (width, height),
+                            executable, progress, timeout)
         with open(encoded, "rb") as source, atomic_open(path, "wb") as target:
             shutil.copyfileobj(source, target)
     return path
+
+
+def _outside_event_loop(function, *args) -> None:
+    """``function(*args)``, in a worker thread when this thread runs an asyncio event loop.
+
+    Playwright's synchronous API refuses to run inside an event loop (a Jupyter kernel runs
+    one); a thread of its own has none. Its exception is raised here.
+    """
+    import asyncio
+    try:
+        asyncio.get_running_loop()
+    except RuntimeError:   # no loop: the common case
+        function(*args)
+        return
+    import threading
+    failure: list[BaseException] = []
+
+    def target() -> None:
+        try:
+            function(*args)
+        except BaseException as exc:   # re-raised in the caller's thread
+            failure.append(exc)
+
+    worker = threading.Thread(target=target, name="urdfdyn-video", daemon=True)
+    worker.start()
+    worker.join()
+    if failure:
+        raise failure[0]
 
 
 def _render(page_path: str, frames, encoded: str, kind: str, size: tuple[int, int],
