@@ -22,7 +22,7 @@ def test_every_public_name_resolves():
 
 def test_the_public_api_is_small_and_explicit():
     # about 20 names a user needs; everything else lives in the subpackages
-    assert len(ud.__all__) <= 27   # issue 13 adds symbolic and check_formula
+    assert len(ud.__all__) <= 28   # issue 13 adds symbolic and check_formula, issue 15 show
     for name in ("load", "Robot", "PlanarArm", "Link", "PinocchioDynamics", "LagrangianDynamics",
                  "NewtonEulerDynamics", "TreeDynamics", "Engine", "crosscheck", "simulate",
                  "Trajectory", "export_html", "play", "inspect_urdf", "controllers", "errors"):

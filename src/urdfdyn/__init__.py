@@ -6,8 +6,9 @@ configuration/velocity sizes. Public functions take joint angles (nv numbers).
 
 The public API is the names in ``__all__``; everything else lives in the subpackages
 (:mod:`urdfdyn.model`, :mod:`urdfdyn.lint`, :mod:`urdfdyn.engines`, :mod:`urdfdyn.check`,
-:mod:`urdfdyn.sim`, :mod:`urdfdyn.viz`; :mod:`urdfdyn.symbolic` needs sympy). Names are
-imported on first use, so ``import urdfdyn`` and ``urdfdyn --help`` stay fast; the
+:mod:`urdfdyn.sim`, :mod:`urdfdyn.viz`; :mod:`urdfdyn.symbolic` needs sympy). Robots, runs and
+reports display themselves in Jupyter (``_repr_html_``); ``show(robot, traj)`` asks for it.
+Names are imported on first use, so ``import urdfdyn`` and ``urdfdyn --help`` stay fast; the
 ``TYPE_CHECKING`` block below lets type checkers and IDEs see them.
 """
 
@@ -43,6 +44,7 @@ if TYPE_CHECKING:
     from .sim.trajectory import Trajectory
     from .viz.html_export import export_html
     from .viz.live import play
+    from .viz.show import show
 
 _LAZY = {
     "load": "model.robot", "Robot": "model.robot",
@@ -57,7 +59,7 @@ _LAZY = {
     "simulate": "sim.simulator", "simulate_batch": "sim.batch_simulator",
     "Trajectory": "sim.trajectory",
     "compare_controllers": "sim.compare", "controllers": "sim.controllers",
-    "export_html": "viz.html_export", "play": "viz.live",
+    "export_html": "viz.html_export", "play": "viz.live", "show": "viz.show",
     "symbolic": "symbolic",
 }
 """Public name -> the module (relative to this package) that defines it."""
@@ -72,7 +74,7 @@ __all__ = [
     "TreeDynamics", "RobotDescription", "in_base_convention",
     "crosscheck", "CrosscheckReport", "check_formula",
     "simulate", "simulate_batch", "Trajectory", "compare_controllers", "controllers",
-    "export_html", "play", "symbolic",
+    "export_html", "play", "show", "symbolic",
 ]
 
 

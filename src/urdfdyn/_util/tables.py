@@ -1,10 +1,11 @@
-"""Plain-text tables for reports that render themselves (``to_text``)."""
+"""Tables for reports that render themselves: text (``to_text``), Markdown, HTML (Jupyter)."""
 
 from __future__ import annotations
 
+import html
 from collections.abc import Iterable, Sequence
 
-__all__ = ["text_table", "markdown_table"]
+__all__ = ["text_table", "markdown_table", "html_table", "escape"]
 
 
 def text_table(header: Sequence[str], rows: Iterable[Sequence[object]], *,
@@ -39,3 +40,26 @@ def markdown_table(header: Sequence[str], rows: Iterable[Sequence[object]]) -> l
            "|" + "|".join("---" for _ in header) + "|"]
     out += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
     return out
+
+
+def escape(text: object) -> str:
+    """``str(text)`` with ``& < > " '`` escaped for HTML."""
+    return html.escape(str(text), quote=True)
+
+
+def html_table(header: Sequence[str], rows: Iterable[Sequence[object]], *,
+               caption: str | None = None, css_class: str = "urdfdyn") -> str:
+    """An HTML ``<table>`` (every cell escaped), for ``_repr_html_`` in notebooks.
+
+    Args:
+        header: column titles.
+        rows: cells (converted with ``str``), as many per row as titles.
+        caption: optional caption above the table.
+        css_class: the table's ``class`` attribute.
+    """
+    head = "".join(f"<th>{escape(c)}</th>" for c in header)
+    body = "".join("<tr>" + "".join(f"<td>{escape(c)}</td>" for c in row) + "</tr>"
+                   for row in rows)
+    cap = f"<caption>{escape(caption)}</caption>" if caption else ""
+    return (f'<table class="{escape(css_class)}">{cap}<thead><tr>{head}</tr></thead>'
+            f"<tbody>{body}</tbody></table>")

@@ -6,7 +6,7 @@ import math
 from dataclasses import asdict, dataclass, field
 
 from .._util.jsonio import dumps, to_jsonable
-from .._util.tables import markdown_table, text_table
+from .._util.tables import escape, html_table, markdown_table, text_table
 
 __all__ = ["Row", "CrosscheckReport"]
 
@@ -187,6 +187,26 @@ class CrosscheckReport:
         if base:
             out += ["", base]
         return "\n".join(out)
+
+    def _repr_html_(self) -> str:
+        """Jupyter: the verdict, the table of rows, the diagnoses, as HTML."""
+        header = ("quantity", "status", "max abs err", "max rel err", "tolerance", "worst state")
+        out = [f"<p><b>{escape(self._header())}</b></p>",
+               *(f"<p><b>Warning:</b> {escape(w)}</p>" for w in self.warnings),
+               html_table(header, ((r.quantity, r.status, _num(r.max_abs)
+                                    + (f" {r.unit}" if r.unit else ""), _num(r.max_rel),
+                                    _num(r.tolerance), "-" if r.worst is None else r.worst)
+                                   for r in self.rows))]
+        for r in self.rows:
+            if r.diagnosis:
+                out += [f"<p><i>{escape(r.quantity)}</i> ({escape(r.detail)}):</p><ul>",
+                        *(f"<li>{escape(d.strip())}</li>" for d in r.diagnosis), "</ul>"]
+        if self.skipped:
+            out.append("<p>Skipped: " + escape("; ".join(f"{k} ({v})"
+                                                         for k, v in self.skipped.items()))
+                       + "</p>")
+        base = _base_note(self.joint_names)
+        return "".join(out + ([f"<p>{escape(base)}</p>"] if base else []))
 
     def to_dict(self) -> dict:
         """Plain data, JSON-compatible.

@@ -20,7 +20,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field
 
 from .._util.jsonio import dumps, to_jsonable
-from .._util.tables import text_table
+from .._util.tables import escape, html_table, text_table
 from ..model.urdf_tree import UrdfTree
 
 __all__ = ["Finding", "InspectReport", "INERTIA_RTOL", "INERTIA_ATOL", "SEVERITIES"]
@@ -184,6 +184,26 @@ class InspectReport:
                          f"{' (' + where + ')' if where else ''}: {f.message}")
         lines.append("PASS: no errors" if self.passed else "FAIL: errors found")
         return "\n".join(lines)
+
+    def _repr_html_(self) -> str:
+        """Jupyter: the summary line, the link and joint tables and the findings, as HTML."""
+        summary = self.to_text(quiet=True).splitlines()[0]
+        links = html_table(["link", "mass [kg]", "com [m]", "principal moments [kg·m²]"],
+                           ([link["name"], f"{link['mass']:.6g}" if link["has_inertial"]
+                             else "(none)", _fmt(link["com"]), _fmt(link["principal_moments"])]
+                            for link in self.links), caption="links")
+        joints = html_table(["joint", "type", "parent", "child", "axis", "mimics"],
+                            ([j["name"], j["type"] or "?", j["parent"] or "-", j["child"] or "-",
+                              _fmt(j.get("axis"), 3), j.get("mimic") or "-"]
+                             for j in self.joints), caption="joints")
+        findings = html_table(["severity", "code", "where", "message"],
+                              ([f.severity, f.code, f.where() or "-", f.message]
+                               for f in self.findings),
+                              caption=f"findings: {len(self.errors)} errors, "
+                                      f"{len(self.warnings)} warnings")
+        verdict = "PASS: no errors" if self.passed else "FAIL: errors found"
+        return (f"<p><b>{escape(summary)}</b></p>{links}{joints}{findings}"
+                f"<p><b>{verdict}</b></p>")
 
     def _tree_lines(self) -> list[str]:
         """One line per joint below the root, indented by depth (children by joint name)."""

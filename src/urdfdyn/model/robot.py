@@ -199,6 +199,10 @@ class Robot:
     def __repr__(self) -> str:
         return f"Robot({self.name!r}, nq={self.nq}, nv={self.nv}, source={self.source!r})"
 
+    def _repr_html_(self) -> str:  # Jupyter: summary and the robot at q = 0 (viz.notebook)
+        from ..viz.notebook import robot_html
+        return robot_html(self)
+
     def __reduce__(self) -> Any:  # pickled as its URDF text and load options (robot_recipe)
         return reduce_robot(self, _build)
 
@@ -298,8 +302,7 @@ def _check_structure(urdf: UrdfText, mimic: str = "independent") -> Any:
 def _check_finite(model, urdf: UrdfText) -> None:
     """Refuse NaN/inf in the model (a safety net: lint refuses the spellings urdfdom reads)."""
     for i in range(1, model.njoints):
-        inertia = model.inertias[i]
-        placement = model.jointPlacements[i]
+        inertia, placement = model.inertias[i], model.jointPlacements[i]
         values = np.concatenate([[inertia.mass], inertia.lever, inertia.inertia.ravel(),
                                  placement.translation, placement.rotation.ravel()])
         if not np.all(np.isfinite(values)):

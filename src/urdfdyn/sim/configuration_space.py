@@ -164,12 +164,11 @@ def space_for(engine: Any, robot: Robot | None = None) -> ConfigurationSpace:
         InvalidInput: the engine names a free-flyer base (``root_joint.vx`` ...) but no robot is
             known to integrate its configuration (pass ``robot=``).
     """
-    from ..model.robot import Robot
-
     n = int(engine.n_dof)
-    if robot is None:
+    if robot is None:   # a Robot by what it has (model.robot -> viz -> here stays acyclic)
         found = getattr(engine, "robot", None)
-        robot = found if isinstance(found, Robot) else None
+        robot = found if all(hasattr(found, a) for a in ("is_fixed_base", "angles_from_q",
+                                                           "model", "nv")) else None
     if robot is not None and not robot.is_fixed_base:
         if int(robot.nv) != n:
             raise InvalidInput(f"the engine has {n} velocities but {robot.name} has "

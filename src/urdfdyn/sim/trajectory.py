@@ -189,6 +189,11 @@ class Trajectory:
         return (f"Trajectory({len(self)} samples, {self.n_dof} joints, "
                 f"t = {self.t[0]:g} .. {self.t[-1]:g} s)")
 
+    def _repr_html_(self) -> str:
+        """Jupyter: the summary and, when the run's URDF is found, its playback."""
+        from ..viz.show import trajectory_html
+        return trajectory_html(self)
+
     # ------------------------------------------------------------------ files
     def _arrays(self) -> dict:
         ke, pe = self._energies()
