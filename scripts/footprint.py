@@ -10,8 +10,8 @@ the scripts it installs). Each distribution is attributed to the requirements of
 (core, or an extra: ``[peers]``...) from which it is reachable through ``Requires-Dist``: a
 package reachable from one requirement only counts towards that requirement ("brings"), one
 reachable from several is "shared". "alone" is what leaving the requirement out would save
-(its own size unless shared, and what it alone brings). The script uses the standard library only (and the
-``packaging`` that pip vendors), so it runs in the measured environment itself.
+(its own size unless shared, and what it alone brings). The script uses the standard library
+only (and the ``packaging`` that pip vendors), so it runs in the measured environment itself.
 """
 
 from __future__ import annotations

@@ -26,6 +26,7 @@ __all__ = [
     "SimulationDiverged",
     "OutputError",
     "ViewerError",
+    "MissingDependency",
 ]
 
 
@@ -154,3 +155,15 @@ class ViewerError(UrdfDynError, RuntimeError):
 
     The message includes the server's own log.
     """
+
+
+class MissingDependency(UrdfDynError, ImportError):
+    """An optional package a feature needs is not installed (the message says what to install).
+
+    Attributes:
+        module: the missing package (``"sympy"``); ``extra``: urdfdyn's extra that installs it.
+    """
+
+    def __init__(self, message: str, *, module: str = "", extra: str = ""):
+        super().__init__(message)
+        self.module, self.extra = module, extra

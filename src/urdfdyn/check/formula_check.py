@@ -53,8 +53,14 @@ def check_formula(M: Any = None, C: Any = None, Cdq: Any = None, g: Any = None, 
 
     Raises:
         InvalidFormula: nothing given, an unknown symbol, or a wrong matrix size.
+        MissingDependency: sympy (or, for ``latex``, lark) is not installed.
     """
+    from .._util.optional import require
     from .formula_input import from_objects
+
+    require("sympy", "ud.check_formula")
+    if latex is not None:
+        require("lark", "ud.check_formula(latex=...) (sympy's LaTeX parser)")
 
     planar_arm, robot, where = resolve_arm(arm)
     given = {"M": M, "C": C, "Cdq": Cdq, "g": g, "T": T, "V": V}

@@ -184,6 +184,8 @@ def _planar_base(robot: Robot, ref: ParameterVector) -> tuple[Any, np.ndarray] |
         arm = PlanarArm.from_urdf(cast(Any, robot.urdf))   # a UrdfText is read too
     except UrdfDynError:
         return None
+    from .._util.optional import require
+    require("sympy", "check --regressor of a planar chain (its base parameters, exact)")
     from ..regressors.planar_base import base_parameters
     base = base_parameters(arm.n_dof, links=ref.links)
     return base, base.values(ref.as_dict(), [link.length for link in arm.links])

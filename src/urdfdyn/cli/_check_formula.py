@@ -32,9 +32,13 @@ def run_formula_check(args) -> int:
     import os
 
     from .._util.files import atomic_write_text, check_outputs
+    from .._util.optional import require
     from ..check.formula_check import check_formula_set, resolve_arm
     from ..errors import InvalidInput
 
+    require("sympy", "urdfdyn check --formula/--latex")   # the symbolic extra (exit 2 without)
+    if args.latex:
+        require("lark", "urdfdyn check --latex (sympy's LaTeX parser)")
     if args.formula and args.latex:
         raise InvalidInput("give either --formula FILE.py or --latex FILE.tex, not both")
     if args.engine != "auto":

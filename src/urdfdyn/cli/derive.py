@@ -44,8 +44,10 @@ def register(sub) -> None:
 def run(args) -> int:
     """Run ``urdfdyn derive``; returns the exit code."""
     from .._util.files import atomic_write_text, check_outputs
+    from .._util.optional import require
     from ..errors import InvalidInput
 
+    require("sympy", "urdfdyn derive")   # the symbolic extra: one line, exit 2 without it
     if args.urdf is not None and args.dof is not None:
         raise InvalidInput("give either --dof N or a planar URDF, not both (a URDF's arm has "
                            "its own number of joints)")

@@ -9,10 +9,14 @@ convention, with named parameters (per link ``m``, ``l``, ``r = com_ratio · l``
 
 from __future__ import annotations
 
-from .latex import to_latex
-from .model import SymbolicModel
-from .planar import planar
-from .python_code import numeric, to_python
-from .text import to_text
+from .._util.optional import require
+
+require("sympy", "urdfdyn.symbolic")   # the symbolic extra: a MissingDependency saying so
+
+from .latex import to_latex  # noqa: E402 - after the check that sympy is installed
+from .model import SymbolicModel  # noqa: E402
+from .planar import planar  # noqa: E402
+from .python_code import numeric, to_python  # noqa: E402
+from .text import to_text  # noqa: E402
 
 __all__ = ["planar", "SymbolicModel", "to_latex", "to_python", "to_text", "numeric"]
