@@ -21,7 +21,8 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 PLANAR = str(ROOT / "urdf" / "planar_6dof.urdf")
 XACRO = str(ROOT / "tests" / "data" / "xacro" / "robot" / "arm.urdf.xacro")
 HEAVY = ("yourdfpy", "trimesh", "networkx", "scipy", "matplotlib", "meshcat", "tqdm", "xacro",
-         "example_robot_data", "numba", "dask", "sympy")
+         "example_robot_data", "numba", "dask", "sympy", "playwright", "imageio", "IPython",
+         "nbclient")
 """Optional heavy packages (each costs tens to hundreds of milliseconds to import)."""
 
 
