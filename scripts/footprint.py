@@ -81,6 +81,8 @@ def _groups(requires: dict) -> list[tuple[str, str, tuple[str, ...]]]:
     out = []
     for line in requires.get("urdfdyn", ()):
         req = Requirement(line)
+        if _key(req.name) == "urdfdyn":   # an extra naming others (test = urdfdyn[...])
+            continue
         found = re.search(r'extra == "([^"]+)"', str(req.marker or ""))
         out.append((found.group(1) if found else "core", _key(req.name),
                     tuple(sorted(req.extras))))

@@ -63,12 +63,22 @@ def test_with_sympy_the_same_commands_run(tmp_path):
     assert done.returncode in (0, 1) and "needs" not in done.stderr   # --formula needs no lark
 
 
-def test_the_main_job_runs_without_sympy(tmp_path):
-    for argv in (("check", PLANAR), ("inspect", PLANAR),
+def test_the_main_job_needs_no_extra(tmp_path):
+    """The core install runs the demo and the commands on URDF files (README "Footprint")."""
+    for argv in (("demo", "--out", "demo"), ("check", PLANAR), ("inspect", PLANAR),
                  ("simulate", PLANAR, "--duration", "0.05", "-o", "run.npz"),
+                 ("play", "run.npz", "--html", "run.html"),
                  ("emit", "--dof", "2", "-o", "arm.urdf")):
-        done = run_without(("sympy", "lark"), *argv, cwd=tmp_path)
+        done = run_without(("sympy", "lark", "example_robot_data"), *argv, cwd=tmp_path)
         assert done.returncode == 0, (argv, done.stderr[-1500:])
+    assert (tmp_path / "demo" / "playback.html").is_file() and (tmp_path / "run.html").is_file()
+
+
+def test_robot_names_without_example_robot_data_name_the_robots_extra(tmp_path):
+    done = run_without(("example_robot_data",), "check", "ur5", cwd=tmp_path)
+    lines = done.stderr.strip().splitlines()
+    assert done.returncode == 2 and len(lines) == 1, done.stderr[-1500:]
+    assert 'robot names need the robots extra, pip install "urdfdyn[robots]"' in lines[0]
 
 
 def test_python_api_raises_missing_dependency(tmp_path):

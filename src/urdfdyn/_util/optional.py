@@ -2,7 +2,8 @@
 
 The extras of ``pyproject.toml``: ``symbolic`` (sympy, lark: ``urdfdyn derive``, ``check
 --formula/--latex``, the planar base parameters of ``check --regressor``, ``urdfdyn.symbolic``),
-``notebook`` (running the example notebooks' tests), ``video``, ``peers``, ``cluster``.
+``robots`` (example-robot-data's robots by name), ``notebook`` (running the example notebook's
+test), ``video``, ``peers``, ``cluster``.
 """
 
 from __future__ import annotations
@@ -15,7 +16,8 @@ __all__ = ["EXTRA_OF", "require", "install_hint"]
 
 EXTRA_OF = {"sympy": "symbolic", "lark": "symbolic", "nbclient": "notebook",
             "ipykernel": "notebook", "imageio": "video", "imageio_ffmpeg": "video",
-            "playwright": "video", "dask": "cluster", "distributed": "cluster"}
+            "playwright": "video", "dask": "cluster", "distributed": "cluster",
+            "example_robot_data": "robots"}
 """Importable module -> the extra of urdfdyn that installs it."""
 
 

@@ -116,8 +116,10 @@ def _robots():
     try:
         from example_robot_data import robots_loader
     except Exception as exc:  # not installed, or its import fails (it imports pinocchio)
+        from .._util.optional import install_hint  # the robots extra (README "Footprint")
         raise InvalidUrdf(f"example-robot-data-loaders is not importable ({type(exc).__name__}: "
-                          f"{exc}); install it or give a URDF path") from None
+                          f"{exc}); robot names need the robots extra, {install_hint('robots')}"
+                          ", or give a URDF path") from None
     return robots_loader
 
 
