@@ -158,8 +158,15 @@ class ViewerError(UrdfDynError, RuntimeError):
 
 
 class MissingDependency(UrdfDynError, ImportError):
-    """An optional part is not installed (e.g. the ``video`` extra, or a Chromium executable).
+    """An optional part a feature needs is not installed (the message says what to install).
 
-    The message says what to install: ``pip install "urdfdyn[video]"``, ``apt-get install
-    chromium``.
+    A package of an extra (``symbolic``, ``video``...: ``pip install "urdfdyn[video]"``) or a
+    Chromium executable (``apt-get install chromium``).
+
+    Attributes:
+        module: the missing package (``"sympy"``); ``extra``: urdfdyn's extra that installs it.
     """
+
+    def __init__(self, message: str, *, module: str = "", extra: str = ""):
+        super().__init__(message)
+        self.module, self.extra = module, extra

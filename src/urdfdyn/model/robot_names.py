@@ -117,7 +117,8 @@ def _robots():
         from example_robot_data import robots_loader
     except Exception as exc:  # not installed, or its import fails (it imports pinocchio)
         raise InvalidUrdf(f"example-robot-data-loaders is not importable ({type(exc).__name__}: "
-                          f"{exc}); install it or give a URDF path") from None
+                          f"{exc}); robot names need it (a dependency of urdfdyn: pip install "
+                          "example-robot-data-loaders), or give a URDF path") from None
     return robots_loader
 
 
