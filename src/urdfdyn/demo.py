@@ -4,8 +4,11 @@ Steps: emit the arm's URDF, load it into Pinocchio, cross-check the Lagrangian a
 engines against it, audit the article's energy example (zero torque from q0 = (0.5, 0.8) rad,
 dt = 1 ms, 5 s) with semi-implicit Euler and RK4, run the article's three controllers (gravity only,
 PD + gravity, zero torque) plus computed torque from rest at q = 0, audit energy, torque,
-velocity and position limits (and the runs' sanity warnings), and write plots (PNG) and
-trajectories (``.npz``) to the output folder.
+velocity and position limits (and the runs' sanity warnings), and write plots (PNG),
+trajectories (``.npz``) and the summary (``summary.txt``, the text the CLI prints, and
+``summary.json``, the same as data) to the output folder. Each run has the colour
+:data:`~urdfdyn.viz.scene.RUN_COLOURS` gives its place in the comparison, in every PNG and in
+``playback.html``.
 
 Playback: :func:`write_playback` writes ``playback.html``, the runs overlaid in one offline page.
 """
@@ -22,13 +25,19 @@ import numpy as np
 if TYPE_CHECKING:
     from .sim.compare import Comparison
 
-__all__ = ["run_demo", "DemoReport", "write_playback", "DEFAULT_OUT", "ARTICLE_Q0", "TARGET"]
+__all__ = ["run_demo", "DemoReport", "write_playback", "write_summary", "DEFAULT_OUT",
+           "ARTICLE_Q0", "TARGET", "E_SCALE_NOTE"]
 
 DEFAULT_OUT = "urdfdyn-demo"
 ARTICLE_Q0 = (0.5, 0.8)
 """The article's energy-check start [rad]."""
 TARGET = (1.0, 0.5)
 """The article's PD target [rad]."""
+E_SCALE_NOTE = ("E_scale = max KE + (max V - min V) over the run: the energy the run moves "
+                "around,\nthe scale the drift is relative to (unlike E0, it does not depend on "
+                "where V is zero)")
+"""How the summary explains E_scale (:meth:`~urdfdyn.sim.audits.EnergyAudit.scale`)."""
+SUMMARY_FILES = ("summary.txt", "summary.json")
 
 
 def write_playback(robot, trajectories: dict, out_dir: str) -> str:
@@ -87,6 +96,7 @@ class DemoReport:
             lines.append(f"  {name:<13} {'PASS' if rep.passed else 'FAIL'}  "
                          f"(worst relative error {worst:.1e})")
         lines += ["", "article energy check (zero torque, q0 = (0.5, 0.8) rad, dt = 1 ms, 5 s):"]
+        lines += [f"  {line}" for line in E_SCALE_NOTE.splitlines()]
         for name, audit in self.article_energy.items():
             lines.append(f"  {name:<20} max |E - E0| = {audit.max_drift:.3e} J = "
                          f"{audit.max_drift_rel:.2e} of E_scale {audit.scale:.3g} J")
@@ -100,6 +110,9 @@ class DemoReport:
         lines += ["", f"controllers from rest at q = 0, 3 s, RK4, dt = 1 ms, target "
                       f"{TARGET} rad, torque limits from the URDF:",
                   self.comparison.to_text(), ""]
+        lines += ["limits ok: torque within the URDF's effort, velocity within its velocity "
+                  "limit and angles", "  within its lower/upper limits, at every recorded "
+                  "sample (and every step's extremes)"]
         lines.append("do runs stay within motor limits (torque) and joint limits (velocity, "
                      "position)? " +
                      ("yes, for every controller" if self.limits_ok else "no:"))
@@ -113,6 +126,43 @@ class DemoReport:
         lines.append(f"playback: {self.playback} (open it in a browser; it works offline)")
         lines.append(f"wrote {len(self.files)} files to {self.out_dir}/ in {self.seconds:.1f} s")
         return "\n".join(lines)
+
+    def to_dict(self) -> dict:
+        """The summary as data (``summary.json``): verdicts and numbers, no prose."""
+        crosschecks = {name: {"passed": rep.passed, "samples": rep.samples}
+                       for name, rep in self.crosschecks.items()}
+        energy = {name: {"max_drift_J": a.max_drift, "max_drift_rel": a.max_drift_rel,
+                         "E_scale_J": a.scale, "E0_J": a.initial}
+                  for name, a in self.article_energy.items()}
+        rows = [{"controller": r.name, "max_tau_Nm": list(r.max_tau), "limits_ok": r.limits_ok,
+                 "failed_limits": list(r.failed_limits), "final_error_rad": r.final_error,
+                 "rms_error_rad": r.rms_error, "max_drift_J": r.max_drift,
+                 "drift_rel": r.drift_rel, "saturations": r.saturations}
+                for r in self.comparison.rows]
+        return {"urdf": self.urdf_path, "passed": self.passed, "limits_ok": self.limits_ok,
+                "limits_checked": ["torque", "velocity", "position"],
+                "crosschecks": crosschecks, "article_energy": energy,
+                "article_metric_rel_E0": self.article_metric, "E_scale": E_SCALE_NOTE,
+                "controllers": rows, "playback": self.playback,
+                "files": [os.path.basename(f) for f in self.files], "seconds": self.seconds}
+
+
+def write_summary(report: DemoReport) -> list:
+    """Write ``summary.txt`` and ``summary.json`` into the report's folder, atomically.
+
+    ``summary.txt`` is :meth:`DemoReport.to_text` (what ``urdfdyn demo`` prints),
+    ``summary.json`` is :meth:`DemoReport.to_dict`.
+
+    Returns:
+        The two paths.
+    """
+    from ._util.files import atomic_write_text
+    from ._util.jsonio import dumps
+
+    txt, js = (os.path.join(report.out_dir, name) for name in SUMMARY_FILES)
+    atomic_write_text(txt, report.to_text() + "\n")
+    atomic_write_text(js, dumps(report.to_dict()) + "\n")
+    return [txt, js]
 
 
 def run_demo(out_dir: str | os.PathLike = DEFAULT_OUT, *, samples: int = 1000,
@@ -158,16 +208,22 @@ def run_demo(out_dir: str | os.PathLike = DEFAULT_OUT, *, samples: int = 1000,
     }
     comparison = compare_controllers(ref, q0, q0, controllers, duration=3.0, dt=1e-3,
                                      target=TARGET, integrator="rk4")
+    from .viz.scene import RUN_COLOURS
+
     audits = {}
-    for name, traj in comparison.trajectories.items():
+    for k, (name, traj) in enumerate(comparison.trajectories.items()):
         audits[name] = traj.torque_audit()
         files.append(traj.save(os.path.join(out_dir, f"{name}.npz")))
-        files.append(plot_trajectory(traj, os.path.join(out_dir, f"{name}.png")))
+        files.append(plot_trajectory(traj, os.path.join(out_dir, f"{name}.png"),
+                                     colour=RUN_COLOURS[k % len(RUN_COLOURS)]))
     files.append(plot_comparison(comparison, os.path.join(out_dir, "comparison.png")))
     playback = write_playback(ref.robot, comparison.trajectories, out_dir)
     if playback:
         files.append(playback)
-    return DemoReport(out_dir=out_dir, urdf_path=urdf_path, crosschecks=checks,
-                      article_energy=article, article_metric=article_metric,
-                      comparison=comparison, torque_audits=audits,
-                      files=files, playback=playback, seconds=time.perf_counter() - start)
+    files += [os.path.join(out_dir, name) for name in SUMMARY_FILES]
+    report = DemoReport(out_dir=out_dir, urdf_path=urdf_path, crosschecks=checks,
+                        article_energy=article, article_metric=article_metric,
+                        comparison=comparison, torque_audits=audits,
+                        files=files, playback=playback, seconds=time.perf_counter() - start)
+    write_summary(report)
+    return report

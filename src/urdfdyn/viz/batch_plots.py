@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .plots import _figure, _save
+from .plots import _figure, _legend, _save, _steady
 
 if TYPE_CHECKING:
     from ..sim.trajectory_batch import TrajectoryBatch
@@ -38,8 +38,9 @@ def plot_batch(batch: TrajectoryBatch, path: str | os.PathLike, title: str | Non
             ax.plot(batch.t, mid[:, j], color=color, label=name)
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
+        _steady(ax, 1e-3)
+        _legend(ax)
     ax_v.set_xlabel("t [s]")
-    ax_q.legend(loc="upper right", fontsize="small", ncol=min(batch.n_dof, 6))
     diverged = len(batch.diverged)
     ax_q.set_title(title or f"{len(batch)} runs: median and 5-95 % band"
                    + (f" ({diverged} diverged)" if diverged else ""))

@@ -12,7 +12,8 @@ import numpy as np
 
 from .._util.files import atomic_write_bytes
 
-__all__ = ["plot_trajectory", "plot_energy", "plot_comparison"]
+__all__ = ["plot_trajectory", "plot_energy", "plot_comparison", "trajectory_figure",
+           "energy_figure", "comparison_figure"]
 
 
 def _figure(rows: int, height: float = 2.6):
@@ -32,87 +33,160 @@ def _save(fig, path) -> str:
     return os.fspath(path)
 
 
-def _limits(ax, values, colors, label):
-    drawn = False
-    for value, color in zip(values, colors, strict=True):
+def _legend(ax) -> None:
+    """One legend entry per label, outside the data: to the right of the axes."""
+    handles, labels = ax.get_legend_handles_labels()
+    unique = dict(zip(labels, handles, strict=True))
+    if unique:
+        ax.legend(unique.values(), unique.keys(), loc="upper left", bbox_to_anchor=(1.01, 1.0),
+                  fontsize=8, borderaxespad=0.0)
+
+
+MIN_SPAN_REL = 0.01
+"""Smallest y span of a data axis, as a fraction of the largest |value| it shows."""
+
+
+def _steady(ax, floor: float) -> None:
+    """Plain tick labels and a minimum y span: a constant signal is drawn flat.
+
+    The span is at least ``floor`` [axis unit] and :data:`MIN_SPAN_REL` of the largest |value|;
+    labels have no offset and no ×1e-14, so rounding noise is not magnified into apparent drift.
+    """
+    ys = [np.asarray(line.get_ydata(), float) for line in ax.get_lines()]
+    ys = [y[np.isfinite(y)] for y in ys if np.size(y)]
+    values = np.concatenate(ys) if ys else np.zeros(0)
+    if values.size:
+        lo, hi = float(values.min()), float(values.max())
+        need = max(floor, MIN_SPAN_REL * max(abs(lo), abs(hi)))
+        if hi - lo < need:
+            mid = (lo + hi) / 2
+            ax.set_ylim(mid - need / 2, mid + need / 2)
+    ax.ticklabel_format(axis="y", style="plain", useOffset=False)
+
+
+def _limits(ax, values, colors, names, what: str, unit: str) -> None:
+    for value, color, name in zip(values, colors, names, strict=True):
         if np.isfinite(value):
             for sign in (1, -1):
                 ax.axhline(sign * value, color=color, ls="--", lw=0.8, alpha=0.7,
-                           label=label if not drawn else None)
-                drawn = True
+                           label=f"{name} {what} limit ±{value:g} {unit}")
 
 
-def plot_trajectory(traj, path, title: str | None = None) -> str:
-    """Joint angles [rad], velocities [rad/s] and torques [N·m] against time [s].
+def _title(fig, text: str, colour: str | None) -> None:
+    if colour is None:
+        fig.suptitle(text)
+    else:   # the run's colour, as in playback.html's legend
+        fig.suptitle(text, color="white", backgroundcolor=colour)
 
-    The torque and velocity limits (dashed) and finite position limits are drawn.
+
+def plot_trajectory(traj, path, title: str | None = None, colour: str | None = None) -> str:
+    """Write :func:`trajectory_figure` as a PNG at ``path``; returns the path."""
+    return _save(trajectory_figure(traj, title, colour), path)
+
+
+def trajectory_figure(traj, title: str | None = None, colour: str | None = None):
+    """A matplotlib ``Figure`` (Agg canvas): angles, velocities and torques against time.
+
+    Angles [rad], velocities [rad/s], torques [N·m], time [s].
+
+    The torque and velocity limits (dashed), finite position limits (dashed) and, where it
+    differs from the applied torque, the commanded torque (dotted) are drawn; every line is
+    labelled in the legends (right of the plots). ``colour`` ('#rrggbb', e.g. the run's
+    :data:`~urdfdyn.viz.scene.RUN_COLOURS` entry) marks the title.
     """
     fig, (ax_q, ax_v, ax_t) = _figure(3)
     colors = [f"C{i % 10}" for i in range(traj.n_dof)]
     for i, name in enumerate(traj.joint_names):
         ax_q.plot(traj.t, traj.q[:, i], color=colors[i], label=name)
         ax_v.plot(traj.t, traj.dq[:, i], color=colors[i], label=name)
-        ax_t.plot(traj.t, traj.tau[:, i], color=colors[i], label=name)
+        ax_t.plot(traj.t, traj.tau[:, i], color=colors[i], label=f"{name} applied")
         if np.any(traj.tau_cmd[:, i] != traj.tau[:, i]):
-            ax_t.plot(traj.t, traj.tau_cmd[:, i], color=colors[i], lw=0.7, ls=":")
-        for bound in (traj.lower[i], traj.upper[i]):
+            ax_t.plot(traj.t, traj.tau_cmd[:, i], color=colors[i], lw=0.7, ls=":",
+                      label=f"{name} commanded")
+        for bound, side in ((traj.lower[i], "lower"), (traj.upper[i], "upper")):
             if np.isfinite(bound):
-                ax_q.axhline(bound, color=colors[i], ls="--", lw=0.8, alpha=0.7)
-    _limits(ax_v, traj.velocity_limits, colors, "velocity limit")
-    _limits(ax_t, traj.torque_limits, colors, "torque limit")
+                ax_q.axhline(bound, color=colors[i], ls="--", lw=0.8, alpha=0.7,
+                             label=f"{name} {side} limit {bound:g} rad")
+    _limits(ax_v, traj.velocity_limits, colors, traj.joint_names, "velocity", "rad/s")
+    _limits(ax_t, traj.torque_limits, colors, traj.joint_names, "torque", "N·m")
     ax_q.set_ylabel("joint angle q [rad]")
     ax_v.set_ylabel("velocity dq [rad/s]")
     ax_t.set_ylabel("torque τ [N·m]")
     ax_t.set_xlabel("time t [s]")
-    for ax in (ax_q, ax_v, ax_t):
+    for ax, floor in ((ax_q, 1e-3), (ax_v, 1e-3), (ax_t, 1e-3)):
         ax.grid(alpha=0.3)
-    ax_q.legend(loc="upper right", fontsize=8)
-    if np.isfinite(traj.torque_limits).any():
-        ax_t.legend(loc="upper right", fontsize=8)
-    fig.suptitle(title or f"{traj.metadata.get('robot', 'robot')}: "
-                 f"{traj.metadata.get('controller', '')}, {traj.metadata.get('integrator', '')}")
-    return _save(fig, path)
+        _steady(ax, floor)
+        _legend(ax)
+    _title(fig, title or f"{traj.metadata.get('robot', 'robot')}: "
+           f"{traj.metadata.get('controller', '')}, {traj.metadata.get('integrator', '')}",
+           colour)
+    return fig
 
 
 def plot_energy(traj, path, title: str | None = None) -> str:
-    """Kinetic, potential and total energy [J], and the energy-balance drift [J] over time."""
+    """Write :func:`energy_figure` as a PNG at ``path``; returns the path."""
+    return _save(energy_figure(traj, title), path)
+
+
+def energy_figure(traj, title: str | None = None):
+    """A ``Figure``: kinetic, potential and total energy [J] and the energy-balance drift [J].
+
+    The title gives the drift relative to E_scale = max KE + (max V − min V) over the run.
+    """
     audit = traj.energy_audit()
     fig, (ax_e, ax_d) = _figure(2)
     ax_e.plot(traj.t, traj.kinetic_energy, label="kinetic")
     ax_e.plot(traj.t, traj.potential_energy, label="potential")
     ax_e.plot(traj.t, traj.total_energy, label="total", color="k")
     ax_e.set_ylabel("energy [J]")
-    ax_e.legend(loc="upper right", fontsize=8)
-    ax_d.plot(traj.t, audit.drift, color="C3")
+    ax_d.plot(traj.t, audit.drift, color="C3", label="drift E − E0 − W")
     ax_d.set_ylabel("drift E − E0 − W [J]")
     ax_d.set_xlabel("time t [s]")
+    _steady(ax_e, 1e-6)
+    ax_d.ticklabel_format(axis="y", useOffset=False)   # the drift itself: its own scale
     for ax in (ax_e, ax_d):
         ax.grid(alpha=0.3)
+        _legend(ax)
     fig.suptitle(title or f"energy audit: max drift {audit.max_drift:.2e} J "
-                 f"({audit.max_drift_rel:.1e} of E_scale {audit.scale:.3g} J)")
-    return _save(fig, path)
+                 f"({audit.max_drift_rel:.1e} of E_scale = max KE + ΔV = {audit.scale:.3g} J)")
+    return fig
 
 
 def plot_comparison(comparison, path, title: str | None = None) -> str:
-    """Controller comparison: every joint's angle [rad] and torque [N·m] per controller."""
+    """Write :func:`comparison_figure` as a PNG at ``path``; returns the path."""
+    return _save(comparison_figure(comparison, title), path)
+
+
+def comparison_figure(comparison, title: str | None = None):
+    """A ``Figure`` of a controller comparison: each joint's angle [rad] and torque [N·m] per run.
+
+    Run k is drawn in ``RUN_COLOURS[k]``, the colour its robot and trace have in the playback
+    page (:func:`urdfdyn.viz.export_html` of the same runs in the same order).
+    """
+    from .scene import RUN_COLOURS
+
     trajs = comparison.trajectories
     first = next(iter(trajs.values()))
     n = first.n_dof
     fig, axes = _figure(2 * n, height=2.0)
     for k, (name, traj) in enumerate(trajs.items()):
+        colour = RUN_COLOURS[k % len(RUN_COLOURS)]
         for i in range(n):
-            axes[i].plot(traj.t, traj.q[:, i], color=f"C{k}", label=name)
-            axes[n + i].plot(traj.t, traj.tau[:, i], color=f"C{k}", label=name)
+            axes[i].plot(traj.t, traj.q[:, i], color=colour, label=name)
+            axes[n + i].plot(traj.t, traj.tau[:, i], color=colour, label=name)
     for i, joint in enumerate(first.joint_names):
         axes[i].set_ylabel(f"{joint} q [rad]")
         axes[n + i].set_ylabel(f"{joint} τ [N·m]")
         lim = first.torque_limits[i]
         if np.isfinite(lim):
             for sign in (1, -1):
-                axes[n + i].axhline(sign * lim, color="k", ls="--", lw=0.8, alpha=0.6)
+                axes[n + i].axhline(sign * lim, color="k", ls="--", lw=0.8, alpha=0.6,
+                                    label=f"torque limit ±{lim:g} N·m")
     for ax in axes:
         ax.grid(alpha=0.3)
+        _steady(ax, 1e-3)
+    _legend(axes[0])        # the runs
+    _legend(axes[n])        # the runs and the torque limit
     axes[-1].set_xlabel("time t [s]")
-    axes[0].legend(loc="upper right", fontsize=8)
     fig.suptitle(title or "controller comparison (dashed: torque limits)")
-    return _save(fig, path)
+    return fig
