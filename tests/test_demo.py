@@ -39,7 +39,8 @@ def test_demo_report(demo):
 def test_demo_files(demo):
     out, report = demo
     names = set(os.listdir(out))
-    for name in ("planar_2dof.urdf", "comparison.png", "summary.txt", "summary.json", "pd_gravity.npz", "pd_gravity.png",
+    for name in ("planar_2dof.urdf", "comparison.png", "summary.txt", "summary.json",
+                 "pd_gravity.npz", "pd_gravity.png",
                  "zero_torque.npz", "gravity_only.npz", "computed_torque.npz",
                  "energy_article_semi_implicit_euler.png", "article_rk4.npz"):
         assert name in names

@@ -147,16 +147,44 @@ def plan(text: str) -> list[dict]:
     return steps
 
 
+def _placeholders(body: str) -> list[str]:
+    """Shell lines (comments cut) with a ``...``/``…`` argument or an ``<ANGLE>`` placeholder."""
+    bad = []
+    for line in body.splitlines():
+        code = re.split(r"(?:^|\s)#", line, maxsplit=1)[0]
+        if any(tok in ("...", "…") for tok in code.split()) or re.search(r"<[A-Za-z_]+>", code):
+            bad.append(line)
+    return bad
+
+
 def test_blocks_are_found_and_marked():
-    """The parser sees every block of the README and knows every kind and marker."""
+    """The parser sees every block of the README, knows every kind and marker, and no shell
+    block has a placeholder argument."""
     text = (ROOT / "README.md").read_text(encoding="utf-8")
     steps = plan(text)
     assert len(steps) >= 20
-    assert all("..." not in s["input"].replace("...]", "") or s["lang"] == "python"
-               for s in steps if s["lang"] == "bash"), "a '...' placeholder in a shell block"
-    assert blocks("x\n<!-- readme: exit 1 -->\n```bash\nfalse\n```\n")[0]["markers"] == ["exit 1"]
+    bad = [(s["line"], line) for s in steps if s["lang"] == "bash"
+           for line in _placeholders(s["input"])]
+    assert bad == []
+    assert _placeholders("urdfdyn simulate a.urdf ... -o run.npz  # fine: ...\n") != []
+    assert blocks("x\n<!-- readme: exit 1 -->\n```bash\nfalse\n```\n")[0]["markers"] == \
+        ["exit 1"]
     with pytest.raises(ValueError, match="without a kind"):
         blocks("```\nls\n```\n")
+    with pytest.raises(ValueError, match="unknown marker"):
+        plan("x\n## Set up\n\n## Next\n<!-- readme: network -->\n```bash\ncurl x\n```\n")
+
+
+def test_sample_check_report_is_current(monkeypatch, capsys):
+    """The Quick start's sample `urdfdyn check` table is what the command prints now."""
+    from urdfdyn.cli.main import main
+
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    head = "PASS: lagrangian vs pinocchio, 2 DOF, 1000 random states (seed 0)"
+    (sample,) = [b["body"] for b in blocks(text) if b["body"].startswith(head)]
+    monkeypatch.chdir(ROOT)
+    assert main(["check", "urdf/planar_2dof.urdf", "--engine", "lagrangian"]) == 0
+    assert capsys.readouterr().out == sample
 
 
 @pytest.mark.slow
