@@ -4,11 +4,12 @@ What runs, and how (the README says the same under "The README is tested"):
 
 - The folder is a fresh copy of the repository's tracked files (``git ls-files``; without git, the
   tree minus caches and build output) in a temporary directory: a reader's fresh clone.
-- Fenced blocks are run in the order they appear. Every fence must name its kind: ```` ```bash ````
-  blocks run with ``bash -e`` (stop at the first failing command), ```` ```python ```` blocks each
-  in a fresh ``python`` process (so each Python block carries its own imports: a reader may paste
-  any one alone; files written by earlier blocks are there, variables are not). Output and other
-  non-runnable kinds (``text``, ``latex``, ``json``, ...) are not run.
+- Fenced blocks are run in the order they appear. Every fence must name its kind (a bare fence
+  is an error, so no command hides in one): ```` ```bash ```` (or ``sh``, ``shell``) blocks run
+  with ``bash -e`` (stop at the first failing command), ```` ```python ```` (or ``py``) blocks
+  each in a fresh ``python`` process (so each Python block carries its own imports: a reader may
+  paste any one alone; files written by earlier blocks are there, variables are not). Output and
+  other kinds (``text``, ``latex``, ``json``, ``html``, ...) are not run.
 - Markers, an HTML comment on the line before a block:
   ``<!-- readme: browser -->`` the block needs a browser (or serves one forever): not run;
   ``<!-- readme: exit N -->`` the block stops with exit code N (a command shown failing on
@@ -34,8 +35,9 @@ import time
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-RUNNABLE = {"bash", "python"}
-NOT_RUN = {"text", "latex", "tex", "json", "toml", "yaml", "xml", "csv", "markdown", "console"}
+RUNNABLE = {"bash": "bash", "sh": "bash", "shell": "bash", "python": "python", "py": "python"}
+"""Fence kinds that run, and as what; every other named kind (text, latex, json, html, ...) is
+shown, not run."""
 MARKER = re.compile(r"<!--\s*readme:\s*(.*?)\s*-->")
 FENCE = re.compile(r"^```(\S*)\s*$")
 BLOCK_TIMEOUT = 600.0
@@ -123,11 +125,9 @@ def plan(text: str) -> list[dict]:
     setup = setup_lines(text)
     steps = []
     for block in blocks(text):
-        lang, markers = block["lang"], block["markers"]
-        if lang not in RUNNABLE:
-            if lang not in NOT_RUN:
-                raise ValueError(f"README.md:{block['line']}: unknown block kind {lang!r}; "
-                                 f"runnable: {sorted(RUNNABLE)}, not run: {sorted(NOT_RUN)}")
+        markers = block["markers"]
+        lang = RUNNABLE.get(block["lang"])
+        if lang is None:
             continue
         unknown = [m for m in markers if m != "browser" and not re.fullmatch(r"exit \d+", m)]
         if unknown:
@@ -143,7 +143,7 @@ def plan(text: str) -> list[dict]:
         expect = next((int(m.split()[1]) for m in markers if m.startswith("exit ")), 0)
         cmd = ["bash", "-e"] if lang == "bash" else [sys.executable, "-"]
         steps.append({"line": block["line"], "lang": lang, "cmd": cmd, "input": body,
-                      "expect": expect})
+                      "expect": expect, "setup": block["line"] in setup})
     return steps
 
 
@@ -196,9 +196,9 @@ def test_every_readme_block_runs(tmp_path):
     fresh_copy(work)
     env = environment(tmp_path / "bin")
     failures, timings = [], []
-    only = os.environ.get("URDFDYN_README_FROM")   # debugging: start at this README line
+    only = os.environ.get("URDFDYN_README_FROM")   # debugging: from this line (and the set-up)
     for step in steps:
-        if only and step["line"] < int(only):
+        if only and step["line"] < int(only) and not step["setup"]:
             continue
         start = time.perf_counter()
         try:
