@@ -33,10 +33,11 @@ def _save(fig, path) -> str:
     return os.fspath(path)
 
 
-def _legend(ax) -> None:
-    """One legend entry per label, outside the data: to the right of the axes."""
+def _legend(ax, only: str | None = None) -> None:
+    """One legend entry per label (those containing ``only``, if given), right of the axes."""
     handles, labels = ax.get_legend_handles_labels()
-    unique = dict(zip(labels, handles, strict=True))
+    unique = {label: h for label, h in zip(labels, handles, strict=True)
+              if only is None or only in label}
     if unique:
         ax.legend(unique.values(), unique.keys(), loc="upper left", bbox_to_anchor=(1.01, 1.0),
                   fontsize=8, borderaxespad=0.0)
@@ -187,6 +188,8 @@ def comparison_figure(comparison, title: str | None = None):
         _steady(ax, 1e-3)
     _legend(axes[0])        # the runs
     _legend(axes[n])        # the runs and the torque limit
+    for ax in axes[n + 1:]:
+        _legend(ax, only="limit")
     axes[-1].set_xlabel("time t [s]")
     fig.suptitle(title or "controller comparison (dashed: torque limits)")
     return fig
