@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InvalidInput
+from .end_effector import end_effector_frame
 
 __all__ = ["Frames", "Run", "build_frames", "as_runs", "ROOT", "end_effector_frame", "MAX_FPS",
            "MAX_FRAMES", "MAX_PAGE_BYTES", "page_bytes", "check_float32", "FLOAT32_MAX",
@@ -184,49 +185,6 @@ def as_runs(trajectories, nv: int, nq: int | None = None, model=None) -> tuple:
     if len(set(nodes)) != len(nodes):
         raise InvalidInput(f"run names must stay distinct as meshcat nodes, got {nodes}")
     return runs
-
-
-EE_WORDS = frozenset({"tcp", "tool", "ee", "hand", "effector"})
-"""Name parts (split at non-letters) that mark a link as the end effector: ``panda_hand_tcp``,
-``tool0``, ``ee_link``, ``end_effector``."""
-
-
-def end_effector_frame(model, ee_frame: str | None = None) -> int:
-    """Index of the traced frame.
-
-    ``ee_frame`` if given, else ``tip`` if the model has one, else a link at the end of the
-    robot's first chain: from the root, follow the joints while each has exactly one child joint;
-    the joint where the tree branches (a gripper's fingers) or ends is the end of the chain. Of
-    the links rigidly attached to that joint, the last whose name has a part in
-    :data:`EE_WORDS` (``tcp``, ``tool``, ``ee``, ``hand``, ``effector``), else the last link.
-    The Panda traces ``panda_hand_tcp`` (its fingers branch after the wrist), the UR5 ``tool0``.
-
-    Raises:
-        InvalidInput: ``ee_frame`` is not a frame of the model (the message lists them).
-    """
-    import re
-
-    names = [f.name for f in model.frames]
-    if ee_frame is not None:
-        if ee_frame not in names:
-            raise InvalidInput(f"no frame {ee_frame!r} in {model.name}; frames: "
-                               f"{', '.join(names)}")
-        return names.index(ee_frame)
-    if "tip" in names:
-        return names.index("tip")
-    children: dict[int, list[int]] = {}
-    for j in range(1, model.njoints):
-        children.setdefault(int(model.parents[j]), []).append(j)
-    joint = 0
-    while len(children.get(joint, [])) == 1:
-        joint = children[joint][0]
-    links = [i for i, f in enumerate(model.frames)
-             if f.parentJoint == joint and "BODY" in str(f.type)]
-    if not links:   # no link on that joint (a model without bodies): its last frame
-        links = [i for i, f in enumerate(model.frames) if f.parentJoint == joint] or [0]
-    named = [i for i in links
-             if EE_WORDS.intersection(re.split(r"[^a-z]+", names[i].lower()))]
-    return (named or links)[-1]
 
 
 MAX_FPS = 240.0
