@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InvalidInput
+from .end_effector import end_effector_frame
 
 __all__ = ["Frames", "Run", "build_frames", "as_runs", "ROOT", "end_effector_frame", "MAX_FPS",
            "MAX_FRAMES", "MAX_PAGE_BYTES", "page_bytes", "check_float32", "FLOAT32_MAX",
@@ -184,27 +185,6 @@ def as_runs(trajectories, nv: int, nq: int | None = None, model=None) -> tuple:
     if len(set(nodes)) != len(nodes):
         raise InvalidInput(f"run names must stay distinct as meshcat nodes, got {nodes}")
     return runs
-
-
-def end_effector_frame(model, ee_frame: str | None = None) -> int:
-    """Index of the traced frame.
-
-    ``ee_frame`` if given, else ``tip`` if the model has one, else the last frame attached to the
-    deepest joint (the end of the kinematic chain).
-
-    Raises:
-        InvalidInput: ``ee_frame`` is not a frame of the model (the message lists them).
-    """
-    names = [f.name for f in model.frames]
-    if ee_frame is not None:
-        if ee_frame not in names:
-            raise InvalidInput(f"no frame {ee_frame!r} in {model.name}; frames: "
-                               f"{', '.join(names)}")
-        return names.index(ee_frame)
-    if "tip" in names:
-        return names.index("tip")
-    deepest = max(range(len(names)), key=lambda i: (model.frames[i].parentJoint, i))
-    return deepest
 
 
 MAX_FPS = 240.0
