@@ -381,10 +381,12 @@ def test_readme_commands_run_as_pasted(tmp_path, monkeypatch, capsys):
                 for x in argv[1:]]
         assert main(argv) == code, argv
         outputs.append(capsys.readouterr().out.replace(str(ROOT) + "/", ""))
-    shown = re.findall(r"```\n(urdfdyn diff: .*?)\n```", _readme_section(), flags=re.S)
+    shown = re.findall(r"```(?:text)?\n(urdfdyn diff: .*?)\n```", _readme_section(), flags=re.S)
     assert shown and outputs[0].strip() == shown[0]
     assert (tmp_path / "diff.json").is_file()
-    assert "no structural change" in outputs[2]
+    xacro = next(i for i, (argv, _) in enumerate(commands)
+                 if any(a.endswith(".xacro") for a in argv))
+    assert "no structural change" in outputs[xacro]
 
 
 def test_equal_spellings_are_no_change(tmp_path):

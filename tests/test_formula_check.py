@@ -337,7 +337,8 @@ def test_the_readme_shows_each_report_as_printed(capsys):
     (numbers at rounding level, ~1e-15, masked: they may differ in the last digit elsewhere)."""
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
     section = readme.split("## Checking formulas", 1)[1].split("\n## ", 1)[0]
-    pairs = re.findall(r"```\n(urdfdyn check [^\n]+)\n```\n\n```\n(.*?)\n```", section, re.S)
+    pairs = re.findall(r"```(?:bash)?\n(urdfdyn check [^\n]+)\n```\n\n```(?:text)?\n(.*?)\n```",
+                       section, re.S)
     assert len(pairs) == 3
 
     def masked(text: str) -> str:

@@ -315,7 +315,8 @@ def test_readme_block_runs_and_prints_its_output():
 
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
     section = readme.split("### The PyBullet peer", 1)[1].split("\n### ", 1)[0]
-    code, shown = re.findall(r"```python\n(.*?)\n```\n```\n(.*?)\n```", section, re.S)[0]
+    code, shown = re.findall(r"```python\n(.*?)\n```\n\n?```(?:text)?\n(.*?)\n```", section,
+                             re.S)[0]
     result = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
                             text=True, timeout=300, env={"PYTHONPATH": str(ROOT / "src"),
                                                          "PATH": "/usr/bin:/bin"})
