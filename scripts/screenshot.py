@@ -28,8 +28,9 @@ from support.chromium import launch, open_playback, seek  # noqa: E402
 from urdfdyn.cli.main import main as urdfdyn  # noqa: E402
 from urdfdyn.demo import run_demo  # noqa: E402
 
-RUNS = ("pd_gravity", "gravity_only", "zero_torque", "computed_torque")
-"""The demo's controller runs, in the report's legend order."""
+RUNS = ("gravity_only", "pd_gravity", "zero_torque", "computed_torque")
+"""The demo's controller runs, in its own order (so each has the colour it has in the demo's
+PNGs and playback.html: colours follow the order of the runs)."""
 
 
 def _report(folder: pathlib.Path, demo) -> str:

@@ -280,3 +280,14 @@ def test_inspect_reports_a_model_that_differs_from_its_reading():
     (finding,) = [f for f in ctx.findings if f.code == "pinocchio-differs"]
     assert finding.link == "l1" and "ignored the <inertial> of link l1" in finding.message
     assert "Inertial: mass [1.5_0] is not a float" in finding.message
+
+
+def test_a_saved_trajectory_given_as_a_urdf_is_named_as_such(tmp_path):
+    """An .npz passed where a URDF belongs (play --urdf run.npz, view run.npz) is called a saved
+    trajectory, not a UTF-16 or binary URDF."""
+    import numpy as np
+
+    path = tmp_path / "run.npz"
+    np.savez(path, t=np.zeros(3))
+    with pytest.raises(InvalidUrdf, match=r"NumPy \.npz archive \(a saved trajectory\?\)"):
+        read_urdf(path)

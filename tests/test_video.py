@@ -191,3 +191,52 @@ def test_records_inside_an_asyncio_event_loop(videos, run, tmp_path):
 
     asyncio.run(inside())
     assert read(out).shape[1:] == (48, 64, 3)
+
+
+def test_gif_durations_keep_real_time():
+    """GIF stores 10 ms steps: frame k starts at k / fps rounded to 10 ms, so a run plays in
+    real time (to within 5 ms over the whole run, not 10 % fast as 60 ms frames at 15 fps)."""
+    from urdfdyn.viz.video import gif_durations
+
+    for fps, count in ((15.0, 31), (30.0, 61), (20.0, 13), (7.0, 50)):
+        d = gif_durations(count, fps)
+        assert len(d) == count and all(x % 10 == 0 and x >= 10 for x in d)
+        assert abs(sum(d) - 1000.0 * count / fps) <= 5.0, (fps, d)
+    assert set(gif_durations(31, 15.0)) == {60, 70}
+
+
+@pytest.mark.browser
+def test_video_legend_is_a_band_above_the_scene(run, tmp_path):
+    """In a video frame the legend never covers the robot: it is a band above meshcat's pane,
+    even at 480×270 (in the playback page it floats over the scene's top left)."""
+    from support.chromium import chromium_path, launch, open_playback
+
+    if chromium_path() is None:
+        if REQUIRE:
+            pytest.fail("URDFDYN_REQUIRE_BROWSER=1 but no Chromium")
+        pytest.skip("no Chromium")
+    pytest.importorskip("playwright")
+    from playwright.sync_api import sync_playwright
+
+    from urdfdyn.viz import build_frames
+    from urdfdyn.viz.html_export import build_html
+    from urdfdyn.viz.video import video_page
+
+    path, traj = run
+    robot = ud.load(URDF2)
+    page_path = tmp_path / "video.html"
+    page_path.write_text(video_page(build_html(robot, build_frames(robot, traj, FPS))),
+                         encoding="utf-8")
+    with sync_playwright() as p:
+        browser = launch(p)
+        try:
+            page, errors = open_playback(browser, str(page_path), width=WIDTH, height=HEIGHT)
+            legend = page.evaluate("() => document.getElementById('urdfdyn-legend')"
+                                   ".getBoundingClientRect().toJSON()")
+            pane = page.evaluate("() => document.getElementById('meshcat-pane')"
+                                 ".getBoundingClientRect().toJSON()")
+        finally:
+            browser.close()
+    assert not errors, errors
+    # 0.5 px: layout rounding of fractional CSS sizes
+    assert legend["bottom"] <= pane["top"] + 0.5 and pane["height"] >= 0.6 * HEIGHT, (legend, pane)

@@ -267,7 +267,8 @@ def test_simulate_records_the_xacro_args_and_play_reads_the_xacro_source(capsys,
     assert code == 0 and page.stat().st_size > 0, err
     code, _, err = run(capsys, "play", run_npz, "--urdf", XACRO, "--package-dir", PACKAGES,
                        "--html", page)          # other arguments: another URDF
-    assert code == 2 and "sha256 differs" in err
+    # --urdf plays it anyway (issue 15), saying that it differs and that the dynamics do
+    assert code == 0 and "sha256 differs" in err and "the dynamics differ" in err, err
     page.unlink()
     code, _, err = run(capsys, "play", run_npz, "--html", page)   # the recorded file and args
     assert code == 0 and page.stat().st_size > 0, err

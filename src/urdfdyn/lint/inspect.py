@@ -4,7 +4,8 @@
 broken files that a parser would reject or quietly repair. The rules are functions registered in
 :mod:`urdfdyn.lint.registry` by their family modules (names, links, joints, tree, files); the
 result is an :class:`~urdfdyn.lint.findings.InspectReport`. The schema codes (unknown elements
-and attributes) are explained in :mod:`urdfdyn.lint.rules_schema`.
+and attributes) are explained in :mod:`urdfdyn.lint.rules_schema`, the plausibility estimates
+(the last seven codes, from the geometry) in :mod:`urdfdyn.lint.rules_plausibility`.
 
 Codes: ``duplicate-link``, ``duplicate-joint``, ``missing-name``, ``missing-element``,
 ``dangling-joint``, ``multiple-parents``, ``multiple-roots``, ``no-root``, ``unreachable-link``,
@@ -15,10 +16,9 @@ Codes: ``duplicate-link``, ``duplicate-joint``, ``missing-name``, ``missing-elem
 ``missing-mesh``, ``mesh-outside``, ``no-moving-joints``, ``root-inertia``,
 ``massless-floating-base``, ``size-limit``,
 ``pinocchio-rejects``, ``pinocchio-differs``, ``yourdfpy-rejects``, ``unknown-element``,
-``unknown-attribute``, ``extra-shape``, ``version-feature``; the plausibility estimates
-(:mod:`urdfdyn.lint.rules_plausibility`): ``com-outside-geometry``, ``inertia-box-too-large``,
-``implausible-density``, ``inertia-vs-geometry``, ``twin-links-differ``,
-``geometry-volume-unknown``, ``plausibility-skipped``.
+``unknown-attribute``, ``extra-shape``, ``version-feature``, ``com-outside-geometry``,
+``inertia-box-too-large``, ``implausible-density``, ``inertia-vs-geometry``,
+``twin-links-differ``, ``geometry-volume-unknown``, ``plausibility-skipped``.
 """
 
 from __future__ import annotations

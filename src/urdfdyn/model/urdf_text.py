@@ -90,6 +90,9 @@ def _check_encoding(data: bytes, path: str | None) -> str:
         raise InvalidUrdf(f"the XML declaration says encoding={declared!r}; urdfdyn reads UTF-8 "
                           "or ASCII URDFs only (urdfdom does not decode other encodings): convert "
                           "it (e.g. `iconv -t UTF-8`) and declare UTF-8", path=path, line=1)
+    if data.startswith(b"PK\x03\x04") and str(path or "").endswith(".npz"):
+        raise InvalidUrdf("the file is a NumPy .npz archive (a saved trajectory?), not a URDF; "
+                          "give the robot's URDF file or name", path=path, line=1)
     if b"\x00" in data:
         line = data.count(b"\n", 0, data.index(b"\x00")) + 1
         raise InvalidUrdf("the file has NUL bytes: it is UTF-16 or UTF-32, or binary; urdfdyn "

@@ -122,9 +122,9 @@ class _Mp4:
 class _Gif:
     """Frames kept, then written by Pillow, looping forever.
 
-    Each frame lasts ``1000 / fps`` ms (GIF stores 10 ms steps). Pillow merges a frame
-    identical to the one before into it (their durations add up), so a still stretch is one GIF
-    frame.
+    Frame k lasts until ``(k + 1) / fps`` s, in GIF's 10 ms steps (:func:`gif_durations`).
+    Pillow merges a frame identical to the one before into it (their durations add up), so a
+    still stretch is one GIF frame.
     """
 
     def __init__(self, path: str, size: tuple[int, int], fps: float):
@@ -137,7 +137,18 @@ class _Gif:
     def finish(self) -> None:
         import imageio.v3 as iio
         iio.imwrite(self.path, np.stack(self.images), plugin="pillow", extension=".gif",
-                    duration=1000.0 / self.fps, loop=0)
+                    duration=gif_durations(len(self.images), self.fps), loop=0)
+
+
+def gif_durations(count: int, fps: float) -> list[int]:
+    """Each GIF frame's duration [ms], multiples of 10 (GIF's unit), summing to real time.
+
+    Frame k starts at ``k / fps`` s rounded to 10 ms, so the rounding never accumulates: 15 fps
+    gives 70, 70, 60, 70, 70, 60, ... ms (a whole run lasts ``count / fps`` s to within 5 ms),
+    where one rounded duration for every frame would play 60 ms frames, 10 % fast.
+    """
+    starts = [10 * round(100.0 * k / fps) for k in range(count + 1)]
+    return [max(10, b - a) for a, b in zip(starts, starts[1:], strict=False)]
 
 
 def _capture(page) -> np.ndarray:
@@ -206,8 +217,8 @@ def record_video(robot, trajectories, path, fps: float = 30.0,
                            f"{count * width * height * 3 / 2**20:.0f} MiB of frames, more "
                            f"than the {MAX_GIF_BYTES / 2**20:g} MiB allowed (at most {most} "
                            "frames at this size); write an MP4, or lower the fps or the size")
-    page_text = build_html(robot, frames, title=title, play=False, loop=False, traces=traces,
-                           legend=legend)
+    page_text = video_page(build_html(robot, frames, title=title, play=False, loop=False,
+                                      traces=traces, legend=legend))
     with tempfile.TemporaryDirectory(prefix="urdfdyn-video-") as folder:
         page_path = os.path.join(folder, "playback.html")
         with open(page_path, "w", encoding="utf-8") as handle:
@@ -218,6 +229,22 @@ def record_video(robot, trajectories, path, fps: float = 30.0,
         with open(encoded, "rb") as source, atomic_open(path, "wb") as target:
             shutil.copyfileobj(source, target)
     return path
+
+
+VIDEO_LAYOUT = """<style>
+body {display: flex; flex-direction: column; height: 100vh; margin: 0;}
+#urdfdyn-legend {position: static !important; max-width: none !important;
+  border-radius: 0 !important; font-size: clamp(9px, 3.2vh, 13px) !important;
+  padding: 2px 8px !important; flex: 0 0 auto;}
+#meshcat-pane {flex: 1 1 auto; height: auto !important; min-height: 0;}
+</style>"""
+"""A video frame's layout: the legend a band above the scene, never over the robot (the camera
+fits the robot in the pane below it; the band's font shrinks with the frame height)."""
+
+
+def video_page(page_text: str) -> str:
+    """The playback page laid out for video frames (:data:`VIDEO_LAYOUT`)."""
+    return page_text.replace("</head>", VIDEO_LAYOUT + "\n</head>", 1)
 
 
 def _outside_event_loop(function, *args) -> None:
