@@ -15,6 +15,7 @@ import pytest
 from hypothesis import settings
 
 import urdfdyn as ud
+from support.chromium import browser_session
 from support.strategies import reference_for
 
 # CI and plain runs are reproducible (derandomized); HYPOTHESIS_PROFILE=explore searches anew
@@ -42,3 +43,9 @@ def arm6():
 @pytest.fixture(scope="session")
 def ref6(arm6):
     return reference_for(arm6)
+
+
+@pytest.fixture(scope="module")
+def browser():
+    """Headless Chromium, one per test module (see ``support.chromium.browser_session``)."""
+    yield from browser_session()

@@ -15,38 +15,13 @@ import numpy as np
 import pytest
 
 import urdfdyn as ud
-from support.chromium import chromium_path, launch, open_playback, seek
+from support.chromium import open_playback, seek
 from support.playback import ERD, gone, sine
 from urdfdyn.viz import export_html
 
 pytestmark = pytest.mark.browser
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-REQUIRE = os.environ.get("URDFDYN_REQUIRE_BROWSER") == "1"
 CHANGED = 40        # a pixel "differs" when a channel changes by more than this (of 255)
-
-
-def _missing() -> str | None:
-    try:
-        import playwright.sync_api  # noqa: F401
-    except ImportError:
-        return "Playwright's Python package is not installed (pip install playwright)"
-    if chromium_path() is None:
-        return "Chromium not found at /usr/bin/chromium (apt-get install chromium)"
-    return None
-
-
-@pytest.fixture(scope="module")
-def browser():
-    reason = _missing()
-    if reason:
-        if REQUIRE:
-            pytest.fail(f"URDFDYN_REQUIRE_BROWSER=1 but {reason}")
-        pytest.skip(reason)
-    from playwright.sync_api import sync_playwright
-    with sync_playwright() as p:
-        b = launch(p)
-        yield b
-        b.close()
 
 
 @pytest.fixture(scope="module")

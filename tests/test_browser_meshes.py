@@ -5,42 +5,20 @@ URDFDYN_REQUIRE_BROWSER=1)."""
 from __future__ import annotations
 
 import io
-import os
 
 import numpy as np
 import pytest
 
 import urdfdyn as ud
-from support.chromium import chromium_path, launch, open_playback, seek
+from support.chromium import open_playback, seek
 from support.playback import ERD, sine
 from urdfdyn.viz import export_html
 
 pytestmark = [pytest.mark.browser,
               pytest.mark.skipif(ERD is None or not ERD.is_file(),
                                  reason="example-robot-data not installed")]
-REQUIRE = os.environ.get("URDFDYN_REQUIRE_BROWSER") == "1"
 CHANGED = 40        # a pixel "differs" when a channel changes by more than this (of 255)
 RUNS = ["run0", "run1", "run2", "run3"]
-
-
-@pytest.fixture(scope="module")
-def browser():
-    try:
-        import playwright.sync_api  # noqa: F401
-    except ImportError:
-        reason = "Playwright's Python package is not installed (pip install playwright)"
-    else:
-        reason = None if chromium_path() else ("Chromium not found at /usr/bin/chromium "
-                                               "(apt-get install chromium)")
-    if reason:
-        if REQUIRE:
-            pytest.fail(f"URDFDYN_REQUIRE_BROWSER=1 but {reason}")
-        pytest.skip(reason)
-    from playwright.sync_api import sync_playwright
-    with sync_playwright() as p:
-        b = launch(p)
-        yield b
-        b.close()
 
 
 def _shot(page) -> np.ndarray:

@@ -11,35 +11,13 @@ import numpy as np
 import pytest
 
 import urdfdyn as ud
-from support.chromium import chromium_path, launch
 from urdfdyn.viz.view_page import export_view
 
 pytestmark = pytest.mark.browser
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-REQUIRE = os.environ.get("URDFDYN_REQUIRE_BROWSER") == "1"
 TOL = 1e-5
 """[m, unitless]: meshcat carries float32 numbers; the page's own products are float64 (measured
 ~1e-15 off), so this is a bound on the worst path, not the rounding expected."""
-
-
-@pytest.fixture(scope="module")
-def browser():
-    reason = None
-    try:
-        import playwright.sync_api  # noqa: F401
-    except ImportError:
-        reason = "Playwright's Python package is not installed (pip install playwright)"
-    if reason is None and chromium_path() is None:
-        reason = "Chromium not found at /usr/bin/chromium (apt-get install chromium)"
-    if reason:
-        if REQUIRE:
-            pytest.fail(f"URDFDYN_REQUIRE_BROWSER=1 but {reason}")
-        pytest.skip(reason)
-    from playwright.sync_api import sync_playwright
-    with sync_playwright() as p:
-        b = launch(p)
-        yield b
-        b.close()
 
 
 def open_view(browser, path):

@@ -3,35 +3,17 @@
 
 from __future__ import annotations
 
-import os
 import pathlib
 
 import pytest
 
 import urdfdyn as ud
-from support.chromium import chromium_path, launch
 
 pytestmark = pytest.mark.browser
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 URDF = str(ROOT / "urdf" / "planar_2dof.urdf")
 
 
-@pytest.fixture(scope="module")
-def browser():
-    try:
-        import playwright.sync_api  # noqa: F401
-        reason = None if chromium_path() else "Chromium not found at /usr/bin/chromium"
-    except ImportError:
-        reason = "Playwright's Python package is not installed"
-    if reason:
-        if os.environ.get("URDFDYN_REQUIRE_BROWSER") == "1":
-            pytest.fail(f"URDFDYN_REQUIRE_BROWSER=1 but {reason}")
-        pytest.skip(reason)
-    from playwright.sync_api import sync_playwright
-    with sync_playwright() as p:
-        b = launch(p)
-        yield b
-        b.close()
 
 
 def _open(browser, fragment: str, path: pathlib.Path):

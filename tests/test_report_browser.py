@@ -7,42 +7,20 @@ Skips without Chromium or Playwright unless URDFDYN_REQUIRE_BROWSER=1 (as tests/
 from __future__ import annotations
 
 import io
-import os
 
 import numpy as np
 import pytest
 
-from support.chromium import chromium_path, launch, open_playback, seek
+from support.chromium import open_playback, seek
 from support.report import save_check, save_runs
 from urdfdyn.cli.main import main
 
 pytestmark = pytest.mark.browser
-REQUIRE = os.environ.get("URDFDYN_REQUIRE_BROWSER") == "1"
 FPS = 30.0
 FRAME = 1.0 / FPS
 """Tolerance of a seek [s]: one playback frame (meshcat's clip is sampled at the frame rate, and
 a time is held as float32)."""
 CHANGED = 40        # a pixel "differs" when a channel changes by more than this (of 255)
-
-
-@pytest.fixture(scope="module")
-def browser():
-    reason = None
-    try:
-        import playwright.sync_api  # noqa: F401
-    except ImportError:
-        reason = "Playwright's Python package is not installed (pip install playwright)"
-    if reason is None and chromium_path() is None:
-        reason = "Chromium not found at /usr/bin/chromium (apt-get install chromium)"
-    if reason:
-        if REQUIRE:
-            pytest.fail(f"URDFDYN_REQUIRE_BROWSER=1 but {reason}")
-        pytest.skip(reason)
-    from playwright.sync_api import sync_playwright
-    with sync_playwright() as p:
-        b = launch(p)
-        yield b
-        b.close()
 
 
 @pytest.fixture(scope="module")

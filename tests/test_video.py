@@ -206,18 +206,10 @@ def test_gif_durations_keep_real_time():
 
 
 @pytest.mark.browser
-def test_video_legend_is_a_band_above_the_scene(run, tmp_path):
+def test_video_legend_is_a_band_above_the_scene(run, tmp_path, browser):
     """In a video frame the legend never covers the robot: it is a band above meshcat's pane,
     even at 480×270 (in the playback page it floats over the scene's top left)."""
-    from support.chromium import chromium_path, launch, open_playback
-
-    if chromium_path() is None:
-        if REQUIRE:
-            pytest.fail("URDFDYN_REQUIRE_BROWSER=1 but no Chromium")
-        pytest.skip("no Chromium")
-    pytest.importorskip("playwright")
-    from playwright.sync_api import sync_playwright
-
+    from support.chromium import open_playback
     from urdfdyn.viz import build_frames
     from urdfdyn.viz.html_export import build_html
     from urdfdyn.viz.video import video_page
@@ -227,16 +219,14 @@ def test_video_legend_is_a_band_above_the_scene(run, tmp_path):
     page_path = tmp_path / "video.html"
     page_path.write_text(video_page(build_html(robot, build_frames(robot, traj, FPS))),
                          encoding="utf-8")
-    with sync_playwright() as p:
-        browser = launch(p)
-        try:
-            page, errors = open_playback(browser, str(page_path), width=WIDTH, height=HEIGHT)
-            legend = page.evaluate("() => document.getElementById('urdfdyn-legend')"
-                                   ".getBoundingClientRect().toJSON()")
-            pane = page.evaluate("() => document.getElementById('meshcat-pane')"
-                                 ".getBoundingClientRect().toJSON()")
-        finally:
-            browser.close()
+    page, errors = open_playback(browser, str(page_path), width=WIDTH, height=HEIGHT)
+    try:
+        legend = page.evaluate("() => document.getElementById('urdfdyn-legend')"
+                               ".getBoundingClientRect().toJSON()")
+        pane = page.evaluate("() => document.getElementById('meshcat-pane')"
+                             ".getBoundingClientRect().toJSON()")
+    finally:
+        page.close()
     assert not errors, errors
     # 0.5 px: layout rounding of fractional CSS sizes
     assert legend["bottom"] <= pane["top"] + 0.5 and pane["height"] >= 0.6 * HEIGHT, (legend, pane)
